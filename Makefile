@@ -1,0 +1,29 @@
+# asmplan: `make run` plans the bundled sample, `make test` builds and runs the test suite.
+# Both first install any missing Debian package (scripts/install-deps), then build with CMake.
+BUILD ?= build
+JOBS ?= 2
+SAMPLE ?= samples/bolted
+OUT ?= out/$(notdir $(SAMPLE))
+
+.PHONY: deps build run test bench clean
+
+deps:
+	@./scripts/install-deps
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS)
+
+run: build
+	$(BUILD)/bin/asmplan run $(SAMPLE) -o $(OUT)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+bench: build
+	./bench/run
+
+clean:
+	rm -rf $(BUILD)

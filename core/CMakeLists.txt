@@ -1,0 +1,2 @@
+add_library(asmplan_core geometry.h mesh.h mesh.cpp assembly.h assembly.cpp contact_set.h plan.h error.h io.h io.cpp)
+target_link_libraries(asmplan_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

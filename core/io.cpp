@@ -1,0 +1,494 @@
+// JSON and binary I/O of the work files (see io.h). Every reader validates what it reads and names the
+// file and key path of a bad value: the files may have been edited by hand or come from another version.
+#include "core/io.h"
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace asmplan {
+
+void write_file_atomic(const std::string& path, const std::string& data) {
+  fs::path p(path);
+  std::error_code ec;
+  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+  std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError("cannot write " + tmp + ": " + std::strerror(errno));
+    out.write(data.data(), static_cast<std::streamsize>(data.size()));
+    out.flush();
+    if (!out) {
+      fs::remove(tmp, ec);
+      throw InputError("cannot write " + tmp + ": " + std::strerror(errno));
+    }
+  }
+  fs::rename(tmp, p, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read: " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json read_json_file(const std::string& path) {
+  std::string text = read_file(path);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+void write_json_file(const std::string& path, const json& j) { write_file_atomic(path, j.dump(2) + "\n"); }
+
+double tidy(double x) {
+  if (!std::isfinite(x) || x == 0) return x;
+  double mag = std::pow(10.0, std::floor(std::log10(std::fabs(x))) - 9);
+  double r = std::round(x / mag) * mag;
+  return std::fabs(r) < 1e-300 ? 0.0 : r;
+}
+
+json to_json(const Vec3& v) { return json::array({tidy(v.x()), tidy(v.y()), tidy(v.z())}); }
+
+namespace {
+
+[[noreturn]] void bad(const std::string& file, const std::string& where, const std::string& what) {
+  throw InputError(file + ": " + where + ": " + what);
+}
+
+const json& need(const json& j, const char* key, const std::string& file, const std::string& where) {
+  if (!j.is_object()) bad(file, where, "expected an object");
+  auto it = j.find(key);
+  if (it == j.end()) bad(file, where, std::string("missing key \"") + key + "\"");
+  return *it;
+}
+
+std::string need_string(const json& j, const char* key, const std::string& file, const std::string& where) {
+  const json& v = need(j, key, file, where);
+  if (!v.is_string()) bad(file, where + "." + key, "expected a string, got " + v.dump());
+  return v.get<std::string>();
+}
+
+double need_number(const json& j, const char* key, const std::string& file, const std::string& where) {
+  const json& v = need(j, key, file, where);
+  if (!v.is_number()) bad(file, where + "." + key, "expected a number, got " + v.dump());
+  double x = v.get<double>();
+  if (!std::isfinite(x)) bad(file, where + "." + key, "not a finite number");
+  return x;
+}
+
+std::vector<std::string> string_list(const json& j, const std::string& file, const std::string& where) {
+  if (!j.is_array()) bad(file, where, "expected an array of strings");
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    if (!j[k].is_string()) bad(file, where + "[" + std::to_string(k) + "]", "expected a string");
+    out.push_back(j[k].get<std::string>());
+  }
+  return out;
+}
+
+json box_json(const Aabb& b) { return {{"min", to_json(b.min)}, {"max", to_json(b.max)}}; }
+
+}  // namespace
+
+Vec3 vec3_from_json(const json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+    throw InputError(where + ": expected [x, y, z], got " + j.dump());
+  Vec3 v(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+  if (!v.allFinite()) throw InputError(where + ": coordinates must be finite");
+  return v;
+}
+
+// ---------------------------------------------------------------- assembly.json
+
+json to_json(const Assembly& a) {
+  json parts = json::array();
+  for (const auto& p : a.parts) {
+    parts.push_back({{"id", p.id},
+                     {"name", p.name},
+                     {"source", p.source},
+                     {"kind", p.kind},
+                     {"triangles", p.triangles},
+                     {"vertices", p.vertices},
+                     {"box", box_json(p.box)},
+                     {"volume", tidy(p.volume)},
+                     {"warnings", p.warnings}});
+  }
+  json fasteners = json::array();
+  for (const auto& f : a.fasteners) {
+    json jf = {{"part", f.part}, {"fastens", f.fastens}};
+    if (!f.tool.empty()) jf["tool"] = f.tool;
+    if (!f.head.empty()) jf["head"] = f.head;
+    if (f.size > 0) jf["size"] = f.size;
+    fasteners.push_back(jf);
+  }
+  json tools = json::array();
+  for (const auto& t : a.tools) tools.push_back({{"tool", t.tool}, {"targets", t.targets}});
+  json subs = json::array();
+  for (const auto& s : a.subassemblies) subs.push_back({{"name", s.name}, {"parts", s.parts}});
+  json rules = {{"linear_only", a.rules.linear_only}};
+  if (!a.rules.base_part.empty()) rules["base_part"] = a.rules.base_part;
+  json dirs = json::array();
+  for (const auto& d : a.rules.allowed_directions) dirs.push_back(to_json(d));
+  rules["allowed_directions"] = dirs;
+  json prec = json::array();
+  for (const auto& [x, y] : a.rules.precedence) prec.push_back({{"before", x}, {"after", y}});
+  rules["precedence"] = prec;
+  json settings = {{"tessellation_tolerance", a.settings.tessellation_tolerance},
+                   {"angle_tolerance_deg", a.settings.angle_tolerance_deg},
+                   {"interference", a.settings.interference}};
+  if (a.settings.contact_tolerance) settings["contact_tolerance"] = *a.settings.contact_tolerance;
+  return {{"format", "asmplan-assembly"},
+          {"version", 1},
+          {"name", a.name},
+          {"units", a.units},
+          {"up", to_json(a.up)},
+          {"tolerance", tidy(a.tolerance)},
+          {"box", box_json(a.box())},
+          {"parts", parts},
+          {"fasteners", fasteners},
+          {"tools", tools},
+          {"subassemblies", subs},
+          {"rules", rules},
+          {"settings", settings}};
+}
+
+Assembly assembly_from_json(const json& j, const std::string& file) {
+  Assembly a;
+  a.name = need_string(j, "name", file, "$");
+  a.units = need_string(j, "units", file, "$");
+  a.up = vec3_from_json(need(j, "up", file, "$"), file + ": $.up");
+  a.tolerance = need_number(j, "tolerance", file, "$");
+  if (!(a.tolerance > 0)) bad(file, "$.tolerance", "must be positive, got " + std::to_string(a.tolerance));
+  const json& parts = need(j, "parts", file, "$");
+  if (!parts.is_array()) bad(file, "$.parts", "expected an array");
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    std::string w = "$.parts[" + std::to_string(k) + "]";
+    const json& jp = parts[k];
+    Part p;
+    p.id = static_cast<int>(need_number(jp, "id", file, w));
+    if (p.id != static_cast<int>(k)) bad(file, w + ".id", "expected " + std::to_string(k));
+    p.name = need_string(jp, "name", file, w);
+    p.source = jp.value("source", "");
+    p.kind = jp.value("kind", "part");
+    p.triangles = static_cast<std::size_t>(need_number(jp, "triangles", file, w));
+    p.vertices = static_cast<std::size_t>(need_number(jp, "vertices", file, w));
+    if (jp.contains("box")) {
+      p.box.min = vec3_from_json(need(jp["box"], "min", file, w + ".box"), file + ": " + w + ".box.min");
+      p.box.max = vec3_from_json(need(jp["box"], "max", file, w + ".box"), file + ": " + w + ".box.max");
+    }
+    p.volume = jp.value("volume", 0.0);
+    if (jp.contains("warnings")) p.warnings = string_list(jp["warnings"], file, w + ".warnings");
+    a.parts.push_back(std::move(p));
+  }
+  if (j.contains("fasteners")) {
+    const json& fs_ = j["fasteners"];
+    for (std::size_t k = 0; k < fs_.size(); ++k) {
+      std::string w = "$.fasteners[" + std::to_string(k) + "]";
+      FastenerDecl f;
+      f.part = need_string(fs_[k], "part", file, w);
+      if (fs_[k].contains("fastens")) f.fastens = string_list(fs_[k]["fastens"], file, w + ".fastens");
+      f.tool = fs_[k].value("tool", "");
+      f.head = fs_[k].value("head", "");
+      f.size = fs_[k].value("size", 0.0);
+      a.fasteners.push_back(f);
+    }
+  }
+  if (j.contains("tools"))
+    for (std::size_t k = 0; k < j["tools"].size(); ++k) {
+      std::string w = "$.tools[" + std::to_string(k) + "]";
+      a.tools.push_back({need_string(j["tools"][k], "tool", file, w),
+                         string_list(need(j["tools"][k], "targets", file, w), file, w + ".targets")});
+    }
+  if (j.contains("subassemblies"))
+    for (std::size_t k = 0; k < j["subassemblies"].size(); ++k) {
+      std::string w = "$.subassemblies[" + std::to_string(k) + "]";
+      a.subassemblies.push_back({need_string(j["subassemblies"][k], "name", file, w),
+                                 string_list(need(j["subassemblies"][k], "parts", file, w), file, w + ".parts")});
+    }
+  if (j.contains("rules")) {
+    const json& r = j["rules"];
+    a.rules.base_part = r.value("base_part", "");
+    a.rules.linear_only = r.value("linear_only", false);
+    if (r.contains("allowed_directions"))
+      for (std::size_t k = 0; k < r["allowed_directions"].size(); ++k)
+        a.rules.allowed_directions.push_back(
+            vec3_from_json(r["allowed_directions"][k], file + ": $.rules.allowed_directions[" + std::to_string(k) + "]"));
+    if (r.contains("precedence"))
+      for (std::size_t k = 0; k < r["precedence"].size(); ++k) {
+        std::string w = "$.rules.precedence[" + std::to_string(k) + "]";
+        a.rules.precedence.emplace_back(need_string(r["precedence"][k], "before", file, w),
+                                        need_string(r["precedence"][k], "after", file, w));
+      }
+  }
+  if (j.contains("settings")) {
+    const json& s = j["settings"];
+    if (s.contains("contact_tolerance")) a.settings.contact_tolerance = need_number(s, "contact_tolerance", file, "$.settings");
+    a.settings.tessellation_tolerance = s.value("tessellation_tolerance", 0.0);
+    a.settings.angle_tolerance_deg = s.value("angle_tolerance_deg", 5.0);
+    a.settings.interference = s.value("interference", std::string("join"));
+  }
+  return a;
+}
+
+// ---------------------------------------------------------------- contacts.json
+
+json to_json(const ContactSet& c) {
+  json pairs = json::array();
+  for (const auto& p : c.pairs) {
+    json patches = json::array();
+    for (const auto& q : p.patches) {
+      json pts = json::array();
+      for (const auto& v : q.points) pts.push_back(to_json(v));
+      patches.push_back({{"normal", to_json(q.normal)}, {"points", pts}, {"area", tidy(q.area)}, {"type", q.type}});
+    }
+    pairs.push_back({{"a", p.a_name}, {"b", p.b_name}, {"patches", patches}});
+  }
+  json inter = json::array();
+  for (const auto& i : c.interferences)
+    inter.push_back({{"a", i.a_name}, {"b", i.b_name}, {"depth", tidy(i.depth)}, {"at", to_json(i.at)}});
+  json graph = json::array();
+  for (const auto& p : c.pairs) graph.push_back({p.a_name, p.b_name});
+  for (const auto& i : c.interferences) graph.push_back({i.a_name, i.b_name});
+  std::sort(graph.begin(), graph.end());
+  graph.erase(std::unique(graph.begin(), graph.end()), graph.end());
+  return {{"format", "asmplan-contacts"},
+          {"version", 1},
+          {"tolerance", tidy(c.tolerance)},
+          {"interference_policy", c.interference_policy},
+          {"pairs", pairs},
+          {"interferences", inter},
+          {"connections", graph}};
+}
+
+ContactSet contacts_from_json(const json& j, const std::string& file, const Assembly& a) {
+  ContactSet c;
+  c.tolerance = need_number(j, "tolerance", file, "$");
+  if (!(c.tolerance > 0)) bad(file, "$.tolerance", "must be positive");
+  c.interference_policy = j.value("interference_policy", std::string("join"));
+  auto part_id = [&](const std::string& name, const std::string& where) {
+    int id = a.find(name);
+    if (id < 0) bad(file, where, "unknown part \"" + name + "\" (not in assembly.json)");
+    return id;
+  };
+  const json& pairs = need(j, "pairs", file, "$");
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    std::string w = "$.pairs[" + std::to_string(k) + "]";
+    ContactPair p;
+    p.a_name = need_string(pairs[k], "a", file, w);
+    p.b_name = need_string(pairs[k], "b", file, w);
+    p.a = part_id(p.a_name, w + ".a");
+    p.b = part_id(p.b_name, w + ".b");
+    const json& patches = need(pairs[k], "patches", file, w);
+    for (std::size_t m = 0; m < patches.size(); ++m) {
+      std::string wm = w + ".patches[" + std::to_string(m) + "]";
+      Patch q;
+      q.normal = vec3_from_json(need(patches[m], "normal", file, wm), file + ": " + wm + ".normal");
+      for (std::size_t n = 0; n < need(patches[m], "points", file, wm).size(); ++n)
+        q.points.push_back(vec3_from_json(patches[m]["points"][n], file + ": " + wm + ".points"));
+      q.area = patches[m].value("area", 0.0);
+      q.type = patches[m].value("type", std::string("face"));
+      p.patches.push_back(std::move(q));
+    }
+    c.pairs.push_back(std::move(p));
+  }
+  if (j.contains("interferences"))
+    for (std::size_t k = 0; k < j["interferences"].size(); ++k) {
+      std::string w = "$.interferences[" + std::to_string(k) + "]";
+      const json& ji = j["interferences"][k];
+      Interference i;
+      i.a_name = need_string(ji, "a", file, w);
+      i.b_name = need_string(ji, "b", file, w);
+      i.a = part_id(i.a_name, w + ".a");
+      i.b = part_id(i.b_name, w + ".b");
+      i.depth = need_number(ji, "depth", file, w);
+      i.at = vec3_from_json(need(ji, "at", file, w), file + ": " + w + ".at");
+      c.interferences.push_back(i);
+    }
+  return c;
+}
+
+// ---------------------------------------------------------------- plan.json
+
+namespace {
+json tree_json(const TreeNode& n) {
+  json j = {{"parts", n.parts}};
+  if (n.step > 0) j["step"] = n.step;
+  if (!n.label.empty()) j["label"] = n.label;
+  if (!n.children.empty()) {
+    j["children"] = json::array();
+    for (const auto& c : n.children) j["children"].push_back(tree_json(c));
+  }
+  return j;
+}
+TreeNode tree_from_json(const json& j, const std::string& file, const std::string& where) {
+  TreeNode n;
+  n.parts = string_list(need(j, "parts", file, where), file, where + ".parts");
+  n.step = j.value("step", 0);
+  n.label = j.value("label", "");
+  if (j.contains("children"))
+    for (std::size_t k = 0; k < j["children"].size(); ++k)
+      n.children.push_back(tree_from_json(j["children"][k], file, where + ".children[" + std::to_string(k) + "]"));
+  return n;
+}
+}  // namespace
+
+json to_json(const Plan& p) {
+  json steps = json::array();
+  for (const auto& s : p.steps) {
+    json js = {{"index", s.index},
+               {"moving", s.moving},
+               {"base", s.base},
+               {"insert_direction", to_json(s.insert_direction)},
+               {"motion", s.motion},
+               {"tools", s.tools}};
+    if (!s.fastener.empty()) js["fastener"] = s.fastener;
+    steps.push_back(js);
+  }
+  json locked = json::array();
+  for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
+  json fasteners = json::array();
+  for (const auto& f : p.fasteners) {
+    json jf = {{"name", f.name}, {"fastens", f.fastens}, {"found_by", f.found_by}, {"tool", f.tool}};
+    if (!f.why.empty()) jf["why"] = f.why;
+    fasteners.push_back(jf);
+  }
+  return {{"format", "asmplan-plan"},
+          {"version", 1},
+          {"status", p.status},
+          {"strategy", p.strategy},
+          {"steps", steps},
+          {"tree", tree_json(p.tree)},
+          {"locked", locked},
+          {"fasteners", fasteners},
+          {"warnings", p.warnings},
+          {"stats", {{"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}}};
+}
+
+Plan plan_from_json(const json& j, const std::string& file) {
+  Plan p;
+  p.status = need_string(j, "status", file, "$");
+  if (p.status != "complete" && p.status != "infeasible")
+    bad(file, "$.status", "expected \"complete\" or \"infeasible\", got \"" + p.status + "\"");
+  p.strategy = j.value("strategy", std::string("linear"));
+  const json& steps = need(j, "steps", file, "$");
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    std::string w = "$.steps[" + std::to_string(k) + "]";
+    Step s;
+    s.index = static_cast<int>(need_number(steps[k], "index", file, w));
+    s.moving = string_list(need(steps[k], "moving", file, w), file, w + ".moving");
+    s.base = string_list(need(steps[k], "base", file, w), file, w + ".base");
+    s.insert_direction = vec3_from_json(need(steps[k], "insert_direction", file, w), file + ": " + w + ".insert_direction");
+    s.motion = steps[k].value("motion", std::string("translation"));
+    if (steps[k].contains("tools")) s.tools = string_list(steps[k]["tools"], file, w + ".tools");
+    s.fastener = steps[k].value("fastener", "");
+    p.steps.push_back(std::move(s));
+  }
+  if (j.contains("tree")) p.tree = tree_from_json(j["tree"], file, "$.tree");
+  if (j.contains("locked"))
+    for (const auto& l : j["locked"]) p.locked.push_back({string_list(l.at("parts"), file, "$.locked"), l.value("reason", "")});
+  if (j.contains("fasteners"))
+    for (const auto& f : j["fasteners"])
+      p.fasteners.push_back({f.value("name", ""), string_list(f.value("fastens", json::array()), file, "$.fasteners"),
+                             f.value("found_by", ""), f.value("tool", ""), f.value("why", "")});
+  if (j.contains("warnings")) p.warnings = string_list(j["warnings"], file, "$.warnings");
+  if (j.contains("stats")) {
+    p.directions_evaluated = j["stats"].value("directions_evaluated", 0L);
+    p.sweeps = j["stats"].value("sweeps", 0L);
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------- meshes.bin
+
+namespace {
+constexpr char kMagic[8] = {'A', 'S', 'M', 'P', 'L', 'A', 'N', 'M'};
+template <class T>
+void put(std::string& s, const T& v) { s.append(reinterpret_cast<const char*>(&v), sizeof v); }
+}  // namespace
+
+void write_mesh_store(const std::string& path, const std::vector<Mesh>& meshes) {
+  std::size_t bytes = 16;
+  for (const auto& m : meshes) bytes += 8 + 24 * m.vertices.size() + 12 * m.triangles.size();
+  std::string s;
+  s.reserve(bytes);
+  s.append(kMagic, 8);
+  put<std::uint32_t>(s, 1);
+  put<std::uint32_t>(s, static_cast<std::uint32_t>(meshes.size()));
+  for (const auto& m : meshes) {
+    put<std::uint32_t>(s, static_cast<std::uint32_t>(m.vertices.size()));
+    put<std::uint32_t>(s, static_cast<std::uint32_t>(m.triangles.size()));
+    s.append(reinterpret_cast<const char*>(m.vertices.data()), 24 * m.vertices.size());
+    s.append(reinterpret_cast<const char*>(m.triangles.data()), 12 * m.triangles.size());
+  }
+  write_file_atomic(path, s);
+}
+
+std::vector<Mesh> read_mesh_store(const std::string& path) {
+  std::string s = read_file(path);
+  std::size_t pos = 0;
+  auto take = [&](void* dst, std::size_t n) {
+    if (pos + n > s.size()) throw InputError(path + ": mesh store is truncated at byte " + std::to_string(pos));
+    std::memcpy(dst, s.data() + pos, n);
+    pos += n;
+  };
+  char magic[8];
+  take(magic, 8);
+  if (std::memcmp(magic, kMagic, 8) != 0) throw InputError(path + ": not an asmplan mesh store (bad magic)");
+  std::uint32_t version = 0, count = 0;
+  take(&version, 4);
+  take(&count, 4);
+  if (version != 1) throw InputError(path + ": mesh store version " + std::to_string(version) + " is not supported");
+  std::vector<Mesh> meshes(count);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    std::uint32_t nv = 0, nt = 0;
+    take(&nv, 4);
+    take(&nt, 4);
+    if (pos + 24ull * nv + 12ull * nt > s.size())
+      throw InputError(path + ": mesh store is truncated in part " + std::to_string(k));
+    meshes[k].vertices.resize(nv);
+    meshes[k].triangles.resize(nt);
+    take(meshes[k].vertices.data(), 24ull * nv);
+    take(meshes[k].triangles.data(), 12ull * nt);
+    for (const auto& t : meshes[k].triangles)
+      for (auto i : t)
+        if (i >= nv) throw InputError(path + ": part " + std::to_string(k) + ": triangle index out of range");
+    for (const auto& v : meshes[k].vertices)
+      if (!v.allFinite()) throw InputError(path + ": part " + std::to_string(k) + ": non-finite vertex");
+  }
+  if (pos != s.size()) throw InputError(path + ": trailing bytes after the last mesh");
+  return meshes;
+}
+
+std::vector<Mesh> read_mesh_store(const std::string& path, const Assembly& a) {
+  auto meshes = read_mesh_store(path);
+  if (meshes.size() != a.parts.size())
+    throw InputError(path + ": holds " + std::to_string(meshes.size()) + " meshes but assembly.json has " +
+                     std::to_string(a.parts.size()) + " parts");
+  for (std::size_t k = 0; k < meshes.size(); ++k)
+    if (meshes[k].vertices.size() != a.parts[k].vertices || meshes[k].triangles.size() != a.parts[k].triangles)
+      throw InputError(path + ": part \"" + a.parts[k].name + "\" has " + std::to_string(meshes[k].triangles.size()) +
+                       " triangles in the store but " + std::to_string(a.parts[k].triangles) + " in assembly.json");
+  return meshes;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,49 @@
+// Reading and writing the work files between stages: JSON documents (assembly.json, contacts.json,
+// plan.json), the binary mesh store (meshes.bin), and atomic writes (temporary file, then rename).
+#pragma once
+#include "core/assembly.h"
+#include "core/contact_set.h"
+#include "core/mesh.h"
+#include "core/plan.h"
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+using json = nlohmann::json;
+
+// Writes `data` to `path` through `path.tmp.<pid>` and a rename: readers never see a half-written file.
+// Creates missing parent directories. Throws InputError naming the path on failure.
+void write_file_atomic(const std::string& path, const std::string& data);
+std::string read_file(const std::string& path);          // throws InputError naming the path
+json read_json_file(const std::string& path);            // throws InputError with file and parse position
+void write_json_file(const std::string& path, const json& j);  // atomic, 2-space indent, trailing newline
+
+json to_json(const Assembly& a);
+Assembly assembly_from_json(const json& j, const std::string& file);   // validates, names the key path
+json to_json(const ContactSet& c);
+ContactSet contacts_from_json(const json& j, const std::string& file, const Assembly& a);
+json to_json(const Plan& p);
+Plan plan_from_json(const json& j, const std::string& file);
+json to_json(const Vec3& v);
+Vec3 vec3_from_json(const json& j, const std::string& where);
+
+// Mesh store: one record per part, in part-id order. Little-endian binary:
+//   "ASMPLANM" u32 version=1 u32 part_count, then per part: u32 vertex_count u32 triangle_count
+//   f64[3*vertex_count] u32[3*triangle_count].
+void write_mesh_store(const std::string& path, const std::vector<Mesh>& meshes);
+std::vector<Mesh> read_mesh_store(const std::string& path);
+// Reads the store and checks that it matches `a` (part count, vertex and triangle counts).
+std::vector<Mesh> read_mesh_store(const std::string& path, const Assembly& a);
+
+// Work directory file names.
+inline const char* kAssemblyFile = "assembly.json";
+inline const char* kMeshStoreFile = "meshes.bin";
+inline const char* kContactsFile = "contacts.json";
+inline const char* kPlanFile = "plan.json";
+
+// Numbers in JSON: full precision for round trips, but short for the eye: rounds to 1e-9 relative.
+double tidy(double x);
+
+}  // namespace asmplan

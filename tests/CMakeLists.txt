@@ -1,0 +1,29 @@
+# One GoogleTest executable per module; each is registered with CTest test by test.
+include(GoogleTest)
+set(ASMPLAN_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(ASMPLAN_SAMPLES ${CMAKE_SOURCE_DIR}/samples)
+
+function(asmplan_test name)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    return()
+  endif()
+  foreach(lib ${ARGN})
+    if(NOT TARGET ${lib})
+      return()
+    endif()
+  endforeach()
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    ASMPLAN_TEST_DATA="${ASMPLAN_TEST_DATA}" ASMPLAN_SAMPLES="${ASMPLAN_SAMPLES}"
+    ASMPLAN_BIN="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+asmplan_test(test_core asmplan_core)
+asmplan_test(test_importers asmplan_importers)
+asmplan_test(test_contacts asmplan_contacts)
+asmplan_test(test_ndbg asmplan_ndbg)
+asmplan_test(test_constraints asmplan_constraints)
+asmplan_test(test_render asmplan_render)
+asmplan_test(test_pipeline asmplan_pipeline)
