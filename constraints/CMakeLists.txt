@@ -1,0 +1,1 @@
+asmplan_stage(constraints DEPS asmplan_contacts asmplan_ndbg)

@@ -1,0 +1,3 @@
+find_package(fcl REQUIRED)
+find_package(CGAL REQUIRED)
+asmplan_stage(contacts DEPS fcl CGAL::CGAL)

@@ -1,0 +1,6 @@
+find_package(assimp REQUIRED)
+find_package(OpenCASCADE REQUIRED)
+asmplan_stage(importers DEPS assimp::assimp TKXDESTEP TKSTEP TKXCAF TKLCAF TKMesh TKBRep TKTopAlgo TKernel TKMath TKG3d TKGeomBase TKCAF TKXSBase)
+if(TARGET asmplan_importers)
+  target_include_directories(asmplan_importers SYSTEM PUBLIC ${OpenCASCADE_INCLUDE_DIR})
+endif()

@@ -1,0 +1,1 @@
+asmplan_stage(pipeline)
