@@ -55,4 +55,7 @@ foreach(stage importers contacts ndbg constraints render pipeline)
     add_subdirectory(${stage})
   endif()
 endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/samples/CMakeLists.txt)
+  add_subdirectory(samples)   # generators of synthetic products
+endif()
 add_subdirectory(tests)
