@@ -1,0 +1,52 @@
+// Constraints folded into the directional blocking graphs of a subassembly S (paper, 8): each one adds
+// arcs to the DBGs of S or removes candidate directions, so the partition search never generates and tests.
+// The constraints stage fills a Hooks; ndbg/ honours it. Part sets are sorted vectors of part ids.
+#pragma once
+#include "core/geometry.h"
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace asmplan::ndbg {
+
+using PartSet = std::vector<int>;
+
+// Bind `parts` with arcs both ways in every DBG of S, so no partition of S splits them (8.2, 8.4).
+struct Binding {
+  PartSet parts;
+  std::string reason;   // goes into plan.json `locked` when the binding leaves S unsplittable
+};
+
+// A fastener (8.4): added as soon as its fastened parts are first brought together.
+struct FastenerSpec {
+  int part = -1;        // the fastener's part id
+  PartSet fastens;      // the fastened parts
+};
+
+// The answer of Hooks::place_fastener: can the fastener be placed into S, which holds its fastened parts?
+struct FastenerPlacement {
+  bool ok = false;
+  Vec3 insert_direction = Vec3::Zero();   // when ok: unit insertion direction of the fastener
+  std::vector<std::string> tools;         // when ok: the tools the step uses
+  std::string why_not;                    // when not ok: what obstructs (tool or path), naming parts
+};
+
+struct Hooks {
+  // Bindings for S: tool access of declared tool uses whose target set T ⊆ S and F(S) is false (8.2);
+  // required subassemblies S_R ⊊ S (8.4). Empty function: none.
+  std::function<std::vector<Binding>(const PartSet& S)> bindings;
+  // Insertion directions the user's rules allow (removal is the opposite). Empty function: all.
+  std::function<bool(const Vec3& insert_direction)> allowed_insertion;
+  // Fasteners; partitioning works on S \ F, binding the fastened parts of each fastener that
+  // place_fastener says cannot be placed into S (8.4).
+  std::vector<FastenerSpec> fasteners;
+  // Index k into `fasteners`. Empty function: every fastener can be placed along any free direction.
+  std::function<FastenerPlacement(int k, const PartSet& S)> place_fastener;
+  int base_part = -1;                             // stays in the base side of every operation
+  std::vector<std::pair<int, int>> precedence;    // (a, b): a is assembled before b
+  bool linear_only = false;                       // every operation moves one part (or one joined unit)
+  bool connected = true;                          // every subassembly connected in G_C (8.1)
+};
+
+}  // namespace asmplan::ndbg
