@@ -1,0 +1,364 @@
+// The import stage (see import.h): resolves the product's parts from the manifest or the directory,
+// reads each file once, places bodies in the product frame U in millimetres, normalises and checks
+// every mesh, resolves the contact tolerance, and checks the manifest's annotations against the parts.
+#include "importers/import.h"
+#include "importers/manifest.h"
+#include "importers/mesh_clean.h"
+#include "importers/readers.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace asmplan {
+
+double unit_scale(const std::string& u) {
+  if (u == "mm") return 1;
+  if (u == "cm") return 10;
+  if (u == "m") return 1000;
+  if (u == "in") return 25.4;
+  if (u == "ft") return 304.8;
+  if (u == "um") return 1e-3;
+  return 0;
+}
+
+namespace {
+
+const char* kManifestFile = "product.json";
+
+std::string num(double x, int prec = 6) {
+  std::ostringstream ss;
+  ss.imbue(std::locale::classic());
+  ss.precision(prec);
+  ss << x;
+  return ss.str();
+}
+
+// A part to build: from the manifest, or one body (or file) found in the directory.
+struct PartSpec {
+  std::string name;
+  std::string file;        // relative to the product directory (generic form)
+  std::string node;        // selector; empty: every body of the file
+  int body = -1;           // discovered parts: index of the body in the file
+  std::optional<Rigid> transform;
+  std::string where;       // manifest key path, empty for discovered parts
+};
+
+// The file `rel` inside `dir`, refusing anything that resolves outside the directory.
+fs::path resolve_inside(const fs::path& dir, const std::string& rel, const std::string& manifest,
+                        const std::string& where) {
+  fs::path p(rel);
+  if (p.is_absolute() || (!rel.empty() && (rel[0] == '/' || rel[0] == '\\')))
+    throw InputError(manifest + ": " + where + ".file: \"" + rel +
+                     "\" is an absolute path; part files must be inside the product directory");
+  for (const auto& c : p)
+    if (c == "..")
+      throw InputError(manifest + ": " + where + ".file: \"" + rel +
+                       "\" contains \"..\"; part files must be inside the product directory");
+  fs::path full = dir / p;
+  std::error_code ec;
+  if (!fs::exists(full, ec)) throw InputError(manifest + ": " + where + ".file: \"" + rel + "\": no such file");
+  if (!fs::is_regular_file(full, ec)) throw InputError(manifest + ": " + where + ".file: \"" + rel + "\": not a regular file");
+  fs::path canon = fs::canonical(full, ec);
+  fs::path cdir = fs::canonical(dir, ec);
+  auto d = cdir.begin();
+  auto c = canon.begin();
+  for (; d != cdir.end(); ++d, ++c)
+    if (c == canon.end() || *c != *d)
+      throw InputError(manifest + ": " + where + ".file: \"" + rel +
+                       "\" resolves (through a symbolic link) outside the product directory");
+  return full;
+}
+
+void check_finite(const Mesh& m, const std::string& file, const std::string& part) {
+  for (std::size_t v = 0; v < m.vertices.size(); ++v)
+    if (!m.vertices[v].allFinite())
+      throw InputError(file + ": part \"" + part + "\": vertex " + std::to_string(v) +
+                       " has a NaN or infinite coordinate");
+}
+
+// Stable de-duplication of names: the second "a" becomes "a_2", the third "a_3" (skipping taken names).
+void uniquify(std::vector<std::string>& names) {
+  std::set<std::string> taken(names.begin(), names.end());
+  std::map<std::string, int> seen;
+  for (auto& n : names) {
+    int k = ++seen[n];
+    if (k == 1) continue;
+    std::string c;
+    do c = n + "_" + std::to_string(k++); while (taken.count(c));
+    taken.insert(c);
+    n = c;
+  }
+}
+
+std::string sanitize(std::string n) {
+  for (auto& ch : n)
+    if (ch == '#' || ch == '/' || ch == '\\' || static_cast<unsigned char>(ch) < 32) ch = '_';
+  while (!n.empty() && n.back() == ' ') n.pop_back();
+  while (!n.empty() && n.front() == ' ') n.erase(n.begin());
+  return n;
+}
+
+}  // namespace
+
+ImportResult import_product(const ImportOptions& opt) {
+  ImportResult res;
+  Assembly& a = res.assembly;
+  std::error_code ec;
+  fs::path dir(opt.product_dir);
+  if (!fs::exists(dir, ec)) throw InputError(opt.product_dir + ": no such product directory");
+  if (!fs::is_directory(dir, ec)) throw InputError(opt.product_dir + ": not a directory (expected a product directory)");
+  std::string manifest_path = (dir / kManifestFile).string();
+
+  Manifest man;
+  if (fs::exists(dir / kManifestFile, ec)) man = parse_manifest(read_json_file(manifest_path), manifest_path);
+
+  std::string dirname = fs::absolute(dir, ec).lexically_normal().filename().string();
+  if (dirname.empty()) dirname = fs::absolute(dir, ec).lexically_normal().parent_path().filename().string();
+  a.name = !man.name.empty() ? man.name : dirname;
+  a.up = man.up;
+
+  // 1. Which files, which parts.
+  std::vector<PartSpec> specs;
+  std::vector<std::string> files;  // distinct, in first-use order
+  auto use_file = [&](const std::string& f) {
+    if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+  };
+  if (man.has_parts) {
+    std::set<std::string> names;
+    for (const auto& mp : man.parts) {
+      if (!names.insert(mp.name).second)
+        throw InputError(manifest_path + ": " + mp.where + ".name: duplicate part name \"" + mp.name + "\"");
+      std::string ext = extension_of(mp.file);
+      resolve_inside(dir, mp.file, manifest_path, mp.where);
+      if (!is_supported_extension(ext))
+        throw InputError(manifest_path + ": " + mp.where + ".file: \"" + mp.file + "\": unknown file extension \"." +
+                         ext + "\" (supported: STEP .step/.stp and the mesh formats of assimp: stl, obj, ply, off, gltf, glb, 3mf, dae, ...)");
+      PartSpec s;
+      s.name = mp.name;
+      s.file = fs::path(mp.file).lexically_normal().generic_string();
+      s.node = mp.node;
+      s.transform = mp.transform;
+      s.where = mp.where;
+      use_file(s.file);
+      specs.push_back(std::move(s));
+    }
+  } else {
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file()) continue;
+      std::string fn = e.path().filename().string();
+      if (fn == kManifestFile || fn[0] == '.') continue;
+      if (is_supported_extension(extension_of(fn))) found.push_back(fn);
+    }
+    std::sort(found.begin(), found.end());
+    for (const auto& f : found) use_file(f);
+  }
+  if (files.empty())
+    throw InputError(opt.product_dir + ": the product has no parts (no supported mesh or STEP file" +
+                     std::string(man.present ? " and no \"parts\" in product.json" : "") + ")");
+
+  // 2. Read every file once.
+  std::map<std::string, FileBodies> read;
+  double chord = opt.tessellation_tolerance ? *opt.tessellation_tolerance : man.settings.tessellation_tolerance;
+  for (const auto& f : files) {
+    std::string full = (dir / f).string();
+    std::string display = (dir / f).string();
+    std::string ext = extension_of(f);
+    if (opt.verbosity >= 2) std::fprintf(stderr, "asmplan-import: reading %s\n", display.c_str());
+    FileBodies fb = is_step_extension(ext) ? read_step_file(full, display, chord, man.settings.angle_tolerance_deg * 4)
+                                           : read_mesh_file(full, display);
+    if (fb.bodies.empty()) throw InputError(display + ": the file holds no mesh or solid (empty file?)");
+    read[f] = std::move(fb);
+  }
+
+  // Discovered parts: one per file with one body, else one per body.
+  if (!man.has_parts) {
+    for (const auto& f : files) {
+      const auto& fb = read[f];
+      std::string stem = fs::path(f).stem().string();
+      for (std::size_t b = 0; b < fb.bodies.size(); ++b) {
+        PartSpec s;
+        s.file = f;
+        s.body = static_cast<int>(b);
+        std::string n = sanitize(fb.bodies[b].name);
+        if (fb.bodies.size() == 1 || n.empty()) n = fb.bodies.size() == 1 ? stem : stem + "_" + std::to_string(b + 1);
+        s.name = sanitize(n);
+        if (s.name.empty()) s.name = "part";
+        specs.push_back(std::move(s));
+      }
+    }
+    std::vector<std::string> names;
+    for (const auto& s : specs) names.push_back(s.name);
+    uniquify(names);
+    for (std::size_t k = 0; k < specs.size(); ++k) specs[k].name = names[k];
+  }
+
+  // 3. Units and placement: every part in U, millimetres.
+  std::set<std::string> units_seen;
+  std::vector<Mesh> meshes;
+  for (const auto& s : specs) {
+    const FileBodies& fb = read[s.file];
+    std::string display = (dir / s.file).string();
+    Mesh m;
+    auto add = [&](const Body& b) {
+      std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
+      m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
+      for (auto t : b.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    };
+    std::string source = s.file;
+    if (s.body >= 0) {
+      add(fb.bodies[s.body]);
+      if (fb.bodies.size() > 1) source += "#" + fb.bodies[s.body].selector;
+    } else if (!s.node.empty()) {
+      bool hit = false;
+      for (const auto& b : fb.bodies)
+        if (b.name == s.node || b.selector == s.node) { add(b); hit = true; }
+      if (!hit) {
+        std::string avail;
+        for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
+          avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
+        throw InputError(manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
+                         "\" in " + s.file + " (bodies: " + avail + ")");
+      }
+      source += "#" + s.node;
+    } else {
+      for (const auto& b : fb.bodies) add(b);
+    }
+    if (m.triangles.empty())
+      throw InputError(display + ": part \"" + s.name + "\": empty mesh (no triangles)");
+    check_finite(m, display, s.name);
+    // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
+    std::string units = !fb.units.empty() ? fb.file_units.empty() ? fb.units : fb.file_units
+                        : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
+    units_seen.insert(units);
+    double scale = fb.units.empty() ? unit_scale(units) : 1.0;
+    if (s.transform)
+      for (auto& v : m.vertices) v = (*s.transform) * v;
+    if (scale != 1.0)
+      for (auto& v : m.vertices) v *= scale;
+    Part p;
+    p.id = static_cast<int>(a.parts.size());
+    p.name = s.name;
+    p.source = source;
+    a.parts.push_back(p);
+    meshes.push_back(std::move(m));
+  }
+  a.units = units_seen.size() == 1 ? *units_seen.begin() : "mixed";
+
+  // 4. Normalise and check each mesh; the weld tolerance is relative to the product's size.
+  Aabb raw;
+  for (const auto& m : meshes) raw.extend(bounds(m));
+  double diag = raw.diagonal();
+  if (!(diag > 0)) throw InputError(opt.product_dir + ": the product has zero size (all vertices coincide)");
+  double weld = kWeldToleranceFraction * diag;
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    MeshReport r = normalise_mesh(meshes[i], weld);
+    Part& p = a.parts[i];
+    if (meshes[i].triangles.empty())
+      throw InputError((dir / specs[i].file).string() + ": part \"" + p.name + "\": every triangle is degenerate");
+    p.triangles = meshes[i].triangles.size();
+    p.vertices = meshes[i].vertices.size();
+    p.box = bounds(meshes[i]);
+    p.volume = signed_volume(meshes[i]);
+    p.warnings = warnings_of(r);
+  }
+
+  // 5. Annotations, checked against the parts.
+  a.fasteners = man.fasteners;
+  a.tools = man.tools;
+  a.subassemblies = man.subassemblies;
+  a.rules = man.rules;
+  a.settings = man.settings;
+  auto need_part = [&](const std::string& n, const std::string& where) {
+    if (a.find(n) < 0) throw InputError(manifest_path + ": " + where + ": no part named \"" + n + "\"");
+  };
+  for (std::size_t k = 0; k < a.fasteners.size(); ++k) {
+    std::string w = "$.fasteners[" + std::to_string(k) + "]";
+    need_part(a.fasteners[k].part, w + ".part");
+    for (std::size_t q = 0; q < a.fasteners[k].fastens.size(); ++q)
+      need_part(a.fasteners[k].fastens[q], w + ".fastens[" + std::to_string(q) + "]");
+    a.parts[a.find(a.fasteners[k].part)].kind = "fastener";
+  }
+  for (std::size_t k = 0; k < a.tools.size(); ++k)
+    for (std::size_t q = 0; q < a.tools[k].targets.size(); ++q)
+      need_part(a.tools[k].targets[q], "$.tools[" + std::to_string(k) + "].targets[" + std::to_string(q) + "]");
+  for (std::size_t k = 0; k < a.subassemblies.size(); ++k)
+    for (std::size_t q = 0; q < a.subassemblies[k].parts.size(); ++q)
+      need_part(a.subassemblies[k].parts[q], "$.subassemblies[" + std::to_string(k) + "].parts[" + std::to_string(q) + "]");
+  if (!a.rules.base_part.empty()) need_part(a.rules.base_part, "$.rules.base_part");
+  for (std::size_t k = 0; k < a.rules.precedence.size(); ++k) {
+    need_part(a.rules.precedence[k].first, "$.rules.precedence[" + std::to_string(k) + "].before");
+    need_part(a.rules.precedence[k].second, "$.rules.precedence[" + std::to_string(k) + "].after");
+  }
+
+  // 6. The contact tolerance.
+  Aabb box = a.box();
+  if (opt.contact_tolerance) a.settings.contact_tolerance = *opt.contact_tolerance;
+  a.tolerance = a.settings.contact_tolerance ? *a.settings.contact_tolerance : kContactToleranceFraction * box.diagonal();
+  if (opt.tessellation_tolerance) a.settings.tessellation_tolerance = *opt.tessellation_tolerance;
+
+  // 7. What was understood.
+  std::size_t tris = 0, warned = 0;
+  for (const auto& p : a.parts) { tris += p.triangles; warned += !p.warnings.empty(); }
+  res.summary.push_back("product \"" + a.name + "\": " + std::to_string(a.parts.size()) + " parts from " +
+                        std::to_string(files.size()) + " file" + (files.size() == 1 ? "" : "s") +
+                        (man.present ? " (product.json)" : " (no product.json: every supported file is a part)") +
+                        ", " + std::to_string(tris) + " triangles");
+  res.summary.push_back("units " + a.units + " (model in mm), up [" + num(a.up.x()) + ", " + num(a.up.y()) + ", " +
+                        num(a.up.z()) + "], size " + num(box.size().x()) + " x " + num(box.size().y()) + " x " +
+                        num(box.size().z()) + " mm");
+  res.summary.push_back("contact tolerance " + num(a.tolerance) + " mm (" +
+                        (a.settings.contact_tolerance ? std::string("from settings") : "5e-4 of the diagonal " + num(box.diagonal())) +
+                        "), weld tolerance " + num(weld) + " mm");
+  if (!a.fasteners.empty() || !a.tools.empty() || !a.subassemblies.empty() || !a.rules.base_part.empty())
+    res.summary.push_back(std::to_string(a.fasteners.size()) + " fasteners, " + std::to_string(a.tools.size()) +
+                          " tool uses, " + std::to_string(a.subassemblies.size()) + " required subassemblies" +
+                          (a.rules.base_part.empty() ? "" : ", base part " + a.rules.base_part));
+  for (const auto& p : a.parts) {
+    if (opt.verbosity >= 2)
+      res.summary.push_back("  " + p.name + " <- " + p.source + ": " + std::to_string(p.triangles) + " triangles, volume " +
+                            num(p.volume) + " mm^3");
+    for (const auto& w : p.warnings) res.summary.push_back("warning: part \"" + p.name + "\" (" + p.source + "): " + w);
+  }
+  if (warned == 0) res.summary.push_back("mesh checks: every part closed, manifold and outward oriented");
+  res.meshes = std::move(meshes);
+  return res;
+}
+
+void write_import(const std::string& out_dir, const ImportResult& r) {
+  fs::path out(out_dir);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out, ec)) throw InputError(out_dir + ": cannot create the output directory");
+  std::string meshes_tmp = (out / (std::string(kMeshStoreFile) + ".import-tmp")).string();
+  std::string assembly_tmp = (out / (std::string(kAssemblyFile) + ".import-tmp")).string();
+  write_mesh_store(meshes_tmp, r.meshes);
+  try {
+    write_file_atomic(assembly_tmp, to_json(r.assembly).dump(2) + "\n");
+  } catch (...) {
+    fs::remove(meshes_tmp, ec);
+    throw;
+  }
+  fs::rename(meshes_tmp, out / kMeshStoreFile, ec);
+  if (ec) {
+    fs::remove(meshes_tmp, ec);
+    fs::remove(assembly_tmp, ec);
+    throw InputError(out_dir + ": cannot rename the mesh store into place: " + ec.message());
+  }
+  fs::rename(assembly_tmp, out / kAssemblyFile, ec);
+  if (ec) {
+    fs::remove(assembly_tmp, ec);
+    throw InputError(out_dir + ": cannot rename assembly.json into place: " + ec.message());
+  }
+}
+
+}  // namespace asmplan

@@ -1,0 +1,40 @@
+// The import stage: a product directory (mesh or STEP files, optionally a product.json manifest)
+// becomes the checked assembly model (assembly.json) and the mesh store in the product frame U, in mm.
+#pragma once
+#include "core/assembly.h"
+#include "core/mesh.h"
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+struct ImportOptions {
+  std::string product_dir;
+  std::optional<double> contact_tolerance;       // mm; overrides the manifest and the derived default
+  std::optional<double> tessellation_tolerance;  // mm; STEP chord tolerance, overrides the manifest
+  int verbosity = 1;                              // 0 quiet, 1 summary, 2 verbose
+};
+
+struct ImportResult {
+  Assembly assembly;
+  std::vector<Mesh> meshes;             // meshes[i] belongs to assembly.parts[i], in U, mm
+  std::vector<std::string> summary;     // what was understood, one line each (printed on stderr)
+};
+
+// Default contact tolerance: this fraction of the product's bounding-box diagonal (docs/assembly-json.md).
+inline constexpr double kContactToleranceFraction = 5e-4;
+// Vertex welding tolerance: this fraction of the product's bounding-box diagonal.
+inline constexpr double kWeldToleranceFraction = 1e-6;
+
+// Reads, checks and normalises the product. Throws InputError (exit 2) naming file, part and field.
+ImportResult import_product(const ImportOptions& opt);
+
+// Writes OUT/meshes.bin and OUT/assembly.json through temporaries renamed at the end (assembly.json
+// last), so a failed import leaves an earlier good OUT intact.
+void write_import(const std::string& out_dir, const ImportResult& r);
+
+// Unit name to millimetres ("mm" 1, "cm" 10, "m" 1000, "in" 25.4, "ft" 304.8); 0 when unknown.
+double unit_scale(const std::string& units);
+
+}  // namespace asmplan

@@ -1,0 +1,57 @@
+// asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
+#include "importers/import.h"
+#include "core/error.h"
+
+#include <CLI/CLI.hpp>
+#include <clocale>
+#include <cstdio>
+#include <exception>
+#include <locale>
+
+int main(int argc, char** argv) {
+  std::setlocale(LC_ALL, "C");
+  std::locale::global(std::locale::classic());
+  asmplan::ImportOptions opt;
+  std::string out;
+  bool quiet = false, verbose = false;
+  double tol = 0, chord = 0;
+  CLI::App app{
+      "asmplan-import: read a product directory and write the checked assembly model.\n\n"
+      "Reads PRODUCT_DIR: an optional product.json manifest (docs/product-manifest.md, checked against\n"
+      "docs/product.schema.json) and the part files it names, or, without a manifest, every STEP (.step,\n"
+      ".stp) and mesh file (STL, OBJ, PLY, OFF, glTF/GLB, 3MF, COLLADA, ... through assimp) in the\n"
+      "directory: one part per file, or one per body of a multi-body file. Vertices are welded, degenerate\n"
+      "triangles dropped, every part checked (closed, manifold, outward oriented) and placed in the\n"
+      "product frame in millimetres.\n\n"
+      "Writes OUT/assembly.json (docs/assembly-json.md) and OUT/meshes.bin (the mesh store of core/io.h),\n"
+      "atomically: a failed import leaves an earlier OUT untouched.\n\n"
+      "Exit status: 0 ok, 2 bad input (the message names the file, part and field), 64 usage, 70 internal.\n\n"
+      "Example:\n  asmplan-import samples/bolted -o out/bolted"};
+  app.add_option("PRODUCT_DIR", opt.product_dir, "product directory")->required();
+  app.add_option("-o,--out", out, "output work directory (created if missing)")->required();
+  app.add_option("--tolerance", tol, "contact tolerance in mm (default: settings.contact_tolerance, else 5e-4 of the bounding-box diagonal)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--tessellation", chord, "STEP chord tolerance in mm (default: settings, else 1.25e-4 of the diagonal)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("-q,--quiet", quiet, "print only errors");
+  app.add_flag("-v,--verbose", verbose, "print every file and part");
+  CLI11_PARSE(app, argc, argv);
+  if (tol > 0) opt.contact_tolerance = tol;
+  if (chord > 0) opt.tessellation_tolerance = chord;
+  opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
+  try {
+    asmplan::ImportResult r = asmplan::import_product(opt);
+    asmplan::write_import(out, r);
+    if (opt.verbosity > 0) {
+      for (const auto& line : r.summary) std::fprintf(stderr, "asmplan-import: %s\n", line.c_str());
+      std::fprintf(stderr, "asmplan-import: wrote %s/assembly.json and %s/meshes.bin\n", out.c_str(), out.c_str());
+    }
+    return asmplan::kExitOk;
+  } catch (const asmplan::InputError& e) {
+    std::fprintf(stderr, "asmplan-import: error: %s\n", e.what());
+    return asmplan::kExitInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asmplan-import: internal error: %s\n", e.what());
+    return asmplan::kExitInternal;
+  }
+}

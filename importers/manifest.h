@@ -1,0 +1,41 @@
+// The product manifest (product.json, docs/product-manifest.md): parts and their files, units, up
+// axis, and the annotations of the later stages (fasteners, tools, subassemblies, rules, settings).
+#pragma once
+#include "core/assembly.h"
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+struct ManifestPart {
+  std::string name;
+  std::string file;                 // relative to the product directory
+  std::string node;                 // optional body / node selector inside a multi-body file
+  std::optional<Rigid> transform;   // optional rigid placement, applied after the file's own, in `units`
+  std::string where;                // key path, e.g. "$.parts[3]", for messages
+};
+
+struct Manifest {
+  bool present = false;
+  std::string name;
+  std::string units;                // "" when not given
+  Vec3 up = Vec3::UnitZ();
+  bool has_parts = false;
+  std::vector<ManifestPart> parts;
+  // Annotations copied into the Assembly (names are checked against the parts after import).
+  std::vector<FastenerDecl> fasteners;
+  std::vector<ToolDecl> tools;
+  std::vector<RequiredSubassembly> subassemblies;
+  Rules rules;
+  Settings settings;
+};
+
+// The JSON Schema of the manifest (docs/product.schema.json, embedded at build time).
+const nlohmann::json& manifest_schema();
+
+// Validates `j` against the schema, then reads it. Throws InputError "FILE: KEY.PATH: message".
+Manifest parse_manifest(const nlohmann::json& j, const std::string& file);
+
+}  // namespace asmplan

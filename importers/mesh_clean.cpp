@@ -1,0 +1,191 @@
+// Mesh normalisation (see mesh_clean.h): tolerance welding on a hash grid, degenerate and duplicate
+// triangle removal, and the edge-incidence checks (closed, manifold, consistently oriented) plus the
+// outward-orientation test by signed volume that the contact stage relies on.
+#include "importers/mesh_clean.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+namespace asmplan {
+namespace {
+
+// Open-addressing hash from a packed grid cell to the head of a chain of representative vertices.
+struct CellTable {
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint32_t> heads;
+  std::uint64_t mask = 0;
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+
+  explicit CellTable(std::size_t n) {
+    std::size_t cap = 16;
+    while (cap < 2 * n + 16) cap <<= 1;
+    keys.assign(cap, kEmpty);
+    heads.assign(cap, 0);
+    mask = cap - 1;
+  }
+  static std::uint64_t mix(std::uint64_t k) {
+    k ^= k >> 33; k *= 0xff51afd7ed558ccdULL; k ^= k >> 33; k *= 0xc4ceb9fe1a85ec53ULL; k ^= k >> 33;
+    return k;
+  }
+  // Slot of `k`: either holding k or empty.
+  std::size_t slot(std::uint64_t k) const {
+    std::size_t s = mix(k) & mask;
+    while (keys[s] != kEmpty && keys[s] != k) s = (s + 1) & mask;
+    return s;
+  }
+};
+
+}  // namespace
+
+MeshReport normalise_mesh(Mesh& m, double weld_tol) {
+  MeshReport r;
+  r.input_triangles = m.triangles.size();
+  const std::size_t nv = m.vertices.size();
+
+  // 1. Weld: representatives are kept in input order; a vertex joins the first representative within
+  // weld_tol found in its own grid cell or, when it lies within weld_tol of a cell face, the neighbours.
+  std::vector<std::uint32_t> remap(nv);
+  std::vector<Vec3> reps;
+  reps.reserve(nv / 4 + 16);
+  if (weld_tol > 0 && nv > 0) {
+    Aabb b = bounds(m);
+    double cell = 8 * weld_tol;
+    double extent = b.size().maxCoeff();
+    if (extent / cell > 1e6) cell = extent / 1e6;  // keep cell indices within 21 bits
+    auto idx = [&](double x, double lo) { return static_cast<std::int64_t>(std::floor((x - lo) / cell)); };
+    auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+      return (std::uint64_t(i + 1) << 42) | (std::uint64_t(j + 1) << 21) | std::uint64_t(k + 1);
+    };
+    CellTable table(nv / 2 + 16);
+    std::vector<std::uint32_t> next;  // chain of representatives in the same cell
+    next.reserve(nv / 4 + 16);
+    const double tol2 = weld_tol * weld_tol;
+    for (std::size_t v = 0; v < nv; ++v) {
+      const Vec3& p = m.vertices[v];
+      std::int64_t c[3] = {idx(p.x(), b.min.x()), idx(p.y(), b.min.y()), idx(p.z(), b.min.z())};
+      int lo[3], hi[3];
+      for (int a = 0; a < 3; ++a) {
+        double f = (p[a] - b.min[a]) / cell - double(c[a]);
+        lo[a] = (f * cell < weld_tol && c[a] > 0) ? -1 : 0;
+        hi[a] = ((1 - f) * cell < weld_tol) ? 1 : 0;
+      }
+      std::uint32_t found = UINT32_MAX;
+      for (int di = lo[0]; di <= hi[0] && found == UINT32_MAX; ++di)
+        for (int dj = lo[1]; dj <= hi[1] && found == UINT32_MAX; ++dj)
+          for (int dk = lo[2]; dk <= hi[2] && found == UINT32_MAX; ++dk) {
+            std::size_t s = table.slot(pack(c[0] + di, c[1] + dj, c[2] + dk));
+            if (table.keys[s] == CellTable::kEmpty) continue;
+            for (std::uint32_t q = table.heads[s]; q != UINT32_MAX; q = next[q])
+              if ((reps[q] - p).squaredNorm() <= tol2) { found = q; break; }
+          }
+      if (found == UINT32_MAX) {
+        found = static_cast<std::uint32_t>(reps.size());
+        reps.push_back(p);
+        std::size_t s = table.slot(pack(c[0], c[1], c[2]));
+        if (table.keys[s] == CellTable::kEmpty) {
+          table.keys[s] = pack(c[0], c[1], c[2]);
+          next.push_back(UINT32_MAX);
+        } else {
+          next.push_back(table.heads[s]);
+        }
+        table.heads[s] = found;
+      }
+      remap[v] = found;
+    }
+  } else {
+    reps = m.vertices;
+    for (std::size_t v = 0; v < nv; ++v) remap[v] = static_cast<std::uint32_t>(v);
+  }
+
+  // 2. Triangles on welded vertices; drop repeated indices and near-zero altitude (collinear) ones.
+  std::vector<std::array<std::uint32_t, 3>> tris;
+  tris.reserve(m.triangles.size());
+  for (const auto& t0 : m.triangles) {
+    std::array<std::uint32_t, 3> t = {remap[t0[0]], remap[t0[1]], remap[t0[2]]};
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) { ++r.degenerate_dropped; continue; }
+    const Vec3 &a = reps[t[0]], &bq = reps[t[1]], &c = reps[t[2]];
+    double twice_area = (bq - a).cross(c - a).norm();
+    double longest = std::max({(bq - a).norm(), (c - bq).norm(), (a - c).norm()});
+    if (!(twice_area > weld_tol * longest) || twice_area == 0) { ++r.degenerate_dropped; continue; }
+    tris.push_back(t);
+  }
+
+  // 3. Compact the vertex array to the vertices still used (stable order).
+  std::vector<std::uint32_t> used(reps.size(), UINT32_MAX);
+  std::vector<Vec3> verts;
+  verts.reserve(reps.size());
+  for (auto& t : tris)
+    for (auto& i : t) {
+      if (used[i] == UINT32_MAX) { used[i] = static_cast<std::uint32_t>(verts.size()); verts.push_back(reps[i]); }
+      i = used[i];
+    }
+
+  // 4. Duplicate triangles (same vertex set) are dropped: they make every edge non-manifold.
+  {
+    std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> keyed(tris.size());
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      auto k = tris[t];
+      std::sort(k.begin(), k.end());
+      keyed[t] = {k, static_cast<std::uint32_t>(t)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<char> drop(tris.size(), 0);
+    for (std::size_t k = 1; k < keyed.size(); ++k)
+      if (keyed[k].first == keyed[k - 1].first) drop[std::max(keyed[k].second, keyed[k - 1].second)] = 1;
+    std::size_t w = 0;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+      if (drop[t]) { ++r.duplicate_dropped; continue; }
+      tris[w++] = tris[t];
+    }
+    tris.resize(w);
+  }
+
+  // 5. Edge incidence: key = (min << 33) | (max << 1) | direction.
+  {
+    std::vector<std::uint64_t> e;
+    e.reserve(3 * tris.size());
+    for (const auto& t : tris)
+      for (int k = 0; k < 3; ++k) {
+        std::uint64_t a = t[k], bq = t[(k + 1) % 3];
+        e.push_back(a < bq ? (a << 33) | (bq << 1) : (bq << 33) | (a << 1) | 1);
+      }
+    std::sort(e.begin(), e.end());
+    for (std::size_t i = 0; i < e.size();) {
+      std::size_t j = i;
+      int fwd = 0, bwd = 0;
+      while (j < e.size() && (e[j] >> 1) == (e[i] >> 1)) { (e[j] & 1 ? bwd : fwd)++; ++j; }
+      int n = fwd + bwd;
+      if (n == 1) ++r.boundary_edges;
+      else if (n > 2) ++r.nonmanifold_edges;
+      else if (fwd != 1) ++r.misoriented_edges;
+      i = j;
+    }
+  }
+
+  m.vertices = std::move(verts);
+  m.triangles = std::move(tris);
+
+  // 6. Outward orientation: a negative signed volume means the faces point inward; flip them all.
+  if (signed_volume(m) < 0) {
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+    r.flipped = true;
+  }
+  return r;
+}
+
+std::vector<std::string> warnings_of(const MeshReport& r) {
+  std::vector<std::string> w;
+  if (r.boundary_edges) w.push_back("not closed: " + std::to_string(r.boundary_edges) + " boundary edges");
+  if (r.nonmanifold_edges)
+    w.push_back("non-manifold: " + std::to_string(r.nonmanifold_edges) + " edges shared by more than two triangles");
+  if (r.misoriented_edges)
+    w.push_back("inconsistent orientation: " + std::to_string(r.misoriented_edges) + " edges traversed twice in the same direction");
+  if (r.flipped) w.push_back("inward orientation (negative volume): all triangles flipped");
+  if (r.degenerate_dropped) w.push_back("degenerate triangles dropped: " + std::to_string(r.degenerate_dropped));
+  if (r.duplicate_dropped) w.push_back("duplicate triangles dropped: " + std::to_string(r.duplicate_dropped));
+  return w;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,40 @@
+// File readers of the import stage: assimp for mesh formats (STL, OBJ, PLY, OFF, glTF/GLB, 3MF,
+// COLLADA, ...) and OpenCASCADE's XCAF reader for STEP B-reps. Each returns the bodies of one file with
+// their placement in the file applied (node transforms, assembly instance locations).
+#pragma once
+#include "core/mesh.h"
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+// One body of a file: a mesh-bearing node (assimp) or a leaf solid instance (STEP).
+struct Body {
+  std::string name;      // from the file: node / instance name; may be empty or clash with others
+  std::string selector;  // what the manifest's "node" matches: the body name, or its path "a/b/c"
+  Mesh mesh;             // vertices placed by the file's transforms, in the file's units (see FileBodies)
+};
+
+struct FileBodies {
+  std::vector<Body> bodies;
+  std::string units;     // units the vertices are in: "mm" for STEP (converted by OCCT), else ""
+  std::string file_units;  // units declared by the file itself ("" when the format has none)
+};
+
+// Lower-case extension without the dot: "stl".
+std::string extension_of(const std::string& path);
+bool is_step_extension(const std::string& ext);
+// A format this importer reads (STEP, or any extension assimp supports).
+bool is_supported_extension(const std::string& ext);
+
+// Reads a mesh file through assimp (triangulated; points and lines dropped). `display` is the path
+// printed in messages (relative to the product directory). Throws InputError naming the file.
+FileBodies read_mesh_file(const std::string& path, const std::string& display);
+
+// Reads a STEP file through OpenCASCADE XCAF: one body per leaf solid instance, named after the
+// instance (or its product), tessellated by BRepMesh_IncrementalMesh with chord tolerance `chord_tol`
+// (mm; 0: 1.25e-4 of the file's bounding-box diagonal) and angular tolerance `angle_deg`. Millimetres.
+FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol,
+                          double angle_deg);
+
+}  // namespace asmplan
