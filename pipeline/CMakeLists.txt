@@ -1,1 +1,16 @@
+# The pipeline driver: library asmplan_pipeline (stage cache, metrics, report, run, batch) and the
+# executable `asmplan` (asmplan.cc, deliberately not *_main.cpp so that it is not named asmplan-*).
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
 asmplan_stage(pipeline)
+target_include_directories(asmplan_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(asmplan_pipeline PUBLIC ${XXHASH_LIBRARY})
+
+add_executable(asmplan asmplan.cc)
+target_link_libraries(asmplan PRIVATE asmplan_pipeline asmplan_core CLI11::CLI11)
+# Building `asmplan` builds the stages it runs.
+foreach(stage asmplan-import asmplan-contacts asmplan-plan asmplan-render)
+  if(TARGET ${stage})
+    add_dependencies(asmplan ${stage})
+  endif()
+endforeach()

@@ -1,0 +1,249 @@
+// asmplan: the driver. `asmplan run` runs the whole pipeline on a product directory (pipeline/run.h),
+// `asmplan batch` many products (pipeline/batch.h), `asmplan report` the report stage; the other
+// subcommands hand over to the stage executables next to this one. Thin: parse, validate, call, map errors.
+#include "core/error.h"
+#include "core/io.h"
+#include "pipeline/batch.h"
+#include "pipeline/process.h"
+#include "pipeline/report.h"
+#include "pipeline/run.h"
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+
+namespace fs = std::filesystem;
+using namespace asmplan;
+
+namespace {
+
+const char* kTopHelp = R"(asmplan: batch assembly planning (motion-space method of Halperin, Latombe and Wilson).
+
+Usage:
+  asmplan run PRODUCT_DIR [-o OUT] [--force | --from STAGE] [-q | -v] [-X STAGE:ARG]...
+  asmplan batch DIR... -o OUT [-j N] [--force] [-q | -v] [-X STAGE:ARG]...
+  asmplan import PRODUCT_DIR -o OUT [...]     (runs asmplan-import)
+  asmplan contacts OUT [...]                  (runs asmplan-contacts)
+  asmplan plan OUT [...]                      (runs asmplan-plan)
+  asmplan render OUT [...]                    (runs asmplan-render)
+  asmplan report OUT [-q | -v]                (writes OUT/report.html and OUT/report.json)
+  asmplan verify OUT [...]                    (runs asmplan-plan OUT --verify)
+  asmplan timings OUT                         (prints OUT/timings.json as a Markdown table)
+
+`asmplan run` reads a product directory (part files, optionally product.json) and writes into OUT
+(default ./out/<product name>): assembly.json, meshes.bin, contacts.json, plan.json, steps/*.png,
+exploded.png, assembled.png, report.html, report.json, timings.json. Stages whose inputs did not change
+are skipped. Each subcommand has --help.
+
+Exit status: 0 complete, 1 verify violations, 2 bad input, 3 infeasible plan, 64 usage, 70 internal
+error (docs/exit-codes.md).
+
+Example:
+  asmplan run samples/bolted -o out/bolted && xdg-open out/bolted/report.html
+)";
+
+int internal(const std::exception& e) {
+  std::cerr << "asmplan: internal error: " << e.what() << " (please report it with the input)" << std::endl;
+  return kExitInternal;
+}
+
+// Adds -X STAGE:ARG parsing results into a stage-argument map; throws InputError on a bad value.
+std::map<std::string, std::vector<std::string>> stage_args(const std::vector<std::string>& xs) {
+  std::map<std::string, std::vector<std::string>> m;
+  for (const auto& x : xs) {
+    auto colon = x.find(':');
+    std::string st = x.substr(0, colon);
+    if (colon == std::string::npos || stage_index(st) < 0 || st == "report")
+      throw InputError("-X " + x + ": expected STAGE:ARG with STAGE one of import, contacts, plan, render");
+    m[st].push_back(x.substr(colon + 1));
+  }
+  return m;
+}
+
+int cmd_run(int argc, char** argv) {
+  CLI::App app{"asmplan run: the whole pipeline import -> contacts -> plan -> render -> report on one product.\n\n"
+               "Reads PRODUCT_DIR (part files, optionally product.json; never written) and writes into OUT:\n"
+               "assembly.json, meshes.bin, contacts.json, plan.json, steps/step-NNN.png, exploded.png,\n"
+               "assembled.png, report.html, report.json, timings.json (wall time and peak memory per stage)\n"
+               "and .asmplan-cache.json. A stage is skipped when its inputs, its arguments and its executable\n"
+               "are unchanged and its outputs are still there. Each stage is an ordinary executable next to\n"
+               "asmplan and can be rerun alone. An infeasible product still gets its partial plan rendered and\n"
+               "a report naming the locked groups; the run then exits 3.\n\n"
+               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --from plan -X plan:--strategy=balanced\n",
+               "asmplan run"};
+  RunSettings s;
+  bool quiet = false, verbose = false;
+  std::vector<std::string> xs;
+  app.add_option("PRODUCT_DIR", s.product_dir, "product directory")->required();
+  app.add_option("-o,--out", s.out_dir, "work and output directory (default: ./out/<product name>); not inside PRODUCT_DIR");
+  app.add_flag("--force", s.force, "rerun every stage");
+  app.add_option("--from", s.from, "rerun this stage and every later one")
+      ->check(CLI::IsMember({"import", "contacts", "plan", "render", "report"}));
+  app.add_flag("-q,--quiet", quiet, "no progress, only errors (passed to the stages)");
+  app.add_flag("-v,--verbose", verbose, "more detail, stage command lines (passed to the stages)");
+  app.add_option("-X,--stage-arg", xs, "extra argument for one stage, STAGE:ARG (e.g. plan:--strategy=balanced); "
+                 "it is part of that stage's cache key")->allow_extra_args(false);
+  app.add_option("--bin", s.bin_dir, "directory of the stage executables (default: next to asmplan)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  s.verbosity = quiet ? 0 : verbose ? 2 : 1;
+  try {
+    s.stage_args = stage_args(xs);
+    RunResult r = run_pipeline(s);
+    return r.exit_code;
+  } catch (const InputError& e) {
+    std::cerr << "asmplan: " << e.what() << std::endl;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    return internal(e);
+  }
+}
+
+int cmd_batch(int argc, char** argv) {
+  CLI::App app{"asmplan batch: plans many products, one independent `asmplan run` each.\n\n"
+               "Each product DIR gets its work directory OUT/<name> (the directory's name, -2, -3... on clashes)\n"
+               "and a log OUT/<name>/run.log; at most N runs at a time. Then writes OUT/summary.csv and\n"
+               "OUT/summary.json: product, status, exit code, time, parts, steps and the DFA metrics.\n"
+               "Any job scheduler can run the `asmplan run` commands instead.\n"
+               "Exit status: 0 all complete, 3 some infeasible and none failed, else the status of the first\n"
+               "product that failed.\n\nExample:\n  asmplan batch samples/* -o out/batch -j 2\n",
+               "asmplan batch"};
+  BatchSettings s;
+  bool quiet = false, verbose = false;
+  std::vector<std::string> xs;
+  app.add_option("DIR", s.product_dirs, "product directories")->required();
+  app.add_option("-o,--out", s.out_dir, "output directory")->required();
+  app.add_option("-j,--jobs", s.jobs, "runs at a time (default 1)");
+  app.add_flag("--force", s.force, "rerun every stage of every product");
+  app.add_flag("-q,--quiet", quiet, "no progress");
+  app.add_flag("-v,--verbose", verbose, "more detail");
+  app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every run, STAGE:ARG")->allow_extra_args(false);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  s.verbosity = quiet ? 0 : verbose ? 2 : 1;
+  try {
+    stage_args(xs);   // validates
+    for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
+    return run_batch(s);
+  } catch (const InputError& e) {
+    std::cerr << "asmplan batch: " << e.what() << std::endl;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    return internal(e);
+  }
+}
+
+int cmd_report(int argc, char** argv) {
+  CLI::App app{"asmplan report: the DFA report of a work directory.\n\n"
+               "Reads OUT/assembly.json, contacts.json, plan.json and the images of the render stage; writes\n"
+               "OUT/report.json (schema: docs/report-json.md) and OUT/report.html (images linked relatively, the\n"
+               "rest inline). Runs asmplan-plan OUT --blocking to find what blocks odd-direction parts.\n\n"
+               "Example:\n  asmplan report out/bolted\n",
+               "asmplan report"};
+  ReportSettings s;
+  bool quiet = false, verbose = false;
+  app.add_option("OUT", s.out_dir, "work directory")->required()->check(CLI::ExistingDirectory);
+  app.add_flag("-q,--quiet", quiet, "no progress");
+  app.add_flag("-v,--verbose", verbose, "more detail");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  s.verbosity = quiet ? 0 : verbose ? 2 : 1;
+  try {
+    std::string status = write_report(s);
+    if (s.verbosity >= 1)
+      std::cerr << "asmplan: report: " << (fs::path(s.out_dir) / kReportHtml).string() << " (" << status << ")" << std::endl;
+    return status == "infeasible" ? kExitInfeasible : kExitOk;
+  } catch (const InputError& e) {
+    std::cerr << "asmplan report: " << e.what() << std::endl;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    return internal(e);
+  }
+}
+
+int cmd_timings(int argc, char** argv) {
+  CLI::App app{"asmplan timings: OUT/timings.json as a Markdown table (stage, ran, exit, wall, user, sys, peak memory).",
+               "asmplan timings"};
+  std::string out;
+  app.add_option("OUT", out, "work directory")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  try {
+    json j = read_json_file((fs::path(out) / "timings.json").string());
+    std::printf("| stage | ran | exit | wall (s) | user (s) | sys (s) | peak memory (MB) |\n|---|---|---|---:|---:|---:|---:|\n");
+    for (const auto& t : j.at("stages"))
+      std::printf("| %s | %s | %d | %.2f | %.2f | %.2f | %.1f |\n", t.at("stage").get<std::string>().c_str(),
+                  t.at("ran").get<bool>() ? "yes" : "skipped", t.at("exit").get<int>(), t.at("wall_s").get<double>(),
+                  t.at("user_s").get<double>(), t.at("sys_s").get<double>(), t.at("max_rss_kb").get<double>() / 1024.0);
+    std::printf("| total | | %d | %.2f | | | |\n", j.at("exit").get<int>(), j.at("wall_s").get<double>());
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "asmplan timings: " << e.what() << std::endl;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    std::cerr << "asmplan timings: " << out << "/timings.json: " << e.what() << std::endl;
+    return kExitInput;
+  }
+}
+
+// Replaces this process with a stage executable, so its exit status is ours.
+int exec_stage(const std::string& exe, std::vector<std::string> args) {
+  std::string path;
+  try {
+    path = (fs::path(self_dir()) / exe).string();
+  } catch (const std::exception& e) {
+    return internal(e);
+  }
+  args.insert(args.begin(), path);
+  std::vector<char*> a;
+  for (auto& x : args) a.push_back(x.data());
+  a.push_back(nullptr);
+  ::execv(path.c_str(), a.data());
+  std::cerr << "asmplan: cannot run " << path << ": " << std::strerror(errno) << std::endl;
+  return kExitInternal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::cout << kTopHelp;
+    return argc < 2 ? kExitUsage : 0;
+  }
+  std::string cmd = argv[1];
+  if (cmd == "--version") {
+    std::cout << "asmplan 0.1.0\n";
+    return 0;
+  }
+  std::vector<std::string> rest(argv + 2, argv + argc);
+  if (cmd == "run") return cmd_run(argc - 1, argv + 1);
+  if (cmd == "batch") return cmd_batch(argc - 1, argv + 1);
+  if (cmd == "report") return cmd_report(argc - 1, argv + 1);
+  if (cmd == "timings") return cmd_timings(argc - 1, argv + 1);
+  if (cmd == "import" || cmd == "contacts" || cmd == "plan" || cmd == "render") return exec_stage("asmplan-" + cmd, rest);
+  if (cmd == "verify") {
+    if (!rest.empty() && rest[0] != "--help" && rest[0] != "-h") rest.insert(rest.begin() + 1, "--verify");
+    else if (rest.empty()) {
+      std::cerr << "asmplan verify: expected OUT (a work directory with plan.json); see asmplan verify --help\n";
+      return kExitUsage;
+    }
+    return exec_stage("asmplan-plan", rest);
+  }
+  std::cerr << "asmplan: unknown command \"" << cmd << "\"; see asmplan --help\n";
+  return kExitUsage;
+}

@@ -1,0 +1,207 @@
+// Batches of independent `asmplan run`s and their summary (see batch.h).
+#include "pipeline/batch.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "pipeline/process.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace asmplan {
+
+std::vector<std::string> batch_names(const std::vector<std::string>& dirs) {
+  std::vector<std::string> names;
+  std::set<std::string> used;
+  for (const auto& d : dirs) {
+    fs::path p = fs::weakly_canonical(fs::absolute(d));
+    if (p.filename().empty()) p = p.parent_path();   // "dir/"
+    std::string base = p.filename().string();
+    if (base.empty()) base = "product";
+    std::string n = base;
+    for (int k = 2; used.count(n); ++k) n = base + "-" + std::to_string(k);
+    used.insert(n);
+    names.push_back(n);
+  }
+  return names;
+}
+
+namespace {
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+std::string num(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+void fill_row(BatchRow& r) {
+  std::error_code ec;
+  fs::path w(r.work_dir);
+  if (fs::is_regular_file(w / "report.json", ec)) {
+    try {
+      json j = read_json_file((w / "report.json").string());
+      if (j.value("status", "") != "failed" && j.contains("metrics")) {
+        const json& m = j["metrics"];
+        r.parts = m.value("parts", -1);
+        r.steps = m.value("operations", -1);
+        r.fasteners = m.value("fasteners", -1);
+        r.distinct_directions = m.value("distinct_directions", -1);
+        r.reorientations = m.value("reorientations", -1);
+        r.tool_changes = m.value("tool_changes", -1);
+        r.nonlinear_steps = m.value("nonlinear_steps", -1);
+        r.tree_depth = m.value("tree_depth", -1);
+        r.locked_groups = m.value("locked_groups", -1);
+        r.interferences = m.value("interferences", -1);
+        r.top_down_share = m.value("top_down_share", -1.0);
+        r.stack_assembly = m.value("stack_assembly", false) ? 1 : 0;
+      } else if (j.value("status", "") == "failed") {
+        r.failed_stage = j.value("failed_stage", "");
+        r.message = j.value("summary", "");
+      }
+    } catch (const std::exception& e) {
+      r.message = e.what();
+    }
+  }
+  if (r.exit_code == kExitOk) r.status = "complete";
+  else if (r.exit_code == kExitInfeasible) r.status = "infeasible";
+  else {
+    r.status = "failed";
+    if (r.message.empty()) r.message = "asmplan run exited " + std::to_string(r.exit_code);
+  }
+}
+
+json row_json(const BatchRow& r) {
+  auto opt = [](int v) { return v < 0 ? json(nullptr) : json(v); };
+  json m = {{"parts", opt(r.parts)}, {"steps", opt(r.steps)}, {"fasteners", opt(r.fasteners)},
+            {"distinct_directions", opt(r.distinct_directions)}, {"reorientations", opt(r.reorientations)},
+            {"top_down_share", r.top_down_share < 0 ? json(nullptr) : json(tidy(r.top_down_share))},
+            {"tool_changes", opt(r.tool_changes)}, {"nonlinear_steps", opt(r.nonlinear_steps)},
+            {"tree_depth", opt(r.tree_depth)},
+            {"stack_assembly", r.stack_assembly < 0 ? json(nullptr) : json(r.stack_assembly == 1)},
+            {"locked_groups", opt(r.locked_groups)}, {"interferences", opt(r.interferences)}};
+  json j = {{"product", r.product}, {"dir", r.dir}, {"work_dir", r.work_dir}, {"status", r.status},
+            {"exit", r.exit_code}, {"time_s", tidy(r.wall_s)}, {"parts", opt(r.parts)}, {"steps", opt(r.steps)},
+            {"metrics", m}};
+  if (!r.failed_stage.empty()) j["failed_stage"] = r.failed_stage;
+  if (!r.message.empty()) j["message"] = r.message;
+  return j;
+}
+
+}  // namespace
+
+int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
+  if (s.product_dirs.empty()) throw InputError("batch: no product directories given");
+  if (s.jobs < 1) throw InputError("batch: -j must be at least 1, got " + std::to_string(s.jobs));
+  std::error_code ec;
+  fs::create_directories(s.out_dir, ec);
+  if (ec) throw InputError(s.out_dir + ": cannot create the output directory: " + ec.message());
+  std::string exe = s.asmplan_exe.empty() ? self_exe() : s.asmplan_exe;
+  auto names = batch_names(s.product_dirs);
+  std::vector<BatchRow> rows(s.product_dirs.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    rows[k].product = names[k];
+    rows[k].dir = s.product_dirs[k];
+    rows[k].work_dir = (fs::path(s.out_dir) / names[k]).string();
+  }
+  // Run at most `jobs` children at a time; each child's own stderr goes to OUT/<name>/run.log.
+  std::map<pid_t, std::size_t> running;
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;
+  std::size_t next = 0, done = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  while (done < rows.size()) {
+    while (running.size() < static_cast<std::size_t>(s.jobs) && next < rows.size()) {
+      BatchRow& r = rows[next];
+      fs::create_directories(r.work_dir, ec);
+      std::vector<std::string> argv = {exe, "run", r.dir, "-o", r.work_dir};
+      if (s.force) argv.push_back("--force");
+      if (s.verbosity == 0) argv.push_back("-q");
+      if (s.verbosity >= 2) argv.push_back("-v");
+      argv.insert(argv.end(), s.run_args.begin(), s.run_args.end());
+      std::string log = (fs::path(r.work_dir) / "run.log").string();
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      std::cout.flush();
+      pid_t pid = ::fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
+      if (pid == 0) {
+        FILE* f = std::fopen(log.c_str(), "w");
+        if (f) { ::dup2(::fileno(f), 2); }
+        ::execv(args[0], args.data());
+        ::_exit(127);
+      }
+      running[pid] = next;
+      started[pid] = std::chrono::steady_clock::now();
+      ++next;
+    }
+    int status = 0;
+    pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("waitpid failed");
+    }
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    BatchRow& r = rows[it->second];
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+    fill_row(r);
+    running.erase(it);
+    ++done;
+    if (s.verbosity >= 1) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.2f s", r.wall_s);
+      std::cerr << "asmplan batch: [" << done << "/" << rows.size() << "] " << r.product << ": " << r.status
+                << " (exit " << r.exit_code << ", " << buf << ")"
+                << (r.status == "failed" ? ": " + r.message : std::string()) << std::endl;
+    }
+  }
+
+  std::ostringstream csv;
+  csv << "product,status,exit_code,time_s,parts,steps,fasteners,distinct_directions,reorientations,top_down_share,"
+         "tool_changes,nonlinear_steps,tree_depth,stack_assembly,locked_groups,interferences,failed_stage,work_dir\n";
+  auto opt = [](int v) { return v < 0 ? std::string() : std::to_string(v); };
+  json jrows = json::array();
+  int worst = 0;
+  bool infeasible = false;
+  for (const auto& r : rows) {
+    csv << csv_field(r.product) << "," << r.status << "," << r.exit_code << "," << num(r.wall_s) << "," << opt(r.parts)
+        << "," << opt(r.steps) << "," << opt(r.fasteners) << "," << opt(r.distinct_directions) << ","
+        << opt(r.reorientations) << "," << (r.top_down_share < 0 ? std::string() : num(r.top_down_share)) << ","
+        << opt(r.tool_changes) << "," << opt(r.nonlinear_steps) << "," << opt(r.tree_depth) << ","
+        << (r.stack_assembly < 0 ? std::string() : r.stack_assembly ? "true" : "false") << "," << opt(r.locked_groups)
+        << "," << opt(r.interferences) << "," << csv_field(r.failed_stage) << "," << csv_field(r.work_dir) << "\n";
+    jrows.push_back(row_json(r));
+    if (r.status == "failed" && worst == 0) worst = r.exit_code ? r.exit_code : kExitInternal;
+    if (r.status == "infeasible") infeasible = true;
+  }
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_file_atomic((fs::path(s.out_dir) / "summary.csv").string(), csv.str());
+  write_json_file((fs::path(s.out_dir) / "summary.json").string(),
+                  {{"format", "asmplan-batch-summary"}, {"version", 1}, {"jobs", s.jobs}, {"wall_s", tidy(wall)},
+                   {"products", jrows}});
+  if (s.verbosity >= 1)
+    std::cerr << "asmplan batch: summary: " << (fs::path(s.out_dir) / "summary.csv").string() << " and summary.json"
+              << std::endl;
+  if (rows_out) *rows_out = rows;
+  if (worst) return worst;
+  return infeasible ? kExitInfeasible : kExitOk;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,37 @@
+// `asmplan batch`: many products, one independent `asmplan run` each (work directory OUT/<name>), at most
+// N at a time, then a summary table across them: OUT/summary.csv and OUT/summary.json.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+struct BatchSettings {
+  std::vector<std::string> product_dirs;
+  std::string out_dir;
+  int jobs = 1;
+  int verbosity = 1;
+  bool force = false;
+  std::vector<std::string> run_args;   // extra arguments for every `asmplan run` (e.g. -X plan:--strategy=balanced)
+  std::string asmplan_exe;             // empty: this executable
+};
+
+struct BatchRow {
+  std::string product, dir, work_dir, status;   // status: complete | infeasible | failed
+  int exit_code = 0;
+  double wall_s = 0;
+  std::string failed_stage, message;
+  int parts = -1, steps = -1, fasteners = -1, distinct_directions = -1, reorientations = -1, tool_changes = -1,
+      nonlinear_steps = -1, tree_depth = -1, locked_groups = -1, interferences = -1;
+  double top_down_share = -1;
+  int stack_assembly = -1;
+};
+
+// Unique work-directory names for the products: the directory's name, with "-2", "-3"... on clashes.
+std::vector<std::string> batch_names(const std::vector<std::string>& dirs);
+
+// Runs the batch; returns 0 when every product planned complete, 3 when some were infeasible and none
+// failed, else the exit status of the first product (in argument order) that failed.
+int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows = nullptr);
+
+}  // namespace asmplan

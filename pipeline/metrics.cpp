@@ -1,0 +1,248 @@
+// DFA metrics and suggestions from the work files (see metrics.h). Directions are compared by angle
+// (kSameDirectionDeg); the sequence order is the plan's assembly order (paper, 2).
+#include "pipeline/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+namespace asmplan {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string s;
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? sep : "") + v[k];
+  return s;
+}
+
+std::set<std::string> fastener_names(const Assembly& a, const Plan& p) {
+  std::set<std::string> f;
+  for (const auto& part : a.parts)
+    if (part.kind == "fastener") f.insert(part.name);
+  for (const auto& d : a.fasteners) f.insert(d.part);
+  for (const auto& u : p.fasteners) f.insert(u.name);
+  return f;
+}
+
+// The tools a step uses: its own list, else the tool recorded for the fastener it places.
+std::vector<std::string> step_tools(const Step& s, const Plan& p) {
+  if (!s.tools.empty() || s.fastener.empty()) return s.tools;
+  for (const auto& u : p.fasteners)
+    if (u.name == s.fastener && !u.tool.empty()) return {u.tool};
+  return {};
+}
+
+// Index of the direction cluster of d in reps (adding a new one when none is close).
+int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
+  for (std::size_t k = 0; k < reps.size(); ++k)
+    if (same_direction(reps[k], d)) return static_cast<int>(k);
+  reps.push_back(d.normalized());
+  return static_cast<int>(reps.size()) - 1;
+}
+
+}  // namespace
+
+bool same_direction(const Vec3& a, const Vec3& b, double deg) {
+  double na = a.norm(), nb = b.norm();
+  if (na == 0 || nb == 0) return na == nb;
+  return a.dot(b) / (na * nb) >= std::cos(deg * kPi / 180.0);
+}
+
+int tree_depth(const TreeNode& n) {
+  int d = 0;
+  for (const auto& c : n.children) d = std::max(d, tree_depth(c));
+  return n.children.empty() ? 0 : d + 1;
+}
+
+std::string direction_label(const Vec3& d) {
+  static const char* names[3] = {"X", "Y", "Z"};
+  for (int k = 0; k < 3; ++k)
+    for (int s : {1, -1}) {
+      Vec3 axis = Vec3::Zero();
+      axis[k] = s;
+      if (same_direction(d, axis)) return std::string(s > 0 ? "+" : "-") + names[k];
+    }
+  Vec3 u = d.norm() > 0 ? Vec3(d.normalized()) : d;
+  return "(" + fmt("%.3g", u.x() + 0.0) + ", " + fmt("%.3g", u.y() + 0.0) + ", " + fmt("%.3g", u.z() + 0.0) + ")";
+}
+
+DfaMetrics compute_metrics(const Assembly& a, const ContactSet& c, const Plan& p) {
+  DfaMetrics m;
+  m.parts = static_cast<int>(a.parts.size());
+  m.fasteners = static_cast<int>(fastener_names(a, p).size());
+  m.fastener_ratio = m.parts ? static_cast<double>(m.fasteners) / m.parts : 0.0;
+  m.operations = static_cast<int>(p.steps.size());
+  std::vector<int> uses;
+  Vec3 down = -a.up.normalized();
+  for (std::size_t i = 0; i < p.steps.size(); ++i) {
+    const Step& s = p.steps[i];
+    int k = cluster_of(m.directions, s.insert_direction);
+    if (k >= static_cast<int>(uses.size())) uses.push_back(0);
+    ++uses[k];
+    if (i > 0 && !same_direction(s.insert_direction, p.steps[i - 1].insert_direction)) ++m.reorientations;
+    if (same_direction(s.insert_direction, down)) ++m.top_down_steps;
+    if (s.moving.size() > 1) ++m.nonlinear_steps;
+  }
+  m.distinct_directions = static_cast<int>(m.directions.size());
+  m.top_down_share = m.operations ? static_cast<double>(m.top_down_steps) / m.operations : 0.0;
+  for (std::size_t k = 0; k < uses.size(); ++k) {
+    if (m.main_direction < 0 || uses[k] > uses[m.main_direction] ||
+        (uses[k] == uses[m.main_direction] && m.directions[k].dot(down) > m.directions[m.main_direction].dot(down) + 1e-12))
+      m.main_direction = static_cast<int>(k);
+  }
+  std::string in_hand;
+  for (const auto& s : p.steps)
+    for (const auto& t : step_tools(s, p)) {
+      if (std::find(m.tools.begin(), m.tools.end(), t) == m.tools.end()) m.tools.push_back(t);
+      if (!in_hand.empty() && t != in_hand) ++m.tool_changes;
+      in_hand = t;
+    }
+  m.tree_depth = tree_depth(p.tree);
+  m.stack_assembly = p.status == "complete" && m.operations > 0 && m.distinct_directions == 1;
+  m.locked_groups = static_cast<int>(p.locked.size());
+  m.interferences = static_cast<int>(c.interferences.size());
+  return m;
+}
+
+BlockingLinks infinitesimal_blocking(const ContactSet& c, const Vec3& d) {
+  constexpr double eps = 1e-9;
+  std::set<std::pair<std::string, std::string>> links;
+  for (const auto& pair : c.pairs)
+    for (const auto& q : pair.patches) {
+      double x = q.normal.dot(d);     // n points from b into a: a may leave b along n
+      if (x < -eps) links.insert({pair.a_name, pair.b_name});
+      if (x > eps) links.insert({pair.b_name, pair.a_name});
+    }
+  return BlockingLinks(links.begin(), links.end());
+}
+
+std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet& c, const Plan& p,
+                                            const DfaMetrics& m, const std::optional<BlockingLinks>& main_blocking) {
+  std::vector<Suggestion> out;
+  std::set<std::string> fasteners = fastener_names(a, p);
+
+  // 1. Parts inserted from an odd direction, and what blocks them along the main one.
+  if (m.main_direction >= 0 && m.distinct_directions > 1) {
+    Vec3 main = m.directions[m.main_direction];
+    std::string main_label = direction_label(main);
+    BlockingLinks links = main_blocking ? *main_blocking : infinitesimal_blocking(c, -main);
+    std::string source = main_blocking ? "extended" : "infinitesimal";
+    for (const auto& s : p.steps) {
+      if (same_direction(s.insert_direction, main)) continue;
+      Suggestion g;
+      g.kind = "odd_direction";
+      g.parts = s.moving;
+      g.step = s.index;
+      g.blockers_source = source;
+      std::set<std::string> moving(s.moving.begin(), s.moving.end()), base(s.base.begin(), s.base.end()), blk;
+      for (const auto& [x, y] : links)
+        if (moving.count(x) && base.count(y)) blk.insert(y);
+      g.blockers.assign(blk.begin(), blk.end());
+      g.message = "Step " + std::to_string(s.index) + " inserts " + join(s.moving) + " along " +
+                  direction_label(s.insert_direction) + ", not the main direction " + main_label + "; ";
+      if (!blk.empty())
+        g.message += "along " + main_label + " it would hit " + join(g.blockers) + " (" + source +
+                     " check): reshaping or reordering these would let it come from " + main_label + ".";
+      else
+        g.message += "nothing already built blocks it along " + main_label + " (" + source +
+                     " check), so the order or a rule chose this direction: check precedence, tool access and "
+                     "the base part.";
+      out.push_back(std::move(g));
+    }
+  }
+
+  // 2. Fasteners that force a tool change.
+  std::string in_hand;
+  for (const auto& s : p.steps) {
+    std::vector<std::string> tools;
+    if (!s.tools.empty() || !s.fastener.empty()) {
+      tools = s.tools;
+      if (tools.empty())
+        for (const auto& u : p.fasteners)
+          if (u.name == s.fastener && !u.tool.empty()) tools = {u.tool};
+    }
+    for (const auto& t : tools) {
+      if (!in_hand.empty() && t != in_hand && !s.fastener.empty()) {
+        Suggestion g;
+        g.kind = "tool_change_fastener";
+        g.parts = {s.fastener};
+        g.step = s.index;
+        g.message = "Fastener " + s.fastener + " (step " + std::to_string(s.index) + ") needs " + t +
+                    " while the step before used " + in_hand +
+                    ": one head type and size for these fasteners would save the tool change.";
+        out.push_back(std::move(g));
+      }
+      in_hand = t;
+    }
+  }
+
+  // 3. Candidates for elimination.
+  std::map<std::string, std::set<std::string>> touches;
+  for (const auto& pr : c.pairs) {
+    touches[pr.a_name].insert(pr.b_name);
+    touches[pr.b_name].insert(pr.a_name);
+  }
+  for (const auto& i : c.interferences) {
+    touches[i.a_name].insert(i.b_name);
+    touches[i.b_name].insert(i.a_name);
+  }
+  if (a.parts.size() > 2)
+    for (const auto& part : a.parts) {
+      const auto& nb = touches[part.name];
+      if (fasteners.count(part.name) || part.name == a.rules.base_part || nb.size() != 1) continue;
+      Suggestion g;
+      g.kind = "eliminate_part";
+      g.parts = {part.name};
+      g.message = part.name + " touches only " + *nb.begin() + " and is not a fastener: unless it must move "
+                  "relative to it, be of another material or come apart for service, it could be made one "
+                  "piece with " + *nb.begin() + ".";
+      out.push_back(std::move(g));
+    }
+
+  // 4. The contacts that lock each group.
+  for (const auto& l : p.locked) {
+    Suggestion g;
+    g.kind = "locked_group";
+    g.parts = l.parts;
+    std::set<std::string> in(l.parts.begin(), l.parts.end());
+    for (const auto& pr : c.pairs) {
+      if (!in.count(pr.a_name) || !in.count(pr.b_name)) continue;
+      for (const auto& q : pr.patches)
+        g.contacts.push_back(pr.a_name + "-" + pr.b_name + ": " + q.type + " contact, normal " +
+                             direction_label(q.normal));
+    }
+    for (const auto& i : c.interferences)
+      if (in.count(i.a_name) && in.count(i.b_name))
+        g.contacts.push_back(i.a_name + "-" + i.b_name + ": interference, depth " + fmt("%.4g", i.depth) + " mm");
+    g.message = "Parts " + join(l.parts) + " cannot be taken apart" + (l.reason.empty() ? "" : ": " + l.reason) +
+                ". " + std::to_string(g.contacts.size()) +
+                " contacts hold them together; changing one of them (a split part, a chamfer, another "
+                "insertion path) unlocks the group.";
+    out.push_back(std::move(g));
+  }
+
+  // 5. Interferences.
+  for (const auto& i : c.interferences) {
+    Suggestion g;
+    g.kind = "interference";
+    g.parts = {i.a_name, i.b_name};
+    g.message = i.a_name + " and " + i.b_name + " interpenetrate by " + fmt("%.4g", i.depth) + " mm near (" +
+                fmt("%.6g", i.at.x()) + ", " + fmt("%.6g", i.at.y()) + ", " + fmt("%.6g", i.at.z()) +
+                "): fix the model or its placement; the planner treats them as " +
+                (c.interference_policy == "join" ? "joined" : c.interference_policy) + ".";
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,76 @@
+// Design-for-assembly (DFA) metrics of a plan and the suggestions derived from them, in the spirit of
+// Boothroyd-Dewhurst and of Archimedes' reports; the paper (section 1) names DFA feedback as assembly
+// planning's most valuable application. Pure functions of assembly.json, contacts.json and plan.json.
+#pragma once
+#include "core/assembly.h"
+#include "core/contact_set.h"
+#include "core/plan.h"
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+// Two directions count as the same when they are within this angle (degrees): plan directions come from
+// arrangement vertices and may sit a hair off the axes.
+constexpr double kSameDirectionDeg = 5.0;
+
+struct DfaMetrics {
+  int parts = 0;
+  int fasteners = 0;                 // declared (assembly.json) or detected (plan.json) fasteners
+  double fastener_ratio = 0;         // fasteners / parts
+  int operations = 0;                // plan steps
+  int distinct_directions = 0;       // clusters of insertion directions (kSameDirectionDeg)
+  std::vector<Vec3> directions;      // one representative per cluster, in order of first use
+  int reorientations = 0;            // consecutive steps whose directions differ
+  double top_down_share = 0;         // share of steps inserted along -up (0 when there are no steps)
+  int top_down_steps = 0;
+  std::vector<std::string> tools;    // distinct tools, in order of first use
+  int tool_changes = 0;              // changes of the tool in hand along the sequence
+  int nonlinear_steps = 0;           // steps whose moving side has more than one part
+  int tree_depth = 0;                // longest root-to-leaf path of the assembly tree, in operations
+  bool stack_assembly = false;       // complete plan with every step along one direction
+  int locked_groups = 0;
+  int interferences = 0;
+  int main_direction = -1;           // index into `directions` of the most used one; -1 without steps
+};
+
+// A finding an engineer can act on. `kind` is one of "odd_direction", "tool_change_fastener",
+// "eliminate_part", "locked_group", "interference".
+struct Suggestion {
+  std::string kind;
+  std::vector<std::string> parts;    // the parts it is about
+  int step = 0;                      // plan step concerned, 0 if none
+  std::string message;               // one sentence, plain text
+  std::vector<std::string> blockers; // odd_direction: what blocks it along the main direction
+  std::string blockers_source;       // "extended" (asmplan-plan --blocking) | "infinitesimal" (contacts)
+  std::vector<std::string> contacts; // locked_group: "A-B: face n=(x,y,z)" for each contact inside the group
+};
+
+// Blocking relation along one direction, as `asmplan-plan OUT --blocking` prints it: (A, B) means that
+// translating A alone along the direction hits B.
+using BlockingLinks = std::vector<std::pair<std::string, std::string>>;
+
+bool same_direction(const Vec3& a, const Vec3& b, double deg = kSameDirectionDeg);
+int tree_depth(const TreeNode& n);
+// "-Z", "+X" for directions within kSameDirectionDeg of an axis, else "(0.707, 0, -0.707)".
+std::string direction_label(const Vec3& d);
+
+DfaMetrics compute_metrics(const Assembly& a, const ContactSet& c, const Plan& p);
+
+// The infinitesimal blocking relation along `d` from the contacts: (A, B) when a contact normal n of the
+// pair has n . d < -eps (B blocks A from moving along d; paper, 4.3).
+BlockingLinks infinitesimal_blocking(const ContactSet& c, const Vec3& d);
+
+// Suggestions. `main_blocking` is the blocking relation along the removal direction of the main insertion
+// direction (-directions[main_direction]); when absent, the infinitesimal relation is used and said so.
+// Elimination rule (Boothroyd's minimum-part test, restricted to what the data shows): a part that is not
+// a fastener, not the base part, touches exactly one other part (contacts or interferences), in a product
+// of more than two parts; the manifest carries no motion or material data, so the test assumes the part
+// needs no motion relative to its neighbour and could be made of the same material.
+std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet& c, const Plan& p,
+                                            const DfaMetrics& m, const std::optional<BlockingLinks>& main_blocking);
+
+}  // namespace asmplan

@@ -1,0 +1,127 @@
+// Child processes for the driver (see process.h).
+#include "pipeline/process.h"
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <poll.h>
+#include <stdexcept>
+#include <sys/resource.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace asmplan {
+
+std::string self_exe() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot read /proc/self/exe: " + ec.message());
+  return p.string();
+}
+
+std::string self_dir() { return std::filesystem::path(self_exe()).parent_path().string(); }
+
+std::string shell_quote(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const auto& a : argv) {
+    if (!s.empty()) s += ' ';
+    bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_./=,:+@%") == std::string::npos;
+    if (plain) { s += a; continue; }
+    s += '\'';
+    for (char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    s += '\'';
+  }
+  return s;
+}
+
+ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt) {
+  ChildResult r;
+  int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1}, exec_pipe[2] = {-1, -1};
+  if (opt.capture_stdout && ::pipe(out_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (opt.tee_stderr && ::pipe(err_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(exec_pipe, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    if (opt.capture_stdout) { ::dup2(out_pipe[1], 1); ::close(out_pipe[0]); ::close(out_pipe[1]); }
+    if (opt.tee_stderr) { ::dup2(err_pipe[1], 2); ::close(err_pipe[0]); ::close(err_pipe[1]); }
+    ::close(exec_pipe[0]);
+    ::execv(args[0], args.data());
+    int e = errno;
+    (void)!::write(exec_pipe[1], &e, sizeof e);
+    ::_exit(127);
+  }
+  ::close(exec_pipe[1]);
+  if (opt.capture_stdout) ::close(out_pipe[1]);
+  if (opt.tee_stderr) ::close(err_pipe[1]);
+
+  std::string err_partial;
+  auto keep = [&](const std::string& line) {
+    r.last_err_lines.push_back(line);
+    if (r.last_err_lines.size() > opt.keep_lines) r.last_err_lines.erase(r.last_err_lines.begin());
+  };
+  std::vector<pollfd> fds;
+  if (opt.capture_stdout) fds.push_back({out_pipe[0], POLLIN, 0});
+  if (opt.tee_stderr) fds.push_back({err_pipe[0], POLLIN, 0});
+  char buf[65536];
+  while (!fds.empty()) {
+    if (::poll(fds.data(), fds.size(), -1) < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    for (std::size_t k = 0; k < fds.size();) {
+      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) { ++k; continue; }
+      ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) { ++k; continue; }
+      if (n <= 0) { ::close(fds[k].fd); fds.erase(fds.begin() + k); continue; }
+      if (opt.capture_stdout && fds[k].fd == out_pipe[0]) {
+        r.out.append(buf, n);
+      } else {
+        if (!opt.silence_stderr) (void)!::write(2, buf, n);
+        err_partial.append(buf, n);
+        std::size_t nl;
+        while ((nl = err_partial.find('\n')) != std::string::npos) {
+          keep(err_partial.substr(0, nl));
+          err_partial.erase(0, nl + 1);
+        }
+      }
+      ++k;
+    }
+  }
+  if (!err_partial.empty()) keep(err_partial);
+
+  int e = 0;
+  ssize_t got;
+  do got = ::read(exec_pipe[0], &e, sizeof e); while (got < 0 && errno == EINTR);
+  ::close(exec_pipe[0]);
+  int status = 0;
+  rusage ru{};
+  while (::wait4(pid, &status, 0, &ru) < 0) {
+    if (errno != EINTR) throw std::runtime_error(std::string("wait4: ") + std::strerror(errno));
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.user_s = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec;
+  r.sys_s = ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
+  r.max_rss_kb = ru.ru_maxrss;
+  if (got == sizeof e) {
+    r.launched = false;
+    r.exit_code = 127;
+    r.last_err_lines = {"cannot execute " + argv[0] + ": " + std::strerror(e)};
+  } else if (WIFEXITED(status)) {
+    r.exit_code = WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    r.signal = WTERMSIG(status);
+    r.exit_code = 128 + r.signal;
+  }
+  return r;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,37 @@
+// Running the stage executables as child processes: fork/exec, wall time and the child's resource use
+// (wait4 rusage: user and system time, peak resident memory), optional capture of stdout and a tee of
+// stderr that keeps its last lines for the report.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+struct ChildResult {
+  int exit_code = 0;          // the child's exit status; 128 + signal when it was killed by a signal
+  int signal = 0;             // the signal that killed it, 0 if it exited
+  bool launched = true;       // false when exec failed (exit_code is then 127)
+  double wall_s = 0, user_s = 0, sys_s = 0;
+  long max_rss_kb = 0;        // ru_maxrss of the child
+  std::string out;            // stdout, when captured
+  std::vector<std::string> last_err_lines;   // the last lines the child wrote to stderr, when teed
+};
+
+struct ChildOptions {
+  bool capture_stdout = false;   // else inherited
+  bool tee_stderr = false;       // copy the child's stderr to ours, keeping the last lines
+  bool silence_stderr = false;   // with tee_stderr: keep the lines but do not copy them
+  std::size_t keep_lines = 20;
+};
+
+// argv[0] is the path of the executable (no PATH search).
+ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt = {});
+
+// Directory holding the running executable (/proc/self/exe), where the stage executables live.
+std::string self_dir();
+std::string self_exe();
+
+// Renders argv as a shell would need it quoted (for messages and -v output).
+std::string shell_quote(const std::vector<std::string>& argv);
+
+}  // namespace asmplan

@@ -1,0 +1,407 @@
+// The DFA report (see report.h): report.json for scripts and report.html for people, built from the work
+// files of OUT and the metrics of pipeline/metrics.h. Both are written atomically, JSON first.
+#include "pipeline/report.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "pipeline/metrics.h"
+#include "pipeline/process.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace asmplan {
+
+namespace {
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+std::string step_image(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "steps/step-%03d.png", index);
+  return buf;
+}
+
+json dir_json(const Vec3& d) { return {{"vector", to_json(d)}, {"label", direction_label(d)}}; }
+
+// The extended blocking relation along d from `asmplan-plan OUT --blocking=X,Y,Z`.
+std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Vec3& d, std::string& why) {
+  std::string exe = (fs::path(s.bin_dir.empty() ? self_dir() : s.bin_dir) / "asmplan-plan").string();
+  std::error_code ec;
+  if (!fs::is_regular_file(exe, ec)) {
+    why = exe + " is missing";
+    return std::nullopt;
+  }
+  char arg[128];
+  std::snprintf(arg, sizeof arg, "--blocking=%.17g,%.17g,%.17g", d.x() + 0.0, d.y() + 0.0, d.z() + 0.0);
+  ChildOptions co;
+  co.capture_stdout = true;
+  co.tee_stderr = true;
+  co.silence_stderr = s.verbosity < 2;
+  ChildResult r = run_child({exe, s.out_dir, arg, "-q"}, co);
+  if (r.exit_code != 0) {
+    why = "asmplan-plan " + std::string(arg) + " exited " + std::to_string(r.exit_code) +
+          (r.last_err_lines.empty() ? "" : ": " + r.last_err_lines.back());
+    return std::nullopt;
+  }
+  try {
+    json j = json::parse(r.out);
+    BlockingLinks links;
+    for (const auto& l : j.at("links")) links.emplace_back(l.at("source").get<std::string>(), l.at("target").get<std::string>());
+    return links;
+  } catch (const std::exception& e) {
+    why = "asmplan-plan " + std::string(arg) + " printed no blocking graph: " + e.what();
+    return std::nullopt;
+  }
+}
+
+json warning(const std::string& source, const std::string& part, const std::string& message) {
+  json w = {{"source", source}, {"message", message}};
+  if (!part.empty()) w["part"] = part;
+  return w;
+}
+
+}  // namespace
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&#39;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+json build_report(const ReportSettings& s) {
+  fs::path out(s.out_dir);
+  std::string af = (out / kAssemblyFile).string(), cf = (out / kContactsFile).string(), pf = (out / kPlanFile).string();
+  Assembly a = assembly_from_json(read_json_file(af), af);
+  ContactSet c = contacts_from_json(read_json_file(cf), cf, a);
+  Plan p = plan_from_json(read_json_file(pf), pf);
+
+  json warnings = json::array();
+  for (const auto& part : a.parts)
+    for (const auto& w : part.warnings) warnings.push_back(warning("import", part.name, w));
+  for (const auto& w : p.warnings) warnings.push_back(warning("plan", "", w));
+
+  std::set<std::string> names;
+  for (const auto& part : a.parts) names.insert(part.name);
+  std::error_code ec;
+  json steps = json::array();
+  for (const auto& st : p.steps) {
+    for (const auto* side : {&st.moving, &st.base})
+      for (const auto& n : *side)
+        if (!names.count(n))
+          throw InputError(pf + ": step " + std::to_string(st.index) + " names part \"" + n + "\", which is not in " + af);
+    std::string img = step_image(st.index);
+    json js = {{"index", st.index},       {"moving", st.moving},   {"base", st.base},
+               {"insert_direction", to_json(st.insert_direction)}, {"direction", direction_label(st.insert_direction)},
+               {"motion", st.motion},     {"tools", st.tools},     {"fastener", st.fastener}};
+    if (fs::is_regular_file(out / img, ec)) js["image"] = img;
+    else {
+      js["image"] = nullptr;
+      warnings.push_back(warning("render", "", "step " + std::to_string(st.index) + " has no image " + img));
+    }
+    steps.push_back(js);
+  }
+
+  DfaMetrics m = compute_metrics(a, c, p);
+  std::optional<BlockingLinks> blocking;
+  if (m.main_direction >= 0 && m.distinct_directions > 1) {
+    std::string why;
+    blocking = extended_blocking(s, -m.directions[m.main_direction], why);
+    if (!blocking)
+      warnings.push_back(warning("report", "", "extended blocking along the main removal direction unavailable (" + why +
+                                                   "); odd-direction blockers come from the contacts (infinitesimal)"));
+  }
+  std::vector<Suggestion> sug = compute_suggestions(a, c, p, m, blocking);
+
+  json dirs = json::array();
+  for (const auto& d : m.directions) dirs.push_back(dir_json(d));
+  json metrics = {{"parts", m.parts},
+                  {"fasteners", m.fasteners},
+                  {"fastener_ratio", tidy(m.fastener_ratio)},
+                  {"operations", m.operations},
+                  {"distinct_directions", m.distinct_directions},
+                  {"directions", dirs},
+                  {"main_direction", m.main_direction >= 0 ? dir_json(m.directions[m.main_direction]) : json(nullptr)},
+                  {"reorientations", m.reorientations},
+                  {"top_down_steps", m.top_down_steps},
+                  {"top_down_share", tidy(m.top_down_share)},
+                  {"tools", m.tools},
+                  {"tool_changes", m.tool_changes},
+                  {"nonlinear_steps", m.nonlinear_steps},
+                  {"tree_depth", m.tree_depth},
+                  {"stack_assembly", m.stack_assembly},
+                  {"locked_groups", m.locked_groups},
+                  {"interferences", m.interferences}};
+  json suggestions = json::array();
+  for (const auto& g : sug) {
+    json j = {{"kind", g.kind}, {"parts", g.parts}, {"message", g.message}};
+    if (g.step) j["step"] = g.step;
+    if (g.kind == "odd_direction") {
+      j["blockers"] = g.blockers;
+      j["blockers_source"] = g.blockers_source;
+    }
+    if (g.kind == "locked_group") j["contacts"] = g.contacts;
+    suggestions.push_back(j);
+  }
+  json locked = json::array();
+  for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
+  json inter = json::array();
+  for (const auto& i : c.interferences)
+    inter.push_back({{"a", i.a_name}, {"b", i.b_name}, {"depth", tidy(i.depth)}, {"at", to_json(i.at)}});
+  json fasteners = json::array();
+  for (const auto& f : p.fasteners)
+    fasteners.push_back({{"name", f.name}, {"fastens", f.fastens}, {"found_by", f.found_by}, {"tool", f.tool}, {"why", f.why}});
+  std::size_t tris = 0;
+  for (const auto& part : a.parts) tris += part.triangles;
+  json parts = json::array();
+  std::set<std::string> fset;
+  for (const auto& f : a.fasteners) fset.insert(f.part);
+  for (const auto& f : p.fasteners) fset.insert(f.name);
+  for (const auto& part : a.parts)
+    parts.push_back({{"name", part.name}, {"source", part.source},
+                     {"kind", fset.count(part.name) ? std::string("fastener") : part.kind},
+                     {"triangles", part.triangles}, {"volume", tidy(part.volume)}});
+  json images = json::object();
+  for (const char* n : {"exploded", "assembled"}) {
+    std::string f = std::string(n) + ".png";
+    if (fs::is_regular_file(out / f, ec)) images[n] = f;
+    else {
+      images[n] = nullptr;
+      warnings.push_back(warning("render", "", "no " + f));
+    }
+  }
+
+  std::string summary = a.name + ": " + std::to_string(m.parts) + " parts (" + std::to_string(m.fasteners) +
+                        " fasteners), " + std::to_string(m.operations) + " operations from " +
+                        std::to_string(m.distinct_directions) + (m.distinct_directions == 1 ? " direction" : " directions");
+  if (p.status == "infeasible") {
+    summary += "; the plan is INFEASIBLE: " + std::to_string(p.locked.size()) +
+               (p.locked.size() == 1 ? " group" : " groups") + " of parts cannot be taken apart";
+  } else {
+    summary += "; the plan is complete";
+    if (m.stack_assembly) summary += " (a stack assembly)";
+  }
+  summary += ".";
+
+  return {{"format", "asmplan-report"},
+          {"version", 1},
+          {"status", p.status},
+          {"summary", summary},
+          {"product", {{"name", a.name}, {"units", a.units}, {"up", to_json(a.up)}, {"tolerance", tidy(a.tolerance)},
+                       {"parts", a.parts.size()}, {"triangles", tris},
+                       {"box", {{"min", to_json(a.box().min)}, {"max", to_json(a.box().max)}}}}},
+          {"plan", {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()},
+                    {"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}},
+          {"parts", parts},
+          {"steps", steps},
+          {"tree", to_json(p)["tree"]},
+          {"metrics", metrics},
+          {"suggestions", suggestions},
+          {"locked", locked},
+          {"interferences", inter},
+          {"fasteners", fasteners},
+          {"warnings", warnings},
+          {"images", images}};
+}
+
+namespace {
+
+std::string names_html(const json& list) {
+  std::string s;
+  for (const auto& n : list) s += (s.empty() ? "" : ", ") + html_escape(n.get<std::string>());
+  return s.empty() ? "&mdash;" : s;
+}
+
+void tree_html(std::ostringstream& h, const json& node) {
+  h << "<li>";
+  if (node.contains("children")) {
+    h << "<span class=op>step " << node.value("step", 0) << "</span> ";
+    if (node.contains("label")) h << "<b>" << html_escape(node["label"].get<std::string>()) << "</b> ";
+    h << "<span class=muted>(" << node["parts"].size() << " parts)</span><ul>";
+    for (const auto& c : node["children"]) tree_html(h, c);
+    h << "</ul>";
+  } else {
+    h << names_html(node["parts"]);
+  }
+  h << "</li>";
+}
+
+const char* kStyle = R"(body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;padding:0 1em;color:#222}
+h1{margin-bottom:.2em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left;vertical-align:top}
+th{background:#f3f3f3}.status{display:inline-block;padding:.2em .7em;border-radius:4px;font-weight:bold;color:#fff}
+.complete{background:#2a7a2a}.infeasible{background:#b36b00}.failed{background:#b00020}
+.muted{color:#777}.op{font-family:monospace}img.step{max-width:420px;border:1px solid #ddd}
+img.big{max-width:100%;border:1px solid #ddd}ul.tree,ul.tree ul{list-style:none;padding-left:1.2em;border-left:1px dotted #aaa}
+li.sug{margin:.4em 0}code{background:#f6f6f6;padding:0 .2em})";
+
+}  // namespace
+
+std::string report_html(const json& r) {
+  std::ostringstream h;
+  const std::string status = r.value("status", "failed");
+  const std::string name = r.contains("product") ? r["product"].value("name", "") : "";
+  h << "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>asmplan report: " << html_escape(name)
+    << "</title><style>" << kStyle << "</style></head><body>\n";
+  h << "<h1>" << html_escape(name) << "</h1>\n<p><span class='status " << html_escape(status) << "'>"
+    << html_escape(status) << "</span> " << html_escape(r.value("summary", "")) << "</p>\n";
+  if (status == "failed") {
+    h << "<h2>Run failed</h2><p>Stage <b>" << html_escape(r.value("failed_stage", "")) << "</b> exited with status "
+      << r.value("exit", 0) << ". This directory holds no valid report for the product.</p><pre>";
+    for (const auto& l : r.value("stage_messages", json::array())) h << html_escape(l.get<std::string>()) << "\n";
+    h << "</pre></body></html>\n";
+    return h.str();
+  }
+  const json& pr = r["product"];
+  const json& m = r["metrics"];
+  h << "<h2>Summary</h2><table>"
+    << "<tr><th>parts</th><td>" << pr["parts"] << "</td></tr>"
+    << "<tr><th>triangles</th><td>" << pr["triangles"] << "</td></tr>"
+    << "<tr><th>units</th><td>" << html_escape(pr["units"].get<std::string>()) << " (model in mm)</td></tr>"
+    << "<tr><th>contact tolerance</th><td>" << pr["tolerance"] << " mm</td></tr>"
+    << "<tr><th>plan</th><td>" << html_escape(r["plan"]["status"].get<std::string>()) << ", "
+    << html_escape(r["plan"]["strategy"].get<std::string>()) << " strategy, " << r["plan"]["steps"] << " steps</td></tr>"
+    << "</table>\n";
+
+  if (!r["locked"].empty()) {
+    h << "<h2>Locked groups</h2><table><tr><th>parts</th><th>why</th></tr>";
+    for (const auto& l : r["locked"])
+      h << "<tr><td>" << names_html(l["parts"]) << "</td><td>" << html_escape(l["reason"].get<std::string>()) << "</td></tr>";
+    h << "</table>\n";
+  }
+
+  h << "<h2>Metrics</h2><table>";
+  auto row = [&](const char* label, const std::string& value) { h << "<tr><th>" << label << "</th><td>" << value << "</td></tr>"; };
+  row("parts", m["parts"].dump());
+  row("fasteners", m["fasteners"].dump() + " (ratio " + fmt("%.2f", m["fastener_ratio"].get<double>()) + ")");
+  row("operations", m["operations"].dump());
+  std::string dl;
+  for (const auto& d : m["directions"]) dl += (dl.empty() ? "" : ", ") + html_escape(d["label"].get<std::string>());
+  row("distinct insertion directions", m["distinct_directions"].dump() + (dl.empty() ? "" : ": " + dl));
+  row("main direction", m["main_direction"].is_null() ? "&mdash;" : html_escape(m["main_direction"]["label"].get<std::string>()));
+  row("reorientations", m["reorientations"].dump());
+  row("top-down insertions", m["top_down_steps"].dump() + " (" + fmt("%.0f%%", 100 * m["top_down_share"].get<double>()) + ")");
+  row("tools", m["tools"].empty() ? "none" : names_html(m["tools"]));
+  row("tool changes", m["tool_changes"].dump());
+  row("non-linear steps (subassemblies)", m["nonlinear_steps"].dump());
+  row("tree depth", m["tree_depth"].dump());
+  row("stack assembly", m["stack_assembly"].get<bool>() ? "yes" : "no");
+  row("locked groups", m["locked_groups"].dump());
+  row("interferences", m["interferences"].dump());
+  h << "</table>\n";
+
+  h << "<h2>Suggestions</h2>";
+  if (r["suggestions"].empty()) h << "<p class=muted>None: nothing in the data calls for a design change.</p>";
+  else {
+    h << "<ul>";
+    for (const auto& g : r["suggestions"]) {
+      h << "<li class=sug><code>" << html_escape(g["kind"].get<std::string>()) << "</code> "
+        << html_escape(g["message"].get<std::string>());
+      if (g.contains("contacts") && !g["contacts"].empty()) {
+        h << "<ul>";
+        for (const auto& ct : g["contacts"]) h << "<li>" << html_escape(ct.get<std::string>()) << "</li>";
+        h << "</ul>";
+      }
+      h << "</li>";
+    }
+    h << "</ul>\n";
+  }
+
+  h << "<h2>Steps</h2><table><tr><th>step</th><th>image</th><th>parts added</th><th>onto</th><th>direction</th>"
+       "<th>tools</th><th>fastener</th></tr>";
+  for (const auto& st : r["steps"]) {
+    h << "<tr><td>" << st["index"] << "</td><td>";
+    if (st["image"].is_string())
+      h << "<a href='" << html_escape(st["image"].get<std::string>()) << "'><img class=step loading=lazy src='"
+        << html_escape(st["image"].get<std::string>()) << "' alt='step " << st["index"] << "'></a>";
+    else h << "<span class=muted>no image</span>";
+    h << "</td><td>" << names_html(st["moving"]) << "</td><td>" << names_html(st["base"]) << "</td><td>"
+      << html_escape(st["direction"].get<std::string>()) << "</td><td>" << names_html(st["tools"]) << "</td><td>"
+      << (st["fastener"].get<std::string>().empty() ? "&mdash;" : html_escape(st["fastener"].get<std::string>()))
+      << "</td></tr>\n";
+  }
+  h << "</table>\n";
+
+  h << "<h2>Assembly tree</h2><ul class=tree>";
+  tree_html(h, r["tree"]);
+  h << "</ul>\n";
+
+  h << "<h2>Exploded view</h2>";
+  for (const char* n : {"exploded", "assembled"}) {
+    if (r["images"][n].is_string())
+      h << "<p><img class=big src='" << html_escape(r["images"][n].get<std::string>()) << "' alt='" << n << " view'></p>";
+    else h << "<p class=muted>no " << n << " image</p>";
+  }
+
+  if (!r["interferences"].empty()) {
+    h << "<h2>Interferences</h2><table><tr><th>parts</th><th>depth (mm)</th><th>near</th></tr>";
+    for (const auto& i : r["interferences"])
+      h << "<tr><td>" << html_escape(i["a"].get<std::string>()) << ", " << html_escape(i["b"].get<std::string>())
+        << "</td><td>" << i["depth"] << "</td><td>" << i["at"].dump() << "</td></tr>";
+    h << "</table>\n";
+  }
+
+  h << "<h2>Warnings</h2>";
+  if (r["warnings"].empty()) h << "<p class=muted>None.</p>";
+  else {
+    h << "<ul>";
+    for (const auto& w : r["warnings"])
+      h << "<li><code>" << html_escape(w["source"].get<std::string>()) << "</code> "
+        << (w.contains("part") ? "<b>" + html_escape(w["part"].get<std::string>()) + "</b>: " : "")
+        << html_escape(w["message"].get<std::string>()) << "</li>";
+    h << "</ul>\n";
+  }
+
+  h << "<h2>Parts</h2><table><tr><th>name</th><th>kind</th><th>source</th><th>triangles</th></tr>";
+  for (const auto& p : r["parts"])
+    h << "<tr><td>" << html_escape(p["name"].get<std::string>()) << "</td><td>" << html_escape(p["kind"].get<std::string>())
+      << "</td><td>" << html_escape(p["source"].get<std::string>()) << "</td><td>" << p["triangles"] << "</td></tr>";
+  h << "</table>\n<p class=muted>Written by asmplan. Data: <a href='report.json'>report.json</a>, "
+       "<a href='timings.json'>timings.json</a>.</p>\n</body></html>\n";
+  return h.str();
+}
+
+std::string write_report(const ReportSettings& s) {
+  json r = build_report(s);
+  std::string html = report_html(r);
+  fs::path out(s.out_dir);
+  write_json_file((out / kReportJson).string(), r);
+  write_file_atomic((out / kReportHtml).string(), html);
+  return r["status"].get<std::string>();
+}
+
+void write_failure_report(const std::string& out_dir, const std::string& product, const std::string& stage,
+                          int exit_code, const std::string& message, const std::vector<std::string>& stage_lines) {
+  json r = {{"format", "asmplan-report"},
+            {"version", 1},
+            {"status", "failed"},
+            {"failed_stage", stage},
+            {"exit", exit_code},
+            {"summary", product + ": the run FAILED at stage " + stage + " (exit status " + std::to_string(exit_code) +
+                            "): " + message},
+            {"product", {{"name", product}}},
+            {"stage_messages", stage_lines}};
+  fs::path out(out_dir);
+  write_json_file((out / kReportJson).string(), r);
+  write_file_atomic((out / kReportHtml).string(), report_html(r));
+}
+
+}  // namespace asmplan

@@ -1,0 +1,326 @@
+// The pipeline driver behind `asmplan run` (see run.h): validates the directories, runs each stage as a
+// child process or skips it when its cache key and outputs are unchanged, and records timings.
+#include "pipeline/run.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "pipeline/cache.h"
+#include "pipeline/process.h"
+#include "pipeline/report.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+
+namespace fs = std::filesystem;
+
+namespace asmplan {
+
+namespace {
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+std::string fmt_mb(long kb) { return fmt("%.1f MB", kb / 1024.0); }
+
+// Files a product directory may consist of without a manifest: the formats the importer reads (assimp
+// 5.2 and OpenCASCADE's STEP). Only used to tell "not a product" early; the importer has the last word.
+const std::set<std::string>& part_extensions() {
+  static const std::set<std::string> e = {
+      "stl", "obj", "ply", "off", "gltf", "glb", "3mf", "dae", "fbx", "3ds", "x3d", "x3db", "wrl", "amf",
+      "ase", "lwo", "lws", "ms3d", "x", "ac", "ifc", "step", "stp", "iges", "igs", "brep", "blend", "dxf",
+      "md2", "md3", "md5mesh", "nff", "raw", "smd", "ter", "xgl", "zgl", "cob", "csm", "b3d", "q3d", "q3s",
+      "irr", "irrmesh", "ogex", "3d", "hmp", "mdl", "ndo", "pk3", "mesh.xml", "sib", "m3d"};
+  return e;
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+struct Stage {
+  std::string name;
+  std::string exe;                         // sibling executable; empty: in-process (report)
+  std::vector<std::string> inputs;         // work files the stage reads (relative to OUT)
+  std::vector<std::string> outputs;        // fixed outputs (relative to OUT)
+  std::set<int> ok_codes{kExitOk};
+};
+
+std::vector<Stage> stages() {
+  return {
+      {"import", "asmplan-import", {}, {kAssemblyFile, kMeshStoreFile}, {kExitOk}},
+      {"contacts", "asmplan-contacts", {kAssemblyFile, kMeshStoreFile}, {kContactsFile}, {kExitOk}},
+      {"plan", "asmplan-plan", {kAssemblyFile, kMeshStoreFile, kContactsFile}, {kPlanFile}, {kExitOk, kExitInfeasible}},
+      {"render", "asmplan-render", {kAssemblyFile, kMeshStoreFile, kPlanFile}, {"exploded.png", "assembled.png"}, {kExitOk}},
+      {"report", "", {kAssemblyFile, kContactsFile, kPlanFile}, {kReportJson, kReportHtml}, {kExitOk}},
+  };
+}
+
+// Everything the render stage wrote: the fixed images and every file in steps/.
+std::vector<std::string> render_outputs(const std::string& out) {
+  std::vector<std::string> v = {"exploded.png", "assembled.png"};
+  std::error_code ec;
+  fs::path steps = fs::path(out) / "steps";
+  std::vector<std::string> files;
+  if (fs::is_directory(steps, ec))
+    for (const auto& e : fs::directory_iterator(steps, ec))
+      if (e.is_regular_file(ec)) files.push_back("steps/" + e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  v.insert(v.end(), files.begin(), files.end());
+  return v;
+}
+
+bool is_inside(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin(), o = outer.begin();
+  for (; o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;   // trailing slash
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+json timings_json(const RunResult& r, const std::string& product) {
+  json st = json::array();
+  for (const auto& t : r.timings)
+    st.push_back({{"stage", t.stage},
+                  {"ran", t.ran},
+                  {"exit", t.exit_code},
+                  {"wall_s", tidy(t.wall_s)},
+                  {"user_s", tidy(t.user_s)},
+                  {"sys_s", tidy(t.sys_s)},
+                  {"max_rss_kb", t.max_rss_kb}});
+  json j = {{"format", "asmplan-timings"}, {"version", 1}, {"product", product}, {"status", r.status},
+            {"exit", r.exit_code}, {"wall_s", tidy(r.wall_s)}, {"stages", st}};
+  if (!r.failed_stage.empty()) j["failed_stage"] = r.failed_stage;
+  return j;
+}
+
+}  // namespace
+
+const std::vector<std::string>& stage_names() {
+  static const std::vector<std::string> n = {"import", "contacts", "plan", "render", "report"};
+  return n;
+}
+
+int stage_index(const std::string& name) {
+  const auto& n = stage_names();
+  auto it = std::find(n.begin(), n.end(), name);
+  return it == n.end() ? -1 : static_cast<int>(it - n.begin());
+}
+
+std::string default_out_dir(const std::string& product_dir) {
+  fs::path p = fs::weakly_canonical(fs::absolute(product_dir));
+  if (p.filename().empty()) p = p.parent_path();
+  return (fs::path("out") / p.filename()).string();
+}
+
+void check_run_dirs(const std::string& product_dir, const std::string& out_dir) {
+  std::error_code ec;
+  if (!fs::exists(product_dir, ec)) throw InputError(product_dir + ": no such product directory");
+  if (!fs::is_directory(product_dir, ec))
+    throw InputError(product_dir + ": not a directory (a product is a directory of part files, optionally with product.json)");
+  bool manifest = fs::is_regular_file(fs::path(product_dir) / "product.json", ec);
+  if (!manifest) {
+    bool part = false;
+    for (const auto& e : fs::directory_iterator(product_dir, ec)) {
+      if (!e.is_regular_file(ec)) continue;
+      std::string ext = lower(e.path().extension().string());
+      if (!ext.empty() && part_extensions().count(ext.substr(1))) { part = true; break; }
+    }
+    if (!part)
+      throw InputError(product_dir + ": not a product directory: no product.json and no part file (STEP, STL, OBJ, "
+                       "PLY, glTF, 3MF, ...) in it");
+  }
+  fs::path prod = fs::weakly_canonical(fs::absolute(product_dir));
+  fs::path out = fs::weakly_canonical(fs::absolute(out_dir));
+  if (is_inside(out, prod))
+    throw InputError(out_dir + ": the output directory is inside the product directory " + product_dir +
+                     " (its files would become parts of the product): choose one outside it");
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out_dir + ": exists and is not a directory");
+}
+
+RunResult run_pipeline(const RunSettings& s) {
+  auto t_start = std::chrono::steady_clock::now();
+  RunResult r;
+  r.out_dir = s.out_dir.empty() ? default_out_dir(s.product_dir) : s.out_dir;
+  const std::string out = r.out_dir;
+  fs::path product_path = fs::weakly_canonical(fs::absolute(s.product_dir));
+  if (product_path.filename().empty()) product_path = product_path.parent_path();
+  std::string product_name = product_path.filename().string();
+  std::string bin = s.bin_dir.empty() ? self_dir() : s.bin_dir;
+  auto say = [&](int level, const std::string& line) {
+    if (s.verbosity >= level) std::cerr << "asmplan: " << line << std::endl;
+  };
+
+  auto finish = [&](int code, const std::string& status) {
+    r.exit_code = code;
+    r.status = status;
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    try {
+      write_json_file((fs::path(out) / "timings.json").string(), timings_json(r, product_name));
+    } catch (const std::exception& e) {
+      say(0, std::string("cannot write timings.json: ") + e.what());
+    }
+    return r;
+  };
+  auto fail = [&](const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines) {
+    r.failed_stage = stage;
+    r.message = message;
+    std::cerr << "asmplan: " << message << std::endl;
+    try {
+      write_failure_report(out, product_name, stage, code, message, lines);
+      say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (FAILED at stage " + stage + ")");
+    } catch (const std::exception& e) {
+      std::cerr << "asmplan: cannot write the failure report: " << e.what() << std::endl;
+    }
+    return finish(code, "failed");
+  };
+
+  int forced_from = static_cast<int>(stage_names().size());
+  if (s.force) forced_from = 0;
+  if (!s.from.empty()) {
+    int k = stage_index(s.from);
+    if (k < 0) throw InputError("--from " + s.from + ": not a stage (import, contacts, plan, render, report)");
+    forced_from = std::min(forced_from, k);
+  }
+  check_run_dirs(s.product_dir, out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create the output directory: " + ec.message());
+
+  Cache cache = read_cache(out);
+  auto all = stages();
+  const int total = static_cast<int>(all.size());
+  bool report_invalidated = false;
+  int plan_exit = 0;
+  for (int i = 0; i < total; ++i) {
+    const Stage& st = all[i];
+    std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name;
+    StageTiming t;
+    t.stage = st.name;
+    auto t0 = std::chrono::steady_clock::now();
+    std::string exe_path = st.exe.empty() ? self_exe() : (fs::path(bin) / st.exe).string();
+    if (!st.exe.empty() && !fs::is_regular_file(exe_path, ec))
+      return fail(st.name, kExitInternal,
+                  "stage " + st.name + ": the executable " + exe_path + " is missing (build it: cmake --build BUILD --target " +
+                      st.exe + ")",
+                  {});
+    std::vector<std::string> extra;
+    if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra = it->second;
+
+    // The cache key: the stage's executable, its extra arguments, and the content of every input.
+    KeyBuilder kb;
+    std::string key;
+    try {
+      kb.add("stage", st.name).add_file("exe", exe_path);
+      for (const auto& a : extra) kb.add("arg", a);
+      if (st.name == "import") kb.add_tree("product", s.product_dir);
+      for (const auto& in : st.inputs) kb.add_file(in, (fs::path(out) / in).string());
+      if (st.name == "report") {
+        kb.add_file("asmplan-plan", (fs::path(bin) / "asmplan-plan").string());   // --blocking
+        for (const auto& o : render_outputs(out)) kb.add_file(o, (fs::path(out) / o).string());
+      }
+      key = kb.key();
+    } catch (const InputError& e) {
+      return fail(st.name, kExitInput, "stage " + st.name + ": cannot read its inputs: " + e.what(), {});
+    }
+    auto cached = cache.stages.find(st.name);
+    const CacheEntry* entry = cached == cache.stages.end() ? nullptr : &cached->second;
+    if (i < forced_from && cache_hit(entry, key, out)) {
+      t.ran = false;
+      t.exit_code = entry->exit_code;
+      t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (st.name == "plan") plan_exit = entry->exit_code;
+      say(1, tag + ": unchanged, skipped" + (entry->exit_code ? " (exit " + std::to_string(entry->exit_code) + ")" : ""));
+      r.timings.push_back(t);
+      continue;
+    }
+
+    // This stage runs: a report from an earlier run no longer describes what is in OUT.
+    if (!report_invalidated) {
+      fs::remove(fs::path(out) / kReportHtml, ec);
+      fs::remove(fs::path(out) / kReportJson, ec);
+      cache.stages.erase("report");
+      report_invalidated = true;
+    }
+    cache.stages.erase(st.name);
+    write_cache(out, cache);
+
+    int code = 0;
+    std::vector<std::string> lines;
+    if (st.exe.empty()) {   // the report, in process
+      say(2, tag + ": writing " + (fs::path(out) / kReportHtml).string());
+      rusage before{};
+      ::getrusage(RUSAGE_SELF, &before);
+      try {
+        ReportSettings rs{out, bin, s.verbosity};
+        write_report(rs);
+      } catch (const InputError& e) {
+        code = kExitInput;
+        lines = {e.what()};
+        std::cerr << "asmplan-report: " << e.what() << std::endl;
+      } catch (const std::exception& e) {
+        code = kExitInternal;
+        lines = {e.what()};
+        std::cerr << "asmplan-report: internal error: " << e.what() << std::endl;
+      }
+      rusage after{};
+      ::getrusage(RUSAGE_SELF, &after);
+      t.user_s = (after.ru_utime.tv_sec - before.ru_utime.tv_sec) + 1e-6 * (after.ru_utime.tv_usec - before.ru_utime.tv_usec);
+      t.sys_s = (after.ru_stime.tv_sec - before.ru_stime.tv_sec) + 1e-6 * (after.ru_stime.tv_usec - before.ru_stime.tv_usec);
+      t.max_rss_kb = after.ru_maxrss;   // the driver's own peak (it includes nothing of the children)
+    } else {
+      std::vector<std::string> argv = {exe_path};
+      if (st.name == "import") argv.insert(argv.end(), {s.product_dir, "-o", out});
+      else argv.push_back(out);
+      if (s.verbosity == 0) argv.push_back("-q");
+      if (s.verbosity >= 2) argv.push_back("-v");
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      say(2, tag + ": " + shell_quote(argv));
+      ChildOptions co;
+      co.tee_stderr = true;
+      ChildResult cr = run_child(argv, co);
+      code = cr.exit_code;
+      lines = cr.last_err_lines;
+      t.user_s = cr.user_s;
+      t.sys_s = cr.sys_s;
+      t.max_rss_kb = cr.max_rss_kb;
+      if (cr.signal) lines.push_back("killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")");
+    }
+    t.ran = true;
+    t.exit_code = code;
+    t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.timings.push_back(t);
+    if (!st.ok_codes.count(code)) {
+      std::string what = lines.empty() ? std::string() : ": " + lines.back();
+      return fail(st.name, code == 0 ? kExitInternal : code,
+                  "stage " + st.name + " failed with exit status " + std::to_string(code) + what, lines);
+    }
+    if (st.name == "plan") plan_exit = code;
+    CacheEntry ce;
+    ce.key = key;
+    ce.exit_code = code;
+    ce.outputs = hash_outputs(out, st.name == "render" ? render_outputs(out) : st.outputs);
+    for (const auto& p : st.outputs)
+      if (ce.outputs.count(p) ? ce.outputs[p] == "missing" : !fs::is_regular_file(fs::path(out) / p, ec))
+        return fail(st.name, kExitInternal, "stage " + st.name + " exited " + std::to_string(code) + " but did not write " + p, lines);
+    cache.stages[st.name] = ce;
+    write_cache(out, cache);
+    std::string extra_note = code == kExitInfeasible ? ", infeasible" : "";
+    say(1, tag + ": done in " + fmt("%.2f s", t.wall_s) + ", peak " + fmt_mb(t.max_rss_kb) + extra_note);
+  }
+  std::string status = plan_exit == kExitInfeasible ? "infeasible" : "complete";
+  finish(plan_exit == kExitInfeasible ? kExitInfeasible : kExitOk, status);
+  say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + ", " + fmt("%.2f s", r.wall_s) + ")");
+  return r;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,616 @@
+// Tests of pipeline/: the DFA metrics and suggestions on hand-written work files (numbers derived by hand
+// in the comments), the stage cache, the report, the driver against fake stage executables (cache skips,
+// reruns, failures, infeasible runs, bad directories), and end to end on every sample with the real stages.
+#include "core/error.h"
+#include "core/io.h"
+#include "pipeline/batch.h"
+#include "pipeline/cache.h"
+#include "pipeline/metrics.h"
+#include "pipeline/process.h"
+#include "pipeline/report.h"
+#include "pipeline/run.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+
+using namespace asmplan;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = fs::path(ASMPLAN_TEST_DATA) / "pipeline";
+
+fs::path temp_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("asmplan_test_pipeline_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+void write(const fs::path& p, const std::string& s) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << s;
+}
+
+struct Fixture {
+  Assembly a;
+  ContactSet c;
+  Plan p;
+};
+
+Fixture load(const std::string& name) {
+  Fixture f;
+  fs::path d = kData / name;
+  f.a = assembly_from_json(read_json_file((d / "assembly.json").string()), "assembly.json");
+  f.c = contacts_from_json(read_json_file((d / "contacts.json").string()), "contacts.json", f.a);
+  f.p = plan_from_json(read_json_file((d / "plan.json").string()), "plan.json");
+  return f;
+}
+
+std::vector<std::string> kinds(const std::vector<Suggestion>& s) {
+  std::vector<std::string> k;
+  for (const auto& g : s) k.push_back(g.kind);
+  return k;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------ metrics
+
+struct MetricsCase {
+  const char* fixture;
+  int parts, fasteners, operations, distinct, reorientations, top_down_steps;
+  double top_down_share;
+  int tool_changes, nonlinear, depth;
+  bool stack;
+  int locked, interferences;
+  std::vector<std::string> tools;
+  const char* main_label;
+};
+
+// bracket (up +Z): steps -Z, +X, -Z, (0,0.01,-1) within 5 deg of -Z, -Z.
+//   directions {-Z, +X} = 2; reorientations at 1->2 and 2->3 = 2; top-down 4 of 5 = 0.8;
+//   tools hex_key_4 then phillips_2: 1 change; linear tree of 6 parts: depth 5; fasteners 2 of 6.
+// balanced (up +Z): all three steps within 5 deg of -Z: 1 direction, 0 reorientations, top-down 3/3, a stack;
+//   step 3 moves {p3, p4}: 1 non-linear step; the tree is two pairs joined: depth 2.
+// locked (up +Y): one step along -Y = top-down; infeasible, so no stack; 1 locked group, 1 interference; depth 1.
+class Metrics : public ::testing::TestWithParam<MetricsCase> {};
+
+TEST_P(Metrics, ByHand) {
+  const MetricsCase& e = GetParam();
+  Fixture f = load(e.fixture);
+  DfaMetrics m = compute_metrics(f.a, f.c, f.p);
+  EXPECT_EQ(m.parts, e.parts);
+  EXPECT_EQ(m.fasteners, e.fasteners);
+  EXPECT_NEAR(m.fastener_ratio, static_cast<double>(e.fasteners) / e.parts, 1e-12);
+  EXPECT_EQ(m.operations, e.operations);
+  EXPECT_EQ(m.distinct_directions, e.distinct);
+  EXPECT_EQ(m.reorientations, e.reorientations);
+  EXPECT_EQ(m.top_down_steps, e.top_down_steps);
+  EXPECT_NEAR(m.top_down_share, e.top_down_share, 1e-12);
+  EXPECT_EQ(m.tool_changes, e.tool_changes);
+  EXPECT_EQ(m.tools, e.tools);
+  EXPECT_EQ(m.nonlinear_steps, e.nonlinear);
+  EXPECT_EQ(m.tree_depth, e.depth);
+  EXPECT_EQ(m.stack_assembly, e.stack);
+  EXPECT_EQ(m.locked_groups, e.locked);
+  EXPECT_EQ(m.interferences, e.interferences);
+  ASSERT_GE(m.main_direction, 0);
+  EXPECT_EQ(direction_label(m.directions[m.main_direction]), e.main_label);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    HandWritten, Metrics,
+    ::testing::Values(MetricsCase{"bracket", 6, 2, 5, 2, 2, 4, 0.8, 1, 0, 5, false, 0, 0, {"hex_key_4", "phillips_2"}, "-Z"},
+                      MetricsCase{"balanced", 4, 0, 3, 1, 0, 3, 1.0, 0, 1, 2, true, 0, 0, {}, "-Z"},
+                      MetricsCase{"locked", 4, 0, 1, 1, 0, 1, 1.0, 0, 0, 1, false, 1, 1, {}, "-Y"}),
+    [](const auto& info) { return std::string(info.param.fixture); });
+
+TEST(Metrics, EmptyPlanAndLabels) {
+  Assembly a;
+  a.parts.resize(1);
+  Plan p;
+  DfaMetrics m = compute_metrics(a, ContactSet{}, p);
+  EXPECT_EQ(m.operations, 0);
+  EXPECT_EQ(m.top_down_share, 0.0);
+  EXPECT_EQ(m.main_direction, -1);
+  EXPECT_FALSE(m.stack_assembly);   // nothing was assembled
+  EXPECT_EQ(tree_depth(TreeNode{}), 0);
+  EXPECT_EQ(direction_label(Vec3(0, 0, -1)), "-Z");
+  EXPECT_EQ(direction_label(Vec3(0.03, 1, 0)), "+Y");        // 1.7 deg off +Y
+  EXPECT_EQ(direction_label(Vec3(1, 0, 1)), "(0.707, 0, 0.707)");
+  EXPECT_TRUE(same_direction(Vec3(0, 0, 1), Vec3(0, std::tan(4.9 * M_PI / 180), 1)));
+  EXPECT_FALSE(same_direction(Vec3(0, 0, 1), Vec3(0, std::tan(5.1 * M_PI / 180), 1)));
+}
+
+TEST(Suggestions, Bracket) {
+  Fixture f = load("bracket");
+  DfaMetrics m = compute_metrics(f.a, f.c, f.p);
+  // Without the extended relation: the contacts. The pin's contacts with the base have normals +-Y, +-Z and
+  // +X (the direction base may leave pin); moving the pin along +Z (removal for -Z insertion) meets the
+  // normal (0,0,-1) of (base, pin) reversed, so the base blocks it.
+  auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"odd_direction", "tool_change_fastener", "eliminate_part", "eliminate_part"}));
+  EXPECT_EQ(s[0].step, 2);
+  EXPECT_EQ(s[0].parts, std::vector<std::string>{"pin"});
+  EXPECT_EQ(s[0].blockers, std::vector<std::string>{"base"});
+  EXPECT_EQ(s[0].blockers_source, "infinitesimal");
+  EXPECT_EQ(s[1].step, 4);
+  EXPECT_EQ(s[1].parts, std::vector<std::string>{"screw_b"});
+  EXPECT_NE(s[1].message.find("hex_key_4"), std::string::npos);
+  // pin touches only base, label only plate; screws are fasteners; plate and base touch several.
+  EXPECT_EQ(s[2].parts, std::vector<std::string>{"pin"});
+  EXPECT_EQ(s[3].parts, std::vector<std::string>{"label"});
+  // With an extended relation: only links from the moving part into the step's base count.
+  BlockingLinks ext = {{"pin", "plate"}, {"pin", "base"}, {"pin", "label"}, {"screw_a", "plate"}};
+  s = compute_suggestions(f.a, f.c, f.p, m, ext);
+  EXPECT_EQ(s[0].blockers, (std::vector<std::string>{"base", "plate"}));   // label is not there yet at step 2
+  EXPECT_EQ(s[0].blockers_source, "extended");
+}
+
+TEST(Suggestions, LockedGroupAndInterference) {
+  Fixture f = load("locked");
+  DfaMetrics m = compute_metrics(f.a, f.c, f.p);
+  auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"eliminate_part", "locked_group", "interference"}));
+  EXPECT_EQ(s[0].parts, std::vector<std::string>{"handle"});
+  // Inside {ball, box, lid}: box-lid (2 patches), box-ball (1), the lid-ball interference; not lid-handle.
+  EXPECT_EQ(s[1].contacts.size(), 4u);
+  EXPECT_NE(s[1].message.find("box blocks ball"), std::string::npos);
+  EXPECT_EQ(s[2].parts, (std::vector<std::string>{"lid", "ball"}));
+}
+
+TEST(Suggestions, InfinitesimalBlocking) {
+  ContactSet c;
+  ContactPair p;
+  p.a_name = "top";
+  p.b_name = "bottom";
+  p.patches.push_back({Vec3(0, 0, 1), {}, 1, "face"});   // top may leave bottom along +Z
+  c.pairs.push_back(p);
+  EXPECT_EQ(infinitesimal_blocking(c, Vec3(0, 0, -1)), (BlockingLinks{{"top", "bottom"}}));
+  EXPECT_EQ(infinitesimal_blocking(c, Vec3(0, 0, 1)), (BlockingLinks{{"bottom", "top"}}));
+  EXPECT_TRUE(infinitesimal_blocking(c, Vec3(1, 0, 0)).empty());   // sliding is allowed
+}
+
+// -------------------------------------------------------------------------------------------- cache
+
+TEST(Cache, KeysFollowContentNamesAndOrder) {
+  fs::path d = temp_dir("keys");
+  write(d / "a.stl", "solid a");
+  write(d / "sub/b.obj", "v 0 0 0");
+  write(d / ".hidden", "ignored");
+  std::string k1 = KeyBuilder().add_tree("product", d.string()).key();
+  EXPECT_EQ(k1, KeyBuilder().add_tree("product", d.string()).key());   // deterministic
+  write(d / ".hidden", "changed");
+  EXPECT_EQ(k1, KeyBuilder().add_tree("product", d.string()).key());   // hidden files do not count
+  write(d / "sub/b.obj", "v 0 0 1");
+  std::string k2 = KeyBuilder().add_tree("product", d.string()).key();
+  EXPECT_NE(k1, k2);                                                   // content counts
+  fs::rename(d / "a.stl", d / "c.stl");
+  EXPECT_NE(k2, KeyBuilder().add_tree("product", d.string()).key());   // names count
+  EXPECT_NE(KeyBuilder().add("x", "ab").add("y", "c").key(), KeyBuilder().add("x", "a").add("y", "bc").key());
+  EXPECT_NE(KeyBuilder().add("arg", "-q").add("arg", "-v").key(), KeyBuilder().add("arg", "-v").add("arg", "-q").key());
+  EXPECT_NE(KeyBuilder().add_file("f", (d / "missing").string()).key(), KeyBuilder().add("f", "").key());
+  EXPECT_EQ(hash_file((d / "c.stl").string()), hash_string("solid a"));
+  EXPECT_EQ(hash_string("").size(), 32u);
+  EXPECT_THROW(hash_file((d / "nope").string()), InputError);
+}
+
+TEST(Cache, RoundTripHitsAndMisses) {
+  fs::path d = temp_dir("cache");
+  write(d / "plan.json", "{}");
+  Cache c;
+  c.stages["plan"] = {"k1", 3, hash_outputs(d.string(), {"plan.json"})};
+  write_cache(d.string(), c);
+  Cache r = read_cache(d.string());
+  ASSERT_EQ(r.stages.count("plan"), 1u);
+  EXPECT_EQ(r.stages["plan"].exit_code, 3);
+  EXPECT_TRUE(cache_hit(&r.stages["plan"], "k1", d.string()));
+  EXPECT_FALSE(cache_hit(&r.stages["plan"], "k2", d.string()));       // inputs changed
+  EXPECT_FALSE(cache_hit(nullptr, "k1", d.string()));
+  write(d / "plan.json", "{\"edited\": true}");
+  EXPECT_FALSE(cache_hit(&r.stages["plan"], "k1", d.string()));       // output edited
+  fs::remove(d / "plan.json");
+  EXPECT_FALSE(cache_hit(&r.stages["plan"], "k1", d.string()));       // output gone
+  write(d / kCacheFile, "{not json");
+  EXPECT_TRUE(read_cache(d.string()).stages.empty());                  // a damaged cache costs a rerun only
+}
+
+// ------------------------------------------------------------------------------------------- report
+
+namespace {
+fs::path work_dir_from(const std::string& fixture, const std::string& name, bool images = true) {
+  fs::path d = temp_dir(name);
+  for (const char* f : {"assembly.json", "contacts.json", "plan.json"}) fs::copy_file(kData / fixture / f, d / f);
+  if (images) {
+    Plan p = plan_from_json(read_json_file((d / "plan.json").string()), "plan.json");
+    for (const auto& s : p.steps) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "steps/step-%03d.png", s.index);
+      write(d / buf, "png");
+    }
+    write(d / "exploded.png", "png");
+    write(d / "assembled.png", "png");
+  }
+  return d;
+}
+const std::vector<std::string> kMetricKeys = {
+    "parts", "fasteners", "fastener_ratio", "operations", "distinct_directions", "directions", "main_direction",
+    "reorientations", "top_down_steps", "top_down_share", "tools", "tool_changes", "nonlinear_steps", "tree_depth",
+    "stack_assembly", "locked_groups", "interferences"};
+}  // namespace
+
+TEST(Report, JsonAndEscapedHtml) {
+  fs::path d = work_dir_from("bracket", "report");
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "complete");
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_EQ(r["format"], "asmplan-report");
+  EXPECT_EQ(r["status"], "complete");
+  for (const auto& k : kMetricKeys) EXPECT_TRUE(r["metrics"].contains(k)) << k;
+  EXPECT_EQ(r["metrics"]["reorientations"], 2);
+  ASSERT_EQ(r["steps"].size(), 5u);
+  EXPECT_EQ(r["steps"][1]["direction"], "+X");
+  EXPECT_EQ(r["steps"][1]["image"], "steps/step-002.png");
+  EXPECT_EQ(r["images"]["exploded"], "exploded.png");
+  EXPECT_EQ(r["suggestions"][0]["blockers_source"], "infinitesimal");
+  bool said = false;   // no asmplan-plan in the bin dir: the report says it fell back to the contacts
+  for (const auto& w : r["warnings"]) said |= w["message"].get<std::string>().find("unavailable") != std::string::npos;
+  EXPECT_TRUE(said);
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_NE(html.find("bracket &lt;test&gt; &amp; co"), std::string::npos);
+  EXPECT_EQ(html.find("bracket <test>"), std::string::npos);
+  EXPECT_NE(html.find("src='steps/step-005.png'"), std::string::npos);
+  EXPECT_NE(html.find("exploded.png"), std::string::npos);
+  EXPECT_EQ(html_escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
+}
+
+TEST(Report, MissingImagesAreWarningsAndUnknownPartsAreBadInput) {
+  fs::path d = work_dir_from("locked", "report_locked", false);
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "infeasible");
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_TRUE(r["steps"][0]["image"].is_null());
+  EXPECT_GE(r["warnings"].size(), 3u);   // plan warning, step image, exploded, assembled
+  EXPECT_EQ(r["locked"][0]["parts"], (json{"ball", "box", "lid"}));
+  std::string plan = read_file((d / "plan.json").string());
+  write(d / "plan.json", std::regex_replace(plan, std::regex("\"handle\""), "\"ghost\""));
+  try {
+    build_report(s);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ghost"), std::string::npos) << e.what();
+  }
+}
+
+// ------------------------------------------------------------------- driver, with fake stage programs
+
+namespace {
+
+// Fake stage executables that copy a fixture's work files, so that the driver's logic is tested alone.
+// import: meshes.bin is the concatenation of the product's *.stl files (a changed part changes it);
+// contacts fails with status 2 when a part file contains FAIL_CONTACTS; plan exits 3 for an infeasible
+// fixture and answers --blocking; render writes one file per step.
+fs::path fake_bin(const std::string& fixture, const std::string& name) {
+  fs::path bin = temp_dir(name + "_bin");
+  std::string fx = (kData / fixture).string();
+  auto script = [&](const char* exe, const std::string& body) {
+    write(bin / exe, "#!/bin/bash\nset -e\n" + body);
+    fs::permissions(bin / exe, fs::perms::owner_all);
+  };
+  script("asmplan-import",
+         "out=\"$3\"; mkdir -p \"$out\"; cp '" + fx + "/assembly.json' \"$out/\"\n"
+         "cat \"$1\"/*.stl > \"$out/meshes.bin\"\necho 'asmplan-import: 6 parts' >&2\n");
+  script("asmplan-contacts",
+         "if grep -q FAIL_CONTACTS \"$1/meshes.bin\"; then echo \"asmplan-contacts: part pin: broken mesh\" >&2; exit 2; fi\n"
+         "cp '" + fx + "/contacts.json' \"$1/\"\n");
+  script("asmplan-plan",
+         "if [[ \"$*\" == *--blocking=* ]]; then echo '{\"nodes\": [], \"links\": [{\"source\": \"pin\", \"target\": \"plate\"}]}'; exit 0; fi\n"
+         "cp '" + fx + "/plan.json' \"$1/\"\nif grep -q '\"infeasible\"' \"$1/plan.json\"; then exit 3; fi\n");
+  script("asmplan-render",
+         "rm -rf \"$1/steps\"; mkdir -p \"$1/steps\"; n=$(grep -o '\"index\"' \"$1/plan.json\" | wc -l)\n"
+         "for i in $(seq 1 $n); do printf 'png%d' $i > \"$1/steps/step-$(printf %03d $i).png\"; done\n"
+         "echo e > \"$1/exploded.png\"; echo a > \"$1/assembled.png\"\n");
+  return bin;
+}
+
+fs::path fake_product(const std::string& name) {
+  fs::path p = temp_dir(name + "_product");
+  write(p / "base.stl", "solid base\nendsolid base\n");
+  write(p / "pin.stl", "solid pin\nendsolid pin\n");
+  return p;
+}
+
+std::vector<bool> ran(const fs::path& out) {
+  json t = read_json_file((out / "timings.json").string());
+  std::vector<bool> v;
+  for (const auto& s : t["stages"]) v.push_back(s["ran"].get<bool>());
+  return v;
+}
+
+const std::vector<bool> kAll = {true, true, true, true, true};
+const std::vector<bool> kNone = {false, false, false, false, false};
+
+}  // namespace
+
+TEST(Driver, CachesRerunsAndForces) {
+  fs::path bin = fake_bin("bracket", "drv"), prod = fake_product("drv"), out = temp_dir("drv_out") / "w";
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  RunResult r = run_pipeline(s);
+  ASSERT_EQ(r.exit_code, 0) << r.message;
+  EXPECT_EQ(r.status, "complete");
+  EXPECT_EQ(ran(out), kAll);
+  json rep = read_json_file((out / "report.json").string());
+  EXPECT_EQ(rep["suggestions"][0]["blockers_source"], "extended");   // from the fake --blocking
+  EXPECT_EQ(rep["suggestions"][0]["blockers"], json{"plate"});
+  json t = read_json_file((out / "timings.json").string());
+  EXPECT_GT(t["stages"][0]["max_rss_kb"].get<long>(), 0);              // the child's peak memory (wait4)
+
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), kNone);                                          // nothing changed: all skipped
+
+  write(prod / "pin.stl", "solid pin\n  facet\nendsolid pin\n");      // a part file changed
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), kAll);                                           // meshes.bin changed: all downstream
+
+  write(prod / "notes.txt", "x");                                      // a product file the fake ignores
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  // import reran with the same outputs, so contacts, plan and render are skipped; the report is always
+  // rewritten once anything ran (it is removed first, so that a run killed halfway leaves none).
+  EXPECT_EQ(ran(out), (std::vector<bool>{true, false, false, false, true}));
+
+  s.from = "plan";
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, true, true}));
+  s.from.clear();
+  s.force = true;
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), kAll);
+  s.force = false;
+
+  write(out / "plan.json", "{\"status\": \"complete\", \"steps\": []}");   // an output edited by hand
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));   // plan reran, restored it
+
+  s.stage_args["plan"] = {"--strategy=balanced"};                      // arguments are part of the key
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));
+}
+
+TEST(Driver, FailingStageLeavesAFailureReport) {
+  fs::path bin = fake_bin("bracket", "fail"), prod = fake_product("fail"), out = temp_dir("fail_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  ASSERT_EQ(read_json_file((out / "report.json").string())["status"], "complete");
+  write(prod / "pin.stl", "solid pin FAIL_CONTACTS\n");
+  RunResult r = run_pipeline(s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.failed_stage, "contacts");
+  EXPECT_NE(r.message.find("stage contacts failed with exit status 2"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("part pin: broken mesh"), std::string::npos) << r.message;   // the stage's own words
+  json rep = read_json_file((out / "report.json").string());
+  EXPECT_EQ(rep["status"], "failed");                                  // not the complete one from before
+  EXPECT_EQ(rep["failed_stage"], "contacts");
+  EXPECT_EQ(rep["exit"], 2);
+  EXPECT_NE(read_file((out / "report.html").string()).find("FAILED"), std::string::npos);
+  EXPECT_EQ(read_json_file((out / "timings.json").string())["status"], "failed");
+  // Repaired: import reruns, contacts and the rest run again (the failed stage was not cached).
+  write(prod / "pin.stl", "solid pin\nendsolid pin\n");
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(read_json_file((out / "report.json").string())["status"], "complete");
+}
+
+TEST(Driver, InfeasibleIsAResultWithExit3) {
+  fs::path bin = fake_bin("locked", "inf"), prod = fake_product("inf"), out = temp_dir("inf_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  RunResult r = run_pipeline(s);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.status, "infeasible");
+  json rep = read_json_file((out / "report.json").string());
+  EXPECT_EQ(rep["status"], "infeasible");
+  EXPECT_EQ(rep["locked"].size(), 1u);
+  EXPECT_TRUE(fs::exists(out / "steps/step-001.png"));                 // the partial plan is rendered
+  EXPECT_EQ(run_pipeline(s).exit_code, 3);                             // cached: still infeasible
+  EXPECT_EQ(ran(out), kNone);
+}
+
+TEST(Driver, BadDirectories) {
+  fs::path bin = fake_bin("bracket", "bad"), prod = fake_product("bad"), empty = temp_dir("bad_empty");
+  write(empty / "readme.txt", "no parts here");
+  RunSettings s;
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  auto message = [&](const std::string& dir, const std::string& out) -> std::string {
+    s.product_dir = dir;
+    s.out_dir = out;
+    try {
+      run_pipeline(s);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(message(empty.string(), (empty.parent_path() / "bad_o1").string()).find("not a product directory"), std::string::npos);
+  EXPECT_NE(message((empty / "nope").string(), "o").find("no such product directory"), std::string::npos);
+  EXPECT_NE(message((prod / "base.stl").string(), "o").find("not a directory"), std::string::npos);
+  EXPECT_NE(message(prod.string(), (prod / "out").string()).find("inside the product directory"), std::string::npos);
+  EXPECT_NE(message(prod.string(), prod.string()).find("inside the product directory"), std::string::npos);
+  EXPECT_FALSE(fs::exists(prod / "out"));
+  s.from = "bogus";
+  EXPECT_NE(message(prod.string(), (empty.parent_path() / "bad_o2").string()).find("not a stage"), std::string::npos);
+  s.from.clear();
+  fs::remove(bin / "asmplan-render");                                  // a stage that is not built
+  RunResult r = run_pipeline([&] { RunSettings t = s; t.product_dir = prod.string(); t.out_dir = (empty.parent_path() / "bad_o3").string(); return t; }());
+  EXPECT_EQ(r.exit_code, kExitInternal);
+  EXPECT_EQ(r.failed_stage, "render");
+  EXPECT_NE(r.message.find("asmplan-render"), std::string::npos);
+}
+
+TEST(Process, ExitStatusRusageAndCapture) {
+  ChildOptions co;
+  co.capture_stdout = true;
+  co.tee_stderr = true;
+  co.silence_stderr = true;
+  ChildResult r = run_child({"/bin/sh", "-c", "echo out; echo err1 >&2; echo err2 >&2; exit 7"}, co);
+  EXPECT_EQ(r.exit_code, 7);
+  EXPECT_EQ(r.out, "out\n");
+  EXPECT_EQ(r.last_err_lines, (std::vector<std::string>{"err1", "err2"}));
+  EXPECT_GT(r.max_rss_kb, 0);
+  r = run_child({"/bin/sh", "-c", "kill -9 $$"}, co);
+  EXPECT_EQ(r.signal, 9);
+  EXPECT_EQ(r.exit_code, 137);
+  r = run_child({"/nonexistent/asmplan-x"}, co);
+  EXPECT_FALSE(r.launched);
+  EXPECT_EQ(r.exit_code, 127);
+  EXPECT_EQ(shell_quote({"a b", "c", "it's"}), "'a b' c 'it'\\''s'");
+}
+
+TEST(Batch, NamesAreUnique) {
+  EXPECT_EQ(batch_names({"x/bolted", "y/bolted", "stack/", "y/bolted"}),
+            (std::vector<std::string>{"bolted", "bolted-2", "stack", "bolted-3"}));
+}
+
+// -------------------------------------------------------------------- end to end, the real stages
+
+namespace {
+
+const fs::path kBin = ASMPLAN_BIN;
+
+struct RunOut {
+  int code;
+  std::string err;
+};
+
+RunOut sh(const std::string& cmd, const fs::path& err_file) {
+  int st = std::system((cmd + " 2> '" + err_file.string() + "'").c_str());
+  RunOut r{WIFEXITED(st) ? WEXITSTATUS(st) : -1, ""};
+  std::error_code ec;
+  if (fs::exists(err_file, ec)) r.err = read_file(err_file.string());
+  return r;
+}
+
+// Every executable `asmplan run` needs; the test fails loudly (not skips) when one is missing.
+std::string missing_executables() {
+  std::string m;
+  for (const char* e : {"asmplan", "asmplan-import", "asmplan-contacts", "asmplan-plan", "asmplan-render"})
+    if (!fs::is_regular_file(kBin / e)) m += std::string(m.empty() ? "" : ", ") + e;
+  return m;
+}
+
+std::vector<fs::path> samples() {
+  std::vector<fs::path> v;
+  std::error_code ec;
+  if (fs::is_directory(ASMPLAN_SAMPLES, ec))
+    for (const auto& e : fs::directory_iterator(ASMPLAN_SAMPLES))
+      if (e.is_directory() && (fs::exists(e.path() / "product.json")))
+        v.push_back(e.path());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// Expected `asmplan run` exit status per sample; a sample not listed must give 0 or 3 and say which.
+int expected_status(const std::string& name) {
+  static const std::map<std::string, int> e = {{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"bolted", 0},
+                                               {"boxed", 3}, {"enclosed", 3}};
+  auto it = e.find(name);
+  return it == e.end() ? -1 : it->second;
+}
+
+}  // namespace
+
+TEST(EndToEnd, EverySample) {
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing
+                               << " -- the end-to-end test cannot run until every stage has landed";
+  auto all = samples();
+  ASSERT_FALSE(all.empty()) << "no samples with product.json under " << ASMPLAN_SAMPLES;
+  fs::path tmp = temp_dir("e2e");
+  for (const auto& sample : all) {
+    SCOPED_TRACE(sample.filename().string());
+    fs::path out = tmp / sample.filename();
+    RunOut r = sh("'" + (kBin / "asmplan").string() + "' run '" + sample.string() + "' -o '" + out.string() + "'",
+                  tmp / "err.txt");
+    int want = expected_status(sample.filename().string());
+    if (want >= 0) EXPECT_EQ(r.code, want) << r.err;
+    else EXPECT_TRUE(r.code == 0 || r.code == 3) << r.err;
+    if (r.code != 0 && r.code != 3) continue;
+    // The last line names the report.
+    EXPECT_NE(r.err.rfind("asmplan: report: " + (out / "report.html").string()), std::string::npos) << r.err;
+    json rep = read_json_file((out / "report.json").string());
+    EXPECT_EQ(rep["status"], r.code == 0 ? "complete" : "infeasible");
+    for (const auto& k : kMetricKeys) EXPECT_TRUE(rep["metrics"].contains(k)) << k;
+    Plan plan = plan_from_json(read_json_file((out / "plan.json").string()), "plan.json");
+    std::size_t pngs = 0;
+    for (const auto& e : fs::directory_iterator(out / "steps"))
+      pngs += e.path().extension() == ".png";
+    EXPECT_EQ(pngs, plan.steps.size());
+    for (const auto& st : rep["steps"]) EXPECT_TRUE(st["image"].is_string()) << st.dump();
+    EXPECT_TRUE(fs::exists(out / "exploded.png"));
+    EXPECT_TRUE(fs::exists(out / "report.html"));
+    // Second run: every stage skipped.
+    RunOut again = sh("'" + (kBin / "asmplan").string() + "' run '" + sample.string() + "' -o '" + out.string() + "'",
+                      tmp / "err.txt");
+    EXPECT_EQ(again.code, r.code);
+    EXPECT_EQ(ran(out), kNone) << again.err;
+  }
+}
+
+TEST(EndToEnd, ChangedPartFileRerunsFromImport) {
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path src = fs::path(ASMPLAN_SAMPLES) / "stack";
+  ASSERT_TRUE(fs::exists(src / "product.json")) << "samples/stack is missing";
+  fs::path tmp = temp_dir("e2e_change"), prod = tmp / "stack", out = tmp / "out";
+  fs::copy(src, prod, fs::copy_options::recursive);
+  std::string run = "'" + (kBin / "asmplan").string() + "' run '" + prod.string() + "' -o '" + out.string() + "'";
+  ASSERT_EQ(sh(run, tmp / "err.txt").code, 0);
+  // Change one part file: move one block's geometry a little (scale of a text mesh by editing one number
+  // is format-specific; appending to an ASCII file is format-neutral and changes the content hash).
+  fs::path part;
+  for (const auto& e : fs::directory_iterator(prod))
+    if (e.path().filename() != "product.json" && e.is_regular_file()) { part = e.path(); break; }
+  ASSERT_FALSE(part.empty());
+  std::ofstream(part, std::ios::app) << "\n";
+  RunOut r = sh(run, tmp / "err.txt");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(ran(out)[0]) << "import must rerun after " << part << " changed";
+}
+
+TEST(EndToEnd, BrokenProductFailsNamingTheStage) {
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path tmp = temp_dir("e2e_broken"), prod = tmp / "broken", out = tmp / "out";
+  write(prod / "part.stl", "this is not an STL file\n");
+  std::string run = "'" + (kBin / "asmplan").string() + "' run '" + prod.string() + "' -o '" + out.string() + "'";
+  RunOut r = sh(run, tmp / "err.txt");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("stage import failed with exit status 2"), std::string::npos) << r.err;
+  EXPECT_EQ(read_json_file((out / "report.json").string())["status"], "failed");
+  fs::create_directories(tmp / "empty");
+  r = sh("'" + (kBin / "asmplan").string() + "' run '" + (tmp / "empty").string() + "' -o '" + (tmp / "o2").string() + "'",
+         tmp / "err.txt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a product directory"), std::string::npos) << r.err;
+  r = sh("'" + (kBin / "asmplan").string() + "' run '" + prod.string() + "' -o '" + (prod / "o").string() + "'",
+         tmp / "err.txt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("inside the product directory"), std::string::npos) << r.err;
+}
