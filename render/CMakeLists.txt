@@ -2,4 +2,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
-asmplan_stage(render DEPS PkgConfig::OSMESA PNG::PNG Freetype::Freetype)
+find_package(Fontconfig REQUIRED)   # fallback lookup of the caption font
+asmplan_stage(render DEPS PkgConfig::OSMESA PNG::PNG Freetype::Freetype Fontconfig::Fontconfig)

@@ -1,0 +1,114 @@
+// OSMesa context creation and GL entry-point loading (see gl.h).
+#include "render/gl.h"
+#include "core/error.h"
+
+#include <GL/osmesa.h>
+#include <stdexcept>
+#include <vector>
+
+namespace asmplan::gl {
+
+struct Context::Impl {
+  OSMesaContext ctx = nullptr;
+  std::vector<unsigned char> buffer = std::vector<unsigned char>(4, 0);  // the 1x1 default framebuffer
+};
+
+Context::Context() : impl_(std::make_unique<Impl>()) {
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
+  impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!impl_->ctx)
+    throw InputError(
+        "cannot create an OSMesa context with an OpenGL 3.3 core profile (libOSMesa from libosmesa6; "
+        "is Mesa's llvmpipe available?)");
+  if (!OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, 1, 1)) {
+    OSMesaDestroyContext(impl_->ctx);
+    impl_->ctx = nullptr;
+    throw InputError("cannot make the OSMesa context current");
+  }
+  std::string missing;
+#define ASMPLAN_GL_LOAD(ret, name, params)                                                   \
+  api_.name = reinterpret_cast<ret(APIENTRY*) params>(OSMesaGetProcAddress("gl" #name)); \
+  if (!api_.name) missing += std::string(missing.empty() ? "" : ", ") + "gl" #name;
+  ASMPLAN_GL_FUNCTIONS(ASMPLAN_GL_LOAD)
+#undef ASMPLAN_GL_LOAD
+  if (!missing.empty()) {
+    OSMesaDestroyContext(impl_->ctx);
+    impl_->ctx = nullptr;
+    throw InputError("the OSMesa library lacks OpenGL functions: " + missing);
+  }
+}
+
+Context::~Context() {
+  if (impl_ && impl_->ctx) OSMesaDestroyContext(impl_->ctx);
+}
+
+std::string Context::version() const {
+  auto str = [&](GLenum e) {
+    const GLubyte* s = api_.GetString(e);
+    return s ? std::string(reinterpret_cast<const char*>(s)) : std::string("?");
+  };
+  return str(GL_VERSION) + " / " + str(GL_RENDERER);
+}
+
+void Context::check(const char* what) const {
+  GLenum e = api_.GetError();
+  if (e != GL_NO_ERROR) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "0x%04x", static_cast<unsigned>(e));
+    throw std::runtime_error(std::string("OpenGL error ") + buf + " in " + what);
+  }
+}
+
+namespace {
+GLuint compile(const Api& gl, const char* name, GLenum type, const char* src) {
+  GLuint s = gl.CreateShader(type);
+  gl.ShaderSource(s, 1, &src, nullptr);
+  gl.CompileShader(s);
+  GLint ok = 0;
+  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096] = {0};
+    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+    gl.DeleteShader(s);
+    throw std::runtime_error(std::string("shader ") + name + (type == GL_VERTEX_SHADER ? " (vertex)" : " (fragment)") +
+                             " does not compile: " + log);
+  }
+  return s;
+}
+}  // namespace
+
+GLuint build_program(const Api& gl, const char* name, const char* vertex_src, const char* fragment_src) {
+  GLuint vs = compile(gl, name, GL_VERTEX_SHADER, vertex_src);
+  GLuint fs = compile(gl, name, GL_FRAGMENT_SHADER, fragment_src);
+  GLuint p = gl.CreateProgram();
+  gl.AttachShader(p, vs);
+  gl.AttachShader(p, fs);
+  gl.LinkProgram(p);
+  gl.DeleteShader(vs);
+  gl.DeleteShader(fs);
+  GLint ok = 0;
+  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[4096] = {0};
+    gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+    gl.DeleteProgram(p);
+    throw std::runtime_error(std::string("shader program ") + name + " does not link: " + log);
+  }
+  return p;
+}
+
+}  // namespace asmplan::gl

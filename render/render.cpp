@@ -1,0 +1,295 @@
+// The render stage driver (see render.h): reads and checks the work files, composes and frames the
+// pictures, renders them with OSMesa, sets the captions with FreeType, and swaps the new steps/ folder in
+// as a whole so that images of an earlier plan never look current.
+#include "render/render.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fcntl.h>
+#include <stdio.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace asmplan::render {
+
+int caption_pixel_size(int height) { return std::max(10, static_cast<int>(std::lround(height / 40.0))); }
+
+int caption_band_height(int height, int lines) {
+  if (lines <= 0) return 0;
+  int px = caption_pixel_size(height);
+  return lines * static_cast<int>(std::lround(1.3 * px)) + px;
+}
+
+Rect viewport_for(int width, int height, int caption_lines) {
+  Rect r;
+  r.x = 0;
+  r.y = 0;
+  r.w = width;
+  r.h = std::max(1, height - caption_band_height(height, caption_lines));
+  return r;
+}
+
+int choose_best_view(Renderer& r, const Geometry& g, Shot& shot, double aspect) {
+  std::vector<Camera> views = candidate_views(g.assembly().up);
+  Shot probe = shot;
+  probe.glyphs.clear();  // the overlay would hide the part it points at
+  const int pw = 240, ph = std::max(8, static_cast<int>(std::lround(pw / std::max(aspect, 1e-3))));
+  Rect vp{0, 0, pw, ph};
+  Vec3 d = shot.insert_direction.norm() > 0 ? Vec3(shot.insert_direction.normalized()) : Vec3::UnitZ();
+  // The moving part's final (assembled) box, grown a little: where the mating faces of the base are.
+  Aabb target;
+  for (const auto& it : shot.items)
+    if (it.role == Role::Moving) target.extend(g.part_box(it.part));
+  double grow = 0.05 * g.diagonal();
+  target.min.array() -= grow;
+  target.max.array() += grow;
+  int best = 0;
+  double best_score = -1;
+  Camera best_cam;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    Camera cam = views[v];
+    frame(cam, screen_bounds(g, shot, cam), aspect);
+    probe.camera = cam;
+    SlotImage ids = r.render_slots(probe, pw, ph, vp, true);
+    double hw = cam.half_height * aspect;
+    double score = 0;
+    for (int y = 0; y < ph; ++y)
+      for (int x = 0; x < pw; ++x) {
+        std::size_t i = std::size_t(y) * pw + x;
+        std::uint32_t s = ids.slot[i];
+        if (s == 0 || s > shot.items.size()) continue;
+        const Item& it = shot.items[s - 1];
+        const auto& n = ids.normal[i];
+        Vec3 nw = n[0] * cam.right + n[1] * cam.up + n[2] * cam.eye;
+        if (it.role == Role::Moving) {
+          score += 1;
+          if (nw.dot(d) > 0.5) score += 2;  // a leading face: it mates first
+        } else if (nw.dot(-d) > 0.5) {
+          double vx = ((x + 0.5) / pw * 2 - 1) * hw, vy = (1 - (y + 0.5) / ph * 2) * cam.half_height;
+          double vz = -(2.0 * ids.depth[i] - 1) * cam.half_depth;
+          Vec3 p = cam.center + vx * cam.right + vy * cam.up + vz * cam.eye;
+          if ((p.array() >= target.min.array()).all() && (p.array() <= target.max.array()).all()) score += 2;
+        }
+      }
+    if (score > best_score) {
+      best_score = score;
+      best = static_cast<int>(v);
+      best_cam = cam;
+    }
+  }
+  shot.camera = best_cam;
+  return best;
+}
+
+Pictures plan_pictures(const Geometry& g, const Plan& plan, int width, int height, bool captions, Renderer* best_view) {
+  Pictures out;
+  Camera view = default_view(g.assembly().up);
+  out.steps = step_shots(g, plan, view);
+  out.exploded = exploded_shot(g, plan, view);
+  out.assembled = assembled_shot(g, view);
+  if (captions)
+    for (const auto& s : out.steps) out.step_caption_lines = std::max(out.step_caption_lines, static_cast<int>(s.caption.size()));
+  Rect vp = viewport_for(width, height, out.step_caption_lines);
+  double aspect = double(vp.w) / vp.h;
+  if (best_view) {
+    for (auto& s : out.steps) choose_best_view(*best_view, g, s, aspect);
+  } else {
+    // One camera for all steps, framed on everything any step shows.
+    std::array<double, 6> b = {1, -1, 1, -1, 1, -1};
+    bool first = true;
+    for (const auto& s : out.steps) {
+      auto sb = screen_bounds(g, s, view);
+      b = first ? sb : merge_bounds(b, sb);
+      first = false;
+    }
+    Camera cam = view;
+    frame(cam, b, aspect);
+    for (auto& s : out.steps) s.camera = cam;
+  }
+  for (Shot* s : {&out.exploded, &out.assembled}) {
+    Rect v = viewport_for(width, height, captions ? static_cast<int>(s->caption.size()) : 0);
+    s->camera = view;
+    frame(s->camera, screen_bounds(g, *s, view), double(v.w) / v.h);
+  }
+  return out;
+}
+
+Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font) {
+  int lines = font ? caption_lines : 0;
+  Rect vp = viewport_for(width, height, lines);
+  Image img = r.render(shot, width, height, vp);
+  if (!font || lines == 0) return img;
+  int band = caption_band_height(height, lines);
+  int px = caption_pixel_size(height);
+  int top = height - band;
+  for (int x = 0; x < width; ++x) {  // a light rule above the caption
+    std::uint8_t* p = img.at(x, top);
+    p[0] = p[1] = p[2] = 205;
+  }
+  int line_h = static_cast<int>(std::lround(1.3 * px));
+  int pad = px;
+  int baseline = top + px / 2 + font->ascender();
+  for (std::size_t k = 0; k < shot.caption.size() && static_cast<int>(k) < lines; ++k) {
+    std::string text = font->fit(shot.caption[k], width - 2 * pad);
+    font->draw(img, pad, baseline + static_cast<int>(k) * line_h, text, {k == 0 ? std::uint8_t(20) : std::uint8_t(55),
+                                                                     k == 0 ? std::uint8_t(20) : std::uint8_t(55),
+                                                                     k == 0 ? std::uint8_t(24) : std::uint8_t(60)});
+  }
+  return img;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void say(const RenderSettings& s, int level, const std::string& msg) {
+  if (s.verbosity >= level) std::fprintf(stderr, "asmplan-render: %s\n", msg.c_str());
+}
+
+std::string seconds(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f s", x);
+  return b;
+}
+
+// Renames `a` and `b` into each other atomically (Linux renameat2 RENAME_EXCHANGE); false if unsupported.
+bool exchange(const fs::path& a, const fs::path& b) {
+#ifdef RENAME_EXCHANGE
+  return ::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0;
+#else
+  (void)a;
+  (void)b;
+  return false;
+#endif
+}
+
+// Removes whatever a previous run left (best effort); true if something was there.
+bool remove_outputs(const fs::path& work) {
+  std::error_code ec;
+  bool any = false;
+  for (const char* name : {"steps", "exploded.png", "assembled.png"}) {
+    fs::path p = work / name;
+    if (fs::exists(fs::symlink_status(p, ec))) {
+      any = true;
+      fs::remove_all(p, ec);
+    }
+  }
+  return any;
+}
+
+struct Staging {
+  fs::path dir;
+  ~Staging() {
+    std::error_code ec;
+    if (!dir.empty()) fs::remove_all(dir, ec);
+  }
+};
+
+}  // namespace
+
+RenderReport render_work_dir(const RenderSettings& st) {
+  auto t_start = Clock::now();
+  RenderReport rep;
+  if (st.width < 16 || st.height < 16 || st.width > 8192 || st.height > 8192)
+    throw InputError("--size " + std::to_string(st.width) + "x" + std::to_string(st.height) +
+                     ": width and height must be between 16 and 8192 pixels");
+  fs::path work(st.work_dir);
+  std::error_code ec;
+  if (!fs::is_directory(work, ec)) throw InputError(st.work_dir + ": not a directory (expected a work directory OUT)");
+  bool cleaned = false;
+  try {
+    const std::string afile = (work / kAssemblyFile).string(), mfile = (work / kMeshStoreFile).string(),
+                      pfile = (work / kPlanFile).string();
+    Assembly a = assembly_from_json(read_json_file(afile), afile);
+    std::vector<Mesh> meshes = read_mesh_store(mfile, a);
+    Plan plan = plan_from_json(read_json_file(pfile), pfile);
+    validate_plan(a, plan, pfile);
+    std::size_t tris = 0;
+    for (const auto& m : meshes) tris += m.triangles.size();
+    say(st, 1, (a.name.empty() ? std::string("product") : a.name) + ": " + std::to_string(a.parts.size()) + " parts, " +
+                   std::to_string(tris) + " triangles, " + std::to_string(plan.steps.size()) + " steps, " +
+                   std::to_string(st.width) + "x" + std::to_string(st.height));
+
+    std::unique_ptr<Font> font;
+    if (st.captions) {
+      rep.font = find_caption_font();
+      font = std::make_unique<Font>(rep.font, caption_pixel_size(st.height));
+      say(st, 2, "caption font " + rep.font);
+    }
+
+    // Staging folder inside OUT (same file system: the renames are atomic).
+    Staging staging;
+    staging.dir = work / (".render.tmp." + std::to_string(::getpid()));
+    fs::remove_all(staging.dir, ec);
+    if (!fs::create_directories(staging.dir / "steps", ec))
+      throw InputError(st.work_dir + ": cannot write here: " + (ec ? ec.message() : std::string("cannot create a folder")));
+
+    Geometry g(a, meshes);
+    Renderer renderer(g);
+    rep.gl_version = renderer.gl_version();
+    say(st, 2, "OpenGL " + rep.gl_version);
+
+    Pictures pics = plan_pictures(g, plan, st.width, st.height, st.captions, st.best_view ? &renderer : nullptr);
+
+    int images = 0;
+    double rest = 0;
+    auto emit = [&](const Shot& shot, int lines, const fs::path& rel) {
+      auto t0 = Clock::now();
+      Image img = picture(renderer, shot, st.width, st.height, lines, font.get());
+      write_file_atomic((staging.dir / rel).string(), encode_png(img));
+      double dt = since(t0);
+      if (images == 0)
+        rep.seconds_first_image = dt;
+      else
+        rest += dt;
+      ++images;
+      say(st, 2, rel.string() + " " + seconds(dt));
+    };
+    for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
+    emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png");
+    emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
+    rep.step_images = static_cast<int>(pics.steps.size());
+    rep.seconds_per_image_after_first = images > 1 ? rest / (images - 1) : 0;
+
+    // Swap the new images in: steps/ as a whole, then the two product views.
+    fs::path steps = work / "steps", new_steps = staging.dir / "steps";
+    if (fs::exists(fs::symlink_status(steps, ec))) {
+      if (!exchange(new_steps, steps)) {
+        fs::path old = staging.dir / "steps.old";
+        fs::rename(steps, old, ec);
+        if (ec) throw InputError((work / "steps").string() + ": cannot replace: " + ec.message());
+        fs::rename(new_steps, steps, ec);
+      }
+    } else {
+      fs::rename(new_steps, steps, ec);
+    }
+    if (ec) throw InputError(steps.string() + ": cannot move the new images in: " + ec.message());
+    for (const char* f : {"exploded.png", "assembled.png"}) {
+      fs::rename(staging.dir / f, work / f, ec);
+      if (ec) throw InputError((work / f).string() + ": cannot move the new image in: " + ec.message());
+    }
+    for (const auto& s : pics.steps) rep.files.push_back("steps/" + s.name + ".png");
+    rep.files.push_back("exploded.png");
+    rep.files.push_back("assembled.png");
+  } catch (...) {
+    cleaned = remove_outputs(work);
+    if (cleaned) say(st, 1, "removed the images of an earlier run from " + st.work_dir + " (they would not match)");
+    throw;
+  }
+  rep.seconds_total = since(t_start);
+  say(st, 1, "wrote " + std::to_string(rep.step_images) + " step images, exploded.png and assembled.png to " +
+                 st.work_dir + " in " + seconds(rep.seconds_total) +
+                 (rep.step_images + 2 > 1 ? " (" + seconds(rep.seconds_per_image_after_first) + " per image after the first)"
+                                          : std::string()));
+  return rep;
+}
+
+}  // namespace asmplan::render

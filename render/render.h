@@ -1,0 +1,67 @@
+// The render stage: from a work directory's assembly.json, meshes.bin and plan.json to one PNG per plan
+// step (steps/step-NNN.png), the hierarchical exploded view (exploded.png) and the assembled product
+// (assembled.png). See docs/render.md.
+#pragma once
+#include "render/image.h"
+#include "render/renderer.h"
+#include "render/scene.h"
+#include "render/text.h"
+
+#include <string>
+#include <vector>
+
+namespace asmplan::render {
+
+struct RenderSettings {
+  std::string work_dir;          // OUT: read assembly.json, meshes.bin, plan.json; write the images
+  int width = 1280;              // pixels
+  int height = 960;
+  bool captions = true;          // false: no caption band, no font needed
+  bool best_view = false;        // per step, the candidate view that shows the moving part best
+  int verbosity = 1;             // 0 quiet, 1 progress, 2 verbose (per-image times)
+};
+
+struct RenderReport {
+  int step_images = 0;
+  std::vector<std::string> files;        // written, relative to the work directory
+  double seconds_total = 0;
+  double seconds_first_image = 0;        // includes shader compilation and the first frame's set-up
+  double seconds_per_image_after_first = 0;
+  std::string gl_version;
+  std::string font;                      // the caption font file, empty without captions
+};
+
+// Renders the work directory. Throws InputError for bad input (plan.json naming unknown parts or not
+// matching assembly.json, an unwritable directory, no OSMesa context, no font while captions are on).
+// The new steps/ is written into a staging folder and swapped in whole; on failure the images of an
+// earlier run are removed, so no stale image looks current.
+RenderReport render_work_dir(const RenderSettings& settings);
+
+// ---- building blocks, exposed for tests and benchmarks
+
+// Caption font size and band height for a picture of the given height; the band holds `lines` lines.
+int caption_pixel_size(int height);
+int caption_band_height(int height, int lines);
+// The 3D viewport of a width x height picture whose caption band holds `caption_lines` (0: none).
+Rect viewport_for(int width, int height, int caption_lines);
+
+// All pictures of a plan, framed for width x height: the step shots share one camera (or each has its
+// best view when `best_view` is given a renderer), the product views are framed on their own.
+struct Pictures {
+  std::vector<Shot> steps;
+  Shot exploded;
+  Shot assembled;
+  int step_caption_lines = 0;            // the band of every step picture (0 without captions)
+};
+Pictures plan_pictures(const Geometry& g, const Plan& plan, int width, int height, bool captions,
+                       Renderer* best_view = nullptr);
+
+// Chooses among candidate_views() the camera from which the moving part and its mating faces (the moving
+// side's faces looking along d, the built faces looking back at it inside the moving part's final box)
+// cover the most pixels of an ID buffer; frames it. Returns the index of the chosen candidate.
+int choose_best_view(Renderer& r, const Geometry& g, Shot& shot, double aspect);
+
+// The final picture: the shot in its viewport and its caption (when `font` is given) in the band below.
+Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font);
+
+}  // namespace asmplan::render

@@ -1,0 +1,492 @@
+// Offscreen rendering of shots with OpenGL 3.3 core through OSMesa (see renderer.h). Geometry pass: the
+// vertex shader projects orthographically, the fragment shader takes the face normal from the screen
+// derivatives of the view position (exact per triangle: flat CAD facets without duplicated vertices) and
+// writes {octahedral normal, slot} to an RGBA8 target plus a float depth. Composite pass at the output
+// size: for each of the 2x2 samples behind a pixel, an outline where a 4-neighbour shows another slot
+// (silhouettes, part boundaries), a normal more than ~40° apart (sharp edges) or a depth step (self-
+// occlusion); otherwise flat two-light shading of the slot's colour; the four samples are averaged.
+#include "render/renderer.h"
+#include "core/error.h"
+#include "render/gl.h"
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace asmplan::render {
+
+namespace {
+
+const char* kGeomVS = R"(#version 330 core
+layout(location = 0) in vec3 aPos;
+uniform vec3 uOffset;
+uniform vec3 uCenter;
+uniform vec3 uRight;
+uniform vec3 uUp;
+uniform vec3 uEye;
+uniform vec3 uScale;
+out vec3 vView;
+void main() {
+  vec3 p = aPos + uOffset - uCenter;
+  vView = vec3(dot(p, uRight), dot(p, uUp), dot(p, uEye));
+  gl_Position = vec4(vView.x * uScale.x, vView.y * uScale.y, -vView.z * uScale.z, 1.0);
+}
+)";
+
+const char* kGeomFS = R"(#version 330 core
+in vec3 vView;
+uniform int uSlot;
+layout(location = 0) out vec4 oGeom;
+void main() {
+  vec3 n = cross(dFdx(vView), dFdy(vView));
+  float len = length(n);
+  n = len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);
+  if (n.z < 0.0) n = -n;
+  vec2 e = n.xy / (abs(n.x) + abs(n.y) + n.z);
+  oGeom = vec4(e * 0.5 + 0.5, float(uSlot & 255) / 255.0, float((uSlot >> 8) & 255) / 255.0);
+}
+)";
+
+const char* kQuadVS = R"(#version 330 core
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+
+const char* kCompositeFS = R"(#version 330 core
+uniform sampler2D uGeom;
+uniform sampler2D uDepth;
+uniform sampler2D uColors;
+uniform float uCreaseCos;
+uniform float uDepthTol;
+uniform vec3 uOutline;
+uniform vec3 uLight1;
+uniform vec3 uLight2;
+out vec4 oColor;
+int S[16];
+vec3 N[16];
+float D[16];
+void load(int i, ivec2 p, ivec2 size) {
+  p = clamp(p, ivec2(0), size - 1);
+  vec4 g = texelFetch(uGeom, p, 0);
+  S[i] = int(g.b * 255.0 + 0.5) + 256 * int(g.a * 255.0 + 0.5);
+  vec2 e = g.rg * 2.0 - 1.0;
+  N[i] = normalize(vec3(e, max(0.0, 1.0 - abs(e.x) - abs(e.y))) + vec3(0.0, 0.0, 1e-6));
+  D[i] = texelFetch(uDepth, p, 0).r;
+}
+void main() {
+  ivec2 size = textureSize(uGeom, 0);
+  ivec2 b = 2 * ivec2(gl_FragCoord.xy);
+  // The 4x4 block of samples around this pixel's 2x2, without its corners.
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x)
+      if (!((x == 0 || x == 3) && (y == 0 || y == 3))) load(y * 4 + x, b + ivec2(x - 1, y - 1), size);
+  vec3 acc = vec3(0.0);
+  for (int sy = 0; sy < 2; ++sy)
+    for (int sx = 0; sx < 2; ++sx) {
+      int c = (sy + 1) * 4 + sx + 1;
+      int l = c - 1, r = c + 1, dn = c - 4, up = c + 4;
+      int s = S[c];
+      bool edge = S[l] != s || S[r] != s || S[dn] != s || S[up] != s;
+      if (!edge && s != 0) {
+        float m = min(min(dot(N[c], N[l]), dot(N[c], N[r])), min(dot(N[c], N[dn]), dot(N[c], N[up])));
+        edge = m < uCreaseCos || abs(D[l] + D[r] - 2.0 * D[c]) > uDepthTol ||
+               abs(D[dn] + D[up] - 2.0 * D[c]) > uDepthTol;
+      }
+      vec3 base = texelFetch(uColors, ivec2(s & 255, s >> 8), 0).rgb;
+      vec3 col;
+      if (edge)
+        col = uOutline;
+      else if (s == 0)
+        col = base;
+      else
+        col = min(base * (0.36 + 0.52 * max(dot(N[c], uLight1), 0.0) + 0.22 * max(dot(N[c], uLight2), 0.0)), vec3(1.0));
+      acc += col;
+    }
+  oColor = vec4(acc * 0.25, 1.0);
+}
+)";
+
+struct Target {  // a framebuffer with an RGBA8 colour texture and (optionally) a float depth texture
+  GLuint fbo = 0, color = 0, depth = 0;
+  int w = 0, h = 0;
+};
+
+struct PartRange {
+  GLsizei count = 0;
+  std::size_t first = 0;  // index offset
+  GLint base_vertex = 0;
+};
+
+std::array<float, 3> to_f(const Vec3& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
+
+// Appends a closed cylinder (or cone when r1 == 0) from a (radius r0) to b (radius r1).
+void add_frustum(std::vector<float>& verts, std::vector<std::uint32_t>& idx, const Vec3& a, const Vec3& b, double r0,
+                 double r1, const Vec3& origin, int segments = 24) {
+  Vec3 axis = b - a;
+  double len = axis.norm();
+  if (len <= 0) return;
+  axis /= len;
+  Vec3 t = std::fabs(axis.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  Vec3 u = axis.cross(t).normalized(), w = axis.cross(u);
+  auto base = static_cast<std::uint32_t>(verts.size() / 3);
+  auto push = [&](const Vec3& p) {
+    Vec3 q = p - origin;
+    verts.insert(verts.end(), {float(q.x()), float(q.y()), float(q.z())});
+  };
+  push(a);
+  push(b);
+  for (int k = 0; k < segments; ++k) {
+    double ang = 2 * 3.14159265358979323846 * k / segments;
+    Vec3 dir = std::cos(ang) * u + std::sin(ang) * w;
+    push(a + r0 * dir);
+    push(b + r1 * dir);
+  }
+  for (int k = 0; k < segments; ++k) {
+    std::uint32_t a0 = base + 2 + 2 * k, b0 = a0 + 1;
+    std::uint32_t a1 = base + 2 + 2 * ((k + 1) % segments), b1 = a1 + 1;
+    idx.insert(idx.end(), {a0, a1, b1, a0, b1, b0, base, a1, a0, base + 1, b0, b1});
+  }
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  const Geometry* g = nullptr;
+  gl::Context ctx;
+  Vec3 origin = Vec3::Zero();
+  GLuint geom_prog = 0, comp_prog = 0;
+  GLuint vao = 0, vbo = 0, ibo = 0;
+  GLuint glyph_vao = 0, glyph_vbo = 0, glyph_ibo = 0;
+  GLuint empty_vao = 0;
+  GLuint colors = 0;
+  std::vector<PartRange> parts;
+  std::map<std::pair<int, int>, Target> geom_targets, out_targets;
+  // Uniform locations.
+  GLint u_offset = -1, u_center = -1, u_right = -1, u_up = -1, u_eye = -1, u_scale = -1, u_slot = -1;
+
+  const gl::Api& api() const { return ctx.api(); }
+
+  Target& target(std::map<std::pair<int, int>, Target>& cache, int w, int h, bool with_depth) {
+    auto key = std::make_pair(w, h);
+    auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+    const gl::Api& gl = api();
+    // Keep at most two sizes per kind: the output size and the best-view probe size.
+    if (cache.size() >= 2) {
+      for (auto& [k, t] : cache) {
+        gl.DeleteFramebuffers(1, &t.fbo);
+        gl.DeleteTextures(1, &t.color);
+        if (t.depth) gl.DeleteTextures(1, &t.depth);
+      }
+      cache.clear();
+    }
+    Target t;
+    t.w = w;
+    t.h = h;
+    gl.GenFramebuffers(1, &t.fbo);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    gl.GenTextures(1, &t.color);
+    gl.BindTexture(GL_TEXTURE_2D, t.color);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color, 0);
+    if (with_depth) {
+      gl.GenTextures(1, &t.depth);
+      gl.BindTexture(GL_TEXTURE_2D, t.depth);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, w, h, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, t.depth, 0);
+    }
+    GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("framebuffer of " + std::to_string(w) + "x" + std::to_string(h) + " is incomplete");
+    ctx.check("creating a framebuffer");
+    return cache.emplace(key, t).first->second;
+  }
+
+  void upload_meshes() {
+    const gl::Api& gl = api();
+    std::size_t nv = 0, ni = 0;
+    for (const auto& m : g->meshes()) {
+      nv += m.vertices.size();
+      ni += 3 * m.triangles.size();
+    }
+    std::vector<float> verts;
+    verts.reserve(3 * nv);
+    std::vector<std::uint32_t> idx;
+    idx.reserve(ni);
+    for (const auto& m : g->meshes()) {
+      PartRange r;
+      r.base_vertex = static_cast<GLint>(verts.size() / 3);
+      r.first = idx.size();
+      for (const auto& v : m.vertices) {
+        Vec3 q = v - origin;
+        verts.insert(verts.end(), {float(q.x()), float(q.y()), float(q.z())});
+      }
+      for (const auto& t : m.triangles) idx.insert(idx.end(), {t[0], t[1], t[2]});
+      r.count = static_cast<GLsizei>(idx.size() - r.first);
+      parts.push_back(r);
+    }
+    gl.GenVertexArrays(1, &vao);
+    gl.BindVertexArray(vao);
+    gl.GenBuffers(1, &vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STATIC_DRAW);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(0);
+    gl.GenBuffers(1, &ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
+                  GL_STATIC_DRAW);
+    gl.GenVertexArrays(1, &glyph_vao);
+    gl.BindVertexArray(glyph_vao);
+    gl.GenBuffers(1, &glyph_vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, glyph_vbo);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(0);
+    gl.GenBuffers(1, &glyph_ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, glyph_ibo);
+    gl.BindVertexArray(0);
+    gl.GenVertexArrays(1, &empty_vao);
+    ctx.check("uploading the meshes");
+  }
+
+  void set_camera(const Camera& c, double aspect) {
+    const gl::Api& gl = api();
+    auto f = to_f(c.center - origin);
+    gl.Uniform3f(u_center, f[0], f[1], f[2]);
+    f = to_f(c.right);
+    gl.Uniform3f(u_right, f[0], f[1], f[2]);
+    f = to_f(c.up);
+    gl.Uniform3f(u_up, f[0], f[1], f[2]);
+    f = to_f(c.eye);
+    gl.Uniform3f(u_eye, f[0], f[1], f[2]);
+    double hw = c.half_height * aspect;
+    gl.Uniform3f(u_scale, float(1.0 / hw), float(1.0 / c.half_height), float(1.0 / c.half_depth));
+  }
+
+  // The geometry pass into `t`; the 3D viewport is `vp` scaled by `scale`.
+  void geometry_pass(const Shot& shot, Target& t, int img_h, const Rect& vp, int scale) {
+    const gl::Api& gl = api();
+    std::size_t slots = 1 + shot.items.size() + shot.glyphs.size();
+    if (slots > 65536)
+      throw InputError("too much to draw in one picture: " + std::to_string(slots - 1) + " parts and glyphs (at most 65535)");
+    gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    const GLenum bufs[1] = {GL_COLOR_ATTACHMENT0};
+    gl.DrawBuffers(1, bufs);
+    gl.Disable(GL_SCISSOR_TEST);
+    gl.Viewport(0, 0, t.w, t.h);
+    gl.ClearColor(0, 0, 0, 0);
+    gl.ClearDepth(1.0);
+    gl.DepthMask(GL_TRUE);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl.Viewport(vp.x * scale, (img_h - vp.y - vp.h) * scale, vp.w * scale, vp.h * scale);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.Disable(GL_CULL_FACE);
+    gl.UseProgram(geom_prog);
+    set_camera(shot.camera, double(vp.w) / std::max(1, vp.h));
+    gl.BindVertexArray(vao);
+    int slot = 1;
+    for (const auto& it : shot.items) {
+      const PartRange& r = parts[static_cast<std::size_t>(it.part)];
+      if (r.count > 0) {
+        auto o = to_f(it.offset);
+        gl.Uniform3f(u_offset, o[0], o[1], o[2]);
+        gl.Uniform1i(u_slot, slot);
+        gl.DrawElementsBaseVertex(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
+                                  reinterpret_cast<const void*>(r.first * sizeof(std::uint32_t)), r.base_vertex);
+      }
+      ++slot;
+    }
+    if (!shot.glyphs.empty()) {
+      // Glyphs go over the parts: clear the depth, then draw them with their own depth test.
+      std::vector<float> verts;
+      std::vector<std::uint32_t> idx;
+      std::vector<std::pair<std::size_t, std::size_t>> ranges;
+      for (const auto& gl_ : shot.glyphs) {
+        std::size_t first = idx.size();
+        std::size_t v0 = verts.size() / 3;
+        std::vector<std::uint32_t> local;
+        std::vector<float> lv;
+        Vec3 axis = gl_.to - gl_.from;
+        double len = axis.norm();
+        if (len > 0) {
+          Vec3 d = axis / len;
+          if (gl_.role == Role::Arrow) {
+            double head = std::min(7.0 * gl_.radius, 0.45 * len);
+            Vec3 neck = gl_.to - head * d;
+            add_frustum(lv, local, gl_.from, neck, gl_.radius, gl_.radius, origin);
+            add_frustum(lv, local, neck, gl_.to, 2.6 * gl_.radius, 0.0, origin);
+          } else {
+            Vec3 grip = gl_.from + 0.4 * len * d;
+            add_frustum(lv, local, gl_.from, grip, 2.4 * gl_.radius, 2.4 * gl_.radius, origin);
+            add_frustum(lv, local, grip, gl_.to, gl_.radius, gl_.radius, origin);
+          }
+        }
+        for (auto i : local) idx.push_back(static_cast<std::uint32_t>(i + v0));
+        verts.insert(verts.end(), lv.begin(), lv.end());
+        ranges.emplace_back(first, idx.size() - first);
+      }
+      gl.Clear(GL_DEPTH_BUFFER_BIT);
+      gl.BindVertexArray(glyph_vao);
+      gl.BindBuffer(GL_ARRAY_BUFFER, glyph_vbo);
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STREAM_DRAW);
+      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, glyph_ibo);
+      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
+                    GL_STREAM_DRAW);
+      gl.Uniform3f(u_offset, 0, 0, 0);
+      for (const auto& [first, count] : ranges) {
+        gl.Uniform1i(u_slot, slot++);
+        if (count)
+          gl.DrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
+                                    reinterpret_cast<const void*>(first * sizeof(std::uint32_t)), 0);
+      }
+    }
+    gl.BindVertexArray(0);
+    ctx.check("the geometry pass");
+  }
+};
+
+Renderer::Renderer(const Geometry& g, Palette palette) : impl_(std::make_unique<Impl>()), palette_(palette) {
+  Impl& m = *impl_;
+  m.g = &g;
+  m.origin = g.box().empty() ? Vec3::Zero() : g.box().center();
+  const gl::Api& gl = m.api();
+  m.geom_prog = gl::build_program(gl, "geometry", kGeomVS, kGeomFS);
+  m.comp_prog = gl::build_program(gl, "composite", kQuadVS, kCompositeFS);
+  m.u_offset = gl.GetUniformLocation(m.geom_prog, "uOffset");
+  m.u_center = gl.GetUniformLocation(m.geom_prog, "uCenter");
+  m.u_right = gl.GetUniformLocation(m.geom_prog, "uRight");
+  m.u_up = gl.GetUniformLocation(m.geom_prog, "uUp");
+  m.u_eye = gl.GetUniformLocation(m.geom_prog, "uEye");
+  m.u_scale = gl.GetUniformLocation(m.geom_prog, "uScale");
+  m.u_slot = gl.GetUniformLocation(m.geom_prog, "uSlot");
+  m.upload_meshes();
+  gl.GenTextures(1, &m.colors);
+  gl.BindTexture(GL_TEXTURE_2D, m.colors);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 256, 256, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  m.ctx.check("creating the renderer");
+}
+
+Renderer::~Renderer() = default;
+
+std::string Renderer::gl_version() const { return impl_->ctx.version(); }
+
+Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) {
+  Impl& m = *impl_;
+  const gl::Api& gl = m.api();
+  Target& geo = m.target(m.geom_targets, 2 * width, 2 * height, true);
+  m.geometry_pass(shot, geo, height, vp, 2);
+  // Slot colours.
+  std::size_t slots = 1 + shot.items.size() + shot.glyphs.size();
+  std::size_t rows = (slots + 255) / 256;
+  std::vector<std::uint8_t> colors(rows * 256 * 4, 255);
+  auto put = [&](std::size_t s, const std::array<float, 3>& c) {
+    for (int k = 0; k < 3; ++k) colors[4 * s + k] = static_cast<std::uint8_t>(std::lround(255.0f * c[k]));
+  };
+  put(0, palette_.background);
+  for (std::size_t i = 0; i < shot.items.size(); ++i) {
+    Role r = shot.items[i].role;
+    put(1 + i, r == Role::Moving ? palette_.moving : r == Role::Fastener ? palette_.fastener : palette_.built);
+  }
+  for (std::size_t k = 0; k < shot.glyphs.size(); ++k)
+    put(1 + shot.items.size() + k, shot.glyphs[k].role == Role::Tool ? palette_.tool : palette_.arrow);
+  gl.BindTexture(GL_TEXTURE_2D, m.colors);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 256, static_cast<GLsizei>(rows), GL_RGBA, GL_UNSIGNED_BYTE, colors.data());
+  // Composite into the output target.
+  Target& out = m.target(m.out_targets, width, height, false);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, out.fbo);
+  const GLenum bufs[1] = {GL_COLOR_ATTACHMENT0};
+  gl.DrawBuffers(1, bufs);
+  gl.Viewport(0, 0, width, height);
+  gl.Disable(GL_DEPTH_TEST);
+  gl.UseProgram(m.comp_prog);
+  gl.ActiveTexture(GL_TEXTURE0);
+  gl.BindTexture(GL_TEXTURE_2D, geo.color);
+  gl.ActiveTexture(GL_TEXTURE1);
+  gl.BindTexture(GL_TEXTURE_2D, geo.depth);
+  gl.ActiveTexture(GL_TEXTURE2);
+  gl.BindTexture(GL_TEXTURE_2D, m.colors);
+  gl.ActiveTexture(GL_TEXTURE0);
+  GLuint p = m.comp_prog;
+  gl.Uniform1i(gl.GetUniformLocation(p, "uGeom"), 0);
+  gl.Uniform1i(gl.GetUniformLocation(p, "uDepth"), 1);
+  gl.Uniform1i(gl.GetUniformLocation(p, "uColors"), 2);
+  gl.Uniform1f(gl.GetUniformLocation(p, "uCreaseCos"), std::cos(40.0f * 3.14159265f / 180.0f));
+  gl.Uniform1f(gl.GetUniformLocation(p, "uDepthTol"), 0.004f);
+  gl.Uniform3f(gl.GetUniformLocation(p, "uOutline"), palette_.outline[0], palette_.outline[1], palette_.outline[2]);
+  Vec3 l1 = Vec3(-0.45, 0.65, 0.62).normalized(), l2 = Vec3(0.55, -0.15, 0.82).normalized();
+  gl.Uniform3f(gl.GetUniformLocation(p, "uLight1"), float(l1.x()), float(l1.y()), float(l1.z()));
+  gl.Uniform3f(gl.GetUniformLocation(p, "uLight2"), float(l2.x()), float(l2.y()), float(l2.z()));
+  gl.BindVertexArray(m.empty_vao);
+  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  gl.BindVertexArray(0);
+  // Read back (GL rows are bottom-up).
+  std::vector<std::uint8_t> rgba(std::size_t(4) * width * height);
+  gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  m.ctx.check("the composite pass");
+  Image img(width, height);
+  for (int y = 0; y < height; ++y) {
+    const std::uint8_t* src = &rgba[std::size_t(4) * width * (height - 1 - y)];
+    std::uint8_t* dst = img.at(0, y);
+    for (int x = 0; x < width; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
+  }
+  return img;
+}
+
+SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const Rect& vp, bool with_geometry) {
+  Impl& m = *impl_;
+  const gl::Api& gl = m.api();
+  Target& geo = m.target(m.geom_targets, width, height, true);
+  m.geometry_pass(shot, geo, height, vp, 1);
+  std::vector<std::uint8_t> rgba(std::size_t(4) * width * height);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, geo.fbo);
+  gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  std::vector<float> depth;
+  if (with_geometry) {
+    depth.resize(std::size_t(width) * height);
+    gl.ReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+  }
+  m.ctx.check("reading the ID buffer");
+  SlotImage out;
+  out.width = width;
+  out.height = height;
+  out.slot.resize(std::size_t(width) * height);
+  if (with_geometry) {
+    out.depth.resize(out.slot.size());
+    out.normal.resize(out.slot.size());
+  }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      std::size_t src = std::size_t(width) * (height - 1 - y) + x, dst = std::size_t(width) * y + x;
+      const std::uint8_t* p = &rgba[4 * src];
+      out.slot[dst] = p[2] + 256u * p[3];
+      if (with_geometry) {
+        out.depth[dst] = depth[src];
+        float ex = p[0] / 255.0f * 2 - 1, ey = p[1] / 255.0f * 2 - 1;
+        float ez = std::max(0.0f, 1 - std::fabs(ex) - std::fabs(ey));
+        float n = std::sqrt(ex * ex + ey * ey + ez * ez);
+        out.normal[dst] = n > 0 ? std::array<float, 3>{ex / n, ey / n, ez / n} : std::array<float, 3>{0, 0, 1};
+      }
+    }
+  return out;
+}
+
+}  // namespace asmplan::render

@@ -1,0 +1,452 @@
+// Tests of render/: step pictures of small hand-made products (a stack of three blocks with a two-step
+// plan, a peg pushed sideways into a block), checked against the ID buffer of the same view: one image
+// per step at the requested size, none blank, the highlight colour exactly where the moving part is, the
+// arrow and tool glyph drawn where they project, the exploded stack separated along the up axis; plan
+// validation, stale images, determinism and the executable's exit codes.
+#include "core/error.h"
+#include "core/io.h"
+#include "render/render.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+
+using namespace asmplan;
+using namespace asmplan::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A box [lo, hi] with outward counter-clockwise triangles.
+Mesh box(Vec3 lo, Vec3 hi) {
+  Mesh m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.push_back(Vec3(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z()));
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+struct Product {
+  Assembly a;
+  std::vector<Mesh> meshes;
+  Plan plan;
+};
+
+void add_part(Product& p, const std::string& name, const Mesh& m, const std::string& kind = "part") {
+  Part part;
+  part.id = static_cast<int>(p.a.parts.size());
+  part.name = name;
+  part.kind = kind;
+  part.triangles = m.triangles.size();
+  part.vertices = m.vertices.size();
+  part.box = bounds(m);
+  part.volume = signed_volume(m);
+  p.a.parts.push_back(part);
+  p.meshes.push_back(m);
+}
+
+Step step(int index, std::vector<std::string> moving, std::vector<std::string> base, Vec3 d,
+          std::vector<std::string> tools = {}, std::string fastener = "") {
+  Step s;
+  s.index = index;
+  s.moving = std::move(moving);
+  s.base = std::move(base);
+  s.insert_direction = d;
+  s.tools = std::move(tools);
+  s.fastener = std::move(fastener);
+  return s;
+}
+
+// Three blocks stacked along +Z; block2 then block3 are lowered onto the stack (insertion along -Z).
+Product stack() {
+  Product p;
+  p.a.name = "stack";
+  p.a.tolerance = 0.01;
+  add_part(p, "block1", box({0, 0, 0}, {40, 30, 10}));
+  add_part(p, "block2", box({5, 5, 10}, {35, 25, 20}));
+  add_part(p, "block3", box({0, 0, 20}, {40, 30, 30}));
+  p.plan.steps = {step(1, {"block2"}, {"block1"}, {0, 0, -1}),
+                  step(2, {"block3"}, {"block1", "block2"}, {0, 0, -1}, {"hex key 4"})};
+  TreeNode b1{{"block1"}, 0, {}, ""}, b2{{"block2"}, 0, {}, ""}, b3{{"block3"}, 0, {}, ""};
+  TreeNode n12{{"block1", "block2"}, 1, {b1, b2}, ""};
+  p.plan.tree = TreeNode{{"block1", "block2", "block3"}, 2, {n12, b3}, ""};
+  return p;
+}
+
+// A peg pushed along +X against the -X face of a block.
+Product side_peg() {
+  Product p;
+  p.a.name = "side-peg";
+  p.a.tolerance = 0.01;
+  add_part(p, "block", box({0, 0, 0}, {30, 30, 30}));
+  add_part(p, "peg", box({-12, 10, 10}, {0, 20, 20}));
+  p.plan.steps = {step(1, {"peg"}, {"block"}, {1, 0, 0})};
+  p.plan.tree = TreeNode{{"block", "peg"}, 1, {TreeNode{{"block"}, 0, {}, ""}, TreeNode{{"peg"}, 0, {}, ""}}, ""};
+  return p;
+}
+
+fs::path work_dir(const std::string& name, const Product& p) {
+  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  write_json_file((d / kAssemblyFile).string(), to_json(p.a));
+  write_mesh_store((d / kMeshStoreFile).string(), p.meshes);
+  write_json_file((d / kPlanFile).string(), to_json(p.plan));
+  return d;
+}
+
+RenderSettings small(const fs::path& d) {
+  RenderSettings s;
+  s.work_dir = d.string();
+  s.width = 320;
+  s.height = 240;
+  s.verbosity = 0;
+  return s;
+}
+
+bool white(const std::uint8_t* p) { return p[0] >= 250 && p[1] >= 250 && p[2] >= 250; }
+bool highlight(const std::uint8_t* p) { return p[2] > p[0] + 50 && p[2] > p[1] + 20; }
+bool neutral(const std::uint8_t* p) { return std::abs(p[2] - p[0]) < 25 && std::abs(p[1] - p[0]) < 25; }
+bool arrow_red(const std::uint8_t* p) { return p[0] > p[1] + 70 && p[0] > p[2] + 70; }
+bool amber(const std::uint8_t* p) { return p[0] > p[2] + 90 && p[1] > p[2] + 50; }
+
+// Pixels whose slot and every neighbour within 2 pixels show `want` on one face (same normal, when the
+// ID buffer has normals): away from outlines, part boundaries and sharp edges.
+bool interior(const SlotImage& ids, int x, int y, const std::function<bool(std::uint32_t)>& want) {
+  const std::size_t c = std::size_t(y) * ids.width + x;
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      int u = x + dx, v = y + dy;
+      if (u < 0 || v < 0 || u >= ids.width || v >= ids.height || !want(ids.at(u, v))) return false;
+      if (!ids.normal.empty()) {
+        const auto &a = ids.normal[c], &b = ids.normal[std::size_t(v) * ids.width + u];
+        if (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] < 0.99f) return false;
+      }
+    }
+  return true;
+}
+
+// Screen pixel of a world point in `shot`'s camera within the viewport `vp` of the picture.
+std::pair<double, double> project(const Shot& shot, const Rect& vp, const Vec3& p) {
+  const Camera& c = shot.camera;
+  double hw = c.half_height * vp.w / vp.h;
+  double x = (p - c.center).dot(c.right), y = (p - c.center).dot(c.up);
+  return {vp.x + (x / hw + 1) * 0.5 * vp.w, vp.y + (1 - y / c.half_height) * 0.5 * vp.h};
+}
+
+}  // namespace
+
+TEST(Render, OneImagePerStepWithTheRequestedSizeNoneBlank) {
+  Product p = stack();
+  fs::path d = work_dir("steps", p);
+  RenderReport r = render_work_dir(small(d));
+  EXPECT_EQ(r.step_images, 2);
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(d / "steps")) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"step-001.png", "step-002.png"}));
+  for (const char* f : {"steps/step-001.png", "steps/step-002.png", "exploded.png", "assembled.png"}) {
+    SCOPED_TRACE(f);
+    Image img = read_png((d / f).string());
+    EXPECT_EQ(img.width, 320);
+    EXPECT_EQ(img.height, 240);
+    int dark = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) dark += !white(img.at(x, y));
+    EXPECT_GT(dark, 320 * 240 / 20) << "the picture is (nearly) blank";
+  }
+  EXPECT_FALSE(fs::exists(d / ("steps.tmp")));
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename().string().find(".render.tmp"), std::string::npos) << "staging folder left behind";
+}
+
+TEST(Render, HighlightCoversTheMovingPartOfTheIdBuffer) {
+  Product p = stack();
+  fs::path d = work_dir("highlight", p);
+  render_work_dir(small(d));
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  Renderer renderer(g);
+  ASSERT_EQ(pics.steps.size(), 2u);
+  for (std::size_t k = 0; k < pics.steps.size(); ++k) {
+    SCOPED_TRACE("step " + std::to_string(k + 1));
+    const Shot& shot = pics.steps[k];
+    Image img = read_png((d / "steps" / (shot.name + ".png")).string());
+    SlotImage ids = renderer.render_slots(shot, 320, 240, viewport_for(320, 240, pics.step_caption_lines), true);
+    auto is_moving = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role == Role::Moving; };
+    auto is_built = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role == Role::Built; };
+    int moving = 0, moving_hl = 0, built = 0, built_neutral = 0, hl_total = 0, hl_on_moving = 0;
+    for (int y = 0; y < 240; ++y)
+      for (int x = 0; x < 320; ++x) {
+        if (highlight(img.at(x, y))) {
+          ++hl_total;
+          hl_on_moving += is_moving(ids.at(x, y));
+        }
+        if (interior(ids, x, y, is_moving)) {
+          ++moving;
+          moving_hl += highlight(img.at(x, y));
+        } else if (interior(ids, x, y, is_built)) {
+          ++built;
+          built_neutral += neutral(img.at(x, y));
+        }
+      }
+    EXPECT_GT(moving, 300);
+    EXPECT_GT(built, 300);
+    EXPECT_GE(moving_hl, 0.98 * moving) << "the highlight colour must cover the moving part";
+    EXPECT_GE(built_neutral, 0.98 * built) << "the built subassembly is neutral";
+    EXPECT_GE(hl_on_moving, 0.95 * hl_total) << "no highlight colour outside the moving part";
+    // Displaced back along the insertion path (up): the moving block is above the built stack.
+    const Item& m = shot.items.back();
+    ASSERT_EQ(m.role, Role::Moving);
+    EXPECT_GT(g.part_box(m.part).min.z() + m.offset.z(), 10.0 * static_cast<double>(k + 1));
+    EXPECT_NEAR(m.offset.x(), 0, 1e-9);
+    EXPECT_NEAR(m.offset.y(), 0, 1e-9);
+  }
+  // One camera for every step.
+  EXPECT_EQ(pics.steps[0].camera.center, pics.steps[1].camera.center);
+  EXPECT_EQ(pics.steps[0].camera.half_height, pics.steps[1].camera.half_height);
+}
+
+TEST(Render, ArrowAndToolGlyphAreDrawnWhereTheyProject) {
+  Product p = stack();
+  fs::path d = work_dir("arrow", p);
+  render_work_dir(small(d));
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  const Shot& shot = pics.steps[1];  // has a tool
+  ASSERT_EQ(shot.glyphs.size(), 2u);
+  Rect vp = viewport_for(320, 240, pics.step_caption_lines);
+  Image img = read_png((d / "steps/step-002.png").string());
+  // The region the arrow projects to, from its end points and head radius.
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Glyph& gl = shot.glyphs[k];
+    SCOPED_TRACE(k == 0 ? "arrow" : "tool");
+    auto a = project(shot, vp, gl.from), b = project(shot, vp, gl.to);
+    double rpx = 3 * gl.radius / shot.camera.half_height * 0.5 * vp.h + 2;
+    int inside = 0, outside = 0;
+    for (int y = 0; y < 240; ++y)
+      for (int x = 0; x < 320; ++x) {
+        bool colour = k == 0 ? arrow_red(img.at(x, y)) : amber(img.at(x, y));
+        if (!colour) continue;
+        bool in = x >= std::min(a.first, b.first) - rpx && x <= std::max(a.first, b.first) + rpx &&
+                  y >= std::min(a.second, b.second) - rpx && y <= std::max(a.second, b.second) + rpx;
+        (in ? inside : outside) += 1;
+      }
+    EXPECT_GT(inside, 15) << "glyph colour missing where the glyph projects";
+    EXPECT_EQ(outside, 0);
+  }
+  // The arrow points along the insertion direction (down the screen here) and sits between the parts.
+  EXPECT_GT((shot.glyphs[0].to - shot.glyphs[0].from).normalized().dot(Vec3(0, 0, -1)), 0.99);
+  EXPECT_GT(shot.glyphs[0].to.z(), 20.0);
+  // The ID buffer sees the arrow in front of everything.
+  Renderer renderer(g);
+  SlotImage ids = renderer.render_slots(shot, 320, 240, vp);
+  std::uint32_t arrow_slot = static_cast<std::uint32_t>(1 + shot.items.size());
+  int n = 0;
+  for (auto s : ids.slot) n += s == arrow_slot;
+  EXPECT_GT(n, 15);
+}
+
+TEST(Render, ExplodedStackIsSeparatedAlongUp) {
+  Product p = stack();
+  fs::path d = work_dir("exploded", p);
+  render_work_dir(small(d));
+  Image img = read_png((d / "exploded.png").string());
+  Rect vp = viewport_for(320, 240, 1);
+  // Rows of the 3D viewport holding anything but white, as runs: three blocks, white rows between.
+  std::vector<std::pair<int, int>> runs;
+  for (int y = vp.y; y < vp.y + vp.h; ++y) {
+    bool any = false;
+    for (int x = 0; x < img.width && !any; ++x) any = !white(img.at(x, y));
+    if (any) {
+      if (!runs.empty() && runs.back().second == y - 1)
+        runs.back().second = y;
+      else
+        runs.push_back({y, y});
+    }
+  }
+  ASSERT_EQ(runs.size(), 3u) << "expected three separate blocks";
+  for (std::size_t k = 1; k < runs.size(); ++k) EXPECT_GE(runs[k].first - runs[k - 1].second - 1, 3) << "gap " << k;
+  // Top to bottom: block3, block2, block1 (the ID buffer says which is which).
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  Renderer renderer(g);
+  SlotImage ids = renderer.render_slots(pics.exploded, 320, 240, vp);
+  for (std::size_t k = 0; k < 3; ++k) {
+    int y = (runs[k].first + runs[k].second) / 2, part = -1;
+    for (int x = 0; x < 320 && part < 0; ++x)
+      if (ids.at(x, y)) part = pics.exploded.items[ids.at(x, y) - 1].part;
+    EXPECT_EQ(part, static_cast<int>(2 - k));
+  }
+}
+
+TEST(Render, SameInputSameBytes) {
+  Product p = stack();
+  fs::path d = work_dir("determinism", p);
+  render_work_dir(small(d));
+  std::string a = read_file((d / "steps/step-002.png").string()), e = read_file((d / "exploded.png").string());
+  render_work_dir(small(d));
+  EXPECT_EQ(a, read_file((d / "steps/step-002.png").string()));
+  EXPECT_EQ(e, read_file((d / "exploded.png").string()));
+  EXPECT_EQ(a.find("tIME"), std::string::npos);
+}
+
+TEST(Render, CaptionBandHoldsTextAndNoCaptionsUsesTheWholePicture) {
+  EXPECT_FALSE(find_caption_font().empty());
+  Product p = stack();
+  fs::path d = work_dir("captions", p);
+  render_work_dir(small(d));
+  Image img = read_png((d / "steps/step-002.png").string());
+  int band = caption_band_height(240, 3);
+  ASSERT_GT(band, 20);
+  int ink = 0;
+  for (int y = 240 - band + 2; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) ink += img.at(x, y)[0] < 128;
+  EXPECT_GT(ink, 100) << "caption text";
+  RenderSettings s = small(d);
+  s.captions = false;
+  render_work_dir(s);
+  Image bare = read_png((d / "steps/step-002.png").string());
+  EXPECT_EQ(viewport_for(320, 240, 0).h, 240);
+  // Without a band the product is framed on the whole picture: it reaches lower than the band's top.
+  int lowest = -1;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x)
+      if (!white(bare.at(x, y))) lowest = y;
+  EXPECT_GT(lowest, 240 - band) << "without captions the 3D view uses the whole height";
+}
+
+TEST(Render, CaptionNamesStepPartsDirectionAndTool) {
+  Product p = stack();
+  Geometry g(p.a, p.meshes);
+  auto shots = step_shots(g, p.plan, default_view(p.a.up));
+  ASSERT_EQ(shots.size(), 2u);
+  std::string all;
+  for (const auto& l : shots[1].caption) all += l + "\n";
+  EXPECT_NE(all.find("Step 2 of 2"), std::string::npos) << all;
+  EXPECT_NE(all.find("block3"), std::string::npos) << all;
+  EXPECT_NE(all.find("block1, block2"), std::string::npos) << all;
+  EXPECT_NE(all.find("-Z (down)"), std::string::npos) << all;
+  EXPECT_NE(all.find("hex key 4"), std::string::npos) << all;
+  EXPECT_EQ(direction_text({0, 0, 1}, {0, 0, 1}), "+Z (up)");
+  EXPECT_EQ(direction_text({1, 0, 1}, {0, 0, 1}), "(0.71, 0, 0.71)");
+}
+
+TEST(Render, BestViewLooksAtTheMatingFaces) {
+  // The peg enters the block's -X face: the default view (from +X, -Y, +Z) cannot see that face.
+  Product p = side_peg();
+  Geometry g(p.a, p.meshes);
+  Renderer renderer(g);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true, &renderer);
+  ASSERT_EQ(pics.steps.size(), 1u);
+  EXPECT_LT(pics.steps[0].camera.eye.x(), 0) << "the chosen view must look at the -X side";
+  EXPECT_GT(default_view(p.a.up).eye.x(), 0);
+  fs::path d = work_dir("bestview", p);
+  RenderSettings s = small(d);
+  s.best_view = true;
+  render_work_dir(s);
+  EXPECT_TRUE(fs::exists(d / "steps/step-001.png"));
+}
+
+TEST(Render, NewStepsReplaceTheOldFolderAsAWhole) {
+  Product p = stack();
+  fs::path d = work_dir("stale", p);
+  fs::create_directories(d / "steps");
+  std::ofstream(d / "steps/step-009.png") << "stale";
+  render_work_dir(small(d));
+  EXPECT_FALSE(fs::exists(d / "steps/step-009.png"));
+  EXPECT_TRUE(fs::exists(d / "steps/step-002.png"));
+}
+
+TEST(Render, BadPlanIsAnInputErrorNamingThePartAndOldImagesGo) {
+  Product p = stack();
+  fs::path d = work_dir("badplan", p);
+  render_work_dir(small(d));
+  ASSERT_TRUE(fs::exists(d / "steps/step-001.png"));
+  Plan bad = p.plan;
+  bad.steps[1].moving = {"block9"};
+  write_json_file((d / kPlanFile).string(), to_json(bad));
+  try {
+    render_work_dir(small(d));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("block9"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plan.json"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "steps")) << "images of the earlier plan must not look current";
+  EXPECT_FALSE(fs::exists(d / "exploded.png"));
+}
+
+TEST(Render, PlanValidationTable) {
+  Product base = stack();
+  struct Case {
+    const char* label;
+    std::function<void(Plan&)> edit;
+    const char* says;
+  };
+  std::vector<Case> cases = {
+      {"unknown moving part", [](Plan& p) { p.steps[0].moving = {"nope"}; }, "nope"},
+      {"unknown base part", [](Plan& p) { p.steps[1].base = {"block1", "ghost"}; }, "ghost"},
+      {"unknown fastener", [](Plan& p) { p.steps[1].fastener = "bolt7"; }, "bolt7"},
+      {"unknown tree part", [](Plan& p) { p.tree.children[1].parts = {"phantom"}; }, "phantom"},
+      {"index out of order", [](Plan& p) { p.steps[1].index = 5; }, "index 5"},
+      {"moving and base", [](Plan& p) { p.steps[0].base = {"block1", "block2"}; }, "both moving and base"},
+      {"zero direction", [](Plan& p) { p.steps[0].insert_direction = Vec3::Zero(); }, "non-zero"},
+      {"part never assembled", [](Plan& p) { p.steps.pop_back(); p.tree = TreeNode{}; }, "block3"},
+      {"tree names a missing step", [](Plan& p) { p.tree.step = 7; }, "step 7"},
+      {"tree disagrees with the steps", [](Plan& p) { p.tree.children[1].parts = {"block1"}; }, "moving child"},
+  };
+  EXPECT_NO_THROW(validate_plan(base.a, base.plan, "plan.json"));
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    Plan plan = base.plan;
+    c.edit(plan);
+    try {
+      validate_plan(base.a, plan, "plan.json");
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << e.what();
+    }
+  }
+  // An infeasible plan may leave parts out.
+  Plan partial = base.plan;
+  partial.status = "infeasible";
+  partial.steps.pop_back();
+  partial.tree = TreeNode{};
+  EXPECT_NO_THROW(validate_plan(base.a, partial, "plan.json"));
+}
+
+TEST(Render, ExecutableExitCodes) {
+  std::string exe = std::string(ASMPLAN_BIN) + "/asmplan-render";
+  if (!fs::exists(exe)) GTEST_SKIP() << exe << " is not built";
+  Product p = stack();
+  fs::path d = work_dir("exe", p);
+  auto run = [&](const std::string& args) {
+    int rc = std::system((exe + " " + args + " 2>/dev/null").c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  EXPECT_EQ(run(d.string() + " --size 160x120 -q"), 0);
+  EXPECT_TRUE(fs::exists(d / "steps/step-002.png"));
+  EXPECT_EQ(run(d.string() + " --size 12"), 64);
+  EXPECT_EQ(run((d / "missing").string() + " -q"), 2);
+  Plan bad = p.plan;
+  bad.steps[0].base = {"block0"};
+  write_json_file((d / kPlanFile).string(), to_json(bad));
+  EXPECT_EQ(run(d.string() + " -q"), 2);
+}
+
+TEST(Render, UnwritableOutputDirectoryIsAnInputError) {
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: directory permissions do not stop writes";
+  Product p = stack();
+  fs::path d = work_dir("readonly", p);
+  ::chmod(d.c_str(), 0555);
+  EXPECT_THROW(render_work_dir(small(d)), InputError);
+  ::chmod(d.c_str(), 0755);
+}
