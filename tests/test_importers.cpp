@@ -1,0 +1,619 @@
+// Tests of the import stage: every reader on small files, the shipped samples (answers derived by hand
+// in samples/README.md), the real pen from STEP and from STL, mesh normalisation and checks, the
+// manifest schema, and every bad-input case of the issue through the executable (exit 2, one message,
+// no half-written output).
+#include "importers/import.h"
+#include "importers/manifest.h"
+#include "importers/mesh_clean.h"
+#include "importers/readers.h"
+#include "importers/schema.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+using namespace asmplan;
+
+namespace {
+
+const std::string kData = ASMPLAN_TEST_DATA;
+const std::string kSamples = ASMPLAN_SAMPLES;
+const std::string kBin = ASMPLAN_BIN;
+
+ImportResult import_dir(const std::string& dir) {
+  ImportOptions o;
+  o.product_dir = dir;
+  o.verbosity = 0;
+  return import_product(o);
+}
+
+const Part& part(const Assembly& a, const std::string& name) {
+  int i = a.find(name);
+  if (i < 0) throw std::runtime_error("no part " + name);
+  return a.parts[i];
+}
+
+// A fresh temporary directory per test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/asmplan-test-import-XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { std::error_code ec; fs::remove_all(path, ec); }
+  std::string str() const { return path.string(); }
+  void write(const std::string& rel, const std::string& text) const {
+    fs::create_directories((path / rel).parent_path());
+    std::ofstream(path / rel, std::ios::binary) << text;
+  }
+  void copy(const std::string& from, const std::string& rel) const {
+    fs::create_directories((path / rel).parent_path());
+    fs::copy_file(from, path / rel, fs::copy_options::overwrite_existing);
+  }
+};
+
+Mesh cube(double s = 10, Vec3 o = Vec3::Zero()) {
+  Mesh m;
+  for (int k = 0; k < 8; ++k) m.vertices.push_back(o + s * Vec3(k & 1 ? 1 : 0, k & 2 ? 1 : 0, k & 4 ? 1 : 0));
+  // Outward, counter-clockwise seen from outside.
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+// "Triangle soup" like STL: every triangle has its own three vertices.
+Mesh soup(const Mesh& m, double jitter = 0) {
+  Mesh s;
+  int k = 0;
+  for (auto t : m.triangles) {
+    std::array<std::uint32_t, 3> u;
+    for (int i = 0; i < 3; ++i) {
+      u[i] = static_cast<std::uint32_t>(s.vertices.size());
+      double e = jitter * ((k++ % 3) - 1);
+      s.vertices.push_back(m.vertices[t[i]] + Vec3(e, -e, e));
+    }
+    s.triangles.push_back(u);
+  }
+  return s;
+}
+
+std::string stl_binary(const Mesh& m) {
+  std::string s(80, '\0');
+  auto put = [&](auto v) { s.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(static_cast<std::uint32_t>(m.triangles.size()));
+  for (auto t : m.triangles) {
+    for (int k = 0; k < 3; ++k) put(0.0f);
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) put(static_cast<float>(m.vertices[t[i]][k]));
+    put(static_cast<std::uint16_t>(0));
+  }
+  return s;
+}
+
+struct RunResult {
+  int status;
+  std::string err;
+};
+
+RunResult run_import(const std::string& dir, const std::string& out) {
+  std::string errfile = out + ".stderr";
+  std::string cmd = kBin + "/asmplan-import '" + dir + "' -o '" + out + "' 2>'" + errfile + "' >/dev/null";
+  int rc = std::system(cmd.c_str());
+  RunResult r{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ""};
+  std::ifstream in(errfile);
+  std::getline(in, r.err, '\0');
+  fs::remove(errfile);
+  return r;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- mesh normalisation
+
+TEST(MeshClean, WeldsSoupWithinTolerance) {
+  Mesh m = soup(cube(), 1e-7);
+  MeshReport r = normalise_mesh(m, 1e-5);
+  EXPECT_EQ(m.vertices.size(), 8u);
+  EXPECT_EQ(m.triangles.size(), 12u);
+  EXPECT_EQ(r.boundary_edges, 0u);
+  EXPECT_EQ(r.misoriented_edges, 0u);
+  EXPECT_NEAR(signed_volume(m), 1000, 1e-3);
+  EXPECT_TRUE(warnings_of(r).empty());
+}
+
+TEST(MeshClean, DoesNotWeldBeyondTolerance) {
+  Mesh m = soup(cube(), 1e-3);  // vertices 1e-3 apart stay apart with a 1e-5 tolerance
+  normalise_mesh(m, 1e-5);
+  EXPECT_GT(m.vertices.size(), 8u);
+}
+
+struct CheckCase {
+  const char* label;
+  std::function<void(Mesh&)> damage;
+  std::size_t boundary, nonmanifold, misoriented, degenerate;
+  bool flipped;
+  const char* warning;  // a substring of the warnings
+};
+
+TEST(MeshClean, ChecksTable) {
+  const std::vector<CheckCase> cases = {
+      {"open: one face missing", [](Mesh& m) { m.triangles.resize(10); }, 4, 0, 0, 0, false, "not closed: 4 boundary edges"},
+      {"inward: all flipped", [](Mesh& m) { for (auto& t : m.triangles) std::swap(t[1], t[2]); }, 0, 0, 0, 0, true,
+       "inward orientation"},
+      {"one triangle flipped", [](Mesh& m) { std::swap(m.triangles[0][1], m.triangles[0][2]); }, 0, 0, 3, 0, false,
+       "inconsistent orientation: 3 edges"},
+      {"degenerate triangle added", [](Mesh& m) { m.triangles.push_back({0, 0, 1}); }, 0, 0, 0, 1, false,
+       "degenerate triangles dropped: 1"},
+      {"collinear triangle added",
+       [](Mesh& m) {
+         m.vertices.push_back(Vec3(5, 0, 0));
+         m.triangles.push_back({0, 1, 8});
+       },
+       0, 0, 0, 1, false, "degenerate triangles dropped: 1"},
+      {"fin: a triangle hanging on an edge",
+       [](Mesh& m) {
+         m.vertices.push_back(Vec3(5, -5, -5));
+         m.triangles.push_back({0, 1, 8});
+       },
+       2, 1, 0, 0, false, "non-manifold: 1 edges"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    Mesh m = cube();
+    c.damage(m);
+    MeshReport r = normalise_mesh(m, 1e-5);
+    EXPECT_EQ(r.boundary_edges, c.boundary);
+    EXPECT_EQ(r.nonmanifold_edges, c.nonmanifold);
+    EXPECT_EQ(r.misoriented_edges, c.misoriented);
+    EXPECT_EQ(r.degenerate_dropped, c.degenerate);
+    EXPECT_EQ(r.flipped, c.flipped);
+    bool found = false;
+    for (const auto& w : warnings_of(r)) found = found || w.find(c.warning) != std::string::npos;
+    EXPECT_TRUE(found) << "expected a warning containing \"" << c.warning << "\"";
+    if (c.flipped) {
+      EXPECT_NEAR(signed_volume(m), 1000, 1e-9);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- readers
+
+TEST(Readers, EveryAssimpFormatGivesTwoPlacedCubes) {
+  // Files with the two instanced nodes: left at the origin, right turned 90 degrees about Z and moved.
+  const std::string dir = kData + "/importers/formats/";
+  for (const char* f : {"cubes.obj", "cubes.dae", "cubes.gltf", "cubes.glb", "cubes.3mf"}) {
+    SCOPED_TRACE(f);
+    FileBodies fb = read_mesh_file(dir + f, f);
+    ASSERT_EQ(fb.bodies.size(), 2u);
+    Aabb all;
+    std::map<std::string, Aabb> boxes;
+    for (auto& b : fb.bodies) {
+      Mesh m = b.mesh;
+      normalise_mesh(m, 1e-6);
+      EXPECT_EQ(m.vertices.size(), 8u);
+      EXPECT_EQ(m.triangles.size(), 12u);
+      EXPECT_NEAR(signed_volume(m), 1000, 1e-3);
+      boxes[b.name] = bounds(m);
+      all.extend(bounds(m));
+    }
+    // left: [0,10]^3; right: x in [10, 20], y in [0, 10] after the quarter turn and the shift.
+    EXPECT_NEAR(all.min.x(), 0, 1e-4);
+    EXPECT_NEAR(all.max.x(), 20, 1e-4);
+    EXPECT_NEAR(all.max.y(), 10, 1e-4);
+    EXPECT_NEAR(all.max.z(), 10, 1e-4);
+  }
+  // One mesh each (PLY and STL carry no nodes; the exporters merge or keep the first mesh).
+  for (const char* f : {"cube.off", "cube_ascii.stl"}) {
+    SCOPED_TRACE(f);
+    FileBodies fb = read_mesh_file(dir + f, f);
+    ASSERT_EQ(fb.bodies.size(), 1u);
+    Mesh m = fb.bodies[0].mesh;
+    normalise_mesh(m, 1e-6);
+    EXPECT_EQ(m.triangles.size(), 12u);
+    EXPECT_NEAR(signed_volume(m), 1000, 1e-3);
+  }
+}
+
+TEST(Readers, GltfIsMetresUnlessTheManifestSaysOtherwise) {
+  TempDir t;
+  t.copy(kData + "/importers/formats/cubes.glb", "cubes.glb");
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 2u);
+  EXPECT_EQ(r.assembly.units, "m");
+  EXPECT_NEAR(part(r.assembly, "left").box.max.x(), 10000, 1e-6);
+  t.write("product.json", R"({"units": "mm"})");
+  r = import_dir(t.str());
+  EXPECT_EQ(r.assembly.units, "mm");
+  EXPECT_NEAR(part(r.assembly, "left").box.max.x(), 10, 1e-9);
+}
+
+TEST(Readers, ManifestNodeSelectorAndTransform) {
+  TempDir t;
+  t.copy(kData + "/importers/formats/cubes.dae", "cubes.dae");
+  t.write("product.json", R"({"units": "cm", "parts": [
+      {"name": "a", "file": "cubes.dae", "node": "right"},
+      {"name": "b", "file": "cubes.dae", "node": "left", "transform": {"translation": [0, 0, 10]}},
+      {"name": "c", "file": "cubes.dae", "node": "left",
+       "transform": [[0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]]}]})");
+  ImportResult r = import_dir(t.str());
+  const Assembly& a = r.assembly;
+  ASSERT_EQ(a.parts.size(), 3u);
+  EXPECT_EQ(a.units, "cm");
+  // cm: everything times 10 in mm.
+  EXPECT_NEAR(part(a, "a").box.min.x(), 100, 1e-4);
+  EXPECT_NEAR(part(a, "a").box.max.x(), 200, 1e-4);
+  EXPECT_NEAR(part(a, "b").box.min.z(), 100, 1e-4);
+  EXPECT_NEAR(part(a, "b").box.max.z(), 200, 1e-4);
+  // c: rotated -90 degrees about Y: x' = z, z' = -x.
+  EXPECT_NEAR(part(a, "c").box.min.z(), -100, 1e-4);
+  EXPECT_NEAR(part(a, "c").box.max.x(), 100, 1e-4);
+  EXPECT_NEAR(part(a, "c").volume, 1e6, 1);
+  EXPECT_EQ(part(a, "a").source, "cubes.dae#right");
+}
+
+TEST(Readers, DirectoryWithoutManifestNamesPartsAfterFilesAndBodies) {
+  TempDir t;
+  t.copy(kData + "/importers/formats/cube_ascii.stl", "z_cube.stl");
+  t.copy(kData + "/importers/formats/cube.off", "a_cube.off");
+  t.copy(kData + "/importers/formats/cubes.3mf", "pair.3mf");
+  t.write("notes.txt", "not a mesh");
+  ImportResult r = import_dir(t.str());
+  std::vector<std::string> names;
+  for (const auto& p : r.assembly.parts) names.push_back(p.name);
+  // Files in name order; one part per single-body file, one per body of a multi-body file.
+  ASSERT_EQ(names.size(), 4u);
+  EXPECT_EQ(names[0], "a_cube");
+  EXPECT_EQ(names[3], "z_cube");
+  EXPECT_EQ(r.assembly.parts[3].source, "z_cube.stl");
+  for (const auto& p : r.assembly.parts) EXPECT_TRUE(p.warnings.empty()) << p.name;
+}
+
+TEST(Readers, NameClashesGetStableSuffixes) {
+  TempDir t;
+  // Two files whose bodies are named "left" and "right": the second file's get _2.
+  t.copy(kData + "/importers/formats/cubes.glb", "a.glb");
+  t.copy(kData + "/importers/formats/cubes.glb", "b.glb");
+  t.write("product.json", R"({"units": "mm"})");
+  ImportResult r = import_dir(t.str());
+  std::vector<std::string> names;
+  for (const auto& p : r.assembly.parts) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"left", "right", "left_2", "right_2"}));
+}
+
+// ---------------------------------------------------------------- the pen
+
+namespace {
+void expect_pen(const Assembly& a, double box_tol) {
+  const std::vector<std::string> names = {"cap_001", "head_001", "cartridge_001", "ink_001", "body_001", "button_001"};
+  ASSERT_EQ(a.parts.size(), 6u);
+  for (const auto& n : names) EXPECT_GE(a.find(n), 0) << n;
+  const Part& body = part(a, "body_001");
+  EXPECT_NEAR(body.box.min.x(), 16.68, 0.01);
+  EXPECT_NEAR(body.box.max.x(), 186.68, 0.01);
+  EXPECT_NEAR(body.box.max.y(), 15.0, box_tol + 1e-3);
+  for (const auto& p : a.parts) {
+    EXPECT_GT(p.volume, 0) << p.name;
+    for (const auto& w : p.warnings) EXPECT_EQ(w.find("not closed"), std::string::npos) << p.name << ": " << w;
+  }
+}
+}  // namespace
+
+TEST(Pen, StepImportsSixNamedPartsInMillimetres) {
+  ImportResult r = import_dir(kData + "/aplan-pen");
+  expect_pen(r.assembly, 1e-3);
+  EXPECT_EQ(r.assembly.units, "mm");
+  // The cartridge is a tube of radii 6 and 9 over x 21.68..111.68: volume pi (81 - 36) 90, within
+  // the tessellation's inscribed-polygon loss.
+  double tube = M_PI * (81 - 36) * 90;
+  EXPECT_NEAR(part(r.assembly, "cartridge_001").volume, tube, 0.01 * tube);
+  // The default chord tolerance keeps the interpenetration of tessellated fits below the contact tolerance.
+  EXPECT_GT(r.assembly.tolerance, 4 * 1.25e-4 * r.assembly.box().diagonal() * 0.99);
+}
+
+TEST(Pen, StlExportGivesTheSamePartsAndBoxes) {
+  ImportResult step = import_dir(kData + "/aplan-pen");
+  ImportResult stl = import_dir(kData + "/importers/pen-stl");
+  expect_pen(stl.assembly, 1e-3);
+  for (const auto& p : step.assembly.parts) {
+    SCOPED_TRACE(p.name);
+    const Part& q = part(stl.assembly, p.name);
+    EXPECT_LT((p.box.min - q.box.min).norm(), 1e-4);
+    EXPECT_LT((p.box.max - q.box.max).norm(), 1e-4);
+    EXPECT_NEAR(p.volume, q.volume, 1e-4 * p.volume);
+  }
+}
+
+// ---------------------------------------------------------------- samples
+
+TEST(Samples, EveryPartClosedAndOriented) {
+  for (const char* s : {"stack", "peg", "interlock", "enclosed", "bolted", "bolted-covered", "bolted-blocked", "bracket"}) {
+    SCOPED_TRACE(s);
+    ImportResult r = import_dir(kSamples + "/" + s);
+    EXPECT_GE(r.assembly.parts.size(), 2u);
+    for (const auto& p : r.assembly.parts) {
+      EXPECT_TRUE(p.warnings.empty()) << p.name << ": " << (p.warnings.empty() ? "" : p.warnings[0]);
+      EXPECT_GT(p.volume, 0) << p.name;
+    }
+  }
+}
+
+TEST(Samples, HandDerivedVolumesAndAnnotations) {
+  auto ngon = [](int n, double r) { return 0.5 * n * r * r * std::sin(2 * M_PI / n); };
+  ImportResult stack = import_dir(kSamples + "/stack");
+  EXPECT_NEAR(part(stack.assembly, "block_1").volume, 80 * 60 * 20, 1e-6);
+  EXPECT_NEAR(part(stack.assembly, "block_4").volume, 40 * 30 * 10, 1e-6);
+  ImportResult peg = import_dir(kSamples + "/peg");
+  EXPECT_NEAR(part(peg.assembly, "block").volume, 40 * 40 * 30 - 20 * ngon(24, 5), 1e-3);
+  EXPECT_NEAR(part(peg.assembly, "peg").volume, 40 * ngon(24, 5), 1e-3);
+  ImportResult inter = import_dir(kSamples + "/interlock");
+  EXPECT_NEAR(part(inter.assembly, "frame").volume, 50 * 40 * 40 - 30 * 20 * 30, 1e-6);
+  EXPECT_NEAR(part(inter.assembly, "inner_b").volume + part(inter.assembly, "inner_c").volume, 30 * 20 * 30, 1e-6);
+  ImportResult enc = import_dir(kSamples + "/enclosed");
+  EXPECT_NEAR(part(enc.assembly, "box").volume, 50 * 50 * 50 - 30 * 30 * 30, 1e-6);  // the void counts negative
+  ImportResult bolted = import_dir(kSamples + "/bolted");
+  const Assembly& b = bolted.assembly;
+  EXPECT_NEAR(part(b, "screw_1").volume, 16 * ngon(16, 2) + 4 * ngon(16, 3.5), 1e-3);
+  ASSERT_EQ(b.fasteners.size(), 4u);
+  EXPECT_EQ(b.fasteners[0].head, "hex_socket");
+  EXPECT_EQ(b.fasteners[0].tool, "hex-key-3");
+  EXPECT_EQ(b.fasteners[0].fastens, (std::vector<std::string>{"cover", "base"}));
+  EXPECT_DOUBLE_EQ(b.fasteners[0].size, 4);
+  EXPECT_EQ(part(b, "screw_3").kind, "fastener");
+  EXPECT_EQ(part(b, "cover").kind, "part");
+  EXPECT_EQ(b.rules.base_part, "base");
+  ASSERT_EQ(b.tools.size(), 1u);
+  EXPECT_EQ(b.tools[0].targets.size(), 4u);
+  // The default tolerance: 5e-4 of the diagonal, far below the 0.5 mm clearance of the cover's holes.
+  EXPECT_NEAR(b.tolerance, kContactToleranceFraction * b.box().diagonal(), 1e-12);
+  EXPECT_LT(b.tolerance, 0.5 / 5);
+}
+
+TEST(Samples, TightFitsTouchExactly) {
+  // The peg's polygon is the hole's: every peg vertex on its side walls is a vertex of the block's hole.
+  ImportResult r = import_dir(kSamples + "/peg");
+  const Mesh& block = r.meshes[r.assembly.find("block")];
+  const Mesh& peg = r.meshes[r.assembly.find("peg")];
+  int matched = 0, side = 0;
+  for (const auto& v : peg.vertices) {
+    if (v.z() > 30 + 1e-9) continue;  // above the block
+    ++side;
+    for (const auto& w : block.vertices) if ((v - w).norm() < 1e-5) { ++matched; break; }
+  }
+  EXPECT_EQ(side, 24);  // the bottom ring at z = 10 (the ring at z = 50 is above the block)
+  EXPECT_EQ(matched, side);
+}
+
+// ---------------------------------------------------------------- the manifest schema
+
+TEST(Schema, EmbeddedSchemaIsTheDocumentedOne) {
+  json doc = read_json_file(std::string(ASMPLAN_SAMPLES) + "/../docs/product.schema.json");
+  EXPECT_EQ(doc, manifest_schema());
+}
+
+TEST(Schema, ViolationsNameKeyPathAndExpectedType) {
+  struct Case { const char* label; const char* manifest; const char* message; };
+  const std::vector<Case> cases = {
+      {"top level not an object", R"([1])", "$: expected an object, got an array"},
+      {"name not a string", R"({"name": 3})", "$.name: expected a string, got an integer 3"},
+      {"unknown key", R"({"nmae": "x"})", "$.nmae: unknown key"},
+      {"units not in the list", R"({"units": "furlong"})", "$.units: expected one of \"mm\""},
+      {"up not an axis", R"({"up": "up"})", "$.up: expected one of \"+X\""},
+      {"parts not an array", R"({"parts": {}})", "$.parts: expected an array, got an object"},
+      {"part without file", R"({"parts": [{"name": "a"}]})", "$.parts[0]: missing required key \"file\""},
+      {"file not a string", R"({"parts": [{"name": "a", "file": 7}]})", "$.parts[0].file: expected a string"},
+      {"transform 3 rows", R"({"parts": [{"name": "a", "file": "a.stl", "transform": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]})",
+       "$.parts[0].transform: expected at least 4 items, got 3"},
+      {"transform entry not a number",
+       R"({"parts": [{"name": "a", "file": "a.stl", "transform": {"translation": [0, "1", 0]}}]})",
+       "$.parts[0].transform.translation[1]: expected a number, got a string"},
+      {"fastener size negative", R"({"fasteners": [{"part": "s", "size": -4}]})", "$.fasteners[0].size: expected a number > 0"},
+      {"fastener head unknown", R"({"fasteners": [{"part": "s", "head": "round"}]})", "$.fasteners[0].head: expected one of"},
+      {"tool without targets", R"({"tools": [{"tool": "hex-key-3"}]})", "$.tools[0]: missing required key \"targets\""},
+      {"precedence entry", R"({"rules": {"precedence": [{"before": "a", "after": 1}]}})",
+       "$.rules.precedence[0].after: expected a string"},
+      {"linear_only not a boolean", R"({"rules": {"linear_only": "yes"}})", "$.rules.linear_only: expected a boolean"},
+      {"direction of 2", R"({"rules": {"allowed_directions": [[0, 1]]}})", "$.rules.allowed_directions[0]: expected at least 3"},
+      {"interference mode", R"({"settings": {"interference": "ignore"}})", "$.settings.interference: expected one of"},
+      {"tolerance zero", R"({"settings": {"contact_tolerance": 0}})", "$.settings.contact_tolerance: expected a number > 0"},
+      {"part name with #", R"({"parts": [{"name": "a#b", "file": "a.stl"}]})", "$.parts[0].name: string \"a#b\" does not match"},
+      {"empty part name", R"({"parts": [{"name": "", "file": "a.stl"}]})", "$.parts[0].name: expected a non-empty string"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    try {
+      parse_manifest(json::parse(c.manifest), "product.json");
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      std::string m = e.what();
+      EXPECT_NE(m.find(std::string("product.json: ") + c.message), std::string::npos) << m;
+    }
+  }
+}
+
+TEST(Schema, ValidManifestReadsEveryField) {
+  Manifest m = parse_manifest(json::parse(R"({
+    "name": "p", "units": "in", "up": "-Y",
+    "parts": [{"name": "a", "file": "a.stl", "node": "n", "transform": {"rotation": [[0,-1,0],[1,0,0],[0,0,1]], "translation": [1,2,3]}}],
+    "fasteners": [{"part": "a", "fastens": ["b"], "tool": "t", "head": "torx", "size": 3}],
+    "tools": [{"tool": "t", "targets": ["a"]}],
+    "subassemblies": [{"name": "s", "parts": ["a", "b"]}],
+    "rules": {"base_part": "b", "allowed_directions": [[0, 0, 2]], "precedence": [{"before": "b", "after": "a"}], "linear_only": true},
+    "settings": {"contact_tolerance": 0.01, "tessellation_tolerance": 0.002, "angle_tolerance_deg": 3, "interference": "error"}})"),
+                              "product.json");
+  EXPECT_EQ(m.units, "in");
+  EXPECT_EQ(m.up, Vec3(0, -1, 0));
+  ASSERT_EQ(m.parts.size(), 1u);
+  ASSERT_TRUE(m.parts[0].transform.has_value());
+  EXPECT_NEAR(((*m.parts[0].transform) * Vec3(1, 0, 0) - Vec3(1, 3, 3)).norm(), 0, 1e-12);
+  EXPECT_EQ(m.fasteners[0].head, "torx");
+  EXPECT_EQ(m.rules.allowed_directions[0], Vec3(0, 0, 1));
+  EXPECT_TRUE(m.rules.linear_only);
+  EXPECT_EQ(m.rules.precedence[0].first, "b");
+  EXPECT_DOUBLE_EQ(*m.settings.contact_tolerance, 0.01);
+  EXPECT_EQ(m.settings.interference, "error");
+}
+
+TEST(Schema, NonRigidTransformsAreRejected) {
+  struct Case { const char* label; const char* transform; const char* message; };
+  const std::vector<Case> cases = {
+      {"scaled", R"([[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]])", "transform is not rigid"},
+      {"sheared", R"({"rotation": [[1,0.1,0],[0,1,0],[0,0,1]]})", "transform is not rigid"},
+      {"reflection", R"({"rotation": [[-1,0,0],[0,1,0],[0,0,1]]})", "reflection"},
+      {"projective last row", R"([[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]])", "last row"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    std::string doc = std::string(R"({"parts": [{"name": "a", "file": "a.stl", "transform": )") + c.transform + "}]}";
+    try {
+      parse_manifest(json::parse(doc), "product.json");
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      std::string m = e.what();
+      EXPECT_NE(m.find("$.parts[0].transform"), std::string::npos) << m;
+      EXPECT_NE(m.find(c.message), std::string::npos) << m;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- bad input through the executable
+
+TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
+  const std::string stl = stl_binary(cube());
+  std::string nan_stl = stl;
+  {
+    float nanf = std::nanf("");
+    std::memcpy(&nan_stl[84 + 12], &nanf, 4);  // first vertex x of the first triangle
+  }
+  std::string inf_stl = stl;
+  {
+    float inff = INFINITY;
+    std::memcpy(&inf_stl[84 + 12 + 4], &inff, 4);
+  }
+  struct Case {
+    const char* label;
+    std::function<void(const TempDir&)> setup;
+    std::vector<std::string> message;  // substrings of the one error line
+  };
+  auto manifest = [](const std::string& parts) { return R"({"parts": )" + parts + "}"; };
+  const std::vector<Case> cases = {
+      {"missing file", [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "gone.stl"}])")); },
+       {"product.json", "$.parts[0].file", "gone.stl", "no such file"}},
+      {"unknown extension",
+       [&](const TempDir& t) {
+         t.write("a.xyz9", "junk");
+         t.write("product.json", manifest(R"([{"name": "a", "file": "a.xyz9"}])"));
+       },
+       {"$.parts[0].file", "a.xyz9", "unknown file extension"}},
+      {"empty mesh file", [&](const TempDir& t) { t.write("a.stl", ""); }, {"a.stl"}},
+      {"corrupt mesh file", [&](const TempDir& t) { t.write("a.obj", "v 1 2\nf 1 2 99\nthis is not obj\n"); }, {"a.obj"}},
+      {"STL with zero triangles",
+       [&](const TempDir& t) {
+         std::string s(80, '\0');
+         s.append(4, '\0');
+         t.write("a.stl", s);
+       },
+       {"a.stl"}},
+      {"NaN coordinate", [&](const TempDir& t) { t.write("a.stl", nan_stl); }, {"a.stl", "part \"a\"", "NaN or infinite"}},
+      {"infinite coordinate", [&](const TempDir& t) { t.write("a.stl", inf_stl); }, {"a.stl", "part \"a\"", "NaN or infinite"}},
+      {"no parts", [&](const TempDir& t) { t.write("readme.txt", "nothing"); }, {"the product has no parts"}},
+      {"duplicate part names",
+       [&](const TempDir& t) {
+         t.write("a.stl", stl);
+         t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl"}, {"name": "a", "file": "a.stl"}])"));
+       },
+       {"$.parts[1].name", "duplicate part name \"a\""}},
+      {"absolute path",
+       [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "/etc/passwd"}])")); },
+       {"$.parts[0].file", "/etc/passwd", "absolute path"}},
+      {"dot-dot path",
+       [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "../x/a.stl"}])")); },
+       {"$.parts[0].file", "../x/a.stl", "\"..\""}},
+      {"symbolic link out of the directory",
+       [&](const TempDir& t) {
+         t.write("../asmplan-outside-part.stl", stl);
+         fs::create_symlink(t.path.parent_path() / "asmplan-outside-part.stl", t.path / "a.stl");
+         t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl"}])"));
+       },
+       {"$.parts[0].file", "outside the product directory"}},
+      {"schema violation", [&](const TempDir& t) { t.write("product.json", R"({"parts": [{"name": "a", "file": 3}]})"); },
+       {"product.json", "$.parts[0].file", "expected a string"}},
+      {"manifest not JSON", [&](const TempDir& t) { t.write("product.json", "{parts: ["); }, {"product.json", "not valid JSON"}},
+      {"non-rigid transform",
+       [&](const TempDir& t) {
+         t.write("a.stl", stl);
+         t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl", "transform": {"rotation": [[1,0,0],[0,1,0],[0,0,3]]}}])"));
+       },
+       {"$.parts[0].transform", "not rigid"}},
+      {"annotation names an unknown part",
+       [&](const TempDir& t) {
+         t.write("a.stl", stl);
+         t.write("product.json", R"({"parts": [{"name": "a", "file": "a.stl"}], "fasteners": [{"part": "screw"}]})");
+       },
+       {"$.fasteners[0].part", "no part named \"screw\""}},
+      {"node not in the file",
+       [&](const TempDir& t) {
+         t.write("a.stl", stl);
+         t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl", "node": "wheel"}])"));
+       },
+       {"$.parts[0].node", "part \"a\"", "no body \"wheel\""}},
+      {"not a directory", [&](const TempDir& t) { t.write("product.json", "{}"); }, {"not a directory"}},
+  };
+  TempDir good_out;
+  // A good earlier output that every failure must leave untouched.
+  ASSERT_EQ(run_import(kSamples + "/stack", good_out.str() + "/out").status, 0);
+  const std::string before = read_file(good_out.str() + "/out/assembly.json");
+  const std::string before_meshes = read_file(good_out.str() + "/out/meshes.bin");
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    TempDir t;
+    c.setup(t);
+    std::string dir = std::string(c.label) == "not a directory" ? t.str() + "/product.json" : t.str();
+    TempDir fresh;
+    RunResult r = run_import(dir, fresh.str() + "/out");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("asmplan-import: error: ", 0), 0u) << r.err;
+    for (const auto& m : c.message) EXPECT_NE(r.err.find(m), std::string::npos) << "missing \"" << m << "\" in: " << r.err;
+    EXPECT_FALSE(fs::exists(fresh.path / "out" / "assembly.json"));
+    EXPECT_FALSE(fs::exists(fresh.path / "out" / "meshes.bin"));
+    // Failures early (manifest) and late (after every file was read) leave an earlier OUT intact.
+    std::string label = c.label;
+    if (label == "NaN coordinate" || label == "annotation names an unknown part" || label == "schema violation") {
+      RunResult again = run_import(dir, good_out.str() + "/out");
+      EXPECT_EQ(again.status, 2);
+      EXPECT_EQ(read_file(good_out.str() + "/out/assembly.json"), before);
+      EXPECT_EQ(read_file(good_out.str() + "/out/meshes.bin"), before_meshes);
+      for (const auto& e : fs::directory_iterator(good_out.path / "out"))
+        EXPECT_EQ(e.path().filename().string().find("tmp"), std::string::npos) << e.path();
+    }
+    std::error_code ec;
+    fs::remove(t.path.parent_path() / "asmplan-outside-part.stl", ec);
+  }
+}
+
+TEST(Output, WritesAssemblyAndMeshStoreThatReadBack) {
+  TempDir t;
+  RunResult r = run_import(kSamples + "/bolted", t.str() + "/out");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("asmplan-import: product \"bolted\": 6 parts from 6 files"), std::string::npos) << r.err;
+  Assembly a = assembly_from_json(read_json_file(t.str() + "/out/assembly.json"), "assembly.json");
+  std::vector<Mesh> m = read_mesh_store(t.str() + "/out/meshes.bin", a);
+  ASSERT_EQ(m.size(), 6u);
+  EXPECT_EQ(a.parts[0].name, "base");
+  EXPECT_EQ(a.fasteners.size(), 4u);
+  EXPECT_GT(a.tolerance, 0);
+  for (const auto& e : fs::directory_iterator(t.path / "out"))
+    EXPECT_EQ(e.path().filename().string().find("tmp"), std::string::npos) << "temporary left behind: " << e.path();
+}
