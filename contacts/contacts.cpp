@@ -1,0 +1,644 @@
+// Contact patches and interferences between parts (paper, 4.3). For a near pair (a, b) every pair of
+// triangles (s of a, t of b) within tol is classified: facing (normals antiparallel within the angle
+// tolerance) pieces become planar face patches, clustered by normal; other touching features become edge
+// or point contacts with the normal of the touched face; crossings measure the penetration depth.
+#include "contacts/contacts.h"
+
+#include "contacts/hull.h"
+#include "contacts/tri_geom.h"
+#include "core/io.h"
+#include "core/error.h"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/narrowphase/collision_object.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace asmplan {
+
+using namespace contacts_detail;
+
+namespace {
+
+Tri tri_of(const Mesh& m, std::uint32_t t) {
+  const auto& f = m.triangles[t];
+  return make_tri(m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]);
+}
+
+// An orthonormal frame (u, v) of the plane orthogonal to unit n.
+void plane_frame(const Vec3& n, Vec3& u, Vec3& v) {
+  Vec3 h = std::fabs(n.x()) < 0.6 ? Vec3::UnitX() : (std::fabs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+  u = n.cross(h).normalized();
+  v = n.cross(u);
+}
+
+// Distance from p to the edges of triangle t (p in t's plane), for the "strictly inside the face" test.
+bool strictly_inside(const Tri& t, const Vec3& p, double margin) {
+  for (int k = 0; k < 3; ++k) {
+    const Vec3& a = t.p[k];
+    const Vec3& b = t.p[(k + 1) % 3];
+    Vec3 e = b - a;
+    double len = e.norm();
+    if (len == 0) return false;
+    if (e.cross(p - a).dot(t.n) / len <= margin) return false;
+  }
+  return true;
+}
+
+// The touching part of triangle s on the face of t: inside t's prism along t's normal (shrunk by
+// `shrink`), within tol of t's plane, and there the points nearest to the plane (the touching edge or
+// vertex itself, not the whole sliver of s within tol).
+Poly near_part(const Tri& s, const Tri& t, double tol, double shrink) {
+  Poly q(s.p, s.p + 3);
+  clip_to_prism(q, t, t.n, shrink);
+  double c = t.n.dot(t.p[0]);
+  clip(q, t.n, c + tol);
+  clip(q, -t.n, -(c - tol));
+  if (q.empty()) return q;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& v : q) {
+    lo = std::min(lo, t.n.dot(v) - c);
+    hi = std::max(hi, t.n.dot(v) - c);
+  }
+  double nearest = (lo <= 0 && hi >= 0) ? 0.0 : std::min(std::fabs(lo), std::fabs(hi));
+  double band = nearest + 0.01 * tol;
+  clip(q, t.n, c + band);
+  clip(q, -t.n, -(c - band));
+  return q;
+}
+
+struct Piece {          // a facing surface piece of a face patch
+  Vec3 n;               // from b into a
+  Poly poly;            // on a's triangle
+  double area;
+  std::uint32_t s, t;
+  bool cross;
+  Vec3 ps, pt;
+  double hs, ht;
+  bool bs, bt;
+};
+struct Feature {        // a non-facing (or degenerate facing) touching triangle pair
+  std::uint32_t s, t;
+  bool cross;
+  Vec3 ps, pt;          // closest points (equal for a crossing)
+  double hs, ht;        // crossings: depth of s below t's plane and of t below s's plane
+  bool bs, bt;          // crossings: the deepest point of s (of t) is on its boundary: an edge pokes
+};
+struct Touch {          // a feature of one part on the face of the other
+  Vec3 n;               // the touched face's normal, oriented from b into a
+  Poly points;
+};
+
+struct Cluster {
+  Vec3 sum = Vec3::Zero();
+  std::vector<std::size_t> members;
+  Vec3 mean() const { return sum.normalized(); }
+};
+
+// Greedy clustering by direction in input order: each item joins the first cluster whose mean normal
+// is within the angle tolerance. Deterministic for a deterministic input order.
+template <class GetN, class GetW>
+std::vector<Cluster> cluster_normals(std::size_t count, double cos_tol, GetN normal, GetW weight) {
+  std::vector<Cluster> out;
+  for (std::size_t k = 0; k < count; ++k) {
+    Vec3 n = normal(k);
+    bool placed = false;
+    for (auto& c : out)
+      if (c.mean().dot(n) >= cos_tol) {
+        c.sum += weight(k) * n;
+        c.members.push_back(k);
+        placed = true;
+        break;
+      }
+    if (!placed) {
+      out.emplace_back();
+      out.back().sum = weight(k) * n;
+      out.back().members.push_back(k);
+    }
+  }
+  return out;
+}
+
+struct PlanarHull {      // a patch's region in its plane, for coverage tests
+  Vec3 n, o, u, v;
+  std::vector<Point2> hull;
+};
+
+PlanarHull planar_hull(const Vec3& n, const std::vector<Vec3>& pts) {
+  PlanarHull h;
+  h.n = n;
+  plane_frame(n, h.u, h.v);
+  h.o = Vec3::Zero();
+  for (const auto& p : pts) h.o += p;
+  h.o /= static_cast<double>(pts.size());
+  std::vector<Point2> p2;
+  p2.reserve(pts.size());
+  for (const auto& p : pts) p2.push_back({h.u.dot(p - h.o), h.v.dot(p - h.o)});
+  h.hull = convex_hull_2d(p2);
+  return h;
+}
+
+bool covered(const PlanarHull& h, const Vec3& p, double tol) {
+  if (std::fabs(h.n.dot(p - h.o)) > 2 * tol) return false;
+  return hull_distance(h.hull, {h.u.dot(p - h.o), h.v.dot(p - h.o)}) <= tol;
+}
+
+Vec3 lift(const PlanarHull& h, const Point2& q) { return h.o + q[0] * h.u + q[1] * h.v; }
+
+// An edge or point patch from contact points with normal n: "point" when the points lie within 2 tol
+// of each other (one point, their centre), else "edge" with the hull vertices (the two extreme points
+// when the hull is thinner than 2 tol).
+Patch feature_patch(const Vec3& n, const std::vector<Vec3>& pts, double tol) {
+  PlanarHull h = planar_hull(n, pts);
+  Patch p;
+  p.normal = n;
+  p.area = 0;
+  double extent = 0;
+  std::size_t ia = 0, ib = 0;
+  for (std::size_t i = 0; i < h.hull.size(); ++i)
+    for (std::size_t j = i + 1; j < h.hull.size(); ++j) {
+      double d = std::hypot(h.hull[i][0] - h.hull[j][0], h.hull[i][1] - h.hull[j][1]);
+      if (d > extent) { extent = d; ia = i; ib = j; }
+    }
+  if (extent <= 2 * tol) {
+    p.type = "point";
+    Point2 c{0, 0};
+    for (const auto& q : h.hull) { c[0] += q[0]; c[1] += q[1]; }
+    c[0] /= static_cast<double>(h.hull.size());
+    c[1] /= static_cast<double>(h.hull.size());
+    p.points.push_back(lift(h, c));
+  } else if (hull_width(h.hull) <= 2 * tol) {
+    p.type = "edge";
+    p.points.push_back(lift(h, h.hull[std::min(ia, ib)]));
+    p.points.push_back(lift(h, h.hull[std::max(ia, ib)]));
+  } else {
+    p.type = "edge";
+    for (const auto& q : h.hull) p.points.push_back(lift(h, q));
+  }
+  return p;
+}
+
+int type_rank(const std::string& t) { return t == "face" ? 0 : t == "edge" ? 1 : 2; }
+
+bool patch_less(const Patch& x, const Patch& y) {
+  if (type_rank(x.type) != type_rank(y.type)) return type_rank(x.type) < type_rank(y.type);
+  for (int k = 0; k < 3; ++k) {
+    double a = tidy(x.normal[k]), b = tidy(y.normal[k]);
+    if (a != b) return a < b;
+  }
+  const Vec3 px = x.points.empty() ? Vec3::Zero() : x.points.front();
+  const Vec3 py = y.points.empty() ? Vec3::Zero() : y.points.front();
+  for (int k = 0; k < 3; ++k)
+    if (tidy(px[k]) != tidy(py[k])) return tidy(px[k]) < tidy(py[k]);
+  return x.area > y.area;
+}
+
+struct UnionFind {
+  std::vector<std::size_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::size_t find(std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void join(std::size_t x, std::size_t y) {
+    x = find(x);
+    y = find(y);
+    if (x != y) parent[std::max(x, y)] = std::min(x, y);
+  }
+};
+
+}  // namespace
+
+PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
+                          double angle_tolerance_deg) {
+  if (!(tol > 0) || !std::isfinite(tol)) throw std::invalid_argument("analyze_pair: tolerance must be positive");
+  const double cos_tol = std::cos(angle_tolerance_deg * M_PI / 180.0);
+  const double shrink = 1e-3 * tol;
+  const double area_eps = 1e-6 * tol * tol;
+  PairAnalysis out;
+  std::vector<Piece> pieces;
+  std::vector<Feature> features;
+  bool evidence = false;   // a real crossing or overlapping coplanar faces: the solids may overlap
+
+  for_each_close_triangle_pair(ma, ta, mb, tb, tol, [&](std::uint32_t si, std::uint32_t ti) {
+    ++out.triangle_pairs;
+    Tri s = tri_of(ma, si), t = tri_of(mb, ti);
+    if (s.area == 0 || t.area == 0) return;
+    Vec3 ps, pt, x;
+    bool cross = tri_tri_crossing(s, t, x);
+    double hs = 0, ht = 0;
+    bool bs = false, bt = false;
+    if (cross) {
+      ps = pt = x;
+      Vec3 ds = x, dt = x;
+      hs = depth_below(s, t, ds, shrink);
+      ht = depth_below(t, s, dt, shrink);
+      // The triangle that pokes less is the feature; its depth is the local penetration. Triangles that
+      // meet only along their boundaries (depth 0 both ways) touch: they are not a crossing.
+      double local = std::min(hs, ht);
+      if (local > out.depth) {
+        out.depth = local;
+        out.at = hs <= ht ? Vec3(ds + 0.5 * hs * t.n) : Vec3(dt + 0.5 * ht * s.n);
+      }
+      if (std::max(hs, ht) <= shrink) {
+        cross = false;
+      } else {
+        bs = hs > 0 && on_boundary(s, ds, shrink);
+        bt = ht > 0 && on_boundary(t, dt, shrink);
+        evidence = true;
+      }
+    } else if (tri_tri_distance(s, t, ps, pt) > tol) {
+      return;
+    }
+    out.near = true;
+    double c = s.n.dot(t.n);
+    if (c >= cos_tol) {
+      // Facing the same way: surfaces side by side, no contact; but overlapping coplanar faces mean the
+      // solids overlap there, and the sampled depth below decides.
+      if (!evidence) {
+        Poly q(s.p, s.p + 3);
+        clip_to_prism(q, t, s.n, shrink);
+        if (q.size() >= 3 && projected_area(q, s.n) > area_eps) evidence = true;
+      }
+      return;
+    }
+    if (c <= -cos_tol) {
+      Vec3 n = (t.n - s.n).normalized();
+      Poly q(s.p, s.p + 3);
+      clip_to_prism(q, t, n, 0.0);
+      // Gap along n from b's plane to a's point: g(x) = (n_t . x - c_t) / (n_t . n). Where it is below
+      // zero, a's surface lies behind b's: the facing surfaces overlap by -g (the penetration depth).
+      double k = t.n.dot(n), ct = t.n.dot(t.p[0]);
+      {
+        Poly inner(s.p, s.p + 3);
+        clip_to_prism(inner, t, n, shrink);
+        for (const auto& v : inner) {
+          double g = (t.n.dot(v) - ct) / k;
+          if (-g > out.depth) {
+            out.depth = -g;
+            out.at = v - 0.5 * g * n;
+          }
+        }
+      }
+      clip(q, t.n, ct + tol * k);
+      clip(q, -t.n, -(ct - tol * k));
+      double area = q.size() >= 3 ? projected_area(q, n) : 0.0;
+      if (area > area_eps) {
+        pieces.push_back({n, std::move(q), area, si, ti, cross, ps, pt, hs, ht, bs, bt});
+        return;
+      }
+    }
+    features.push_back({si, ti, cross, ps, pt, hs, ht, bs, bt});
+  });
+  if (evidence) {
+    // The parts overlap somewhere: sample the vertices and triangle centroids of each part that lie in
+    // the other's bounding box; a sample inside the other closed mesh is as deep as its distance to the
+    // other's surface. This catches overlaps without deep crossings (coplanar sides, containment).
+    auto sample = [&](const Mesh& m, const Mesh& other, const TriTree& other_tree) {
+      Aabb box = bounds(other);
+      auto test = [&](const Vec3& p) {
+        if (!box.overlaps(Aabb{p, p})) return;
+        double d = distance_to_mesh(other, other_tree, p);
+        if (d > out.depth && point_inside(other, other_tree, p)) {
+          out.depth = d;
+          out.at = p;
+        }
+      };
+      for (const auto& v : m.vertices) test(v);
+      for (const auto& f : m.triangles) test((m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0);
+    };
+    sample(ma, mb, tb);
+    sample(mb, ma, ta);
+  }
+  out.interferes = out.depth > tol;
+
+  // Face patches: pieces clustered by normal; a cluster whose region is no wider than tol is an edge
+  // contact seen face-on (two boxes meeting along an edge), and its pieces go back to the features.
+  std::vector<PlanarHull> face_regions;
+  auto clusters = cluster_normals(
+      pieces.size(), cos_tol, [&](std::size_t k) { return pieces[k].n; }, [&](std::size_t k) { return pieces[k].area; });
+  for (const auto& cl : clusters) {
+    Vec3 n = cl.mean();
+    std::vector<Vec3> pts;
+    double area = 0;
+    for (auto k : cl.members) {
+      pts.insert(pts.end(), pieces[k].poly.begin(), pieces[k].poly.end());
+      area += pieces[k].area;
+    }
+    PlanarHull h = planar_hull(n, pts);
+    if (hull_width(h.hull) <= tol) {
+      for (auto k : cl.members) {
+        const Piece& p = pieces[k];
+        features.push_back({p.s, p.t, p.cross, p.ps, p.pt, p.hs, p.ht, p.bs, p.bt});
+      }
+      continue;
+    }
+    Patch patch;
+    patch.normal = n;
+    patch.area = area;
+    patch.type = "face";
+    for (const auto& q : h.hull) patch.points.push_back(lift(h, q));
+    out.patches.push_back(std::move(patch));
+    face_regions.push_back(std::move(h));
+  }
+  if (out.interferes) {
+    // Deep overlap: crossing triangles are not contacts. Keep the face patches (gap within tol) only.
+    std::sort(out.patches.begin(), out.patches.end(), patch_less);
+    return out;
+  }
+
+  // Features: a vertex or edge of one part on the face of the other gives the touched face's normal;
+  // anything else (edge against edge, corner against corner) is an edge-edge contact.
+  auto is_covered = [&](const Vec3& p, const std::vector<PlanarHull>& regions) {
+    for (const auto& r : regions)
+      if (covered(r, p, tol)) return true;
+    return false;
+  };
+  std::vector<Touch> touches;
+  std::vector<std::size_t> edge_edge;
+  for (std::size_t k = 0; k < features.size(); ++k) {
+    const Feature& f = features[k];
+    Vec3 mid = 0.5 * (f.ps + f.pt);
+    if (is_covered(mid, face_regions)) continue;
+    Tri s = tri_of(ma, f.s), t = tri_of(mb, f.t);
+    bool on_t = false, on_s = false;
+    if (f.cross) {
+      // An edge (boundary) of one triangle poking into the other's face: that face is touched. Ties
+      // (edges crossing edges, tilted facets crossing facets): the shallower triangle is the feature.
+      if (f.bt && !f.bs) on_s = true;
+      else if (f.bs && !f.bt) on_t = true;
+      else (f.hs <= f.ht ? on_t : on_s) = true;
+    } else {
+      on_t = strictly_inside(t, f.pt, shrink) && !strictly_inside(s, f.ps, shrink);
+      on_s = strictly_inside(s, f.ps, shrink) && !strictly_inside(t, f.pt, shrink);
+      if (!on_t && !on_s && strictly_inside(t, f.pt, shrink)) on_t = on_s = true;
+    }
+    bool any = false;
+    if (on_t) {
+      Poly q = near_part(s, t, tol, shrink);
+      if (q.empty()) q = {f.ps};
+      touches.push_back({t.n, std::move(q)});
+      any = true;
+    }
+    if (on_s) {
+      Poly q = near_part(t, s, tol, shrink);
+      if (q.empty()) q = {f.pt};
+      touches.push_back({-s.n, std::move(q)});
+      any = true;
+    }
+    if (!any) edge_edge.push_back(k);
+  }
+  std::vector<PlanarHull> touch_regions;
+  auto tclusters = cluster_normals(
+      touches.size(), cos_tol, [&](std::size_t k) { return touches[k].n; }, [](std::size_t) { return 1.0; });
+  for (const auto& cl : tclusters) {
+    Vec3 n = cl.mean();
+    std::vector<Vec3> pts;
+    for (auto k : cl.members) pts.insert(pts.end(), touches[k].points.begin(), touches[k].points.end());
+    out.patches.push_back(feature_patch(n, pts, tol));
+    touch_regions.push_back(planar_hull(n, pts));
+  }
+
+  // Edge-edge contacts: connected through shared triangles; the normal bisects the two sides' normals.
+  std::vector<std::size_t> kept;
+  for (auto k : edge_edge) {
+    Vec3 mid = 0.5 * (features[k].ps + features[k].pt);
+    if (!is_covered(mid, touch_regions)) kept.push_back(k);
+  }
+  UnionFind uf(kept.size());
+  {
+    std::map<std::uint32_t, std::size_t> by_s, by_t;
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      auto [its, new_s] = by_s.emplace(features[kept[i]].s, i);
+      if (!new_s) uf.join(i, its->second);
+      auto [itt, new_t] = by_t.emplace(features[kept[i]].t, i);
+      if (!new_t) uf.join(i, itt->second);
+    }
+  }
+  std::map<std::size_t, std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < kept.size(); ++i) groups[uf.find(i)].push_back(kept[i]);
+  for (const auto& [root, members] : groups) {
+    std::vector<Vec3> na, nb, pts;
+    auto add_unique = [&](std::vector<Vec3>& list, const Vec3& n) {
+      for (const auto& m : list)
+        if (m.dot(n) >= cos_tol) return;
+      list.push_back(n);
+    };
+    for (auto k : members) {
+      add_unique(na, tri_of(ma, features[k].s).n);
+      add_unique(nb, tri_of(mb, features[k].t).n);
+      pts.push_back(0.5 * (features[k].ps + features[k].pt));
+    }
+    // One flat side (a vertex or edge of one part on the shared edge of two coplanar triangles of the
+    // other): that side's face is touched. Otherwise the normal bisects the two sides' mean normals.
+    Vec3 sum = Vec3::Zero();
+    if (na.size() == 1 && nb.size() > 1) {
+      sum = -na[0];
+    } else if (nb.size() == 1 && na.size() > 1) {
+      sum = nb[0];
+    } else {
+      for (const auto& n : nb) sum += n / static_cast<double>(nb.size());
+      for (const auto& n : na) sum -= n / static_cast<double>(na.size());
+    }
+    if (sum.norm() < 1e-9) {
+      const Feature& f = features[members.front()];
+      sum = tri_of(mb, f.t).n - tri_of(ma, f.s).n;
+      if (sum.norm() < 1e-9) continue;   // opposite normals cancel: no direction is distinguished
+    }
+    out.patches.push_back(feature_patch(sum.normalized(), pts, tol));
+  }
+  std::sort(out.patches.begin(), out.patches.end(), patch_less);
+  return out;
+}
+
+// ---------------------------------------------------------------- broadphase
+
+namespace {
+struct BroadData {
+  double tol, pin;
+  std::vector<std::pair<int, int>> pairs;
+};
+bool near_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
+  auto* d = static_cast<BroadData*>(data);
+  if (o1->getAABB().distance(o2->getAABB()) <= d->tol) {
+    int i = static_cast<int>(reinterpret_cast<std::intptr_t>(o1->getUserData()));
+    int j = static_cast<int>(reinterpret_cast<std::intptr_t>(o2->getUserData()));
+    d->pairs.emplace_back(std::min(i, j), std::max(i, j));
+  }
+  dist = d->pin;   // never let the running minimum prune pairs that are within tol
+  return false;
+}
+}  // namespace
+
+std::vector<std::pair<int, int>> broadphase_near_pairs(const std::vector<Aabb>& boxes, double tol) {
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objs;
+  std::vector<fcl::CollisionObjectd*> ptrs;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    if (boxes[k].empty()) continue;
+    Vec3 size = boxes[k].size();
+    auto box = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = boxes[k].center();
+    objs.push_back(std::make_unique<fcl::CollisionObjectd>(box, tf));
+    objs.back()->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(k)));
+    objs.back()->computeAABB();
+    ptrs.push_back(objs.back().get());
+  }
+  BroadData data{tol, tol * (1 + 1e-9) + 1e-300, {}};
+  if (ptrs.size() >= 2) {
+    fcl::DynamicAABBTreeCollisionManagerd manager;
+    manager.registerObjects(ptrs);
+    manager.setup();
+    manager.distance(&data, near_callback);
+  }
+  std::sort(data.pairs.begin(), data.pairs.end());
+  data.pairs.erase(std::unique(data.pairs.begin(), data.pairs.end()), data.pairs.end());
+  return data.pairs;
+}
+
+// ---------------------------------------------------------------- the stage on meshes
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+template <class F>
+void parallel_for(std::size_t n, int threads, F f) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < n;) f(k);
+  };
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(n)));
+  if (threads == 1) return work();
+  std::vector<std::thread> pool;
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      try {
+        work();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = n;
+      }
+    });
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// Containment: one part entirely inside another has no triangles near the other's, but overlaps.
+bool box_inside(const Aabb& inner, const Aabb& outer) {
+  return (inner.min.array() >= outer.min.array()).all() && (inner.max.array() <= outer.max.array()).all();
+}
+double box_overlap_depth(const Aabb& x, const Aabb& y) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) best = std::min(best, std::min(x.max[k], y.max[k]) - std::max(x.min[k], y.min[k]));
+  return std::max(best, 0.0);
+}
+}  // namespace
+
+ContactSet find_contacts(const Assembly& a, const std::vector<Mesh>& meshes, const ContactSettings& s,
+                         ContactStats* stats_out) {
+  if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
+    throw InputError("contact tolerance must be a positive number, got " + std::to_string(s.tolerance));
+  if (!(s.angle_tolerance_deg > 0 && s.angle_tolerance_deg < 90))
+    throw InputError("angle tolerance must be in (0, 90) degrees, got " + std::to_string(s.angle_tolerance_deg));
+  if (meshes.size() != a.parts.size())
+    throw InputError("contacts: " + std::to_string(meshes.size()) + " meshes for " + std::to_string(a.parts.size()) +
+                     " parts");
+  ContactStats stats;
+  const double tol = s.tolerance;
+  auto t0 = Clock::now();
+  std::vector<Aabb> boxes(meshes.size());
+  for (std::size_t k = 0; k < meshes.size(); ++k) boxes[k] = bounds(meshes[k]);
+  auto candidates = broadphase_near_pairs(boxes, tol);
+  stats.candidate_pairs = candidates.size();
+  stats.seconds_broadphase = since(t0);
+
+  t0 = Clock::now();
+  std::vector<char> used(meshes.size(), 0);
+  for (auto [i, j] : candidates) used[i] = used[j] = 1;
+  std::vector<std::size_t> to_build;
+  for (std::size_t k = 0; k < meshes.size(); ++k)
+    if (used[k]) to_build.push_back(k);
+  std::vector<TriTree> trees(meshes.size());
+  parallel_for(to_build.size(), s.threads, [&](std::size_t k) { trees[to_build[k]] = build_tri_tree(meshes[to_build[k]]); });
+  stats.seconds_trees = since(t0);
+
+  t0 = Clock::now();
+  std::vector<PairAnalysis> results(candidates.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  auto last_report = Clock::now();
+  parallel_for(candidates.size(), s.threads, [&](std::size_t k) {
+    auto [i, j] = candidates[k];
+    results[k] = analyze_pair(meshes[i], trees[i], meshes[j], trees[j], tol, s.angle_tolerance_deg);
+    if (!results[k].near && !results[k].interferes) {
+      // No triangles within tol: one part may still lie wholly inside the other.
+      int inner = -1, outer = -1;
+      if (box_inside(boxes[i], boxes[j])) inner = i, outer = j;
+      else if (box_inside(boxes[j], boxes[i])) inner = j, outer = i;
+      if (inner >= 0 && !meshes[inner].vertices.empty() &&
+          point_inside(meshes[outer], trees[outer], meshes[inner].vertices.front())) {
+        results[k].interferes = true;
+        results[k].depth = box_overlap_depth(boxes[i], boxes[j]);
+        results[k].at = meshes[inner].vertices.front();
+      }
+    }
+    std::size_t n = ++done;
+    if (s.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (since(last_report) >= 1.0 || n == candidates.size()) {
+        last_report = Clock::now();
+        s.progress("pairs " + std::to_string(n) + "/" + std::to_string(candidates.size()));
+      }
+    }
+  });
+  stats.seconds_pairs = since(t0);
+
+  ContactSet cs;
+  cs.tolerance = tol;
+  cs.interference_policy = s.interference;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    auto [i, j] = candidates[k];
+    PairAnalysis& r = results[k];
+    stats.triangle_pairs += r.triangle_pairs;
+    if (r.near || r.interferes) ++stats.near_pairs;
+    if (!r.patches.empty()) {
+      ContactPair p;
+      p.a = i;
+      p.b = j;
+      p.a_name = a.parts[i].name;
+      p.b_name = a.parts[j].name;
+      p.patches = std::move(r.patches);
+      cs.pairs.push_back(std::move(p));
+    }
+    if (r.interferes) {
+      Interference x;
+      x.a = i;
+      x.b = j;
+      x.a_name = a.parts[i].name;
+      x.b_name = a.parts[j].name;
+      x.depth = r.depth;
+      x.at = r.at;
+      cs.interferences.push_back(x);
+    }
+  }
+  if (stats_out) *stats_out = stats;
+  return cs;
+}
+
+}  // namespace asmplan

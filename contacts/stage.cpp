@@ -1,0 +1,90 @@
+// The contacts stage on a work directory (paper, 4.3): reads assembly.json and meshes.bin, finds the
+// contact patches and interferences, applies the interference policy, writes contacts.json atomically.
+#include "contacts/contacts.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace asmplan {
+
+namespace {
+std::string num(double x) {
+  std::ostringstream os;
+  os.imbue(std::locale::classic());
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+}  // namespace
+
+ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
+  namespace fs = std::filesystem;
+  auto t0 = std::chrono::steady_clock::now();
+  const std::string dir = o.work_dir.empty() ? std::string(".") : o.work_dir;
+  const std::string assembly_path = (fs::path(dir) / kAssemblyFile).string();
+  const std::string mesh_path = (fs::path(dir) / kMeshStoreFile).string();
+  const std::string out_path = (fs::path(dir) / kContactsFile).string();
+  auto say = [&](int level, const std::string& line) {
+    if (o.verbosity >= level) std::fprintf(stderr, "asmplan-contacts: %s\n", line.c_str());
+  };
+
+  Assembly a = assembly_from_json(read_json_file(assembly_path), assembly_path);
+  ContactSettings s;
+  if (o.tolerance) {
+    if (!(*o.tolerance > 0) || !std::isfinite(*o.tolerance))
+      throw InputError("--tolerance: must be a positive number of millimetres, got " + num(*o.tolerance));
+    s.tolerance = *o.tolerance;
+  } else {
+    s.tolerance = a.tolerance;
+    if (!(s.tolerance > 0) || !std::isfinite(s.tolerance))
+      throw InputError(assembly_path + ": $.tolerance: must be a positive number, got " + num(s.tolerance));
+  }
+  s.angle_tolerance_deg = a.settings.angle_tolerance_deg;
+  if (!(s.angle_tolerance_deg > 0 && s.angle_tolerance_deg < 90))
+    throw InputError(assembly_path + ": $.settings.angle_tolerance_deg: must be in (0, 90), got " +
+                     num(s.angle_tolerance_deg));
+  s.interference = o.interference.empty() ? a.settings.interference : o.interference;
+  if (s.interference != "join" && s.interference != "warn" && s.interference != "error")
+    throw InputError((o.interference.empty() ? assembly_path + ": $.settings.interference" : std::string("--interference")) +
+                     ": expected join, warn or error, got \"" + s.interference + "\"");
+  s.threads = std::max(1, o.threads);
+
+  std::vector<Mesh> meshes = read_mesh_store(mesh_path, a);
+  std::size_t tris = 0;
+  for (const auto& m : meshes) tris += m.triangles.size();
+  say(2, "read " + std::to_string(a.parts.size()) + " parts, " + std::to_string(tris) + " triangles; tolerance " +
+             num(s.tolerance) + " mm");
+  if (o.verbosity >= 1 && tris >= 200000) s.progress = [&](const std::string& line) { say(1, line); };
+
+  ContactStageResult r;
+  r.contacts = find_contacts(a, meshes, s, &r.stats);
+  for (const auto& x : r.contacts.interferences) {
+    std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(tidy(x.depth)) +
+                      " mm at (" + num(tidy(x.at.x())) + ", " + num(tidy(x.at.y())) + ", " + num(tidy(x.at.z())) +
+                      ") exceeds the tolerance " + num(s.tolerance) + " mm";
+    if (s.interference == "warn") say(1, "warning: " + msg);
+    if (s.interference == "join") say(1, msg + "; the pair is planned as one rigid unit (policy join)");
+  }
+  if (s.interference == "error" && !r.contacts.interferences.empty()) {
+    std::error_code ec;
+    fs::remove(out_path, ec);   // a stale contacts.json must not be read by the next stage
+    const auto& x = r.contacts.interferences.front();
+    throw InputError(assembly_path + ": " + std::to_string(r.contacts.interferences.size()) +
+                     " interference(s) under policy \"error\"; first: \"" + x.a_name + "\" and \"" + x.b_name +
+                     "\" overlap by ~" + num(tidy(x.depth)) + " mm (tolerance " + num(s.tolerance) +
+                     " mm); contacts.json not written");
+  }
+  write_json_file(out_path, to_json(r.contacts));
+  r.path = out_path;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  say(2, "broadphase " + num(r.stats.seconds_broadphase) + " s, trees " + num(r.stats.seconds_trees) + " s, pairs " +
+             num(r.stats.seconds_pairs) + " s; " + std::to_string(r.stats.triangle_pairs) + " triangle pairs");
+  return r;
+}
+
+}  // namespace asmplan

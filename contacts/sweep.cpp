@@ -1,0 +1,335 @@
+// The extended translational check (see sweep.h): A swept along d to infinity against B, exactly, by
+// projecting both meshes onto the plane orthogonal to d and comparing depths over overlapping triangle
+// pairs (paper, 3; DESIGN.md "Infinitesimal is necessary, not sufficient"). A uniform grid over the
+// obstacle's projected triangles prunes triangle pairs; bounding boxes prune part pairs.
+#include "contacts/sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace asmplan {
+
+namespace {
+
+struct V2 {
+  double u, v;
+};
+inline double cross2(const V2& a, const V2& b, const V2& p) {   // (b - a) x (p - a)
+  return (b.u - a.u) * (p.v - a.v) - (b.v - a.v) * (p.u - a.u);
+}
+
+struct Tri2 {
+  V2 p[3];              // counter-clockwise in the (e1, e2) plane
+  double w[3];          // depth along d
+  double a, b, c;       // w(u, v) = a u + b v + c over the triangle's plane
+  double umin, umax, vmin, vmax, wmin, wmax;
+};
+
+// Orthonormal basis (e1, e2) of the plane orthogonal to unit d.
+void basis(const Vec3& d, Vec3& e1, Vec3& e2) {
+  Vec3 t = std::fabs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  e1 = d.cross(t).normalized();
+  e2 = d.cross(e1);
+}
+
+// Up to 3 + 3 + 1 clips of a triangle: at most 10 vertices; keep room.
+struct Poly {
+  V2 p[16];
+  int n = 0;
+};
+
+// Keeps the part of `in` where g(p) = nu * u + nv * v + c >= 0.
+void clip(const Poly& in, double nu, double nv, double c, Poly& out) {
+  out.n = 0;
+  if (in.n == 0) return;
+  for (int k = 0; k < in.n; ++k) {
+    const V2& s = in.p[k];
+    const V2& e = in.p[(k + 1) % in.n];
+    double gs = nu * s.u + nv * s.v + c, ge = nu * e.u + nv * e.v + c;
+    if (gs >= 0) {
+      if (out.n < 16) out.p[out.n++] = s;
+    }
+    if ((gs >= 0) != (ge >= 0)) {
+      double t = gs / (gs - ge);
+      if (out.n < 16) out.p[out.n++] = {s.u + t * (e.u - s.u), s.v + t * (e.v - s.v)};
+    }
+  }
+}
+
+// Minimum width of a convex polygon (attained with one side flush with an edge).
+double width(const Poly& q) {
+  if (q.n < 3) return 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < q.n; ++k) {
+    const V2& a = q.p[k];
+    const V2& b = q.p[(k + 1) % q.n];
+    double len = std::hypot(b.u - a.u, b.v - a.v);
+    if (len < 1e-12) continue;
+    double h = 0;
+    for (int m = 0; m < q.n; ++m) h = std::max(h, std::fabs(cross2(a, b, q.p[m])) / len);
+    best = std::min(best, h);
+  }
+  return std::isfinite(best) ? best : 0.0;
+}
+
+}  // namespace
+
+struct SweepIndex::Projected {
+  Vec3 d, e1, e2;
+  std::vector<Tri2> tris;   // only triangles whose projection is wider than tol
+  double umin = 0, umax = 0, vmin = 0, vmax = 0, wmin = 0, wmax = 0;
+  // Uniform grid (CSR) over the projected triangles.
+  double cell = 1;
+  int nx = 0, ny = 0;
+  std::vector<std::uint32_t> start, items;
+};
+
+namespace {
+
+std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, double tol) {
+  auto P = std::make_shared<SweepIndex::Projected>();
+  P->d = d;
+  basis(d, P->e1, P->e2);
+  P->umin = P->vmin = P->wmin = std::numeric_limits<double>::infinity();
+  P->umax = P->vmax = P->wmax = -std::numeric_limits<double>::infinity();
+  std::vector<V2> uv(m.vertices.size());
+  std::vector<double> w(m.vertices.size());
+  for (std::size_t k = 0; k < m.vertices.size(); ++k) {
+    uv[k] = {m.vertices[k].dot(P->e1), m.vertices[k].dot(P->e2)};
+    w[k] = m.vertices[k].dot(d);
+  }
+  P->tris.reserve(m.triangles.size());
+  for (const auto& t : m.triangles) {
+    Tri2 T;
+    for (int k = 0; k < 3; ++k) {
+      T.p[k] = uv[t[k]];
+      T.w[k] = w[t[k]];
+    }
+    double area2 = cross2(T.p[0], T.p[1], T.p[2]);
+    if (area2 < 0) {
+      std::swap(T.p[1], T.p[2]);
+      std::swap(T.w[1], T.w[2]);
+      area2 = -area2;
+    }
+    double longest = 0;
+    for (int k = 0; k < 3; ++k)
+      longest = std::max(longest, std::hypot(T.p[(k + 1) % 3].u - T.p[k].u, T.p[(k + 1) % 3].v - T.p[k].v));
+    // A pair's overlap is no wider than either triangle: skip projections no wider than tol (faces
+    // parallel to d and slivers), they can never count.
+    if (longest <= 0 || area2 / longest <= tol) continue;
+    // Plane of w over (u, v).
+    double du1 = T.p[1].u - T.p[0].u, dv1 = T.p[1].v - T.p[0].v, dw1 = T.w[1] - T.w[0];
+    double du2 = T.p[2].u - T.p[0].u, dv2 = T.p[2].v - T.p[0].v, dw2 = T.w[2] - T.w[0];
+    T.a = (dw1 * dv2 - dw2 * dv1) / area2;
+    T.b = (du1 * dw2 - du2 * dw1) / area2;
+    T.c = T.w[0] - T.a * T.p[0].u - T.b * T.p[0].v;
+    T.umin = std::min({T.p[0].u, T.p[1].u, T.p[2].u});
+    T.umax = std::max({T.p[0].u, T.p[1].u, T.p[2].u});
+    T.vmin = std::min({T.p[0].v, T.p[1].v, T.p[2].v});
+    T.vmax = std::max({T.p[0].v, T.p[1].v, T.p[2].v});
+    T.wmin = std::min({T.w[0], T.w[1], T.w[2]});
+    T.wmax = std::max({T.w[0], T.w[1], T.w[2]});
+    P->umin = std::min(P->umin, T.umin);
+    P->umax = std::max(P->umax, T.umax);
+    P->vmin = std::min(P->vmin, T.vmin);
+    P->vmax = std::max(P->vmax, T.vmax);
+    P->wmin = std::min(P->wmin, T.wmin);
+    P->wmax = std::max(P->wmax, T.wmax);
+    P->tris.push_back(T);
+  }
+  if (P->tris.empty()) return P;
+  double su = P->umax - P->umin, sv = P->vmax - P->vmin;
+  double n = static_cast<double>(P->tris.size());
+  P->cell = std::max({std::sqrt(std::max(su * sv, 1e-12) / n) * 1.5, su / 256, sv / 256, 1e-9});
+  P->nx = std::max(1, static_cast<int>(std::ceil(su / P->cell)));
+  P->ny = std::max(1, static_cast<int>(std::ceil(sv / P->cell)));
+  auto range = [&](double lo, double hi, double o, int nmax, int& a, int& b) {
+    a = std::clamp(static_cast<int>(std::floor((lo - o) / P->cell)), 0, nmax - 1);
+    b = std::clamp(static_cast<int>(std::floor((hi - o) / P->cell)), 0, nmax - 1);
+  };
+  P->start.assign(static_cast<std::size_t>(P->nx) * P->ny + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::uint32_t> fill;
+    if (pass == 1) {
+      for (std::size_t k = 1; k < P->start.size(); ++k) P->start[k] += P->start[k - 1];
+      P->items.assign(P->start.back(), 0);
+      fill.assign(P->start.begin(), P->start.end() - 1);
+    }
+    for (std::size_t t = 0; t < P->tris.size(); ++t) {
+      const Tri2& T = P->tris[t];
+      int i0, i1, j0, j1;
+      range(T.umin, T.umax, P->umin, P->nx, i0, i1);
+      range(T.vmin, T.vmax, P->vmin, P->ny, j0, j1);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          std::size_t c = static_cast<std::size_t>(j) * P->nx + i;
+          if (pass == 0) ++P->start[c + 1];
+          else P->items[fill[c]++] = static_cast<std::uint32_t>(t);
+        }
+    }
+  }
+  return P;
+}
+
+// The core test on two projections along the same direction. Returns the hit; counts triangle tests.
+SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Projected& B, double tol,
+                         bool detail, long& tests) {
+  SweepHit out;
+  if (A.tris.empty() || B.tris.empty()) return out;
+  if (A.umax < B.umin + tol || B.umax < A.umin + tol || A.vmax < B.vmin + tol || B.vmax < A.vmin + tol)
+    return out;
+  if (B.wmax < A.wmin + tol) return out;
+  std::vector<std::uint32_t> stamp(B.tris.size(), 0);
+  std::uint32_t cur = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Tri2& TA : A.tris) {
+    if (TA.wmin + tol > B.wmax) continue;
+    if (TA.umax < B.umin || TA.umin > B.umax || TA.vmax < B.vmin || TA.vmin > B.vmax) continue;
+    ++cur;
+    int i0 = std::clamp(static_cast<int>(std::floor((TA.umin - B.umin) / B.cell)), 0, B.nx - 1);
+    int i1 = std::clamp(static_cast<int>(std::floor((TA.umax - B.umin) / B.cell)), 0, B.nx - 1);
+    int j0 = std::clamp(static_cast<int>(std::floor((TA.vmin - B.vmin) / B.cell)), 0, B.ny - 1);
+    int j1 = std::clamp(static_cast<int>(std::floor((TA.vmax - B.vmin) / B.cell)), 0, B.ny - 1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        std::size_t c = static_cast<std::size_t>(j) * B.nx + i;
+        for (std::uint32_t q = B.start[c]; q < B.start[c + 1]; ++q) {
+          std::uint32_t tb = B.items[q];
+          if (stamp[tb] == cur) continue;
+          stamp[tb] = cur;
+          const Tri2& TB = B.tris[tb];
+          if (TB.wmax < TA.wmin + tol) continue;   // B entirely behind this triangle of A
+          if (TA.umax < TB.umin + tol || TB.umax < TA.umin + tol || TA.vmax < TB.vmin + tol ||
+              TB.vmax < TA.vmin + tol)
+            continue;
+          ++tests;
+          // Overlap polygon P = TA ∩ TB.
+          Poly p0, p1;
+          p0.n = 3;
+          for (int k = 0; k < 3; ++k) p0.p[k] = TA.p[k];
+          Poly* in = &p0;
+          Poly* o = &p1;
+          for (int k = 0; k < 3 && in->n >= 3; ++k) {
+            const V2& a = TB.p[k];
+            const V2& b = TB.p[(k + 1) % 3];
+            // left of a->b: (b - a) x (p - a) >= 0
+            double nu = -(b.v - a.v), nv = (b.u - a.u);
+            clip(*in, nu, nv, -(nu * a.u + nv * a.v), *o);
+            std::swap(in, o);
+          }
+          if (in->n < 3 || width(*in) <= tol) continue;
+          // f = wB - wA - tol, linear over the plane.
+          double fu = TB.a - TA.a, fv = TB.b - TA.b, fc = TB.c - TA.c - tol;
+          Poly deep;
+          clip(*in, fu, fv, fc, deep);
+          if (deep.n < 3 || width(deep) <= tol) continue;
+          // A hit. Distance: the smallest depth difference over the overlap (the gap at first touch).
+          double gap = std::numeric_limits<double>::infinity();
+          V2 where{0, 0};
+          for (int k = 0; k < in->n; ++k) {
+            double g = fu * in->p[k].u + fv * in->p[k].v + fc + tol;
+            if (g < gap) {
+              gap = g;
+              where = in->p[k];
+            }
+          }
+          gap = std::max(0.0, gap);
+          if (!out.hit || gap < best) {
+            best = gap;
+            out.hit = true;
+            out.distance = gap;
+            double wb = TB.a * where.u + TB.b * where.v + TB.c;
+            out.at = where.u * B.e1 + where.v * B.e2 + wb * B.d;
+          }
+          if (!detail) return out;
+        }
+      }
+  }
+  return out;
+}
+
+std::array<long long, 3> key_of(const Vec3& d) {
+  return {std::llround(d.x() * 1e9), std::llround(d.y() * 1e9), std::llround(d.z() * 1e9)};
+}
+
+}  // namespace
+
+SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& d, double tol, bool detail) {
+  Vec3 u = d.normalized();
+  auto A = project(mover, u, tol);
+  auto B = project(obstacle, u, tol);
+  long tests = 0;
+  return sweep_projected(*A, *B, tol, detail, tests);
+}
+
+SweepIndex::SweepIndex(const std::vector<Mesh>& meshes, double tol) : meshes_(meshes), tol_(tol) {
+  boxes_.reserve(meshes.size());
+  for (const auto& m : meshes) boxes_.push_back(bounds(m));
+}
+
+const SweepIndex::Projected& SweepIndex::projected(int i, const Vec3& d) {
+  auto key = key_of(d);
+  auto it = cache_.find(key);
+  if (it == cache_.end()) {
+    if (cache_order_.size() >= 8) {
+      cache_.erase(cache_order_.front());
+      cache_order_.erase(cache_order_.begin());
+    }
+    it = cache_.emplace(key, std::vector<std::shared_ptr<Projected>>(meshes_.size())).first;
+    cache_order_.push_back(key);
+  }
+  auto& slot = it->second[i];
+  if (!slot) slot = project(meshes_[i], d, tol_);
+  return *slot;
+}
+
+bool SweepIndex::may_hit(int i, int j, const Vec3& d) const {
+  const Aabb& A = boxes_[i];
+  const Aabb& B = boxes_[j];
+  if (A.empty() || B.empty()) return false;
+  Vec3 e1, e2;
+  basis(d, e1, e2);
+  auto extent = [](const Aabb& b, const Vec3& axis, double& lo, double& hi) {
+    Vec3 c = b.center(), h = 0.5 * b.size();
+    double r = std::fabs(axis.x()) * h.x() + std::fabs(axis.y()) * h.y() + std::fabs(axis.z()) * h.z();
+    lo = c.dot(axis) - r;
+    hi = c.dot(axis) + r;
+  };
+  double alo, ahi, blo, bhi;
+  for (const Vec3* ax : {&e1, &e2}) {
+    extent(A, *ax, alo, ahi);
+    extent(B, *ax, blo, bhi);
+    if (ahi < blo + tol_ || bhi < alo + tol_) return false;
+  }
+  extent(A, d, alo, ahi);
+  extent(B, d, blo, bhi);
+  return bhi >= alo + tol_;
+}
+
+std::vector<int> SweepIndex::hits(int i, const Vec3& dir) {
+  Vec3 d = dir.normalized();
+  std::vector<int> out;
+  for (int j = 0; j < size(); ++j) {
+    if (j == i || !may_hit(i, j, d)) continue;
+    ++pair_sweeps_;
+    if (sweep_projected(projected(i, d), projected(j, d), tol_, false, triangle_tests_).hit) out.push_back(j);
+  }
+  return out;
+}
+
+SweepHit SweepIndex::hit(int i, int j, const Vec3& dir) {
+  Vec3 d = dir.normalized();
+  if (i == j || !may_hit(i, j, d)) return {};
+  ++pair_sweeps_;
+  return sweep_projected(projected(i, d), projected(j, d), tol_, true, triangle_tests_);
+}
+
+std::vector<std::pair<int, int>> SweepIndex::extended_dbg(const Vec3& dir) {
+  std::vector<std::pair<int, int>> arcs;
+  for (int i = 0; i < size(); ++i)
+    for (int j : hits(i, dir)) arcs.emplace_back(i, j);
+  return arcs;
+}
+
+}  // namespace asmplan

@@ -1,0 +1,71 @@
+// The extended translational check (paper, 3 and "infinitesimal is necessary, not sufficient"): does part
+// A, translated alone along the unit direction d to infinity, pass deeper than `tol` into part B? Computed
+// exactly by projecting both meshes onto the plane orthogonal to d (no sampling, so no tunnelling).
+//
+// Criterion. Along a line parallel to d, A occupies intervals [a1, a2] and B intervals [b1, b2]; A moving
+// forward meets B on that line iff some b2 > a1. So A hits B iff some surface point of B lies ahead of some
+// surface point of A on the same line. With the tolerance: for a pair of triangles (one of A, one of B)
+// whose projections overlap in the polygon P, the depth difference w_B - w_A is linear over P; the pair
+// counts only where w_B - w_A > tol on a sub-polygon of P that is wider than tol. That ignores:
+//   - sliding faces parallel to d (their projections have no width),
+//   - tessellation slivers (a faceted peg pokes out of its faceted hole by at most the sagitta <= tol),
+//   - faces that touch (depth difference 0) or interpenetrate by at most tol.
+#pragma once
+#include "core/geometry.h"
+#include "core/mesh.h"
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace asmplan {
+
+struct SweepHit {
+  bool hit = false;
+  double distance = 0;           // when hit: travel (mm) before A is deeper than tol into B (lower bound)
+  Vec3 at = Vec3::Zero();        // when hit: a point of B's surface that A runs into
+};
+
+// One pair, no caching. `d` need not be unit (it is normalised); tol > 0. When `detail` is false the
+// scan stops at the first hit and `distance`/`at` describe that hit; when true, `distance` is the smallest
+// over all hitting triangle pairs and `at` belongs to it.
+SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& d, double tol,
+                           bool detail = false);
+
+// The extended DBG along directions, over all parts of a product: bounding boxes prune pairs, projected
+// meshes are cached for the most recent directions. Not thread-safe.
+class SweepIndex {
+ public:
+  SweepIndex(const std::vector<Mesh>& meshes, double tol);
+
+  // Parts j != i that part i hits when translated alone along d to infinity, ascending.
+  std::vector<int> hits(int i, const Vec3& d);
+  // One pair, with detail (the distance and the point where i first runs into j).
+  SweepHit hit(int i, int j, const Vec3& d);
+  // The extended DBG along d: arcs (i, j) meaning "i alone along d hits j", sorted.
+  std::vector<std::pair<int, int>> extended_dbg(const Vec3& d);
+
+  long pair_sweeps() const { return pair_sweeps_; }      // exact triangle-level pair tests performed
+  long triangle_tests() const { return triangle_tests_; }
+  double tolerance() const { return tol_; }
+  const Aabb& box(int i) const { return boxes_[i]; }
+  int size() const { return static_cast<int>(meshes_.size()); }
+
+  struct Projected;   // a mesh projected onto the plane orthogonal to one direction (sweep.cpp)
+
+ private:
+  const Projected& projected(int i, const Vec3& d);
+  bool may_hit(int i, int j, const Vec3& d) const;      // swept bounding boxes overlap
+
+  const std::vector<Mesh>& meshes_;
+  double tol_;
+  std::vector<Aabb> boxes_;
+  // Cache: direction key -> per-part projection (built lazily). Bounded to a few directions.
+  std::map<std::array<long long, 3>, std::vector<std::shared_ptr<Projected>>> cache_;
+  std::vector<std::array<long long, 3>> cache_order_;
+  long pair_sweeps_ = 0;
+  long triangle_tests_ = 0;
+};
+
+}  // namespace asmplan

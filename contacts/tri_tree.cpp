@@ -1,0 +1,212 @@
+// Triangle AABB tree (see tri_tree.h): a flat array of nodes, children adjacent, built top-down by
+// median splits; dual-tree descent for close triangle pairs; ray parity for inside tests.
+#include "contacts/tri_tree.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace asmplan {
+
+namespace {
+Aabb tri_box(const Mesh& m, std::uint32_t t) {
+  Aabb b;
+  for (auto i : m.triangles[t]) b.extend(m.vertices[i]);
+  return b;
+}
+}  // namespace
+
+TriTree build_tri_tree(const Mesh& m) {
+  TriTree tree;
+  const std::size_t n = m.triangles.size();
+  if (n == 0) return tree;
+  std::vector<Aabb> boxes(n);
+  std::vector<Vec3> centres(n);
+  for (std::uint32_t t = 0; t < n; ++t) {
+    boxes[t] = tri_box(m, t);
+    centres[t] = boxes[t].center();
+  }
+  tree.order.resize(n);
+  for (std::uint32_t t = 0; t < n; ++t) tree.order[t] = t;
+  tree.nodes.reserve(2 * (n / 2 + 1));
+  tree.nodes.emplace_back();
+  struct Job { std::uint32_t node, begin, end; };
+  std::vector<Job> stack{{0, 0, static_cast<std::uint32_t>(n)}};
+  while (!stack.empty()) {
+    Job j = stack.back();
+    stack.pop_back();
+    Aabb box, cbox;
+    for (std::uint32_t k = j.begin; k < j.end; ++k) {
+      box.extend(boxes[tree.order[k]]);
+      cbox.extend(centres[tree.order[k]]);
+    }
+    tree.nodes[j.node].box = box;
+    if (j.end - j.begin <= 4) {
+      tree.nodes[j.node].first = j.begin;
+      tree.nodes[j.node].count = j.end - j.begin;
+      continue;
+    }
+    Vec3 ext = cbox.size();
+    int axis = 0;
+    if (ext[1] > ext[axis]) axis = 1;
+    if (ext[2] > ext[axis]) axis = 2;
+    std::uint32_t mid = j.begin + (j.end - j.begin) / 2;
+    std::nth_element(tree.order.begin() + j.begin, tree.order.begin() + mid, tree.order.begin() + j.end,
+                     [&](std::uint32_t x, std::uint32_t y) {
+                       if (centres[x][axis] != centres[y][axis]) return centres[x][axis] < centres[y][axis];
+                       return x < y;
+                     });
+    std::uint32_t left = static_cast<std::uint32_t>(tree.nodes.size());
+    tree.nodes.emplace_back();
+    tree.nodes.emplace_back();
+    tree.nodes[j.node].first = left;
+    tree.nodes[j.node].count = 0;
+    stack.push_back({left + 1, mid, j.end});
+    stack.push_back({left, j.begin, mid});
+  }
+  return tree;
+}
+
+void for_each_close_triangle_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb,
+                                  double margin, const std::function<void(std::uint32_t, std::uint32_t)>& f) {
+  if (ta.nodes.empty() || tb.nodes.empty()) return;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> stack{{0, 0}};
+  while (!stack.empty()) {
+    auto [i, j] = stack.back();
+    stack.pop_back();
+    const auto& na = ta.nodes[i];
+    const auto& nb = tb.nodes[j];
+    if (!na.box.overlaps(nb.box, margin)) continue;
+    if (na.count > 0 && nb.count > 0) {
+      for (std::uint32_t x = na.first; x < na.first + na.count; ++x) {
+        std::uint32_t s = ta.order[x];
+        Aabb bs = tri_box(ma, s);
+        if (!bs.overlaps(nb.box, margin)) continue;
+        for (std::uint32_t y = nb.first; y < nb.first + nb.count; ++y) {
+          std::uint32_t t = tb.order[y];
+          if (bs.overlaps(tri_box(mb, t), margin)) f(s, t);
+        }
+      }
+      continue;
+    }
+    // Descend the larger inner node (or the only inner one); right child pushed first: left first out.
+    bool split_a = nb.count > 0 || (na.count == 0 && na.box.diagonal() >= nb.box.diagonal());
+    if (split_a) {
+      stack.push_back({na.first + 1, j});
+      stack.push_back({na.first, j});
+    } else {
+      stack.push_back({i, nb.first + 1});
+      stack.push_back({i, nb.first});
+    }
+  }
+}
+
+namespace {
+bool ray_box(const Vec3& o, const Vec3& inv, const Aabb& b) {
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    double a = (b.min[k] - o[k]) * inv[k], c = (b.max[k] - o[k]) * inv[k];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, c);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool point_inside(const Mesh& m, const TriTree& tree, const Vec3& p) {
+  if (tree.nodes.empty()) return false;
+  // A direction unlikely to run along an edge or a face of CAD geometry.
+  const Vec3 d = Vec3(0.5773502691896258, 0.5773502691896257 * 1.0000371, 0.5773502691896256 * 0.99997713).normalized();
+  const Vec3 inv(1 / d.x(), 1 / d.y(), 1 / d.z());
+  int crossings = 0;
+  std::vector<std::uint32_t> stack{0};
+  while (!stack.empty()) {
+    const auto& nd = tree.nodes[stack.back()];
+    stack.pop_back();
+    if (!ray_box(p, inv, nd.box)) continue;
+    if (nd.count == 0) {
+      stack.push_back(nd.first);
+      stack.push_back(nd.first + 1);
+      continue;
+    }
+    for (std::uint32_t x = nd.first; x < nd.first + nd.count; ++x) {
+      const auto& tr = m.triangles[tree.order[x]];
+      const Vec3& a = m.vertices[tr[0]];
+      Vec3 e1 = m.vertices[tr[1]] - a, e2 = m.vertices[tr[2]] - a;
+      Vec3 h = d.cross(e2);
+      double det = e1.dot(h);
+      if (det == 0) continue;
+      double f = 1 / det;
+      Vec3 s = p - a;
+      double u = f * s.dot(h);
+      if (u < 0 || u > 1) continue;
+      Vec3 q = s.cross(e1);
+      double v = f * d.dot(q);
+      if (v < 0 || u + v > 1) continue;
+      if (f * e2.dot(q) > 0) ++crossings;
+    }
+  }
+  return crossings % 2 == 1;
+}
+
+namespace {
+double box_distance2(const Aabb& b, const Vec3& p) {
+  Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
+  return d.squaredNorm();
+}
+Vec3 closest_on_tri(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  Vec3 bp = p - b;
+  double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  Vec3 cp = p - c;
+  double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+}  // namespace
+
+double distance_to_mesh(const Mesh& m, const TriTree& tree, const Vec3& p, Vec3* closest) {
+  double best = std::numeric_limits<double>::infinity();
+  if (tree.nodes.empty()) return best;
+  std::vector<std::uint32_t> stack{0};
+  while (!stack.empty()) {
+    const auto& nd = tree.nodes[stack.back()];
+    stack.pop_back();
+    if (box_distance2(nd.box, p) >= best) continue;
+    if (nd.count == 0) {
+      // Nearer child last, so it is searched first.
+      double dl = box_distance2(tree.nodes[nd.first].box, p), dr = box_distance2(tree.nodes[nd.first + 1].box, p);
+      if (dl < dr) {
+        stack.push_back(nd.first + 1);
+        stack.push_back(nd.first);
+      } else {
+        stack.push_back(nd.first);
+        stack.push_back(nd.first + 1);
+      }
+      continue;
+    }
+    for (std::uint32_t x = nd.first; x < nd.first + nd.count; ++x) {
+      const auto& tr = m.triangles[tree.order[x]];
+      Vec3 q = closest_on_tri(p, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
+      double d = (q - p).squaredNorm();
+      if (d < best) {
+        best = d;
+        if (closest) *closest = q;
+      }
+    }
+  }
+  return std::sqrt(best);
+}
+
+}  // namespace asmplan

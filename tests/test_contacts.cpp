@@ -1,0 +1,486 @@
+// Tests of the contacts stage (paper, 4.3): synthetic scenes whose contacts are derived by hand (boxes,
+// tessellated cylinders and tubes, a wall of bricks), the FCL model helper against the near-pair pass,
+// the stage's file contract and bad input, and the executable on a work directory.
+#include "contacts/contacts.h"
+#include "contacts/fcl_models.h"
+#include "contacts/tri_tree.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <fcl/narrowphase/distance.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace asmplan;
+
+namespace {
+
+// Axis-aligned box [lo, hi], 12 outward triangles.
+Mesh box(Vec3 lo, Vec3 hi) {
+  Mesh m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+  const std::uint32_t q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (auto& f : q) {
+    m.triangles.push_back({f[0], f[1], f[2]});
+    m.triangles.push_back({f[0], f[2], f[3]});
+  }
+  return m;
+}
+
+Mesh transformed(Mesh m, const Rigid& tf) {
+  for (auto& v : m.vertices) v = tf * v;
+  return m;
+}
+
+// Closed prism over a regular n-gon of circumradius r (vertices at angles phase + 2 pi k / n), z in [z0, z1].
+Mesh cylinder(double r, int n, double z0, double z1, double phase = 0) {
+  Mesh m;
+  for (int k = 0; k < n; ++k) {
+    double a = phase + 2 * M_PI * k / n;
+    m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), z0);
+    m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), z1);
+  }
+  std::uint32_t c0 = 2 * n, c1 = 2 * n + 1;
+  m.vertices.emplace_back(0, 0, z0);
+  m.vertices.emplace_back(0, 0, z1);
+  for (int k = 0; k < n; ++k) {
+    std::uint32_t a0 = 2 * k, a1 = 2 * k + 1, b0 = 2 * ((k + 1) % n), b1 = b0 + 1;
+    m.triangles.push_back({a0, b0, b1});
+    m.triangles.push_back({a0, b1, a1});
+    m.triangles.push_back({c0, b0, a0});
+    m.triangles.push_back({c1, a1, b1});
+  }
+  return m;
+}
+
+// Closed tube: inner n-gon of circumradius ri, outer of ro, z in [z0, z1].
+Mesh tube(double ri, double ro, int n, double z0, double z1, double phase = 0) {
+  Mesh m;
+  for (int k = 0; k < n; ++k) {
+    double a = phase + 2 * M_PI * k / n, c = std::cos(a), s = std::sin(a);
+    m.vertices.emplace_back(ri * c, ri * s, z0);  // 4k
+    m.vertices.emplace_back(ri * c, ri * s, z1);  // 4k+1
+    m.vertices.emplace_back(ro * c, ro * s, z0);  // 4k+2
+    m.vertices.emplace_back(ro * c, ro * s, z1);  // 4k+3
+  }
+  for (int k = 0; k < n; ++k) {
+    std::uint32_t i0 = 4 * k, i1 = i0 + 1, o0 = i0 + 2, o1 = i0 + 3;
+    std::uint32_t j0 = 4 * ((k + 1) % n), j1 = j0 + 1, p0 = j0 + 2, p1 = j0 + 3;
+    m.triangles.push_back({o0, p0, p1});  // outer wall, normal outward
+    m.triangles.push_back({o0, p1, o1});
+    m.triangles.push_back({i0, i1, j1});  // inner wall, normal towards the axis
+    m.triangles.push_back({i0, j1, j0});
+    m.triangles.push_back({i0, j0, p0});  // bottom, normal -z
+    m.triangles.push_back({i0, p0, o0});
+    m.triangles.push_back({i1, o1, p1});  // top, normal +z
+    m.triangles.push_back({i1, p1, j1});
+  }
+  return m;
+}
+
+Assembly assembly_of(const std::vector<Mesh>& meshes, double tol) {
+  Assembly a;
+  a.name = "test";
+  a.tolerance = tol;
+  for (std::size_t k = 0; k < meshes.size(); ++k) {
+    Part p;
+    p.id = static_cast<int>(k);
+    p.name = "p" + std::to_string(k);
+    p.triangles = meshes[k].triangles.size();
+    p.vertices = meshes[k].vertices.size();
+    p.box = bounds(meshes[k]);
+    p.volume = signed_volume(meshes[k]);
+    a.parts.push_back(p);
+  }
+  return a;
+}
+
+ContactSet run(const std::vector<Mesh>& meshes, double tol, int threads = 2) {
+  ContactSettings s;
+  s.tolerance = tol;
+  s.threads = threads;
+  return find_contacts(assembly_of(meshes, tol), meshes, s);
+}
+
+const ContactPair* find_pair(const ContactSet& c, int a, int b) {
+  for (const auto& p : c.pairs)
+    if (p.a == a && p.b == b) return &p;
+  return nullptr;
+}
+
+bool has_point(const Patch& p, const Vec3& q, double eps = 1e-9) {
+  for (const auto& v : p.points)
+    if ((v - q).norm() < eps) return true;
+  return false;
+}
+
+constexpr double kTol = 1e-3;
+
+}  // namespace
+
+// Two stacked 2x2x1 boxes, the upper one at several gaps within tol (touching, a gap, a shallow overlap):
+// one pair, one face patch, normal -Z (part 0 is the lower box and leaves the upper one downwards),
+// area exactly 4, the four corners.
+TEST(Contacts, StackedBoxesGiveOneFacePatch) {
+  for (double gap : {0.0, 0.5 * kTol, -0.5 * kTol, 0.99 * kTol}) {
+    SCOPED_TRACE("gap " + std::to_string(gap));
+    std::vector<Mesh> m{box({0, 0, 0}, {2, 2, 1}), box({0, 0, 1 + gap}, {2, 2, 2 + gap})};
+    ContactSet c = run(m, kTol);
+    ASSERT_EQ(c.pairs.size(), 1u);
+    EXPECT_TRUE(c.interferences.empty());
+    const auto& p = c.pairs[0];
+    EXPECT_EQ(p.a_name, "p0");
+    EXPECT_EQ(p.b_name, "p1");
+    ASSERT_EQ(p.patches.size(), 1u);
+    const Patch& q = p.patches[0];
+    EXPECT_EQ(q.type, "face");
+    EXPECT_NEAR((q.normal - Vec3(0, 0, -1)).norm(), 0, 1e-12);
+    EXPECT_NEAR(q.area, 4.0, 1e-9);
+    ASSERT_EQ(q.points.size(), 4u);
+    for (Vec3 corner : {Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(2, 2, 0), Vec3(0, 2, 0)}) {
+      bool found = false;
+      for (const auto& v : q.points) found |= (v.head<2>() - corner.head<2>()).norm() < 1e-9;
+      EXPECT_TRUE(found) << corner.transpose();
+      for (const auto& v : q.points) EXPECT_NEAR(v.z(), 1 + gap / 2, kTol);
+    }
+  }
+}
+
+// A 2x2.5 box resting off-centre on a 4x4 one: the overlap is the rectangle [3,4]x[0,1.5] (area 1.5).
+// A square of side 2 turned by 45 degrees about its centre (4,4) (a corner of the lower box): the overlap
+// is the triangle (4,4), (4-sqrt2,4), (4,4-sqrt2), area 1.
+TEST(Contacts, OffCentreBoxGivesTheOverlapPolygon) {
+  {
+    std::vector<Mesh> m{box({0, 0, 0}, {4, 4, 1}), box({3, -1, 1}, {5, 1.5, 2})};
+    ContactSet c = run(m, kTol);
+    ASSERT_EQ(c.pairs.size(), 1u);
+    ASSERT_EQ(c.pairs[0].patches.size(), 1u);
+    const Patch& q = c.pairs[0].patches[0];
+    EXPECT_NEAR(q.area, 1.5, 1e-9);
+    EXPECT_NEAR(q.normal.z(), -1, 1e-12);
+    ASSERT_EQ(q.points.size(), 4u);
+    for (Vec3 v : {Vec3(3, 0, 1), Vec3(4, 0, 1), Vec3(4, 1.5, 1), Vec3(3, 1.5, 1)}) EXPECT_TRUE(has_point(q, v)) << v.transpose();
+  }
+  {
+    Rigid tf = Rigid::Identity();
+    tf.translate(Vec3(4, 4, 0));
+    tf.rotate(Eigen::AngleAxisd(M_PI / 4, Vec3::UnitZ()));
+    std::vector<Mesh> m{box({0, 0, 0}, {4, 4, 1}), transformed(box({-1, -1, 1}, {1, 1, 2}), tf)};
+    ContactSet c = run(m, kTol);
+    ASSERT_EQ(c.pairs.size(), 1u);
+    ASSERT_EQ(c.pairs[0].patches.size(), 1u);
+    const Patch& q = c.pairs[0].patches[0];
+    EXPECT_NEAR(q.area, 1.0, 1e-9);
+    ASSERT_EQ(q.points.size(), 3u);
+    double r2 = std::sqrt(2.0);
+    for (Vec3 v : {Vec3(4, 4, 1), Vec3(4 - r2, 4, 1), Vec3(4, 4 - r2, 1)}) EXPECT_TRUE(has_point(q, v, 1e-9)) << v.transpose();
+  }
+}
+
+// A 32-sided peg (circumradius 5) through a 32-sided tube of the same inner circumradius. Aligned, the
+// facets coincide: face patches. Turned by half a facet, each peg edge pokes r(1 - cos(pi/32)) = 0.024 mm
+// into a tube facet, within tol = 0.05: edge contacts. Either way: every normal is radial and points to
+// the axis (part 0, the peg, leaves the tube's wall inwards), the normals go all round, no interference.
+TEST(Contacts, TessellatedPegInHoleGivesRadialNormals) {
+  const double tol = 0.05;
+  for (double phase : {0.0, M_PI / 32}) {
+    SCOPED_TRACE("tube phase " + std::to_string(phase));
+    std::vector<Mesh> m{cylinder(5, 32, -2, 12), tube(5, 10, 32, 0, 10, phase)};
+    ContactSet c = run(m, tol);
+    EXPECT_TRUE(c.interferences.empty());
+    ASSERT_EQ(c.pairs.size(), 1u);
+    const auto& patches = c.pairs[0].patches;
+    EXPECT_GE(patches.size(), 16u);
+    Vec3 sum = Vec3::Zero();
+    for (const auto& q : patches) {
+      EXPECT_LT(std::fabs(q.normal.z()), 1e-9);
+      Vec3 centre = Vec3::Zero();
+      for (const auto& v : q.points) centre += v;
+      centre /= static_cast<double>(q.points.size());
+      Vec3 radial(centre.x(), centre.y(), 0);
+      EXPECT_LT(q.normal.dot(radial.normalized()), -std::cos(6 * M_PI / 180)) << q.type;
+      sum += q.normal;
+      if (phase == 0) {
+        EXPECT_EQ(q.type, "face");
+      }
+    }
+    EXPECT_LT(sum.norm(), 0.5);  // normals all round the axis
+  }
+}
+
+// Boxes overlapping by 10 tol, B smaller than A's top and centred, and B with the same footprint: one
+// interference each, depth about 10 tol, at a point in the overlap slab; no contact pair (only crossing
+// triangles, no facing surfaces within tol).
+TEST(Contacts, OverlapDeeperThanTolIsAnInterference) {
+  const double d = 10 * kTol;
+  struct Case { const char* label; Mesh upper; };
+  std::vector<Case> cases{{"centred", box({0.5, 0.5, 1 - d}, {1.5, 1.5, 2 - d})},
+                          {"same footprint", box({0, 0, 1 - d}, {2, 2, 2 - d})}};
+  for (auto& k : cases) {
+    SCOPED_TRACE(k.label);
+    std::vector<Mesh> m{box({0, 0, 0}, {2, 2, 1}), k.upper};
+    ContactSet c = run(m, kTol);
+    ASSERT_EQ(c.interferences.size(), 1u);
+    const auto& x = c.interferences[0];
+    EXPECT_EQ(x.a_name, "p0");
+    EXPECT_EQ(x.b_name, "p1");
+    EXPECT_NEAR(x.depth, d, 0.1 * d);
+    EXPECT_GE(x.at.z(), 1 - d - 1e-9);
+    EXPECT_LE(x.at.z(), 1 + 1e-9);
+    EXPECT_GE(x.at.x(), -1e-9);
+    EXPECT_LE(x.at.x(), 2 + 1e-9);
+    for (const auto& p : c.pairs)
+      for (const auto& q : p.patches) EXPECT_EQ(q.type, "face");
+  }
+  // A box wholly inside another: no triangles near, still an interference.
+  std::vector<Mesh> m{box({0, 0, 0}, {4, 4, 4}), box({1, 1, 1}, {2, 2, 2})};
+  ContactSet c = run(m, kTol);
+  ASSERT_EQ(c.interferences.size(), 1u);
+  EXPECT_NEAR(c.interferences[0].depth, 1.0, 1e-12);
+  EXPECT_TRUE(c.pairs.empty());
+}
+
+// Boxes 2 tol apart, face to face, edge to edge and corner to corner: nothing.
+TEST(Contacts, BoxesTwoTolApartDoNotTouch) {
+  const double g = 2 * kTol;
+  for (Vec3 off : {Vec3(0, 0, 1 + g), Vec3(1 + g, 0, 0), Vec3(1 + g, 1 + g, 0), Vec3(1 + g, 1 + g, 1 + g)}) {
+    std::vector<Mesh> m{box({0, 0, 0}, {1, 1, 1}), box(off, off + Vec3(1, 1, 1))};
+    ContactSet c = run(m, kTol);
+    EXPECT_TRUE(c.pairs.empty()) << off.transpose();
+    EXPECT_TRUE(c.interferences.empty());
+  }
+}
+
+// A 2x2 wall of 2x1x1 bricks in the XZ plane: brick k = (column i, row j) at x in [2i, 2i+2],
+// z in [j, j+1]. Face-sharing pairs: (0,1) side by side (normal -X, area 1), (2,3) likewise, (0,2)
+// stacked (normal -Z, area 2), (1,3) likewise. The diagonal pairs (0,3) and (1,2) touch along an edge
+// only: no face patch, at most an edge contact whose normal bisects the two bricks' faces there.
+TEST(Contacts, WallOfBricksGivesFacePatchesOnlyBetweenFaceSharingBricks) {
+  std::vector<Mesh> m;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) m.push_back(box({2.0 * i, 0, 1.0 * j}, {2.0 * i + 2, 1, 1.0 * j + 1}));
+  ContactSet c = run(m, kTol);
+  EXPECT_TRUE(c.interferences.empty());
+  struct Expect { int a, b; Vec3 n; double area; };
+  for (const Expect& e : {Expect{0, 1, {-1, 0, 0}, 1.0}, Expect{2, 3, {-1, 0, 0}, 1.0}, Expect{0, 2, {0, 0, -1}, 2.0},
+                          Expect{1, 3, {0, 0, -1}, 2.0}}) {
+    SCOPED_TRACE(std::to_string(e.a) + "-" + std::to_string(e.b));
+    const ContactPair* p = find_pair(c, e.a, e.b);
+    ASSERT_NE(p, nullptr);
+    ASSERT_EQ(p->patches.size(), 1u);
+    EXPECT_EQ(p->patches[0].type, "face");
+    EXPECT_NEAR((p->patches[0].normal - e.n).norm(), 0, 1e-12);
+    EXPECT_NEAR(p->patches[0].area, e.area, 1e-9);
+  }
+  struct Diag { int a, b; Vec3 n; };
+  // Brick 0 leaves brick 3 towards (-1, 0, -1); brick 1 leaves brick 2 towards (+1, 0, -1).
+  for (const Diag& d : {Diag{0, 3, Vec3(-1, 0, -1).normalized()}, Diag{1, 2, Vec3(1, 0, -1).normalized()}}) {
+    SCOPED_TRACE(std::to_string(d.a) + "-" + std::to_string(d.b));
+    const ContactPair* p = find_pair(c, d.a, d.b);
+    if (!p) continue;
+    for (const auto& q : p->patches) {
+      EXPECT_NE(q.type, "face") << to_json(c).dump(1);
+      EXPECT_NEAR((q.normal - d.n).norm(), 0, 1e-9);
+    }
+  }
+}
+
+// A 24-sided cylinder lying on a plate (axis along X, one edge down touching z = 0): an edge contact
+// with the plate's normal (the cylinder, part 1, is b: part 0, the plate, leaves it downwards).
+TEST(Contacts, CylinderOnPlateGivesAnEdgeContact) {
+  Rigid tf = Rigid::Identity();
+  tf.translate(Vec3(0, 0, 3));
+  tf.rotate(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
+  // Vertex angle phase pi puts an edge at local x = -3, which the rotation takes to z = 0.
+  Mesh cyl = transformed(cylinder(3, 24, -4, 4, M_PI), tf);
+  std::vector<Mesh> m{box({-5, -5, -1}, {5, 5, 0}), cyl};
+  ContactSet c = run(m, kTol);
+  EXPECT_TRUE(c.interferences.empty());
+  ASSERT_EQ(c.pairs.size(), 1u);
+  ASSERT_EQ(c.pairs[0].patches.size(), 1u) << to_json(c).dump(1);
+  const Patch& q = c.pairs[0].patches[0];
+  EXPECT_EQ(q.type, "edge");
+  EXPECT_NEAR((q.normal - Vec3(0, 0, -1)).norm(), 0, 1e-9);
+  ASSERT_EQ(q.points.size(), 2u);
+  EXPECT_NEAR(std::fabs(q.points[0].x() - q.points[1].x()), 8, 1e-6);
+  EXPECT_NEAR(q.points[0].y(), 0, 0.1 * kTol);  // within the touching band (0.01 tol high)
+}
+
+// A tetrahedron standing on its apex on a plate: a point contact with the plate's normal.
+TEST(Contacts, VertexOnFaceGivesAPointContact) {
+  Mesh tet;
+  tet.vertices = {{0, 0, 0}, {1, -1, 2}, {-1, -1, 2}, {0, 1.5, 2}};
+  for (auto& v : tet.vertices) v += Vec3(0.7, -0.4, 0);  // apex inside one triangle of the plate's top
+  tet.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  ASSERT_GT(signed_volume(tet), 0);
+  std::vector<Mesh> m{box({-3, -3, -1}, {3, 3, 0}), tet};
+  ContactSet c = run(m, kTol);
+  ASSERT_EQ(c.pairs.size(), 1u);
+  ASSERT_EQ(c.pairs[0].patches.size(), 1u);
+  const Patch& q = c.pairs[0].patches[0];
+  EXPECT_EQ(q.type, "point");
+  EXPECT_NEAR((q.normal - Vec3(0, 0, -1)).norm(), 0, 1e-9);
+  ASSERT_EQ(q.points.size(), 1u);
+  EXPECT_NEAR((q.points[0] - Vec3(0.7, -0.4, 0)).norm(), 0, 0.1 * kTol);
+}
+
+// The near pairs agree with FCL's mesh distance on OBBRSS models (fcl_models.h): a pair is near exactly
+// when fcl::distance <= tol. Scenes: a 3x3x2 stack of unit boxes with gaps of 0, 0.5 tol and 1.5 tol.
+TEST(Contacts, NearPairsAgreeWithFclDistance) {
+  std::vector<Mesh> m;
+  const double gaps[3] = {0, 0.5 * kTol, 1.5 * kTol};
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) {
+        Vec3 lo(i * 1.0 + gaps[i] * i, j * 1.0 + gaps[j] * j, k * 1.0);
+        m.push_back(box(lo, lo + Vec3(1, 1, 1)));
+      }
+  auto models = build_fcl_models(m, 2);
+  auto objs = make_fcl_objects(models);
+  ContactSet c = run(m, kTol);
+  std::set<std::pair<int, int>> found;
+  for (const auto& p : c.pairs) found.insert({p.a, p.b});
+  int checked = 0;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    for (std::size_t j = i + 1; j < m.size(); ++j) {
+      fcl::DistanceRequestd req;
+      fcl::DistanceResultd res;
+      fcl::distance(objs[i].get(), objs[j].get(), req, res);
+      bool fcl_near = res.min_distance <= kTol;
+      EXPECT_EQ(fcl_near, found.count({int(i), int(j)}) > 0) << i << "-" << j << " fcl " << res.min_distance;
+      checked += fcl_near;
+    }
+  EXPECT_GT(checked, 20);
+}
+
+// Same input, same bytes, whatever the thread count.
+TEST(Contacts, OutputIsDeterministic) {
+  std::vector<Mesh> m{cylinder(5, 32, -2, 12), tube(5, 10, 32, 0, 10, M_PI / 32), box({-12, -12, -3}, {12, 12, -2})};
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 3; ++i) m.push_back(box({20.0 + 2 * i, 0, 1.0 * j}, {22.0 + 2 * i, 1, 1.0 * j + 1}));
+  std::string one = to_json(run(m, 0.05, 1)).dump();
+  std::string two = to_json(run(m, 0.05, 2)).dump();
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one, to_json(run(m, 0.05, 2)).dump());
+}
+
+// ---------------------------------------------------------------- the stage on a work directory
+
+namespace {
+struct WorkDir {
+  fs::path path;
+  WorkDir() {
+    char tmpl[] = "/tmp/asmplan-contacts-test-XXXXXX";
+    path = ::mkdtemp(tmpl);
+  }
+  ~WorkDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  void write(const std::vector<Mesh>& meshes, double tol) {
+    write_json_file((path / kAssemblyFile).string(), to_json(assembly_of(meshes, tol)));
+    write_mesh_store((path / kMeshStoreFile).string(), meshes);
+  }
+  std::string contacts() const { return (path / kContactsFile).string(); }
+};
+
+int run_exe(const std::string& args) {
+  std::string cmd = std::string(ASMPLAN_BIN) + "/asmplan-contacts " + args + " 2>/dev/null";
+  int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+}  // namespace
+
+TEST(ContactsStage, WritesContactsJsonThatReadsBack) {
+  WorkDir w;
+  std::vector<Mesh> m{box({0, 0, 0}, {2, 2, 1}), box({0, 0, 1}, {2, 2, 2}), box({5, 5, 5}, {6, 6, 6})};
+  w.write(m, kTol);
+  ContactStageOptions o;
+  o.work_dir = w.path.string();
+  o.verbosity = 0;
+  ContactStageResult r = run_contacts_stage(o);
+  ASSERT_TRUE(fs::exists(w.contacts()));
+  json j = read_json_file(w.contacts());
+  EXPECT_EQ(j["tolerance"], kTol);
+  EXPECT_EQ(j["connections"], json::parse(R"([["p0","p1"]])"));
+  Assembly a = assembly_from_json(read_json_file((w.path / kAssemblyFile).string()), "assembly.json");
+  ContactSet back = contacts_from_json(j, w.contacts(), a);
+  ASSERT_EQ(back.pairs.size(), 1u);
+  EXPECT_NEAR(back.pairs[0].patches[0].area, 4.0, 1e-9);
+  // The tolerance option overrides assembly.json: at 1e-6 the boxes still touch, a 2e-6 gap does not.
+  o.tolerance = 1e-6;
+  EXPECT_EQ(run_contacts_stage(o).contacts.pairs.size(), 1u);
+}
+
+TEST(ContactsStage, BadInputThrowsAndWritesNothing) {
+  std::vector<Mesh> m{box({0, 0, 0}, {2, 2, 1}), box({0, 0, 1}, {2, 2, 2})};
+  {
+    WorkDir w;  // no assembly.json
+    ContactStageOptions o;
+    o.work_dir = w.path.string();
+    o.verbosity = 0;
+    EXPECT_THROW(run_contacts_stage(o), InputError);
+    EXPECT_FALSE(fs::exists(w.contacts()));
+  }
+  {
+    WorkDir w;  // mesh store of another product
+    w.write(m, kTol);
+    write_mesh_store((w.path / kMeshStoreFile).string(), {m[0]});
+    ContactStageOptions o;
+    o.work_dir = w.path.string();
+    o.verbosity = 0;
+    EXPECT_THROW(run_contacts_stage(o), InputError);
+    EXPECT_FALSE(fs::exists(w.contacts()));
+  }
+  for (double bad : {0.0, -1.0, std::nan("")}) {
+    WorkDir w;
+    w.write(m, kTol);
+    ContactStageOptions o;
+    o.work_dir = w.path.string();
+    o.verbosity = 0;
+    o.tolerance = bad;
+    EXPECT_THROW(run_contacts_stage(o), InputError) << bad;
+    EXPECT_FALSE(fs::exists(w.contacts()));
+  }
+  {
+    WorkDir w;  // interference under the error policy
+    w.write({box({0, 0, 0}, {2, 2, 1}), box({0.5, 0.5, 0.9}, {1.5, 1.5, 2})}, kTol);
+    ContactStageOptions o;
+    o.work_dir = w.path.string();
+    o.verbosity = 0;
+    o.interference = "error";
+    EXPECT_THROW(run_contacts_stage(o), InputError);
+    EXPECT_FALSE(fs::exists(w.contacts()));
+    o.interference = "warn";
+    EXPECT_EQ(run_contacts_stage(o).contacts.interferences.size(), 1u);
+    EXPECT_EQ(read_json_file(w.contacts())["interference_policy"], "warn");
+  }
+}
+
+TEST(ContactsStage, ExecutableExitCodes) {
+  ASSERT_TRUE(fs::exists(std::string(ASMPLAN_BIN) + "/asmplan-contacts")) << "build asmplan-contacts first";
+  WorkDir w;
+  w.write({box({0, 0, 0}, {2, 2, 1}), box({0.5, 0.5, 0.9}, {1.5, 1.5, 2})}, kTol);
+  std::string dir = w.path.string();
+  EXPECT_EQ(run_exe(dir + " -q"), 0);
+  EXPECT_TRUE(fs::exists(w.contacts()));
+  std::string first = read_file(w.contacts());
+  EXPECT_EQ(run_exe(dir + " -q"), 0);
+  EXPECT_EQ(read_file(w.contacts()), first);  // same input, same bytes
+  EXPECT_EQ(run_exe(dir + " -q --interference error"), 2);
+  EXPECT_FALSE(fs::exists(w.contacts()));
+  EXPECT_EQ(run_exe(dir + " -q --tolerance -1"), 2);
+  EXPECT_EQ(run_exe(dir + " -q --tolerance nan"), 2);
+  EXPECT_EQ(run_exe(dir + " -q --interference maybe"), 64);
+  EXPECT_EQ(run_exe("/nonexistent/work -q"), 2);
+  EXPECT_EQ(run_exe(""), 64);
+}
