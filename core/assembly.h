@@ -13,6 +13,7 @@ struct Part {
   std::string name;            // unique within the product
   std::string source;          // file relative to the product directory, plus "#selector" if any
   std::string kind = "part";   // "part" or "fastener" (declared in the manifest)
+  bool kind_declared = false;  // the manifest gave `kind`: "part" then forbids fastener detection (8.4)
   std::size_t triangles = 0;
   std::size_t vertices = 0;
   Aabb box;                    // in U, millimetres

@@ -132,6 +132,7 @@ json to_json(const Assembly& a) {
                      {"box", box_json(p.box)},
                      {"volume", tidy(p.volume)},
                      {"warnings", p.warnings}});
+    if (p.kind_declared) parts.back()["kind_declared"] = true;
   }
   json fasteners = json::array();
   for (const auto& f : a.fasteners) {
@@ -190,6 +191,7 @@ Assembly assembly_from_json(const json& j, const std::string& file) {
     p.name = need_string(jp, "name", file, w);
     p.source = jp.value("source", "");
     p.kind = jp.value("kind", "part");
+    p.kind_declared = jp.value("kind_declared", false);
     p.triangles = static_cast<std::size_t>(need_number(jp, "triangles", file, w));
     p.vertices = static_cast<std::size_t>(need_number(jp, "vertices", file, w));
     if (jp.contains("box")) {

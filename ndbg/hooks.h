@@ -32,6 +32,20 @@ struct FastenerPlacement {
   std::string why_not;                    // when not ok: what obstructs (tool or path), naming parts
 };
 
+// A declared post-tool use (8.2): the operation that first joins all of `targets` uses `tool` (Step::tools).
+// Its access is already folded into Hooks::bindings; this is for recording the tool on the step.
+struct ToolUse {
+  std::string tool;
+  PartSet targets;
+};
+
+// A required subassembly (8.4), for labelling its node of the assembly tree (TreeNode::label); bindings()
+// already keeps it whole while S strictly contains it.
+struct RequiredGroup {
+  std::string name;
+  PartSet parts;
+};
+
 struct Hooks {
   // Bindings for S: tool access of declared tool uses whose target set T ⊆ S and F(S) is false (8.2);
   // required subassemblies S_R ⊊ S (8.4). Empty function: none.
@@ -47,6 +61,8 @@ struct Hooks {
   std::vector<std::pair<int, int>> precedence;    // (a, b): a is assembled before b
   bool linear_only = false;                       // every operation moves one part (or one joined unit)
   bool connected = true;                          // every subassembly connected in G_C (8.1)
+  std::vector<ToolUse> tool_uses;                 // declared tool uses (non-fastener targets); empty: none
+  std::vector<RequiredGroup> required;           // required subassemblies; empty: none
 };
 
 }  // namespace asmplan::ndbg

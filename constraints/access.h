@@ -1,0 +1,59 @@
+// Geometric predicates of the constraints stage (paper, 8.2 and 8.4), on FCL: the parts that block a
+// part's one-step translation to infinity (a fastener's insertion path), and the parts that a tool placed
+// on its target collides with. Results are blocker sets over all parts, so a query for a subassembly S is
+// an intersection with S (the amortisation of section 8.2). FCL stays inside access.cpp.
+#pragma once
+#include "constraints/tool_library.h"
+#include "core/mesh.h"
+#include <memory>
+#include <vector>
+
+namespace asmplan::constraints {
+
+struct GeometryCacheImpl;
+
+// One OBBRSS model per part, built on first use; the part meshes must outlive the cache.
+class GeometryCache {
+ public:
+  explicit GeometryCache(const std::vector<Mesh>& meshes);
+  ~GeometryCache();
+  GeometryCache(const GeometryCache&) = delete;
+  GeometryCache& operator=(const GeometryCache&) = delete;
+  const std::vector<Mesh>& meshes() const;
+  const Aabb& box(int part) const;
+  Aabb product_box() const;
+  GeometryCacheImpl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<GeometryCacheImpl> impl_;
+};
+
+// The parts among `candidates` that part `moving`, translated along unit `dir` from its place to beyond
+// the product's bounds, collides with. Sliding contacts do not count: the moving part is eroded by
+// `erode` (mm, about 2x the contact tolerance) along its vertex normals first. The test is exact for the
+// translation (no sampling, so no tunnelling): the swept boundary of the eroded mesh against each
+// candidate's mesh, plus a point-in-sweep test for a candidate entirely inside the swept volume.
+std::vector<int> sweep_blockers(GeometryCache& cache, int moving, const Vec3& dir, double erode,
+                                const std::vector<int>& candidates);
+
+// A tool placed in the product frame: its frame's origin, its +z axis (away from the target) and the
+// +x (lever) direction at swing angle 0.
+struct ToolPose {
+  Vec3 origin = Vec3::Zero();
+  Vec3 z = Vec3::UnitZ();
+  Vec3 x = Vec3::UnitX();
+  // The pose turned by `deg` degrees about z.
+  ToolPose turned(double deg) const;
+};
+
+// The parts among `candidates` that `tool` at `pose` collides with: any primitive, grown by
+// `margin` + the tool's clearance, overlapping a part's mesh (FCL collide on the grown primitive, i.e.
+// distance < margin: touching counts as a collision).
+std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const ToolPose& pose, double margin,
+                               const std::vector<int>& candidates);
+
+// True if the tool's geometry is a solid of revolution about its z axis (cylinders and capsules on the
+// axis): one swing angle then stands for all.
+bool tool_is_axisymmetric(const Tool& tool);
+
+}  // namespace asmplan::constraints

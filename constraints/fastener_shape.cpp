@@ -1,0 +1,187 @@
+// Fastener shape analysis (paper, 8.4): the inertia tensor by the divergence theorem over the tetrahedra
+// (origin, triangle), its principal axes, and the radial profile of the vertices about the symmetry axis.
+#include "constraints/fastener_shape.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+namespace asmplan::constraints {
+namespace {
+
+double rel_diff(double a, double b) {
+  double m = std::max(std::abs(a), std::abs(b));
+  return m > 0 ? std::abs(a - b) / m : 0;
+}
+
+// Does the infinite line {p + s d} cross triangle (a, b, c)? (Möller-Trumbore without the ray bound.)
+bool line_hits_triangle(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 e1 = b - a, e2 = c - a, h = d.cross(e2);
+  double det = e1.dot(h);
+  if (std::abs(det) < 1e-14 * e1.norm() * e2.norm()) return false;
+  Vec3 s = p - a;
+  double u = s.dot(h) / det;
+  if (u < 0 || u > 1) return false;
+  Vec3 q = s.cross(e1);
+  double v = d.dot(q) / det;
+  return v >= 0 && u + v <= 1;
+}
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+}  // namespace
+
+PrincipalAxes principal_axes(const Mesh& m) {
+  PrincipalAxes out;
+  if (m.vertices.empty()) return out;
+  Vec3 ref = Vec3::Zero();
+  for (const auto& v : m.vertices) ref += v;
+  ref /= static_cast<double>(m.vertices.size());
+  double vol = 0;
+  Vec3 first = Vec3::Zero();
+  Mat3 second = Mat3::Zero();
+  for (const auto& t : m.triangles) {
+    Vec3 a = m.vertices[t[0]] - ref, b = m.vertices[t[1]] - ref, c = m.vertices[t[2]] - ref;
+    double det = a.dot(b.cross(c));
+    Vec3 s = a + b + c;
+    vol += det / 6;
+    first += det / 24 * s;
+    second += det / 120 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  Mat3 cov;
+  if (std::abs(vol) > 1e-12 * std::pow(bounds(m).diagonal(), 3)) {
+    if (vol < 0) { vol = -vol; first = -first; second = -second; }   // inward-oriented mesh
+    Vec3 c = first / vol;
+    out.volume = vol;
+    out.centroid = ref + c;
+    cov = second - vol * c * c.transpose();
+  } else {   // open or flat mesh: the vertex cloud
+    cov = Mat3::Zero();
+    for (const auto& v : m.vertices) cov += (v - ref) * (v - ref).transpose();
+    out.centroid = ref;
+  }
+  Mat3 inertia = cov.trace() * Mat3::Identity() - cov;
+  Eigen::SelfAdjointEigenSolver<Mat3> es(inertia);
+  out.moments = es.eigenvalues();
+  out.axes = es.eigenvectors();
+  return out;
+}
+
+FastenerShape analyse_fastener_shape(const Mesh& m) {
+  FastenerShape f;
+  if (m.vertices.size() < 4 || m.triangles.empty() || !(bounds(m).diagonal() > 0)) return f;
+  f.inertia = principal_axes(m);
+  const Vec3& I = f.inertia.moments;
+  f.center = f.inertia.centroid;
+  // Rod-like: the two large moments agree, the axis is the small one; disc-like: the two small agree.
+  bool rod = rel_diff(I[1], I[2]) <= 0.10 && I[0] < 0.9 * I[1];
+  bool disc = rel_diff(I[0], I[1]) <= 0.10 && I[2] > 1.1 * I[1];
+  f.axisymmetric = rod || disc;
+  f.axis = (disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0)).normalized();
+  // Deterministic sign before the head decides it: the largest component positive.
+  Eigen::Index k;
+  f.axis.cwiseAbs().maxCoeff(&k);
+  if (f.axis[k] < 0) f.axis = -f.axis;
+  f.valid = true;
+
+  auto profile = [&](const Vec3& axis, double& tmin, double& tmax) {
+    tmin = std::numeric_limits<double>::infinity();
+    tmax = -tmin;
+    for (const auto& v : m.vertices) {
+      double t = (v - f.center).dot(axis);
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+  };
+  profile(f.axis, f.t_min, f.t_max);
+  double L = f.length();
+  double r_top = 0, r_bot = 0, r_min = std::numeric_limits<double>::infinity();
+  for (const auto& v : m.vertices) {
+    Vec3 d = v - f.center;
+    double t = d.dot(f.axis);
+    double r = (d - t * f.axis).norm();
+    f.max_radius = std::max(f.max_radius, r);
+    r_min = std::min(r_min, r);
+    if (t >= f.t_max - 0.25 * L) r_top = std::max(r_top, r);
+    if (t <= f.t_min + 0.25 * L) r_bot = std::max(r_bot, r);
+  }
+  // Ring: the axis line crosses no triangle.
+  bool crosses = false;
+  for (const auto& t : m.triangles)
+    if (line_hits_triangle(f.center, f.axis, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]])) {
+      crosses = true;
+      break;
+    }
+  f.ring = !crosses && r_min > 0.05 * f.max_radius;
+  if (f.axisymmetric && !f.ring && (r_top > 1.15 * r_bot || r_bot > 1.15 * r_top)) {
+    f.has_head = true;
+    if (r_bot > r_top) {   // head at the -axis end: flip so that the axis points to the head
+      f.axis = -f.axis;
+      std::swap(f.t_min, f.t_max);
+      f.t_min = -f.t_min;
+      f.t_max = -f.t_max;
+      std::swap(r_top, r_bot);
+    }
+    f.shank_radius = r_bot;
+  } else {
+    f.shank_radius = f.max_radius;
+  }
+  if (f.ring) f.inner_radius = r_min;
+  f.size = f.ring ? 2 * f.inner_radius : 2 * f.shank_radius;
+  f.slender = L >= 2.5 * 2 * f.shank_radius;
+
+  // Head type from the outline: side faces of the head (or of the ring) whose normals are perpendicular
+  // to the axis; six normal directions make a hexagon.
+  if (f.axisymmetric) {
+    Vec3 u = f.axis.unitOrthogonal(), w = f.axis.cross(u);
+    std::map<int, double> azimuth_area;   // 5-degree bins of the normal's azimuth, by area
+    double total = 0;
+    double t_head = f.has_head ? f.t_max - 0.25 * L : f.t_min;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      Vec3 n = face_normal(m, t);
+      if (std::abs(n.dot(f.axis)) > 0.3) continue;
+      Vec3 c = (m.vertices[m.triangles[t][0]] + m.vertices[m.triangles[t][1]] + m.vertices[m.triangles[t][2]]) / 3;
+      Vec3 d = c - f.center;
+      double tc = d.dot(f.axis);
+      double rc = (d - tc * f.axis).norm();
+      if (tc < t_head || rc < 0.9 * (f.has_head ? r_top : f.max_radius) * std::cos(M_PI / 6) - 1e-9) continue;
+      if (n.dot(d - tc * f.axis) <= 0) continue;   // inner (hole) faces
+      double a = face_area(m, t);
+      double phi = std::atan2(n.dot(w), n.dot(u)) * 180 / M_PI;
+      int bin = static_cast<int>(std::floor((phi + 180) / 5)) % 72;
+      azimuth_area[bin] += a;
+      total += a;
+    }
+    int directions = 0;
+    for (auto& [bin, a] : azimuth_area)
+      if (a > 0.03 * total) ++directions;
+    bool hexagonal = directions >= 6 && directions <= 7 && total > 0;
+    if (f.ring) f.head = hexagonal ? "hex" : (L <= 0.5 * f.max_radius ? "washer" : "hex");
+    else if (f.has_head) f.head = hexagonal ? "hex" : "hex_socket";
+    else f.head = "pin";
+  }
+  return f;
+}
+
+std::string FastenerShape::describe() const {
+  if (!valid) return "degenerate mesh";
+  std::string s;
+  s += axisymmetric ? "axisymmetric" : "not axisymmetric";
+  s += " (principal moments " + fmt(inertia.moments[0]) + ", " + fmt(inertia.moments[1]) + ", " +
+       fmt(inertia.moments[2]) + " mm^5)";
+  if (slender) s += ", slender";
+  s += ", length " + fmt(length()) + " mm";
+  if (ring) s += ", ring with a " + fmt(2 * inner_radius) + " mm hole";
+  else s += ", shank diameter " + fmt(2 * shank_radius) + " mm";
+  if (has_head) s += ", head " + fmt(2 * max_radius) + " mm wide";
+  if (!head.empty()) s += ", looks like head type " + head;
+  return s;
+}
+
+}  // namespace asmplan::constraints

@@ -1,0 +1,592 @@
+// Tests of the constraints stage (paper, section 8): fastener detection by name and by shape, the tool
+// library and tool matching, the tool-access predicate F(S), bindings for required subassemblies and tool
+// uses, precedence cycles, allowed directions, and manifest errors. Synthetic scenes built in code, with
+// answers derived by hand; end-to-end runs on the samples at the end of the file.
+#include "constraints/access.h"
+#include "constraints/constraints.h"
+#include "constraints/fastener_shape.h"
+#include "constraints/tool_library.h"
+#include "core/error.h"
+#include "core/io.h"
+
+#include <gtest/gtest.h>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+using namespace asmplan;
+using namespace asmplan::constraints;
+namespace fs = std::filesystem;
+
+namespace {
+
+// ------------------------------------------------------------------ in-code meshes (outward, CCW)
+
+void add_box(Mesh& m, Vec3 lo, Vec3 hi) {
+  auto b = static_cast<std::uint32_t>(m.vertices.size());
+  for (int k = 0; k < 8; ++k) m.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+  const std::uint32_t f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                                  {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (auto& t : f) m.triangles.push_back({b + t[0], b + t[1], b + t[2]});
+}
+Mesh box(Vec3 lo, Vec3 hi) { Mesh m; add_box(m, lo, hi); return m; }
+
+// Closed prism about the z axis: n-gon of circumradius r from z0 to z1 (n = 6: a hexagon).
+void add_prism(Mesh& m, double r, double z0, double z1, int n, Vec3 c = Vec3::Zero()) {
+  auto b = static_cast<std::uint32_t>(m.vertices.size());
+  for (int k = 0; k < n; ++k) {
+    double a = 2 * M_PI * k / n;
+    m.vertices.push_back(c + Vec3(r * std::cos(a), r * std::sin(a), z0));
+    m.vertices.push_back(c + Vec3(r * std::cos(a), r * std::sin(a), z1));
+  }
+  m.vertices.push_back(c + Vec3(0, 0, z0));
+  m.vertices.push_back(c + Vec3(0, 0, z1));
+  std::uint32_t c0 = b + 2 * n, c1 = c0 + 1;
+  for (int k = 0; k < n; ++k) {
+    std::uint32_t i0 = b + 2 * k, i1 = i0 + 1, j0 = b + 2 * ((k + 1) % n), j1 = j0 + 1;
+    m.triangles.push_back({i0, j0, j1});
+    m.triangles.push_back({i0, j1, i1});
+    m.triangles.push_back({c0, j0, i0});
+    m.triangles.push_back({c1, i1, j1});
+  }
+}
+
+// Closed ring about z: outer n_out-gon of radius ro, inner n_in-gon (the hole) of radius ri, z0 to z1.
+void add_ring(Mesh& m, double ri, double ro, double z0, double z1, int n_out, int n_in = 0) {
+  if (n_in <= 0) n_in = n_out;
+  auto b = static_cast<std::uint32_t>(m.vertices.size());
+  auto at = [](double r, int k, int n, double z) { double a = 2 * M_PI * k / n; return Vec3(r * std::cos(a), r * std::sin(a), z); };
+  for (int k = 0; k < n_out; ++k) { m.vertices.push_back(at(ro, k, n_out, z0)); m.vertices.push_back(at(ro, k, n_out, z1)); }
+  const std::uint32_t ib = b + 2 * n_out;
+  for (int k = 0; k < n_in; ++k) { m.vertices.push_back(at(ri, k, n_in, z0)); m.vertices.push_back(at(ri, k, n_in, z1)); }
+  auto O = [&](int k, int top) { return b + 2 * (k % n_out) + top; };
+  auto I = [&](int k, int top) { return ib + 2 * (k % n_in) + top; };
+  for (int k = 0; k < n_out; ++k) {   // outer wall, facing out
+    m.triangles.push_back({O(k, 0), O(k + 1, 0), O(k + 1, 1)});
+    m.triangles.push_back({O(k, 0), O(k + 1, 1), O(k, 1)});
+  }
+  for (int k = 0; k < n_in; ++k) {    // hole wall, facing the axis
+    m.triangles.push_back({I(k, 0), I(k + 1, 1), I(k + 1, 0)});
+    m.triangles.push_back({I(k, 0), I(k, 1), I(k + 1, 1)});
+  }
+  // Top (+z) and bottom (-z) annuli: zip the two polygons by angle.
+  int i = 0, j = 0;
+  while (i < n_out || j < n_in) {
+    double ao = 2 * M_PI * (i + 1) / n_out, ai = 2 * M_PI * (j + 1) / n_in;
+    if (j >= n_in || (i < n_out && ao <= ai)) {
+      m.triangles.push_back({O(i, 1), O(i + 1, 1), I(j, 1)});
+      m.triangles.push_back({O(i, 0), I(j, 0), O(i + 1, 0)});
+      ++i;
+    } else {
+      m.triangles.push_back({O(i, 1), I(j + 1, 1), I(j, 1)});
+      m.triangles.push_back({O(i, 0), I(j, 0), I(j + 1, 0)});
+      ++j;
+    }
+  }
+}
+
+// A screw along +z: shank radius 2 (M4) from z0 to z0 + shank, head of radius 3.5 and height 4 on top;
+// head_sides 24: round (socket head), 6: hexagonal.
+Mesh screw(double z0, double shank, int head_sides = 24, Vec3 c = Vec3::Zero()) {
+  Mesh m;
+  add_prism(m, 2.0, z0, z0 + shank, 24, c);
+  add_prism(m, 3.5, z0 + shank, z0 + shank + 4, head_sides, c);
+  return m;
+}
+
+// A plate with a square hole of half-width h about the z axis: four boxes.
+Mesh plate_with_hole(double half, double h, double z0, double z1) {
+  Mesh m;
+  add_box(m, {-half, -half, z0}, {-h, half, z1});
+  add_box(m, {h, -half, z0}, {half, half, z1});
+  add_box(m, {-h, -half, z0}, {h, -h, z1});
+  add_box(m, {-h, h, z0}, {h, half, z1});
+  return m;
+}
+
+Patch face_patch(Vec3 n, std::vector<Vec3> pts, double area) {
+  Patch p;
+  p.normal = n;
+  p.points = std::move(pts);
+  p.area = area;
+  return p;
+}
+
+// The screw scene: base z in [0, 10], cover z in [10, 15] (both 40 x 40 with a hole for the M4 shank),
+// a socket-head screw from z = 3 to 19 (head on the cover's top, z in [15, 19]), plus extra parts.
+struct Scene {
+  Assembly a;
+  std::vector<Mesh> meshes;
+  ContactSet contacts;
+  int add(const std::string& name, Mesh m) {
+    Part p;
+    p.id = static_cast<int>(a.parts.size());
+    p.name = name;
+    p.box = bounds(m);
+    p.volume = signed_volume(m);
+    p.triangles = m.triangles.size();
+    p.vertices = m.vertices.size();
+    a.parts.push_back(p);
+    meshes.push_back(std::move(m));
+    return p.id;
+  }
+  void touch(int i, int j, Vec3 n = Vec3::UnitZ(), std::vector<Vec3> pts = {{0, 0, 0}}, double area = 1) {
+    ContactPair c;
+    c.a = std::min(i, j);
+    c.b = std::max(i, j);
+    c.a_name = a.parts[c.a].name;
+    c.b_name = a.parts[c.b].name;
+    c.patches.push_back(face_patch(n, std::move(pts), area));
+    contacts.pairs.push_back(c);
+    std::sort(contacts.pairs.begin(), contacts.pairs.end(), [](const ContactPair& x, const ContactPair& y) {
+      return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+    });
+  }
+};
+
+Scene screw_scene(const std::string& screw_name) {
+  Scene s;
+  s.a.name = "screwed";
+  s.a.tolerance = 0.01;
+  int base = s.add("base", plate_with_hole(20, 2, 0, 10));
+  int cover = s.add("cover", plate_with_hole(20, 2, 10, 15));
+  int sc = s.add(screw_name, screw(3, 12));
+  s.touch(base, cover, Vec3::UnitZ(), {{-20, -20, 10}, {20, -20, 10}, {20, 20, 10}, {-20, 20, 10}}, 1600);
+  s.touch(sc, cover);
+  s.touch(sc, base);
+  return s;
+}
+
+ndbg::PartSet all_parts(const Scene& s) {
+  ndbg::PartSet S;
+  for (const auto& p : s.a.parts) S.push_back(p.id);
+  return S;
+}
+
+bool has(const std::string& text, const std::string& word) { return text.find(word) != std::string::npos; }
+
+}  // namespace
+
+// ----------------------------------------------------------------------------- names
+
+TEST(ConstraintsNames, FastenerWordsAreWholeTokens) {
+  struct Case { const char* name; const char* word; } cases[] = {
+      {"Screw_M4x10", "screw"}, {"hexNut2", "nut"}, {"BOLT", "bolt"}, {"washers", "washer"},
+      {"dowel-pin", "dowel"}, {"SHCS_M3x8", "shcs"}, {"Circlip", "circlip"}, {"studs", "stud"},
+      {"rivet 3", "rivet"}, {"spring clip", "clip"}, {"locating_pin", "pin"},
+      {"spindle", ""}, {"pinion", ""}, {"donut", ""}, {"base", ""}, {"cover plate", ""}, {"Boltzmann", ""},
+  };
+  for (const auto& c : cases) EXPECT_EQ(fastener_word(c.name), c.word) << c.name;
+}
+
+TEST(ConstraintsNames, TokensSplitAtCaseDigitsAndPunctuation) {
+  EXPECT_EQ(name_tokens("HexNut_M4x10"), (std::vector<std::string>{"hex", "nut", "m", "4", "x", "10"}));
+  EXPECT_EQ(name_tokens("SHCSBolt"), (std::vector<std::string>{"shcs", "bolt"}));
+  EXPECT_EQ(head_hint("nut-3"), "hex");
+  EXPECT_EQ(head_hint("torx screw"), "torx");
+  EXPECT_EQ(head_hint("socket head cap screw"), "hex_socket");
+  EXPECT_EQ(head_hint("screw"), "");
+}
+
+// ----------------------------------------------------------------------------- shape
+
+TEST(ConstraintsShape, PrincipalAxesOfABox) {
+  // Box 2 x 4 x 6: moments per unit density V/12 (b^2 + c^2): V = 48 -> 4*(16+36)=208, (4+36)*4=160, (4+16)*4=80.
+  PrincipalAxes p = principal_axes(box({0, 0, 0}, {2, 4, 6}));
+  EXPECT_NEAR(p.volume, 48, 1e-9);
+  EXPECT_NEAR((p.centroid - Vec3(1, 2, 3)).norm(), 0, 1e-9);
+  EXPECT_NEAR(p.moments[0], 80, 1e-6);
+  EXPECT_NEAR(p.moments[1], 160, 1e-6);
+  EXPECT_NEAR(p.moments[2], 208, 1e-6);
+  EXPECT_NEAR(std::abs(p.axes.col(0).z()), 1, 1e-9);   // smallest moment about the long (z) axis
+}
+
+TEST(ConstraintsShape, Table) {
+  struct Case {
+    const char* label;
+    Mesh mesh;
+    bool axisymmetric, ring, has_head;
+    Vec3 axis;        // expected (with a head: towards it)
+    double size;      // nominal size
+    const char* head;
+  };
+  Mesh nut; add_ring(nut, 2, 4, 0, 3.2, 6, 24);
+  Mesh washer; add_ring(washer, 2.2, 4.5, 0, 0.8, 24);
+  Mesh pin; add_prism(pin, 1.5, 0, 20, 24);
+  Mesh upside = screw(0, 12);
+  for (auto& v : upside.vertices) v = Vec3(v.x(), -v.y(), -v.z());   // head at -z
+  std::vector<Case> cases;
+  cases.push_back({"socket-head screw", screw(0, 12), true, false, true, Vec3::UnitZ(), 4, "hex_socket"});
+  cases.push_back({"hex-head screw", screw(0, 12, 6), true, false, true, Vec3::UnitZ(), 4, "hex"});
+  cases.push_back({"upside-down screw", upside, true, false, true, -Vec3::UnitZ(), 4, "hex_socket"});
+  cases.push_back({"hex nut", nut, true, true, false, Vec3::UnitZ(), 4, "hex"});
+  cases.push_back({"washer", washer, true, true, false, Vec3::UnitZ(), 4.4, "washer"});
+  cases.push_back({"dowel pin", pin, true, false, false, Vec3::UnitZ(), 3, "pin"});
+  cases.push_back({"plate", box({0, 0, 0}, {40, 30, 5}), false, false, false, Vec3::Zero(), 0, ""});
+  for (const auto& c : cases) {
+    FastenerShape s = analyse_fastener_shape(c.mesh);
+    ASSERT_TRUE(s.valid) << c.label;
+    EXPECT_EQ(s.axisymmetric, c.axisymmetric) << c.label;
+    if (!c.axisymmetric) continue;
+    EXPECT_EQ(s.ring, c.ring) << c.label;
+    EXPECT_EQ(s.has_head, c.has_head) << c.label;
+    if (c.has_head) EXPECT_GT(s.axis.dot(c.axis), 0.999) << c.label;
+    else EXPECT_GT(std::abs(s.axis.dot(c.axis)), 0.999) << c.label;
+    EXPECT_NEAR(s.size, c.size, 0.05) << c.label;
+    EXPECT_EQ(s.head, c.head) << c.label;
+  }
+}
+
+// ----------------------------------------------------------------------------- tool library
+
+TEST(ConstraintsTools, BuiltinLibraryHasEveryFamilyAndOver100Tools) {
+  const ToolLibrary& lib = builtin_tool_library();
+  EXPECT_GE(lib.tools.size(), 100u);
+  std::set<std::string> families(lib.families.begin(), lib.families.end());
+  for (const char* f : {"slotted", "phillips", "torx", "hex_key", "socket_wrench", "open_end_wrench", "nut_driver",
+                        "pliers", "rivet_gun", "spot_weld_gun", "human_hand", "two_finger_gripper"})
+    EXPECT_TRUE(families.count(f)) << f;
+  std::set<std::string> names;
+  for (const auto& t : lib.tools) {
+    EXPECT_TRUE(names.insert(t.name).second) << t.name;
+    EXPECT_FALSE(t.geometry.empty()) << t.name;
+    EXPECT_FALSE(t.box.empty()) << t.name;
+    EXPECT_GE(t.box.max.z(), 0) << t.name << ": the tool body lies at z >= 0";
+  }
+  const Tool* key = lib.find("hex-key-3");
+  ASSERT_NE(key, nullptr);
+  EXPECT_EQ(key->engage.mode, "recess");
+  EXPECT_DOUBLE_EQ(key->engage.swing_deg, 60);
+  ASSERT_EQ(key->geometry.size(), 2u);
+  EXPECT_DOUBLE_EQ(key->geometry[1].to.x(), 63);     // long arm: "long" of the size row
+  EXPECT_DOUBLE_EQ(key->geometry[0].from.z(), -2.4); // "-0.8*s" with s = 3
+}
+
+TEST(ConstraintsTools, Matching) {
+  const ToolLibrary& lib = builtin_tool_library();
+  struct Case { const char* head; double size; const char* first; } cases[] = {
+      {"hex_socket", 4, "hex-key-3"}, {"hex_socket", 8, "hex-key-6"}, {"hex", 8, "socket-13"},
+      {"hex", 10, "socket-16"}, {"phillips", 4, "phillips-PH2"}, {"torx", 5, "torx-T25"},
+      {"slotted", 3, "slotted-4x0.8"}, {"rivet", 4, "rivet-gun-4"}, {"pin", 3, "pliers-needle-150"},
+      {"washer", 8, "hand-small"}, {"washer", 30, "hand-medium"}, {"hex_socket", 3.9, "hex-key-3"}, {"spot_weld", 0, "spot-weld-gun-6-150"},
+  };
+  for (const auto& c : cases) {
+    auto m = match_tools(lib, c.head, c.size);
+    ASSERT_FALSE(m.empty()) << c.head << " " << c.size;
+    EXPECT_EQ(m.front()->name, c.first) << c.head << " " << c.size;
+  }
+  EXPECT_TRUE(match_tools(lib, "hex_socket", 100).empty());
+  EXPECT_EQ(match_tools(lib, "hex", 8).size(), 3u);   // socket, open-end, nut driver
+}
+
+TEST(ConstraintsTools, LoaderErrorsNameTheDefect) {
+  auto doc = [](const std::string& family_body) {
+    return std::string(R"({"format": "asmplan-tool-library", "version": 1, "families": [)") + family_body + "]}";
+  };
+  const std::string ok_fam =
+      R"({"family": "k", "drives": ["hex_socket"], "engage": {"mode": "recess"}, "sizes": [{"label": "1", "s": 1}],
+          "geometry": [{"shape": "cylinder", "radius": "s/2", "from": [0,0,0], "to": [0,0,"3*s"]}]})";
+  EXPECT_EQ(parse_tool_library(doc(ok_fam), "t.json").tools.at(0).geometry.at(0).to.z(), 3);
+  struct Case { std::string text, expect; } cases[] = {
+      {"{", "not valid JSON"},
+      {R"({"format": "x", "version": 1, "families": []})", "$.format"},
+      {doc(R"({"family": "k", "drives": ["hex_socket"], "engage": {"mode": "recess"}, "sizes": [{"label": "1", "s": 1}],
+               "geometry": [{"shape": "sphere", "radius": 1}]})"), "unknown shape"},
+      {doc(R"({"family": "k", "drives": ["hex_socket"], "engage": {"mode": "recess"}, "sizes": [{"label": "1", "s": 1}],
+               "geometry": [{"shape": "cylinder", "radius": "q/2", "from": [0,0,0], "to": [0,0,1]}]})"), "unknown parameter \"q\""},
+      {doc(R"({"family": "k", "drives": ["hex_socket"], "engage": {"mode": "recess"}, "sizes": [{"label": "1", "s": 1}],
+               "geometry": [{"shape": "cylinder", "radius": "s*(2", "from": [0,0,0], "to": [0,0,1]}]})"), "expected ')'"},
+      {doc(R"({"family": "k", "drives": ["nail"], "engage": {"mode": "recess"}, "sizes": [{"label": "1"}],
+               "geometry": [{"shape": "box", "min": [0,0,0], "max": [1,1,1]}]})"), "unknown head type \"nail\""},
+      {doc(ok_fam + "," + ok_fam), "duplicate family"},
+      {doc(R"({"family": "k", "drives": ["hex"], "engage": {"mode": "recess"}, "sizes": [{"label": "1"}, {"label": "1"}],
+               "geometry": [{"shape": "box", "min": [0,0,0], "max": [1,1,1]}]})"), "duplicate tool name \"k-1\""},
+  };
+  for (const auto& c : cases) {
+    try {
+      parse_tool_library(c.text, "t.json");
+      ADD_FAILURE() << "no error for " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_TRUE(has(e.what(), c.expect)) << e.what();
+      EXPECT_TRUE(has(e.what(), "t.json")) << e.what();
+    }
+  }
+  EXPECT_DOUBLE_EQ(eval_expression("-(2+3)*4/5 - -1", {}, "w"), -3);
+}
+
+// ----------------------------------------------------------------------------- F(S)
+
+TEST(ConstraintsAccess, ToolReachesAnOpenHeadButNotACoveredOne) {
+  // Hex key 3 on the head top (0, 0, 19): short arm z in [16.6, 39], long arm at z 39 along x to 63.
+  Scene s = screw_scene("screw");
+  int lid = s.add("lid", box({-10, -10, 19.5}, {10, 10, 24}));      // 0.5 mm above the head
+  int wall = s.add("wall", box({30, -5, 0}, {40, 5, 60}));          // where the long arm points at angle 0
+  GeometryCache cache(s.meshes);
+  const Tool& key = *builtin_tool_library().find("hex-key-3");
+  ToolPose pose;
+  pose.origin = {0, 0, 19};
+  pose.z = Vec3::UnitZ();
+  pose.x = Vec3::UnitX();
+  struct Case { const char* label; double angle; std::vector<int> candidates, expect; } cases[] = {
+      {"open head", 0, {0, 1}, {}},
+      {"box over the head", 0, {0, 1, lid}, {lid}},
+      {"box over the head, turned", 90, {0, 1, lid}, {lid}},
+      {"wall in the arm's way", 0, {0, 1, wall}, {wall}},
+      {"arm turned away from the wall", 90, {0, 1, wall}, {}},
+      {"arm turned 15 degrees: clear", 15, {0, 1, wall}, {}},
+  };
+  for (const auto& c : cases)
+    EXPECT_EQ(tool_blockers(cache, key, pose.turned(c.angle), 0.01, c.candidates), c.expect) << c.label;
+  EXPECT_FALSE(tool_is_axisymmetric(key));
+  EXPECT_TRUE(tool_is_axisymmetric(*builtin_tool_library().find("phillips-PH2")));
+}
+
+TEST(ConstraintsAccess, SweepIgnoresSlidingAndSeesObstacles) {
+  Scene s = screw_scene("screw");
+  int lid = s.add("lid", box({-10, -10, 30}, {10, 10, 34}));       // far above the head, in the path
+  int side = s.add("side", box({5, -5, 15}, {9, 5, 25}));          // beside the head, off the path
+  GeometryCache cache(s.meshes);
+  std::vector<int> all = {0, 1, 2, lid, side};
+  EXPECT_EQ(sweep_blockers(cache, 2, Vec3::UnitZ(), 0.02, all), std::vector<int>{lid});
+  EXPECT_EQ(sweep_blockers(cache, 2, -Vec3::UnitZ(), 0.02, all), (std::vector<int>{0, 1}));  // head hits the cover
+  // A part entirely inside the swept volume (no surface crossing) still blocks.
+  Scene t = screw_scene("screw");
+  int speck = t.add("speck", box({-0.5, -0.5, 40}, {0.5, 0.5, 41}));
+  GeometryCache c2(t.meshes);
+  EXPECT_EQ(sweep_blockers(c2, 2, Vec3::UnitZ(), 0.02, {0, 1, speck}), std::vector<int>{speck});
+}
+
+// ----------------------------------------------------------------------------- hooks
+
+TEST(ConstraintsHooks, ScrewDetectedByNameAndByShape) {
+  struct Case { const char* name; const char* found_by; } cases[] = {{"screw-1", "name"}, {"part7", "shape"}};
+  for (const auto& c : cases) {
+    Scene s = screw_scene(c.name);
+    ConstraintsInfo info;
+    ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+    ASSERT_EQ(info.fasteners.size(), 1u) << c.name;
+    EXPECT_EQ(info.fasteners[0].name, c.name);
+    EXPECT_EQ(info.fasteners[0].found_by, c.found_by);
+    EXPECT_EQ(info.fasteners[0].fastens, (std::vector<std::string>{"base", "cover"}));
+    EXPECT_EQ(info.fasteners[0].tool, "hex-key-3") << info.fasteners[0].why;
+    ASSERT_EQ(h.fasteners.size(), 1u);
+    EXPECT_EQ(h.fasteners[0].part, 2);
+    EXPECT_EQ(h.fasteners[0].fastens, (ndbg::PartSet{0, 1}));
+    ndbg::FastenerPlacement p = h.place_fastener(0, all_parts(s));
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+    EXPECT_EQ(p.tools, std::vector<std::string>{"hex-key-3"});
+  }
+}
+
+TEST(ConstraintsHooks, ManifestOverridesDetection) {
+  Scene s = screw_scene("screw-1");
+  s.a.parts[2].kind = "part";
+  s.a.parts[2].kind_declared = true;
+  ConstraintsInfo info;
+  make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+  EXPECT_TRUE(info.fasteners.empty());
+  Scene d = screw_scene("thing");
+  FastenerDecl f;
+  f.part = "thing";
+  f.tool = "hex-driver-3";
+  d.a.fasteners.push_back(f);
+  make_hooks(d.a, d.meshes, d.contacts, builtin_tool_library(), &info);
+  ASSERT_EQ(info.fasteners.size(), 1u);
+  EXPECT_EQ(info.fasteners[0].found_by, "manifest");
+  EXPECT_EQ(info.fasteners[0].tool, "hex-driver-3");
+}
+
+TEST(ConstraintsHooks, PlacementFailsWhenTheHeadIsCoveredOrTheToolIsBoxedIn) {
+  Scene s = screw_scene("screw-1");
+  int lid = s.add("lid", box({-10, -10, 19}, {10, 10, 24}));                 // resting on the head
+  s.touch(2, lid);
+  // A chimney round the head: path clear (inner half-width 6 > head radius 3.5), but the key's long arm
+  // at z 39 hits its walls (z up to 45) at every angle; the hex-bit driver's handle (radius 14 from z 119)
+  // clears it. A tall chimney (to z 200) stops the driver too.
+  auto chimney_mesh = [](double top) {
+    Mesh ch;
+    add_box(ch, {-12, -12, 16}, {-6, 12, top});
+    add_box(ch, {6, -12, 16}, {12, 12, top});
+    add_box(ch, {-6, -12, 16}, {6, -6, top});
+    add_box(ch, {-6, 6, 16}, {6, 12, top});
+    return ch;
+  };
+  int chimney = s.add("chimney", chimney_mesh(45));
+  int tall = s.add("tall-chimney", chimney_mesh(200));
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  ASSERT_EQ(h.fasteners.size(), 1u);
+  auto p = h.place_fastener(0, {0, 1, 2, lid});
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "screw-1") && has(p.why_not, "lid")) << p.why_not;
+  p = h.place_fastener(0, {0, 1, 2, chimney});
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_EQ(p.tools, std::vector<std::string>{"hex-driver-3"});
+  p = h.place_fastener(0, {0, 1, 2, tall});
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "screw-1") && has(p.why_not, "hex-key-3") && has(p.why_not, "tall-chimney")) << p.why_not;
+  p = h.place_fastener(0, {0, 1, 2});
+  EXPECT_TRUE(p.ok) << p.why_not;
+}
+
+TEST(ConstraintsHooks, RequiredSubassemblyBindings) {
+  Scene s;
+  s.a.tolerance = 0.01;
+  int A = s.add("A", box({0, 0, 0}, {10, 10, 10}));
+  int B = s.add("B", box({0, 0, 10}, {10, 10, 20}));
+  int C = s.add("C", box({0, 0, 20}, {10, 10, 30}));
+  s.touch(A, B);
+  s.touch(B, C);
+  s.a.subassemblies.push_back({"AB", {"B", "A"}});
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  ASSERT_TRUE(h.bindings);
+  auto b = h.bindings({A, B, C});
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].parts, (ndbg::PartSet{A, B}));
+  EXPECT_TRUE(has(b[0].reason, "AB"));
+  EXPECT_TRUE(h.bindings({A, B}).empty());   // S_R itself may be split
+  EXPECT_TRUE(h.bindings({B, C}).empty());
+  ASSERT_EQ(h.required.size(), 1u);
+  EXPECT_EQ(h.required[0].name, "AB");
+  // A required subassembly that is not connected is bad input.
+  s.a.subassemblies = {{"AC", {"A", "C"}}};
+  try {
+    make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "AC") && has(e.what(), "not connected")) << e.what();
+  }
+}
+
+TEST(ConstraintsHooks, DeclaredToolUseBindsItsTargetsWhenObstructed) {
+  Scene s;
+  s.a.tolerance = 0.01;
+  s.add("base", box({-20, -20, 0}, {20, 20, 10}));
+  s.add("cover", box({-20, -20, 10}, {20, 20, 15}));
+  s.add("bracket", box({-20, 25, 0}, {20, 30, 10}));
+  s.touch(0, 1, Vec3::UnitZ(), {{-20, -20, 10}, {20, -20, 10}, {20, 20, 10}, {-20, 20, 10}}, 1600);
+  s.a.tools.push_back({"spot-weld-gun-6-150", {"base", "cover"}});
+  // The gun's upper electrode rises from the patch centroid (0, 0, 10) along +z: a box above blocks it.
+  int roof = s.add("roof", box({-30, -30, 30}, {30, 30, 35}));
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  ASSERT_EQ(h.tool_uses.size(), 1u);
+  EXPECT_EQ(h.tool_uses[0].tool, "spot-weld-gun-6-150");
+  EXPECT_EQ(h.tool_uses[0].targets, (ndbg::PartSet{0, 1}));
+  auto b = h.bindings({0, 1, 2, roof});
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].parts, (ndbg::PartSet{0, 1}));
+  EXPECT_TRUE(has(b[0].reason, "spot-weld-gun-6-150") && has(b[0].reason, "roof")) << b[0].reason;
+  EXPECT_TRUE(h.bindings({0, 1, 2}).empty());
+}
+
+TEST(ConstraintsRules, PrecedenceCycles) {
+  struct Case { const char* label; std::vector<std::pair<int, int>> prec; std::vector<int> cycle; } cases[] = {
+      {"none", {}, {}},
+      {"chain", {{0, 1}, {1, 2}}, {}},
+      {"two", {{0, 1}, {1, 0}}, {0, 1, 0}},
+      {"three", {{0, 1}, {1, 2}, {2, 0}}, {0, 1, 2, 0}},
+      {"diamond", {{0, 1}, {0, 2}, {1, 3}, {2, 3}}, {}},
+  };
+  for (const auto& c : cases) EXPECT_EQ(precedence_cycle(4, c.prec), c.cycle) << c.label;
+  Scene s = screw_scene("screw-1");
+  s.a.rules.precedence = {{"base", "cover"}, {"cover", "screw-1"}, {"screw-1", "base"}};
+  try {
+    make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(has(e.what(), "base before cover before screw-1 before base")) << e.what();
+  }
+}
+
+TEST(ConstraintsRules, AllowedDirections) {
+  std::vector<Vec3> up = {Vec3::UnitZ() * 2};
+  double r = M_PI / 180;
+  struct Case { Vec3 d; bool ok; } cases[] = {
+      {Vec3::UnitZ(), true}, {Vec3(std::sin(3 * r), 0, std::cos(3 * r)), true},
+      {Vec3(std::sin(10 * r), 0, std::cos(10 * r)), false}, {-Vec3::UnitZ(), false}, {Vec3::UnitX(), false},
+  };
+  for (const auto& c : cases) EXPECT_EQ(direction_allowed(c.d, up, 5), c.ok) << c.d.transpose();
+  EXPECT_TRUE(direction_allowed(Vec3::UnitX(), {}, 5));
+  // Through the hooks: only from above (insertion -z); the screw goes in along -z, so it is fine, but
+  // "only from the side" makes it unplaceable, naming the rule.
+  Scene s = screw_scene("screw-1");
+  s.a.rules.allowed_directions = {-Vec3::UnitZ()};
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  ASSERT_TRUE(h.allowed_insertion);
+  EXPECT_TRUE(h.allowed_insertion(-Vec3::UnitZ()));
+  EXPECT_FALSE(h.allowed_insertion(Vec3::UnitX()));
+  EXPECT_TRUE(h.place_fastener(0, all_parts(s)).ok);
+  s.a.rules.allowed_directions = {Vec3::UnitX()};
+  h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  auto p = h.place_fastener(0, all_parts(s));
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "not an allowed direction")) << p.why_not;
+}
+
+TEST(ConstraintsRules, BadManifestInputNamesTheRule) {
+  struct Case { const char* label; std::function<void(Assembly&)> edit; const char* expect; } cases[] = {
+      {"unknown tool", [](Assembly& a) { a.tools.push_back({"hex-key-99", {"base"}}); }, "unknown tool \"hex-key-99\""},
+      {"unknown target", [](Assembly& a) { a.tools.push_back({"hex-key-3", {"nowhere"}}); }, "unknown part \"nowhere\""},
+      {"unknown base", [](Assembly& a) { a.rules.base_part = "ground"; }, "rules.base_part"},
+      {"unknown precedence part", [](Assembly& a) { a.rules.precedence = {{"base", "lid"}}; }, "unknown part \"lid\""},
+      {"unknown fastener", [](Assembly& a) { a.fasteners.push_back({"bolt-9", {}, "", "", 0}); }, "unknown part \"bolt-9\""},
+      {"unknown fastener tool", [](Assembly& a) { a.fasteners.push_back({"screw-1", {}, "wrench", "", 0}); }, "unknown tool \"wrench\""},
+      {"unknown fastened part", [](Assembly& a) { a.fasteners.push_back({"screw-1", {"plate"}, "", "", 0}); }, "unknown part \"plate\""},
+      {"unknown head", [](Assembly& a) { a.fasteners.push_back({"screw-1", {}, "", "square", 0}); }, "unknown head type"},
+      {"fastens nothing", [](Assembly& a) { a.fasteners.push_back({"loose", {}, "", "", 0}); }, "fastens nothing"},
+      {"zero direction", [](Assembly& a) { a.rules.allowed_directions = {Vec3::Zero()}; }, "allowed_directions[0]"},
+  };
+  for (const auto& c : cases) {
+    Scene s = screw_scene("screw-1");
+    s.add("loose", box({100, 100, 100}, {101, 101, 101}));
+    c.edit(s.a);
+    try {
+      make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+      ADD_FAILURE() << c.label << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_TRUE(has(e.what(), c.expect)) << c.label << ": " << e.what();
+    }
+  }
+}
+
+TEST(ConstraintsHooks, BoltAndNutBetweenPlates) {
+  // Hex bolt M4 from z = 0 (nut side) up through plate A [10, 15] and plate B [5, 10]... built bottom-up:
+  // nut z in [-3.2, 0] under plate B [0, 5], plate A [5, 10], bolt shank z in [-5, 10], hex head [10, 14].
+  Scene s;
+  s.a.tolerance = 0.01;
+  int B = s.add("bottom", plate_with_hole(40, 2, 0, 5));
+  int A = s.add("top", plate_with_hole(40, 2, 5, 10));
+  Mesh bolt;
+  add_prism(bolt, 2, -5, 10, 24);
+  add_prism(bolt, 4, 10, 14, 6);
+  int b = s.add("part-b", bolt);
+  Mesh nut;
+  add_ring(nut, 2, 4, -3.2, 0, 6, 24);
+  int nu = s.add("part-n", nut);
+  s.touch(A, B);
+  s.touch(b, A);
+  s.touch(b, B);
+  s.touch(nu, B);
+  s.touch(nu, b);
+  ConstraintsInfo info;
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+  ASSERT_EQ(info.fasteners.size(), 2u);
+  EXPECT_EQ(info.fasteners[0].name, "part-b");
+  EXPECT_EQ(info.fasteners[0].found_by, "shape");
+  EXPECT_EQ(info.fasteners[0].tool, "socket-7") << info.fasteners[0].why;
+  EXPECT_EQ(info.fasteners[1].name, "part-n");
+  EXPECT_EQ(info.fasteners[1].found_by, "shape");
+  EXPECT_EQ(info.fasteners[1].fastens, (std::vector<std::string>{"bottom", "top"}));
+  EXPECT_EQ(info.fasteners[1].tool, "socket-7");
+  // The bolt cannot go while the nut is on; the nut goes first (disassembly), holding the bolt's head.
+  EXPECT_FALSE(h.place_fastener(0, {A, B, b, nu}).ok);
+  auto p = h.place_fastener(1, {A, B, b, nu});
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_GT(p.insert_direction.dot(Vec3::UnitZ()), 0.999);   // the nut goes on from below, upwards
+  EXPECT_EQ(p.tools, (std::vector<std::string>{"socket-7"}));
+  p = h.place_fastener(0, {A, B, b});
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+}
