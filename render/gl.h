@@ -18,6 +18,7 @@ namespace asmplan::gl {
   X(void, ClearColor, (GLfloat, GLfloat, GLfloat, GLfloat))                                                \
   X(void, ClearDepth, (GLdouble))                                                                          \
   X(void, Clear, (GLbitfield))                                                                             \
+  X(void, ClearBufferuiv, (GLenum, GLint, const GLuint*))                                                  \
   X(void, Enable, (GLenum))                                                                                \
   X(void, Disable, (GLenum))                                                                               \
   X(void, DepthFunc, (GLenum))                                                                             \

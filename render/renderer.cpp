@@ -1,7 +1,7 @@
 // Offscreen rendering of shots with OpenGL 3.3 core through OSMesa (see renderer.h). Geometry pass: the
 // vertex shader projects orthographically, the fragment shader takes the face normal from the screen
 // derivatives of the view position (exact per triangle: flat CAD facets without duplicated vertices) and
-// writes {octahedral normal, slot} to an RGBA8 target plus a float depth. Composite pass at the output
+// writes {slot | octahedral normal, depth} to an RG32UI target. Composite pass at the output
 // size: for each of the 2x2 samples behind a pixel, an outline where a 4-neighbour shows another slot
 // (silhouettes, part boundaries), a normal more than ~40° apart (sharp edges) or a depth step (self-
 // occlusion); otherwise flat two-light shading of the slot's colour; the four samples are averaged.
@@ -37,14 +37,15 @@ void main() {
 const char* kGeomFS = R"(#version 330 core
 in vec3 vView;
 uniform int uSlot;
-layout(location = 0) out vec4 oGeom;
+layout(location = 0) out uvec2 oGeom;
 void main() {
   vec3 n = cross(dFdx(vView), dFdy(vView));
   float len = length(n);
   n = len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);
   if (n.z < 0.0) n = -n;
   vec2 e = n.xy / (abs(n.x) + abs(n.y) + n.z);
-  oGeom = vec4(e * 0.5 + 0.5, float(uSlot & 255) / 255.0, float((uSlot >> 8) & 255) / 255.0);
+  uvec2 q = uvec2(clamp(e * 127.5 + 127.5, 0.0, 255.0) + 0.5);
+  oGeom = uvec2(uint(uSlot) | (q.x << 16) | (q.y << 24), floatBitsToUint(gl_FragCoord.z));
 }
 )";
 
@@ -56,8 +57,7 @@ void main() {
 )";
 
 const char* kCompositeFS = R"(#version 330 core
-uniform sampler2D uGeom;
-uniform sampler2D uDepth;
+uniform usampler2D uGeom;
 uniform sampler2D uColors;
 uniform float uCreaseCos;
 uniform float uDepthTol;
@@ -65,51 +65,48 @@ uniform vec3 uOutline;
 uniform vec3 uLight1;
 uniform vec3 uLight2;
 out vec4 oColor;
-int S[16];
-vec3 N[16];
-float D[16];
-void load(int i, ivec2 p, ivec2 size) {
-  p = clamp(p, ivec2(0), size - 1);
-  vec4 g = texelFetch(uGeom, p, 0);
-  S[i] = int(g.b * 255.0 + 0.5) + 256 * int(g.a * 255.0 + 0.5);
-  vec2 e = g.rg * 2.0 - 1.0;
-  N[i] = normalize(vec3(e, max(0.0, 1.0 - abs(e.x) - abs(e.y))) + vec3(0.0, 0.0, 1e-6));
-  D[i] = texelFetch(uDepth, p, 0).r;
+struct Tap {
+  uint s;
+  vec3 n;
+  float d;
+};
+ivec2 gMax;
+ivec2 gBase;
+Tap tap(int dx, int dy) {
+  uvec2 g = texelFetch(uGeom, clamp(gBase + ivec2(dx, dy), ivec2(0), gMax), 0).xy;
+  Tap t;
+  t.s = g.x & 65535u;
+  vec2 e = vec2(float((g.x >> 16) & 255u), float(g.x >> 24)) / 127.5 - 1.0;
+  t.n = normalize(vec3(e, max(0.0, 1.0 - abs(e.x) - abs(e.y)) + 1e-6));
+  t.d = uintBitsToFloat(g.y);
+  return t;
+}
+// One sample c with its 4-neighbours l, r (along x) and b, u (along y).
+vec3 shade(Tap c, Tap l, Tap r, Tap b, Tap u) {
+  bool edge = l.s != c.s || r.s != c.s || b.s != c.s || u.s != c.s;
+  if (!edge && c.s != 0u) {
+    float m = min(min(dot(c.n, l.n), dot(c.n, r.n)), min(dot(c.n, b.n), dot(c.n, u.n)));
+    edge = m < uCreaseCos || abs(l.d + r.d - 2.0 * c.d) > uDepthTol || abs(b.d + u.d - 2.0 * c.d) > uDepthTol;
+  }
+  if (edge) return uOutline;
+  vec3 base = texelFetch(uColors, ivec2(int(c.s & 255u), int(c.s >> 8)), 0).rgb;
+  if (c.s == 0u) return base;
+  return min(base * (0.36 + 0.52 * max(dot(c.n, uLight1), 0.0) + 0.22 * max(dot(c.n, uLight2), 0.0)), vec3(1.0));
 }
 void main() {
-  ivec2 size = textureSize(uGeom, 0);
-  ivec2 b = 2 * ivec2(gl_FragCoord.xy);
-  // The 4x4 block of samples around this pixel's 2x2, without its corners.
-  for (int y = 0; y < 4; ++y)
-    for (int x = 0; x < 4; ++x)
-      if (!((x == 0 || x == 3) && (y == 0 || y == 3))) load(y * 4 + x, b + ivec2(x - 1, y - 1), size);
-  vec3 acc = vec3(0.0);
-  for (int sy = 0; sy < 2; ++sy)
-    for (int sx = 0; sx < 2; ++sx) {
-      int c = (sy + 1) * 4 + sx + 1;
-      int l = c - 1, r = c + 1, dn = c - 4, up = c + 4;
-      int s = S[c];
-      bool edge = S[l] != s || S[r] != s || S[dn] != s || S[up] != s;
-      if (!edge && s != 0) {
-        float m = min(min(dot(N[c], N[l]), dot(N[c], N[r])), min(dot(N[c], N[dn]), dot(N[c], N[up])));
-        edge = m < uCreaseCos || abs(D[l] + D[r] - 2.0 * D[c]) > uDepthTol ||
-               abs(D[dn] + D[up] - 2.0 * D[c]) > uDepthTol;
-      }
-      vec3 base = texelFetch(uColors, ivec2(s & 255, s >> 8), 0).rgb;
-      vec3 col;
-      if (edge)
-        col = uOutline;
-      else if (s == 0)
-        col = base;
-      else
-        col = min(base * (0.36 + 0.52 * max(dot(N[c], uLight1), 0.0) + 0.22 * max(dot(N[c], uLight2), 0.0)), vec3(1.0));
-      acc += col;
-    }
+  gMax = textureSize(uGeom, 0) - 1;
+  gBase = 2 * ivec2(gl_FragCoord.xy);
+  // The 2x2 samples behind this pixel and their 8 outer neighbours.
+  Tap s00 = tap(0, 0), s10 = tap(1, 0), s01 = tap(0, 1), s11 = tap(1, 1);
+  Tap l0 = tap(-1, 0), l1 = tap(-1, 1), r0 = tap(2, 0), r1 = tap(2, 1);
+  Tap b0 = tap(0, -1), b1 = tap(1, -1), u0 = tap(0, 2), u1 = tap(1, 2);
+  vec3 acc = shade(s00, l0, s10, b0, s01) + shade(s10, s00, r0, b1, s11) + shade(s01, l1, s11, s00, u0) +
+             shade(s11, s01, r1, s10, u1);
   oColor = vec4(acc * 0.25, 1.0);
 }
 )";
 
-struct Target {  // a framebuffer with an RGBA8 colour texture and (optionally) a float depth texture
+struct Target {  // a framebuffer with a colour texture and (geometry targets) a float depth texture
   GLuint fbo = 0, color = 0, depth = 0;
   int w = 0, h = 0;
 };
@@ -169,6 +166,8 @@ struct Renderer::Impl {
 
   const gl::Api& api() const { return ctx.api(); }
 
+  // with_depth: an RG32UI geometry target {slot | normal << 16, depth bits} with a depth buffer;
+  // otherwise an RGBA8 colour target.
   Target& target(std::map<std::pair<int, int>, Target>& cache, int w, int h, bool with_depth) {
     auto key = std::make_pair(w, h);
     auto it = cache.find(key);
@@ -190,7 +189,10 @@ struct Renderer::Impl {
     gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
     gl.GenTextures(1, &t.color);
     gl.BindTexture(GL_TEXTURE_2D, t.color);
-    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    if (with_depth)
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG32UI, w, h, 0, GL_RG_INTEGER, GL_UNSIGNED_INT, nullptr);
+    else
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color, 0);
@@ -281,10 +283,11 @@ struct Renderer::Impl {
     gl.DrawBuffers(1, bufs);
     gl.Disable(GL_SCISSOR_TEST);
     gl.Viewport(0, 0, t.w, t.h);
-    gl.ClearColor(0, 0, 0, 0);
+    const GLuint background[4] = {0u, 0x3F800000u /* 1.0f: the far plane */, 0u, 0u};
+    gl.ClearBufferuiv(GL_COLOR, 0, background);
     gl.ClearDepth(1.0);
     gl.DepthMask(GL_TRUE);
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl.Clear(GL_DEPTH_BUFFER_BIT);
     gl.Viewport(vp.x * scale, (img_h - vp.y - vp.h) * scale, vp.w * scale, vp.h * scale);
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
@@ -413,14 +416,11 @@ Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) 
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_2D, geo.color);
   gl.ActiveTexture(GL_TEXTURE1);
-  gl.BindTexture(GL_TEXTURE_2D, geo.depth);
-  gl.ActiveTexture(GL_TEXTURE2);
   gl.BindTexture(GL_TEXTURE_2D, m.colors);
   gl.ActiveTexture(GL_TEXTURE0);
   GLuint p = m.comp_prog;
   gl.Uniform1i(gl.GetUniformLocation(p, "uGeom"), 0);
-  gl.Uniform1i(gl.GetUniformLocation(p, "uDepth"), 1);
-  gl.Uniform1i(gl.GetUniformLocation(p, "uColors"), 2);
+  gl.Uniform1i(gl.GetUniformLocation(p, "uColors"), 1);
   gl.Uniform1f(gl.GetUniformLocation(p, "uCreaseCos"), std::cos(40.0f * 3.14159265f / 180.0f));
   gl.Uniform1f(gl.GetUniformLocation(p, "uDepthTol"), 0.004f);
   gl.Uniform3f(gl.GetUniformLocation(p, "uOutline"), palette_.outline[0], palette_.outline[1], palette_.outline[2]);
@@ -454,16 +454,11 @@ SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const 
   const gl::Api& gl = m.api();
   Target& geo = m.target(m.geom_targets, width, height, true);
   m.geometry_pass(shot, geo, height, vp, 1);
-  std::vector<std::uint8_t> rgba(std::size_t(4) * width * height);
+  std::vector<std::uint32_t> raw(std::size_t(2) * width * height);
   gl.BindFramebuffer(GL_FRAMEBUFFER, geo.fbo);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  std::vector<float> depth;
-  if (with_geometry) {
-    depth.resize(std::size_t(width) * height);
-    gl.ReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
-  }
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+  gl.ReadPixels(0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_INT, raw.data());
   m.ctx.check("reading the ID buffer");
   SlotImage out;
   out.width = width;
@@ -476,11 +471,13 @@ SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const 
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       std::size_t src = std::size_t(width) * (height - 1 - y) + x, dst = std::size_t(width) * y + x;
-      const std::uint8_t* p = &rgba[4 * src];
-      out.slot[dst] = p[2] + 256u * p[3];
+      std::uint32_t a = raw[2 * src], b = raw[2 * src + 1];
+      out.slot[dst] = a & 0xFFFFu;
       if (with_geometry) {
-        out.depth[dst] = depth[src];
-        float ex = p[0] / 255.0f * 2 - 1, ey = p[1] / 255.0f * 2 - 1;
+        float depth;
+        std::memcpy(&depth, &b, sizeof depth);
+        out.depth[dst] = depth;
+        float ex = ((a >> 16) & 255u) / 127.5f - 1, ey = (a >> 24) / 127.5f - 1;
         float ez = std::max(0.0f, 1 - std::fabs(ex) - std::fabs(ey));
         float n = std::sqrt(ex * ex + ey * ey + ez * ez);
         out.normal[dst] = n > 0 ? std::array<float, 3>{ex / n, ey / n, ez / n} : std::array<float, 3>{0, 0, 1};
