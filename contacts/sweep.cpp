@@ -182,9 +182,13 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
   if (B.wmax < A.wmin + tol) return out;
   std::vector<std::uint32_t> stamp(B.tris.size(), 0);
   std::uint32_t cur = 0;
+  // Pruning margin on depth: a hit needs B more than tol ahead; with detail, the first contact also
+  // counts pairs that touch (B up to tol behind).
+  const double ahead = detail ? -tol : tol;
   double best = std::numeric_limits<double>::infinity();
+  Vec3 best_at = Vec3::Zero();
   for (const Tri2& TA : A.tris) {
-    if (TA.wmin + tol > B.wmax) continue;
+    if (TA.wmin + ahead > B.wmax) continue;
     if (TA.umax < B.umin || TA.umin > B.umax || TA.vmax < B.vmin || TA.vmin > B.vmax) continue;
     ++cur;
     int i0 = std::clamp(static_cast<int>(std::floor((TA.umin - B.umin) / B.cell)), 0, B.nx - 1);
@@ -199,7 +203,7 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
           if (stamp[tb] == cur) continue;
           stamp[tb] = cur;
           const Tri2& TB = B.tris[tb];
-          if (TB.wmax < TA.wmin + tol) continue;   // B entirely behind this triangle of A
+          if (TB.wmax < TA.wmin + ahead) continue;   // B entirely behind this triangle of A
           if (TA.umax < TB.umin + tol || TB.umax < TA.umin + tol || TA.vmax < TB.vmin + tol ||
               TB.vmax < TA.vmin + tol)
             continue;
@@ -219,32 +223,43 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
             std::swap(in, o);
           }
           if (in->n < 3 || width(*in) <= tol) continue;
-          // f = wB - wA - tol, linear over the plane.
-          double fu = TB.a - TA.a, fv = TB.b - TA.b, fc = TB.c - TA.c - tol;
-          Poly deep;
-          clip(*in, fu, fv, fc, deep);
-          if (deep.n < 3 || width(deep) <= tol) continue;
-          // A hit. Distance: the smallest depth difference over the overlap (the gap at first touch).
-          double gap = std::numeric_limits<double>::infinity();
+          // g = wB - wA over the overlap: linear.
+          double fu = TB.a - TA.a, fv = TB.b - TA.b, fc = TB.c - TA.c;
+          double gmin = std::numeric_limits<double>::infinity(), gmax = -gmin;
           V2 where{0, 0};
           for (int k = 0; k < in->n; ++k) {
-            double g = fu * in->p[k].u + fv * in->p[k].v + fc + tol;
-            if (g < gap) {
-              gap = g;
+            double g = fu * in->p[k].u + fv * in->p[k].v + fc;
+            if (g < gmin) {
+              gmin = g;
               where = in->p[k];
             }
+            gmax = std::max(gmax, g);
           }
-          gap = std::max(0.0, gap);
-          if (!out.hit || gap < best) {
-            best = gap;
+          if (detail && gmax >= -tol) {   // B's surface touches or lies ahead here: a first-contact candidate
+            double gap = std::max(0.0, gmin);
+            if (gap < best) {
+              best = gap;
+              double wb = TB.a * where.u + TB.b * where.v + TB.c;
+              best_at = where.u * B.e1 + where.v * B.e2 + wb * B.d;
+            }
+          }
+          if (gmax <= tol) continue;
+          Poly deep;
+          clip(*in, fu, fv, fc - tol, deep);
+          if (deep.n < 3 || width(deep) <= tol) continue;
+          if (!out.hit) {
             out.hit = true;
-            out.distance = gap;
             double wb = TB.a * where.u + TB.b * where.v + TB.c;
+            out.distance = std::max(0.0, gmin);
             out.at = where.u * B.e1 + where.v * B.e2 + wb * B.d;
           }
           if (!detail) return out;
         }
       }
+  }
+  if (out.hit && detail) {
+    out.distance = best;
+    out.at = best_at;
   }
   return out;
 }

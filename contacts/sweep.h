@@ -37,6 +37,7 @@ SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& 
 // meshes are cached for the most recent directions. Not thread-safe.
 class SweepIndex {
  public:
+  // Keeps a reference to `meshes`: they must outlive the index.
   SweepIndex(const std::vector<Mesh>& meshes, double tol);
 
   // Parts j != i that part i hits when translated alone along d to infinity, ascending.

@@ -1,0 +1,194 @@
+// Blocking constraints from contact patches (paper, 4.3) and the infinitesimal directional blocking graph
+// G(d) (paper, 3 and 6.2): a patch with normal n (from b into a) gives the arc a -> b when n . d < -eps and
+// b -> a when n . d > eps. Normals are clustered first, so a tessellated surface does not flood the
+// arrangement of great circles with slivers. Also Tarjan's strong components and closures of G(d).
+#include "ndbg/ndbg.h"
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <set>
+#include <tuple>
+
+namespace asmplan::ndbg {
+
+namespace {
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+}  // namespace
+
+Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettings& s) {
+  Problem p;
+  int n = static_cast<int>(a.parts.size());
+  for (int k = 0; k < n; ++k) {
+    if (a.parts[k].id != k)
+      throw InputError("assembly: part \"" + a.parts[k].name + "\" has id " + std::to_string(a.parts[k].id) +
+                       ", expected " + std::to_string(k));
+    p.names.push_back(a.parts[k].name);
+    p.volume.push_back(a.parts[k].volume);
+  }
+  auto check_id = [&](int id, const std::string& name) {
+    if (id < 0 || id >= n)
+      throw InputError("contacts: part \"" + name + "\" (id " + std::to_string(id) + ") is not in the assembly");
+  };
+  double cos_c = std::cos(s.cluster_angle_deg * M_PI / 180.0);
+  p.eps = std::sin(s.cluster_angle_deg * M_PI / 180.0) + 1e-9;
+  std::set<std::tuple<int, int, int>> seen;
+  p.contact_adj.assign(n, {});
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  p.unit_reason.assign(n, "");
+  for (const auto& pair : c.pairs) {
+    check_id(pair.a, pair.a_name);
+    check_id(pair.b, pair.b_name);
+    if (pair.a == pair.b) continue;
+    if (!pair.patches.empty()) {
+      p.contact_adj[pair.a].push_back(pair.b);
+      p.contact_adj[pair.b].push_back(pair.a);
+    }
+    for (const auto& patch : pair.patches) {
+      double len = patch.normal.norm();
+      if (!(len > 1e-12) || !std::isfinite(len)) continue;
+      Vec3 nn = patch.normal / len;
+      int cl = -1;
+      for (std::size_t k = 0; k < p.normals.size(); ++k)
+        if (p.normals[k].dot(nn) >= cos_c) {
+          cl = static_cast<int>(k);
+          break;
+        }
+      if (cl < 0) {
+        cl = static_cast<int>(p.normals.size());
+        p.normals.push_back(nn);
+      }
+      if (seen.insert({pair.a, pair.b, cl}).second) p.constraints.push_back({pair.a, pair.b, p.normals[cl], cl});
+    }
+  }
+  if (c.interference_policy == "join") {
+    for (const auto& in : c.interferences) {
+      check_id(in.a, in.a_name);
+      check_id(in.b, in.b_name);
+      int ra = find_root(parent, in.a), rb = find_root(parent, in.b);
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      p.contact_adj[in.a].push_back(in.b);
+      p.contact_adj[in.b].push_back(in.a);
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "%s and %s interfere by %.3g mm at (%.4g, %.4g, %.4g)", in.a_name.c_str(),
+                    in.b_name.c_str(), in.depth, in.at.x(), in.at.y(), in.at.z());
+      for (int id : {in.a, in.b}) {
+        if (!p.unit_reason[id].empty()) p.unit_reason[id] += "; ";
+        p.unit_reason[id] += buf;
+      }
+    }
+  }
+  p.unit.resize(n);
+  for (int k = 0; k < n; ++k) p.unit[k] = find_root(parent, k);
+  for (auto& adj : p.contact_adj) {
+    std::sort(adj.begin(), adj.end());
+    adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+  }
+  p.up = a.up.norm() > 0 ? Vec3(a.up.normalized()) : Vec3::UnitZ();
+  p.axes = {p.up, Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
+  for (const auto& d : a.rules.allowed_directions)
+    if (d.norm() > 1e-12) p.extra_directions.push_back(-d.normalized());   // removal = -insertion
+  return p;
+}
+
+Digraph infinitesimal_dbg(const Problem& p, const Vec3& d) {
+  Digraph g(p.size());
+  for (const auto& c : p.constraints) {
+    double s = c.n.dot(d);
+    if (s < -p.eps) g[c.a].push_back(c.b);
+    else if (s > p.eps) g[c.b].push_back(c.a);
+  }
+  for (auto& adj : g) {
+    std::sort(adj.begin(), adj.end());
+    adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+  }
+  return g;
+}
+
+std::vector<int> strong_components(const Digraph& g, int* count) {
+  // Iterative Tarjan.
+  int n = static_cast<int>(g.size());
+  std::vector<int> index(n, -1), low(n, 0), comp(n, -1), stack;
+  std::vector<char> on(n, 0);
+  std::vector<std::pair<int, std::size_t>> call;
+  int next = 0, ncomp = 0;
+  for (int s = 0; s < n; ++s) {
+    if (index[s] >= 0) continue;
+    call.push_back({s, 0});
+    index[s] = low[s] = next++;
+    stack.push_back(s);
+    on[s] = 1;
+    while (!call.empty()) {
+      auto& [v, k] = call.back();
+      if (k < g[v].size()) {
+        int w = g[v][k++];
+        if (index[w] < 0) {
+          index[w] = low[w] = next++;
+          stack.push_back(w);
+          on[w] = 1;
+          call.push_back({w, 0});
+        } else if (on[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+      } else {
+        if (low[v] == index[v]) {
+          while (true) {
+            int w = stack.back();
+            stack.pop_back();
+            on[w] = 0;
+            comp[w] = ncomp;
+            if (w == v) break;
+          }
+          ++ncomp;
+        }
+        int done = v;
+        call.pop_back();
+        if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
+      }
+    }
+  }
+  if (count) *count = ncomp;
+  return comp;
+}
+
+std::vector<int> closure(const Digraph& g, const std::vector<int>& from) {
+  std::vector<char> mark(g.size(), 0);
+  std::vector<int> todo, out;
+  for (int v : from)
+    if (!mark[v]) {
+      mark[v] = 1;
+      todo.push_back(v);
+    }
+  while (!todo.empty()) {
+    int v = todo.back();
+    todo.pop_back();
+    out.push_back(v);
+    for (int w : g[v])
+      if (!mark[w]) {
+        mark[w] = 1;
+        todo.push_back(w);
+      }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string direction_name(const Vec3& d) {
+  static const char* axis = "XYZ";
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(std::fabs(d[k]) - 1.0) < 1e-9) return std::string(d[k] > 0 ? "+" : "-") + axis[k];
+  }
+  char buf[96];
+  auto c = [](double x) { return std::fabs(x) < 5e-5 ? 0.0 : x; };
+  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", c(d.x()), c(d.y()), c(d.z()));
+  return buf;
+}
+
+}  // namespace asmplan::ndbg

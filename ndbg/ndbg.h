@@ -1,0 +1,114 @@
+// The non-directional blocking graph for infinitesimal translations (paper, 3, 4.3 and 6.2): blocking
+// constraints from contact patches, candidate directions on S^2 (arrangement vertices of the great circles
+// {d . n = 0}), directional blocking graphs G(d), strong components, and the partition search that turns
+// them into an assembly plan. Pure combinatorics and geometry of directions: the extended (one-step,
+// to infinity) motion check comes in as a function object, so the search is testable without meshes.
+#pragma once
+#include "core/assembly.h"
+#include "core/contact_set.h"
+#include "core/geometry.h"
+#include "core/plan.h"
+#include "ndbg/hooks.h"
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace asmplan::ndbg {
+
+// One blocking constraint: part b blocks part a along every d with n . d < -eps (arc a -> b in G(d)),
+// and a blocks b along every d with n . d > eps (arc b -> a). `n` is a clustered contact normal (unit),
+// pointing from b into a, as in core/contact_set.h.
+struct Constraint {
+  int a = 0, b = 0;
+  Vec3 n = Vec3::UnitZ();
+  int cluster = -1;       // index into Problem::normals
+};
+
+// Everything the search needs, derived once from the assembly and its contacts.
+struct Problem {
+  std::vector<std::string> names;                // part names by id
+  std::vector<Constraint> constraints;           // deduplicated per pair and cluster
+  std::vector<Vec3> normals;                     // cluster representatives (unit); n and -n are distinct
+  double eps = 0;                                // sliding slack: |n . d| <= eps is sliding, not blocking
+  std::vector<std::vector<int>> contact_adj;     // contact graph G_C (sorted adjacency), incl. interferences
+  std::vector<double> volume;                    // per part, mm^3: the largest part of S stays in the base side
+  std::vector<int> unit;                         // joined unit of each part (smallest part id of the unit)
+  std::vector<std::string> unit_reason;          // per part: why it is joined ("" when alone)
+  Vec3 up = Vec3::UnitZ();
+  std::vector<Vec3> axes;                        // principal axes of the product (unit, both signs added later)
+  std::vector<Vec3> extra_directions;            // more removal directions to try (e.g. the allowed ones)
+  int size() const { return static_cast<int>(names.size()); }
+};
+
+struct ProblemSettings {
+  double cluster_angle_deg = 0.2;   // normals closer than this are one cluster
+};
+
+// Builds the problem: constraints from the patches, clustered normals, units joined by interferences
+// with policy "join" (union-find), the contact graph. Throws InputError when the contacts name unknown parts.
+Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettings& s = {});
+
+// A directed graph on 0..n-1 (adjacency lists, sorted, no duplicates).
+using Digraph = std::vector<std::vector<int>>;
+
+// The infinitesimal DBG G(d) over all parts: arc a -> b when b blocks a along d (unit d). Arcs between
+// parts of one unit are kept (callers contract units).
+Digraph infinitesimal_dbg(const Problem& p, const Vec3& d);
+
+// Strong components by Tarjan's algorithm: comp[v] in 0..k-1, numbered in reverse topological order of the
+// condensation (a component's successors have smaller numbers; component 0 is a sink).
+std::vector<int> strong_components(const Digraph& g, int* count = nullptr);
+
+// Vertices reachable from `from` (including it), sorted.
+std::vector<int> closure(const Digraph& g, const std::vector<int>& from);
+
+// Candidate removal directions for the constraints `cs` (indices into p.constraints): the arrangement
+// vertices +-(n_i x n_j) of their clustered normals, the normals themselves, a point on a lone great circle,
+// the principal axes and p.extra_directions; deduplicated, unit, in a deterministic order.
+std::vector<Vec3> candidate_directions(const Problem& p, const std::vector<int>& cs);
+
+// Representative directions inside the cells of the arrangement around the vertex v (the midpoints of the
+// cells' sectors, halfway to the next great circle): tried when the extended check rejects v.
+std::vector<Vec3> cell_directions(const Problem& p, const std::vector<int>& cs, const Vec3& v);
+
+// The extended check, injected: the parts that part i hits when translated alone along the unit direction
+// d to infinity (deeper than the tolerance). "i hits j along d" is the same as "j hits i along -d".
+struct ExtendedCheck {
+  std::function<std::vector<int>(int i, const Vec3& d)> hits;
+  // Optional detail for reasons: how far i travels along d before hitting j, and where. Empty: none.
+  std::function<bool(int i, int j, const Vec3& d, double& distance, Vec3& at)> detail;
+  std::function<long()> sweeps;    // optional: sweeps performed so far
+};
+
+struct PlanSettings {
+  std::string strategy = "linear";   // "linear": one unit at a time when possible; "balanced": even halves
+  int verbose = 1;                   // 0 quiet, 1 progress, 2 detail (stderr)
+  int max_cell_vertices = 64;        // vertices whose surrounding cells are tried after a rejection, per node
+};
+
+// Assembly by disassembly: recursive partitioning of the product into a binary assembly tree and the linear
+// order of its operations (assembly order), honouring every field of `hooks`. Never throws for an
+// infeasible product: the plan's status says "infeasible" and `locked` says why.
+Plan plan_assembly(const Problem& p, const Hooks& hooks, const ExtendedCheck& check, const PlanSettings& s);
+
+// Canonical text of a direction for messages: "+Z", "-X" or "(0.707, 0, 0.707)".
+std::string direction_name(const Vec3& d);
+
+}  // namespace asmplan::ndbg
+
+namespace asmplan::ndbg {
+
+// A one-step partition of the whole product (paper, 6.2): `moving` leaves along `d`, the rest stays.
+struct Partition {
+  Vec3 d;
+  PartSet moving;
+};
+
+// Every feasible one-step partition of the product (up to the complement), by the arrangement-vertex method:
+// candidate directions, G(d), every set of units closed under its arcs, the extended check, and the cells
+// around rejected vertices. Exponential in the number of units: for small products and tests (units <= 16).
+// Each partition is returned once, with the first direction found; `moving` is the side not holding part 0.
+std::vector<Partition> single_step_partitions(const Problem& p, const ExtendedCheck& check);
+
+}  // namespace asmplan::ndbg

@@ -1,0 +1,195 @@
+// asmplan-plan: the plan stage. Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json, plans by
+// disassembly over the NDBG with the extended translational sweep (contacts/sweep.h) as the geometric
+// check, writes OUT/plan.json. Also prints extended or infinitesimal DBGs, and verifies a plan.
+#include "contacts/sweep.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "ndbg/manifest_hooks.h"
+#include "ndbg/ndbg.h"
+#include "ndbg/verify.h"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <clocale>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <sys/resource.h>
+
+using namespace asmplan;
+
+namespace {
+
+struct Options {
+  std::string work_dir;
+  std::string blocking;          // "X,Y,Z": print the extended DBG along it
+  bool infinitesimal = false;    // with --blocking: the infinitesimal DBG instead
+  bool verify = false;
+  std::string strategy = "linear";
+  double tolerance = 0;          // 0: from contacts.json / assembly.json
+  bool quiet = false;
+  int verbose = 0;
+};
+
+Vec3 parse_direction(const std::string& s) {
+  std::stringstream ss(s);
+  ss.imbue(std::locale::classic());
+  Vec3 d;
+  char c1 = 0, c2 = 0;
+  if (!(ss >> d.x() >> c1 >> d.y() >> c2 >> d.z()) || c1 != ',' || c2 != ',' || !(ss >> std::ws).eof())
+    throw InputError("--blocking: expected a direction X,Y,Z (e.g. 1,0,0), got \"" + s + "\"");
+  if (!(d.norm() > 1e-12) || !std::isfinite(d.norm()))
+    throw InputError("--blocking: the direction \"" + s + "\" has no length");
+  return d.normalized();
+}
+
+double resolve_tol(const Options& o, const Assembly& a, const ContactSet* c) {
+  double tol = o.tolerance > 0 ? o.tolerance : (c && c->tolerance > 0 ? c->tolerance : a.tolerance);
+  if (!(tol > 0) || !std::isfinite(tol))
+    throw InputError(o.work_dir + "/" + kAssemblyFile + ": no positive contact tolerance (tolerance = " +
+                     std::to_string(tol) + "); pass --tolerance");
+  return tol;
+}
+
+std::string path_in(const Options& o, const char* f) { return (std::filesystem::path(o.work_dir) / f).string(); }
+
+int run(const Options& o) {
+  auto t0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) {
+    if (!o.quiet) std::fprintf(stderr, "asmplan-plan: %s\n", s.c_str());
+  };
+  Assembly a = assembly_from_json(read_json_file(path_in(o, kAssemblyFile)), path_in(o, kAssemblyFile));
+  std::vector<Mesh> meshes = read_mesh_store(path_in(o, kMeshStoreFile), a);
+  std::vector<std::string> names;
+  for (const auto& p : a.parts) names.push_back(p.name);
+
+  if (o.verify) {
+    Plan plan = plan_from_json(read_json_file(path_in(o, kPlanFile)), path_in(o, kPlanFile));
+    ContactSet c;
+    bool have_c = std::filesystem::exists(path_in(o, kContactsFile));
+    if (have_c) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+    double tol = resolve_tol(o, a, have_c ? &c : nullptr);
+    // The replay sweeps pair by pair with no cache and no planner state.
+    ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+      SweepHit h = sweep_translation(meshes[i], meshes[j], d, tol, true);
+      dist = h.distance;
+      at = h.at;
+      return h.hit;
+    };
+    ndbg::VerifyReport r = ndbg::verify_plan(plan, names, sweep);
+    for (const auto& v : r.violations) std::printf("violation: %s\n", v.c_str());
+    std::printf("verify: %d steps replayed, %ld pair sweeps, %zu violations\n", r.steps_checked, r.pair_sweeps,
+                r.violations.size());
+    return r.violations.empty() ? kExitOk : kExitViolations;
+  }
+
+  if (!o.blocking.empty()) {
+    Vec3 d = parse_direction(o.blocking);
+    std::vector<std::pair<int, int>> arcs;
+    if (o.infinitesimal) {
+      ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+      ndbg::Problem p = ndbg::make_problem(a, c);
+      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d);
+      for (int i = 0; i < p.size(); ++i)
+        for (int j : g[i]) arcs.push_back({i, j});
+    } else {
+      ContactSet c;
+      bool have_c = std::filesystem::exists(path_in(o, kContactsFile));
+      if (have_c) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+      SweepIndex index(meshes, resolve_tol(o, a, have_c ? &c : nullptr));
+      arcs = index.extended_dbg(d);
+    }
+    json nodes = json::array(), links = json::array();
+    for (const auto& n : names) nodes.push_back({{"name", n}});
+    for (auto [i, j] : arcs) links.push_back({{"source", names[i]}, {"target", names[j]}});
+    std::cout << json{{"nodes", nodes}, {"links", links}}.dump() << "\n";
+    return kExitOk;
+  }
+
+  ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+  double tol = resolve_tol(o, a, &c);
+  ndbg::Problem problem = ndbg::make_problem(a, c);
+  std::vector<FastenerUse> fasteners;
+  // TODO(constraints): replace with the constraints stage's make_hooks(...) once constraints/constraints.h
+  // provides it (tool access, fastener detection); until then the manifest's rules and declared fasteners.
+  ndbg::Hooks hooks = ndbg::hooks_from_manifest(a, c, &fasteners);
+  say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
+      " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
+      std::to_string(tol) + " mm");
+
+  SweepIndex index(meshes, tol);
+  ndbg::ExtendedCheck check;
+  check.hits = [&](int i, const Vec3& d) { return index.hits(i, d); };
+  check.detail = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+    SweepHit h = index.hit(i, j, d);
+    dist = h.distance;
+    at = h.at;
+    return h.hit;
+  };
+  check.sweeps = [&] { return index.pair_sweeps(); };
+  ndbg::PlanSettings s;
+  s.strategy = o.strategy;
+  s.verbose = o.quiet ? 0 : 1 + o.verbose;
+  Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  plan.fasteners = fasteners;
+  write_json_file(path_in(o, kPlanFile), to_json(plan));
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: %zu steps, %zu locked, %ld directions evaluated, %ld sweeps, %.3f s, peak %.1f MB",
+                plan.status.c_str(), plan.steps.size(), plan.locked.size(), plan.directions_evaluated, plan.sweeps,
+                secs, ru.ru_maxrss / 1024.0);
+  say(buf);
+  say("wrote " + path_in(o, kPlanFile));
+  if (plan.status != "complete")
+    for (const auto& l : plan.locked) say("locked: " + l.reason);
+  return plan.status == "complete" ? kExitOk : kExitInfeasible;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::setlocale(LC_ALL, "C");
+  Options o;
+  CLI::App app{
+      "asmplan-plan: plan the assembly sequence by disassembly over the non-directional blocking graph.\n"
+      "Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json (from asmplan-import and\n"
+      "asmplan-contacts), writes OUT/plan.json (docs/plan-json.md). Each operation is free for infinitesimal\n"
+      "translations (the DBG of its direction) and checked as a real translation to infinity (exact sweep).\n"
+      "Exit codes: 0 complete, 3 infeasible (plan.json still written, with `locked`), 2 bad input;\n"
+      "with --verify: 0 clean, 1 violations.\n\n"
+      "Examples:\n"
+      "  asmplan-plan out/pen                       # write out/pen/plan.json\n"
+      "  asmplan-plan out/pen --strategy balanced   # balanced subassemblies\n"
+      "  asmplan-plan out/pen --blocking 1,0,0      # extended DBG along +X as {nodes, links}\n"
+      "  asmplan-plan out/pen --blocking 0,0,1 --infinitesimal\n"
+      "  asmplan-plan out/pen --verify              # replay plan.json, report collisions"};
+  app.add_option("OUT", o.work_dir, "work directory of the pipeline")->required();
+  app.add_option("--blocking", o.blocking,
+                 "print the extended DBG along X,Y,Z (a link A->B: translating A alone along it hits B) and exit");
+  app.add_flag("--infinitesimal", o.infinitesimal, "with --blocking: print the infinitesimal DBG (from contacts)");
+  app.add_flag("--verify", o.verify, "replay OUT/plan.json from the assembled product and report every collision");
+  app.add_option("--strategy", o.strategy, "linear (one part at a time) or balanced (even subassemblies)")
+      ->check(CLI::IsMember({"linear", "balanced"}));
+  app.add_option("--tolerance", o.tolerance, "contact tolerance in mm (default: contacts.json, assembly.json)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", o.verbose, "more progress (every step)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  try {
+    return run(o);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "asmplan-plan: error: %s\n", e.what());
+    return kExitInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asmplan-plan: internal error: %s\n", e.what());
+    return kExitInternal;
+  }
+}

@@ -1,0 +1,970 @@
+// Tests of the plan stage: strong components, the infinitesimal DBG and its candidate directions, the exact
+// translational sweep (contacts/sweep.h), the partition search with hand-made blocking relations and hooks,
+// the replay (--verify), a dense-sampling reference on S^2, and the samples and the STEP pen end to end
+// through the executables (asmplan-import, asmplan-contacts, asmplan-plan).
+#include "contacts/sweep.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "ndbg/manifest_hooks.h"
+#include "ndbg/ndbg.h"
+#include "ndbg/verify.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <set>
+
+using namespace asmplan;
+using namespace asmplan::ndbg;
+namespace fs = std::filesystem;
+
+namespace {
+
+// ------------------------------------------------------------------ meshes
+Mesh box_mesh(const Vec3& lo, const Vec3& hi) {
+  Mesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.push_back({i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()});
+  m.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                 {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return m;
+}
+
+void append(Mesh& m, const Mesh& o, bool flip = false) {
+  auto base = static_cast<std::uint32_t>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), o.vertices.begin(), o.vertices.end());
+  for (auto t : o.triangles) {
+    if (flip) std::swap(t[1], t[2]);
+    m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+}
+
+// Regular N-gon prism (vertex at angle `phase`), axis Z, from z0 to z1.
+Mesh prism(double r, int N, double z0, double z1, double phase = 0, Vec3 c = Vec3::Zero()) {
+  Mesh m;
+  for (int k = 0; k < N; ++k) {
+    double a = phase + 2 * M_PI * k / N;
+    m.vertices.push_back(c + Vec3(r * std::cos(a), r * std::sin(a), z0));
+  }
+  for (int k = 0; k < N; ++k) {
+    double a = phase + 2 * M_PI * k / N;
+    m.vertices.push_back(c + Vec3(r * std::cos(a), r * std::sin(a), z1));
+  }
+  auto u = [](int k) { return static_cast<std::uint32_t>(k); };
+  for (int k = 1; k + 1 < N; ++k) {
+    m.triangles.push_back({0, u(k + 1), u(k)});           // bottom, -Z
+    m.triangles.push_back({u(N), u(N + k), u(N + k + 1)});  // top, +Z
+  }
+  for (int k = 0; k < N; ++k) {
+    int k1 = (k + 1) % N;
+    m.triangles.push_back({u(k), u(k1), u(N + k1)});
+    m.triangles.push_back({u(k), u(N + k1), u(N + k)});
+  }
+  return m;
+}
+
+// A block [lo, hi] with a through hole: a regular N-gon of circumradius r on the Z axis (closed mesh).
+Mesh holed_block(const Vec3& lo, const Vec3& hi, double r, int N) {
+  Mesh m;
+  // Outer side walls of the block.
+  Mesh b = box_mesh(lo, hi);
+  for (std::size_t t = 4; t < 12; ++t) {   // the four side faces (skip -Z and +Z)
+    auto base = static_cast<std::uint32_t>(m.vertices.size());
+    for (int k = 0; k < 3; ++k) m.vertices.push_back(b.vertices[b.triangles[t][k]]);
+    m.triangles.push_back({base, base + 1, base + 2});
+  }
+  // Hole wall, facing the axis.
+  Mesh hole = prism(r, N, lo.z(), hi.z());
+  for (std::size_t t = 2 * (N - 2); t < hole.triangles.size(); ++t) {
+    auto base = static_cast<std::uint32_t>(m.vertices.size());
+    auto tri = hole.triangles[t];
+    for (int k = 0; k < 3; ++k) m.vertices.push_back(hole.vertices[tri[k]]);
+    m.triangles.push_back({base, base + 2, base + 1});
+  }
+  // Top and bottom faces around the hole: an annulus out to a concentric polygon of circumradius 0.9 of the
+  // block's half width (the corners beyond it are left open: the sweep does not need a closed mesh).
+  double R = 0.9 * 0.5 * std::min(hi.x() - lo.x(), hi.y() - lo.y());
+  for (double z : {lo.z(), hi.z()}) {
+    bool top = z == hi.z();
+    for (int k = 0; k < N; ++k) {
+      double a0 = 2 * M_PI * k / N, a1 = 2 * M_PI * (k + 1) / N;
+      Vec3 p0(r * std::cos(a0), r * std::sin(a0), z), p1(r * std::cos(a1), r * std::sin(a1), z);
+      Vec3 q0(R * std::cos(a0), R * std::sin(a0), z), q1(R * std::cos(a1), R * std::sin(a1), z);
+      for (auto tri : {std::array<Vec3, 3>{p0, q0, q1}, std::array<Vec3, 3>{p0, q1, p1}}) {
+        if (!top) std::swap(tri[1], tri[2]);
+        auto base = static_cast<std::uint32_t>(m.vertices.size());
+        for (const auto& v : tri) m.vertices.push_back(v);
+        m.triangles.push_back({base, base + 1, base + 2});
+      }
+    }
+  }
+  return m;
+}
+
+// ------------------------------------------------------------------ hand-made products
+struct Product {
+  Assembly a;
+  ContactSet c;
+  std::vector<Mesh> meshes;
+  int add(const std::string& name, Mesh m) {
+    Part p;
+    p.id = static_cast<int>(a.parts.size());
+    p.name = name;
+    p.box = bounds(m);
+    p.volume = signed_volume(m);
+    a.parts.push_back(p);
+    meshes.push_back(std::move(m));
+    return p.id;
+  }
+  // A face contact: normal n from b into a.
+  void touch(int a_, int b_, Vec3 n) {
+    if (a_ > b_) {
+      std::swap(a_, b_);
+      n = -n;
+    }
+    for (auto& pr : c.pairs)
+      if (pr.a == a_ && pr.b == b_) {
+        pr.patches.push_back({n.normalized(), {}, 1.0, "face"});
+        return;
+      }
+    ContactPair pr;
+    pr.a = a_;
+    pr.b = b_;
+    pr.a_name = a.parts[a_].name;
+    pr.b_name = a.parts[b_].name;
+    pr.patches.push_back({n.normalized(), {}, 1.0, "face"});
+    c.pairs.push_back(pr);
+    std::sort(c.pairs.begin(), c.pairs.end(), [](auto& x, auto& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
+  }
+};
+
+// A stack of three boxes on the Z axis.
+Product stack3() {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  int b1 = p.add("bottom", box_mesh({0, 0, 0}, {10, 10, 2}));
+  int b2 = p.add("middle", box_mesh({1, 1, 2}, {9, 9, 4}));
+  int b3 = p.add("top", box_mesh({2, 2, 4}, {8, 8, 6}));
+  p.touch(b2, b1, Vec3::UnitZ());
+  p.touch(b3, b2, Vec3::UnitZ());
+  return p;
+}
+
+struct Geometry {
+  std::unique_ptr<SweepIndex> index;
+  ExtendedCheck check;
+};
+Geometry geometry(const Product& p) {
+  Geometry g;
+  g.index = std::make_unique<SweepIndex>(p.meshes, p.c.tolerance);
+  SweepIndex* ix = g.index.get();
+  g.check.hits = [ix](int i, const Vec3& d) { return ix->hits(i, d); };
+  g.check.detail = [ix](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+    SweepHit h = ix->hit(i, j, d);
+    dist = h.distance;
+    at = h.at;
+    return h.hit;
+  };
+  g.check.sweeps = [ix] { return ix->pair_sweeps(); };
+  return g;
+}
+
+PlanSettings quiet(const std::string& strategy = "linear") {
+  PlanSettings s;
+  s.verbose = 0;
+  s.strategy = strategy;
+  return s;
+}
+
+bool parallel(const Vec3& a, const Vec3& b) { return a.normalized().dot(b.normalized()) > 1 - 1e-9; }
+
+int step_of(const Plan& plan, const std::string& part) {
+  for (const auto& s : plan.steps)
+    if (std::find(s.moving.begin(), s.moving.end(), part) != s.moving.end()) return s.index;
+  return 0;
+}
+
+// ------------------------------------------------------------------ a hand-made relation (no geometry)
+// `free` lists, per direction key, nothing: the extended check is given as explicit "i hits j" sets that do
+// not depend on the direction.
+ExtendedCheck relation(std::map<int, std::vector<int>> hits) {
+  ExtendedCheck x;
+  x.hits = [hits](int i, const Vec3&) {
+    auto it = hits.find(i);
+    return it == hits.end() ? std::vector<int>{} : it->second;
+  };
+  return x;
+}
+
+}  // namespace
+
+// ================================================================== graphs
+TEST(StrongComponents, Table) {
+  struct Case {
+    const char* label;
+    Digraph g;
+    std::vector<std::vector<int>> expect;   // groups of equal components
+  };
+  std::vector<Case> cases = {
+      {"chain", {{1}, {2}, {}}, {{0}, {1}, {2}}},
+      {"cycle", {{1}, {2}, {0}}, {{0, 1, 2}}},
+      {"two cycles", {{1}, {0, 2}, {3}, {2}}, {{0, 1}, {2, 3}}},
+      {"isolated", {{}, {}, {}}, {{0}, {1}, {2}}},
+      {"self loop", {{0}, {0}}, {{0}, {1}}},
+  };
+  for (const auto& c : cases) {
+    int k = 0;
+    auto comp = strong_components(c.g, &k);
+    EXPECT_EQ(k, static_cast<int>(c.expect.size())) << c.label;
+    for (const auto& grp : c.expect)
+      for (int v : grp) EXPECT_EQ(comp[v], comp[grp[0]]) << c.label;
+    for (std::size_t a = 0; a < c.expect.size(); ++a)
+      for (std::size_t b = a + 1; b < c.expect.size(); ++b) EXPECT_NE(comp[c.expect[a][0]], comp[c.expect[b][0]]) << c.label;
+    // Reverse topological numbering: an arc never goes to a larger component number.
+    for (std::size_t v = 0; v < c.g.size(); ++v)
+      for (int w : c.g[v]) EXPECT_LE(comp[w], comp[v]) << c.label;
+  }
+  EXPECT_EQ(closure({{1}, {2}, {}, {0}}, {3}), (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(InfinitesimalDbg, ArcsFromOneContact) {
+  Product p = stack3();
+  Problem pr = make_problem(p.a, p.c);
+  ASSERT_EQ(pr.constraints.size(), 2u);
+  struct Case {
+    Vec3 d;
+    std::vector<std::pair<int, int>> arcs;
+  };
+  std::vector<Case> cases = {
+      {Vec3::UnitZ(), {{0, 1}, {1, 2}}},     // moving up, the part below hits the one above
+      {-Vec3::UnitZ(), {{1, 0}, {2, 1}}},
+      {Vec3::UnitX(), {}},                   // sliding
+      {Vec3(1, 0, 1).normalized(), {{0, 1}, {1, 2}}},
+  };
+  for (const auto& c : cases) {
+    Digraph g = infinitesimal_dbg(pr, c.d);
+    std::vector<std::pair<int, int>> arcs;
+    for (int a = 0; a < 3; ++a)
+      for (int b : g[a]) arcs.push_back({a, b});
+    EXPECT_EQ(arcs, c.arcs) << direction_name(c.d);
+  }
+}
+
+TEST(CandidateDirections, VerticesLoneCircleAndNoContacts) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("a", box_mesh({0, 0, 0}, {1, 1, 1}));
+  p.add("b", box_mesh({1, 0, 0}, {2, 1, 1}));
+  p.add("c", box_mesh({0, 0, 1}, {1, 1, 2}));
+  // Normal clusters: tessellation-like noise around +Z clusters into one.
+  p.touch(2, 0, Vec3::UnitZ());
+  p.touch(2, 0, Vec3(1e-4, 0, 1).normalized());
+  p.touch(0, 1, -Vec3::UnitX());
+  Problem pr = make_problem(p.a, p.c);
+  EXPECT_EQ(pr.normals.size(), 2u);
+  std::vector<int> all(pr.constraints.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+  auto dirs = candidate_directions(pr, all);
+  auto has = [&](const Vec3& d) {
+    for (const auto& e : dirs)
+      if (parallel(e, d)) return true;
+    return false;
+  };
+  EXPECT_TRUE(has(Vec3::UnitY()));     // Z x X
+  EXPECT_TRUE(has(-Vec3::UnitY()));
+  EXPECT_TRUE(has(Vec3::UnitZ()));
+  // A lone great circle: only +Z normals.
+  std::vector<int> only_z;
+  for (std::size_t k = 0; k < pr.constraints.size(); ++k)
+    if (std::fabs(pr.constraints[k].n.z()) > 0.9) only_z.push_back(static_cast<int>(k));
+  auto lone = candidate_directions(pr, only_z);
+  int on_circle = 0;
+  for (const auto& d : lone)
+    if (std::fabs(d.z()) < 1e-9) ++on_circle;
+  EXPECT_GE(on_circle, 4);
+  // No contacts: the principal axes, both signs.
+  auto none = candidate_directions(pr, {});
+  EXPECT_EQ(none.size(), 6u);
+  // Cells around the vertex +Y (circles of Z and X through it): four sectors, none on a circle.
+  auto cells = cell_directions(pr, all, Vec3::UnitY());
+  EXPECT_EQ(cells.size(), 4u);
+  for (const auto& e : cells) {
+    EXPECT_GT(std::fabs(e.z()), 0.1);
+    EXPECT_GT(std::fabs(e.x()), 0.1);
+  }
+}
+
+// ================================================================== the sweep
+TEST(Sweep, BoxesTouchingSlidingAndAhead) {
+  double tol = 0.01;
+  Mesh lower = box_mesh({0, 0, 0}, {10, 10, 1});
+  Mesh upper = box_mesh({2, 2, 1}, {8, 8, 3});
+  Mesh side = box_mesh({10, 0, 0}, {12, 10, 1});
+  Mesh far_plate = box_mesh({-50, -50, 20}, {50, 50, 20.05});   // thin, far ahead: no tunnelling
+  struct Case {
+    const char* label;
+    const Mesh* a;
+    const Mesh* b;
+    Vec3 d;
+    bool hit;
+  };
+  std::vector<Case> cases = {
+      {"resting part down into its support", &upper, &lower, -Vec3::UnitZ(), true},
+      {"resting part up", &upper, &lower, Vec3::UnitZ(), false},
+      {"sliding sideways on the face", &upper, &lower, Vec3::UnitX(), false},
+      {"support up into the resting part", &lower, &upper, Vec3::UnitZ(), true},
+      {"side neighbour: away", &side, &lower, Vec3::UnitX(), false},
+      {"side neighbour: into", &side, &lower, -Vec3::UnitX(), true},
+      {"side neighbour: sliding along the shared face", &side, &lower, Vec3::UnitY(), false},
+      {"thin plate far ahead", &upper, &far_plate, Vec3::UnitZ(), true},
+      {"thin plate far ahead, slanted", &upper, &far_plate, Vec3(1, 1, 1).normalized(), true},
+      {"thin plate behind", &upper, &far_plate, -Vec3::UnitZ(), false},
+  };
+  for (const auto& c : cases) EXPECT_EQ(sweep_translation(*c.a, *c.b, c.d, tol).hit, c.hit) << c.label;
+  SweepHit h = sweep_translation(upper, far_plate, Vec3::UnitZ(), tol, true);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.distance, 17.0, 1e-6);   // from z 3 to z 20
+  EXPECT_NEAR(h.at.z(), 20.0, 1e-6);
+}
+
+TEST(Sweep, FacetedPegInFacetedHole) {
+  // A 24-gon peg in a 32-gon hole of the same circumradius: the peg pokes out of the hole polygon by at most
+  // the sagitta 5 (1 - cos(pi/32)) = 0.024 < tol: tessellation slivers, not a collision.
+  double tol = 0.05;
+  Mesh block = holed_block({-10, -10, 0}, {10, 10, 10}, 5, 32);
+  Mesh peg = prism(5, 24, 0, 20, 0.1);
+  EXPECT_FALSE(sweep_translation(peg, block, Vec3::UnitZ(), tol).hit);
+  EXPECT_FALSE(sweep_translation(peg, block, -Vec3::UnitZ(), tol).hit);
+  EXPECT_TRUE(sweep_translation(peg, block, Vec3::UnitX(), tol).hit);
+  EXPECT_TRUE(sweep_translation(peg, block, Vec3(0.05, 0, 1).normalized(), tol).hit);   // a slant catches the rim
+  // With a tolerance below the sagitta the slivers are real interference.
+  EXPECT_TRUE(sweep_translation(peg, block, Vec3::UnitZ(), 0.005).hit);
+  std::vector<Mesh> both = {block, peg};
+  SweepIndex ix(both, tol);
+  EXPECT_EQ(ix.hits(1, Vec3::UnitZ()), std::vector<int>{});
+  EXPECT_EQ(ix.hits(1, Vec3::UnitY()), std::vector<int>{0});
+  EXPECT_EQ(ix.hits(0, -Vec3::UnitY()), std::vector<int>{1});   // i hits j along d == j hits i along -d
+}
+
+// ================================================================== the partition search
+TEST(Plan, StackTopDown) {
+  Product p = stack3();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  for (const char* strategy : {"linear", "balanced"}) {
+    Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet(strategy));
+    ASSERT_EQ(plan.status, "complete") << strategy;
+    ASSERT_EQ(plan.steps.size(), 2u) << strategy;
+    for (const auto& s : plan.steps) EXPECT_TRUE(parallel(s.insert_direction, -Vec3::UnitZ())) << strategy;
+    if (std::string(strategy) == "linear") {
+      EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"middle"});
+      EXPECT_EQ(plan.steps[0].base, std::vector<std::string>{"bottom"});
+      EXPECT_EQ(plan.steps[1].moving, std::vector<std::string>{"top"});
+    }
+    EXPECT_EQ(plan.tree.parts.size(), 3u);
+    EXPECT_GT(plan.directions_evaluated, 0);
+    EXPECT_GT(plan.sweeps, 0);
+  }
+}
+
+TEST(Plan, InterlockNeedsATwoPartStep) {
+  // base 0; a (1) and b (2) rest on it side by side and hook into each other: neither leaves alone.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("base", box_mesh({0, 0, 0}, {4, 2, 1}));
+  p.add("a", box_mesh({0, 0, 1}, {2, 2, 2}));
+  p.add("b", box_mesh({2, 0, 1}, {4, 2, 2}));
+  p.touch(1, 0, Vec3::UnitZ());
+  p.touch(2, 0, Vec3::UnitZ());
+  p.touch(2, 1, Vec3::UnitX());
+  Problem pr = make_problem(p.a, p.c);
+  // a and b hook into each other: a hits b unless it moves along -X (away from b), and conversely; walls
+  // of the base stop a along -X and b along +X.
+  ExtendedCheck x;
+  x.hits = [](int i, const Vec3& d) {
+    if (i == 1) return d.dot(-Vec3::UnitX()) < 0.999 ? std::vector<int>{2} : std::vector<int>{0};
+    if (i == 2) return d.dot(Vec3::UnitX()) < 0.999 ? std::vector<int>{1} : std::vector<int>{0};
+    if (i == 0) {
+      if (d.dot(Vec3::UnitX()) > 0.999) return std::vector<int>{1};
+      if (d.dot(-Vec3::UnitX()) > 0.999) return std::vector<int>{2};
+    }
+    return std::vector<int>{};
+  };
+  Plan plan = plan_assembly(pr, Hooks{}, x, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 2u);
+  EXPECT_EQ(plan.steps[1].moving, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(plan.steps[1].base, std::vector<std::string>{"base"});
+  // linear_only alone still allows moving the base away from the pair (the same partition); with the base
+  // part fixed it is infeasible, and the locked reason says that a and b hit each other.
+  Hooks h;
+  h.linear_only = true;
+  Plan moved = plan_assembly(pr, h, x, quiet());
+  ASSERT_EQ(moved.status, "complete");
+  EXPECT_EQ(moved.steps[1].moving, std::vector<std::string>{"base"});
+  h.base_part = 0;
+  Plan lin = plan_assembly(pr, h, x, quiet());
+  EXPECT_EQ(lin.status, "infeasible");
+  ASSERT_FALSE(lin.locked.empty());
+  EXPECT_NE(lin.locked[0].reason.find("hits"), std::string::npos) << lin.locked[0].reason;
+}
+
+TEST(Plan, EnclosedIsInfeasibleWithTheGroupNamed) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  Mesh box = box_mesh({0, 0, 0}, {50, 50, 50});
+  append(box, box_mesh({10, 10, 10}, {40, 40, 40}), true);
+  p.add("box", box);
+  p.add("content", box_mesh({10, 10, 10}, {30, 30, 30}));
+  p.touch(1, 0, Vec3::UnitZ());
+  p.touch(1, 0, Vec3::UnitX());
+  p.touch(1, 0, Vec3::UnitY());
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  EXPECT_EQ(plan.status, "infeasible");
+  ASSERT_EQ(plan.locked.size(), 1u);
+  EXPECT_EQ(plan.locked[0].parts, (std::vector<std::string>{"box", "content"}));
+  const std::string& r = plan.locked[0].reason;
+  EXPECT_NE(r.find("content can start to move along"), std::string::npos) << r;
+  EXPECT_NE(r.find("hits box after"), std::string::npos) << r;
+  EXPECT_NE(r.find("box can start to move"), std::string::npos) << r;
+}
+
+TEST(Plan, HeldByContactsIsToldApart) {
+  // a wedged in a slot on every side: no direction frees it infinitesimally.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("frame", box_mesh({0, 0, 0}, {1, 1, 1}));
+  p.add("a", box_mesh({2, 0, 0}, {3, 1, 1}));
+  for (const Vec3& n : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(-Vec3::UnitX()),
+                        Vec3(-Vec3::UnitY()), Vec3(-Vec3::UnitZ())})
+    p.touch(1, 0, n);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, relation({}), quiet());
+  EXPECT_EQ(plan.status, "infeasible");
+  ASSERT_EQ(plan.locked.size(), 1u);
+  EXPECT_NE(plan.locked[0].reason.find("a is held by its contacts"), std::string::npos) << plan.locked[0].reason;
+  EXPECT_NE(plan.locked[0].reason.find("along +X by frame"), std::string::npos) << plan.locked[0].reason;
+}
+
+TEST(Plan, JoinedUnitsAreOneRigidUnit) {
+  Product p = stack3();
+  Interference in;
+  in.a = 1;
+  in.b = 2;
+  in.a_name = "middle";
+  in.b_name = "top";
+  in.depth = 0.5;
+  p.c.interferences.push_back(in);
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  EXPECT_EQ(pr.unit[2], 1);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 1u);
+  EXPECT_EQ(plan.steps[0].moving, (std::vector<std::string>{"middle", "top"}));
+  ASSERT_EQ(plan.locked.size(), 1u);
+  EXPECT_NE(plan.locked[0].reason.find("joined"), std::string::npos);
+  EXPECT_NE(plan.locked[0].reason.find("middle and top interfere"), std::string::npos);
+}
+
+// ------------------------------------------------------------------ every field of Hooks
+// Three blocks side by side on a plate; each block rests on the plate (normal +Z), neighbours touch along X.
+Product row() {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("plate", box_mesh({0, 0, 0}, {30, 10, 1}));
+  p.add("p1", box_mesh({0, 0, 1}, {10, 10, 2}));
+  p.add("p2", box_mesh({10, 0, 1}, {20, 10, 2}));
+  p.add("p3", box_mesh({20, 0, 1}, {30, 10, 2}));
+  for (int k = 1; k <= 3; ++k) p.touch(k, 0, Vec3::UnitZ());
+  p.touch(2, 1, Vec3::UnitX());
+  p.touch(3, 2, Vec3::UnitX());
+  return p;
+}
+
+TEST(Hooks, BasePartStaysInTheBase) {
+  Product p = row();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  for (int base : {0, 1, 2, 3}) {
+    Hooks h;
+    h.base_part = base;
+    Plan plan = plan_assembly(pr, h, g.check, quiet());
+    ASSERT_EQ(plan.status, "complete") << base;
+    for (const auto& s : plan.steps) {
+      EXPECT_EQ(std::count(s.moving.begin(), s.moving.end(), p.a.parts[base].name), 0) << base;
+    }
+    // The first step's base is the base part itself.
+    EXPECT_EQ(plan.steps.front().base, std::vector<std::string>{p.a.parts[base].name}) << base;
+  }
+}
+
+TEST(Hooks, PrecedenceOrdersTheSteps) {
+  Product p = row();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  for (auto [a, b] : std::vector<std::pair<int, int>>{{3, 1}, {1, 3}, {2, 1}}) {
+    Hooks h;
+    h.precedence = {{a, b}};
+    Plan plan = plan_assembly(pr, h, g.check, quiet());
+    ASSERT_EQ(plan.status, "complete");
+    int sa = step_of(plan, p.a.parts[a].name), sb = step_of(plan, p.a.parts[b].name);
+    EXPECT_LT(sa, sb) << a << " before " << b;
+  }
+  // A precedence that no geometry allows: the plate (which everything rests on) after p1.
+  Hooks h;
+  h.precedence = {{1, 0}};
+  h.base_part = 0;
+  Plan plan = plan_assembly(pr, h, g.check, quiet());
+  EXPECT_EQ(plan.status, "infeasible");
+}
+
+TEST(Hooks, AllowedDirectionsOnly) {
+  Product p = row();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Hooks h;
+  h.allowed_insertion = [](const Vec3& d) { return d.normalized().dot(Vec3(0, 1, 0)) > 0.999; };   // along +Y only
+  Plan plan = plan_assembly(pr, h, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  for (const auto& s : plan.steps) EXPECT_TRUE(parallel(s.insert_direction, Vec3::UnitY()));
+  // From below only, with the plate as the base: the blocks cannot come up through it.
+  h.allowed_insertion = [](const Vec3& d) { return d.normalized().dot(Vec3(0, 0, 1)) > 0.999; };
+  h.base_part = 0;
+  EXPECT_EQ(plan_assembly(pr, h, g.check, quiet()).status, "infeasible");
+  // Without the base part the plate itself can come up from below, and the blocks slide in along +Z.
+  h.base_part = -1;
+  Plan up = plan_assembly(pr, h, g.check, quiet());
+  EXPECT_EQ(up.status, "complete");
+  for (const auto& s : up.steps) EXPECT_TRUE(parallel(s.insert_direction, Vec3::UnitZ()));
+}
+
+TEST(Hooks, BindingsKeepPartsTogether) {
+  Product p = row();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Hooks h;
+  h.bindings = [](const PartSet& S) {
+    std::vector<Binding> out;
+    PartSet r = {2, 3};
+    if (S.size() > 2 && std::includes(S.begin(), S.end(), r.begin(), r.end())) out.push_back({r, "required pair"});
+    return out;
+  };
+  h.required = {{"pair", {2, 3}}};
+  Plan plan = plan_assembly(pr, h, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  bool together = false;
+  for (const auto& s : plan.steps)
+    if (s.moving == std::vector<std::string>{"p2", "p3"} || s.base == std::vector<std::string>{"p2", "p3"}) together = true;
+  EXPECT_TRUE(together);
+  // The required subassembly is a labelled node of the tree.
+  std::function<bool(const TreeNode&)> labelled = [&](const TreeNode& n) {
+    if (n.label == "pair" && n.parts == std::vector<std::string>{"p2", "p3"}) return true;
+    for (const auto& c : n.children)
+      if (labelled(c)) return true;
+    return false;
+  };
+  EXPECT_TRUE(labelled(plan.tree));
+  // A binding that can never be split further makes the product infeasible with its reason.
+  Hooks hb;
+  hb.bindings = [](const PartSet& S) { return std::vector<Binding>{{S, "everything bound"}}; };
+  Plan bound = plan_assembly(pr, hb, g.check, quiet());
+  EXPECT_EQ(bound.status, "infeasible");
+  ASSERT_FALSE(bound.locked.empty());
+  EXPECT_NE(bound.locked[0].reason.find("everything bound"), std::string::npos);
+}
+
+TEST(Hooks, LinearOnlyAndToolUses) {
+  Product p = row();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Hooks h;
+  h.linear_only = true;
+  h.tool_uses = {{"gripper", {1, 2}}};
+  Plan plan = plan_assembly(pr, h, g.check, quiet("balanced"));
+  ASSERT_EQ(plan.status, "complete");
+  for (const auto& s : plan.steps) EXPECT_EQ(s.moving.size(), 1u);
+  int uses = 0;
+  for (const auto& s : plan.steps)
+    if (std::find(s.tools.begin(), s.tools.end(), "gripper") != s.tools.end()) {
+      ++uses;
+      std::set<std::string> joined(s.moving.begin(), s.moving.end());
+      joined.insert(s.base.begin(), s.base.end());
+      EXPECT_TRUE(joined.count("p1") && joined.count("p2"));
+    }
+  EXPECT_EQ(uses, 1);
+}
+
+TEST(Hooks, FastenersComeRightAfterTheirPartsMeet) {
+  // plate, cover on it, screw through both, and a block on the side.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("plate", box_mesh({0, 0, 0}, {20, 10, 2}));
+  p.add("cover", box_mesh({0, 0, 2}, {10, 10, 4}));
+  p.add("screw", box_mesh({4, 4, 4}, {6, 6, 6}));   // stands on the cover (a stand-in for a screw)
+  p.add("side", box_mesh({10, 0, 2}, {20, 10, 4}));
+  p.touch(1, 0, Vec3::UnitZ());
+  p.touch(2, 1, Vec3::UnitZ());
+  p.touch(3, 0, Vec3::UnitZ());
+  p.touch(3, 1, Vec3::UnitX());
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Hooks h;
+  h.fasteners = {{2, {0, 1}}};
+  int calls = 0;
+  h.place_fastener = [&](int k, const PartSet& S) {
+    ++calls;
+    EXPECT_EQ(k, 0);
+    FastenerPlacement pl;
+    pl.ok = std::find(S.begin(), S.end(), 3) == S.end();   // the tool cannot reach once "side" is in
+    pl.insert_direction = -Vec3::UnitZ();
+    pl.tools = {"hex-key-3"};
+    if (!pl.ok) pl.why_not = "side obstructs the hex key";
+    return pl;
+  };
+  Plan plan = plan_assembly(pr, h, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  EXPECT_GT(calls, 0);
+  int meet = 0, fast = 0, side = step_of(plan, "side");
+  for (const auto& s : plan.steps) {
+    std::set<std::string> all(s.moving.begin(), s.moving.end());
+    all.insert(s.base.begin(), s.base.end());
+    if (!meet && all.count("plate") && all.count("cover")) meet = s.index;
+    if (s.fastener == "screw") {
+      fast = s.index;
+      EXPECT_EQ(s.moving, std::vector<std::string>{"screw"});
+      EXPECT_EQ(s.tools, std::vector<std::string>{"hex-key-3"});
+      EXPECT_TRUE(parallel(s.insert_direction, -Vec3::UnitZ()));
+    }
+  }
+  ASSERT_GT(meet, 0);
+  EXPECT_EQ(fast, meet + 1);
+  EXPECT_LT(fast, side);   // tool access forced the screw in before the side block
+  // A fastener that can never be placed: infeasible, named.
+  h.place_fastener = [](int, const PartSet&) {
+    FastenerPlacement pl;
+    pl.why_not = "no tool reaches it";
+    return pl;
+  };
+  Plan bad = plan_assembly(pr, h, g.check, quiet());
+  EXPECT_EQ(bad.status, "infeasible");
+  bool named = false;
+  for (const auto& l : bad.locked)
+    if (l.reason.find("screw") != std::string::npos && l.reason.find("no tool reaches it") != std::string::npos) named = true;
+  EXPECT_TRUE(named);
+  // Without a placement hook: the fastener goes in along a free direction (down onto the cover).
+  h.place_fastener = nullptr;
+  Plan dflt = plan_assembly(pr, h, g.check, quiet());
+  ASSERT_EQ(dflt.status, "complete");
+  for (const auto& s : dflt.steps) {
+    if (s.fastener == "screw") {
+      EXPECT_TRUE(parallel(s.insert_direction, -Vec3::UnitZ()));
+    }
+  }
+}
+
+TEST(Hooks, ConnectedSubassemblies) {
+  // Two stacks that do not touch: the product is disconnected (reported); every subassembly connected.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("a1", box_mesh({0, 0, 0}, {1, 1, 1}));
+  p.add("a2", box_mesh({0, 0, 1}, {1, 1, 2}));
+  p.add("b1", box_mesh({5, 0, 0}, {6, 1, 1}));
+  p.add("b2", box_mesh({5, 0, 1}, {6, 1, 2}));
+  p.touch(1, 0, Vec3::UnitZ());
+  p.touch(3, 2, Vec3::UnitZ());
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  EXPECT_FALSE(plan.warnings.empty());
+  auto touching = [&](const std::vector<std::string>& s) {   // connected through contacts
+    std::set<std::string> in(s.begin(), s.end());
+    if (in.size() <= 1) return true;
+    return (in.count("a1") || in.count("a2")) != (in.count("b1") || in.count("b2")) || in.size() == 4;
+  };
+  for (const auto& s : plan.steps) {
+    EXPECT_TRUE(touching(s.moving));
+    EXPECT_TRUE(touching(s.base));
+  }
+}
+
+// ================================================================== verify
+TEST(Verify, CleanPlanAndViolations) {
+  Product p = stack3();
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  std::vector<std::string> names = {"bottom", "middle", "top"};
+  PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+    SweepHit h = sweep_translation(p.meshes[i], p.meshes[j], d, 0.01, true);
+    dist = h.distance;
+    at = h.at;
+    return h.hit;
+  };
+  VerifyReport ok = verify_plan(plan, names, sweep);
+  EXPECT_TRUE(ok.violations.empty()) << ok.violations.front();
+  EXPECT_EQ(ok.steps_checked, 2);
+  // Tampered: the top block inserted from below.
+  Plan bad = plan;
+  bad.steps[1].insert_direction = Vec3::UnitZ();
+  VerifyReport r = verify_plan(bad, names, sweep);
+  ASSERT_EQ(r.violations.size(), 2u);   // every violation: it hits the middle block and the bottom one
+  EXPECT_NE(r.violations[0].find("step 2: top, removed along -Z"), std::string::npos) << r.violations[0];
+  EXPECT_NE(r.violations[0].find("hits bottom after 2 mm"), std::string::npos) << r.violations[0];
+  EXPECT_NE(r.violations[1].find("hits middle after 0 mm at"), std::string::npos) << r.violations[1];
+  // Tampered: steps out of order (the middle joins a subassembly that does not exist yet).
+  Plan order = plan;
+  std::swap(order.steps[0], order.steps[1]);
+  EXPECT_FALSE(verify_plan(order, names, sweep).violations.empty());
+}
+
+// ================================================================== dense sampling reference
+namespace {
+// Fibonacci points on S^2.
+std::vector<Vec3> sphere(int n) {
+  std::vector<Vec3> out;
+  double g = M_PI * (3 - std::sqrt(5.0));
+  for (int k = 0; k < n; ++k) {
+    double z = 1 - 2 * (k + 0.5) / n, r = std::sqrt(1 - z * z);
+    out.push_back({r * std::cos(g * k), r * std::sin(g * k), z});
+  }
+  return out;
+}
+
+// Feasible one-step partitions found by sampling directions (infinitesimal DBG + extended check), each as
+// the moving side without part 0. Partitions free only on a set of measure zero cannot be sampled.
+std::set<PartSet> sampled_partitions(const Problem& pr, const ExtendedCheck& x, int samples) {
+  int n = pr.size();
+  unsigned full = (1u << n) - 1;
+  std::set<unsigned> found;
+  std::map<unsigned, int> attempts;
+  for (const Vec3& d : sphere(samples)) {
+    Digraph g = infinitesimal_dbg(pr, d);
+    std::vector<unsigned> out(n, 0);
+    for (int a = 0; a < n; ++a)
+      for (int b : g[a]) out[a] |= 1u << b;
+    std::map<int, unsigned> hit;
+    for (unsigned M = 1; M < full; ++M) {
+      unsigned key = (M & 1) ? (full & ~M) : M;
+      if (found.count(key)) continue;
+      bool closed = true;
+      for (int u = 0; u < n && closed; ++u)
+        if ((M >> u & 1) && (out[u] & ~M)) closed = false;
+      if (!closed || attempts[key]++ > 400) continue;
+      bool ok = true;
+      for (int u = 0; u < n && ok; ++u) {
+        if (!(M >> u & 1)) continue;
+        if (!hit.count(u)) {
+          unsigned m = 0;
+          for (int j : x.hits(u, d)) m |= 1u << j;
+          hit[u] = m;
+        }
+        if (hit[u] & ~M) ok = false;
+      }
+      if (ok) found.insert(key);
+    }
+  }
+  std::set<PartSet> out;
+  for (unsigned key : found) {
+    PartSet s;
+    for (int u = 0; u < n; ++u)
+      if (key >> u & 1) s.push_back(u);
+    out.insert(s);
+  }
+  return out;
+}
+
+// Whether the partition (d, M) stays feasible under small perturbations of d (a full-dimensional region).
+bool robust(const Problem& pr, const ExtendedCheck& x, const Partition& part) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  std::set<int> M(part.moving.begin(), part.moving.end());
+  for (int t = 0; t < 64; ++t) {
+    Vec3 e = (part.d + 0.02 * Vec3(nd(rng), nd(rng), nd(rng))).normalized();
+    Digraph g = infinitesimal_dbg(pr, e);
+    bool ok = true;
+    for (int a : part.moving) {
+      for (int b : g[a])
+        if (!M.count(b)) ok = false;
+      for (int b : x.hits(a, e))
+        if (!M.count(b)) ok = false;
+    }
+    if (ok) return true;
+  }
+  return false;
+}
+
+void compare_with_sampling(const Problem& pr, const ExtendedCheck& x, int samples, const std::string& label) {
+  auto vertex = single_step_partitions(pr, x);
+  auto sampled = sampled_partitions(pr, x, samples);
+  std::set<PartSet> by_vertex;
+  for (const auto& part : vertex) by_vertex.insert(part.moving);
+  // Everything sampling finds, the vertex method finds.
+  for (const auto& s : sampled) EXPECT_TRUE(by_vertex.count(s)) << label << ": sampled partition missed";
+  // What only the vertex method finds is free on a set of measure zero (sliding along tight fits).
+  for (const auto& part : vertex)
+    if (!sampled.count(part.moving)) {
+      EXPECT_FALSE(robust(pr, x, part)) << label << ": partition not sampled";
+    }
+}
+}  // namespace
+
+TEST(Reference, DenseSamplingAgreesOnHandMadeCases) {
+  {
+    Product p = stack3();
+    Geometry g = geometry(p);
+    compare_with_sampling(make_problem(p.a, p.c), g.check, 20000, "stack3");
+  }
+  {
+    Product p = row();
+    Geometry g = geometry(p);
+    compare_with_sampling(make_problem(p.a, p.c), g.check, 20000, "row");
+  }
+  {
+    // Pure relations with slanted normals: the M-regions are spherical polygons cut by oblique circles.
+    Product p;
+    p.a.tolerance = p.c.tolerance = 0.01;
+    for (const char* n : {"a", "b", "c", "d"}) p.add(n, box_mesh({0, 0, 0}, {1, 1, 1}));
+    p.touch(1, 0, Vec3(0, 0.3, 1));
+    p.touch(1, 0, Vec3(0.5, -0.2, 1));
+    p.touch(2, 1, Vec3(1, 0.1, 0.2));
+    p.touch(3, 0, Vec3(-0.3, 1, 0.4));
+    p.touch(3, 2, Vec3(0.2, 0.2, -1));
+    Problem pr = make_problem(p.a, p.c);
+    compare_with_sampling(pr, relation({}), 100000, "slanted relations");
+  }
+}
+
+// ================================================================== samples and the pen, end to end
+namespace {
+std::string bin(const std::string& exe) { return std::string(ASMPLAN_BIN) + "/" + exe; }
+
+int sh(const std::string& cmd) {
+  int r = std::system((cmd + " 2>/dev/null").c_str());
+  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+}
+
+// Imports and finds contacts for a product directory into a fresh temporary work directory.
+std::string prepare(const std::string& product, const std::string& name) {
+  std::string out = (fs::temp_directory_path() / ("asmplan-test-ndbg-" + name)).string();
+  fs::remove_all(out);
+  EXPECT_EQ(sh(bin("asmplan-import") + " " + product + " -o " + out + " -q"), 0) << product;
+  EXPECT_EQ(sh(bin("asmplan-contacts") + " " + out + " -q"), 0) << product;
+  return out;
+}
+
+bool have_tools() {
+  return fs::exists(bin("asmplan-import")) && fs::exists(bin("asmplan-contacts")) && fs::exists(bin("asmplan-plan"));
+}
+
+struct Links {
+  std::set<std::string> names;
+  std::set<std::pair<std::string, std::string>> links;
+};
+Links read_links(const json& j) {
+  Links l;
+  for (const auto& n : j.at("nodes")) l.names.insert(n.at("name").get<std::string>());
+  for (const auto& k : j.at("links")) l.links.insert({k.at("source").get<std::string>(), k.at("target").get<std::string>()});
+  return l;
+}
+Links blocking(const std::string& work, const std::string& dir) {
+  std::string file = work + "/blocking.json";
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + work + " -q --blocking " + dir + " > " + file), 0);
+  return read_links(read_json_file(file));
+}
+
+// The extended check of a work directory, for the sampling reference.
+struct WorkGeometry {
+  Assembly a;
+  ContactSet c;
+  std::vector<Mesh> meshes;
+  std::unique_ptr<SweepIndex> index;
+  ExtendedCheck check;
+};
+std::unique_ptr<WorkGeometry> load(const std::string& work) {
+  auto w = std::make_unique<WorkGeometry>();
+  w->a = assembly_from_json(read_json_file(work + "/assembly.json"), "assembly.json");
+  w->meshes = read_mesh_store(work + "/meshes.bin", w->a);
+  w->c = contacts_from_json(read_json_file(work + "/contacts.json"), "contacts.json", w->a);
+  w->index = std::make_unique<SweepIndex>(w->meshes, w->c.tolerance > 0 ? w->c.tolerance : w->a.tolerance);
+  SweepIndex* ix = w->index.get();
+  w->check.hits = [ix](int i, const Vec3& d) { return ix->hits(i, d); };
+  return w;
+}
+}  // namespace
+
+TEST(Samples, PlansOfTheSmallSamples) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  struct Case {
+    const char* sample;
+    int exit;
+  };
+  for (const Case& c : std::vector<Case>{{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"enclosed", 3}}) {
+    std::string w = prepare(std::string(ASMPLAN_SAMPLES) + "/" + c.sample, c.sample);
+    EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), c.exit) << c.sample;
+    Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+    std::string s = c.sample;
+    if (s == "stack") {
+      ASSERT_EQ(plan.steps.size(), 3u);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(plan.steps[k].moving, std::vector<std::string>{"block_" + std::to_string(k + 2)});
+        EXPECT_TRUE(parallel(plan.steps[k].insert_direction, -Vec3::UnitZ()));
+      }
+    } else if (s == "peg") {
+      ASSERT_EQ(plan.steps.size(), 1u);
+      Vec3 removal = -plan.steps[0].insert_direction;
+      if (plan.steps[0].moving == std::vector<std::string>{"block"}) removal = -removal;
+      EXPECT_TRUE(parallel(removal, Vec3::UnitZ()));
+      // The tight peg leaves only along its axis: its extended DBG links it to the block elsewhere.
+      for (const char* d : {"1,0,0", "0,1,0", "0,0,-1", "0.1,0,1", "1,1,1"}) {
+        Links l = blocking(w, d);
+        EXPECT_TRUE(l.links.count({"peg", "block"})) << d;
+      }
+      EXPECT_FALSE(blocking(w, "0,0,1").links.count({"peg", "block"}));
+    } else if (s == "interlock") {
+      ASSERT_EQ(plan.steps.size(), 2u);
+      EXPECT_EQ(plan.steps[1].moving, (std::vector<std::string>{"inner_b", "inner_c"}));
+      EXPECT_TRUE(parallel(plan.steps[1].insert_direction, -Vec3::UnitZ()));
+      EXPECT_TRUE(std::fabs(plan.steps[0].insert_direction.y()) > 0.999);
+    } else if (s == "enclosed") {
+      EXPECT_EQ(plan.status, "infeasible");
+      ASSERT_FALSE(plan.locked.empty());
+      EXPECT_EQ(plan.locked[0].parts, (std::vector<std::string>{"box", "content"}));
+    }
+    if (plan.status == "complete") {
+      EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0) << c.sample;
+    }
+    // The arrangement-vertex method and dense sampling agree on the feasible one-step partitions.
+    auto g = load(w);
+    compare_with_sampling(make_problem(g->a, g->c), g->check, 4000, c.sample);
+  }
+}
+
+TEST(Samples, PenExtendedDbgsEqualTheGroundTruth) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  std::string pen = std::string(ASMPLAN_TEST_DATA) + "/aplan-pen";
+  std::string w = prepare(pen, "pen");
+  for (const char* axis : {"X", "Y", "Z"}) {
+    Links truth = read_links(read_json_file(pen + "/blocking/plus_" + axis + ".json"));
+    std::string d = std::string(axis) == "X" ? "1,0,0" : std::string(axis) == "Y" ? "0,1,0" : "0,0,1";
+    std::string nd = std::string(axis) == "X" ? "-1,0,0" : std::string(axis) == "Y" ? "0,-1,0" : "0,0,-1";
+    Links plus = blocking(w, d), minus = blocking(w, nd);
+    EXPECT_EQ(plus.names, truth.names) << axis;
+    EXPECT_EQ(plus.links, truth.links) << "+" << axis;
+    std::set<std::pair<std::string, std::string>> reversed;
+    for (const auto& [a, b] : truth.links) reversed.insert({b, a});
+    EXPECT_EQ(minus.links, reversed) << "-" << axis;
+  }
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0);
+  Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+  EXPECT_EQ(plan.status, "complete");
+  EXPECT_EQ(plan.steps.size(), 5u);
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
+}
