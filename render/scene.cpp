@@ -186,13 +186,43 @@ double trail(const Geometry& g, const std::vector<Item>& items, const Vec3& d) {
 }
 }  // namespace
 
-double separation(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed, const Vec3& dir,
+std::vector<Item> in_path(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed,
+                          const Vec3& dir) {
+  if (moving.empty()) return {};
+  Vec3 d = unit_or(dir, Vec3::UnitZ());
+  // Two unit vectors across d, chosen deterministically.
+  Vec3 t = std::fabs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  Vec3 e1 = d.cross(t).normalized(), e2 = d.cross(e1).normalized();
+  auto span = [&](const std::vector<Item>& items, const Vec3& e) {
+    double lo = kInf, hi = -kInf;
+    for (const auto& it : items) {
+      auto x = g.extent(it.part, e);
+      lo = std::min(lo, x.first + it.offset.dot(e));
+      hi = std::max(hi, x.second + it.offset.dot(e));
+    }
+    return std::make_pair(lo, hi);
+  };
+  auto m1 = span(moving, e1), m2 = span(moving, e2);
+  double margin = 0.01 * g.diagonal();
+  std::vector<Item> out;
+  for (const auto& it : fixed) {
+    auto f1 = span({it}, e1), f2 = span({it}, e2);
+    if (f1.first < m1.second + margin && m1.first < f1.second + margin && f2.first < m2.second + margin &&
+        m2.first < f2.second + margin)
+      out.push_back(it);
+  }
+  return out;
+}
+
+double separation(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed_all, const Vec3& dir,
                   const Camera& view) {
   if (moving.empty()) return 0;
   Vec3 d = unit_or(dir, Vec3::UnitZ());
   const double diag = g.diagonal();
   double moving_size = items_box(g, moving).diagonal();
   double gap = 0.10 * diag + 0.25 * moving_size;
+  // Only what lies across the insertion path matters: parts off to the side are not in the way.
+  std::vector<Item> fixed = in_path(g, moving, fixed_all, d);
   if (fixed.empty()) return gap;
   // Along d: the moving side's leading face must come back past the fixed side's trailing face.
   double k3 = std::max(0.0, lead(g, moving, d) - trail(g, fixed, d)) + gap;
@@ -285,7 +315,8 @@ std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& 
     Vec3 c = mb.empty() ? g.box().center() : mb.center();
     auto on_axis = [&](double t) -> Vec3 { return c + (t - c.dot(d)) * d; };
     double t_lead = lead(g, mov, d);  // displaced
-    double t_end = built.empty() ? t_lead + k : trail(g, built, d);
+    std::vector<Item> target = in_path(g, mov, built, d);
+    double t_end = target.empty() ? t_lead + k : trail(g, target, d);
     double len = std::max(t_end - t_lead, 1e-6 * diag);
     double r = 0.012 * diag;
     shot.glyphs.push_back({Role::Arrow, on_axis(t_lead + 0.12 * len), on_axis(t_end - 0.08 * len), r});

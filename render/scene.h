@@ -96,9 +96,13 @@ class Geometry {
 // Throws InputError naming the plan file, the step or tree node and the part.
 void validate_plan(const Assembly& a, const Plan& plan, const std::string& plan_file);
 
+// The items of `fixed` that lie across the path of `moving` along d: their extents across d overlap.
+std::vector<Item> in_path(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed,
+                          const Vec3& d);
 // The distance k by which `moving` (at its offsets) must travel back along −d so that it is clearly
-// separated from `fixed`: past fixed's far side along d plus a gap scaled to the product and the moving
-// size, and, when the view allows it, until their silhouettes' boxes are apart on the screen.
+// separated from the items of `fixed` in its path: past their far side along d plus a gap scaled to the
+// product and the moving size, and, when the view allows it, until the silhouettes' boxes are apart on
+// the screen.
 double separation(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed, const Vec3& d,
                   const Camera& view);
 
