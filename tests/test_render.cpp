@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 
 using namespace asmplan;
@@ -141,6 +142,61 @@ std::pair<double, double> project(const Shot& shot, const Rect& vp, const Vec3& 
   return {vp.x + (x / hw + 1) * 0.5 * vp.w, vp.y + (1 - y / c.half_height) * 0.5 * vp.h};
 }
 
+// For every step picture written in `d`: the highlight colour covers the faces the ID buffer shows for
+// the moving part, the built parts are neutral, and the highlight appears nowhere else.
+void expect_highlight_matches_id_buffer(const Product& p, const fs::path& d, int min_moving_px, int W = 320, int H = 240) {
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, W, H, true);
+  Renderer renderer(g);
+  ASSERT_EQ(pics.steps.size(), p.plan.steps.size());
+  for (std::size_t k = 0; k < pics.steps.size(); ++k) {
+    SCOPED_TRACE("step " + std::to_string(k + 1));
+    const Shot& shot = pics.steps[k];
+    Image img = read_png((d / "steps" / (shot.name + ".png")).string());
+    SlotImage ids = renderer.render_slots(shot, W, H, viewport_for(W, H, pics.step_caption_lines), true);
+    EXPECT_EQ(img.width, W);
+    auto is_moving = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role == Role::Moving; };
+    auto is_rest = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role != Role::Moving; };
+    int moving = 0, moving_hl = 0, built = 0, built_neutral = 0, hl_total = 0, hl_on_moving = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if (highlight(img.at(x, y))) {
+          ++hl_total;
+          hl_on_moving += is_moving(ids.at(x, y));
+        }
+        if (interior(ids, x, y, is_moving)) {
+          ++moving;
+          moving_hl += highlight(img.at(x, y));
+        } else if (interior(ids, x, y, is_rest)) {
+          ++built;
+          built_neutral += neutral(img.at(x, y));
+        }
+      }
+    EXPECT_GE(moving, min_moving_px);
+    EXPECT_GT(built, 300);
+    EXPECT_GE(moving_hl, 0.98 * moving) << "the highlight colour must cover the moving part";
+    EXPECT_GE(built_neutral, 0.98 * built) << "the built subassembly is neutral";
+    EXPECT_GE(hl_on_moving, 0.95 * hl_total) << "no highlight colour outside the moving part";
+  }
+}
+
+Product load(const fs::path& d) {
+  Product p;
+  p.a = assembly_from_json(read_json_file((d / kAssemblyFile).string()), "assembly.json");
+  p.meshes = read_mesh_store((d / kMeshStoreFile).string(), p.a);
+  p.plan = plan_from_json(read_json_file((d / kPlanFile).string()), "plan.json");
+  return p;
+}
+
+fs::path copy_fixture(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_fixture_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (const char* f : {kAssemblyFile, kMeshStoreFile, kPlanFile})
+    fs::copy_file(fs::path(ASMPLAN_TEST_DATA) / "render" / name / f, d / f);
+  return d;
+}
+
 }  // namespace
 
 TEST(Render, OneImagePerStepWithTheRequestedSizeNoneBlank) {
@@ -171,39 +227,12 @@ TEST(Render, HighlightCoversTheMovingPartOfTheIdBuffer) {
   Product p = stack();
   fs::path d = work_dir("highlight", p);
   render_work_dir(small(d));
+  expect_highlight_matches_id_buffer(p, d, 300);
   Geometry g(p.a, p.meshes);
   Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
-  Renderer renderer(g);
-  ASSERT_EQ(pics.steps.size(), 2u);
   for (std::size_t k = 0; k < pics.steps.size(); ++k) {
-    SCOPED_TRACE("step " + std::to_string(k + 1));
-    const Shot& shot = pics.steps[k];
-    Image img = read_png((d / "steps" / (shot.name + ".png")).string());
-    SlotImage ids = renderer.render_slots(shot, 320, 240, viewport_for(320, 240, pics.step_caption_lines), true);
-    auto is_moving = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role == Role::Moving; };
-    auto is_built = [&](std::uint32_t s) { return s >= 1 && s <= shot.items.size() && shot.items[s - 1].role == Role::Built; };
-    int moving = 0, moving_hl = 0, built = 0, built_neutral = 0, hl_total = 0, hl_on_moving = 0;
-    for (int y = 0; y < 240; ++y)
-      for (int x = 0; x < 320; ++x) {
-        if (highlight(img.at(x, y))) {
-          ++hl_total;
-          hl_on_moving += is_moving(ids.at(x, y));
-        }
-        if (interior(ids, x, y, is_moving)) {
-          ++moving;
-          moving_hl += highlight(img.at(x, y));
-        } else if (interior(ids, x, y, is_built)) {
-          ++built;
-          built_neutral += neutral(img.at(x, y));
-        }
-      }
-    EXPECT_GT(moving, 300);
-    EXPECT_GT(built, 300);
-    EXPECT_GE(moving_hl, 0.98 * moving) << "the highlight colour must cover the moving part";
-    EXPECT_GE(built_neutral, 0.98 * built) << "the built subassembly is neutral";
-    EXPECT_GE(hl_on_moving, 0.95 * hl_total) << "no highlight colour outside the moving part";
     // Displaced back along the insertion path (up): the moving block is above the built stack.
-    const Item& m = shot.items.back();
+    const Item& m = pics.steps[k].items.back();
     ASSERT_EQ(m.role, Role::Moving);
     EXPECT_GT(g.part_box(m.part).min.z() + m.offset.z(), 10.0 * static_cast<double>(k + 1));
     EXPECT_NEAR(m.offset.x(), 0, 1e-9);
@@ -212,6 +241,58 @@ TEST(Render, HighlightCoversTheMovingPartOfTheIdBuffer) {
   // One camera for every step.
   EXPECT_EQ(pics.steps[0].camera.center, pics.steps[1].camera.center);
   EXPECT_EQ(pics.steps[0].camera.half_height, pics.steps[1].camera.half_height);
+}
+
+TEST(Render, ImportedBoltedSample) {
+  // Real importer output: base, cover, four socket screws placed with the hex key.
+  fs::path d = copy_fixture("bolted");
+  Product p = load(d);
+  RenderSettings big = small(d);  // a screw is small: 640x480 shows its faces over several pixels
+  big.width = 640;
+  big.height = 480;
+  RenderReport r = render_work_dir(big);
+  EXPECT_EQ(r.step_images, 5);
+  expect_highlight_matches_id_buffer(p, d, 40, 640, 480);
+  render_work_dir(small(d));
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  for (std::size_t k = 1; k < pics.steps.size(); ++k) {
+    SCOPED_TRACE("step " + std::to_string(k + 1));
+    const Shot& shot = pics.steps[k];
+    std::string all;
+    for (const auto& l : shot.caption) all += l + "\n";
+    EXPECT_NE(all.find("fastener screw_" + std::to_string(k)), std::string::npos) << all;
+    EXPECT_NE(all.find("tool hex-key-3"), std::string::npos) << all;
+    ASSERT_EQ(shot.glyphs.size(), 2u);
+    Image img = read_png((d / "steps" / (shot.name + ".png")).string());
+    int tool = 0, arrow = 0;
+    for (int y = 0; y < 240; ++y)
+      for (int x = 0; x < 320; ++x) {
+        tool += amber(img.at(x, y));
+        arrow += arrow_red(img.at(x, y));
+      }
+    EXPECT_GT(tool, 10);
+    EXPECT_GT(arrow, 10);
+    // The screw waits above the cover (z 26), on its own axis.
+    const Item& m = shot.items.back();
+    EXPECT_GT(g.part_box(m.part).min.z() + m.offset.z(), 26.0);
+  }
+  // Exploded: every screw above the cover, the cover above the base.
+  Rect vp = viewport_for(320, 240, 1);
+  Renderer renderer(g);
+  SlotImage ids = renderer.render_slots(pics.exploded, 320, 240, vp);
+  std::map<std::string, std::pair<int, int>> rows;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x)
+      if (std::uint32_t s = ids.at(x, y); s >= 1 && s <= pics.exploded.items.size()) {
+        const std::string& n = p.a.parts[pics.exploded.items[s - 1].part].name;
+        auto it = rows.emplace(n, std::make_pair(y, y)).first;
+        it->second.first = std::min(it->second.first, y);
+        it->second.second = std::max(it->second.second, y);
+      }
+  ASSERT_EQ(rows.size(), 6u);
+  for (int k = 1; k <= 4; ++k) EXPECT_LT(rows["screw_" + std::to_string(k)].second, rows["cover"].first);
+  EXPECT_LT(rows["cover"].second, rows["base"].first);
 }
 
 TEST(Render, ArrowAndToolGlyphAreDrawnWhereTheyProject) {
