@@ -104,7 +104,9 @@ struct FastenerInfo {
   std::vector<int> touches;        // parts in contact
   std::vector<int> fastens;        // non-fastener parts, sorted
   std::vector<int> depends;        // touching fasteners that go in before it (a nut's bolt), sorted
-  std::vector<int> targets;        // part, fastens, depends: never obstacles of its own tool
+  std::vector<int> nuts;           // rings threaded on its tip side (they go in after it)
+  std::vector<int> targets;        // the part and what it depends on (a nut's bolt, a washer under the
+                                   // head): the only parts its tool may touch
   std::vector<const Tool*> tools;  // declared (one) or matched
   std::vector<DirOption> dirs;
 };
@@ -518,6 +520,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       bool after;
       if (coaxial(fs_, gs) && fs_.ring && gs.has_head) {
         after = along(gs, fs_.center) < 0;          // tip side
+        if (after) ctx->fasteners[ctx->fastener_of[g]].nuts.push_back(f.part);
       } else if (coaxial(fs_, gs) && gs.ring && fs_.has_head) {
         after = along(fs_, gs.center) > 0;          // g on f's head side: f after g
       } else if (coaxial(fs_, gs) && fs_.ring && gs.ring) {
@@ -561,6 +564,16 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     state[k] = 2;
   };
   for (std::size_t k = 0; k < ctx->fasteners.size(); ++k) resolve(static_cast<int>(k));
+  // A bolt clamps what its nuts touch too (its shank may pass a clearance hole without touching).
+  for (auto& f : ctx->fasteners) {
+    const FastenerDecl* d = decl.count(f.part) ? decl[f.part] : nullptr;
+    if (d && !d->fastens.empty()) continue;
+    std::vector<int> fs = f.fastens;
+    for (int nut : f.nuts)
+      for (int t : touches[nut])
+        if (!is_fastener[t]) fs.push_back(t);
+    f.fastens = sorted_unique(fs);
+  }
   // A fastener that fastens nothing: an error when declared, else a part after all.
   {
     std::vector<FastenerInfo> kept;
@@ -580,9 +593,8 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       for (int g : f.depends)
         if (is_fastener[g]) dep.push_back(g);
       f.depends = sorted_unique(dep);
-      std::vector<int> t = f.fastens;
+      std::vector<int> t = f.depends;
       t.push_back(f.part);
-      t.insert(t.end(), f.depends.begin(), f.depends.end());
       f.targets = sorted_unique(t);
     }
   }

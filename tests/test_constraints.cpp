@@ -14,7 +14,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace asmplan;
 using namespace asmplan::constraints;
@@ -589,4 +592,141 @@ TEST(ConstraintsHooks, BoltAndNutBetweenPlates) {
   p = h.place_fastener(0, {A, B, b});
   ASSERT_TRUE(p.ok) << p.why_not;
   EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+}
+
+// ----------------------------------------------------------------------------- samples
+
+namespace {
+
+std::string bin(const std::string& exe) { return std::string(ASMPLAN_BIN) + "/" + exe; }
+
+int run(const std::string& cmd) {
+  int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// A fresh work directory with the sample imported and its contacts computed.
+std::string work_dir(const std::string& sample) {
+  fs::path dir = fs::temp_directory_path() / ("asmplan-test-constraints-" + sample + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string product = std::string(ASMPLAN_SAMPLES) + "/" + sample;
+  EXPECT_EQ(run(bin("asmplan-import") + " -q " + product + " -o " + dir.string()), 0) << sample;
+  EXPECT_EQ(run(bin("asmplan-contacts") + " -q " + dir.string()), 0) << sample;
+  return dir.string();
+}
+
+struct Work {
+  Assembly a;
+  std::vector<Mesh> meshes;
+  ContactSet contacts;
+  std::string dir;
+};
+
+Work load(const std::string& sample) {
+  Work w;
+  w.dir = work_dir(sample);
+  w.a = assembly_from_json(read_json_file(w.dir + "/assembly.json"), "assembly.json");
+  w.meshes = read_mesh_store(w.dir + "/meshes.bin", w.a);
+  w.contacts = contacts_from_json(read_json_file(w.dir + "/contacts.json"), "contacts.json", w.a);
+  return w;
+}
+
+ndbg::PartSet ids(const Assembly& a, const std::vector<std::string>& names) {
+  ndbg::PartSet s;
+  for (const auto& n : names) s.push_back(a.find(n));
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
+bool have_stage_binaries() {
+  return fs::exists(bin("asmplan-import")) && fs::exists(bin("asmplan-contacts"));
+}
+
+int fastener_index(const ndbg::Hooks& h, int part) {
+  for (std::size_t k = 0; k < h.fasteners.size(); ++k)
+    if (h.fasteners[k].part == part) return static_cast<int>(k);
+  return -1;
+}
+
+}  // namespace
+
+TEST(ConstraintsSamples, BoltedScrewsTakeTheHexKeyFromAbove) {
+  if (!have_stage_binaries()) GTEST_SKIP() << "asmplan-import / asmplan-contacts not built in " << ASMPLAN_BIN;
+  Work w = load("bolted");
+  ConstraintsInfo info;
+  ndbg::Hooks h = make_hooks(w.a, w.meshes, w.contacts, builtin_tool_library(), &info);
+  ASSERT_EQ(info.fasteners.size(), 4u);
+  ndbg::PartSet all = ids(w.a, {"base", "cover", "screw_1", "screw_2", "screw_3", "screw_4"});
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(info.fasteners[k].found_by, "manifest");
+    EXPECT_EQ(info.fasteners[k].tool, "hex-key-3");
+    EXPECT_EQ(info.fasteners[k].fastens, (std::vector<std::string>{"base", "cover"}));
+    auto p = h.place_fastener(k, all);
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+    EXPECT_EQ(p.tools, std::vector<std::string>{"hex-key-3"});
+  }
+  EXPECT_EQ(h.base_part, w.a.find("base"));
+}
+
+TEST(ConstraintsSamples, BoltedCoveredLidBlocksTheSocketOnScrew1) {
+  if (!have_stage_binaries()) GTEST_SKIP() << "asmplan-import / asmplan-contacts not built in " << ASMPLAN_BIN;
+  Work w = load("bolted-covered");
+  ndbg::Hooks h = make_hooks(w.a, w.meshes, w.contacts, builtin_tool_library());
+  ndbg::PartSet all = ids(w.a, {"base", "cover", "lid", "screw_1", "screw_2", "screw_3", "screw_4"});
+  ndbg::PartSet no_lid = ids(w.a, {"base", "cover", "screw_1", "screw_2", "screw_3", "screw_4"});
+  int s1 = fastener_index(h, w.a.find("screw_1")), s2 = fastener_index(h, w.a.find("screw_2"));
+  ASSERT_GE(s1, 0);
+  ASSERT_GE(s2, 0);
+  auto p = h.place_fastener(s1, all);
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "screw_1") && has(p.why_not, "socket-7") && has(p.why_not, "lid")) << p.why_not;
+  p = h.place_fastener(s1, no_lid);
+  EXPECT_TRUE(p.ok) << p.why_not;
+  EXPECT_EQ(p.tools, std::vector<std::string>{"socket-7"});
+  EXPECT_TRUE(h.place_fastener(s2, all).ok);
+}
+
+TEST(ConstraintsSamples, BoltedBlockedScrew1NeverTakesTheSocket) {
+  if (!have_stage_binaries()) GTEST_SKIP() << "asmplan-import / asmplan-contacts not built in " << ASMPLAN_BIN;
+  Work w = load("bolted-blocked");
+  ndbg::Hooks h = make_hooks(w.a, w.meshes, w.contacts, builtin_tool_library());
+  int s1 = fastener_index(h, w.a.find("screw_1"));
+  ASSERT_GE(s1, 0);
+  // The smallest S that holds screw_1's fastened parts: still the cover's counterbore is in the way.
+  auto p = h.place_fastener(s1, ids(w.a, {"base", "cover", "screw_1"}));
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "screw_1") && has(p.why_not, "socket-7") && has(p.why_not, "cover")) << p.why_not;
+  EXPECT_TRUE(h.place_fastener(fastener_index(h, w.a.find("screw_2")), ids(w.a, {"base", "cover", "screw_2"})).ok);
+}
+
+TEST(ConstraintsSamples, BracketBoltsAndNutsDetectedByNameAndByShape) {
+  if (!have_stage_binaries()) GTEST_SKIP() << "asmplan-import / asmplan-contacts not built in " << ASMPLAN_BIN;
+  Work w = load("bracket");
+  for (bool by_name : {true, false}) {
+    ConstraintOptions opt;
+    opt.detect_by_name = by_name;
+    ConstraintsInfo info;
+    ndbg::Hooks h = make_hooks(w.a, w.meshes, w.contacts, builtin_tool_library(), &info, opt);
+    ASSERT_EQ(info.fasteners.size(), 4u) << (by_name ? "by name" : "by shape");
+    std::map<std::string, FastenerUse> by;
+    for (const auto& f : info.fasteners) by[f.name] = f;
+    for (const char* n : {"bolt_1", "bolt_2", "nut_1", "nut_2"}) {
+      ASSERT_TRUE(by.count(n)) << n;
+      EXPECT_EQ(by[n].found_by, by_name ? "name" : "shape") << n << ": " << by[n].why;
+      EXPECT_EQ(by[n].fastens, (std::vector<std::string>{"plate", "bracket"})) << n;
+      EXPECT_EQ(by[n].tool, "socket-13") << n << ": " << by[n].why;
+    }
+    ndbg::PartSet all = ids(w.a, {"plate", "bracket", "bolt_1", "nut_1", "bolt_2", "nut_2"});
+    int b1 = fastener_index(h, w.a.find("bolt_1")), n1 = fastener_index(h, w.a.find("nut_1"));
+    EXPECT_FALSE(h.place_fastener(b1, all).ok);   // its nut is still on
+    auto p = h.place_fastener(n1, all);
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_GT(p.insert_direction.dot(Vec3::UnitZ()), 0.999);   // the nut goes on upwards, from below
+    EXPECT_EQ(p.tools, std::vector<std::string>{"socket-13"});  // and the bolt head is held with the same size
+    p = h.place_fastener(b1, ids(w.a, {"plate", "bracket", "bolt_1", "bolt_2", "nut_2"}));
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+  }
 }
