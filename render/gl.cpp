@@ -3,6 +3,11 @@
 #include "core/error.h"
 
 #include <GL/osmesa.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -13,23 +18,56 @@ struct Context::Impl {
   std::vector<unsigned char> buffer = std::vector<unsigned char>(4, 0);  // the 1x1 default framebuffer
 };
 
+namespace {
+const int kAttribs[] = {OSMESA_FORMAT,
+                        OSMESA_RGBA,
+                        OSMESA_DEPTH_BITS,
+                        0,
+                        OSMESA_STENCIL_BITS,
+                        0,
+                        OSMESA_ACCUM_BITS,
+                        0,
+                        OSMESA_PROFILE,
+                        OSMESA_CORE_PROFILE,
+                        OSMESA_CONTEXT_MAJOR_VERSION,
+                        3,
+                        OSMESA_CONTEXT_MINOR_VERSION,
+                        3,
+                        0};
+
+// Mesa can crash instead of failing when no driver loads (e.g. a bad GALLIUM_DRIVER): create a throw-away
+// context in a child process first, so that a broken OSMesa is a clear error, not a segfault.
+std::string probe_failure() {
+  std::fflush(nullptr);
+  pid_t pid = ::fork();
+  if (pid < 0) return "";  // cannot probe: try directly
+  if (pid == 0) {
+    unsigned char px[4];
+    OSMesaContext c = OSMesaCreateContextAttribs(kAttribs, nullptr);
+    if (!c) ::_exit(3);
+    if (!OSMesaMakeCurrent(c, px, GL_UNSIGNED_BYTE, 1, 1)) ::_exit(4);
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return "";
+  if (WIFSIGNALED(status)) {
+    const char* drv = std::getenv("GALLIUM_DRIVER");
+    return std::string("OSMesa crashed while creating a context (signal ") + std::to_string(WTERMSIG(status)) + ", " +
+           ::strsignal(WTERMSIG(status)) + ")" + (drv ? std::string("; GALLIUM_DRIVER=") + drv + " is set" : std::string());
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 3) return "OSMesaCreateContextAttribs failed";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 4) return "OSMesaMakeCurrent failed";
+  return "";
+}
+}  // namespace
+
 Context::Context() : impl_(std::make_unique<Impl>()) {
-  const int attribs[] = {OSMESA_FORMAT,
-                         OSMESA_RGBA,
-                         OSMESA_DEPTH_BITS,
-                         0,
-                         OSMESA_STENCIL_BITS,
-                         0,
-                         OSMESA_ACCUM_BITS,
-                         0,
-                         OSMESA_PROFILE,
-                         OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION,
-                         3,
-                         OSMESA_CONTEXT_MINOR_VERSION,
-                         3,
-                         0};
-  impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  std::string failure = probe_failure();
+  if (!failure.empty())
+    throw InputError("cannot create an OSMesa context with an OpenGL 3.3 core profile: " + failure +
+                     " (libOSMesa from libosmesa6, Mesa's llvmpipe)");
+  impl_->ctx = OSMesaCreateContextAttribs(kAttribs, nullptr);
   if (!impl_->ctx)
     throw InputError(
         "cannot create an OSMesa context with an OpenGL 3.3 core profile (libOSMesa from libosmesa6; "

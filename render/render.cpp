@@ -281,7 +281,7 @@ RenderReport render_work_dir(const RenderSettings& st) {
     rep.files.push_back("assembled.png");
   } catch (...) {
     cleaned = remove_outputs(work);
-    if (cleaned) say(st, 1, "removed the images of an earlier run from " + st.work_dir + " (they would not match)");
+    if (cleaned) say(st, 1, "removed the images of an earlier run from " + st.work_dir + " (so that none looks current)");
     throw;
   }
   rep.seconds_total = since(t_start);

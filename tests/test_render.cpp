@@ -517,6 +517,10 @@ TEST(Render, ExecutableExitCodes) {
   EXPECT_TRUE(fs::exists(d / "steps/step-002.png"));
   EXPECT_EQ(run(d.string() + " --size 12"), 64);
   EXPECT_EQ(run((d / "missing").string() + " -q"), 2);
+  // No usable OSMesa driver (Mesa crashes on an unknown GALLIUM_DRIVER; the probe turns that into exit 2).
+  int rc = std::system(("GALLIUM_DRIVER=no-such-driver " + exe + " " + d.string() + " -q 2>/dev/null").c_str());
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 2);
+  EXPECT_FALSE(fs::exists(d / "steps")) << "no images of an earlier run left to look current";
   Plan bad = p.plan;
   bad.steps[0].base = {"block0"};
   write_json_file((d / kPlanFile).string(), to_json(bad));
