@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <filesystem>
 
 namespace asmplan {
@@ -32,18 +33,53 @@ bool is_supported_extension(const std::string& ext) {
 
 namespace {
 
+bool is_identity(const aiMatrix4x4& m) { return m.IsIdentity(); }
+
+// Appends the triangles of `am` placed by `xf`. Bitwise-identical positions (triangle soups: STL) are
+// merged on the way, so the body holds each distinct point once; the tolerance weld comes later.
 void append_mesh(const aiMesh* am, const aiMatrix4x4& xf, Mesh& out) {
-  std::uint32_t base = static_cast<std::uint32_t>(out.vertices.size());
-  out.vertices.reserve(out.vertices.size() + am->mNumVertices);
-  for (unsigned v = 0; v < am->mNumVertices; ++v) {
-    aiVector3D p = xf * am->mVertices[v];
+  const unsigned nv = am->mNumVertices;
+  // Open-addressing table of the float positions' bits; scratch buffers reused per thread.
+  static thread_local std::vector<std::uint32_t> map, slot, first;  // first: input index of each distinct position
+  map.resize(nv);
+  std::size_t cap = 16;
+  while (cap < 2 * std::size_t(nv)) cap <<= 1;
+  slot.assign(cap, UINT32_MAX);
+  first.clear();
+  const std::uint32_t base = static_cast<std::uint32_t>(out.vertices.size());
+  const bool identity = is_identity(xf);
+  for (unsigned v = 0; v < nv; ++v) {
+    const aiVector3D& p = am->mVertices[v];
+    std::uint32_t bits[3];
+    std::memcpy(bits, &p, sizeof bits);
+    std::uint64_t h = (bits[0] * 0x9E3779B97F4A7C15ULL) ^ (bits[1] * 0xC2B2AE3D27D4EB4FULL) ^ (bits[2] * 0x165667B19E3779F9ULL);
+    h ^= h >> 29;
+    std::size_t s = h & (cap - 1);
+    for (;;) {
+      std::uint32_t q = slot[s];
+      if (q == UINT32_MAX) {
+        slot[s] = static_cast<std::uint32_t>(first.size());
+        map[v] = base + static_cast<std::uint32_t>(first.size());
+        first.push_back(v);
+        break;
+      }
+      if (std::memcmp(&am->mVertices[first[q]], &p, sizeof(aiVector3D)) == 0) {
+        map[v] = base + q;
+        break;
+      }
+      s = (s + 1) & (cap - 1);
+    }
+  }
+  out.vertices.reserve(out.vertices.size() + first.size());
+  for (std::uint32_t v : first) {
+    aiVector3D p = identity ? am->mVertices[v] : xf * am->mVertices[v];
     out.vertices.emplace_back(p.x, p.y, p.z);
   }
   out.triangles.reserve(out.triangles.size() + am->mNumFaces);
   for (unsigned f = 0; f < am->mNumFaces; ++f) {
     const aiFace& face = am->mFaces[f];
     if (face.mNumIndices != 3) continue;  // points and lines (triangulation made the rest triangles)
-    out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+    out.triangles.push_back({map[face.mIndices[0]], map[face.mIndices[1]], map[face.mIndices[2]]});
   }
 }
 
@@ -86,10 +122,17 @@ struct Walker {
 
 FileBodies read_mesh_file(const std::string& path, const std::string& display) {
   Assimp::Importer imp;
-  // Keep lines and points out of the scene; no other post-processing: welding is ours (with a length
-  // tolerance), and assimp's JoinIdenticalVertices welds only within a few ULPs.
-  imp.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
+  // No post-processing unless a mesh has polygons (then aiProcess_Triangulate): welding is ours, with a
+  // length tolerance (assimp's JoinIdenticalVertices welds only within a few ULPs); points and lines
+  // are skipped while copying.
+  const aiScene* scene = imp.ReadFile(path, 0);
+  if (scene) {
+    bool polygons = false;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+      polygons = polygons || (scene->mMeshes[m]->mPrimitiveTypes & aiPrimitiveType_POLYGON) ||
+                 scene->mMeshes[m]->mPrimitiveTypes == 0;
+    if (polygons) scene = imp.ApplyPostProcessing(aiProcess_Triangulate);
+  }
   if (!scene || !scene->mRootNode) {
     std::string why = imp.GetErrorString();
     throw InputError(display + ": cannot read the mesh file: " + (why.empty() ? "unknown format or corrupt" : why));

@@ -9,12 +9,15 @@
 #include "core/io.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -166,111 +169,189 @@ ImportResult import_product(const ImportOptions& opt) {
     throw InputError(opt.product_dir + ": the product has no parts (no supported mesh or STEP file" +
                      std::string(man.present ? " and no \"parts\" in product.json" : "") + ")");
 
-  // 2. Read every file once.
-  std::map<std::string, FileBodies> read;
+  // 2. Read every file once and build its parts: one job per file. Mesh files run on worker threads
+  // (each with its own assimp importer); STEP files run first, one at a time (OCCT's reader keeps
+  // global state). Every part is normalised independently, so the result does not depend on threads.
   double chord = opt.tessellation_tolerance ? *opt.tessellation_tolerance : man.settings.tessellation_tolerance;
-  for (const auto& f : files) {
-    std::string full = (dir / f).string();
-    std::string display = (dir / f).string();
-    std::string ext = extension_of(f);
-    if (opt.verbosity >= 2) std::fprintf(stderr, "asmplan-import: reading %s\n", display.c_str());
-    FileBodies fb = is_step_extension(ext) ? read_step_file(full, display, chord, man.settings.angle_tolerance_deg * 4)
-                                           : read_mesh_file(full, display);
-    if (fb.bodies.empty()) throw InputError(display + ": the file holds no mesh or solid (empty file?)");
-    read[f] = std::move(fb);
-  }
+  struct Job {
+    std::string file;
+    std::vector<int> specs;              // manifest parts that use this file
+    // Outputs.
+    std::vector<std::string> body_names;  // discovered: one part per body
+    std::vector<std::string> body_selectors;
+    std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
+    std::vector<MeshReport> reports;
+    std::vector<double> welds;
+    std::string units;
+    std::string error;                    // InputError message, if the job failed
+  };
+  std::vector<Job> jobs(files.size());
+  for (std::size_t f = 0; f < files.size(); ++f) jobs[f].file = files[f];
+  for (std::size_t k = 0; k < specs.size(); ++k)
+    for (auto& j : jobs)
+      if (j.file == specs[k].file) j.specs.push_back(static_cast<int>(k));
 
-  // Discovered parts: one per file with one body, else one per body.
-  if (!man.has_parts) {
-    for (const auto& f : files) {
-      const auto& fb = read[f];
-      std::string stem = fs::path(f).stem().string();
-      for (std::size_t b = 0; b < fb.bodies.size(); ++b) {
-        PartSpec s;
-        s.file = f;
-        s.body = static_cast<int>(b);
-        std::string n = sanitize(fb.bodies[b].name);
-        if (fb.bodies.size() == 1 || n.empty()) n = fb.bodies.size() == 1 ? stem : stem + "_" + std::to_string(b + 1);
-        s.name = sanitize(n);
-        if (s.name.empty()) s.name = "part";
-        specs.push_back(std::move(s));
-      }
-    }
-    std::vector<std::string> names;
-    for (const auto& s : specs) names.push_back(s.name);
-    uniquify(names);
-    for (std::size_t k = 0; k < specs.size(); ++k) specs[k].name = names[k];
-  }
-
-  // 3. Units and placement: every part in U, millimetres.
-  std::set<std::string> units_seen;
-  std::vector<Mesh> meshes;
-  for (const auto& s : specs) {
-    const FileBodies& fb = read[s.file];
-    std::string display = (dir / s.file).string();
-    Mesh m;
-    auto add = [&](const Body& b) {
-      std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
-      m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
-      for (auto t : b.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
-    };
-    std::string source = s.file;
-    if (s.body >= 0) {
-      add(fb.bodies[s.body]);
-      if (fb.bodies.size() > 1) source += "#" + fb.bodies[s.body].selector;
-    } else if (!s.node.empty()) {
-      bool hit = false;
-      for (const auto& b : fb.bodies)
-        if (b.name == s.node || b.selector == s.node) { add(b); hit = true; }
-      if (!hit) {
-        std::string avail;
-        for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
-          avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
-        throw InputError(manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
-                         "\" in " + s.file + " (bodies: " + avail + ")");
-      }
-      source += "#" + s.node;
-    } else {
-      for (const auto& b : fb.bodies) add(b);
-    }
-    if (m.triangles.empty())
-      throw InputError(display + ": part \"" + s.name + "\": empty mesh (no triangles)");
-    check_finite(m, display, s.name);
-    // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
-    std::string units = !fb.units.empty() ? fb.file_units.empty() ? fb.units : fb.file_units
-                        : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
-    units_seen.insert(units);
-    double scale = fb.units.empty() ? unit_scale(units) : 1.0;
-    if (s.transform)
-      for (auto& v : m.vertices) v = (*s.transform) * v;
+  auto finish_mesh = [&](Job& job, Mesh&& m, const std::string& part_name, const std::optional<Rigid>& xf,
+                         double scale) {
+    std::string display = (dir / job.file).string();
+    if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": empty mesh (no triangles)");
+    check_finite(m, display, part_name);
+    if (xf)
+      for (auto& v : m.vertices) v = (*xf) * v;
     if (scale != 1.0)
       for (auto& v : m.vertices) v *= scale;
+    // Weld tolerance: relative to the part's size and to its coordinates' magnitude (the precision of
+    // a float coordinate in a mesh file is relative to the coordinate).
+    Aabb b = bounds(m);
+    double mag = std::max(b.min.cwiseAbs().maxCoeff(), b.max.cwiseAbs().maxCoeff());
+    double weld = kWeldToleranceFraction * std::max(b.diagonal(), mag);
+    MeshReport r = normalise_mesh(m, weld);
+    if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": every triangle is degenerate");
+    job.meshes.push_back(std::move(m));
+    job.reports.push_back(r);
+    job.welds.push_back(weld);
+  };
+
+  auto run_job = [&](Job& job) {
+    std::string full = (dir / job.file).string();
+    std::string ext = extension_of(job.file);
+    FileBodies fb = is_step_extension(ext) ? read_step_file(full, full, chord, man.settings.angle_tolerance_deg * 4)
+                                           : read_mesh_file(full, full);
+    if (fb.bodies.empty()) throw InputError(full + ": the file holds no mesh or solid (empty file?)");
+    // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
+    job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
+                : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
+    double scale = fb.units.empty() ? unit_scale(job.units) : 1.0;
+    if (!man.has_parts) {
+      for (auto& b : fb.bodies) {
+        job.body_names.push_back(b.name);
+        job.body_selectors.push_back(b.selector);
+        std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
+        finish_mesh(job, std::move(b.mesh), pn, std::nullopt, scale);
+      }
+      return;
+    }
+    for (std::size_t q = 0; q < job.specs.size(); ++q) {
+      const PartSpec& s = specs[job.specs[q]];
+      bool last_use = q + 1 == job.specs.size();
+      Mesh m;
+      auto add = [&](Body& b) {
+        if (m.vertices.empty() && last_use) { m = std::move(b.mesh); return; }
+        std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
+        m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
+        for (auto t : b.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+      };
+      if (!s.node.empty()) {
+        bool hit = false;
+        for (auto& b : fb.bodies)
+          if (b.name == s.node || b.selector == s.node) { add(b); hit = true; }
+        if (!hit) {
+          std::string avail;
+          for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
+            avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
+          throw InputError(manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
+                           "\" in " + s.file + " (bodies: " + avail + ")");
+        }
+      } else {
+        for (auto& b : fb.bodies) add(b);
+      }
+      finish_mesh(job, std::move(m), s.name, s.transform, scale);
+    }
+  };
+
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print_mutex;
+  auto progress = [&]() {
+    std::size_t d = ++done;
+    if (opt.verbosity >= 1 && jobs.size() >= 50 && (d % std::max<std::size_t>(1, jobs.size() / 10) == 0 || d == jobs.size())) {
+      std::lock_guard<std::mutex> lock(print_mutex);
+      std::fprintf(stderr, "asmplan-import: read %zu/%zu files\n", d, jobs.size());
+    }
+  };
+  auto guarded = [&](Job& job) {
+    if (opt.verbosity >= 2) {
+      std::lock_guard<std::mutex> lock(print_mutex);
+      std::fprintf(stderr, "asmplan-import: reading %s\n", (dir / job.file).string().c_str());
+    }
+    try {
+      run_job(job);
+    } catch (const InputError& e) {
+      job.error = e.what();
+    } catch (const std::bad_alloc&) {
+      job.error = (dir / job.file).string() + ": out of memory while reading the file";
+    }
+    progress();
+  };
+  for (auto& job : jobs)
+    if (is_step_extension(extension_of(job.file))) guarded(job);
+  {
+    int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+    threads = static_cast<int>(std::min<std::size_t>(threads, jobs.size()));
+    auto worker = [&]() {
+      for (;;) {
+        std::size_t k = next++;
+        if (k >= jobs.size()) return;
+        if (!is_step_extension(extension_of(jobs[k].file))) guarded(jobs[k]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+  }
+  for (const auto& job : jobs)
+    if (!job.error.empty()) throw InputError(job.error);  // the first failing file, in file order
+
+  // 3. Parts in order: manifest order, or files in name order and their bodies in file order.
+  std::set<std::string> units_seen;
+  std::vector<Mesh> meshes;
+  std::vector<MeshReport> reports;
+  double weld_min = 1e300, weld_max = 0;
+  auto take = [&](Job& job, std::size_t k, const std::string& name, const std::string& source) {
     Part p;
     p.id = static_cast<int>(a.parts.size());
-    p.name = s.name;
+    p.name = name;
     p.source = source;
+    const Mesh& m = job.meshes[k];
+    p.triangles = m.triangles.size();
+    p.vertices = m.vertices.size();
+    p.box = bounds(m);
+    p.volume = signed_volume(m);
+    p.warnings = warnings_of(job.reports[k]);
+    weld_min = std::min(weld_min, job.welds[k]);
+    weld_max = std::max(weld_max, job.welds[k]);
     a.parts.push_back(p);
-    meshes.push_back(std::move(m));
+    meshes.push_back(std::move(job.meshes[k]));
+    units_seen.insert(job.units);
+  };
+  if (man.has_parts) {
+    std::vector<std::pair<int, int>> where(specs.size());  // spec -> (job, index in job)
+    for (std::size_t j = 0; j < jobs.size(); ++j)
+      for (std::size_t q = 0; q < jobs[j].specs.size(); ++q) where[jobs[j].specs[q]] = {int(j), int(q)};
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      const PartSpec& s = specs[k];
+      take(jobs[where[k].first], where[k].second, s.name, s.node.empty() ? s.file : s.file + "#" + s.node);
+    }
+  } else {
+    std::vector<std::string> names, sources;
+    for (const auto& job : jobs) {
+      std::string stem = fs::path(job.file).stem().string();
+      std::size_t nb = job.body_names.size();
+      for (std::size_t b = 0; b < nb; ++b) {
+        std::string n = sanitize(job.body_names[b]);
+        if (nb == 1) n = sanitize(stem);
+        else if (n.empty()) n = sanitize(stem) + "_" + std::to_string(b + 1);
+        if (n.empty()) n = "part";
+        names.push_back(n);
+        sources.push_back(nb > 1 ? job.file + "#" + job.body_selectors[b] : job.file);
+      }
+    }
+    uniquify(names);
+    std::size_t i = 0;
+    for (auto& job : jobs)
+      for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) take(job, b, names[i], sources[i]);
   }
   a.units = units_seen.size() == 1 ? *units_seen.begin() : "mixed";
-
-  // 4. Normalise and check each mesh; the weld tolerance is relative to the product's size.
-  Aabb raw;
-  for (const auto& m : meshes) raw.extend(bounds(m));
-  double diag = raw.diagonal();
-  if (!(diag > 0)) throw InputError(opt.product_dir + ": the product has zero size (all vertices coincide)");
-  double weld = kWeldToleranceFraction * diag;
-  for (std::size_t i = 0; i < meshes.size(); ++i) {
-    MeshReport r = normalise_mesh(meshes[i], weld);
-    Part& p = a.parts[i];
-    if (meshes[i].triangles.empty())
-      throw InputError((dir / specs[i].file).string() + ": part \"" + p.name + "\": every triangle is degenerate");
-    p.triangles = meshes[i].triangles.size();
-    p.vertices = meshes[i].vertices.size();
-    p.box = bounds(meshes[i]);
-    p.volume = signed_volume(meshes[i]);
-    p.warnings = warnings_of(r);
-  }
 
   // 5. Annotations, checked against the parts.
   a.fasteners = man.fasteners;
@@ -318,7 +399,8 @@ ImportResult import_product(const ImportOptions& opt) {
                         num(box.size().z()) + " mm");
   res.summary.push_back("contact tolerance " + num(a.tolerance) + " mm (" +
                         (a.settings.contact_tolerance ? std::string("from settings") : "5e-4 of the diagonal " + num(box.diagonal())) +
-                        "), weld tolerance " + num(weld) + " mm");
+                        "), weld tolerance " + num(weld_min) +
+                        (weld_max > weld_min * 1.0001 ? ".." + num(weld_max) : std::string()) + " mm (1e-6 of each part's size)");
   if (!a.fasteners.empty() || !a.tools.empty() || !a.subassemblies.empty() || !a.rules.base_part.empty())
     res.summary.push_back(std::to_string(a.fasteners.size()) + " fasteners, " + std::to_string(a.tools.size()) +
                           " tool uses, " + std::to_string(a.subassemblies.size()) + " required subassemblies" +

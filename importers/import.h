@@ -14,6 +14,7 @@ struct ImportOptions {
   std::optional<double> contact_tolerance;       // mm; overrides the manifest and the derived default
   std::optional<double> tessellation_tolerance;  // mm; STEP chord tolerance, overrides the manifest
   int verbosity = 1;                              // 0 quiet, 1 summary, 2 verbose
+  int threads = 0;                                // worker threads reading mesh files; 0: up to 4 (cores)
 };
 
 struct ImportResult {
@@ -24,7 +25,8 @@ struct ImportResult {
 
 // Default contact tolerance: this fraction of the product's bounding-box diagonal (docs/assembly-json.md).
 inline constexpr double kContactToleranceFraction = 5e-4;
-// Vertex welding tolerance: this fraction of the product's bounding-box diagonal.
+// Vertex welding tolerance of a part: this fraction of the larger of the part's bounding-box diagonal and
+// its largest absolute coordinate (a float coordinate's precision is relative to its magnitude).
 inline constexpr double kWeldToleranceFraction = 1e-6;
 
 // Reads, checks and normalises the product. Throws InputError (exit 2) naming file, part and field.

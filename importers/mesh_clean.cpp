@@ -18,11 +18,11 @@ struct CellTable {
   std::uint64_t mask = 0;
   static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
 
-  explicit CellTable(std::size_t n) {
+  void reset(std::size_t n) {  // keeps the allocation between calls (no page faults per part)
     std::size_t cap = 16;
     while (cap < 2 * n + 16) cap <<= 1;
     keys.assign(cap, kEmpty);
-    heads.assign(cap, 0);
+    heads.resize(cap);
     mask = cap - 1;
   }
   static std::uint64_t mix(std::uint64_t k) {
@@ -46,9 +46,13 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
 
   // 1. Weld: representatives are kept in input order; a vertex joins the first representative within
   // weld_tol found in its own grid cell or, when it lies within weld_tol of a cell face, the neighbours.
-  std::vector<std::uint32_t> remap(nv);
-  std::vector<Vec3> reps;
-  reps.reserve(nv / 4 + 16);
+  // Scratch buffers are per thread and reused from part to part.
+  static thread_local std::vector<std::uint32_t> remap, next, used;
+  static thread_local std::vector<Vec3> reps;
+  static thread_local CellTable table;
+  static thread_local std::vector<std::uint64_t> e;
+  remap.resize(nv);
+  reps.clear();
   if (weld_tol > 0 && nv > 0) {
     Aabb b = bounds(m);
     double cell = 8 * weld_tol;
@@ -58,9 +62,8 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
       return (std::uint64_t(i + 1) << 42) | (std::uint64_t(j + 1) << 21) | std::uint64_t(k + 1);
     };
-    CellTable table(nv / 2 + 16);
-    std::vector<std::uint32_t> next;  // chain of representatives in the same cell
-    next.reserve(nv / 4 + 16);
+    table.reset(nv / 2 + 16);
+    next.clear();  // chain of representatives in the same cell
     const double tol2 = weld_tol * weld_tol;
     for (std::size_t v = 0; v < nv; ++v) {
       const Vec3& p = m.vertices[v];
@@ -95,7 +98,7 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
       remap[v] = found;
     }
   } else {
-    reps = m.vertices;
+    reps.assign(m.vertices.begin(), m.vertices.end());
     for (std::size_t v = 0; v < nv; ++v) remap[v] = static_cast<std::uint32_t>(v);
   }
 
@@ -106,14 +109,15 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     std::array<std::uint32_t, 3> t = {remap[t0[0]], remap[t0[1]], remap[t0[2]]};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) { ++r.degenerate_dropped; continue; }
     const Vec3 &a = reps[t[0]], &bq = reps[t[1]], &c = reps[t[2]];
-    double twice_area = (bq - a).cross(c - a).norm();
-    double longest = std::max({(bq - a).norm(), (c - bq).norm(), (a - c).norm()});
-    if (!(twice_area > weld_tol * longest) || twice_area == 0) { ++r.degenerate_dropped; continue; }
+    // Smallest altitude = twice the area / longest edge; compared squared (no square roots).
+    double area2sq = (bq - a).cross(c - a).squaredNorm();
+    double longest2 = std::max({(bq - a).squaredNorm(), (c - bq).squaredNorm(), (a - c).squaredNorm()});
+    if (!(area2sq > weld_tol * weld_tol * longest2) || area2sq == 0) { ++r.degenerate_dropped; continue; }
     tris.push_back(t);
   }
 
   // 3. Compact the vertex array to the vertices still used (stable order).
-  std::vector<std::uint32_t> used(reps.size(), UINT32_MAX);
+  used.assign(reps.size(), UINT32_MAX);
   std::vector<Vec3> verts;
   verts.reserve(reps.size());
   for (auto& t : tris)
@@ -122,8 +126,45 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
       i = used[i];
     }
 
-  // 4. Duplicate triangles (same vertex set) are dropped: they make every edge non-manifold.
-  {
+  // 4. Edge incidence: each edge is counted with its direction. Duplicate triangles (the same vertex
+  // set twice) make their edges non-manifold: when there are any, they are dropped and edges recounted.
+  // Edges are bucketed by their smaller vertex (a counting sort), then matched within each bucket:
+  // linear in the number of triangles.
+  static thread_local std::vector<std::uint32_t> start, slot;
+  auto count_edges = [&]() {
+    r.boundary_edges = r.nonmanifold_edges = r.misoriented_edges = 0;
+    const std::size_t nvert = verts.size();
+    start.assign(nvert + 1, 0);
+    for (const auto& t : tris)
+      for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[(k + 1) % 3]) + 1];
+    for (std::size_t v = 0; v < nvert; ++v) start[v + 1] += start[v];
+    slot.assign(start.begin(), start.end() - 1);
+    e.resize(3 * tris.size());
+    for (const auto& t : tris)
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t a = t[k], bq = t[(k + 1) % 3];
+        // (other vertex << 1) | direction, in the bucket of the smaller vertex.
+        e[slot[std::min(a, bq)]++] = a < bq ? (std::uint64_t(bq) << 1) : (std::uint64_t(a) << 1) | 1;
+      }
+    for (std::size_t v = 0; v < nvert; ++v) {
+      std::uint64_t* lo = e.data() + start[v];
+      std::uint64_t* hi = e.data() + start[v + 1];
+      for (std::uint64_t* x = lo + 1; x < hi; ++x)  // insertion sort: buckets hold a handful of edges
+        for (std::uint64_t* y = x; y > lo && *(y - 1) > *y; --y) std::swap(*(y - 1), *y);
+      for (std::uint64_t* i = lo; i < hi;) {
+        std::uint64_t* j = i;
+        int fwd = 0, bwd = 0;
+        while (j < hi && (*j >> 1) == (*i >> 1)) { (*j & 1 ? bwd : fwd)++; ++j; }
+        int n = fwd + bwd;
+        if (n == 1) ++r.boundary_edges;
+        else if (n > 2) ++r.nonmanifold_edges;
+        else if (fwd != 1) ++r.misoriented_edges;
+        i = j;
+      }
+    }
+  };
+  count_edges();
+  if (r.nonmanifold_edges > 0) {
     std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> keyed(tris.size());
     for (std::size_t t = 0; t < tris.size(); ++t) {
       auto k = tris[t];
@@ -140,28 +181,7 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
       tris[w++] = tris[t];
     }
     tris.resize(w);
-  }
-
-  // 5. Edge incidence: key = (min << 33) | (max << 1) | direction.
-  {
-    std::vector<std::uint64_t> e;
-    e.reserve(3 * tris.size());
-    for (const auto& t : tris)
-      for (int k = 0; k < 3; ++k) {
-        std::uint64_t a = t[k], bq = t[(k + 1) % 3];
-        e.push_back(a < bq ? (a << 33) | (bq << 1) : (bq << 33) | (a << 1) | 1);
-      }
-    std::sort(e.begin(), e.end());
-    for (std::size_t i = 0; i < e.size();) {
-      std::size_t j = i;
-      int fwd = 0, bwd = 0;
-      while (j < e.size() && (e[j] >> 1) == (e[i] >> 1)) { (e[j] & 1 ? bwd : fwd)++; ++j; }
-      int n = fwd + bwd;
-      if (n == 1) ++r.boundary_edges;
-      else if (n > 2) ++r.nonmanifold_edges;
-      else if (fwd != 1) ++r.misoriented_edges;
-      i = j;
-    }
+    if (r.duplicate_dropped) count_edges();
   }
 
   m.vertices = std::move(verts);

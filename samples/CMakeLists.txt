@@ -1,3 +1,9 @@
 # Generators of the sample products (checked in under samples/<name>/) and of large synthetic products.
 add_executable(asmplan-make-samples make_samples.cpp)
 target_link_libraries(asmplan-make-samples PRIVATE nlohmann_json::nlohmann_json)
+add_executable(asmplan-generate-product generate_product.cpp)
+target_link_libraries(asmplan-generate-product PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+if(TARGET asmplan_importers)
+  add_executable(asmplan-import-bench import_bench.cpp)
+  target_link_libraries(asmplan-import-bench PRIVATE asmplan_importers CLI11::CLI11)
+endif()
