@@ -528,10 +528,21 @@ TEST(Render, ExecutableExitCodes) {
 }
 
 TEST(Render, UnwritableOutputDirectoryIsAnInputError) {
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: directory permissions do not stop writes";
   Product p = stack();
   fs::path d = work_dir("readonly", p);
-  ::chmod(d.c_str(), 0555);
-  EXPECT_THROW(render_work_dir(small(d)), InputError);
-  ::chmod(d.c_str(), 0755);
+  // Root ignores permission bits: make the folder immutable instead (ext4 and friends).
+  bool root = ::geteuid() == 0;
+  bool locked = root ? std::system(("chattr +i " + d.string() + " 2>/dev/null").c_str()) == 0 : ::chmod(d.c_str(), 0555) == 0;
+  if (!locked) GTEST_SKIP() << "cannot make a folder unwritable here";
+  try {
+    render_work_dir(small(d));
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write"), std::string::npos) << e.what();
+  }
+  if (root)
+    EXPECT_EQ(std::system(("chattr -i " + d.string()).c_str()), 0);
+  else
+    ::chmod(d.c_str(), 0755);
+  EXPECT_FALSE(fs::exists(d / "steps"));
 }
