@@ -682,7 +682,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     }
     info->warnings = warnings;
   }
-  for (const auto& f : ctx->fasteners) hooks.fasteners.push_back({f.part, f.fastens});
+  for (const auto& f : ctx->fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends});
   hooks.required = ctx->required;
 
   if (!ctx->allowed.empty())
@@ -722,9 +722,13 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     std::vector<char> in_s = membership(n, S);
     std::vector<char> in_t = membership(n, f.targets);
     std::vector<std::string> reasons;
+    // Fasteners that go in after this one (its nut) are not there yet, whatever S says; the ones it goes
+    // in after (its bolt) must be.
     for (const auto& g : ctx->fasteners)
-      if (in_s[g.part] && std::binary_search(g.depends.begin(), g.depends.end(), f.part)) {
-        res.why_not = "fastener " + name + " goes in before " + ctx->names[g.part] + ", which is still in place";
+      if (in_s[g.part] && std::binary_search(g.depends.begin(), g.depends.end(), f.part)) in_s[g.part] = 0;
+    for (int g : f.depends)
+      if (!in_s[g]) {
+        res.why_not = "fastener " + name + " goes in after " + ctx->names[g] + ", which is not in place";
         return res;
       }
     for (const auto& d : f.dirs) {

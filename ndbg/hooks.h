@@ -22,6 +22,8 @@ struct Binding {
 struct FastenerSpec {
   int part = -1;        // the fastener's part id
   PartSet fastens;      // the fastened parts
+  PartSet after;        // fasteners that go in before this one (a nut's bolt, a washer under a head):
+                        // place them first; empty: no order among fasteners
 };
 
 // The answer of Hooks::place_fastener: can the fastener be placed into S, which holds its fastened parts?

@@ -583,8 +583,9 @@ TEST(ConstraintsHooks, BoltAndNutBetweenPlates) {
   EXPECT_EQ(info.fasteners[1].found_by, "shape");
   EXPECT_EQ(info.fasteners[1].fastens, (std::vector<std::string>{"bottom", "top"}));
   EXPECT_EQ(info.fasteners[1].tool, "socket-7");
-  // The bolt cannot go while the nut is on; the nut goes first (disassembly), holding the bolt's head.
-  EXPECT_FALSE(h.place_fastener(0, {A, B, b, nu}).ok);
+  // The nut goes on after the bolt, holding the bolt's head; the bolt's placement ignores the nut.
+  EXPECT_TRUE(h.place_fastener(0, {A, B, b, nu}).ok);
+  EXPECT_FALSE(h.place_fastener(1, {A, B}).ok);
   auto p = h.place_fastener(1, {A, B, b, nu});
   ASSERT_TRUE(p.ok) << p.why_not;
   EXPECT_GT(p.insert_direction.dot(Vec3::UnitZ()), 0.999);   // the nut goes on from below, upwards
@@ -720,7 +721,13 @@ TEST(ConstraintsSamples, BracketBoltsAndNutsDetectedByNameAndByShape) {
     }
     ndbg::PartSet all = ids(w.a, {"plate", "bracket", "bolt_1", "nut_1", "bolt_2", "nut_2"});
     int b1 = fastener_index(h, w.a.find("bolt_1")), n1 = fastener_index(h, w.a.find("nut_1"));
-    EXPECT_FALSE(h.place_fastener(b1, all).ok);   // its nut is still on
+    EXPECT_EQ(h.fasteners[n1].after, ndbg::PartSet{w.a.find("bolt_1")});
+    EXPECT_TRUE(h.fasteners[b1].after.empty());
+    // The nut goes on after its bolt: the bolt's placement ignores it, the nut needs the bolt.
+    EXPECT_TRUE(h.place_fastener(b1, all).ok);
+    auto q = h.place_fastener(n1, ids(w.a, {"plate", "bracket", "bolt_2", "nut_2"}));
+    EXPECT_FALSE(q.ok);
+    EXPECT_TRUE(has(q.why_not, "goes in after bolt_1")) << q.why_not;
     auto p = h.place_fastener(n1, all);
     ASSERT_TRUE(p.ok) << p.why_not;
     EXPECT_GT(p.insert_direction.dot(Vec3::UnitZ()), 0.999);   // the nut goes on upwards, from below
