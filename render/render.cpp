@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <stdio.h>
 #include <unistd.h>
 
@@ -149,6 +150,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// CPU seconds of the whole process (all threads: llvmpipe renders on LP_NUM_THREADS threads).
+double cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 void say(const RenderSettings& s, int level, const std::string& msg) {
   if (s.verbosity >= level) std::fprintf(stderr, "asmplan-render: %s\n", msg.c_str());
@@ -241,23 +248,28 @@ RenderReport render_work_dir(const RenderSettings& st) {
 
     int images = 0;
     double rest = 0;
+    double rest_cpu = 0;
     auto emit = [&](const Shot& shot, int lines, const fs::path& rel) {
       auto t0 = Clock::now();
+      double c0 = cpu_seconds();
       Image img = picture(renderer, shot, st.width, st.height, lines, font.get());
       write_file_atomic((staging.dir / rel).string(), encode_png(img));
-      double dt = since(t0);
-      if (images == 0)
+      double dt = since(t0), dc = cpu_seconds() - c0;
+      if (images == 0) {
         rep.seconds_first_image = dt;
-      else
+      } else {
         rest += dt;
+        rest_cpu += dc;
+      }
       ++images;
-      say(st, 2, rel.string() + " " + seconds(dt));
+      say(st, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
     };
     for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
     emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png");
     emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
     rep.step_images = static_cast<int>(pics.steps.size());
     rep.seconds_per_image_after_first = images > 1 ? rest / (images - 1) : 0;
+    rep.cpu_seconds_per_image_after_first = images > 1 ? rest_cpu / (images - 1) : 0;
 
     // Swap the new images in: steps/ as a whole, then the two product views.
     fs::path steps = work / "steps", new_steps = staging.dir / "steps";

@@ -26,7 +26,8 @@ struct RenderReport {
   std::vector<std::string> files;        // written, relative to the work directory
   double seconds_total = 0;
   double seconds_first_image = 0;        // includes shader compilation and the first frame's set-up
-  double seconds_per_image_after_first = 0;
+  double seconds_per_image_after_first = 0;      // wall clock
+  double cpu_seconds_per_image_after_first = 0;  // CPU time of all threads (the machine may be shared)
   std::string gl_version;
   std::string font;                      // the caption font file, empty without captions
 };
