@@ -11,6 +11,7 @@
 #include <cctype>
 #include <cstring>
 #include <filesystem>
+#include <set>
 
 namespace asmplan {
 
@@ -27,8 +28,25 @@ bool is_supported_extension(const std::string& ext) {
   if (ext.empty()) return false;
   if (is_step_extension(ext)) return true;
   if (ext == "json" || ext == "txt" || ext == "md") return false;
-  Assimp::Importer imp;
-  return imp.IsExtensionSupported("." + ext);
+  // assimp's list, asked once: "*.3ds;*.obj;..." (constructing an importer registers every loader).
+  static const std::set<std::string> known = [] {
+    Assimp::Importer imp;
+    std::string list;
+    imp.GetExtensionList(list);
+    std::set<std::string> out;
+    std::size_t pos = 0;
+    while (pos < list.size()) {
+      std::size_t end = list.find(';', pos);
+      if (end == std::string::npos) end = list.size();
+      std::string e = list.substr(pos, end - pos);
+      if (e.rfind("*.", 0) == 0) e = e.substr(2);
+      std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (!e.empty()) out.insert(e);
+      pos = end + 1;
+    }
+    return out;
+  }();
+  return known.count(ext) > 0;
 }
 
 namespace {
@@ -121,7 +139,8 @@ struct Walker {
 }  // namespace
 
 FileBodies read_mesh_file(const std::string& path, const std::string& display) {
-  Assimp::Importer imp;
+  // One importer per thread, reused from file to file (ReadFile frees the previous scene).
+  static thread_local Assimp::Importer imp;
   // No post-processing unless a mesh has polygons (then aiProcess_Triangulate): welding is ours, with a
   // length tolerance (assimp's JoinIdenticalVertices welds only within a few ULPs); points and lines
   // are skipped while copying.
@@ -142,6 +161,7 @@ FileBodies read_mesh_file(const std::string& path, const std::string& display) {
   if (ext == "gltf" || ext == "glb") fb.file_units = "m";  // glTF 2.0: metres by specification
   Walker w{scene, ext == "stl", fb.bodies};
   w.walk(scene->mRootNode, aiMatrix4x4(), "");
+  imp.FreeScene();
   return fb;
 }
 

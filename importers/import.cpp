@@ -50,7 +50,6 @@ struct PartSpec {
   std::string name;
   std::string file;        // relative to the product directory (generic form)
   std::string node;        // selector; empty: every body of the file
-  int body = -1;           // discovered parts: index of the body in the file
   std::optional<Rigid> transform;
   std::string where;       // manifest key path, empty for discovered parts
 };
@@ -196,10 +195,10 @@ ImportResult import_product(const ImportOptions& opt) {
     std::string display = (dir / job.file).string();
     if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": empty mesh (no triangles)");
     check_finite(m, display, part_name);
-    if (xf)
-      for (auto& v : m.vertices) v = (*xf) * v;
-    if (scale != 1.0)
-      for (auto& v : m.vertices) v *= scale;
+    if (xf || scale != 1.0) {
+      Rigid x = xf ? *xf : Rigid::Identity();
+      for (auto& v : m.vertices) v = scale * (x * v);
+    }
     // Weld tolerance: relative to the part's size and to its coordinates' magnitude (the precision of
     // a float coordinate in a mesh file is relative to the coordinate).
     Aabb b = bounds(m);
@@ -315,8 +314,8 @@ ImportResult import_product(const ImportOptions& opt) {
     const Mesh& m = job.meshes[k];
     p.triangles = m.triangles.size();
     p.vertices = m.vertices.size();
-    p.box = bounds(m);
-    p.volume = signed_volume(m);
+    p.box = job.reports[k].box;
+    p.volume = job.reports[k].volume;
     p.warnings = warnings_of(job.reports[k]);
     weld_min = std::min(weld_min, job.welds[k]);
     weld_max = std::max(weld_max, job.welds[k]);

@@ -188,10 +188,13 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
   m.triangles = std::move(tris);
 
   // 6. Outward orientation: a negative signed volume means the faces point inward; flip them all.
-  if (signed_volume(m) < 0) {
+  r.volume = signed_volume(m);
+  if (r.volume < 0) {
     for (auto& t : m.triangles) std::swap(t[1], t[2]);
     r.flipped = true;
+    r.volume = -r.volume;
   }
+  r.box = bounds(m);
   return r;
 }
 

@@ -17,7 +17,8 @@ struct MeshReport {
   std::size_t nonmanifold_edges = 0;    // edges with more than two triangles
   std::size_t misoriented_edges = 0;    // edges whose two triangles traverse it in the same direction
   bool flipped = false;                 // negative volume: the whole mesh was turned outward
-  std::size_t components = 0;           // connected components (edge-connected triangles)
+  Aabb box;                             // of the result
+  double volume = 0;                    // signed volume of the result (after any flip)
 };
 
 // Welds vertices closer than `weld_tol` (mm; a grid hash, so the merge is transitive and deterministic

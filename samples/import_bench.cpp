@@ -46,8 +46,8 @@ int main(int argc, char** argv) {
       auto t0 = clock::now();
       double c0 = cpu();
       std::size_t tris = 0;
+      Assimp::Importer imp;  // one importer for all files, as cheap as assimp gets
       for (const auto& f : files) {
-        Assimp::Importer imp;
         const aiScene* s = imp.ReadFile(f, 0);
         if (!s) throw asmplan::InputError(f + ": assimp: " + imp.GetErrorString());
         for (unsigned m = 0; m < s->mNumMeshes; ++m) tris += s->mMeshes[m]->mNumFaces;
