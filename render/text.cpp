@@ -13,23 +13,27 @@
 namespace asmplan {
 
 namespace {
-const char* kDebianFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
+// A fresh configuration per lookup (it honours FONTCONFIG_FILE at the time of the call); only used when
+// the Debian font file is missing.
 std::string fontconfig_match(const char* pattern) {
   std::string out;
-  if (!FcInit()) return out;
+  FcConfig* cfg = FcInitLoadConfigAndFonts();
+  if (!cfg) return out;
   FcPattern* pat = FcNameParse(reinterpret_cast<const FcChar8*>(pattern));
-  if (!pat) return out;
-  FcConfigSubstitute(nullptr, pat, FcMatchPattern);
-  FcDefaultSubstitute(pat);
-  FcResult result = FcResultNoMatch;
-  FcPattern* match = FcFontMatch(nullptr, pat, &result);
-  if (match) {
-    FcChar8* file = nullptr;
-    if (FcPatternGetString(match, FC_FILE, 0, &file) == FcResultMatch && file) out = reinterpret_cast<char*>(file);
-    FcPatternDestroy(match);
+  if (pat) {
+    FcConfigSubstitute(cfg, pat, FcMatchPattern);
+    FcDefaultSubstitute(pat);
+    FcResult result = FcResultNoMatch;
+    FcPattern* match = FcFontMatch(cfg, pat, &result);
+    if (match) {
+      FcChar8* file = nullptr;
+      if (FcPatternGetString(match, FC_FILE, 0, &file) == FcResultMatch && file) out = reinterpret_cast<char*>(file);
+      FcPatternDestroy(match);
+    }
+    FcPatternDestroy(pat);
   }
-  FcPatternDestroy(pat);
+  FcConfigDestroy(cfg);
   return out;
 }
 
@@ -73,14 +77,14 @@ std::size_t utf8_prefix(const std::string& s, std::size_t count) {
 }
 }  // namespace
 
-std::string find_caption_font() {
+std::string find_caption_font(const std::string& preferred) {
   std::error_code ec;
-  if (std::filesystem::is_regular_file(kDebianFont, ec)) return kDebianFont;
+  if (std::filesystem::is_regular_file(preferred, ec)) return preferred;
   for (const char* pattern : {"DejaVu Sans", "sans-serif"}) {
     std::string f = fontconfig_match(pattern);
     if (!f.empty() && std::filesystem::is_regular_file(f, ec)) return f;
   }
-  throw InputError(std::string("no font for the captions: ") + kDebianFont +
+  throw InputError("no font for the captions: " + preferred +
                    " is missing and fontconfig matches no sans-serif font (install fonts-dejavu-core, "
                    "or render with --no-captions)");
 }

@@ -8,9 +8,11 @@
 
 namespace asmplan {
 
-// The font file to use: `DejaVuSans.ttf` of Debian's fonts-dejavu-core if present, else fontconfig's
-// match for "DejaVu Sans", then "sans-serif". Throws InputError when no font file can be found.
-std::string find_caption_font();
+inline const char* kCaptionFont = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";  // fonts-dejavu-core
+
+// The font file to use: `preferred` if present, else fontconfig's match for "DejaVu Sans", then
+// "sans-serif". Throws InputError when no font file can be found.
+std::string find_caption_font(const std::string& preferred = kCaptionFont);
 
 class Font {
  public:

@@ -404,6 +404,32 @@ TEST(Render, CaptionBandHoldsTextAndNoCaptionsUsesTheWholePicture) {
   EXPECT_GT(lowest, 240 - band) << "without captions the 3D view uses the whole height";
 }
 
+TEST(Render, CaptionFontFallsBackToFontconfigAndFailsClearly) {
+  // Without the Debian path: fontconfig's sans-serif, a file FreeType loads.
+  std::string f = find_caption_font("/nonexistent/DejaVuSans.ttf");
+  EXPECT_TRUE(fs::is_regular_file(f)) << f;
+  Font font(f, 14);
+  EXPECT_GT(font.text_width("Step 1"), 20);
+  EXPECT_EQ(font.fit("a rather long caption line", 60).substr(font.fit("a rather long caption line", 60).size() - 3),
+            "\xE2\x80\xA6");
+  // No font at all (an empty fontconfig configuration): a clear error that points at --no-captions.
+  fs::path conf = fs::temp_directory_path() / "asmplan_test_render_empty_fonts.conf";
+  std::ofstream(conf) << "<?xml version=\"1.0\"?>\n<!DOCTYPE fontconfig SYSTEM \"fonts.dtd\">\n<fontconfig></fontconfig>\n";
+  const char* old = std::getenv("FONTCONFIG_FILE");
+  std::string saved = old ? old : "";
+  ::setenv("FONTCONFIG_FILE", conf.c_str(), 1);
+  try {
+    find_caption_font("/nonexistent/DejaVuSans.ttf");
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--no-captions"), std::string::npos) << e.what();
+  }
+  if (old)
+    ::setenv("FONTCONFIG_FILE", saved.c_str(), 1);
+  else
+    ::unsetenv("FONTCONFIG_FILE");
+}
+
 TEST(Render, CaptionNamesStepPartsDirectionAndTool) {
   Product p = stack();
   Geometry g(p.a, p.meshes);
