@@ -23,6 +23,7 @@ struct Tri2 {
   V2 p[3];              // counter-clockwise in the (e1, e2) plane
   double w[3];          // depth along d
   double a, b, c;       // w(u, v) = a u + b v + c over the triangle's plane
+  bool front;           // outward normal along +d (an exit face of the solid), by the mesh's orientation
   double umin, umax, vmin, vmax, wmin, wmax;
 };
 
@@ -107,6 +108,7 @@ std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, dou
       T.w[k] = w[t[k]];
     }
     double area2 = cross2(T.p[0], T.p[1], T.p[2]);
+    T.front = area2 > 0;   // (e1, e2, d) is right-handed: counter-clockwise seen from +d means n . d > 0
     if (area2 < 0) {
       std::swap(T.p[1], T.p[2]);
       std::swap(T.w[1], T.w[2]);
@@ -235,7 +237,8 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
             }
             gmax = std::max(gmax, g);
           }
-          if (detail && gmax >= -tol) {   // B's surface touches or lies ahead here: a first-contact candidate
+          // First contact: A's exit faces meeting B's entry faces (closed, outward-oriented meshes).
+          if (detail && TA.front && !TB.front && gmax >= -tol) {
             double gap = std::max(0.0, gmin);
             if (gap < best) {
               best = gap;
@@ -257,7 +260,7 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
         }
       }
   }
-  if (out.hit && detail) {
+  if (out.hit && detail && std::isfinite(best)) {
     out.distance = best;
     out.at = best_at;
   }

@@ -4,7 +4,7 @@
 #include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
-#include "ndbg/manifest_hooks.h"
+#include "constraints/constraints.h"
 #include "ndbg/ndbg.h"
 #include "ndbg/verify.h"
 
@@ -111,10 +111,10 @@ int run(const Options& o) {
   ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
   double tol = resolve_tol(o, a, &c);
   ndbg::Problem problem = ndbg::make_problem(a, c);
-  std::vector<FastenerUse> fasteners;
-  // TODO(constraints): replace with the constraints stage's make_hooks(...) once constraints/constraints.h
-  // provides it (tool access, fastener detection); until then the manifest's rules and declared fasteners.
-  ndbg::Hooks hooks = ndbg::hooks_from_manifest(a, c, &fasteners);
+  // The constraints stage (paper, 8): rules, fasteners, tool access, connectivity, as hooks of the search.
+  constraints::ConstraintsInfo info;
+  ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
+  for (const auto& w : info.warnings) say("warning: " + w);
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
       " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
       std::to_string(tol) + " mm");
@@ -133,7 +133,8 @@ int run(const Options& o) {
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
-  plan.fasteners = fasteners;
+  plan.fasteners = info.fasteners;
+  plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
   write_json_file(path_in(o, kPlanFile), to_json(plan));
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   struct rusage ru;

@@ -24,6 +24,17 @@ Key key_of(const Vec3& d) {
   return {std::llround(d.x() * 1e7), std::llround(d.y() * 1e7), std::llround(d.z() * 1e7)};
 }
 
+// Snaps a unit direction to a principal axis when it is within 1e-6 of it (tessellation noise), and
+// turns negative zeros into zeros.
+Vec3 tidy_direction(Vec3 d) {
+  for (int k = 0; k < 3; ++k) {
+    Vec3 a = Vec3::Unit(k);
+    if ((d - a).norm() < 1e-6) return a;
+    if ((d + a).norm() < 1e-6) return -a + Vec3::Zero();
+  }
+  return d + Vec3::Zero();
+}
+
 std::string join_names(const std::vector<std::string>& names, std::size_t cap = 12) {
   std::string s;
   for (std::size_t k = 0; k < names.size() && k < cap; ++k) s += (k ? ", " : "") + names[k];
@@ -164,9 +175,7 @@ class Planner {
       for (std::size_t k = 1; k < in.size(); ++k)
         if (root(in[k]) != root(in[0])) split = true;
       if (!split) continue;
-      PartSet rest;
-      for (int k : S)
-        if (k != f) rest.push_back(k);
+      PartSet rest = without_later(S, f);
       FastenerPlacement pl = place(fast_[f], rest);
       if (!pl.ok) bind(in, "fastener " + P_.names[f] + " cannot be placed into {" + join_names(names(rest)) +
                                "}: " + pl.why_not + "; so its fastened parts stay together");
@@ -497,8 +506,45 @@ class Planner {
     return out;
   }
 
-  // Places the fasteners `fs` into `node` one by one (each right after its fastened parts meet).
-  TreeNode add_fasteners(TreeNode node, PartSet current, const std::vector<int>& fs) {
+  // S without the fastener f and the fasteners that go in after it (FastenerSpec::after, transitively).
+  PartSet without_later(const PartSet& S, int f) const {
+    std::set<int> later = {f};
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (int g : S) {
+        if (fast_[g] < 0 || later.count(g)) continue;
+        for (int a : H_.fasteners[fast_[g]].after)
+          if (later.count(a)) {
+            later.insert(g);
+            grew = true;
+            break;
+          }
+      }
+    }
+    PartSet out;
+    for (int k : S)
+      if (!later.count(k)) out.push_back(k);
+    return out;
+  }
+
+  // Places the fasteners `fs` into `node` one by one (each right after its fastened parts meet), those
+  // listed in another's `after` first, otherwise by part id.
+  TreeNode add_fasteners(TreeNode node, PartSet current, std::vector<int> todo) {
+    std::vector<int> fs;
+    while (!todo.empty()) {
+      std::size_t pick = 0;
+      for (std::size_t k = 0; k < todo.size(); ++k) {
+        bool ready = true;
+        for (int a : H_.fasteners[fast_[todo[k]]].after)
+          if (std::find(todo.begin(), todo.end(), a) != todo.end()) ready = false;
+        if (ready) {
+          pick = k;
+          break;
+        }
+      }
+      fs.push_back(todo[pick]);
+      todo.erase(todo.begin() + static_cast<long>(pick));
+    }
     for (int f : fs) {
       FastenerPlacement pl = place(fast_[f], current);
       TreeNode leaf;
@@ -512,7 +558,7 @@ class Planner {
         st.index = static_cast<int>(plan_.steps.size()) + 1;
         st.moving = {P_.names[f]};
         st.base = names(current);
-        st.insert_direction = pl.insert_direction.norm() > 0 ? Vec3(pl.insert_direction.normalized()) : Vec3::Zero();
+        st.insert_direction = pl.insert_direction.norm() > 0 ? tidy_direction(pl.insert_direction.normalized()) : Vec3::Zero();
         st.tools = pl.tools;
         st.fastener = P_.names[f];
         plan_.steps.push_back(st);
@@ -531,7 +577,7 @@ class Planner {
       }
       up.children = {std::move(node), std::move(leaf)};
       node = std::move(up);
-      current = std::move(next);
+      if (pl.ok) current = std::move(next);   // a fastener that could not be placed is not in later bases
     }
     return node;
   }
@@ -628,6 +674,13 @@ class Planner {
       if (checks >= kMaxChecks) break;
       Candidate c = queue.top();
       queue.pop();
+      // linear: before settling for moving the largest part or a subassembly, let the subassemblies compete.
+      if (!multi && !H_.linear_only && (c.score[0] == 1 || c.moving.size() > 1)) {
+        multi = true;
+        for (const Vec3& d : std::vector<Vec3>(dirs)) add_direction(d, true);
+        queue.push(c);
+        continue;
+      }
       ++checks;
       if (extended(L, c.d, c.moving).empty()) {
         found = true;
@@ -677,7 +730,7 @@ class Planner {
     st.index = static_cast<int>(plan_.steps.size()) + 1;
     st.moving = names(M);
     st.base = names(B);
-    st.insert_direction = -best.d;
+    st.insert_direction = tidy_direction(-best.d);
     for (const auto& tu : H_.tool_uses) {   // a declared tool is used by the operation that first joins its targets
       auto in = [&](const PartSet& X) { return std::includes(X.begin(), X.end(), tu.targets.begin(), tu.targets.end()); };
       PartSet all = B;

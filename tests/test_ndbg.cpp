@@ -5,7 +5,6 @@
 #include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
-#include "ndbg/manifest_hooks.h"
 #include "ndbg/ndbg.h"
 #include "ndbg/verify.h"
 
@@ -616,7 +615,7 @@ TEST(Hooks, FastenersComeRightAfterTheirPartsMeet) {
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
   Hooks h;
-  h.fasteners = {{2, {0, 1}}};
+  h.fasteners = {{2, {0, 1}, {}}};
   int calls = 0;
   h.place_fastener = [&](int k, const PartSet& S) {
     ++calls;
@@ -781,23 +780,26 @@ std::set<PartSet> sampled_partitions(const Problem& pr, const ExtendedCheck& x, 
   return out;
 }
 
-// Whether the partition (d, M) stays feasible under small perturbations of d (a full-dimensional region).
-bool robust(const Problem& pr, const ExtendedCheck& x, const Partition& part) {
-  std::mt19937 rng(7);
-  std::normal_distribution<double> nd;
+// Whether the partition (d, M) stays feasible on a ring of directions at the sampling spacing around d: if
+// not, its free region is too thin for the samples to hit (measure zero up to the tolerances: a tight fit).
+bool robust(const Problem& pr, const ExtendedCheck& x, const Partition& part, double spacing) {
   std::set<int> M(part.moving.begin(), part.moving.end());
-  for (int t = 0; t < 64; ++t) {
-    Vec3 e = (part.d + 0.02 * Vec3(nd(rng), nd(rng), nd(rng))).normalized();
-    Digraph g = infinitesimal_dbg(pr, e);
-    bool ok = true;
-    for (int a : part.moving) {
-      for (int b : g[a])
-        if (!M.count(b)) ok = false;
-      for (int b : x.hits(a, e))
-        if (!M.count(b)) ok = false;
+  Vec3 t = std::fabs(part.d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  Vec3 e1 = part.d.cross(t).normalized(), e2 = part.d.cross(e1);
+  for (double r : {spacing, 2 * spacing})
+    for (int k = 0; k < 32; ++k) {
+      double a = 2 * M_PI * k / 32;
+      Vec3 e = (std::cos(r) * part.d + std::sin(r) * (std::cos(a) * e1 + std::sin(a) * e2)).normalized();
+      Digraph g = infinitesimal_dbg(pr, e);
+      bool ok = true;
+      for (int i : part.moving) {
+        for (int j : g[i])
+          if (!M.count(j)) ok = false;
+        for (int j : x.hits(i, e))
+          if (!M.count(j)) ok = false;
+      }
+      if (ok) return true;
     }
-    if (ok) return true;
-  }
   return false;
 }
 
@@ -811,7 +813,7 @@ void compare_with_sampling(const Problem& pr, const ExtendedCheck& x, int sample
   // What only the vertex method finds is free on a set of measure zero (sliding along tight fits).
   for (const auto& part : vertex)
     if (!sampled.count(part.moving)) {
-      EXPECT_FALSE(robust(pr, x, part)) << label << ": partition not sampled";
+      EXPECT_FALSE(robust(pr, x, part, std::sqrt(4 * M_PI / samples))) << label << ": partition not sampled";
     }
 }
 }  // namespace
