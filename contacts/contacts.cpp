@@ -37,6 +37,12 @@ Tri tri_of(const Mesh& m, std::uint32_t t) {
   return make_tri(m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]);
 }
 
+Aabb tri_box(const Mesh& m, std::uint32_t t) {
+  Aabb b;
+  for (auto i : m.triangles[t]) b.extend(m.vertices[i]);
+  return b;
+}
+
 // An orthonormal frame (u, v) of the plane orthogonal to unit n.
 void plane_frame(const Vec3& n, Vec3& u, Vec3& v) {
   Vec3 h = std::fabs(n.x()) < 0.6 ? Vec3::UnitX() : (std::fabs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
@@ -134,6 +140,7 @@ std::vector<Cluster> cluster_normals(std::size_t count, double cos_tol, GetN nor
 struct PlanarHull {      // a patch's region in its plane, for coverage tests
   Vec3 n, o, u, v;
   std::vector<Point2> hull;
+  Point2 lo{0, 0}, hi{0, 0};   // the hull's 2D bounding box
 };
 
 PlanarHull planar_hull(const Vec3& n, const std::vector<Vec3>& pts) {
@@ -147,12 +154,26 @@ PlanarHull planar_hull(const Vec3& n, const std::vector<Vec3>& pts) {
   p2.reserve(pts.size());
   for (const auto& p : pts) p2.push_back({h.u.dot(p - h.o), h.v.dot(p - h.o)});
   h.hull = convex_hull_2d(p2);
+  if (!h.hull.empty()) {
+    h.lo = h.hi = h.hull.front();
+    for (const auto& q : h.hull)
+      for (int k = 0; k < 2; ++k) {
+        h.lo[k] = std::min(h.lo[k], q[k]);
+        h.hi[k] = std::max(h.hi[k], q[k]);
+      }
+  }
   return h;
 }
 
+// Within 2 tol of a patch's region (off its plane and in it): a convex set, so a box is covered when
+// its corners are.
 bool covered(const PlanarHull& h, const Vec3& p, double tol) {
-  if (std::fabs(h.n.dot(p - h.o)) > 2 * tol) return false;
-  return hull_distance(h.hull, {h.u.dot(p - h.o), h.v.dot(p - h.o)}) <= tol;
+  Vec3 d = p - h.o;
+  if (std::fabs(h.n.dot(d)) > 2 * tol) return false;
+  Point2 q{h.u.dot(d), h.v.dot(d)};
+  if (q[0] < h.lo[0] - 2 * tol || q[0] > h.hi[0] + 2 * tol || q[1] < h.lo[1] - 2 * tol || q[1] > h.hi[1] + 2 * tol)
+    return false;
+  return hull_distance(h.hull, q) <= 2 * tol;
 }
 
 Vec3 lift(const PlanarHull& h, const Point2& q) { return h.o + q[0] * h.u + q[1] * h.v; }
@@ -230,12 +251,111 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
   PairAnalysis out;
   std::vector<Piece> pieces;
   std::vector<Feature> features;
+  struct Pending {
+    std::uint32_t s, t;
+    bool has_point;   // a touching point is known (facing triangles whose projections meet at a boundary)
+    Vec3 point;
+  };
+  std::vector<Pending> pending;   // non-facing and degenerate facing candidates
   bool evidence = false;   // a real crossing or overlapping coplanar faces: the solids may overlap
 
   for_each_close_triangle_pair(ma, ta, mb, tb, tol, [&](std::uint32_t si, std::uint32_t ti) {
     ++out.triangle_pairs;
     Tri s = tri_of(ma, si), t = tri_of(mb, ti);
     if (s.area == 0 || t.area == 0) return;
+    // Separating planes: all of t more than tol to one side of s's plane (or the reverse) means no
+    // triangle point within tol and no crossing.
+    {
+      double cs = s.n.dot(s.p[0]), ct = t.n.dot(t.p[0]);
+      double t0 = s.n.dot(t.p[0]) - cs, t1 = s.n.dot(t.p[1]) - cs, t2 = s.n.dot(t.p[2]) - cs;
+      if ((t0 > tol && t1 > tol && t2 > tol) || (t0 < -tol && t1 < -tol && t2 < -tol)) return;
+      double s0 = t.n.dot(s.p[0]) - ct, s1 = t.n.dot(s.p[1]) - ct, s2 = t.n.dot(s.p[2]) - ct;
+      if ((s0 > tol && s1 > tol && s2 > tol) || (s0 < -tol && s1 < -tol && s2 < -tol)) return;
+    }
+    double c = s.n.dot(t.n);
+    if (c >= cos_tol) {
+      // Facing the same way: surfaces side by side, no contact; but overlapping coplanar faces mean the
+      // solids overlap there, and the sampled depth below decides.
+      if (!evidence) {
+        Poly q(s.p, s.p + 3);
+        clip_to_prism(q, t, s.n, shrink);
+        if (q.size() >= 3 && projected_area(q, s.n) > area_eps) evidence = true;
+      }
+      return;
+    }
+    if (c <= -cos_tol) {
+      // Facing: the piece is the overlap of the projections along the bisecting normal n where the gap
+      // g(x) = (n_t . x - c_t) / (n_t . n) from b's plane to a's point is within [-tol, tol]. Where g
+      // is below zero, a's surface lies behind b's: the facing surfaces overlap by -g.
+      Vec3 n = (t.n - s.n).normalized();
+      Poly q(s.p, s.p + 3);
+      clip_to_prism(q, t, n, 0.0);
+      if (q.empty()) return;   // disjoint projections: nothing faces, and the faces are not near
+      double k = t.n.dot(n), ct = t.n.dot(t.p[0]);
+      for (const auto& v : q) {
+        double g = (t.n.dot(v) - ct) / k;
+        if (-g > out.depth) {
+          out.depth = -g;
+          out.at = v - 0.5 * g * n;
+        }
+        if (-g > shrink) evidence = true;
+      }
+      clip(q, t.n, ct + tol * k);
+      clip(q, -t.n, -(ct - tol * k));
+      double area = q.size() >= 3 ? projected_area(q, n) : 0.0;
+      if (area > area_eps) {
+        out.near = true;
+        pieces.push_back({n, std::move(q), area, si, ti, false, Vec3::Zero(), Vec3::Zero(), 0.0, 0.0, false, false});
+        return;
+      }
+      if (!q.empty()) {
+        // Projections meeting along an edge or at a vertex (neighbouring cells of two facing meshes):
+        // the touching points are known, so coverage by a face patch is tested on them alone.
+        Vec3 mid = Vec3::Zero();
+        for (const auto& v : q) mid += v;
+        pending.push_back({si, ti, true, mid / static_cast<double>(q.size())});
+        return;
+      }
+    }
+    pending.push_back({si, ti, false, Vec3::Zero()});
+  });
+
+  // Face patches: pieces clustered by normal; a cluster whose region is no wider than tol is an edge
+  // contact seen face-on (two boxes meeting along an edge), and its pieces go back to the features.
+  std::vector<PlanarHull> face_regions;
+  auto clusters = cluster_normals(
+      pieces.size(), cos_tol, [&](std::size_t k) { return pieces[k].n; }, [&](std::size_t k) { return pieces[k].area; });
+  for (const auto& cl : clusters) {
+    Vec3 n = cl.mean();
+    std::vector<Vec3> pts;
+    double area = 0;
+    for (auto k : cl.members) {
+      pts.insert(pts.end(), pieces[k].poly.begin(), pieces[k].poly.end());
+      area += pieces[k].area;
+    }
+    PlanarHull h = planar_hull(n, pts);
+    if (hull_width(h.hull) <= tol) {
+      for (auto k : cl.members) {
+        const Piece& p = pieces[k];
+        Tri s = tri_of(ma, p.s), t = tri_of(mb, p.t);
+        Vec3 ps, pt;
+        tri_tri_distance(s, t, ps, pt);
+        features.push_back({p.s, p.t, false, ps, pt, 0.0, 0.0, false, false});
+      }
+      continue;
+    }
+    Patch patch;
+    patch.normal = n;
+    patch.area = area;
+    patch.type = "face";
+    for (const auto& q : h.hull) patch.points.push_back(lift(h, q));
+    out.patches.push_back(std::move(patch));
+    face_regions.push_back(std::move(h));
+  }
+  // Non-facing triangle pairs: skipped where a face patch covers them (edges of the patch itself),
+  // else crossing, distance and depth.
+  auto examine = [&](std::uint32_t si, std::uint32_t ti) {
+    Tri s = tri_of(ma, si), t = tri_of(mb, ti);
     Vec3 ps, pt, x;
     bool cross = tri_tri_crossing(s, t, x);
     double hs = 0, ht = 0;
@@ -263,45 +383,32 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       return;
     }
     out.near = true;
-    double c = s.n.dot(t.n);
-    if (c >= cos_tol) {
-      // Facing the same way: surfaces side by side, no contact; but overlapping coplanar faces mean the
-      // solids overlap there, and the sampled depth below decides.
-      if (!evidence) {
-        Poly q(s.p, s.p + 3);
-        clip_to_prism(q, t, s.n, shrink);
-        if (q.size() >= 3 && projected_area(q, s.n) > area_eps) evidence = true;
-      }
-      return;
-    }
-    if (c <= -cos_tol) {
-      Vec3 n = (t.n - s.n).normalized();
-      Poly q(s.p, s.p + 3);
-      clip_to_prism(q, t, n, 0.0);
-      // Gap along n from b's plane to a's point: g(x) = (n_t . x - c_t) / (n_t . n). Where it is below
-      // zero, a's surface lies behind b's: the facing surfaces overlap by -g (the penetration depth).
-      double k = t.n.dot(n), ct = t.n.dot(t.p[0]);
-      {
-        Poly inner(s.p, s.p + 3);
-        clip_to_prism(inner, t, n, shrink);
-        for (const auto& v : inner) {
-          double g = (t.n.dot(v) - ct) / k;
-          if (-g > out.depth) {
-            out.depth = -g;
-            out.at = v - 0.5 * g * n;
-          }
+    features.push_back({si, ti, cross, ps, pt, hs, ht, bs, bt});
+  };
+  for (const auto& pd : pending) {
+    const std::uint32_t si = pd.s, ti = pd.t;
+    if (!face_regions.empty()) {
+      bool all_in = false;
+      if (pd.has_point) {
+        for (const auto& r : face_regions)
+          if (covered(r, pd.point, tol)) { all_in = true; break; }
+      } else {
+        Aabb bs = tri_box(ma, si), bt = tri_box(mb, ti);
+        Aabb box;
+        box.min = (bs.min.array() - tol).max(bt.min.array() - tol);
+        box.max = (bs.max.array() + tol).min(bt.max.array() + tol);
+        for (const auto& r : face_regions) {
+          bool in = true;
+          for (int k = 0; k < 8 && in; ++k)
+            in = covered(r, Vec3(k & 1 ? box.max.x() : box.min.x(), k & 2 ? box.max.y() : box.min.y(),
+                                 k & 4 ? box.max.z() : box.min.z()), tol);
+          if (in) { all_in = true; break; }
         }
       }
-      clip(q, t.n, ct + tol * k);
-      clip(q, -t.n, -(ct - tol * k));
-      double area = q.size() >= 3 ? projected_area(q, n) : 0.0;
-      if (area > area_eps) {
-        pieces.push_back({n, std::move(q), area, si, ti, cross, ps, pt, hs, ht, bs, bt});
-        return;
-      }
+      if (all_in) continue;
     }
-    features.push_back({si, ti, cross, ps, pt, hs, ht, bs, bt});
-  });
+    examine(si, ti);
+  }
   if (evidence) {
     // The parts overlap somewhere: sample the vertices and triangle centroids of each part that lie in
     // the other's bounding box; a sample inside the other closed mesh is as deep as its distance to the
@@ -323,36 +430,6 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
     sample(mb, ma, ta);
   }
   out.interferes = out.depth > tol;
-
-  // Face patches: pieces clustered by normal; a cluster whose region is no wider than tol is an edge
-  // contact seen face-on (two boxes meeting along an edge), and its pieces go back to the features.
-  std::vector<PlanarHull> face_regions;
-  auto clusters = cluster_normals(
-      pieces.size(), cos_tol, [&](std::size_t k) { return pieces[k].n; }, [&](std::size_t k) { return pieces[k].area; });
-  for (const auto& cl : clusters) {
-    Vec3 n = cl.mean();
-    std::vector<Vec3> pts;
-    double area = 0;
-    for (auto k : cl.members) {
-      pts.insert(pts.end(), pieces[k].poly.begin(), pieces[k].poly.end());
-      area += pieces[k].area;
-    }
-    PlanarHull h = planar_hull(n, pts);
-    if (hull_width(h.hull) <= tol) {
-      for (auto k : cl.members) {
-        const Piece& p = pieces[k];
-        features.push_back({p.s, p.t, p.cross, p.ps, p.pt, p.hs, p.ht, p.bs, p.bt});
-      }
-      continue;
-    }
-    Patch patch;
-    patch.normal = n;
-    patch.area = area;
-    patch.type = "face";
-    for (const auto& q : h.hull) patch.points.push_back(lift(h, q));
-    out.patches.push_back(std::move(patch));
-    face_regions.push_back(std::move(h));
-  }
   if (out.interferes) {
     // Deep overlap: crossing triangles are not contacts. Keep the face patches (gap within tol) only.
     std::sort(out.patches.begin(), out.patches.end(), patch_less);

@@ -54,25 +54,29 @@ double hull_area(const std::vector<Point2>& h) {
 }
 
 namespace {
-double segment_distance(const Point2& a, const Point2& b, const Point2& q) {
+double segment_distance2(const Point2& a, const Point2& b, const Point2& q) {
   double ex = b[0] - a[0], ey = b[1] - a[1], l2 = ex * ex + ey * ey;
   double u = l2 > 0 ? std::clamp(((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / l2, 0.0, 1.0) : 0.0;
-  return std::hypot(q[0] - a[0] - u * ex, q[1] - a[1] - u * ey);
+  double dx = q[0] - a[0] - u * ex, dy = q[1] - a[1] - u * ey;
+  return dx * dx + dy * dy;
 }
 }  // namespace
 
 double hull_distance(const std::vector<Point2>& h, const Point2& q) {
   if (h.empty()) return std::numeric_limits<double>::infinity();
   if (h.size() == 1) return std::hypot(q[0] - h[0][0], q[1] - h[0][1]);
-  bool inside = h.size() >= 3;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const Point2& a = h[i];
-    const Point2& b = h[(i + 1) % h.size()];
-    if ((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]) < 0) inside = false;
-    best = std::min(best, segment_distance(a, b, q));
+  if (h.size() >= 3) {
+    bool inside = true;
+    for (std::size_t i = 0; i < h.size() && inside; ++i) {
+      const Point2& a = h[i];
+      const Point2& b = h[(i + 1) % h.size()];
+      if ((b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]) < 0) inside = false;
+    }
+    if (inside) return 0.0;
   }
-  return inside ? 0.0 : best;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < h.size(); ++i) best = std::min(best, segment_distance2(h[i], h[(i + 1) % h.size()], q));
+  return std::sqrt(best);
 }
 
 }  // namespace asmplan

@@ -135,8 +135,8 @@ bool tri_tri_crossing(const Tri& s, const Tri& t, Vec3& at) {
 
 void clip(Poly& poly, const Vec3& m, double c) {
   if (poly.empty()) return;
-  Poly out;
-  out.reserve(poly.size() + 2);
+  static thread_local Poly out;   // swapped with `poly`: buffers circulate, no allocation per clip
+  out.clear();
   std::size_t n = poly.size();
   for (std::size_t k = 0; k < n; ++k) {
     const Vec3& a = poly[k];
