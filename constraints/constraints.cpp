@@ -728,20 +728,20 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       if (in_s[g.part] && std::binary_search(g.depends.begin(), g.depends.end(), f.part)) in_s[g.part] = 0;
     for (int g : f.depends)
       if (!in_s[g]) {
-        res.why_not = "fastener " + name + " goes in after " + ctx->names[g] + ", which is not in place";
+        res.why_not = name + " goes in after " + ctx->names[g] + ", which is not in place";
         return res;
       }
     for (const auto& d : f.dirs) {
       Vec3 insert = -d.removal;
       if (!direction_allowed(insert, ctx->allowed, ctx->allowed_angle_deg)) {
-        reasons.push_back("insertion along " + fmt(insert) + " is not an allowed direction");
+        reasons.push_back("inserting " + name + " along " + fmt(insert) + " is not an allowed direction");
         continue;
       }
       std::vector<int> path;
       for (int j : d.path)
         if (j != f.part && in_s[j]) path.push_back(j);
       if (!path.empty()) {
-        reasons.push_back("its path along " + fmt(insert) + " is blocked by " + join_names(path, ctx->names));
+        reasons.push_back("the path of " + name + " along " + fmt(insert) + " is blocked by " + join_names(path, ctx->names));
         continue;
       }
       std::vector<std::string> tools;
@@ -756,8 +756,8 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
         if (!chosen) {
           std::string names;
           for (std::size_t t = 0; t < d.tools.size(); ++t) names += (t ? ", " : "") + d.tools[t].tool->name;
-          reasons.push_back((d.tools.size() > 1 ? "no tool of " + names + " can" : names + " cannot") +
-                            " reach it from " + fmt(d.removal) + ": obstructed by " + join_names(obstructing, ctx->names));
+          reasons.push_back((d.tools.size() > 1 ? "no tool of " + names + " can" : names + " cannot") + " reach " + name +
+                            " from " + fmt(d.removal) + ": obstructed by " + join_names(obstructing, ctx->names));
           continue;
         }
         tools.push_back(chosen->tool->name);
@@ -781,6 +781,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
         }
         if (!chosen) {
           reasons.push_back("the head of " + ctx->names[g] + " cannot be held with " + gf.dirs.front().tools.front().tool->name +
+                            " while " + name + " is driven" +
                             ": obstructed by " + join_names(obstructing, ctx->names));
           held_ok = false;
           break;
@@ -793,9 +794,8 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       res.tools = tools;
       return res;
     }
-    res.why_not = "fastener " + name + ": ";
     for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
-    if (reasons.empty()) res.why_not += "no direction to insert it along";
+    if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
     return res;
   };
 

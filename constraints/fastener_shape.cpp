@@ -84,6 +84,10 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   bool disc = rel_diff(I[0], I[1]) <= 0.10 && I[2] > 1.1 * I[1];
   f.axisymmetric = rod || disc;
   f.axis = (disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0)).normalized();
+  // Eigenvectors of a nearly isotropic tensor carry round-off: snap components below 1e-6 to zero.
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(f.axis[k]) < 1e-6) f.axis[k] = 0;
+  f.axis.normalize();
   // Deterministic sign before the head decides it: the largest component positive.
   Eigen::Index k;
   f.axis.cwiseAbs().maxCoeff(&k);

@@ -601,10 +601,26 @@ namespace {
 
 std::string bin(const std::string& exe) { return std::string(ASMPLAN_BIN) + "/" + exe; }
 
-int run(const std::string& cmd) {
-  int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
+// Runs `cmd`; its stderr goes to `err` (a file) when given.
+int run(const std::string& cmd, const std::string& err = "") {
+  int rc = std::system((cmd + " > /dev/null 2>" + (err.empty() ? std::string("&1") : err)).c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
+
+// Removes this process's temporary work directories at the end of the run.
+struct RemoveWorkDirs : ::testing::Environment {
+  void TearDown() override {
+    std::string suffix = "-" + std::to_string(::getpid());
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      std::string n = e.path().filename().string();
+      if (n.rfind("asmplan-test-constraints-", 0) == 0 && n.size() > suffix.size() &&
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+        fs::remove_all(e.path(), ec);
+    }
+  }
+};
+[[maybe_unused]] ::testing::Environment* const remove_work_dirs = ::testing::AddGlobalTestEnvironment(new RemoveWorkDirs);
 
 // A fresh work directory with the sample imported and its contacts computed.
 std::string work_dir(const std::string& sample) {
@@ -735,5 +751,188 @@ TEST(ConstraintsSamples, BracketBoltsAndNutsDetectedByNameAndByShape) {
     p = h.place_fastener(b1, ids(w.a, {"plate", "bracket", "bolt_1", "bolt_2", "nut_2"}));
     ASSERT_TRUE(p.ok) << p.why_not;
     EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+  }
+}
+
+// ----------------------------------------------------------------------------- end to end (asmplan-plan)
+
+namespace {
+
+bool have_plan_binary() { return have_stage_binaries() && fs::exists(bin("asmplan-plan")); }
+
+struct Planned {
+  int rc = -1;
+  Plan plan;
+  ContactSet contacts;
+  Assembly a;
+  std::string dir;
+  std::string err;   // asmplan-plan's stderr
+};
+
+// Imports, computes contacts and plans `product` (a directory) in a fresh work directory.
+Planned plan_product(const std::string& product, const std::string& label) {
+  Planned p;
+  fs::path dir = fs::temp_directory_path() / ("asmplan-test-constraints-plan-" + label + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  p.dir = dir.string();
+  EXPECT_EQ(run(bin("asmplan-import") + " -q " + product + " -o " + p.dir), 0) << label;
+  EXPECT_EQ(run(bin("asmplan-contacts") + " -q " + p.dir), 0) << label;
+  p.rc = run(bin("asmplan-plan") + " -q " + p.dir, p.dir + ".stderr");
+  p.err = read_file(p.dir + ".stderr");
+  p.a = assembly_from_json(read_json_file(p.dir + "/assembly.json"), "assembly.json");
+  p.contacts = contacts_from_json(read_json_file(p.dir + "/contacts.json"), "contacts.json", p.a);
+  if (fs::exists(p.dir + "/plan.json")) p.plan = plan_from_json(read_json_file(p.dir + "/plan.json"), "plan.json");
+  return p;
+}
+Planned plan_sample(const std::string& sample) { return plan_product(std::string(ASMPLAN_SAMPLES) + "/" + sample, sample); }
+
+// A copy of a sample with its manifest edited by `edit`.
+std::string edited_sample(const std::string& sample, const std::string& label, const std::function<void(json&)>& edit) {
+  fs::path dir = fs::temp_directory_path() / ("asmplan-test-constraints-src-" + label + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy(std::string(ASMPLAN_SAMPLES) + "/" + sample, dir, fs::copy_options::recursive);
+  json m = read_json_file((dir / "product.json").string());
+  edit(m);
+  std::ofstream((dir / "product.json").string()) << m.dump(2);
+  return dir.string();
+}
+
+int step_of(const Plan& p, const std::string& fastener) {
+  for (const auto& s : p.steps)
+    if (s.fastener == fastener) return s.index;
+  return -1;
+}
+int step_moving(const Plan& p, const std::string& part) {
+  for (const auto& s : p.steps)
+    if (std::find(s.moving.begin(), s.moving.end(), part) != s.moving.end() ||
+        (s.moving.size() > 1 && std::find(s.base.begin(), s.base.end(), part) != s.base.end()))
+      return s.index;
+  return -1;
+}
+
+void for_each_node(const TreeNode& n, const std::function<void(const TreeNode&)>& f) {
+  f(n);
+  for (const auto& c : n.children) for_each_node(c, f);
+}
+
+}  // namespace
+
+TEST(ConstraintsEndToEnd, BoltedScrewsComeRightAfterTheCoverEachWithItsHexKey) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned p = plan_sample("bolted");
+  ASSERT_EQ(p.rc, 0);
+  ASSERT_EQ(p.plan.status, "complete");
+  int cover = step_moving(p.plan, "cover");
+  ASSERT_GT(cover, 0);
+  std::set<std::string> screws;
+  for (int k = 1; k <= 4; ++k) {
+    const Step& s = p.plan.steps.at(cover - 1 + k);
+    EXPECT_EQ(s.moving.size(), 1u);
+    EXPECT_FALSE(s.fastener.empty()) << "step " << s.index << " should place a screw";
+    EXPECT_EQ(s.moving.at(0), s.fastener);
+    screws.insert(s.fastener);
+    EXPECT_EQ(s.tools, std::vector<std::string>{"hex-key-3"}) << s.fastener;
+    EXPECT_GT(s.insert_direction.dot(-Vec3::UnitZ()), 0.999) << s.fastener;
+  }
+  EXPECT_EQ(screws, (std::set<std::string>{"screw_1", "screw_2", "screw_3", "screw_4"}));
+  ASSERT_EQ(p.plan.fasteners.size(), 4u);
+  for (const auto& f : p.plan.fasteners) {
+    EXPECT_EQ(f.found_by, "manifest");
+    EXPECT_EQ(f.tool, "hex-key-3");
+  }
+}
+
+TEST(ConstraintsEndToEnd, BoltedCoveredDrivesScrew1BeforeTheLid) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned p = plan_sample("bolted-covered");
+  ASSERT_EQ(p.rc, 0);
+  ASSERT_EQ(p.plan.status, "complete");
+  int s1 = step_of(p.plan, "screw_1"), lid = step_moving(p.plan, "lid");
+  ASSERT_GT(s1, 0);
+  ASSERT_GT(lid, 0);
+  EXPECT_LT(s1, lid) << "the socket must reach screw_1 before the lid is put on";
+  EXPECT_EQ(p.plan.steps.at(s1 - 1).tools, std::vector<std::string>{"socket-7"});
+}
+
+TEST(ConstraintsEndToEnd, BoltedBlockedIsInfeasibleNamingScrewToolAndCover) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned p = plan_sample("bolted-blocked");
+  EXPECT_EQ(p.rc, kExitInfeasible);
+  ASSERT_EQ(p.plan.status, "infeasible");
+  bool named = false;
+  for (const auto& l : p.plan.locked)
+    named = named || (has(l.reason, "screw_1") && has(l.reason, "socket-7") && has(l.reason, "obstructed by cover"));
+  EXPECT_TRUE(named) << "no locked reason names screw_1, socket-7 and the cover";
+}
+
+TEST(ConstraintsEndToEnd, BracketBoltThenNutWithTheWrenchOnTheBoltHead) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned p = plan_sample("bracket");
+  ASSERT_EQ(p.rc, 0);
+  ASSERT_EQ(p.plan.status, "complete");
+  ASSERT_EQ(p.plan.fasteners.size(), 4u);
+  for (const auto& f : p.plan.fasteners) EXPECT_EQ(f.found_by, "name") << f.name;
+  for (const char* k : {"1", "2"}) {
+    int bolt = step_of(p.plan, std::string("bolt_") + k), nut = step_of(p.plan, std::string("nut_") + k);
+    ASSERT_GT(bolt, 0);
+    ASSERT_GT(nut, bolt) << "nut_" << k << " goes on after its bolt";
+    EXPECT_GT(p.plan.steps.at(bolt - 1).insert_direction.dot(-Vec3::UnitZ()), 0.999);
+    EXPECT_GT(p.plan.steps.at(nut - 1).insert_direction.dot(Vec3::UnitZ()), 0.999);
+    EXPECT_EQ(p.plan.steps.at(nut - 1).tools, std::vector<std::string>{"socket-13"});
+  }
+}
+
+TEST(ConstraintsEndToEnd, NoPlanHasADisconnectedSubassembly) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  for (const char* sample : {"bolted", "bolted-covered", "bracket", "stack", "peg", "interlock"}) {
+    if (!fs::exists(std::string(ASMPLAN_SAMPLES) + "/" + sample)) continue;
+    Planned p = plan_sample(sample);
+    ASSERT_EQ(p.plan.status, "complete") << sample;
+    int nodes = 0;
+    for_each_node(p.plan.tree, [&](const TreeNode& n) {
+      std::vector<int> parts;
+      for (const auto& name : n.parts) parts.push_back(p.a.find(name));
+      ++nodes;
+      EXPECT_EQ(contact_components(p.contacts, parts).size(), 1u) << sample << ": a tree node is not connected";
+    });
+    EXPECT_GE(nodes, static_cast<int>(2 * p.a.parts.size() - 1)) << sample;
+  }
+}
+
+TEST(ConstraintsEndToEnd, RequiredSubassemblyIsATreeNode) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  std::string src = edited_sample("stack", "required", [](json& m) {
+    m["subassemblies"] = json::array({{{"name", "middle"}, {"parts", {"block_2", "block_3"}}}});
+  });
+  Planned p = plan_product(src, "required");
+  ASSERT_EQ(p.rc, 0);
+  ASSERT_EQ(p.plan.status, "complete");
+  bool found = false;
+  for_each_node(p.plan.tree, [&](const TreeNode& n) {
+    std::set<std::string> s(n.parts.begin(), n.parts.end());
+    if (s == std::set<std::string>{"block_2", "block_3"}) found = n.label == "middle";
+  });
+  EXPECT_TRUE(found) << "no tree node {block_2, block_3} labelled middle";
+}
+
+TEST(ConstraintsEndToEnd, BadRulesExitWith2NamingTheRule) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  struct Case { const char* label; const char* sample; std::function<void(json&)> edit; const char* message; } cases[] = {
+      {"cycle", "stack", [](json& m) {
+         m["rules"]["precedence"] = json::array({{{"before", "block_1"}, {"after", "block_2"}},
+                                                 {{"before", "block_2"}, {"after", "block_1"}}});
+       }, "contradictory precedence, a cycle: block_1 before block_2 before block_1"},
+      {"disconnected", "stack", [](json& m) {
+         m["subassemblies"] = json::array({{{"name", "ends"}, {"parts", {"block_1", "block_4"}}}});
+       }, "subassemblies[0] \"ends\": the required subassembly is not connected"},
+      {"unknown-tool", "bolted", [](json& m) { m["fasteners"][0]["tool"] = "hex-key-42"; },
+       "fasteners (screw_1).tool: unknown tool \"hex-key-42\""},
+  };
+  for (const auto& c : cases) {
+    std::string src = edited_sample(c.sample, c.label, c.edit);
+    Planned p = plan_product(src, c.label);
+    EXPECT_EQ(p.rc, kExitInput) << c.label;
+    EXPECT_FALSE(fs::exists(p.dir + "/plan.json")) << c.label << ": no plan on bad input";
+    EXPECT_TRUE(has(p.err, c.message)) << c.label << ": " << p.err;
   }
 }
