@@ -38,8 +38,11 @@ int main(int argc, char** argv) {
   app.add_option("OUT", s.work_dir, "work directory holding assembly.json, meshes.bin and plan.json")->required();
   app.add_option("--size", size, "picture size WIDTHxHEIGHT in pixels (default 1280x960)")
       ->check([](const std::string& v) {
-        return std::regex_match(v, std::regex("[0-9]{2,5}x[0-9]{2,5}")) ? std::string()
-                                                                       : std::string("expected WIDTHxHEIGHT, e.g. 1280x960");
+        int w = 0, h = 0;
+        if (!std::regex_match(v, std::regex("[0-9]{1,5}x[0-9]{1,5}")) || std::sscanf(v.c_str(), "%dx%d", &w, &h) != 2)
+          return std::string("expected WIDTHxHEIGHT, e.g. 1280x960");
+        if (w < 16 || h < 16 || w > 8192 || h > 8192) return std::string("width and height must be 16..8192 pixels");
+        return std::string();
       });
   app.add_flag("--no-captions", no_captions, "no caption band (and no font needed)");
   app.add_flag("--best-view", s.best_view,

@@ -67,20 +67,21 @@ std::pair<double, double> Geometry::extent(int part, const Vec3& dir) const {
   std::array<double, 3> key = {dir.x(), dir.y(), dir.z()};
   auto it = cache_.find(key);
   if (it == cache_.end()) {
-    std::vector<std::pair<double, double>> e(meshes_->size(), {0.0, 0.0});
-    for (std::size_t p = 0; p < meshes_->size(); ++p) {
-      double lo = kInf, hi = -kInf;
-      for (const auto& v : (*meshes_)[p].vertices) {
-        double t = v.dot(dir);
-        lo = std::min(lo, t);
-        hi = std::max(hi, t);
-      }
-      if (lo > hi) lo = hi = 0;  // a part without vertices occupies nothing; keep it harmless
-      e[p] = {lo, hi};
-    }
-    it = cache_.emplace(key, std::move(e)).first;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    it = cache_.emplace(key, std::vector<std::pair<double, double>>(meshes_->size(), {nan, nan})).first;
   }
-  return it->second[static_cast<std::size_t>(part)];
+  auto& e = it->second[static_cast<std::size_t>(part)];
+  if (std::isnan(e.first)) {  // computed once per part and direction, on demand
+    double lo = kInf, hi = -kInf;
+    for (const auto& v : (*meshes_)[static_cast<std::size_t>(part)].vertices) {
+      double t = v.dot(dir);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    if (lo > hi) lo = hi = 0;  // a part without vertices occupies nothing; keep it harmless
+    e = {lo, hi};
+  }
+  return e;
 }
 
 // ---------------------------------------------------------------- plan validation
@@ -193,12 +194,16 @@ std::vector<Item> in_path(const Geometry& g, const std::vector<Item>& moving, co
   // Two unit vectors across d, chosen deterministically.
   Vec3 t = std::fabs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
   Vec3 e1 = d.cross(t).normalized(), e2 = d.cross(e1).normalized();
+  // Extents across d from the parts' boxes (corners): a cheap, conservative filter.
   auto span = [&](const std::vector<Item>& items, const Vec3& e) {
     double lo = kInf, hi = -kInf;
     for (const auto& it : items) {
-      auto x = g.extent(it.part, e);
-      lo = std::min(lo, x.first + it.offset.dot(e));
-      hi = std::max(hi, x.second + it.offset.dot(e));
+      const Aabb& b = g.part_box(it.part);
+      if (b.empty()) continue;
+      Vec3 c = b.center() + it.offset, h = 0.5 * b.size();
+      double r = std::fabs(h.x() * e.x()) + std::fabs(h.y() * e.y()) + std::fabs(h.z() * e.z());
+      lo = std::min(lo, c.dot(e) - r);
+      hi = std::max(hi, c.dot(e) + r);
     }
     return std::make_pair(lo, hi);
   };

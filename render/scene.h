@@ -96,7 +96,7 @@ class Geometry {
 // Throws InputError naming the plan file, the step or tree node and the part.
 void validate_plan(const Assembly& a, const Plan& plan, const std::string& plan_file);
 
-// The items of `fixed` that lie across the path of `moving` along d: their extents across d overlap.
+// The items of `fixed` that lie across the path of `moving` along d: their boxes' extents across d overlap.
 std::vector<Item> in_path(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed,
                           const Vec3& d);
 // The distance k by which `moving` (at its offsets) must travel back along −d so that it is clearly

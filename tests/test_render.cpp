@@ -462,6 +462,26 @@ TEST(Render, BestViewLooksAtTheMatingFaces) {
   EXPECT_TRUE(fs::exists(d / "steps/step-001.png"));
 }
 
+TEST(Render, InfeasiblePartialPlanIsRendered) {
+  // An infeasible plan keeps the steps it found (here only step 1, no tree): those are drawn, and the
+  // exploded view folds a tree from them, leaving the unplanned block3 in place.
+  Product p = stack();
+  p.plan.status = "infeasible";
+  p.plan.steps.pop_back();
+  p.plan.tree = TreeNode{};
+  p.plan.locked = {Locked{{"block3"}, "test"}};
+  fs::path d = work_dir("infeasible", p);
+  RenderReport r = render_work_dir(small(d));
+  EXPECT_EQ(r.step_images, 1);
+  EXPECT_TRUE(fs::exists(d / "exploded.png"));
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  ASSERT_EQ(pics.exploded.items.size(), 3u);
+  EXPECT_NE(pics.exploded.caption[0].find("(plan infeasible)"), std::string::npos) << pics.exploded.caption[0];
+  EXPECT_EQ(pics.exploded.items[2].offset, Vec3::Zero());      // block3: not in the plan, in place
+  EXPECT_GT(pics.exploded.items[1].offset.z(), 0.0);           // block2: lifted off block1
+}
+
 TEST(Render, NewStepsReplaceTheOldFolderAsAWhole) {
   Product p = stack();
   fs::path d = work_dir("stale", p);
