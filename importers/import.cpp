@@ -330,6 +330,10 @@ ImportResult import_product(const ImportOptions& opt) {
     for (std::size_t k = 0; k < specs.size(); ++k) {
       const PartSpec& s = specs[k];
       take(jobs[where[k].first], where[k].second, s.name, s.node.empty() ? s.file : s.file + "#" + s.node);
+      if (!man.parts[k].kind.empty()) {
+        a.parts.back().kind = man.parts[k].kind;
+        a.parts.back().kind_declared = true;
+      }
     }
   } else {
     std::vector<std::string> names, sources;
@@ -366,7 +370,12 @@ ImportResult import_product(const ImportOptions& opt) {
     need_part(a.fasteners[k].part, w + ".part");
     for (std::size_t q = 0; q < a.fasteners[k].fastens.size(); ++q)
       need_part(a.fasteners[k].fastens[q], w + ".fastens[" + std::to_string(q) + "]");
-    a.parts[a.find(a.fasteners[k].part)].kind = "fastener";
+    Part& fp = a.parts[a.find(a.fasteners[k].part)];
+    if (fp.kind_declared && fp.kind != "fastener")
+      throw InputError(manifest_path + ": " + w + ".part: \"" + fp.name + "\" is declared \"kind\": \"" + fp.kind +
+                       "\" in $.parts but listed as a fastener");
+    fp.kind = "fastener";
+    fp.kind_declared = true;
   }
   for (std::size_t k = 0; k < a.tools.size(); ++k)
     for (std::size_t q = 0; q < a.tools[k].targets.size(); ++q)

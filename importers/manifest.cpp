@@ -97,6 +97,7 @@ Manifest parse_manifest(const json& j, const std::string& file) {
       mp.name = p["name"].get<std::string>();
       mp.file = p["file"].get<std::string>();
       mp.node = p.value("node", "");
+      mp.kind = p.value("kind", "");
       if (p.contains("transform")) mp.transform = read_transform(p["transform"], file, mp.where + ".transform");
       m.parts.push_back(std::move(mp));
     }

@@ -13,6 +13,7 @@ struct ManifestPart {
   std::string name;
   std::string file;                 // relative to the product directory
   std::string node;                 // optional body / node selector inside a multi-body file
+  std::string kind;                 // "part", "fastener", or "" (not declared)
   std::optional<Rigid> transform;   // optional rigid placement, applied after the file's own, in `units`
   std::string where;                // key path, e.g. "$.parts[3]", for messages
 };

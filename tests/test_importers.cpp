@@ -335,6 +335,58 @@ TEST(Pen, StlExportGivesTheSamePartsAndBoxes) {
   }
 }
 
+namespace {
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+  return s;
+}
+}  // namespace
+
+TEST(Pen, StepInstanceNameClashGetsStableSuffix) {
+  // The pen with head_001 renamed cap_001: the second cap_001 in tree order becomes cap_001_2.
+  TempDir t;
+  std::string step = read_file(kData + "/aplan-pen/asm_bourjault_ballpoint.stp");
+  t.write("pen.stp", replace_all(step, "'head_001'", "'cap_001'"));
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 6u);
+  EXPECT_EQ(r.assembly.parts[0].name, "cap_001");    // was head_001, first in the tree
+  EXPECT_GE(r.assembly.find("cap_001_2"), 0);          // the real cap
+  EXPECT_EQ(r.assembly.find("head_001"), -1);
+  EXPECT_NEAR(part(r.assembly, "cap_001_2").box.min.x(), -33.315, 0.01);
+}
+
+TEST(Pen, StepUnitsAreConvertedToMillimetres) {
+  // The same file declared in metres: every length is 1000 times larger in mm.
+  TempDir t;
+  std::string step = read_file(kData + "/aplan-pen/asm_bourjault_ballpoint.stp");
+  t.write("pen.step", replace_all(step, "SI_UNIT(.MILLI.,.METRE.)", "SI_UNIT($,.METRE.)"));
+  ImportResult r = import_dir(t.str());  // the derived chord tolerance is relative to the size: same mesh
+  EXPECT_EQ(r.assembly.units, "m");
+  EXPECT_EQ(part(r.assembly, "body_001").triangles, part(import_dir(kData + "/aplan-pen").assembly, "body_001").triangles);
+  EXPECT_NEAR(part(r.assembly, "body_001").box.min.x(), 16684.55, 1);
+  EXPECT_NEAR(part(r.assembly, "body_001").box.max.x(), 186684.55, 1);
+}
+
+TEST(Readers, ManifestKindDeclarations) {
+  TempDir t;
+  t.write("a.stl", stl_binary(cube()));
+  t.write("b.stl", stl_binary(cube(10, Vec3(0, 0, 10))));
+  t.write("product.json", R"({"parts": [{"name": "a", "file": "a.stl", "kind": "part"}, {"name": "b", "file": "b.stl"}],
+                              "fasteners": [{"part": "b"}]})");
+  ImportResult r = import_dir(t.str());
+  EXPECT_EQ(part(r.assembly, "a").kind, "part");
+  EXPECT_TRUE(part(r.assembly, "a").kind_declared);
+  EXPECT_EQ(part(r.assembly, "b").kind, "fastener");
+  EXPECT_TRUE(part(r.assembly, "b").kind_declared);
+  t.write("product.json", R"({"parts": [{"name": "a", "file": "a.stl", "kind": "part"}], "fasteners": [{"part": "a"}]})");
+  try {
+    import_dir(t.str());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.fasteners[0].part: \"a\" is declared \"kind\": \"part\""), std::string::npos) << e.what();
+  }
+}
+
 // ---------------------------------------------------------------- samples
 
 TEST(Samples, EveryPartClosedAndOriented) {
