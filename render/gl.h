@@ -51,6 +51,7 @@ namespace asmplan::gl {
   X(GLint, GetUniformLocation, (GLuint, const GLchar*))                                                    \
   X(void, Uniform1i, (GLint, GLint))                                                                       \
   X(void, Uniform1f, (GLint, GLfloat))                                                                     \
+  X(void, Uniform1ui, (GLint, GLuint))                                                                     \
   X(void, Uniform3f, (GLint, GLfloat, GLfloat, GLfloat))                                                   \
   X(void, GenTextures, (GLsizei, GLuint*))                                                                 \
   X(void, DeleteTextures, (GLsizei, const GLuint*))                                                        \

@@ -64,6 +64,7 @@ uniform float uDepthTol;
 uniform vec3 uOutline;
 uniform vec3 uLight1;
 uniform vec3 uLight2;
+uniform uint uFirstGlyph;
 out vec4 oColor;
 struct Tap {
   uint s;
@@ -88,8 +89,8 @@ vec3 shade(Tap c, Tap l, Tap r, Tap b, Tap u) {
     float m = min(min(dot(c.n, l.n), dot(c.n, r.n)), min(dot(c.n, b.n), dot(c.n, u.n)));
     edge = m < uCreaseCos || abs(l.d + r.d - 2.0 * c.d) > uDepthTol || abs(b.d + u.d - 2.0 * c.d) > uDepthTol;
   }
-  if (edge) return uOutline;
   vec3 base = texelFetch(uColors, ivec2(int(c.s & 255u), int(c.s >> 8)), 0).rgb;
+  if (edge) return c.s >= uFirstGlyph ? base * 0.45 : uOutline;  // glyphs keep their hue when thin
   if (c.s == 0u) return base;
   return min(base * (0.36 + 0.52 * max(dot(c.n, uLight1), 0.0) + 0.22 * max(dot(c.n, uLight2), 0.0)), vec3(1.0));
 }
@@ -424,6 +425,7 @@ Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) 
   gl.Uniform1f(gl.GetUniformLocation(p, "uCreaseCos"), std::cos(40.0f * 3.14159265f / 180.0f));
   gl.Uniform1f(gl.GetUniformLocation(p, "uDepthTol"), 0.004f);
   gl.Uniform3f(gl.GetUniformLocation(p, "uOutline"), palette_.outline[0], palette_.outline[1], palette_.outline[2]);
+  gl.Uniform1ui(gl.GetUniformLocation(p, "uFirstGlyph"), static_cast<GLuint>(1 + shot.items.size()));
   Vec3 l1 = Vec3(-0.45, 0.65, 0.62).normalized(), l2 = Vec3(0.55, -0.15, 0.82).normalized();
   gl.Uniform3f(gl.GetUniformLocation(p, "uLight1"), float(l1.x()), float(l1.y()), float(l1.z()));
   gl.Uniform3f(gl.GetUniformLocation(p, "uLight2"), float(l2.x()), float(l2.y()), float(l2.z()));
