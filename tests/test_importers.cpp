@@ -21,6 +21,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -63,6 +64,11 @@ struct TempDir {
     fs::copy_file(from, path / rel, fs::copy_options::overwrite_existing);
   }
 };
+
+std::string replace_all_text(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+  return s;
+}
 
 Mesh cube(double s = 10, Vec3 o = Vec3::Zero()) {
   Mesh m;
@@ -224,6 +230,48 @@ TEST(Readers, EveryAssimpFormatGivesTwoPlacedCubes) {
     EXPECT_EQ(m.triangles.size(), 12u);
     EXPECT_NEAR(signed_volume(m), 1000, 1e-3);
   }
+}
+
+TEST(Readers, MergedExportsAreOnePartAndTheSharedFaceIsNonManifold) {
+  // assimp's PLY and binary-STL exporters bake both cubes into one mesh: they share the face x = 10,
+  // whose four edges then carry four triangles each.
+  for (const char* f : {"cubes.ply", "cubes_binary.stl"}) {
+    SCOPED_TRACE(f);
+    TempDir t;
+    t.copy(kData + "/importers/formats/" + f, f);
+    ImportResult r = import_dir(t.str());
+    ASSERT_EQ(r.assembly.parts.size(), 1u);
+    const Part& p = r.assembly.parts[0];
+    EXPECT_NEAR(p.volume, 2000, 1e-3);
+    EXPECT_NEAR(p.box.max.x(), 20, 1e-5);
+    ASSERT_EQ(p.warnings.size(), 1u);
+    EXPECT_EQ(p.warnings[0], "non-manifold: 4 edges shared by more than two triangles");
+  }
+}
+
+TEST(Readers, MultiSolidAsciiStlGivesOneBodyPerSolid) {
+  std::string one = read_file(kData + "/importers/formats/cube_ascii.stl");
+  std::string two = replace_all_text(one, "solid cube", "solid lower");
+  std::string up = one;
+  up = replace_all_text(up, "solid cube", "solid upper");
+  // Move the second solid up by 10: every "vertex x y z" line gets z + 10.
+  std::string moved;
+  std::istringstream in(up);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string w;
+    double x, y, z;
+    if ((ls >> w) && w == "vertex" && (ls >> x >> y >> z)) line = "      vertex " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z + 10);
+    moved += line + "\n";
+  }
+  TempDir t;
+  t.write("pair.stl", two + moved);
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 2u);
+  EXPECT_EQ(r.assembly.parts[0].name, "lower");
+  EXPECT_EQ(r.assembly.parts[1].name, "upper");
+  EXPECT_NEAR(part(r.assembly, "upper").box.min.z(), 10, 1e-9);
+  EXPECT_EQ(part(r.assembly, "upper").source, "pair.stl#upper");
 }
 
 TEST(Readers, GltfIsMetresUnlessTheManifestSaysOtherwise) {
