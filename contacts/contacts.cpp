@@ -226,6 +226,20 @@ bool patch_less(const Patch& x, const Patch& y) {
   return x.area > y.area;
 }
 
+// Round-off below 1e-12 snapped to zero (so that an axis normal reads [0, 0, -1], not [1e-16, ...]),
+// then the stable order.
+void finish(std::vector<Patch>& patches) {
+  for (auto& p : patches) {
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(p.normal[k]) < 1e-12) p.normal[k] = 0;
+    p.normal.normalize();
+    for (auto& v : p.points)
+      for (int k = 0; k < 3; ++k)
+        if (std::fabs(v[k]) < 1e-12) v[k] = 0;
+  }
+  std::sort(patches.begin(), patches.end(), patch_less);
+}
+
 struct UnionFind {
   std::vector<std::size_t> parent;
   explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
@@ -432,7 +446,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
   out.interferes = out.depth > tol;
   if (out.interferes) {
     // Deep overlap: crossing triangles are not contacts. Keep the face patches (gap within tol) only.
-    std::sort(out.patches.begin(), out.patches.end(), patch_less);
+    finish(out.patches);
     return out;
   }
 
@@ -536,7 +550,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
     }
     out.patches.push_back(feature_patch(sum.normalized(), pts, tol));
   }
-  std::sort(out.patches.begin(), out.patches.end(), patch_less);
+  finish(out.patches);
   return out;
 }
 

@@ -484,3 +484,65 @@ TEST(ContactsStage, ExecutableExitCodes) {
   EXPECT_EQ(run_exe("/nonexistent/work -q"), 2);
   EXPECT_EQ(run_exe(""), 64);
 }
+
+// The shared pen (tests/data/aplan-pen, a real STEP assembly: cap, head, cartridge, ink, body, button
+// on the X axis), through both executables. Checked by hand against the geometry:
+// - FCL's mesh distance between the 15 pairs: exactly five are 0 (head-cartridge, head-body,
+//   cartridge-ink, body-button, body-cap); the other ten are at least 0.98 mm apart (head-cap 0.986,
+//   head-ink 2.5, cartridge-body 2.99, cartridge-cap 5.99, body-ink 5.99, the button 71 mm and more
+//   from all but the body), far above the importer's tolerance (5e-4 of the 233.6 mm diagonal =
+//   0.117 mm). So the connection graph is those five pairs; the cap touches only the body (it slides
+//   over the body's front, clear of the head), and the cartridge is held by the head, not the body.
+// - Mating surfaces are tessellated cylinders: every patch normal is either axial or radial. Radial
+//   normals point to the axis when part a is the inner one: the head's spigot in the cartridge's bore
+//   and in the body's bore, the body in the cap; away from it when a is outer: the cartridge around
+//   the ink, the body's rear bore around the button's spigot.
+// - Shoulders: the cartridge's front end (x = 21.68) and the body's front end (x = 16.68) bear on the
+//   head, the body's rear end (x = 186.68) on the button: one axial face patch each, normal -X (part a
+//   leaves towards the pen's tip). The cap and the ink have no axial contact.
+TEST(ContactsStage, PenFromStepThroughBothExecutables) {
+  const std::string bin = ASMPLAN_BIN;
+  ASSERT_TRUE(fs::exists(bin + "/asmplan-import")) << "build asmplan-import first";
+  ASSERT_TRUE(fs::exists(bin + "/asmplan-contacts")) << "build asmplan-contacts first";
+  WorkDir w;
+  std::string dir = w.path.string();
+  ASSERT_EQ(std::system((bin + "/asmplan-import " + std::string(ASMPLAN_TEST_DATA) + "/aplan-pen -o " + dir + " -q").c_str()), 0);
+  ASSERT_EQ(run_exe(dir + " -q"), 0);
+  json j = read_json_file(w.contacts());
+  EXPECT_EQ(j["connections"], json::parse(R"([["body_001","button_001"],["body_001","cap_001"],["cartridge_001","ink_001"],)"
+                                          R"(["head_001","body_001"],["head_001","cartridge_001"]])"));
+  EXPECT_TRUE(j["interferences"].empty());
+  struct Expect { const char* a; const char* b; int radial_sign; bool axial; double axial_x; };
+  const Expect expect[] = {{"head_001", "cartridge_001", -1, true, 21.68}, {"head_001", "body_001", -1, true, 16.68},
+                           {"cartridge_001", "ink_001", +1, false, 0}, {"body_001", "button_001", +1, true, 186.68},
+                           {"body_001", "cap_001", -1, false, 0}};
+  ASSERT_EQ(j["pairs"].size(), 5u);
+  for (const auto& e : expect) {
+    SCOPED_TRACE(std::string(e.a) + "-" + e.b);
+    const json* pair = nullptr;
+    for (const auto& p : j["pairs"])
+      if (p["a"] == e.a && p["b"] == e.b) pair = &p;
+    ASSERT_NE(pair, nullptr);
+    int axial = 0, radial = 0;
+    for (const auto& q : (*pair)["patches"]) {
+      Vec3 n = vec3_from_json(q["normal"], "normal");
+      Vec3 c = Vec3::Zero();
+      for (const auto& v : q["points"]) c += vec3_from_json(v, "point");
+      c /= static_cast<double>(q["points"].size());
+      if (std::fabs(n.x()) > 0.999) {
+        ++axial;
+        EXPECT_NEAR(n.x(), -1, 1e-6);
+        EXPECT_NEAR(c.x(), e.axial_x, 0.2);
+        EXPECT_EQ(q["type"], "face");
+        EXPECT_GT(q["area"].get<double>(), 100.0);
+      } else {
+        ++radial;
+        EXPECT_LT(std::fabs(n.x()), 1e-6);
+        Vec3 r(0, c.y(), c.z());
+        EXPECT_GT(e.radial_sign * n.dot(r.normalized()), 0.99);
+      }
+    }
+    EXPECT_EQ(axial, e.axial ? 1 : 0);
+    EXPECT_GE(radial, 40);
+  }
+}
