@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -90,13 +91,13 @@ json row_json(const BatchRow& r) {
   auto opt = [](int v) { return v < 0 ? json(nullptr) : json(v); };
   json m = {{"parts", opt(r.parts)}, {"steps", opt(r.steps)}, {"fasteners", opt(r.fasteners)},
             {"distinct_directions", opt(r.distinct_directions)}, {"reorientations", opt(r.reorientations)},
-            {"top_down_share", r.top_down_share < 0 ? json(nullptr) : json(tidy(r.top_down_share))},
+            {"top_down_share", r.top_down_share < 0 ? json(nullptr) : json(std::round(r.top_down_share * 1e6) / 1e6)},
             {"tool_changes", opt(r.tool_changes)}, {"nonlinear_steps", opt(r.nonlinear_steps)},
             {"tree_depth", opt(r.tree_depth)},
             {"stack_assembly", r.stack_assembly < 0 ? json(nullptr) : json(r.stack_assembly == 1)},
             {"locked_groups", opt(r.locked_groups)}, {"interferences", opt(r.interferences)}};
   json j = {{"product", r.product}, {"dir", r.dir}, {"work_dir", r.work_dir}, {"status", r.status},
-            {"exit", r.exit_code}, {"time_s", tidy(r.wall_s)}, {"parts", opt(r.parts)}, {"steps", opt(r.steps)},
+            {"exit", r.exit_code}, {"time_s", std::round(r.wall_s * 1e3) / 1e3}, {"parts", opt(r.parts)}, {"steps", opt(r.steps)},
             {"metrics", m}};
   if (!r.failed_stage.empty()) j["failed_stage"] = r.failed_stage;
   if (!r.message.empty()) j["message"] = r.message;
@@ -194,7 +195,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomic((fs::path(s.out_dir) / "summary.csv").string(), csv.str());
   write_json_file((fs::path(s.out_dir) / "summary.json").string(),
-                  {{"format", "asmplan-batch-summary"}, {"version", 1}, {"jobs", s.jobs}, {"wall_s", tidy(wall)},
+                  {{"format", "asmplan-batch-summary"}, {"version", 1}, {"jobs", s.jobs}, {"wall_s", std::round(wall * 1e3) / 1e3},
                    {"products", jrows}});
   if (s.verbosity >= 1)
     std::cerr << "asmplan batch: summary: " << (fs::path(s.out_dir) / "summary.csv").string() << " and summary.json"

@@ -34,14 +34,6 @@ std::set<std::string> fastener_names(const Assembly& a, const Plan& p) {
   return f;
 }
 
-// The tools a step uses: its own list, else the tool recorded for the fastener it places.
-std::vector<std::string> step_tools(const Step& s, const Plan& p) {
-  if (!s.tools.empty() || s.fastener.empty()) return s.tools;
-  for (const auto& u : p.fasteners)
-    if (u.name == s.fastener && !u.tool.empty()) return {u.tool};
-  return {};
-}
-
 // Index of the direction cluster of d in reps (adding a new one when none is close).
 int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
   for (std::size_t k = 0; k < reps.size(); ++k)
@@ -51,6 +43,13 @@ int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
 }
 
 }  // namespace
+
+std::vector<std::string> step_tools(const Step& s, const Plan& p) {
+  if (!s.tools.empty() || s.fastener.empty()) return s.tools;
+  for (const auto& u : p.fasteners)
+    if (u.name == s.fastener && !u.tool.empty()) return {u.tool};
+  return {};
+}
 
 bool same_direction(const Vec3& a, const Vec3& b, double deg) {
   double na = a.norm(), nb = b.norm();
@@ -164,14 +163,7 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
   // 2. Fasteners that force a tool change.
   std::string in_hand;
   for (const auto& s : p.steps) {
-    std::vector<std::string> tools;
-    if (!s.tools.empty() || !s.fastener.empty()) {
-      tools = s.tools;
-      if (tools.empty())
-        for (const auto& u : p.fasteners)
-          if (u.name == s.fastener && !u.tool.empty()) tools = {u.tool};
-    }
-    for (const auto& t : tools) {
+    for (const auto& t : step_tools(s, p)) {
       if (!in_hand.empty() && t != in_hand && !s.fastener.empty()) {
         Suggestion g;
         g.kind = "tool_change_fastener";
@@ -225,9 +217,9 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
       if (in.count(i.a_name) && in.count(i.b_name))
         g.contacts.push_back(i.a_name + "-" + i.b_name + ": interference, depth " + fmt("%.4g", i.depth) + " mm");
     g.message = "Parts " + join(l.parts) + " cannot be taken apart" + (l.reason.empty() ? "" : ": " + l.reason) +
-                ". " + std::to_string(g.contacts.size()) +
-                " contacts hold them together; changing one of them (a split part, a chamfer, another "
-                "insertion path) unlocks the group.";
+                ". The group has " + std::to_string(g.contacts.size()) +
+                " contacts inside it (listed); changing the geometry that blocks (a split part, an opening, "
+                "a chamfer, another insertion path) unlocks it.";
     out.push_back(std::move(g));
   }
 

@@ -53,6 +53,9 @@ struct Suggestion {
 // translating A alone along the direction hits B.
 using BlockingLinks = std::vector<std::pair<std::string, std::string>>;
 
+// The tools a step uses: its own `tools`, else the tool plan.json records for the fastener it places.
+std::vector<std::string> step_tools(const Step& s, const Plan& p);
+
 bool same_direction(const Vec3& a, const Vec3& b, double deg = kSameDirectionDeg);
 int tree_depth(const TreeNode& n);
 // "-Z", "+X" for directions within kSameDirectionDeg of an axis, else "(0.707, 0, -0.707)".

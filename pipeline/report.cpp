@@ -6,6 +6,7 @@
 #include "pipeline/metrics.h"
 #include "pipeline/process.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -30,7 +31,14 @@ std::string step_image(int index) {
   return buf;
 }
 
-json dir_json(const Vec3& d) { return {{"vector", to_json(d)}, {"label", direction_label(d)}}; }
+// Short numbers for the eye: `digits` decimals, no negative zero.
+double round_to(double x, int digits) {
+  double f = std::pow(10.0, digits);
+  double r = std::round(x * f) / f;
+  return r == 0 ? 0.0 : r;
+}
+json vec_json(const Vec3& v) { return json::array({round_to(v.x(), 9), round_to(v.y(), 9), round_to(v.z(), 9)}); }
+json dir_json(const Vec3& d) { return {{"vector", vec_json(d)}, {"label", direction_label(d)}}; }
 
 // The extended blocking relation along d from `asmplan-plan OUT --blocking=X,Y,Z`.
 std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Vec3& d, std::string& why) {
@@ -110,8 +118,8 @@ json build_report(const ReportSettings& s) {
           throw InputError(pf + ": step " + std::to_string(st.index) + " names part \"" + n + "\", which is not in " + af);
     std::string img = step_image(st.index);
     json js = {{"index", st.index},       {"moving", st.moving},   {"base", st.base},
-               {"insert_direction", to_json(st.insert_direction)}, {"direction", direction_label(st.insert_direction)},
-               {"motion", st.motion},     {"tools", st.tools},     {"fastener", st.fastener}};
+               {"insert_direction", vec_json(st.insert_direction)}, {"direction", direction_label(st.insert_direction)},
+               {"motion", st.motion},     {"tools", step_tools(st, p)}, {"fastener", st.fastener}};
     if (fs::is_regular_file(out / img, ec)) js["image"] = img;
     else {
       js["image"] = nullptr;
@@ -135,14 +143,14 @@ json build_report(const ReportSettings& s) {
   for (const auto& d : m.directions) dirs.push_back(dir_json(d));
   json metrics = {{"parts", m.parts},
                   {"fasteners", m.fasteners},
-                  {"fastener_ratio", tidy(m.fastener_ratio)},
+                  {"fastener_ratio", round_to(m.fastener_ratio, 6)},
                   {"operations", m.operations},
                   {"distinct_directions", m.distinct_directions},
                   {"directions", dirs},
                   {"main_direction", m.main_direction >= 0 ? dir_json(m.directions[m.main_direction]) : json(nullptr)},
                   {"reorientations", m.reorientations},
                   {"top_down_steps", m.top_down_steps},
-                  {"top_down_share", tidy(m.top_down_share)},
+                  {"top_down_share", round_to(m.top_down_share, 6)},
                   {"tools", m.tools},
                   {"tool_changes", m.tool_changes},
                   {"nonlinear_steps", m.nonlinear_steps},
@@ -205,7 +213,7 @@ json build_report(const ReportSettings& s) {
           {"version", 1},
           {"status", p.status},
           {"summary", summary},
-          {"product", {{"name", a.name}, {"units", a.units}, {"up", to_json(a.up)}, {"tolerance", tidy(a.tolerance)},
+          {"product", {{"name", a.name}, {"units", a.units}, {"up", vec_json(a.up)}, {"tolerance", tidy(a.tolerance)},
                        {"parts", a.parts.size()}, {"triangles", tris},
                        {"box", {{"min", to_json(a.box().min)}, {"max", to_json(a.box().max)}}}}},
           {"plan", {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()},

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -27,6 +28,8 @@ std::string fmt(const char* f, double x) {
   std::snprintf(buf, sizeof buf, f, x);
   return buf;
 }
+
+double round6(double x) { return std::round(x * 1e6) / 1e6; }
 
 std::string fmt_mb(long kb) { return fmt("%.1f MB", kb / 1024.0); }
 
@@ -93,12 +96,12 @@ json timings_json(const RunResult& r, const std::string& product) {
     st.push_back({{"stage", t.stage},
                   {"ran", t.ran},
                   {"exit", t.exit_code},
-                  {"wall_s", tidy(t.wall_s)},
-                  {"user_s", tidy(t.user_s)},
-                  {"sys_s", tidy(t.sys_s)},
+                  {"wall_s", round6(t.wall_s)},
+                  {"user_s", round6(t.user_s)},
+                  {"sys_s", round6(t.sys_s)},
                   {"max_rss_kb", t.max_rss_kb}});
   json j = {{"format", "asmplan-timings"}, {"version", 1}, {"product", product}, {"status", r.status},
-            {"exit", r.exit_code}, {"wall_s", tidy(r.wall_s)}, {"stages", st}};
+            {"exit", r.exit_code}, {"wall_s", round6(r.wall_s)}, {"stages", st}};
   if (!r.failed_stage.empty()) j["failed_stage"] = r.failed_stage;
   return j;
 }

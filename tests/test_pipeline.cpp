@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -528,8 +529,10 @@ std::vector<fs::path> samples() {
 
 // Expected `asmplan run` exit status per sample; a sample not listed must give 0 or 3 and say which.
 int expected_status(const std::string& name) {
-  static const std::map<std::string, int> e = {{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"bolted", 0},
-                                               {"boxed", 3}, {"enclosed", 3}};
+  // From samples/README.md: enclosed is locked by geometry, bolted-blocked by tool access.
+  static const std::map<std::string, int> e = {{"stack", 0},          {"peg", 0},          {"interlock", 0},
+                                               {"bolted", 0},         {"bolted-covered", 0}, {"bracket", 0},
+                                               {"enclosed", 3},       {"bolted-blocked", 3}};
   auto it = e.find(name);
   return it == e.end() ? -1 : it->second;
 }
@@ -582,16 +585,34 @@ TEST(EndToEnd, ChangedPartFileRerunsFromImport) {
   fs::copy(src, prod, fs::copy_options::recursive);
   std::string run = "'" + (kBin / "asmplan").string() + "' run '" + prod.string() + "' -o '" + out.string() + "'";
   ASSERT_EQ(sh(run, tmp / "err.txt").code, 0);
-  // Change one part file: move one block's geometry a little (scale of a text mesh by editing one number
-  // is format-specific; appending to an ASCII file is format-neutral and changes the content hash).
-  fs::path part;
-  for (const auto& e : fs::directory_iterator(prod))
-    if (e.path().filename() != "product.json" && e.is_regular_file()) { part = e.path(); break; }
-  ASSERT_FALSE(part.empty());
-  std::ofstream(part, std::ios::app) << "\n";
+  // Change one part file: raise block_4's top face from z 60 to z 61 (binary STL: 80-byte header, u32
+  // count, then per triangle 12 floats and a u16). Its contact with block_3 stays; the geometry changed.
+  fs::path part = prod / "block_4.stl";
+  std::string stl = read_file(part.string());
+  ASSERT_GE(stl.size(), 84u);
+  std::uint32_t n = 0;
+  std::memcpy(&n, stl.data() + 80, 4);
+  ASSERT_EQ(stl.size(), 84u + 50u * n);
+  int moved = 0;
+  for (std::uint32_t t = 0; t < n; ++t)
+    for (int v = 0; v < 3; ++v) {
+      float z;
+      std::size_t at = 84 + 50 * t + 12 + 12 * v + 8;
+      std::memcpy(&z, stl.data() + at, 4);
+      if (z == 60.0f) { z = 61.0f; std::memcpy(stl.data() + at, &z, 4); ++moved; }
+    }
+  ASSERT_GT(moved, 0);
+  write(part, stl);
   RunOut r = sh(run, tmp / "err.txt");
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(ran(out)[0]) << "import must rerun after " << part << " changed";
+  EXPECT_EQ(ran(out), kAll) << "every stage reruns after block_4.stl changed: " << r.err;
+  json a = read_json_file((out / "assembly.json").string());
+  for (const auto& p : a["parts"])
+    if (p["name"] == "block_4") {
+      EXPECT_DOUBLE_EQ(p["box"]["max"][2].get<double>(), 61.0);
+    }
+  RunOut again = sh(run, tmp / "err.txt");
+  EXPECT_EQ(ran(out), kNone) << again.err;
 }
 
 TEST(EndToEnd, BrokenProductFailsNamingTheStage) {
