@@ -1,7 +1,9 @@
-// FCL predicates for fastener paths and tool access (paper, 8.2, 8.4). FCL 0.7 facts (DESIGN.md): mesh
-// collide reports touching as collision and continuous collision is unreliable, so the translation to
-// infinity is tested as the swept boundary of the eroded mesh (a triangle soup) against each part's BVH.
+// FCL predicates for tool access (paper, 8.2): the tool's primitives, grown by the tolerance, against the
+// parts' BVH models. FCL 0.7 reports touching as collision (DESIGN.md), so growing the primitives by the
+// tolerance makes "collide" mean "closer than the tolerance".
 #include "constraints/access.h"
+
+#include "contacts/fcl_models.h"
 
 #include <fcl/fcl.h>
 #include <algorithm>
@@ -10,29 +12,22 @@
 
 namespace asmplan::constraints {
 
-using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
-
 struct GeometryCacheImpl {
   const std::vector<Mesh>& meshes;
   std::vector<Aabb> boxes;
-  std::vector<std::shared_ptr<Bvh>> models;
-  explicit GeometryCacheImpl(const std::vector<Mesh>& m) : meshes(m), boxes(m.size()), models(m.size()) {
+  std::vector<FclModelPtr> models;
+  std::vector<char> built;
+  explicit GeometryCacheImpl(const std::vector<Mesh>& m)
+      : meshes(m), boxes(m.size()), models(m.size()), built(m.size(), 0) {
     for (std::size_t k = 0; k < m.size(); ++k) boxes[k] = bounds(m[k]);
   }
-  std::shared_ptr<Bvh> model(int k) {
-    if (!models[k]) models[k] = build(meshes[k].vertices, meshes[k].triangles);
-    return models[k];
-  }
-  static std::shared_ptr<Bvh> build(const std::vector<Vec3>& v, const std::vector<std::array<std::uint32_t, 3>>& t) {
-    auto bvh = std::make_shared<Bvh>();
-    std::vector<fcl::Vector3d> pts(v.begin(), v.end());
-    std::vector<fcl::Triangle> tris;
-    tris.reserve(t.size());
-    for (const auto& tri : t) tris.emplace_back(tri[0], tri[1], tri[2]);
-    bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>(pts.size()));
-    bvh->addSubModel(pts, tris);
-    bvh->endModel();
-    return bvh;
+  // The part's BVH (contacts/fcl_models.h), or null for a part without triangles.
+  const FclModel* model(int k) {
+    if (!built[k]) {
+      models[k] = build_fcl_model(meshes[k]);
+      built[k] = 1;
+    }
+    return fcl_model_usable(models[k]) ? models[k].get() : nullptr;
   }
 };
 
@@ -56,76 +51,7 @@ bool collides(const fcl::CollisionGeometryd* g1, const fcl::Transform3d& t1, con
   return res.isCollision();
 }
 
-// Möller-Trumbore: the ray p + s d, s in [0, smax], crosses triangle (a, b, c).
-bool ray_hits(const Vec3& p, const Vec3& d, double smax, const Vec3& a, const Vec3& b, const Vec3& c) {
-  Vec3 e1 = b - a, e2 = c - a, h = d.cross(e2);
-  double det = e1.dot(h);
-  if (std::abs(det) < 1e-14 * e1.norm() * e2.norm()) return false;
-  Vec3 s = p - a;
-  double u = s.dot(h) / det;
-  if (u < 0 || u > 1) return false;
-  Vec3 q = s.cross(e1);
-  double v = d.dot(q) / det;
-  if (v < 0 || u + v > 1) return false;
-  double t = e2.dot(q) / det;
-  return t >= 0 && t <= smax;
-}
-
 }  // namespace
-
-std::vector<int> sweep_blockers(GeometryCache& cache, int moving, const Vec3& dir_in, double erode,
-                                const std::vector<int>& candidates) {
-  auto& g = cache.impl();
-  const Mesh& m = g.meshes[moving];
-  Vec3 d = dir_in.normalized();
-  // Erode along the area-weighted vertex normals.
-  std::vector<Vec3> normals(m.vertices.size(), Vec3::Zero());
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    Vec3 n = face_normal(m, t) * face_area(m, t);
-    for (int k = 0; k < 3; ++k) normals[m.triangles[t][k]] += n;
-  }
-  std::vector<Vec3> e(m.vertices.size());
-  for (std::size_t i = 0; i < e.size(); ++i) {
-    double len = normals[i].norm();
-    e[i] = m.vertices[i] - (len > 0 ? erode / len : 0.0) * normals[i];
-  }
-  Aabb prod = cache.product_box();
-  double L = prod.diagonal() + g.boxes[moving].diagonal() + 1.0;
-  // The swept boundary: both caps and every edge swept along d.
-  std::vector<Vec3> sv(e);
-  for (const auto& p : e) sv.push_back(p + L * d);
-  const std::uint32_t n = static_cast<std::uint32_t>(e.size());
-  std::vector<std::array<std::uint32_t, 3>> st;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, bool> edges;
-  for (const auto& t : m.triangles) {
-    st.push_back(t);
-    st.push_back({t[0] + n, t[1] + n, t[2] + n});
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t a = t[k], b = t[(k + 1) % 3];
-      if (!edges.emplace(std::minmax(a, b), true).second) continue;
-      st.push_back({a, b, b + n});
-      st.push_back({a, b + n, a + n});
-    }
-  }
-  auto soup = GeometryCacheImpl::build(sv, st);
-  Aabb swept;
-  for (const auto& p : sv) swept.extend(p);
-  std::vector<int> out;
-  fcl::Transform3d id = fcl::Transform3d::Identity();
-  for (int j : candidates) {
-    if (j == moving || !g.boxes[j].overlaps(swept)) continue;
-    bool hit = collides(soup.get(), id, g.model(j).get(), id);
-    if (!hit && !g.meshes[j].vertices.empty()) {
-      // A candidate entirely inside the swept volume: the ray from one of its vertices along -d meets
-      // the eroded mesh within the sweep length.
-      const Vec3& p = g.meshes[j].vertices[0];
-      for (const auto& t : m.triangles)
-        if (ray_hits(p, -d, L, e[t[0]], e[t[1]], e[t[2]])) { hit = true; break; }
-    }
-    if (hit) out.push_back(j);
-  }
-  return out;
-}
 
 ToolPose ToolPose::turned(double deg) const {
   ToolPose p = *this;
@@ -181,7 +107,8 @@ std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const Too
     fcl::Transform3d id = fcl::Transform3d::Identity();
     for (int j : candidates) {
       if (blocked[j] || !g.boxes[j].overlaps(box)) continue;
-      if (collides(shape.get(), world, g.model(j).get(), id)) blocked[j] = 1;
+      const FclModel* model = g.model(j);
+      if (model && collides(shape.get(), world, model, id)) blocked[j] = 1;
     }
   }
   std::vector<int> out;

@@ -1,7 +1,7 @@
-// Geometric predicates of the constraints stage (paper, 8.2 and 8.4), on FCL: the parts that block a
-// part's one-step translation to infinity (a fastener's insertion path), and the parts that a tool placed
-// on its target collides with. Results are blocker sets over all parts, so a query for a subassembly S is
-// an intersection with S (the amortisation of section 8.2). FCL stays inside access.cpp.
+// The tool-access predicate of the constraints stage (paper, 8.2), on FCL: the parts that a tool placed on
+// its target collides with. Results are blocker sets over all parts, so a query for a subassembly S is an
+// intersection with S (the amortisation of section 8.2). Fastener paths use the plan stage's exact sweep
+// (contacts/sweep.h). FCL stays inside access.cpp.
 #pragma once
 #include "constraints/tool_library.h"
 #include "core/mesh.h"
@@ -27,14 +27,6 @@ class GeometryCache {
  private:
   std::unique_ptr<GeometryCacheImpl> impl_;
 };
-
-// The parts among `candidates` that part `moving`, translated along unit `dir` from its place to beyond
-// the product's bounds, collides with. Sliding contacts do not count: the moving part is eroded by
-// `erode` (mm, about 2x the contact tolerance) along its vertex normals first. The test is exact for the
-// translation (no sampling, so no tunnelling): the swept boundary of the eroded mesh against each
-// candidate's mesh, plus a point-in-sweep test for a candidate entirely inside the swept volume.
-std::vector<int> sweep_blockers(GeometryCache& cache, int moving, const Vec3& dir, double erode,
-                                const std::vector<int>& candidates);
 
 // A tool placed in the product frame: its frame's origin, its +z axis (away from the target) and the
 // +x (lever) direction at swing angle 0.

@@ -6,6 +6,7 @@
 
 #include "constraints/access.h"
 #include "constraints/fastener_shape.h"
+#include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
 
@@ -420,6 +421,9 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       if (!s.valid || !(s.axisymmetric || s.slender)) continue;
       kind[p] = 3;
     }
+  // Removal directions of a fastener and the parts its translation to infinity along each hits: the
+  // plan stage's exact extended check (contacts/sweep.h), so fastener paths and partitions agree.
+  SweepIndex sweeps(meshes, tol);
   // Removal directions of a fastener and their swept paths against all parts.
   std::map<int, std::vector<std::pair<Vec3, std::vector<int>>>> paths;
   auto directions = [&](int p) -> const std::vector<std::pair<Vec3, std::vector<int>>>& {
@@ -446,7 +450,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
         }
     }
     std::vector<std::pair<Vec3, std::vector<int>>> out;
-    for (const auto& d : dirs) out.emplace_back(d, sweep_blockers(cache, p, d, 2 * tol, others_all));
+    for (const auto& d : dirs) out.emplace_back(d, sweeps.hits(p, d));
     return paths[p] = out;
   };
   // Shape candidates become fasteners when removable along their own axis once the fasteners found so far

@@ -346,19 +346,21 @@ TEST(ConstraintsAccess, ToolReachesAnOpenHeadButNotACoveredOne) {
   EXPECT_TRUE(tool_is_axisymmetric(*builtin_tool_library().find("phillips-PH2")));
 }
 
-TEST(ConstraintsAccess, SweepIgnoresSlidingAndSeesObstacles) {
-  Scene s = screw_scene("screw");
+TEST(ConstraintsAccess, FastenerPathIgnoresSlidingAndSeesObstacles) {
+  // The screw leaves along +z only: its shank slides in the holes, its head rests on the cover.
+  Scene s = screw_scene("screw-1");
   int lid = s.add("lid", box({-10, -10, 30}, {10, 10, 34}));       // far above the head, in the path
   int side = s.add("side", box({5, -5, 15}, {9, 5, 25}));          // beside the head, off the path
-  GeometryCache cache(s.meshes);
-  std::vector<int> all = {0, 1, 2, lid, side};
-  EXPECT_EQ(sweep_blockers(cache, 2, Vec3::UnitZ(), 0.02, all), std::vector<int>{lid});
-  EXPECT_EQ(sweep_blockers(cache, 2, -Vec3::UnitZ(), 0.02, all), (std::vector<int>{0, 1}));  // head hits the cover
-  // A part entirely inside the swept volume (no surface crossing) still blocks.
-  Scene t = screw_scene("screw");
-  int speck = t.add("speck", box({-0.5, -0.5, 40}, {0.5, 0.5, 41}));
-  GeometryCache c2(t.meshes);
-  EXPECT_EQ(sweep_blockers(c2, 2, Vec3::UnitZ(), 0.02, {0, 1, speck}), std::vector<int>{speck});
+  int speck = s.add("speck", box({-0.5, -0.5, 40}, {0.5, 0.5, 41}));   // inside the swept volume
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  ASSERT_EQ(h.fasteners.size(), 1u);
+  EXPECT_TRUE(h.place_fastener(0, {0, 1, 2, side}).ok);
+  auto p = h.place_fastener(0, {0, 1, 2, lid});
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "path of screw-1") && has(p.why_not, "lid")) << p.why_not;
+  p = h.place_fastener(0, {0, 1, 2, speck});
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "speck")) << p.why_not;
 }
 
 // ----------------------------------------------------------------------------- hooks
