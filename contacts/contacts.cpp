@@ -339,7 +339,27 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
   std::vector<PlanarHull> face_regions;
   auto clusters = cluster_normals(
       pieces.size(), cos_tol, [&](std::size_t k) { return pieces[k].n; }, [&](std::size_t k) { return pieces[k].area; });
+  // Split each normal cluster into planes: pieces whose offsets along the normal differ by more than
+  // 2 tol are separate patches (two faces of a stepped part with the same normal).
+  std::vector<Cluster> planar;
   for (const auto& cl : clusters) {
+    Vec3 n0 = cl.mean();
+    std::vector<std::pair<double, std::size_t>> by_offset;
+    for (auto k : cl.members) {
+      Vec3 c = Vec3::Zero();
+      for (const auto& v : pieces[k].poly) c += v;
+      by_offset.emplace_back(n0.dot(c / static_cast<double>(pieces[k].poly.size())), k);
+    }
+    std::sort(by_offset.begin(), by_offset.end());
+    for (std::size_t i = 0; i < by_offset.size(); ++i) {
+      if (i == 0 || by_offset[i].first - by_offset[i - 1].first > 2 * tol) planar.emplace_back();
+      std::size_t k = by_offset[i].second;
+      planar.back().sum += pieces[k].area * pieces[k].n;
+      planar.back().members.push_back(k);
+    }
+  }
+  for (auto& cl : planar) std::sort(cl.members.begin(), cl.members.end());
+  for (const auto& cl : planar) {
     Vec3 n = cl.mean();
     std::vector<Vec3> pts;
     double area = 0;

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
       "--interference error (nothing is written then); 64 bad command line; 70 internal error.\n"
       "\n"
       "Example:\n"
-      "  asmplan-import samples/pen -o work && asmplan-contacts work --tolerance 0.01 -v",
+      "  asmplan-import samples/peg -o work && asmplan-contacts work -v\n"
+      "  asmplan-contacts work --tolerance 0.05 --interference error",
       "asmplan-contacts"};
   app.add_option("OUT", o.work_dir, "work directory holding assembly.json and meshes.bin")->required();
   auto* tol = app.add_option("--tolerance", tolerance,
