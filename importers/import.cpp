@@ -56,27 +56,24 @@ struct PartSpec {
 
 // The file `rel` inside `dir`, refusing anything that resolves outside the directory.
 fs::path resolve_inside(const fs::path& dir, const std::string& rel, const std::string& manifest,
-                        const std::string& where) {
+                        const std::string& where, const std::string& part) {
+  const std::string at = manifest + ": " + where + ".file: part \"" + part + "\": \"" + rel + "\"";
   fs::path p(rel);
   if (p.is_absolute() || (!rel.empty() && (rel[0] == '/' || rel[0] == '\\')))
-    throw InputError(manifest + ": " + where + ".file: \"" + rel +
-                     "\" is an absolute path; part files must be inside the product directory");
+    throw InputError(at + " is an absolute path; part files must be inside the product directory");
   for (const auto& c : p)
-    if (c == "..")
-      throw InputError(manifest + ": " + where + ".file: \"" + rel +
-                       "\" contains \"..\"; part files must be inside the product directory");
+    if (c == "..") throw InputError(at + " contains \"..\"; part files must be inside the product directory");
   fs::path full = dir / p;
   std::error_code ec;
-  if (!fs::exists(full, ec)) throw InputError(manifest + ": " + where + ".file: \"" + rel + "\": no such file");
-  if (!fs::is_regular_file(full, ec)) throw InputError(manifest + ": " + where + ".file: \"" + rel + "\": not a regular file");
+  if (!fs::exists(full, ec)) throw InputError(at + ": no such file");
+  if (!fs::is_regular_file(full, ec)) throw InputError(at + ": not a regular file");
   fs::path canon = fs::canonical(full, ec);
   fs::path cdir = fs::canonical(dir, ec);
   auto d = cdir.begin();
   auto c = canon.begin();
   for (; d != cdir.end(); ++d, ++c)
     if (c == canon.end() || *c != *d)
-      throw InputError(manifest + ": " + where + ".file: \"" + rel +
-                       "\" resolves (through a symbolic link) outside the product directory");
+      throw InputError(at + " resolves (through a symbolic link) outside the product directory");
   return full;
 }
 
@@ -140,9 +137,9 @@ ImportResult import_product(const ImportOptions& opt) {
       if (!names.insert(mp.name).second)
         throw InputError(manifest_path + ": " + mp.where + ".name: duplicate part name \"" + mp.name + "\"");
       std::string ext = extension_of(mp.file);
-      resolve_inside(dir, mp.file, manifest_path, mp.where);
+      resolve_inside(dir, mp.file, manifest_path, mp.where, mp.name);
       if (!is_supported_extension(ext))
-        throw InputError(manifest_path + ": " + mp.where + ".file: \"" + mp.file + "\": unknown file extension \"." +
+        throw InputError(manifest_path + ": " + mp.where + ".file: part \"" + mp.name + "\": \"" + mp.file + "\": unknown file extension \"." +
                          ext + "\" (supported: STEP .step/.stp and the mesh formats of assimp: stl, obj, ply, off, gltf, glb, 3mf, dae, ...)");
       PartSpec s;
       s.name = mp.name;
@@ -214,9 +211,24 @@ ImportResult import_product(const ImportOptions& opt) {
   auto run_job = [&](Job& job) {
     std::string full = (dir / job.file).string();
     std::string ext = extension_of(job.file);
-    FileBodies fb = is_step_extension(ext) ? read_step_file(full, full, chord, man.settings.angle_tolerance_deg * 4)
-                                           : read_mesh_file(full, full);
-    if (fb.bodies.empty()) throw InputError(full + ": the file holds no mesh or solid (empty file?)");
+    // Errors of the readers name the file; add which part(s) it is meant to be.
+    std::string label;
+    if (job.specs.empty()) {
+      label = "part \"" + sanitize(fs::path(job.file).stem().string()) + "\"";
+    } else {
+      for (int k : job.specs) label += (label.empty() ? "" : ", ") + std::string("\"") + specs[k].name + "\"";
+      label = (job.specs.size() == 1 ? "part " : "parts ") + label + " (" + specs[job.specs[0]].where + ".file)";
+    }
+    FileBodies fb;
+    try {
+      fb = is_step_extension(ext) ? read_step_file(full, full, chord, man.settings.angle_tolerance_deg * 4)
+                                  : read_mesh_file(full, full);
+    } catch (const InputError& e) {
+      std::string m = e.what();
+      if (m.rfind(full + ": ", 0) == 0) m = m.substr(full.size() + 2);
+      throw InputError(full + ": " + label + ": " + m);
+    }
+    if (fb.bodies.empty()) throw InputError(full + ": " + label + ": the file holds no mesh or solid (empty file?)");
     // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
     job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
                 : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
@@ -248,6 +260,8 @@ ImportResult import_product(const ImportOptions& opt) {
           std::string avail;
           for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
             avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
+          if (fb.bodies.size() > 12) avail += ", ...";
+          if (fb.bodies.size() == 1 && fb.bodies[0].selector.empty()) avail = "one unnamed body";
           throw InputError(manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
                            "\" in " + s.file + " (bodies: " + avail + ")");
         }

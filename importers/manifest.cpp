@@ -38,7 +38,8 @@ std::string fmt(double x) {
   return ss.str();
 }
 
-Rigid read_transform(const json& t, const std::string& file, const std::string& where) {
+Rigid read_transform(const json& t, const std::string& file, const std::string& where, const std::string& part) {
+  const std::string who = "part \"" + part + "\": ";
   Mat3 R;
   Vec3 tr;
   if (t.is_array()) {
@@ -49,10 +50,10 @@ Rigid read_transform(const json& t, const std::string& file, const std::string& 
     const double expect[4] = {0, 0, 0, 1};
     for (int c = 0; c < 4; ++c)
       if (std::fabs(t[3][c].get<double>() - expect[c]) > 1e-9)
-        bad(file, where + "[3]", "the last row of a rigid transform must be [0, 0, 0, 1], got " + t[3].dump());
+        bad(file, where + "[3]", who + "the last row of a rigid transform must be [0, 0, 0, 1], got " + t[3].dump());
   } else {
     if (!t.contains("rotation") && !t.contains("translation"))
-      bad(file, where, "expected \"rotation\" and/or \"translation\"");
+      bad(file, where, who + "expected \"rotation\" and/or \"translation\"");
     R.setIdentity();
     tr.setZero();
     if (t.contains("rotation"))
@@ -66,7 +67,7 @@ Rigid read_transform(const json& t, const std::string& file, const std::string& 
   if (orth > 1e-6 || std::fabs(det - 1) > 1e-6) {
     std::string why = std::fabs(det + 1) < 1e-6 ? "it is a reflection (determinant -1)"
                                                  : "R^T R differs from I by " + fmt(orth) + ", determinant " + fmt(det);
-    bad(file, where, "transform is not rigid: " + why);
+    bad(file, where, who + "transform is not rigid: " + why);
   }
   Rigid x = Rigid::Identity();
   x.linear() = R;
@@ -98,7 +99,8 @@ Manifest parse_manifest(const json& j, const std::string& file) {
       mp.file = p["file"].get<std::string>();
       mp.node = p.value("node", "");
       mp.kind = p.value("kind", "");
-      if (p.contains("transform")) mp.transform = read_transform(p["transform"], file, mp.where + ".transform");
+      if (p.contains("transform"))
+        mp.transform = read_transform(p["transform"], file, mp.where + ".transform", mp.name);
       m.parts.push_back(std::move(mp));
     }
   }

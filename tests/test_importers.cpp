@@ -609,22 +609,32 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
   auto manifest = [](const std::string& parts) { return R"({"parts": )" + parts + "}"; };
   const std::vector<Case> cases = {
       {"missing file", [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "gone.stl"}])")); },
-       {"product.json", "$.parts[0].file", "gone.stl", "no such file"}},
+       {"product.json", "$.parts[0].file: part \"a\": \"gone.stl\": no such file"}},
       {"unknown extension",
        [&](const TempDir& t) {
          t.write("a.xyz9", "junk");
          t.write("product.json", manifest(R"([{"name": "a", "file": "a.xyz9"}])"));
        },
-       {"$.parts[0].file", "a.xyz9", "unknown file extension"}},
-      {"empty mesh file", [&](const TempDir& t) { t.write("a.stl", ""); }, {"a.stl"}},
-      {"corrupt mesh file", [&](const TempDir& t) { t.write("a.obj", "v 1 2\nf 1 2 99\nthis is not obj\n"); }, {"a.obj"}},
+       {"$.parts[0].file: part \"a\": \"a.xyz9\": unknown file extension"}},
+      {"empty mesh file", [&](const TempDir& t) { t.write("a.stl", ""); }, {"a.stl: part \"a\": cannot read the mesh file"}},
+      {"corrupt mesh file",
+       [&](const TempDir& t) {
+         t.write("a.obj", "v 1 2\nf 1 2 99\nthis is not obj\n");
+         t.write("product.json", R"({"parts": [{"name": "lid", "file": "a.obj"}]})");
+       },
+       {"a.obj: part \"lid\" ($.parts[0].file): cannot read the mesh file"}},
       {"STL with zero triangles",
        [&](const TempDir& t) {
          std::string s(80, '\0');
          s.append(4, '\0');
          t.write("a.stl", s);
        },
-       {"a.stl"}},
+       {"a.stl: part \"a\": cannot read the mesh file"}},
+      {"corrupt STEP file", [&](const TempDir& t) { t.write("a.stp", "ISO-10303-21;\nHEADER;\ngarbage\n"); },
+       {"a.stp: part \"a\": not a readable STEP file"}},
+      {"truncated STEP file",
+       [&](const TempDir& t) { t.write("a.step", read_file(kData + "/aplan-pen/asm_bourjault_ballpoint.stp").substr(0, 20000)); },
+       {"a.step: part \"a\": not a readable STEP file"}},
       {"NaN coordinate", [&](const TempDir& t) { t.write("a.stl", nan_stl); }, {"a.stl", "part \"a\"", "NaN or infinite"}},
       {"infinite coordinate", [&](const TempDir& t) { t.write("a.stl", inf_stl); }, {"a.stl", "part \"a\"", "NaN or infinite"}},
       {"no parts", [&](const TempDir& t) { t.write("readme.txt", "nothing"); }, {"the product has no parts"}},
@@ -636,7 +646,7 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
        {"$.parts[1].name", "duplicate part name \"a\""}},
       {"absolute path",
        [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "/etc/passwd"}])")); },
-       {"$.parts[0].file", "/etc/passwd", "absolute path"}},
+       {"$.parts[0].file: part \"a\": \"/etc/passwd\" is an absolute path"}},
       {"dot-dot path",
        [&](const TempDir& t) { t.write("product.json", manifest(R"([{"name": "a", "file": "../x/a.stl"}])")); },
        {"$.parts[0].file", "../x/a.stl", "\"..\""}},
@@ -646,7 +656,7 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
          fs::create_symlink(t.path.parent_path() / "asmplan-outside-part.stl", t.path / "a.stl");
          t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl"}])"));
        },
-       {"$.parts[0].file", "outside the product directory"}},
+       {"$.parts[0].file: part \"a\": \"a.stl\" resolves", "outside the product directory"}},
       {"schema violation", [&](const TempDir& t) { t.write("product.json", R"({"parts": [{"name": "a", "file": 3}]})"); },
        {"product.json", "$.parts[0].file", "expected a string"}},
       {"manifest not JSON", [&](const TempDir& t) { t.write("product.json", "{parts: ["); }, {"product.json", "not valid JSON"}},
@@ -655,7 +665,7 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
          t.write("a.stl", stl);
          t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl", "transform": {"rotation": [[1,0,0],[0,1,0],[0,0,3]]}}])"));
        },
-       {"$.parts[0].transform", "not rigid"}},
+       {"$.parts[0].transform: part \"a\": transform is not rigid"}},
       {"annotation names an unknown part",
        [&](const TempDir& t) {
          t.write("a.stl", stl);
@@ -667,7 +677,7 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
          t.write("a.stl", stl);
          t.write("product.json", manifest(R"([{"name": "a", "file": "a.stl", "node": "wheel"}])"));
        },
-       {"$.parts[0].node", "part \"a\"", "no body \"wheel\""}},
+       {"$.parts[0].node: part \"a\": no body \"wheel\"", "one unnamed body"}},
       {"not a directory", [&](const TempDir& t) { t.write("product.json", "{}"); }, {"not a directory"}},
   };
   TempDir good_out;
@@ -686,6 +696,7 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("asmplan-import: error: ", 0), 0u) << r.err;
     for (const auto& m : c.message) EXPECT_NE(r.err.find(m), std::string::npos) << "missing \"" << m << "\" in: " << r.err;
+    if (std::getenv("ASMPLAN_TEST_SHOW_ERRORS")) std::fprintf(stderr, "%-36s %s", c.label, r.err.c_str());
     EXPECT_FALSE(fs::exists(fresh.path / "out" / "assembly.json"));
     EXPECT_FALSE(fs::exists(fresh.path / "out" / "meshes.bin"));
     // Failures early (manifest) and late (after every file was read) leave an earlier OUT intact.
