@@ -35,7 +35,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "print only errors");
   app.add_flag("-v,--verbose", verbose, "print every file and part");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? asmplan::kExitOk : asmplan::kExitUsage;  // --help prints and exits 0
+  }
   if (tol > 0) opt.contact_tolerance = tol;
   if (chord > 0) opt.tessellation_tolerance = chord;
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;

@@ -66,7 +66,11 @@ int main(int argc, char** argv) {
   app.add_option("OUTDIR", out, "output product directory")->required();
   app.add_option("--parts", parts, "number of parts (at least 3)")->check(CLI::Range(3, 1000000));
   app.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 64;
+  }
   try {
     // parts = 1 plate + blocks + pegs, pegs = ceil(blocks / 4).
     int blocks = std::max(1, static_cast<int>(std::floor((parts - 1) * 4.0 / 5.0)));

@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
   app.add_option("-o,--out", out, "also time writing the work files here");
   app.add_option("--repeat", repeat, "runs of each")->check(CLI::Range(1, 20));
   app.add_option("--threads", threads, "import worker threads (0: default, up to 4)")->check(CLI::Range(0, 64));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 64;
+  }
   try {
     std::vector<std::string> files;
     for (const auto& e : fs::directory_iterator(dir))

@@ -714,6 +714,12 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
   }
 }
 
+TEST(Output, UsageErrorsExit64AndHelpExits0) {
+  EXPECT_EQ(WEXITSTATUS(std::system((kBin + "/asmplan-import >/dev/null 2>&1").c_str())), 64);
+  EXPECT_EQ(WEXITSTATUS(std::system((kBin + "/asmplan-import a -o b --frobnicate >/dev/null 2>&1").c_str())), 64);
+  EXPECT_EQ(WEXITSTATUS(std::system((kBin + "/asmplan-import --help >/dev/null 2>&1").c_str())), 0);
+}
+
 TEST(Output, WritesAssemblyAndMeshStoreThatReadBack) {
   TempDir t;
   RunResult r = run_import(kSamples + "/bolted", t.str() + "/out");
