@@ -7,12 +7,14 @@
 #include <clocale>
 #include <cstdio>
 #include <exception>
+#include <locale>
+#include <sstream>
 
 int main(int argc, char** argv) {
   std::setlocale(LC_ALL, "C");
   using namespace asmplan;
   ContactStageOptions o;
-  double tolerance = 0;
+  std::string tolerance;   // parsed here, not by CLI11: "not a number" is bad input (exit 2), not usage
   bool quiet = false, verbose = false;
   CLI::App app{
       "asmplan-contacts: find the contact patches and interferences between the parts of a product.\n"
@@ -31,8 +33,7 @@ int main(int argc, char** argv) {
       "  asmplan-contacts work --tolerance 0.05 --interference error",
       "asmplan-contacts"};
   app.add_option("OUT", o.work_dir, "work directory holding assembly.json and meshes.bin")->required();
-  auto* tol = app.add_option("--tolerance", tolerance,
-                             "contact tolerance in mm (default: the tolerance resolved in assembly.json)");
+  app.add_option("--tolerance", tolerance, "contact tolerance in mm, > 0 (default: the tolerance resolved in assembly.json)");
   app.add_option("--interference", o.interference,
                  "what an interference does: join (plan the pair as one rigid unit, the default from\n"
                  "assembly.json settings), warn (report and plan them apart) or error (exit 2)")
@@ -46,9 +47,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;   // --help prints and exits 0
   }
-  if (tol->count() > 0) o.tolerance = tolerance;
   o.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
+    if (!tolerance.empty()) {
+      std::istringstream in(tolerance);
+      in.imbue(std::locale::classic());
+      double t = 0;
+      if (!(in >> t) || !(in >> std::ws).eof())
+        throw InputError("--tolerance: not a number: \"" + tolerance + "\"");
+      o.tolerance = t;
+    }
     ContactStageResult r = run_contacts_stage(o);
     if (o.verbosity >= 1)
       std::fprintf(stderr, "asmplan-contacts: %zu contact pairs, %zu interferences -> %s (%.2f s)\n",

@@ -16,7 +16,7 @@ namespace {
 std::string num(double x) {
   std::ostringstream os;
   os.imbue(std::locale::classic());
-  os.precision(17);
+  os.precision(6);
   os << x;
   return os.str();
 }
@@ -64,8 +64,8 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
   ContactStageResult r;
   r.contacts = find_contacts(a, meshes, s, &r.stats);
   for (const auto& x : r.contacts.interferences) {
-    std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(tidy(x.depth)) +
-                      " mm at (" + num(tidy(x.at.x())) + ", " + num(tidy(x.at.y())) + ", " + num(tidy(x.at.z())) +
+    std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(x.depth) +
+                      " mm at (" + num(x.at.x()) + ", " + num(x.at.y()) + ", " + num(x.at.z()) +
                       ") exceeds the tolerance " + num(s.tolerance) + " mm";
     if (s.interference == "warn") say(1, "warning: " + msg);
     if (s.interference == "join") say(1, msg + "; the pair is planned as one rigid unit (policy join)");
@@ -76,7 +76,7 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
     const auto& x = r.contacts.interferences.front();
     throw InputError(assembly_path + ": " + std::to_string(r.contacts.interferences.size()) +
                      " interference(s) under policy \"error\"; first: \"" + x.a_name + "\" and \"" + x.b_name +
-                     "\" overlap by ~" + num(tidy(x.depth)) + " mm (tolerance " + num(s.tolerance) +
+                     "\" overlap by ~" + num(x.depth) + " mm (tolerance " + num(s.tolerance) +
                      " mm); contacts.json not written");
   }
   write_json_file(out_path, to_json(r.contacts));

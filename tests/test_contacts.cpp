@@ -263,7 +263,8 @@ TEST(Contacts, BoxesTwoTolApartDoNotTouch) {
 // A 2x2 wall of 2x1x1 bricks in the XZ plane: brick k = (column i, row j) at x in [2i, 2i+2],
 // z in [j, j+1]. Face-sharing pairs: (0,1) side by side (normal -X, area 1), (2,3) likewise, (0,2)
 // stacked (normal -Z, area 2), (1,3) likewise. The diagonal pairs (0,3) and (1,2) touch along an edge
-// only: no face patch, at most an edge contact whose normal bisects the two bricks' faces there.
+// only: no face patch, one edge contact (the segment x = 2, z = 1, y in [0, 1]) whose normal bisects
+// the two bricks' faces there.
 TEST(Contacts, WallOfBricksGivesFacePatchesOnlyBetweenFaceSharingBricks) {
   std::vector<Mesh> m;
   for (int j = 0; j < 2; ++j)
@@ -286,11 +287,13 @@ TEST(Contacts, WallOfBricksGivesFacePatchesOnlyBetweenFaceSharingBricks) {
   for (const Diag& d : {Diag{0, 3, Vec3(-1, 0, -1).normalized()}, Diag{1, 2, Vec3(1, 0, -1).normalized()}}) {
     SCOPED_TRACE(std::to_string(d.a) + "-" + std::to_string(d.b));
     const ContactPair* p = find_pair(c, d.a, d.b);
-    if (!p) continue;
-    for (const auto& q : p->patches) {
-      EXPECT_NE(q.type, "face") << to_json(c).dump(1);
-      EXPECT_NEAR((q.normal - d.n).norm(), 0, 1e-9);
-    }
+    ASSERT_NE(p, nullptr);   // a real contact (along the edge y in [0, 1]), but not a face patch
+    ASSERT_EQ(p->patches.size(), 1u) << to_json(c).dump(1);
+    const Patch& q = p->patches[0];
+    EXPECT_EQ(q.type, "edge");
+    EXPECT_NEAR((q.normal - d.n).norm(), 0, 1e-9);
+    ASSERT_EQ(q.points.size(), 2u);
+    EXPECT_NEAR(std::fabs(q.points[0].y() - q.points[1].y()), 1.0, 2 * kTol);
   }
 }
 
@@ -480,6 +483,8 @@ TEST(ContactsStage, ExecutableExitCodes) {
   EXPECT_FALSE(fs::exists(w.contacts()));
   EXPECT_EQ(run_exe(dir + " -q --tolerance -1"), 2);
   EXPECT_EQ(run_exe(dir + " -q --tolerance nan"), 2);
+  EXPECT_EQ(run_exe(dir + " -q --tolerance abc"), 2);
+  EXPECT_EQ(run_exe(dir + " -q --tolerance 0"), 2);
   EXPECT_EQ(run_exe(dir + " -q --interference maybe"), 64);
   EXPECT_EQ(run_exe("/nonexistent/work -q"), 2);
   EXPECT_EQ(run_exe(""), 64);
