@@ -215,6 +215,26 @@ TEST(Contacts, TessellatedPegInHoleGivesRadialNormals) {
     }
     EXPECT_LT(sum.norm(), 0.5);  // normals all round the axis
   }
+  // Different tessellations, as two CAD parts would have: a 32-gon peg in a 48-gon hole of the same
+  // circumradius; the peg's edges poke at most 5 (1 - cos(pi/48)) = 0.0054 mm into the hole's facets.
+  std::vector<Mesh> m{cylinder(5, 32, -2, 12), tube(5, 10, 48, 0, 10)};
+  ContactSet c = run(m, tol);
+  EXPECT_TRUE(c.interferences.empty());
+  ASSERT_EQ(c.pairs.size(), 1u);
+  EXPECT_GE(c.pairs[0].patches.size(), 16u);
+  for (const auto& q : c.pairs[0].patches) {
+    EXPECT_LT(std::fabs(q.normal.z()), 1e-9);
+    Vec3 centre = Vec3::Zero();
+    for (const auto& v : q.points) centre += v;
+    centre /= static_cast<double>(q.points.size());
+    EXPECT_LT(q.normal.dot(Vec3(centre.x(), centre.y(), 0).normalized()), -std::cos(6 * M_PI / 180)) << q.type;
+  }
+  // The same pair 10 tol too tight (the peg's circumradius 0.5 mm larger): an interference of ~0.5 mm.
+  m[0] = cylinder(5.5, 32, -2, 12);
+  c = run(m, tol);
+  ASSERT_EQ(c.interferences.size(), 1u);
+  EXPECT_GT(c.interferences[0].depth, 0.4);
+  EXPECT_LT(c.interferences[0].depth, 0.6);
 }
 
 // Boxes overlapping by 10 tol, B smaller than A's top and centred, and B with the same footprint: one
@@ -316,6 +336,21 @@ TEST(Contacts, CylinderOnPlateGivesAnEdgeContact) {
   ASSERT_EQ(q.points.size(), 2u);
   EXPECT_NEAR(std::fabs(q.points[0].x() - q.points[1].x()), 8, 1e-6);
   EXPECT_NEAR(q.points[0].y(), 0, 0.1 * kTol);  // within the touching band (0.01 tol high)
+}
+
+// The same cylinder sunk 0.5 tol into the plate (a shallow crossing, within tol): still one edge
+// contact with the plate's normal, and no interference.
+TEST(Contacts, CylinderSunkWithinTolStaysAnEdgeContact) {
+  Rigid tf = Rigid::Identity();
+  tf.translate(Vec3(0, 0, 3 - 0.5 * kTol));
+  tf.rotate(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
+  std::vector<Mesh> m{box({-5, -5, -1}, {5, 5, 0}), transformed(cylinder(3, 24, -4, 4, M_PI), tf)};
+  ContactSet c = run(m, kTol);
+  EXPECT_TRUE(c.interferences.empty());
+  ASSERT_EQ(c.pairs.size(), 1u);
+  ASSERT_EQ(c.pairs[0].patches.size(), 1u) << to_json(c).dump(1);
+  EXPECT_EQ(c.pairs[0].patches[0].type, "edge");
+  EXPECT_NEAR((c.pairs[0].patches[0].normal - Vec3(0, 0, -1)).norm(), 0, 1e-9);
 }
 
 // A tetrahedron standing on its apex on a plate: a point contact with the plate's normal.
