@@ -438,19 +438,31 @@ ImportResult import_product(const ImportOptions& opt) {
   return res;
 }
 
-void write_import(const std::string& out_dir, const ImportResult& r) {
+void write_import(const std::string& out_dir, const ImportResult& r, bool glb) {
   fs::path out(out_dir);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (!fs::is_directory(out, ec)) throw InputError(out_dir + ": cannot create the output directory");
   std::string meshes_tmp = (out / (std::string(kMeshStoreFile) + ".import-tmp")).string();
   std::string assembly_tmp = (out / (std::string(kAssemblyFile) + ".import-tmp")).string();
+  std::string glb_tmp = (out / "assembly.glb.import-tmp").string();
   write_mesh_store(meshes_tmp, r.meshes);
   try {
+    if (glb) write_glb(glb_tmp, r.assembly, r.meshes);
     write_file_atomic(assembly_tmp, to_json(r.assembly).dump(2) + "\n");
   } catch (...) {
     fs::remove(meshes_tmp, ec);
+    fs::remove(glb_tmp, ec);
     throw;
+  }
+  if (glb) {
+    fs::rename(glb_tmp, out / "assembly.glb", ec);
+    if (ec) {
+      fs::remove(glb_tmp, ec);
+      fs::remove(meshes_tmp, ec);
+      fs::remove(assembly_tmp, ec);
+      throw InputError(out_dir + ": cannot rename assembly.glb into place: " + ec.message());
+    }
   }
   fs::rename(meshes_tmp, out / kMeshStoreFile, ec);
   if (ec) {

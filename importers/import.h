@@ -34,7 +34,11 @@ ImportResult import_product(const ImportOptions& opt);
 
 // Writes OUT/meshes.bin and OUT/assembly.json through temporaries renamed at the end (assembly.json
 // last), so a failed import leaves an earlier good OUT intact.
-void write_import(const std::string& out_dir, const ImportResult& r);
+// With `glb`, also OUT/assembly.glb (one named node per part, glTF metres), renamed before assembly.json.
+void write_import(const std::string& out_dir, const ImportResult& r, bool glb = false);
+
+// Writes the assembled product as binary glTF (assimp's glb2 exporter) to `path`.
+void write_glb(const std::string& path, const Assembly& a, const std::vector<Mesh>& meshes);
 
 // Unit name to millimetres ("mm" 1, "cm" 10, "m" 1000, "in" 25.4, "ft" 304.8); 0 when unknown.
 double unit_scale(const std::string& units);

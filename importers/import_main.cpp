@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   std::locale::global(std::locale::classic());
   asmplan::ImportOptions opt;
   std::string out;
-  bool quiet = false, verbose = false;
+  bool quiet = false, verbose = false, glb = false;
   double tol = 0, chord = 0;
   CLI::App app{
       "asmplan-import: read a product directory and write the checked assembly model.\n\n"
@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--tessellation", chord, "STEP chord tolerance in mm (default: settings, else 1.25e-4 of the diagonal)")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--glb", glb, "also write OUT/assembly.glb (the assembled product for any glTF viewer, metres)");
   app.add_flag("-q,--quiet", quiet, "print only errors");
   app.add_flag("-v,--verbose", verbose, "print every file and part");
   try {
@@ -45,10 +46,11 @@ int main(int argc, char** argv) {
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
     asmplan::ImportResult r = asmplan::import_product(opt);
-    asmplan::write_import(out, r);
+    asmplan::write_import(out, r, glb);
     if (opt.verbosity > 0) {
       for (const auto& line : r.summary) std::fprintf(stderr, "asmplan-import: %s\n", line.c_str());
-      std::fprintf(stderr, "asmplan-import: wrote %s/assembly.json and %s/meshes.bin\n", out.c_str(), out.c_str());
+      std::fprintf(stderr, "asmplan-import: wrote %s/assembly.json and %s/meshes.bin%s\n", out.c_str(), out.c_str(),
+                   glb ? (" and " + out + "/assembly.glb").c_str() : "");
     }
     return asmplan::kExitOk;
   } catch (const asmplan::InputError& e) {

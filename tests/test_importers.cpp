@@ -714,6 +714,20 @@ TEST(BadInput, EveryCaseExitsTwoWithOneMessageAndLeavesOutIntact) {
   }
 }
 
+TEST(Output, GlbOfTheAssembledProductReadsBackAsTheSameParts) {
+  TempDir t;
+  int rc = std::system((kBin + "/asmplan-import '" + kSamples + "/bolted' -o '" + t.str() + "/out' --glb -q").c_str());
+  ASSERT_EQ(WEXITSTATUS(rc), 0);
+  FileBodies fb = read_mesh_file(t.str() + "/out/assembly.glb", "assembly.glb");
+  ImportResult r = import_dir(kSamples + "/bolted");
+  ASSERT_EQ(fb.bodies.size(), r.assembly.parts.size());
+  for (std::size_t i = 0; i < fb.bodies.size(); ++i) {
+    EXPECT_EQ(fb.bodies[i].name, r.assembly.parts[i].name);
+    Aabb b = bounds(fb.bodies[i].mesh);
+    EXPECT_LT((1000 * b.max - r.assembly.parts[i].box.max).norm(), 1e-3) << fb.bodies[i].name;
+  }
+}
+
 TEST(Output, UsageErrorsExit64AndHelpExits0) {
   EXPECT_EQ(WEXITSTATUS(std::system((kBin + "/asmplan-import >/dev/null 2>&1").c_str())), 64);
   EXPECT_EQ(WEXITSTATUS(std::system((kBin + "/asmplan-import a -o b --frobnicate >/dev/null 2>&1").c_str())), 64);
