@@ -312,7 +312,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
           out.depth = -g;
           out.at = v - 0.5 * g * n;
         }
-        if (-g > shrink) evidence = true;
+        if (-g > 0.5 * tol) evidence = true;
       }
       clip(q, t.n, ct + tol * k);
       clip(q, -t.n, -(ct - tol * k));
@@ -411,7 +411,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       } else {
         bs = hs > 0 && on_boundary(s, ds, shrink);
         bt = ht > 0 && on_boundary(t, dt, shrink);
-        evidence = true;
+        if (local > 0.5 * tol) evidence = true;
       }
     } else if (tri_tri_distance(s, t, ps, pt) > tol) {
       return;
@@ -444,11 +444,14 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
     examine(si, ti);
   }
   if (evidence) {
-    // The parts overlap somewhere: sample the vertices and triangle centroids of each part that lie in
-    // the other's bounding box; a sample inside the other closed mesh is as deep as its distance to the
-    // other's surface. This catches overlaps without deep crossings (coplanar sides, containment).
+    // The parts may overlap (coplanar faces overlapping, or a crossing or facing penetration deeper
+    // than tol / 2): sample the vertices and triangle centroids of each part in the common bounding box;
+    // a sample inside the other closed mesh is as deep as its distance to the other's surface. This
+    // catches overlaps that no crossing shows (stacked boxes of one footprint sunk into each other).
+    Aabb box_a = bounds(ma), box_b = bounds(mb), box;
+    box.min = box_a.min.cwiseMax(box_b.min).array() - tol;
+    box.max = box_a.max.cwiseMin(box_b.max).array() + tol;
     auto sample = [&](const Mesh& m, const Mesh& other, const TriTree& other_tree) {
-      Aabb box = bounds(other);
       auto test = [&](const Vec3& p) {
         if (!box.overlaps(Aabb{p, p})) return;
         double d = distance_to_mesh(other, other_tree, p);
