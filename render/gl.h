@@ -23,6 +23,8 @@ namespace asmplan::gl {
   X(void, Disable, (GLenum))                                                                               \
   X(void, DepthFunc, (GLenum))                                                                             \
   X(void, DepthMask, (GLboolean))                                                                          \
+  X(void, CullFace, (GLenum))                                                                              \
+  X(void, FrontFace, (GLenum))                                                                             \
   X(void, PixelStorei, (GLenum, GLint))                                                                    \
   X(void, ReadPixels, (GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, void*))                             \
   X(void, Finish, (void))                                                                                  \
@@ -67,6 +69,7 @@ namespace asmplan::gl {
   X(GLenum, CheckFramebufferStatus, (GLenum))                                                              \
   X(void, DrawBuffers, (GLsizei, const GLenum*))                                                           \
   X(void, ReadBuffer, (GLenum))                                                                            \
+  X(void, BlitFramebuffer, (GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLbitfield, GLenum))     \
   X(void, DrawArrays, (GLenum, GLint, GLsizei))                                                            \
   X(void, DrawElementsBaseVertex, (GLenum, GLsizei, GLenum, const void*, GLint))
 

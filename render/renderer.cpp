@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "render/gl.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -149,6 +150,43 @@ void add_frustum(std::vector<float>& verts, std::vector<std::uint32_t>& idx, con
   }
 }
 
+// True when every edge of m is used by exactly two triangles, once in each direction (closed and
+// consistently oriented), and the signed volume is positive (outward). Edges are bucketed by their
+// smaller vertex (a counting sort), so this is linear in the mesh size.
+bool closed_outward(const Mesh& m) {
+  const std::size_t nv = m.vertices.size();
+  if (m.triangles.empty() || nv == 0) return false;
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[(k + 1) % 3]) + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  std::vector<std::uint64_t> e(3 * m.triangles.size());  // (larger vertex << 1) | (1 if a > b)
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t a = t[k], b = t[(k + 1) % 3];
+      if (a == b) return false;
+      std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+      e[fill[lo]++] = (std::uint64_t(hi) << 1) | (a > b ? 1u : 0u);
+    }
+  for (std::size_t v = 0; v < nv; ++v) {
+    std::uint64_t* lo = e.data() + start[v];
+    std::uint64_t* hi = e.data() + start[v + 1];
+    std::sort(lo, hi);
+    for (std::uint64_t* i = lo; i < hi;) {
+      std::uint64_t* j = i;
+      int fwd = 0, bwd = 0;
+      while (j < hi && (*j >> 1) == (*i >> 1)) {
+        (*j & 1 ? bwd : fwd)++;
+        ++j;
+      }
+      if (fwd != 1 || bwd != 1) return false;
+      i = j;
+    }
+  }
+  return signed_volume(m) > 0;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -161,6 +199,9 @@ struct Renderer::Impl {
   GLuint empty_vao = 0;
   GLuint colors = 0;
   std::vector<PartRange> parts;
+  std::vector<char> closed;        // per part: closed, consistently and outward oriented (cull back faces)
+  bool cull = true;
+  bool culling_on = false;
   std::map<std::pair<int, int>, Target> geom_targets, out_targets;
   // Uniform locations.
   GLint u_offset = -1, u_center = -1, u_right = -1, u_up = -1, u_eye = -1, u_scale = -1, u_slot = -1;
@@ -223,6 +264,7 @@ struct Renderer::Impl {
     verts.reserve(3 * nv);
     std::vector<std::uint32_t> idx;
     idx.reserve(ni);
+    for (const auto& m : g->meshes()) closed.push_back(closed_outward(m) ? 1 : 0);
     for (const auto& m : g->meshes()) {
       PartRange r;
       r.base_vertex = static_cast<GLint>(verts.size() / 3);
@@ -274,86 +316,188 @@ struct Renderer::Impl {
   }
 
   // The geometry pass into `t`; the 3D viewport is `vp` scaled by `scale`.
-  void geometry_pass(const Shot& shot, Target& t, int img_h, const Rect& vp, int scale) {
-    const gl::Api& gl = api();
-    std::size_t slots = 1 + shot.items.size() + shot.glyphs.size();
+  // Slots in the geometry target: 1 + part id for parts (stable across pictures, so a layer of built
+  // parts can be reused), then 1 + part count + g for glyph g.
+  std::uint32_t glyph_slot(std::size_t g_index) const { return static_cast<std::uint32_t>(1 + parts.size() + g_index); }
+
+  void check_slots(const Shot& shot) const {
+    std::size_t slots = 1 + parts.size() + shot.glyphs.size();
     if (slots > 65536)
-      throw InputError("too much to draw in one picture: " + std::to_string(slots - 1) + " parts and glyphs (at most 65535)");
+      throw InputError("too much to draw in one picture: " + std::to_string(slots - 1) +
+                       " parts and glyphs (at most 65535)");
+  }
+
+  // Binds `t` for the geometry pass (cleared if asked) with the 3D viewport `vp` scaled by `scale`.
+  void begin(Target& t, const Camera& cam, int img_h, const Rect& vp, int scale, bool clear) {
+    const gl::Api& gl = api();
     gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
     const GLenum bufs[1] = {GL_COLOR_ATTACHMENT0};
     gl.DrawBuffers(1, bufs);
     gl.Disable(GL_SCISSOR_TEST);
-    gl.Viewport(0, 0, t.w, t.h);
-    const GLuint background[4] = {0u, 0x3F800000u /* 1.0f: the far plane */, 0u, 0u};
-    gl.ClearBufferuiv(GL_COLOR, 0, background);
-    gl.ClearDepth(1.0);
     gl.DepthMask(GL_TRUE);
-    gl.Clear(GL_DEPTH_BUFFER_BIT);
+    if (clear) {
+      gl.Viewport(0, 0, t.w, t.h);
+      const GLuint background[4] = {0u, 0x3F800000u /* 1.0f: the far plane */, 0u, 0u};
+      gl.ClearBufferuiv(GL_COLOR, 0, background);
+      gl.ClearDepth(1.0);
+      gl.Clear(GL_DEPTH_BUFFER_BIT);
+    }
     gl.Viewport(vp.x * scale, (img_h - vp.y - vp.h) * scale, vp.w * scale, vp.h * scale);
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
     gl.Disable(GL_CULL_FACE);
+    gl.CullFace(GL_BACK);
+    gl.FrontFace(GL_CCW);
+    culling_on = false;
     gl.UseProgram(geom_prog);
-    set_camera(shot.camera, double(vp.w) / std::max(1, vp.h));
+    set_camera(cam, double(vp.w) / std::max(1, vp.h));
+  }
+
+  void set_culling(bool on) {
+    if (on == culling_on) return;
+    if (on)
+      api().Enable(GL_CULL_FACE);
+    else
+      api().Disable(GL_CULL_FACE);
+    culling_on = on;
+  }
+
+  void draw_item(const Item& it) {
+    const gl::Api& gl = api();
+    const PartRange& r = parts[static_cast<std::size_t>(it.part)];
+    if (r.count <= 0) return;
+    // The back faces of a closed, outward-oriented part are never visible in an orthographic view.
+    set_culling(cull && closed[static_cast<std::size_t>(it.part)]);
     gl.BindVertexArray(vao);
-    int slot = 1;
-    for (const auto& it : shot.items) {
-      const PartRange& r = parts[static_cast<std::size_t>(it.part)];
-      if (r.count > 0) {
-        auto o = to_f(it.offset);
-        gl.Uniform3f(u_offset, o[0], o[1], o[2]);
-        gl.Uniform1i(u_slot, slot);
-        gl.DrawElementsBaseVertex(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
-                                  reinterpret_cast<const void*>(r.first * sizeof(std::uint32_t)), r.base_vertex);
-      }
-      ++slot;
-    }
-    if (!shot.glyphs.empty()) {
-      // Glyphs go over the parts: clear the depth, then draw them with their own depth test.
-      std::vector<float> verts;
-      std::vector<std::uint32_t> idx;
-      std::vector<std::pair<std::size_t, std::size_t>> ranges;
-      for (const auto& gl_ : shot.glyphs) {
-        std::size_t first = idx.size();
-        std::size_t v0 = verts.size() / 3;
-        std::vector<std::uint32_t> local;
-        std::vector<float> lv;
-        Vec3 axis = gl_.to - gl_.from;
-        double len = axis.norm();
-        if (len > 0) {
-          Vec3 d = axis / len;
-          if (gl_.role == Role::Arrow) {
-            double head = std::min(7.0 * gl_.radius, 0.45 * len);
-            Vec3 neck = gl_.to - head * d;
-            add_frustum(lv, local, gl_.from, neck, gl_.radius, gl_.radius, origin);
-            add_frustum(lv, local, neck, gl_.to, 2.6 * gl_.radius, 0.0, origin);
-          } else {
-            Vec3 grip = gl_.from + 0.4 * len * d;
-            add_frustum(lv, local, gl_.from, grip, 2.4 * gl_.radius, 2.4 * gl_.radius, origin);
-            add_frustum(lv, local, grip, gl_.to, gl_.radius, gl_.radius, origin);
-          }
+    auto o = to_f(it.offset);
+    gl.Uniform3f(u_offset, o[0], o[1], o[2]);
+    gl.Uniform1i(u_slot, it.part + 1);
+    gl.DrawElementsBaseVertex(GL_TRIANGLES, r.count, GL_UNSIGNED_INT,
+                              reinterpret_cast<const void*>(r.first * sizeof(std::uint32_t)), r.base_vertex);
+  }
+
+  // Glyphs go over the parts: clear the depth, then draw them with their own depth test.
+  void draw_glyphs(const std::vector<Glyph>& glyphs) {
+    if (glyphs.empty()) return;
+    const gl::Api& gl = api();
+    std::vector<float> verts;
+    std::vector<std::uint32_t> idx;
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;
+    for (const auto& gl_ : glyphs) {
+      std::size_t first = idx.size();
+      std::size_t v0 = verts.size() / 3;
+      std::vector<std::uint32_t> local;
+      std::vector<float> lv;
+      Vec3 axis = gl_.to - gl_.from;
+      double len = axis.norm();
+      if (len > 0) {
+        Vec3 d = axis / len;
+        if (gl_.role == Role::Arrow) {
+          double head = std::min(7.0 * gl_.radius, 0.45 * len);
+          Vec3 neck = gl_.to - head * d;
+          add_frustum(lv, local, gl_.from, neck, gl_.radius, gl_.radius, origin);
+          add_frustum(lv, local, neck, gl_.to, 2.6 * gl_.radius, 0.0, origin);
+        } else {
+          Vec3 grip = gl_.from + 0.4 * len * d;
+          add_frustum(lv, local, gl_.from, grip, 2.4 * gl_.radius, 2.4 * gl_.radius, origin);
+          add_frustum(lv, local, grip, gl_.to, gl_.radius, gl_.radius, origin);
         }
-        for (auto i : local) idx.push_back(static_cast<std::uint32_t>(i + v0));
-        verts.insert(verts.end(), lv.begin(), lv.end());
-        ranges.emplace_back(first, idx.size() - first);
       }
-      gl.Clear(GL_DEPTH_BUFFER_BIT);
-      gl.BindVertexArray(glyph_vao);
-      gl.BindBuffer(GL_ARRAY_BUFFER, glyph_vbo);
-      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STREAM_DRAW);
-      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, glyph_ibo);
-      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
-                    GL_STREAM_DRAW);
-      gl.Uniform3f(u_offset, 0, 0, 0);
-      for (const auto& [first, count] : ranges) {
-        gl.Uniform1i(u_slot, slot++);
-        if (count)
-          gl.DrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(count), GL_UNSIGNED_INT,
-                                    reinterpret_cast<const void*>(first * sizeof(std::uint32_t)), 0);
+      for (auto i : local) idx.push_back(static_cast<std::uint32_t>(i + v0));
+      verts.insert(verts.end(), lv.begin(), lv.end());
+      ranges.emplace_back(first, idx.size() - first);
+    }
+    gl.Clear(GL_DEPTH_BUFFER_BIT);
+    set_culling(false);
+    gl.BindVertexArray(glyph_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, glyph_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STREAM_DRAW);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, glyph_ibo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
+                  GL_STREAM_DRAW);
+    gl.Uniform3f(u_offset, 0, 0, 0);
+    for (std::size_t g = 0; g < ranges.size(); ++g) {
+      gl.Uniform1i(u_slot, static_cast<GLint>(glyph_slot(g)));
+      if (ranges[g].second)
+        gl.DrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(ranges[g].second), GL_UNSIGNED_INT,
+                                  reinterpret_cast<const void*>(ranges[g].first * sizeof(std::uint32_t)), 0);
+    }
+  }
+
+  // The whole geometry pass of `shot` into `t`, from a cleared target.
+  void geometry_pass(const Shot& shot, Target& t, int img_h, const Rect& vp, int scale) {
+    check_slots(shot);
+    begin(t, shot.camera, img_h, vp, scale, true);
+    for (const auto& it : shot.items) draw_item(it);
+    draw_glyphs(shot.glyphs);
+    api().BindVertexArray(0);
+    ctx.check("the geometry pass");
+  }
+
+  // The layer of parts drawn in place, kept between pictures with the same camera and size: step
+  // pictures of a linear plan only ever add parts to it, so each part is rasterised about twice in all
+  // instead of once per later step. Depth testing makes the result independent of the drawing order
+  // (up to ties between coincident faces of different parts).
+  struct Layer {
+    Target t;
+    bool valid = false;
+    int img_w = 0, img_h = 0;
+    Rect vp;
+    Camera cam;
+    std::vector<char> drawn;  // per part
+  } layer;
+
+  static bool same(const Camera& a, const Camera& b) {
+    return a.eye == b.eye && a.up == b.up && a.right == b.right && a.center == b.center &&
+           a.half_height == b.half_height && a.half_depth == b.half_depth;
+  }
+
+  // The geometry pass of `shot` into `work`, reusing (and extending) the layer of in-place parts.
+  void layered_pass(const Shot& shot, Target& work, int img_w, int img_h, const Rect& vp) {
+    check_slots(shot);
+    const gl::Api& gl = api();
+    std::vector<char> in_place(parts.size(), 0);
+    for (const auto& it : shot.items)
+      if (it.role != Role::Moving && it.offset == Vec3::Zero()) in_place[static_cast<std::size_t>(it.part)] = 1;
+    bool reuse = layer.valid && layer.img_w == img_w && layer.img_h == img_h && layer.vp.x == vp.x &&
+                 layer.vp.y == vp.y && layer.vp.w == vp.w && layer.vp.h == vp.h && same(layer.cam, shot.camera);
+    for (std::size_t p = 0; reuse && p < parts.size(); ++p)
+      if (layer.drawn[p] && !in_place[p]) reuse = false;  // the layer shows a part this picture does not
+    if (!layer.t.fbo || layer.t.w != work.w || layer.t.h != work.h) {
+      if (layer.t.fbo) {
+        gl.DeleteFramebuffers(1, &layer.t.fbo);
+        gl.DeleteTextures(1, &layer.t.color);
+        gl.DeleteTextures(1, &layer.t.depth);
+      }
+      std::map<std::pair<int, int>, Target> one;
+      layer.t = target(one, work.w, work.h, true);
+      reuse = false;
+    }
+    begin(layer.t, shot.camera, img_h, vp, 2, !reuse);
+    if (!reuse) layer.drawn.assign(parts.size(), 0);
+    for (const auto& it : shot.items) {
+      auto p = static_cast<std::size_t>(it.part);
+      if (in_place[p] && !layer.drawn[p]) {
+        draw_item(it);
+        layer.drawn[p] = 1;
       }
     }
+    layer.valid = true;
+    layer.img_w = img_w;
+    layer.img_h = img_h;
+    layer.vp = vp;
+    layer.cam = shot.camera;
+    // Copy the layer, then add what moves and the glyphs.
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, layer.t.fbo);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, work.fbo);
+    gl.BlitFramebuffer(0, 0, work.w, work.h, 0, 0, work.w, work.h, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
+                       GL_NEAREST);
+    begin(work, shot.camera, img_h, vp, 2, false);
+    for (const auto& it : shot.items)
+      if (!in_place[static_cast<std::size_t>(it.part)]) draw_item(it);
+    draw_glyphs(shot.glyphs);
     gl.BindVertexArray(0);
-    ctx.check("the geometry pass");
+    ctx.check("the layered geometry pass");
   }
 };
 
@@ -384,25 +528,31 @@ Renderer::~Renderer() = default;
 
 std::string Renderer::gl_version() const { return impl_->ctx.version(); }
 
+void Renderer::set_back_face_culling(bool on) {
+  impl_->cull = on;
+  impl_->layer.valid = false;
+}
+
 Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) {
   Impl& m = *impl_;
   const gl::Api& gl = m.api();
   Target& geo = m.target(m.geom_targets, 2 * width, 2 * height, true);
-  m.geometry_pass(shot, geo, height, vp, 2);
+  m.layered_pass(shot, geo, width, height, vp);
   // Slot colours.
-  std::size_t slots = 1 + shot.items.size() + shot.glyphs.size();
+  std::size_t slots = 1 + m.parts.size() + shot.glyphs.size();
   std::size_t rows = (slots + 255) / 256;
   std::vector<std::uint8_t> colors(rows * 256 * 4, 255);
   auto put = [&](std::size_t s, const std::array<float, 3>& c) {
     for (int k = 0; k < 3; ++k) colors[4 * s + k] = static_cast<std::uint8_t>(std::lround(255.0f * c[k]));
   };
   put(0, palette_.background);
-  for (std::size_t i = 0; i < shot.items.size(); ++i) {
-    Role r = shot.items[i].role;
-    put(1 + i, r == Role::Moving ? palette_.moving : r == Role::Fastener ? palette_.fastener : palette_.built);
+  for (const auto& it : shot.items) {
+    Role r = it.role;
+    put(1 + static_cast<std::size_t>(it.part),
+        r == Role::Moving ? palette_.moving : r == Role::Fastener ? palette_.fastener : palette_.built);
   }
   for (std::size_t k = 0; k < shot.glyphs.size(); ++k)
-    put(1 + shot.items.size() + k, shot.glyphs[k].role == Role::Tool ? palette_.tool : palette_.arrow);
+    put(m.glyph_slot(k), shot.glyphs[k].role == Role::Tool ? palette_.tool : palette_.arrow);
   gl.BindTexture(GL_TEXTURE_2D, m.colors);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 256, static_cast<GLsizei>(rows), GL_RGBA, GL_UNSIGNED_BYTE, colors.data());
@@ -425,7 +575,7 @@ Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) 
   gl.Uniform1f(gl.GetUniformLocation(p, "uCreaseCos"), std::cos(40.0f * 3.14159265f / 180.0f));
   gl.Uniform1f(gl.GetUniformLocation(p, "uDepthTol"), 0.004f);
   gl.Uniform3f(gl.GetUniformLocation(p, "uOutline"), palette_.outline[0], palette_.outline[1], palette_.outline[2]);
-  gl.Uniform1ui(gl.GetUniformLocation(p, "uFirstGlyph"), static_cast<GLuint>(1 + shot.items.size()));
+  gl.Uniform1ui(gl.GetUniformLocation(p, "uFirstGlyph"), m.glyph_slot(0));
   Vec3 l1 = Vec3(-0.45, 0.65, 0.62).normalized(), l2 = Vec3(0.55, -0.15, 0.82).normalized();
   gl.Uniform3f(gl.GetUniformLocation(p, "uLight1"), float(l1.x()), float(l1.y()), float(l1.z()));
   gl.Uniform3f(gl.GetUniformLocation(p, "uLight2"), float(l2.x()), float(l2.y()), float(l2.z()));
@@ -462,6 +612,13 @@ SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const 
   gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
   gl.ReadPixels(0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_INT, raw.data());
   m.ctx.check("reading the ID buffer");
+  // Geometry-target slots (1 + part id, then glyphs) to the shot's slots (1 + item index, then glyphs).
+  std::vector<std::uint32_t> remap(65536, 0);
+  for (std::size_t i = 0; i < shot.items.size(); ++i)
+    if (!remap[1 + static_cast<std::size_t>(shot.items[i].part)])
+      remap[1 + static_cast<std::size_t>(shot.items[i].part)] = static_cast<std::uint32_t>(1 + i);
+  for (std::size_t k = 0; k < shot.glyphs.size(); ++k)
+    remap[m.glyph_slot(k)] = static_cast<std::uint32_t>(1 + shot.items.size() + k);
   SlotImage out;
   out.width = width;
   out.height = height;
@@ -474,7 +631,7 @@ SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const 
     for (int x = 0; x < width; ++x) {
       std::size_t src = std::size_t(width) * (height - 1 - y) + x, dst = std::size_t(width) * y + x;
       std::uint32_t a = raw[2 * src], b = raw[2 * src + 1];
-      out.slot[dst] = a & 0xFFFFu;
+      out.slot[dst] = remap[a & 0xFFFFu];
       if (with_geometry) {
         float depth;
         std::memcpy(&depth, &b, sizeof depth);

@@ -57,6 +57,8 @@ class Renderer {
 
   std::string gl_version() const;
   const Palette& palette() const { return palette_; }
+  // Back faces of closed, outward-oriented parts are culled (default on); the picture does not change.
+  void set_back_face_culling(bool on);
 
  private:
   struct Impl;

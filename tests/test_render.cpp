@@ -368,6 +368,34 @@ TEST(Render, ExplodedStackIsSeparatedAlongUp) {
   }
 }
 
+TEST(Render, BackFaceCullingDoesNotChangeThePicture) {
+  // Closed, outward parts are drawn with back faces culled; the ID buffer (slots and depth) must be the
+  // one of drawing every face, which a wrong winding convention would break (we would see far faces).
+  for (bool real : {false, true}) {
+    SCOPED_TRACE(real ? "bolted" : "stack");
+    Product p = real ? load(fs::path(ASMPLAN_TEST_DATA) / "render" / "bolted") : stack();
+    Geometry g(p.a, p.meshes);
+    Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+    Renderer r(g);
+    Rect vp = viewport_for(320, 240, 1);
+    for (const Shot* s : {&pics.assembled, &pics.exploded}) {
+      r.set_back_face_culling(true);
+      SlotImage a = r.render_slots(*s, 320, 240, vp, true);
+      r.set_back_face_culling(false);
+      SlotImage b = r.render_slots(*s, 320, 240, vp, true);
+      EXPECT_EQ(a.slot, b.slot);
+      int far = 0;
+      for (std::size_t i = 0; i < a.depth.size(); ++i) far += a.depth[i] > b.depth[i] + 1e-6f;
+      EXPECT_LE(far, 4) << "only single silhouette pixels may differ (where rasterisation gives a grazing back face)";
+      r.set_back_face_culling(true);
+      EXPECT_EQ(encode_png(r.render(*s, 320, 240, vp)), [&] {
+        r.set_back_face_culling(false);
+        return encode_png(r.render(*s, 320, 240, vp));
+      }());
+    }
+  }
+}
+
 TEST(Render, SameInputSameBytes) {
   Product p = stack();
   fs::path d = work_dir("determinism", p);
