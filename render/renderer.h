@@ -1,7 +1,8 @@
 // The GPU side of the render stage: the product's meshes in vertex buffers, a geometry pass that writes
 // per pixel the slot (what is drawn, see Shot) and the face normal, and a composite pass that shades
 // flat, draws outlines on silhouettes, part boundaries and sharp edges, and antialiases by rendering at
-// twice the size and averaging 2x2 samples.
+// twice the size and averaging 2x2 samples. Parts drawn in place are kept as a layer between pictures
+// with the same camera, so a step picture rasterises only what is new.
 #pragma once
 #include "render/image.h"
 #include "render/scene.h"
