@@ -3,6 +3,7 @@
 #include "core/error.h"
 
 #include <GL/osmesa.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,8 +50,17 @@ std::string probe_failure() {
     ::_exit(0);
   }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return "";
+  for (int waited_ms = 0;; waited_ms += 10) {  // a wedged driver must not hang the stage
+    pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) return "";
+    if (waited_ms > 60000) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return "creating a context took more than a minute";
+    }
+    ::usleep(10000);
+  }
   if (WIFSIGNALED(status)) {
     const char* drv = std::getenv("GALLIUM_DRIVER");
     return std::string("OSMesa crashed while creating a context (signal ") + std::to_string(WTERMSIG(status)) + ", " +
@@ -63,7 +73,11 @@ std::string probe_failure() {
 }  // namespace
 
 Context::Context() : impl_(std::make_unique<Impl>()) {
-  std::string failure = probe_failure();
+  // Probe once per process, before any context (and its llvmpipe threads) exists: forking a process
+  // whose other threads might hold Mesa's locks is not safe.
+  static bool probed = false;
+  std::string failure = probed ? std::string() : probe_failure();
+  probed = failure.empty();
   if (!failure.empty())
     throw InputError("cannot create an OSMesa context with an OpenGL 3.3 core profile: " + failure +
                      " (libOSMesa from libosmesa6, Mesa's llvmpipe)");
