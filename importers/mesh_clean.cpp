@@ -58,11 +58,13 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     double cell = 8 * weld_tol;
     double extent = b.size().maxCoeff();
     if (extent / cell > 1e6) cell = extent / 1e6;  // keep cell indices within 21 bits
-    auto idx = [&](double x, double lo) { return static_cast<std::int64_t>(std::floor((x - lo) / cell)); };
+    const double inv = 1.0 / cell;
+    // x >= lo: truncation is the floor.
+    auto idx = [&](double x, double lo) { return static_cast<std::int64_t>((x - lo) * inv); };
     auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
       return (std::uint64_t(i + 1) << 42) | (std::uint64_t(j + 1) << 21) | std::uint64_t(k + 1);
     };
-    table.reset(nv / 2 + 16);
+    table.reset(2 * nv);  // load factor at most 1/4: short linear probes
     next.clear();  // chain of representatives in the same cell
     const double tol2 = weld_tol * weld_tol;
     for (std::size_t v = 0; v < nv; ++v) {
@@ -70,7 +72,7 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
       std::int64_t c[3] = {idx(p.x(), b.min.x()), idx(p.y(), b.min.y()), idx(p.z(), b.min.z())};
       int lo[3], hi[3];
       for (int a = 0; a < 3; ++a) {
-        double f = (p[a] - b.min[a]) / cell - double(c[a]);
+        double f = (p[a] - b.min[a]) * inv - double(c[a]);
         lo[a] = (f * cell < weld_tol && c[a] > 0) ? -1 : 0;
         hi[a] = ((1 - f) * cell < weld_tol) ? 1 : 0;
       }
