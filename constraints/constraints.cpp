@@ -424,7 +424,6 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   // Removal directions of a fastener and the parts its translation to infinity along each hits: the
   // plan stage's exact extended check (contacts/sweep.h), so fastener paths and partitions agree.
   SweepIndex sweeps(meshes, tol);
-  // Removal directions of a fastener and their swept paths against all parts.
   std::map<int, std::vector<std::pair<Vec3, std::vector<int>>>> paths;
   auto directions = [&](int p) -> const std::vector<std::pair<Vec3, std::vector<int>>>& {
     auto it = paths.find(p);
@@ -437,8 +436,15 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       dirs.push_back(d);
       dirs.push_back(-d);
     } else {
-      dirs.push_back(a.up.normalized());
-      dirs.push_back(-a.up.normalized());
+      if (s.valid) {   // its own (longest) axis first, then up and down, then the other principal axes
+        dirs.push_back(s.axis.dot(a.up) >= 0 ? s.axis : Vec3(-s.axis));
+        dirs.push_back(-dirs.back());
+      }
+      for (Vec3 d : {Vec3(a.up.normalized()), Vec3(-a.up.normalized())}) {
+        bool dup = false;
+        for (const auto& x : dirs) dup = dup || x.dot(d) > 0.999;
+        if (!dup) dirs.push_back(d);
+      }
       if (s.valid)
         for (int k = 0; k < 3; ++k) {
           Vec3 e = s.inertia.axes.col(k);
@@ -462,6 +468,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     for (int p = 0; p < n; ++p) {
       if (kind[p] != 3 || is_fastener[p]) continue;
       for (const auto& [d, blockers] : directions(p)) {
+        if (std::abs(d.dot(shape_of(p).axis)) < 0.999) continue;   // along its own axis only
         bool free = true;
         for (int j : blockers) free = free && is_fastener[j];
         if (free) { is_fastener[p] = 1; changed = true; break; }
@@ -669,6 +676,15 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     if (!f.tools.empty() && f.found_by != "manifest") {
       f.why += "; head " + f.head + ", size " + fmt(f.size) + " mm -> tools";
       for (const Tool* t : f.tools) f.why += " " + t->name;
+    }
+  }
+
+  for (auto& f : ctx->fasteners) {
+    if (!f.depends.empty()) f.why += "; goes in after " + join_names(f.depends, ctx->names);
+    for (int g : f.depends) {
+      const FastenerInfo& gf = ctx->fasteners[ctx->fastener_of[g]];
+      if (f.shape.ring && !f.shape.has_head && gf.shape.has_head && !gf.tools.empty())
+        f.why += ", holding the head of " + ctx->names[g] + " with " + gf.tools.front()->name;
     }
   }
 

@@ -93,6 +93,26 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   f.axis.cwiseAbs().maxCoeff(&k);
   if (f.axis[k] < 0) f.axis = -f.axis;
   f.valid = true;
+  // Inertia alone calls a square bar axisymmetric: also require a round outline, the vertices' width
+  // across the axis in 24 directions varying by at most 20 % (a hexagon: 15.5 %, a square: 41 %).
+  if (f.axisymmetric) {
+    Vec3 u = f.axis.unitOrthogonal(), w = f.axis.cross(u);
+    double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
+    for (int k = 0; k < 24; ++k) {
+      double a = M_PI * k / 24;
+      Vec3 e = std::cos(a) * u + std::sin(a) * w;
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const auto& v : m.vertices) {
+        double x = v.dot(e);
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+      wmin = std::min(wmin, hi - lo);
+      wmax = std::max(wmax, hi - lo);
+    }
+    f.roundness = wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
+    if (f.roundness > 1.2) f.axisymmetric = false;
+  }
 
   auto profile = [&](const Vec3& axis, double& tmin, double& tmax) {
     tmin = std::numeric_limits<double>::infinity();

@@ -18,7 +18,8 @@ PrincipalAxes principal_axes(const Mesh& m);
 
 struct FastenerShape {
   bool valid = false;            // the mesh has at least 4 vertices and a non-degenerate extent
-  bool axisymmetric = false;     // two principal moments agree within 10 % and the third differs
+  bool axisymmetric = false;     // two principal moments agree within 10 %, the third differs, and the
+                                 // outline across the axis is round (roundness <= 1.2)
   bool slender = false;          // length >= 2.5 x the shank diameter along the symmetry (or longest) axis
   bool ring = false;             // the axis passes through a hole (nut, washer)
   bool has_head = false;         // one end is more than 15 % wider than the other
@@ -32,6 +33,7 @@ struct FastenerShape {
   std::string head;              // estimated head type (see known_head_types): "hex" for a hexagonal
                                  // outline, "hex_socket" for a round head, "washer" for a thin round
                                  // ring, "pin" for a headless rod; "" when not axisymmetric
+  double roundness = 0;          // largest / smallest width across the axis (1: a circle)
   PrincipalAxes inertia;
 
   double length() const { return t_max - t_min; }

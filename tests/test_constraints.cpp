@@ -228,6 +228,8 @@ TEST(ConstraintsShape, Table) {
   cases.push_back({"washer", washer, true, true, false, Vec3::UnitZ(), 4.4, "washer"});
   cases.push_back({"dowel pin", pin, true, false, false, Vec3::UnitZ(), 3, "pin"});
   cases.push_back({"plate", box({0, 0, 0}, {40, 30, 5}), false, false, false, Vec3::Zero(), 0, ""});
+  cases.push_back({"square bar (isotropic inertia, not round)", box({0, 0, 0}, {10, 10, 40}), false, false, false, Vec3::Zero(), 0, ""});
+  cases.push_back({"cube", box({0, 0, 0}, {10, 10, 10}), false, false, false, Vec3::Zero(), 0, ""});
   for (const auto& c : cases) {
     FastenerShape s = analyse_fastener_shape(c.mesh);
     ASSERT_TRUE(s.valid) << c.label;
@@ -898,6 +900,8 @@ TEST(ConstraintsEndToEnd, NoPlanHasADisconnectedSubassembly) {
       EXPECT_EQ(contact_components(p.contacts, parts).size(), 1u) << sample << ": a tree node is not connected";
     });
     EXPECT_GE(nodes, static_cast<int>(2 * p.a.parts.size() - 1)) << sample;
+    if (std::string(sample) == "stack" || std::string(sample) == "peg" || std::string(sample) == "interlock")
+      EXPECT_TRUE(p.plan.fasteners.empty()) << sample << ": no part of it is a fastener";
   }
 }
 
