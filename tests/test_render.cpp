@@ -93,8 +93,23 @@ Product side_peg() {
   return p;
 }
 
+// Work folders are per process (test binaries of several build trees may run at once) and removed at
+// the end of the run.
+std::vector<fs::path>& created() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+struct RemoveWorkFolders : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    for (const auto& d : created()) fs::remove_all(d, ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const remove_work_folders = ::testing::AddGlobalTestEnvironment(new RemoveWorkFolders);
+
 fs::path work_dir(const std::string& name, const Product& p) {
-  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_" + name);
+  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_" + name + "." + std::to_string(::getpid()));
+  created().push_back(d);
   fs::remove_all(d);
   fs::create_directories(d);
   write_json_file((d / kAssemblyFile).string(), to_json(p.a));
@@ -189,7 +204,8 @@ Product load(const fs::path& d) {
 }
 
 fs::path copy_fixture(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_fixture_" + name);
+  fs::path d = fs::temp_directory_path() / ("asmplan_test_render_fixture_" + name + "." + std::to_string(::getpid()));
+  created().push_back(d);
   fs::remove_all(d);
   fs::create_directories(d);
   for (const char* f : {kAssemblyFile, kMeshStoreFile, kPlanFile})
@@ -441,7 +457,8 @@ TEST(Render, CaptionFontFallsBackToFontconfigAndFailsClearly) {
   EXPECT_EQ(font.fit("a rather long caption line", 60).substr(font.fit("a rather long caption line", 60).size() - 3),
             "\xE2\x80\xA6");
   // No font at all (an empty fontconfig configuration): a clear error that points at --no-captions.
-  fs::path conf = fs::temp_directory_path() / "asmplan_test_render_empty_fonts.conf";
+  fs::path conf = fs::temp_directory_path() / ("asmplan_test_render_empty_fonts." + std::to_string(::getpid()) + ".conf");
+  created().push_back(conf);
   std::ofstream(conf) << "<?xml version=\"1.0\"?>\n<!DOCTYPE fontconfig SYSTEM \"fonts.dtd\">\n<fontconfig></fontconfig>\n";
   const char* old = std::getenv("FONTCONFIG_FILE");
   std::string saved = old ? old : "";
