@@ -21,6 +21,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 #include <sys/wait.h>
 
@@ -368,6 +369,19 @@ TEST(Pen, StepImportsSixNamedPartsInMillimetres) {
   EXPECT_NEAR(part(r.assembly, "cartridge_001").volume, tube, 0.01 * tube);
   // The default chord tolerance keeps the interpenetration of tessellated fits below the contact tolerance.
   EXPECT_GT(r.assembly.tolerance, 4 * 1.25e-4 * r.assembly.box().diagonal() * 0.99);
+}
+
+TEST(Pen, NamesAreExactlyThoseOfTheBlockingGroundTruth) {
+  ImportResult r = import_dir(kData + "/aplan-pen");
+  std::set<std::string> ours;
+  for (const auto& p : r.assembly.parts) ours.insert(p.name);
+  for (const char* f : {"plus_X.json", "plus_Y.json", "plus_Z.json"}) {
+    SCOPED_TRACE(f);
+    json g = read_json_file(kData + "/aplan-pen/blocking/" + f);
+    std::set<std::string> theirs;
+    for (const auto& n : g["nodes"]) theirs.insert(n["name"].get<std::string>());
+    EXPECT_EQ(ours, theirs);
+  }
 }
 
 TEST(Pen, StlExportGivesTheSamePartsAndBoxes) {
