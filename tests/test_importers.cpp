@@ -384,6 +384,22 @@ TEST(Pen, NamesAreExactlyThoseOfTheBlockingGroundTruth) {
   }
 }
 
+TEST(Pen, ManifestSelectsStepInstancesByNameOrPathAndMixesFormats) {
+  TempDir t;
+  t.copy(kData + "/aplan-pen/asm_bourjault_ballpoint.stp", "pen.stp");
+  t.copy(kData + "/importers/pen-stl/cap_001.stl", "cap.stl");
+  t.write("product.json", R"({"name": "pen", "parts": [
+      {"name": "tip", "file": "pen.stp", "node": "head_001"},
+      {"name": "barrel", "file": "pen.stp", "node": "asm_bourjault_ballpoint/body_001"},
+      {"name": "cap", "file": "cap.stl", "transform": {"translation": [0, 0, 100]}}]})");
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 3u);
+  EXPECT_EQ(r.assembly.name, "pen");
+  EXPECT_EQ(r.assembly.parts[0].source, "pen.stp#head_001");
+  EXPECT_NEAR(part(r.assembly, "barrel").box.min.x(), 16.68, 0.01);
+  EXPECT_NEAR(part(r.assembly, "cap").box.min.z(), 100 - 17.985, 0.01);
+}
+
 TEST(Pen, StlExportGivesTheSamePartsAndBoxes) {
   ImportResult step = import_dir(kData + "/aplan-pen");
   ImportResult stl = import_dir(kData + "/importers/pen-stl");
