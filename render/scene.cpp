@@ -348,7 +348,7 @@ std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& 
 namespace {
 // A tree when plan.json has none: fold the steps, each joining the groups that hold its base and its
 // moving parts.
-TreeNode tree_from_steps(const Assembly& a, const Plan& plan) {
+TreeNode tree_from_steps(const Plan& plan) {
   std::vector<TreeNode> groups;
   auto take = [&](const std::vector<std::string>& names) {
     TreeNode out;
@@ -384,7 +384,6 @@ TreeNode tree_from_steps(const Assembly& a, const Plan& plan) {
   if (groups.size() == 1) return groups[0];
   TreeNode root;
   for (const auto& gnode : groups) root.parts.insert(root.parts.end(), gnode.parts.begin(), gnode.parts.end());
-  (void)a;
   return root;
 }
 
@@ -412,7 +411,7 @@ Shot exploded_shot(const Geometry& g, const Plan& plan, const Camera& view) {
   const Assembly& a = g.assembly();
   Shot shot;
   shot.name = "exploded";
-  TreeNode tree = plan.tree.parts.empty() ? tree_from_steps(a, plan) : plan.tree;
+  TreeNode tree = plan.tree.parts.empty() ? tree_from_steps(plan) : plan.tree;
   std::vector<Item> items;
   explode(g, plan, view, tree, items);
   // Parts the tree leaves out (a partial, infeasible plan) stay in place; each part is drawn once.

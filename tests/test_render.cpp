@@ -259,6 +259,25 @@ TEST(Render, HighlightCoversTheMovingPartOfTheIdBuffer) {
   EXPECT_EQ(pics.steps[0].camera.half_height, pics.steps[1].camera.half_height);
 }
 
+TEST(Render, TreePlanMovesABuiltSubassembly) {
+  // Step 1 builds {block2, block3} on its own; step 2 lowers it onto block1. The step 2 picture must not
+  // keep block2 in place from step 1's layer: it is compared with a full ID-buffer render.
+  Product p = stack();
+  p.plan.steps = {step(1, {"block3"}, {"block2"}, {0, 0, -1}), step(2, {"block2", "block3"}, {"block1"}, {0, 0, -1})};
+  TreeNode b1{{"block1"}, 0, {}, ""}, b2{{"block2"}, 0, {}, ""}, b3{{"block3"}, 0, {}, ""};
+  TreeNode n23{{"block2", "block3"}, 1, {b2, b3}, ""};
+  p.plan.tree = TreeNode{{"block1", "block2", "block3"}, 2, {b1, n23}, ""};
+  fs::path d = work_dir("tree", p);
+  render_work_dir(small(d));
+  expect_highlight_matches_id_buffer(p, d, 300);
+  Geometry g(p.a, p.meshes);
+  Pictures pics = plan_pictures(g, p.plan, 320, 240, true);
+  ASSERT_EQ(pics.steps[0].items.size(), 2u);  // step 1: block1 is not assembled yet
+  ASSERT_EQ(pics.steps[1].items.size(), 3u);
+  EXPECT_EQ(pics.steps[1].items[1].role, Role::Moving);
+  EXPECT_EQ(pics.steps[1].items[1].offset, pics.steps[1].items[2].offset);  // they move together
+}
+
 TEST(Render, ImportedBoltedSample) {
   // Real importer output: base, cover, four socket screws placed with the hex key.
   fs::path d = copy_fixture("bolted");
