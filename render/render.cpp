@@ -9,9 +9,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <stdio.h>
 #include <unistd.h>
@@ -232,6 +235,17 @@ RenderReport render_work_dir(const RenderSettings& st) {
       say(st, 2, "caption font " + rep.font);
     }
 
+    // Staging folders left by a render that died (its process is gone) are removed.
+    for (const auto& e : fs::directory_iterator(work, ec)) {
+      std::string n = e.path().filename().string();
+      const std::string prefix = ".render.tmp.";
+      if (n.rfind(prefix, 0) != 0) continue;
+      long pid = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+        std::error_code ec2;
+        fs::remove_all(e.path(), ec2);
+      }
+    }
     // Staging folder inside OUT (same file system: the renames are atomic).
     Staging staging;
     staging.dir = work / (".render.tmp." + std::to_string(::getpid()));

@@ -551,8 +551,11 @@ TEST(Render, NewStepsReplaceTheOldFolderAsAWhole) {
   fs::path d = work_dir("stale", p);
   fs::create_directories(d / "steps");
   std::ofstream(d / "steps/step-009.png") << "stale";
+  // A staging folder of a render that died (no such process) is cleaned up too.
+  fs::create_directories(d / ".render.tmp.999999999/steps");
   render_work_dir(small(d));
   EXPECT_FALSE(fs::exists(d / "steps/step-009.png"));
+  EXPECT_FALSE(fs::exists(d / ".render.tmp.999999999"));
   EXPECT_TRUE(fs::exists(d / "steps/step-002.png"));
 }
 
