@@ -256,6 +256,8 @@ struct UnionFind {
 
 }  // namespace
 
+constexpr double kEdgeWidth = 0.05;
+
 PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
                           double angle_tolerance_deg) {
   if (!(tol > 0) || !std::isfinite(tol)) throw std::invalid_argument("analyze_pair: tolerance must be positive");
@@ -334,8 +336,9 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
     pending.push_back({si, ti, false, Vec3::Zero()});
   });
 
-  // Face patches: pieces clustered by normal; a cluster whose region is no wider than tol is an edge
-  // contact seen face-on (two boxes meeting along an edge), and its pieces go back to the features.
+  // Face patches: pieces clustered by normal; a cluster whose region is no wider than kEdgeWidth tol is
+  // an edge contact seen face-on (two boxes meeting along an edge), and its pieces go back to the
+  // features. (Not tol itself: a fine tessellation's facets can be narrower than tol.)
   std::vector<PlanarHull> face_regions;
   auto clusters = cluster_normals(
       pieces.size(), cos_tol, [&](std::size_t k) { return pieces[k].n; }, [&](std::size_t k) { return pieces[k].area; });
@@ -368,7 +371,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       area += pieces[k].area;
     }
     PlanarHull h = planar_hull(n, pts);
-    if (hull_width(h.hull) <= tol) {
+    if (hull_width(h.hull) <= kEdgeWidth * tol) {
       for (auto k : cl.members) {
         const Piece& p = pieces[k];
         Tri s = tri_of(ma, p.s), t = tri_of(mb, p.t);
@@ -566,10 +569,24 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       for (const auto& n : nb) sum += n / static_cast<double>(nb.size());
       for (const auto& n : na) sum -= n / static_cast<double>(na.size());
     }
-    if (sum.norm() < 1e-9) {
-      const Feature& f = features[members.front()];
-      sum = tri_of(mb, f.t).n - tri_of(ma, f.s).n;
-      if (sum.norm() < 1e-9) continue;   // opposite normals cancel: no direction is distinguished
+    if (sum.norm() < 0.3) {
+      // The sides' normals do not agree (a long chain of contacts round a curved surface): no single
+      // edge. Each triangle pair's own bisector, clustered, gives the contacts instead.
+      std::vector<Vec3> own;
+      std::vector<std::size_t> idx;
+      for (auto k : members) {
+        Vec3 d = tri_of(mb, features[k].t).n - tri_of(ma, features[k].s).n;
+        if (d.norm() < 1e-9) continue;
+        own.push_back(d.normalized());
+        idx.push_back(k);
+      }
+      auto cl = cluster_normals(own.size(), cos_tol, [&](std::size_t i) { return own[i]; }, [](std::size_t) { return 1.0; });
+      for (const auto& c : cl) {
+        std::vector<Vec3> cpts;
+        for (auto i : c.members) cpts.push_back(0.5 * (features[idx[i]].ps + features[idx[i]].pt));
+        out.patches.push_back(feature_patch(c.mean(), cpts, tol));
+      }
+      continue;
     }
     out.patches.push_back(feature_patch(sum.normalized(), pts, tol));
   }

@@ -229,6 +229,19 @@ TEST(Contacts, TessellatedPegInHoleGivesRadialNormals) {
     centre /= static_cast<double>(q.points.size());
     EXPECT_LT(q.normal.dot(Vec3(centre.x(), centre.y(), 0).normalized()), -std::cos(6 * M_PI / 180)) << q.type;
   }
+  // Facets narrower than tol (a 64-gon of circumradius 2 has facets 0.196 mm wide; tol 0.28 mm, the
+  // importer's default for a 570 mm product): still one face patch per facet, all radial.
+  {
+    std::vector<Mesh> fine{cylinder(2, 64, 10, 30), tube(2, 5, 64, 0, 20)};
+    ContactSet cf = run(fine, 0.28);
+    EXPECT_TRUE(cf.interferences.empty());
+    ASSERT_EQ(cf.pairs.size(), 1u);
+    EXPECT_EQ(cf.pairs[0].patches.size(), 64u) << to_json(cf).dump(1);
+    for (const auto& q : cf.pairs[0].patches) {
+      EXPECT_EQ(q.type, "face");
+      EXPECT_LT(std::fabs(q.normal.z()), 1e-9);
+    }
+  }
   // The same pair 10 tol too tight (the peg's circumradius 0.5 mm larger): an interference of ~0.5 mm.
   m[0] = cylinder(5.5, 32, -2, 12);
   c = run(m, tol);
