@@ -284,7 +284,7 @@ std::string report_html(const json& r) {
     << "<tr><th>parts</th><td>" << pr["parts"] << "</td></tr>"
     << "<tr><th>triangles</th><td>" << pr["triangles"] << "</td></tr>"
     << "<tr><th>units</th><td>" << html_escape(pr["units"].get<std::string>()) << " (model in mm)</td></tr>"
-    << "<tr><th>contact tolerance</th><td>" << pr["tolerance"] << " mm</td></tr>"
+    << "<tr><th>contact tolerance</th><td>" << fmt("%.4g", pr["tolerance"].get<double>()) << " mm</td></tr>"
     << "<tr><th>plan</th><td>" << html_escape(r["plan"]["status"].get<std::string>()) << ", "
     << html_escape(r["plan"]["strategy"].get<std::string>()) << " strategy, " << r["plan"]["steps"] << " steps</td></tr>"
     << "</table>\n";

@@ -7,7 +7,13 @@
 #include "pipeline/process.h"
 #include "pipeline/report.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <chrono>
@@ -198,6 +204,19 @@ RunResult run_pipeline(const RunSettings& s) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError(out + ": cannot create the output directory: " + ec.message());
+
+  // One run per work directory at a time: a second one would race on the same files.
+  std::string lock_path = (fs::path(out) / ".asmplan-lock").string();
+  int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) throw InputError(lock_path + ": cannot create the lock file: " + std::strerror(errno));
+  if (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd);
+    throw InputError(out + ": another asmplan run is using this output directory");
+  }
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }   // closing releases the lock
+  } unlock{lock_fd};
 
   Cache cache = read_cache(out);
   auto all = stages();

@@ -11,7 +11,10 @@
 #include "pipeline/run.h"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -458,6 +461,14 @@ TEST(Driver, BadDirectories) {
   s.from = "bogus";
   EXPECT_NE(message(prod.string(), (empty.parent_path() / "bad_o2").string()).find("not a stage"), std::string::npos);
   s.from.clear();
+  {   // a second run on the same work directory while one holds it
+    fs::path busy = empty.parent_path() / "bad_busy";
+    fs::create_directories(busy);
+    int fd = ::open((busy / ".asmplan-lock").c_str(), O_RDWR | O_CREAT, 0644);
+    ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+    EXPECT_NE(message(prod.string(), busy.string()).find("another asmplan run"), std::string::npos);
+    ::close(fd);
+  }
   fs::remove(bin / "asmplan-render");                                  // a stage that is not built
   RunResult r = run_pipeline([&] { RunSettings t = s; t.product_dir = prod.string(); t.out_dir = (empty.parent_path() / "bad_o3").string(); return t; }());
   EXPECT_EQ(r.exit_code, kExitInternal);
