@@ -424,11 +424,25 @@ struct Renderer::Impl {
     }
   }
 
+  // Items in drawing order: nearest first (by their nearest point along the view), so that the early depth
+  // test rejects most hidden fragments before shading; ties keep the item order (deterministic).
+  std::vector<const Item*> front_to_back(const Shot& shot) const {
+    std::vector<std::pair<double, const Item*>> keyed;
+    keyed.reserve(shot.items.size());
+    for (const auto& it : shot.items)
+      keyed.emplace_back(-(g->extent(it.part, shot.camera.eye).second + it.offset.dot(shot.camera.eye)), &it);
+    std::stable_sort(keyed.begin(), keyed.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<const Item*> out;
+    for (const auto& k : keyed) out.push_back(k.second);
+    return out;
+  }
+
   // The whole geometry pass of `shot` into `t`, from a cleared target.
   void geometry_pass(const Shot& shot, Target& t, int img_h, const Rect& vp, int scale) {
     check_slots(shot);
     begin(t, shot.camera, img_h, vp, scale, true);
-    for (const auto& it : shot.items) draw_item(it);
+    for (const Item* it : front_to_back(shot)) draw_item(*it);
     draw_glyphs(shot.glyphs);
     api().BindVertexArray(0);
     ctx.check("the geometry pass");
@@ -475,10 +489,11 @@ struct Renderer::Impl {
     }
     begin(layer.t, shot.camera, img_h, vp, 2, !reuse);
     if (!reuse) layer.drawn.assign(parts.size(), 0);
-    for (const auto& it : shot.items) {
-      auto p = static_cast<std::size_t>(it.part);
+    const std::vector<const Item*> order = front_to_back(shot);
+    for (const Item* it : order) {
+      auto p = static_cast<std::size_t>(it->part);
       if (in_place[p] && !layer.drawn[p]) {
-        draw_item(it);
+        draw_item(*it);
         layer.drawn[p] = 1;
       }
     }
@@ -493,8 +508,8 @@ struct Renderer::Impl {
     gl.BlitFramebuffer(0, 0, work.w, work.h, 0, 0, work.w, work.h, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,
                        GL_NEAREST);
     begin(work, shot.camera, img_h, vp, 2, false);
-    for (const auto& it : shot.items)
-      if (!in_place[static_cast<std::size_t>(it.part)]) draw_item(it);
+    for (const Item* it : order)
+      if (!in_place[static_cast<std::size_t>(it->part)]) draw_item(*it);
     draw_glyphs(shot.glyphs);
     gl.BindVertexArray(0);
     ctx.check("the layered geometry pass");
