@@ -900,8 +900,9 @@ TEST(ConstraintsEndToEnd, NoPlanHasADisconnectedSubassembly) {
       EXPECT_EQ(contact_components(p.contacts, parts).size(), 1u) << sample << ": a tree node is not connected";
     });
     EXPECT_GE(nodes, static_cast<int>(2 * p.a.parts.size() - 1)) << sample;
-    if (std::string(sample) == "stack" || std::string(sample) == "peg" || std::string(sample) == "interlock")
+    if (std::string(sample) == "stack" || std::string(sample) == "peg" || std::string(sample) == "interlock") {
       EXPECT_TRUE(p.plan.fasteners.empty()) << sample << ": no part of it is a fastener";
+    }
   }
 }
 
@@ -940,5 +941,32 @@ TEST(ConstraintsEndToEnd, BadRulesExitWith2NamingTheRule) {
     EXPECT_EQ(p.rc, kExitInput) << c.label;
     EXPECT_FALSE(fs::exists(p.dir + "/plan.json")) << c.label << ": no plan on bad input";
     EXPECT_TRUE(has(p.err, c.message)) << c.label << ": " << p.err;
+  }
+}
+
+TEST(ConstraintsEndToEnd, UndeclaredScrewsAreDetectedAndMatchedToTheSameTools) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  // The bolted samples without any fastener or tool declaration: the screws are found by name, their
+  // heads (round: hex_socket; hexagonal: hex) and M4 size estimated from the meshes.
+  struct Case { const char* sample; const char* tool; } cases[] = {{"bolted", "hex-key-3"}, {"bolted-covered", "socket-7"}};
+  for (const auto& c : cases) {
+    std::string src = edited_sample(c.sample, std::string("undeclared-") + c.sample, [](json& m) {
+      m.erase("fasteners");
+      m.erase("tools");
+    });
+    Planned p = plan_product(src, std::string("undeclared-") + c.sample);
+    ASSERT_EQ(p.rc, 0) << c.sample << ": " << p.err;
+    ASSERT_EQ(p.plan.fasteners.size(), 4u) << c.sample;
+    for (const auto& f : p.plan.fasteners) {
+      EXPECT_EQ(f.found_by, "name") << f.name;
+      EXPECT_EQ(f.tool, c.tool) << f.name << ": " << f.why;
+      EXPECT_EQ(f.fastens, (std::vector<std::string>{"base", "cover"})) << f.name;
+    }
+    for (const auto& s : p.plan.steps) {
+      if (!s.fastener.empty()) EXPECT_EQ(s.tools, std::vector<std::string>{c.tool}) << s.fastener;
+    }
+    if (std::string(c.sample) == "bolted-covered") {
+      EXPECT_LT(step_of(p.plan, "screw_1"), step_moving(p.plan, "lid"));
+    }
   }
 }
