@@ -275,6 +275,7 @@ std::array<long long, 3> key_of(const Vec3& d) {
 
 SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& d, double tol, bool detail) {
   Vec3 u = d.normalized();
+  if (!swept_boxes_overlap(bounds(mover), bounds(obstacle), u, tol)) return {};
   auto A = project(mover, u, tol);
   auto B = project(obstacle, u, tol);
   long tests = 0;
@@ -286,25 +287,36 @@ SweepIndex::SweepIndex(const std::vector<Mesh>& meshes, double tol) : meshes_(me
   for (const auto& m : meshes) boxes_.push_back(bounds(m));
 }
 
-const SweepIndex::Projected& SweepIndex::projected(int i, const Vec3& d) {
+std::shared_ptr<const SweepIndex::Projected> SweepIndex::projected(int i, const Vec3& d) {
   auto key = key_of(d);
+  std::size_t t = meshes_[i].triangles.size();
   auto it = cache_.find(key);
+  if (it != cache_.end() && it->second[i]) return it->second[i];
+  // Bounded memory: past the budget of cached projected triangles, start over (holders keep theirs).
+  if (cached_triangles_ + t > kCacheTriangles) {
+    cache_.clear();
+    cache_order_.clear();
+    cached_triangles_ = 0;
+    it = cache_.end();
+  }
   if (it == cache_.end()) {
     if (cache_order_.size() >= 8) {
-      cache_.erase(cache_order_.front());
+      auto old = cache_.find(cache_order_.front());
+      for (const auto& p : old->second)
+        if (p) cached_triangles_ -= p->tris.size();
+      cache_.erase(old);
       cache_order_.erase(cache_order_.begin());
     }
     it = cache_.emplace(key, std::vector<std::shared_ptr<Projected>>(meshes_.size())).first;
     cache_order_.push_back(key);
   }
   auto& slot = it->second[i];
-  if (!slot) slot = project(meshes_[i], d, tol_);
-  return *slot;
+  slot = project(meshes_[i], d, tol_);
+  cached_triangles_ += slot->tris.size();
+  return slot;
 }
 
-bool SweepIndex::may_hit(int i, int j, const Vec3& d) const {
-  const Aabb& A = boxes_[i];
-  const Aabb& B = boxes_[j];
+bool swept_boxes_overlap(const Aabb& A, const Aabb& B, const Vec3& d, double tol) {
   if (A.empty() || B.empty()) return false;
   Vec3 e1, e2;
   basis(d, e1, e2);
@@ -318,12 +330,14 @@ bool SweepIndex::may_hit(int i, int j, const Vec3& d) const {
   for (const Vec3* ax : {&e1, &e2}) {
     extent(A, *ax, alo, ahi);
     extent(B, *ax, blo, bhi);
-    if (ahi < blo + tol_ || bhi < alo + tol_) return false;
+    if (ahi < blo + tol || bhi < alo + tol) return false;
   }
   extent(A, d, alo, ahi);
   extent(B, d, blo, bhi);
-  return bhi >= alo + tol_;
+  return bhi >= alo + tol;
 }
+
+bool SweepIndex::may_hit(int i, int j, const Vec3& d) const { return swept_boxes_overlap(boxes_[i], boxes_[j], d, tol_); }
 
 std::vector<int> SweepIndex::hits(int i, const Vec3& dir) {
   Vec3 d = dir.normalized();
@@ -331,7 +345,9 @@ std::vector<int> SweepIndex::hits(int i, const Vec3& dir) {
   for (int j = 0; j < size(); ++j) {
     if (j == i || !may_hit(i, j, d)) continue;
     ++pair_sweeps_;
-    if (sweep_projected(projected(i, d), projected(j, d), tol_, false, triangle_tests_).hit) out.push_back(j);
+    auto A = projected(i, d);
+    auto B = projected(j, d);
+    if (sweep_projected(*A, *B, tol_, false, triangle_tests_).hit) out.push_back(j);
   }
   return out;
 }
@@ -340,7 +356,9 @@ SweepHit SweepIndex::hit(int i, int j, const Vec3& dir) {
   Vec3 d = dir.normalized();
   if (i == j || !may_hit(i, j, d)) return {};
   ++pair_sweeps_;
-  return sweep_projected(projected(i, d), projected(j, d), tol_, true, triangle_tests_);
+  auto A = projected(i, d);
+  auto B = projected(j, d);
+  return sweep_projected(*A, *B, tol_, true, triangle_tests_);
 }
 
 std::vector<std::pair<int, int>> SweepIndex::extended_dbg(const Vec3& dir) {

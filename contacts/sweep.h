@@ -33,6 +33,9 @@ struct SweepHit {
 SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& d, double tol,
                            bool detail = false);
 
+// Cheap necessary condition for a hit: A's box swept along unit d meets B's box (with the tol margins).
+bool swept_boxes_overlap(const Aabb& a, const Aabb& b, const Vec3& d, double tol);
+
 // The extended DBG along directions, over all parts of a product: bounding boxes prune pairs, projected
 // meshes are cached for the most recent directions. Not thread-safe.
 class SweepIndex {
@@ -56,7 +59,7 @@ class SweepIndex {
   struct Projected;   // a mesh projected onto the plane orthogonal to one direction (sweep.cpp)
 
  private:
-  const Projected& projected(int i, const Vec3& d);
+  std::shared_ptr<const Projected> projected(int i, const Vec3& d);
   bool may_hit(int i, int j, const Vec3& d) const;      // swept bounding boxes overlap
 
   const std::vector<Mesh>& meshes_;
@@ -65,6 +68,8 @@ class SweepIndex {
   // Cache: direction key -> per-part projection (built lazily). Bounded to a few directions.
   std::map<std::array<long long, 3>, std::vector<std::shared_ptr<Projected>>> cache_;
   std::vector<std::array<long long, 3>> cache_order_;
+  std::size_t cached_triangles_ = 0;
+  static constexpr std::size_t kCacheTriangles = 300000;   // ~45 MB of projected triangles
   long pair_sweeps_ = 0;
   long triangle_tests_ = 0;
 };

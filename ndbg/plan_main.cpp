@@ -53,6 +53,41 @@ double resolve_tol(const Options& o, const Assembly& a, const ContactSet* c) {
   return tol;
 }
 
+// JSON with objects and arrays of objects indented, arrays of scalars on one line: a deep assembly tree
+// (a linear plan of n parts is n levels deep) stays O(n^2) characters instead of O(n^3).
+void pretty(const json& j, int depth, std::string& out) {
+  auto pad = [&](int d) { out += '\n'; out.append(static_cast<std::size_t>(2 * std::min(d, 40)), ' '); };
+  if (j.is_object()) {
+    if (j.empty()) { out += "{}"; return; }
+    out += '{';
+    bool first = true;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!first) out += ',';
+      first = false;
+      pad(depth + 1);
+      out += json(it.key()).dump() + ": ";
+      pretty(it.value(), depth + 1, out);
+    }
+    pad(depth);
+    out += '}';
+  } else if (j.is_array()) {
+    bool scalars = true;
+    for (const auto& e : j)
+      if (e.is_structured()) scalars = false;
+    if (scalars) { out += j.dump(); return; }
+    out += '[';
+    for (std::size_t k = 0; k < j.size(); ++k) {
+      if (k) out += ',';
+      pad(depth + 1);
+      pretty(j[k], depth + 1, out);
+    }
+    pad(depth);
+    out += ']';
+  } else {
+    out += j.dump();
+  }
+}
+
 std::string path_in(const Options& o, const char* f) { return (std::filesystem::path(o.work_dir) / f).string(); }
 
 int run(const Options& o) {
@@ -72,7 +107,10 @@ int run(const Options& o) {
     if (have_c) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
     double tol = resolve_tol(o, a, have_c ? &c : nullptr);
     // The replay sweeps pair by pair with no cache and no planner state.
+    std::vector<Aabb> boxes;
+    for (const auto& m : meshes) boxes.push_back(bounds(m));
     ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+      if (!swept_boxes_overlap(boxes[i], boxes[j], d, tol)) return false;
       SweepHit h = sweep_translation(meshes[i], meshes[j], d, tol, true);
       dist = h.distance;
       at = h.at;
@@ -110,11 +148,21 @@ int run(const Options& o) {
 
   ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
   double tol = resolve_tol(o, a, &c);
+  auto since = [&] {
+    struct rusage r;
+    getrusage(RUSAGE_SELF, &r);
+    char b[96];
+    std::snprintf(b, sizeof b, "%.3f s, peak %.1f MB", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                  r.ru_maxrss / 1024.0);
+    return std::string(b);
+  };
+  if (o.verbose) say("read the work files (" + since() + ")");
   ndbg::Problem problem = ndbg::make_problem(a, c);
   // The constraints stage (paper, 8): rules, fasteners, tool access, connectivity, as hooks of the search.
   constraints::ConstraintsInfo info;
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
   for (const auto& w : info.warnings) say("warning: " + w);
+  if (o.verbose) say("constraint hooks ready (" + since() + ")");
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
       " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
       std::to_string(tol) + " mm");
@@ -135,7 +183,9 @@ int run(const Options& o) {
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
-  write_json_file(path_in(o, kPlanFile), to_json(plan));
+  std::string text;
+  pretty(to_json(plan), 0, text);
+  write_file_atomic(path_in(o, kPlanFile), text + "\n");
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);

@@ -59,6 +59,7 @@ struct Candidate {
   std::vector<long> score;
   Vec3 d;
   std::vector<int> moving;   // local unit indices, sorted
+  bool derived = false;      // already passed the connectivity rule (derive)
   bool operator<(const Candidate& o) const { return score > o.score; }   // min-heap by score
 };
 
@@ -593,7 +594,22 @@ class Planner {
     return node;
   }
 
-  TreeNode solve_node(const PartSet& S) {
+  // The split of S chosen by decide(): base side B, moving side M (leaving along d), and the fasteners
+  // placed right after the operation; `leaf` instead when S is not split.
+  struct Decision {
+    bool split = false;
+    TreeNode leaf;
+    PartSet B, M, here;
+    Vec3 d = Vec3::Zero();
+  };
+
+  Decision leaf_decision(TreeNode leaf) {
+    Decision dec;
+    dec.leaf = std::move(leaf);
+    return dec;
+  }
+
+  Decision decide(const PartSet& S) {
     Local L = build(S);
     int m = static_cast<int>(L.units.size());
     if (m <= 1) {
@@ -614,7 +630,7 @@ class Planner {
           plan_.locked.push_back({leaf.parts, "bound together by constraints and cannot be split: " + why});
         }
       }
-      return add_fasteners(leaf, L.P, L.F);
+      return leaf_decision(add_fasteners(leaf, L.P, L.F));
     }
     if (L.ncomp > 1 && H_.connected && !warned_disconnected_ && L.S.size() == static_cast<std::size_t>(n_)) {
       warned_disconnected_ = true;
@@ -631,12 +647,11 @@ class Planner {
     std::priority_queue<Candidate> queue;
     std::set<std::pair<Key, std::vector<int>>> tried;
     long seq = 0;
+    // Candidates are queued raw (cheap) and pass the connectivity rule when they come up.
     auto push = [&](const Vec3& d, const std::vector<int>& M) {
-      for (auto& [dd, MM] : derive(L, d, M)) {
-        if (!linear_ok(L, MM)) continue;
-        if (!tried.insert({key_of(dd), MM}).second) continue;
-        queue.push({score(L, dd, MM, seq++), dd, MM});
-      }
+      if (M.empty() || static_cast<int>(M.size()) >= m || !linear_ok(L, M)) return;
+      if (!tried.insert({key_of(d), M}).second) return;
+      queue.push({score(L, d, M, seq++), d, M, false});
     };
     auto add_direction = [&](const Vec3& d, bool multi) {
       Digraph g = full(L, d);
@@ -681,6 +696,19 @@ class Planner {
         queue.push(c);
         continue;
       }
+      if (!c.derived) {
+        auto dv = derive(L, c.d, c.moving);
+        if (dv.size() == 1 && key_of(dv[0].first) == key_of(c.d) && dv[0].second == c.moving) {
+          c.derived = true;
+        } else {
+          for (auto& [dd, MM] : dv) {
+            if (!linear_ok(L, MM)) continue;
+            if (!(key_of(dd) == key_of(c.d) && MM == c.moving) && !tried.insert({key_of(dd), MM}).second) continue;
+            queue.push({score(L, dd, MM, seq++), dd, MM, true});
+          }
+          continue;
+        }
+      }
       ++checks;
       if (extended(L, c.d, c.moving).empty()) {
         found = true;
@@ -707,7 +735,7 @@ class Planner {
         std::fprintf(stderr, "asmplan-plan: cannot split {%s}\n", join_names(names(L.S)).c_str());
       TreeNode leaf;
       leaf.parts = names(L.S);
-      return leaf;
+      return leaf_decision(std::move(leaf));
     }
 
     // Accept (best.d, best.moving): the moving side leaves along d; in assembly order it arrives along -d.
@@ -722,8 +750,27 @@ class Planner {
     }
     std::sort(B.begin(), B.end());
     std::sort(M.begin(), M.end());
-    used_.push_back(best.d);
+    bool seen = false;
+    for (const auto& u : used_)
+      if (u.dot(best.d) > 1 - 1e-9) seen = true;
+    if (!seen) used_.push_back(best.d);
     last_ = best.d;
+    Decision dec;
+    dec.split = true;
+    dec.B = std::move(B);
+    dec.M = std::move(M);
+    dec.here = std::move(here);
+    dec.d = best.d;
+    return dec;
+  }
+
+  TreeNode solve_node(const PartSet& S) {
+    // The node's local view and candidate queue are gone before recursing (the depth reaches |S|).
+    Decision dec = decide(S);
+    if (!dec.split) return std::move(dec.leaf);
+    const PartSet &B = dec.B, &M = dec.M, &here = dec.here;
+    Candidate best;
+    best.d = dec.d;
     TreeNode nb = solve(B);
     TreeNode nm = solve(M);
     Step st;
@@ -739,6 +786,7 @@ class Planner {
       if (!tu.targets.empty() && in(all) && !in(B) && !in(M)) st.tools.push_back(tu.tool);
     }
     plan_.steps.push_back(st);
+    if (S_.verbose == 1 && st.index % 100 == 0) std::fprintf(stderr, "asmplan-plan: %d steps\n", st.index);
     if (S_.verbose >= 2)
       std::fprintf(stderr, "asmplan-plan: step %d: {%s} along %s\n", st.index, join_names(st.moving).c_str(),
                    direction_name(st.insert_direction).c_str());

@@ -743,7 +743,6 @@ std::set<PartSet> sampled_partitions(const Problem& pr, const ExtendedCheck& x, 
   int n = pr.size();
   unsigned full = (1u << n) - 1;
   std::set<unsigned> found;
-  std::map<unsigned, int> attempts;
   for (const Vec3& d : sphere(samples)) {
     Digraph g = infinitesimal_dbg(pr, d);
     std::vector<unsigned> out(n, 0);
@@ -756,7 +755,7 @@ std::set<PartSet> sampled_partitions(const Problem& pr, const ExtendedCheck& x, 
       bool closed = true;
       for (int u = 0; u < n && closed; ++u)
         if ((M >> u & 1) && (out[u] & ~M)) closed = false;
-      if (!closed || attempts[key]++ > 400) continue;
+      if (!closed) continue;
       bool ok = true;
       for (int u = 0; u < n && ok; ++u) {
         if (!(M >> u & 1)) continue;
@@ -842,6 +841,43 @@ TEST(Reference, DenseSamplingAgreesOnHandMadeCases) {
     Problem pr = make_problem(p.a, p.c);
     compare_with_sampling(pr, relation({}), 100000, "slanted relations");
   }
+}
+
+TEST(Plan, SlantedEscapeIsFoundInTheCells) {
+  // `part` rests on the plate inside a ring of low walls, under a roof: straight up hits the roof, sideways
+  // hits the walls, only a slant (up and sideways) gets out. Its contacts give a lone great circle (normal
+  // +Z): the points of the circle are rejected, the cells around them hold the way out.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("plate", box_mesh({-10, -10, 0}, {12, 12, 1}));
+  p.add("part", box_mesh({0, 0, 1}, {2, 2, 2}));
+  p.add("roof", box_mesh({-0.5, -0.5, 5}, {2.5, 2.5, 6}));
+  p.add("wall_px", box_mesh({3.5, -3, 1}, {4.5, 5, 2.5}));
+  p.add("wall_nx", box_mesh({-2.5, -3, 1}, {-1.5, 5, 2.5}));
+  p.add("wall_py", box_mesh({-1.5, 3.5, 1}, {3.5, 4.5, 2.5}));
+  p.add("wall_ny", box_mesh({-1.5, -2.5, 1}, {3.5, -1.5, 2.5}));
+  for (int k : {1, 3, 4, 5, 6}) p.touch(k, 0, Vec3::UnitZ());
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  bool slanted = false;
+  for (const auto& part : single_step_partitions(pr, g.check))
+    if (part.moving == PartSet{1}) {
+      slanted = part.d.z() > 0.1 && std::hypot(part.d.x(), part.d.y()) > 0.1;
+      EXPECT_TRUE(slanted) << direction_name(part.d);
+    }
+  EXPECT_TRUE(slanted);
+  // The planner finds it too, when the rules keep the roof and walls in place until the part is in.
+  Hooks h;
+  h.base_part = 0;
+  h.connected = false;
+  h.precedence = {{2, 1}, {3, 1}, {4, 1}, {5, 1}, {6, 1}};
+  Plan plan = plan_assembly(pr, h, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  for (const auto& s : plan.steps)
+    if (s.moving == std::vector<std::string>{"part"}) {
+      EXPECT_GT(std::hypot(s.insert_direction.x(), s.insert_direction.y()), 0.1) << direction_name(s.insert_direction);
+    }
+  compare_with_sampling(pr, g.check, 20000, "slanted escape");
 }
 
 // ================================================================== samples and the pen, end to end
