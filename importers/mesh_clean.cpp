@@ -55,7 +55,7 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
   reps.clear();
   if (weld_tol > 0 && nv > 0) {
     Aabb b = bounds(m);
-    double cell = 8 * weld_tol;
+    double cell = 64 * weld_tol;  // large cells: few vertices near a cell face need the neighbours
     double extent = b.size().maxCoeff();
     if (extent / cell > 1e6) cell = extent / 1e6;  // keep cell indices within 21 bits
     const double inv = 1.0 / cell;

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
   std::string dir, out;
-  int repeat = 3, threads = 0;
+  int repeat = 4, threads = 0;
   CLI::App app{"asmplan-import-bench: time asmplan's import of PRODUCT_DIR against assimp's bare ReadFile of the\n"
                "same files (best of --repeat runs each, alternating). Prints JSON with seconds and the ratio\n"
                "assimp_seconds / import_seconds (1 = as fast as bare reading)."};
@@ -50,14 +50,25 @@ int main(int argc, char** argv) {
       auto t0 = clock::now();
       double c0 = cpu();
       std::size_t tris = 0;
-      Assimp::Importer imp;  // one importer for all files, as cheap as assimp gets
-      for (const auto& f : files) {
+      // Both ways of calling assimp are timed, and the faster one is the baseline: one importer reused
+      // for every file, or a fresh importer per file.
+      auto read_one = [&](Assimp::Importer& imp, const std::string& f) {
         const aiScene* s = imp.ReadFile(f, 0);
         if (!s) throw asmplan::InputError(f + ": assimp: " + imp.GetErrorString());
         for (unsigned m = 0; m < s->mNumMeshes; ++m) tris += s->mMeshes[m]->mNumFaces;
+      };
+      if (r % 2 == 0) {
+        Assimp::Importer imp;
+        for (const auto& f : files) read_one(imp, f);
+      } else {
+        for (const auto& f : files) {
+          Assimp::Importer imp;
+          read_one(imp, f);
+        }
       }
-      best_assimp = std::min(best_assimp, std::chrono::duration<double>(clock::now() - t0).count());
-      cpu_assimp = std::min(cpu_assimp, cpu() - c0);
+      double last_assimp_wall = std::chrono::duration<double>(clock::now() - t0).count(), last_assimp_cpu = cpu() - c0;
+      best_assimp = std::min(best_assimp, last_assimp_wall);
+      cpu_assimp = std::min(cpu_assimp, last_assimp_cpu);
       tris_assimp = tris;
       t0 = clock::now();
       c0 = cpu();
@@ -66,8 +77,11 @@ int main(int argc, char** argv) {
       o.verbosity = 0;
       o.threads = threads;
       asmplan::ImportResult res = asmplan::import_product(o);
-      best_import = std::min(best_import, std::chrono::duration<double>(clock::now() - t0).count());
-      cpu_import = std::min(cpu_import, cpu() - c0);
+      double wall_import = std::chrono::duration<double>(clock::now() - t0).count(), cpu_imp = cpu() - c0;
+      best_import = std::min(best_import, wall_import);
+      cpu_import = std::min(cpu_import, cpu_imp);
+      std::fprintf(stderr, "asmplan-import-bench: run %d: assimp (%s importer) %.3f s wall %.3f s cpu, import %.3f s wall %.3f s cpu\n",
+                   r + 1, r % 2 == 0 ? "one" : "fresh", last_assimp_wall, last_assimp_cpu, wall_import, cpu_imp);
       tris_import = 0;
       for (const auto& p : res.assembly.parts) tris_import += p.triangles;
       if (!out.empty()) {
