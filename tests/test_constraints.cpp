@@ -963,7 +963,9 @@ TEST(ConstraintsEndToEnd, UndeclaredScrewsAreDetectedAndMatchedToTheSameTools) {
       EXPECT_EQ(f.fastens, (std::vector<std::string>{"base", "cover"})) << f.name;
     }
     for (const auto& s : p.plan.steps) {
-      if (!s.fastener.empty()) EXPECT_EQ(s.tools, std::vector<std::string>{c.tool}) << s.fastener;
+      if (!s.fastener.empty()) {
+        EXPECT_EQ(s.tools, std::vector<std::string>{c.tool}) << s.fastener;
+      }
     }
     if (std::string(c.sample) == "bolted-covered") {
       EXPECT_LT(step_of(p.plan, "screw_1"), step_moving(p.plan, "lid"));
