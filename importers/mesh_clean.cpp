@@ -105,9 +105,12 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
   }
 
   // 2. Triangles on welded vertices; drop repeated indices and near-zero altitude (collinear) ones.
-  std::vector<std::array<std::uint32_t, 3>> tris;
-  tris.reserve(m.triangles.size());
-  for (const auto& t0 : m.triangles) {
+  // In place: the kept triangles are compacted to the front of m.triangles, the used vertices to the
+  // front of m.vertices (no new allocation per part).
+  auto& tris = m.triangles;
+  std::size_t kept = 0;
+  for (std::size_t ti = 0; ti < tris.size(); ++ti) {
+    const auto t0 = tris[ti];
     std::array<std::uint32_t, 3> t = {remap[t0[0]], remap[t0[1]], remap[t0[2]]};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) { ++r.degenerate_dropped; continue; }
     const Vec3 &a = reps[t[0]], &bq = reps[t[1]], &c = reps[t[2]];
@@ -115,13 +118,14 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     double area2sq = (bq - a).cross(c - a).squaredNorm();
     double longest2 = std::max({(bq - a).squaredNorm(), (c - bq).squaredNorm(), (a - c).squaredNorm()});
     if (!(area2sq > weld_tol * weld_tol * longest2) || area2sq == 0) { ++r.degenerate_dropped; continue; }
-    tris.push_back(t);
+    tris[kept++] = t;
   }
+  tris.resize(kept);
 
   // 3. Compact the vertex array to the vertices still used (stable order).
   used.assign(reps.size(), UINT32_MAX);
-  std::vector<Vec3> verts;
-  verts.reserve(reps.size());
+  auto& verts = m.vertices;
+  verts.clear();  // reps holds the positions; capacity is kept
   for (auto& t : tris)
     for (auto& i : t) {
       if (used[i] == UINT32_MAX) { used[i] = static_cast<std::uint32_t>(verts.size()); verts.push_back(reps[i]); }
@@ -186,8 +190,6 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     if (r.duplicate_dropped) count_edges();
   }
 
-  m.vertices = std::move(verts);
-  m.triangles = std::move(tris);
 
   // 6. Outward orientation: a negative signed volume means the faces point inward; flip them all.
   r.volume = signed_volume(m);
