@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <regex>
 #include <set>
 
@@ -498,6 +499,42 @@ TEST(Process, ExitStatusRusageAndCapture) {
 TEST(Batch, NamesAreUnique) {
   EXPECT_EQ(batch_names({"x/bolted", "y/bolted", "stack/", "y/bolted"}),
             (std::vector<std::string>{"bolted", "bolted-2", "stack", "bolted-3"}));
+}
+
+TEST(Batch, SummaryAcrossProducts) {
+  // The batch runs the real `asmplan` driver, with the fake stages (--bin) so that statuses are known.
+  fs::path asmplan = fs::path(ASMPLAN_BIN) / "asmplan";
+  ASSERT_TRUE(fs::is_regular_file(asmplan)) << asmplan << " is not built";
+  fs::path good_bin = fake_bin("bracket", "batch_good");
+  fs::path tmp = temp_dir("batch");
+  fs::path a = fake_product("batch_a"), b = fake_product("batch_b"), empty = tmp / "empty";
+  fs::create_directories(empty);
+  BatchSettings s;
+  s.product_dirs = {a.string(), b.string(), empty.string()};
+  s.out_dir = (tmp / "out").string();
+  s.jobs = 2;
+  s.verbosity = 0;
+  s.run_args = {"--bin", good_bin.string()};
+  s.asmplan_exe = asmplan.string();
+  std::vector<BatchRow> rows;
+  EXPECT_EQ(run_batch(s, &rows), 2);   // the first failure's status: the empty directory is bad input
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].status, "complete");
+  EXPECT_EQ(rows[0].parts, 6);
+  EXPECT_EQ(rows[0].steps, 5);
+  EXPECT_EQ(rows[0].reorientations, 2);
+  EXPECT_EQ(rows[1].status, "complete");
+  EXPECT_EQ(rows[2].status, "failed");
+  EXPECT_EQ(rows[2].exit_code, 2);
+  EXPECT_NE(read_file((tmp / "out" / rows[2].product / "run.log").string()).find("not a product directory"), std::string::npos);
+  std::string csv = read_file((tmp / "out" / "summary.csv").string());
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);   // header and one line per product
+  EXPECT_EQ(csv.rfind("product,status,exit_code,time_s,parts,steps", 0), 0u);
+  json j = read_json_file((tmp / "out" / "summary.json").string());
+  ASSERT_EQ(j["products"].size(), 3u);
+  EXPECT_EQ(j["products"][0]["metrics"]["tree_depth"], 5);
+  EXPECT_EQ(j["products"][2]["status"], "failed");
+  EXPECT_TRUE(j["products"][2]["parts"].is_null());
 }
 
 // -------------------------------------------------------------------- end to end, the real stages
