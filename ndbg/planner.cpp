@@ -667,6 +667,25 @@ class Planner {
         if (sink && (members[c].size() == 1 || multi)) push(d, members[c]);
         else if (multi) push(d, closure(g, members[c]));
       }
+      // balanced: components are numbered in reverse topological order, so every prefix {0..j} is closed
+      // under the arcs; the prefix nearest to half of S is a balanced candidate.
+      if (S_.strategy == "balanced" && k > 1) {
+        long total = static_cast<long>(L.P.size()), size = 0, best_gap = total + 1;
+        int best_j = -1;
+        for (int c = 0; c + 1 < k; ++c) {
+          size += static_cast<long>(part_count(L, members[c]));
+          if (std::labs(2 * size - total) < best_gap) {
+            best_gap = std::labs(2 * size - total);
+            best_j = c;
+          }
+        }
+        if (best_j >= 0) {
+          std::vector<int> prefix;
+          for (int c = 0; c <= best_j; ++c) prefix.insert(prefix.end(), members[c].begin(), members[c].end());
+          std::sort(prefix.begin(), prefix.end());
+          push(d, prefix);
+        }
+      }
     };
     bool multi = S_.strategy == "balanced";
     for (const Vec3& d : dirs) add_direction(d, multi);

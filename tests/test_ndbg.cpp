@@ -944,7 +944,8 @@ TEST(Samples, PlansOfTheSmallSamples) {
     const char* sample;
     int exit;
   };
-  for (const Case& c : std::vector<Case>{{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"enclosed", 3}}) {
+  for (const Case& c : std::vector<Case>{{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"enclosed", 3}, {"bolted", 0},
+                                         {"bolted-covered", 0}, {"bolted-blocked", 3}, {"bracket", 0}}) {
     std::string w = prepare(std::string(ASMPLAN_SAMPLES) + "/" + c.sample, c.sample);
     EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), c.exit) << c.sample;
     Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
@@ -966,11 +967,37 @@ TEST(Samples, PlansOfTheSmallSamples) {
         EXPECT_TRUE(l.links.count({"peg", "block"})) << d;
       }
       EXPECT_FALSE(blocking(w, "0,0,1").links.count({"peg", "block"}));
+      // The infinitesimal DBG from the contacts: along +X the walls block the peg both ways; along +Z
+      // the block blocks nothing (the peg slides out), along -Z the floor does.
+      auto inf = [&](const std::string& d) {
+        std::string file = w + "/inf.json";
+        EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --infinitesimal --blocking " + d + " > " + file), 0);
+        return read_links(read_json_file(file)).links;
+      };
+      EXPECT_EQ(inf("1,0,0"), (std::set<std::pair<std::string, std::string>>{{"block", "peg"}, {"peg", "block"}}));
+      EXPECT_EQ(inf("0,0,1"), (std::set<std::pair<std::string, std::string>>{{"block", "peg"}}));
+      EXPECT_EQ(inf("0,0,-1"), (std::set<std::pair<std::string, std::string>>{{"peg", "block"}}));
+      // Bad input: exit 2, nothing printed to stdout.
+      EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --blocking 0,0,0 > /dev/null"), 2);
+      EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --blocking up > /dev/null"), 2);
+      EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + "/missing -q > /dev/null"), 2);
     } else if (s == "interlock") {
       ASSERT_EQ(plan.steps.size(), 2u);
       EXPECT_EQ(plan.steps[1].moving, (std::vector<std::string>{"inner_b", "inner_c"}));
       EXPECT_TRUE(parallel(plan.steps[1].insert_direction, -Vec3::UnitZ()));
       EXPECT_TRUE(std::fabs(plan.steps[0].insert_direction.y()) > 0.999);
+    } else if (s == "bolted" || s == "bolted-covered" || s == "bracket") {
+      // Each fastener's own step comes right after the step where its fastened parts first meet (or after
+      // the fastener steps that directly follow it).
+      for (const auto& st : plan.steps) {
+        if (st.fastener.empty()) continue;
+        EXPECT_EQ(st.moving, std::vector<std::string>{st.fastener});
+        EXPECT_FALSE(st.tools.empty()) << st.fastener;
+        int k = st.index - 2;
+        while (k >= 0 && !plan.steps[k].fastener.empty()) --k;
+        ASSERT_GE(k, 0) << st.fastener;
+      }
+      if (s == "bolted-covered") EXPECT_LT(step_of(plan, "screw_1"), step_of(plan, "lid"));
     } else if (s == "enclosed") {
       EXPECT_EQ(plan.status, "infeasible");
       ASSERT_FALSE(plan.locked.empty());
