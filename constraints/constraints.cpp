@@ -754,7 +754,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     for (const auto& d : f.dirs) {
       Vec3 insert = -d.removal;
       if (!direction_allowed(insert, ctx->allowed, ctx->allowed_angle_deg)) {
-        reasons.push_back("inserting " + name + " along " + fmt(insert) + " is not an allowed direction");
+        reasons.push_back("inserting " + name + " along " + fmt(insert) + " is not allowed by rules.allowed_directions");
         continue;
       }
       std::vector<int> path;

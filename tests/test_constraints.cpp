@@ -529,7 +529,7 @@ TEST(ConstraintsRules, AllowedDirections) {
   h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
   auto p = h.place_fastener(0, all_parts(s));
   EXPECT_FALSE(p.ok);
-  EXPECT_TRUE(has(p.why_not, "not an allowed direction")) << p.why_not;
+  EXPECT_TRUE(has(p.why_not, "not allowed by rules.allowed_directions")) << p.why_not;
 }
 
 TEST(ConstraintsRules, BadManifestInputNamesTheRule) {
