@@ -993,11 +993,28 @@ TEST(Samples, PlansOfTheSmallSamples) {
         if (st.fastener.empty()) continue;
         EXPECT_EQ(st.moving, std::vector<std::string>{st.fastener});
         EXPECT_FALSE(st.tools.empty()) << st.fastener;
-        int k = st.index - 2;
-        while (k >= 0 && !plan.steps[k].fastener.empty()) --k;
-        ASSERT_GE(k, 0) << st.fastener;
+        const FastenerUse* use = nullptr;
+        for (const auto& f : plan.fasteners)
+          if (f.name == st.fastener) use = &f;
+        ASSERT_NE(use, nullptr) << st.fastener;
+        int meet = 0;
+        for (const auto& t : plan.steps) {
+          std::set<std::string> all(t.moving.begin(), t.moving.end());
+          all.insert(t.base.begin(), t.base.end());
+          bool has = true;
+          for (const auto& q : use->fastens) has = has && all.count(q);
+          if (has) {
+            meet = t.index;
+            break;
+          }
+        }
+        ASSERT_GT(meet, 0) << st.fastener;
+        EXPECT_LT(meet, st.index) << st.fastener;
+        for (int k = meet + 1; k < st.index; ++k) EXPECT_FALSE(plan.steps[k - 1].fastener.empty()) << st.fastener;
       }
-      if (s == "bolted-covered") EXPECT_LT(step_of(plan, "screw_1"), step_of(plan, "lid"));
+      if (s == "bolted-covered") {
+        EXPECT_LT(step_of(plan, "screw_1"), step_of(plan, "lid"));
+      }
     } else if (s == "enclosed") {
       EXPECT_EQ(plan.status, "infeasible");
       ASSERT_FALSE(plan.locked.empty());
