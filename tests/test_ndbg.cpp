@@ -202,7 +202,7 @@ ExtendedCheck relation(std::map<int, std::vector<int>> hits) {
 }  // namespace
 
 // ================================================================== graphs
-TEST(StrongComponents, Table) {
+TEST(NdbgStrongComponents, Table) {
   struct Case {
     const char* label;
     Digraph g;
@@ -230,7 +230,7 @@ TEST(StrongComponents, Table) {
   EXPECT_EQ(closure({{1}, {2}, {}, {0}}, {3}), (std::vector<int>{0, 1, 2, 3}));
 }
 
-TEST(InfinitesimalDbg, ArcsFromOneContact) {
+TEST(NdbgInfinitesimalDbg, ArcsFromOneContact) {
   Product p = stack3();
   Problem pr = make_problem(p.a, p.c);
   ASSERT_EQ(pr.constraints.size(), 2u);
@@ -253,7 +253,7 @@ TEST(InfinitesimalDbg, ArcsFromOneContact) {
   }
 }
 
-TEST(CandidateDirections, VerticesLoneCircleAndNoContacts) {
+TEST(NdbgCandidateDirections, VerticesLoneCircleAndNoContacts) {
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
   p.add("a", box_mesh({0, 0, 0}, {1, 1, 1}));
@@ -298,7 +298,7 @@ TEST(CandidateDirections, VerticesLoneCircleAndNoContacts) {
 }
 
 // ================================================================== the sweep
-TEST(Sweep, BoxesTouchingSlidingAndAhead) {
+TEST(NdbgSweep, BoxesTouchingSlidingAndAhead) {
   double tol = 0.01;
   Mesh lower = box_mesh({0, 0, 0}, {10, 10, 1});
   Mesh upper = box_mesh({2, 2, 1}, {8, 8, 3});
@@ -330,7 +330,7 @@ TEST(Sweep, BoxesTouchingSlidingAndAhead) {
   EXPECT_NEAR(h.at.z(), 20.0, 1e-6);
 }
 
-TEST(Sweep, FacetedPegInFacetedHole) {
+TEST(NdbgSweep, FacetedPegInFacetedHole) {
   // A 24-gon peg in a 32-gon hole of the same circumradius: the peg pokes out of the hole polygon by at most
   // the sagitta 5 (1 - cos(pi/32)) = 0.024 < tol: tessellation slivers, not a collision.
   double tol = 0.05;
@@ -350,7 +350,7 @@ TEST(Sweep, FacetedPegInFacetedHole) {
 }
 
 // ================================================================== the partition search
-TEST(Plan, StackTopDown) {
+TEST(NdbgPlan, StackTopDown) {
   Product p = stack3();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -370,7 +370,7 @@ TEST(Plan, StackTopDown) {
   }
 }
 
-TEST(Plan, InterlockNeedsATwoPartStep) {
+TEST(NdbgPlan, InterlockNeedsATwoPartStep) {
   // base 0; a (1) and b (2) rest on it side by side and hook into each other: neither leaves alone.
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -412,7 +412,7 @@ TEST(Plan, InterlockNeedsATwoPartStep) {
   EXPECT_NE(lin.locked[0].reason.find("hits"), std::string::npos) << lin.locked[0].reason;
 }
 
-TEST(Plan, EnclosedIsInfeasibleWithTheGroupNamed) {
+TEST(NdbgPlan, EnclosedIsInfeasibleWithTheGroupNamed) {
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
   Mesh box = box_mesh({0, 0, 0}, {50, 50, 50});
@@ -434,7 +434,7 @@ TEST(Plan, EnclosedIsInfeasibleWithTheGroupNamed) {
   EXPECT_NE(r.find("box can start to move"), std::string::npos) << r;
 }
 
-TEST(Plan, HeldByContactsIsToldApart) {
+TEST(NdbgPlan, HeldByContactsIsToldApart) {
   // a wedged in a slot on every side: no direction frees it infinitesimally.
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -451,7 +451,7 @@ TEST(Plan, HeldByContactsIsToldApart) {
   EXPECT_NE(plan.locked[0].reason.find("along +X by frame"), std::string::npos) << plan.locked[0].reason;
 }
 
-TEST(Plan, JoinedUnitsAreOneRigidUnit) {
+TEST(NdbgPlan, JoinedUnitsAreOneRigidUnit) {
   Product p = stack3();
   Interference in;
   in.a = 1;
@@ -487,7 +487,7 @@ Product row() {
   return p;
 }
 
-TEST(Hooks, BasePartStaysInTheBase) {
+TEST(NdbgHooks, BasePartStaysInTheBase) {
   Product p = row();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -504,7 +504,7 @@ TEST(Hooks, BasePartStaysInTheBase) {
   }
 }
 
-TEST(Hooks, PrecedenceOrdersTheSteps) {
+TEST(NdbgHooks, PrecedenceOrdersTheSteps) {
   Product p = row();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -524,7 +524,7 @@ TEST(Hooks, PrecedenceOrdersTheSteps) {
   EXPECT_EQ(plan.status, "infeasible");
 }
 
-TEST(Hooks, AllowedDirectionsOnly) {
+TEST(NdbgHooks, AllowedDirectionsOnly) {
   Product p = row();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -544,7 +544,7 @@ TEST(Hooks, AllowedDirectionsOnly) {
   for (const auto& s : up.steps) EXPECT_TRUE(parallel(s.insert_direction, Vec3::UnitZ()));
 }
 
-TEST(Hooks, BindingsKeepPartsTogether) {
+TEST(NdbgHooks, BindingsKeepPartsTogether) {
   Product p = row();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -579,7 +579,7 @@ TEST(Hooks, BindingsKeepPartsTogether) {
   EXPECT_NE(bound.locked[0].reason.find("everything bound"), std::string::npos);
 }
 
-TEST(Hooks, LinearOnlyAndToolUses) {
+TEST(NdbgHooks, LinearOnlyAndToolUses) {
   Product p = row();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -600,7 +600,7 @@ TEST(Hooks, LinearOnlyAndToolUses) {
   EXPECT_EQ(uses, 1);
 }
 
-TEST(Hooks, FastenersComeRightAfterTheirPartsMeet) {
+TEST(NdbgHooks, FastenersComeRightAfterTheirPartsMeet) {
   // plate, cover on it, screw through both, and a block on the side.
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -668,7 +668,7 @@ TEST(Hooks, FastenersComeRightAfterTheirPartsMeet) {
   }
 }
 
-TEST(Hooks, ConnectedSubassemblies) {
+TEST(NdbgHooks, ConnectedSubassemblies) {
   // Two stacks that do not touch: the product is disconnected (reported); every subassembly connected.
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -695,7 +695,7 @@ TEST(Hooks, ConnectedSubassemblies) {
 }
 
 // ================================================================== verify
-TEST(Verify, CleanPlanAndViolations) {
+TEST(NdbgVerify, CleanPlanAndViolations) {
   Product p = stack3();
   Geometry g = geometry(p);
   Problem pr = make_problem(p.a, p.c);
@@ -817,7 +817,7 @@ void compare_with_sampling(const Problem& pr, const ExtendedCheck& x, int sample
 }
 }  // namespace
 
-TEST(Reference, DenseSamplingAgreesOnHandMadeCases) {
+TEST(NdbgReference, DenseSamplingAgreesOnHandMadeCases) {
   {
     Product p = stack3();
     Geometry g = geometry(p);
@@ -843,7 +843,7 @@ TEST(Reference, DenseSamplingAgreesOnHandMadeCases) {
   }
 }
 
-TEST(Plan, SlantedEscapeIsFoundInTheCells) {
+TEST(NdbgPlan, SlantedEscapeIsFoundInTheCells) {
   // `part` rests on the plate inside a ring of low walls, under a roof: straight up hits the roof, sideways
   // hits the walls, only a slant (up and sideways) gets out. Its contacts give a lone great circle (normal
   // +Z): the points of the circle are rejected, the cells around them hold the way out.
@@ -938,7 +938,7 @@ std::unique_ptr<WorkGeometry> load(const std::string& work) {
 }
 }  // namespace
 
-TEST(Samples, PlansOfTheSmallSamples) {
+TEST(NdbgSamples, PlansOfTheSmallSamples) {
   if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
   struct Case {
     const char* sample;
@@ -1029,7 +1029,7 @@ TEST(Samples, PlansOfTheSmallSamples) {
   }
 }
 
-TEST(Samples, PenExtendedDbgsEqualTheGroundTruth) {
+TEST(NdbgSamples, PenExtendedDbgsEqualTheGroundTruth) {
   if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
   std::string pen = std::string(ASMPLAN_TEST_DATA) + "/aplan-pen";
   std::string w = prepare(pen, "pen");
