@@ -59,8 +59,6 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     double extent = b.size().maxCoeff();
     if (extent / cell > 1e6) cell = extent / 1e6;  // keep cell indices within 21 bits
     const double inv = 1.0 / cell;
-    // x >= lo: truncation is the floor.
-    auto idx = [&](double x, double lo) { return static_cast<std::int64_t>((x - lo) * inv); };
     auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
       return (std::uint64_t(i + 1) << 42) | (std::uint64_t(j + 1) << 21) | std::uint64_t(k + 1);
     };
@@ -69,33 +67,47 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     const double tol2 = weld_tol * weld_tol;
     for (std::size_t v = 0; v < nv; ++v) {
       const Vec3& p = m.vertices[v];
-      std::int64_t c[3] = {idx(p.x(), b.min.x()), idx(p.y(), b.min.y()), idx(p.z(), b.min.z())};
-      int lo[3], hi[3];
-      for (int a = 0; a < 3; ++a) {
-        double f = (p[a] - b.min[a]) * inv - double(c[a]);
-        lo[a] = (f * cell < weld_tol && c[a] > 0) ? -1 : 0;
-        hi[a] = ((1 - f) * cell < weld_tol) ? 1 : 0;
-      }
+      double u[3] = {(p.x() - b.min.x()) * inv, (p.y() - b.min.y()) * inv, (p.z() - b.min.z()) * inv};
+      std::int64_t c[3] = {std::int64_t(u[0]), std::int64_t(u[1]), std::int64_t(u[2])};
+      // Own cell first (one probe, remembered for the insertion).
+      const std::uint64_t own = pack(c[0], c[1], c[2]);
+      const std::size_t own_slot = table.slot(own);
       std::uint32_t found = UINT32_MAX;
-      for (int di = lo[0]; di <= hi[0] && found == UINT32_MAX; ++di)
-        for (int dj = lo[1]; dj <= hi[1] && found == UINT32_MAX; ++dj)
-          for (int dk = lo[2]; dk <= hi[2] && found == UINT32_MAX; ++dk) {
-            std::size_t s = table.slot(pack(c[0] + di, c[1] + dj, c[2] + dk));
-            if (table.keys[s] == CellTable::kEmpty) continue;
-            for (std::uint32_t q = table.heads[s]; q != UINT32_MAX; q = next[q])
-              if ((reps[q] - p).squaredNorm() <= tol2) { found = q; break; }
-          }
+      if (table.keys[own_slot] != CellTable::kEmpty)
+        for (std::uint32_t q = table.heads[own_slot]; q != UINT32_MAX; q = next[q])
+          if ((reps[q] - p).squaredNorm() <= tol2) { found = q; break; }
+      if (found == UINT32_MAX) {
+        // Neighbour cells only across the faces the point is within weld_tol of.
+        int lo[3], hi[3];
+        bool near = false;
+        const double ft = weld_tol * inv;
+        for (int a = 0; a < 3; ++a) {
+          double f = u[a] - double(c[a]);
+          lo[a] = (f < ft && c[a] > 0) ? -1 : 0;
+          hi[a] = (1 - f < ft) ? 1 : 0;
+          near = near || lo[a] || hi[a];
+        }
+        if (near)
+          for (int di = lo[0]; di <= hi[0] && found == UINT32_MAX; ++di)
+            for (int dj = lo[1]; dj <= hi[1] && found == UINT32_MAX; ++dj)
+              for (int dk = lo[2]; dk <= hi[2] && found == UINT32_MAX; ++dk) {
+                if (!di && !dj && !dk) continue;
+                std::size_t s = table.slot(pack(c[0] + di, c[1] + dj, c[2] + dk));
+                if (table.keys[s] == CellTable::kEmpty) continue;
+                for (std::uint32_t q = table.heads[s]; q != UINT32_MAX; q = next[q])
+                  if ((reps[q] - p).squaredNorm() <= tol2) { found = q; break; }
+              }
+      }
       if (found == UINT32_MAX) {
         found = static_cast<std::uint32_t>(reps.size());
         reps.push_back(p);
-        std::size_t s = table.slot(pack(c[0], c[1], c[2]));
-        if (table.keys[s] == CellTable::kEmpty) {
-          table.keys[s] = pack(c[0], c[1], c[2]);
+        if (table.keys[own_slot] == CellTable::kEmpty) {
+          table.keys[own_slot] = own;
           next.push_back(UINT32_MAX);
         } else {
-          next.push_back(table.heads[s]);
+          next.push_back(table.heads[own_slot]);
         }
-        table.heads[s] = found;
+        table.heads[own_slot] = found;
       }
       remap[v] = found;
     }
