@@ -59,6 +59,38 @@ ToolPose ToolPose::turned(double deg) const {
   return p;
 }
 
+Tool approach_envelope(const Tool& tool, const Vec3& u_in, double length) {
+  Tool t = tool;
+  t.geometry.clear();
+  t.box = Aabb();
+  Vec3 u = u_in.normalized();
+  for (const auto& p : tool.geometry) {
+    ToolPrimitive q = p;
+    Vec3 axis = p.to - p.from;
+    if (p.shape != "box" && axis.norm() > 0 && std::abs(axis.normalized().dot(u)) > 1 - 1e-9) {
+      if (axis.dot(u) > 0) q.to += length * u;
+      else q.from += length * u;
+    } else {
+      Aabb b;
+      if (p.shape == "box") { b.extend(p.min); b.extend(p.max); }
+      else {
+        Vec3 r = Vec3::Constant(p.radius);
+        b.extend(p.from - r); b.extend(p.from + r); b.extend(p.to - r); b.extend(p.to + r);
+      }
+      q.shape = "box";
+      q.min = b.min.cwiseMin(b.min + length * u);
+      q.max = b.max.cwiseMax(b.max + length * u);
+    }
+    t.geometry.push_back(q);
+    if (q.shape == "box") { t.box.extend(q.min); t.box.extend(q.max); }
+    else {
+      Vec3 r = Vec3::Constant(q.radius);
+      t.box.extend(q.from - r); t.box.extend(q.from + r); t.box.extend(q.to - r); t.box.extend(q.to + r);
+    }
+  }
+  return t;
+}
+
 bool tool_is_axisymmetric(const Tool& tool) {
   for (const auto& p : tool.geometry) {
     if (p.shape == "box") return false;

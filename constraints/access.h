@@ -44,6 +44,11 @@ struct ToolPose {
 std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const ToolPose& pose, double margin,
                                const std::vector<int>& candidates);
 
+// The space `tool` sweeps on its way in along -u (u in the tool frame, unit) from `length` mm away: each
+// primitive extended along u (a cylinder or capsule on an axis parallel to u exactly, anything else as its
+// box in the tool frame extended along u: conservative at the corners). A tool on its own.
+Tool approach_envelope(const Tool& tool, const Vec3& u, double length);
+
 // True if the tool's geometry is a solid of revolution about its z axis (cylinders and capsules on the
 // axis): one swing angle then stands for all.
 bool tool_is_axisymmetric(const Tool& tool);

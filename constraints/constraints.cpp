@@ -53,6 +53,8 @@ struct ToolOption {
   const Tool* tool = nullptr;
   ToolPose pose;
   std::vector<std::vector<int>> blockers;   // per angle (one entry for an axisymmetric tool)
+  // per way in (Engagement::approach), per angle: the parts the tool passes on its way to the pose
+  std::vector<std::vector<std::vector<int>>> approach;
   int window = 1;                           // consecutive angles the swing needs
 };
 
@@ -69,10 +71,25 @@ bool feasible(const ToolOption& o, const std::vector<char>& in_s, const std::vec
   const int w = std::min(o.window, n);
   std::vector<char> angle_bad(n);
   for (int a = 0; a < n; ++a) angle_bad[a] = bad(a);
+  // The tool gets to its pose at the swing's start angle along one of its ways in.
+  auto way_in = [&](int a, std::vector<int>* obstructing) {
+    if (o.approach.empty()) return true;
+    std::vector<int> least;
+    bool have = false;
+    for (const auto& per_angle : o.approach) {
+      std::vector<int> s;
+      for (int j : per_angle[a % per_angle.size()])
+        if (in_s[j] && !in_t[j]) s.push_back(j);
+      if (s.empty()) return true;
+      if (!have || s.size() < least.size()) { least = s; have = true; }
+    }
+    if (obstructing) *obstructing = least;
+    return false;
+  };
   for (int a0 = 0; a0 < n; ++a0) {
     bool ok = true;
     for (int k = 0; k < w && ok; ++k) ok = !angle_bad[(a0 + k) % n];
-    if (ok) return true;
+    if (ok && way_in(a0, nullptr)) return true;
   }
   if (obstructing) {
     std::vector<int> best;
@@ -82,6 +99,9 @@ bool feasible(const ToolOption& o, const std::vector<char>& in_s, const std::vec
       for (int k = 0; k < w; ++k)
         for (int j : o.blockers[(a0 + k) % n])
           if (in_s[j] && !in_t[j]) s.push_back(j);
+      std::vector<int> in_way;
+      way_in(a0, &in_way);
+      s.insert(s.end(), in_way.begin(), in_way.end());
       s = sorted_unique(s);
       if (!have || s.size() < best.size()) { best = s; have = true; }
     }
@@ -140,7 +160,17 @@ ToolOption make_option(GeometryCache& cache, const Tool& tool, const ToolPose& p
   ToolOption o;
   o.tool = &tool;
   o.pose = pose;
-  if (tool_is_axisymmetric(tool)) {
+  const double reach = cache.product_box().diagonal() + tool.box.diagonal() + 1;
+  std::vector<Tool> ways;
+  for (const auto& u : tool.engage.approach) ways.push_back(approach_envelope(tool, u, reach));
+  o.approach.resize(ways.size());
+  const bool round = tool_is_axisymmetric(tool);
+  for (std::size_t w = 0; w < ways.size(); ++w) {
+    const bool round_way = round && tool.engage.approach[w].isApprox(Vec3::UnitZ());
+    for (int a = 0; a < (round_way ? 1 : kAngles); ++a)
+      o.approach[w].push_back(tool_blockers(cache, ways[w], pose.turned(a * kAngleStep), margin, candidates));
+  }
+  if (round) {
     o.blockers.push_back(tool_blockers(cache, tool, pose, margin, candidates));
     o.window = 1;
     return o;

@@ -230,6 +230,15 @@ ToolLibrary parse_tool_library(const std::string& text, const std::string& sourc
       t.engage.depth = number(jengage.value("depth", json(0)), params, source, rw + " engage.depth");
       t.engage.clearance = number(jengage.value("clearance", json(0)), params, source, rw + " engage.clearance");
       t.engage.swing_deg = number(jengage.value("swing_deg", json(0)), params, source, rw + " engage.swing_deg");
+      if (jengage.contains("approach")) {
+        t.engage.approach.clear();
+        for (const auto& u : strings(jengage["approach"], source, fw + ".engage.approach")) {
+          if (u == "z") t.engage.approach.push_back(Vec3::UnitZ());
+          else if (u == "x") t.engage.approach.push_back(Vec3::UnitX());
+          else bad(source, fw + ".engage.approach", "unknown approach \"" + u + "\" (\"z\" or \"x\")");
+        }
+        if (t.engage.approach.empty()) bad(source, fw + ".engage.approach", "needs at least one way in");
+      }
       if (t.engage.clearance < 0 || t.engage.swing_deg < 0 || t.engage.swing_deg > 360)
         bad(source, fw + ".engage", "clearance must be >= 0 and swing_deg in [0, 360]");
       for (std::size_t g = 0; g < geometry.size(); ++g) {

@@ -27,6 +27,9 @@ struct Engagement {
   double depth = 0;              // how far the tool reaches below z = 0 into or around the target, mm
   double clearance = 0;          // extra free space the tool needs around its geometry, mm
   double swing_deg = 0;          // the turn the tool must be free over (wrench, hex key); 0: one pose
+  std::vector<Vec3> approach = {Vec3::UnitZ()};  // ways in, in the tool frame: the tool arrives at its pose
+                                 // by translating along -u from infinity for one of these u ("z": along
+                                 // its axis; "x": sideways, from the lever side, like an open-end wrench)
 };
 
 // A concrete tool: one size of one family.

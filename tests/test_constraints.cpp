@@ -306,6 +306,8 @@ TEST(ConstraintsTools, LoaderErrorsNameTheDefect) {
       {doc(R"({"family": "k", "drives": ["nail"], "engage": {"mode": "recess"}, "sizes": [{"label": "1"}],
                "geometry": [{"shape": "box", "min": [0,0,0], "max": [1,1,1]}]})"), "unknown head type \"nail\""},
       {doc(ok_fam + "," + ok_fam), "duplicate family"},
+      {doc(R"({"family": "k", "drives": ["hex"], "engage": {"mode": "jaw", "approach": ["y"]}, "sizes": [{"label": "1"}],
+               "geometry": [{"shape": "box", "min": [0,0,0], "max": [1,1,1]}]})"), "unknown approach \"y\""},
       {doc(R"({"family": "k", "drives": ["hex"], "engage": {"mode": "recess"}, "sizes": [{"label": "1"}, {"label": "1"}],
                "geometry": [{"shape": "box", "min": [0,0,0], "max": [1,1,1]}]})"), "duplicate tool name \"k-1\""},
   };
@@ -346,6 +348,33 @@ TEST(ConstraintsAccess, ToolReachesAnOpenHeadButNotACoveredOne) {
     EXPECT_EQ(tool_blockers(cache, key, pose.turned(c.angle), 0.01, c.candidates), c.expect) << c.label;
   EXPECT_FALSE(tool_is_axisymmetric(key));
   EXPECT_TRUE(tool_is_axisymmetric(*builtin_tool_library().find("phillips-PH2")));
+}
+
+TEST(ConstraintsAccess, TheToolMustGetToItsPose) {
+  // A shelf at z 150-155 with a hole of radius 6 over the screw: the screw passes it, the hex key at its
+  // pose (arm at z 39) does not touch it, but the key cannot come down to the head past it; the hex-bit
+  // driver's handle (z 152-228 at its pose) meets it.
+  Scene s = screw_scene("screw-1");
+  Mesh shelf;
+  add_box(shelf, {-100, -100, 150}, {-6, 100, 155});
+  add_box(shelf, {6, -100, 150}, {100, 100, 155});
+  add_box(shelf, {-6, -100, 150}, {6, -6, 155});
+  add_box(shelf, {-6, 6, 150}, {6, 100, 155});
+  int sh = s.add("shelf", shelf);
+  GeometryCache cache(s.meshes);
+  const Tool& key = *builtin_tool_library().find("hex-key-3");
+  ToolPose pose;
+  pose.origin = {0, 0, 19};
+  for (double angle : {0.0, 45.0, 90.0}) {
+    EXPECT_EQ(tool_blockers(cache, key, pose.turned(angle), 0.01, {0, 1, sh}), std::vector<int>{}) << angle;
+    EXPECT_EQ(tool_blockers(cache, approach_envelope(key, Vec3::UnitZ(), 500), pose.turned(angle), 0.01, {0, 1, sh}),
+              std::vector<int>{sh}) << angle;
+  }
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+  auto p = h.place_fastener(0, {0, 1, 2, sh});
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "hex-key-3") && has(p.why_not, "shelf")) << p.why_not;
+  EXPECT_TRUE(h.place_fastener(0, {0, 1, 2}).ok);
 }
 
 TEST(ConstraintsAccess, FastenerPathIgnoresSlidingAndSeesObstacles) {
