@@ -749,7 +749,10 @@ class Planner {
 
     if (!found) {
       infeasible_ = true;
-      plan_.locked.push_back({names(L.S), lock_reason(L, dirs)});
+      std::string why = lock_reason(L, dirs);
+      if (checks >= kMaxChecks)
+        why += "; (the search stopped after " + std::to_string(kMaxChecks) + " extended checks of this subassembly)";
+      plan_.locked.push_back({names(L.S), why});
       if (S_.verbose >= 1)
         std::fprintf(stderr, "asmplan-plan: cannot split {%s}\n", join_names(names(L.S)).c_str());
       TreeNode leaf;
