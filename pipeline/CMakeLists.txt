@@ -8,9 +8,5 @@ target_link_libraries(asmplan_pipeline PUBLIC ${XXHASH_LIBRARY})
 
 add_executable(asmplan asmplan.cc)
 target_link_libraries(asmplan PRIVATE asmplan_pipeline asmplan_core CLI11::CLI11)
-# Building `asmplan` builds the stages it runs.
-foreach(stage asmplan-import asmplan-contacts asmplan-plan asmplan-render)
-  if(TARGET ${stage})
-    add_dependencies(asmplan ${stage})
-  endif()
-endforeach()
+# No build dependency on the stage executables: the driver builds even while a stage does not, and says
+# which executable is missing when it is run (`make build` builds them all).

@@ -1,6 +1,7 @@
 // Child processes for the driver (see process.h).
 #include "pipeline/process.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -72,10 +73,28 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   if (opt.capture_stdout) fds.push_back({out_pipe[0], POLLIN, 0});
   if (opt.tee_stderr) fds.push_back({err_pipe[0], POLLIN, 0});
   char buf[65536];
+  auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(opt.timeout_s > 0 ? opt.timeout_s : 0));
+  auto kill_if_late = [&] {
+    if (opt.timeout_s > 0 && !r.timed_out && std::chrono::steady_clock::now() >= deadline) {
+      ::kill(pid, SIGKILL);
+      r.timed_out = true;
+    }
+  };
   while (!fds.empty()) {
-    if (::poll(fds.data(), fds.size(), -1) < 0) {
+    int wait_ms = -1;
+    if (opt.timeout_s > 0 && !r.timed_out) {
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      wait_ms = static_cast<int>(std::max<long long>(0, left.count()));
+    }
+    int n_ready = ::poll(fds.data(), fds.size(), wait_ms);
+    if (n_ready < 0) {
       if (errno == EINTR) continue;
       break;
+    }
+    if (n_ready == 0) {
+      kill_if_late();
+      continue;
     }
     for (std::size_t k = 0; k < fds.size();) {
       if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) { ++k; continue; }
@@ -104,8 +123,14 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   ::close(exec_pipe[0]);
   int status = 0;
   rusage ru{};
-  while (::wait4(pid, &status, 0, &ru) < 0) {
-    if (errno != EINTR) throw std::runtime_error(std::string("wait4: ") + std::strerror(errno));
+  for (;;) {
+    pid_t w = ::wait4(pid, &status, opt.timeout_s > 0 && !r.timed_out ? WNOHANG : 0, &ru);
+    if (w == pid) break;
+    if (w < 0 && errno != EINTR) throw std::runtime_error(std::string("wait4: ") + std::strerror(errno));
+    if (w == 0) {
+      kill_if_late();
+      ::usleep(10000);
+    }
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.user_s = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec;

@@ -10,6 +10,7 @@ namespace asmplan {
 struct ChildResult {
   int exit_code = 0;          // the child's exit status; 128 + signal when it was killed by a signal
   int signal = 0;             // the signal that killed it, 0 if it exited
+  bool timed_out = false;     // killed because ChildOptions::timeout_s passed
   bool launched = true;       // false when exec failed (exit_code is then 127)
   double wall_s = 0, user_s = 0, sys_s = 0;
   long max_rss_kb = 0;        // ru_maxrss of the child
@@ -22,6 +23,7 @@ struct ChildOptions {
   bool tee_stderr = false;       // copy the child's stderr to ours, keeping the last lines
   bool silence_stderr = false;   // with tee_stderr: keep the lines but do not copy them
   std::size_t keep_lines = 20;
+  double timeout_s = 0;          // > 0: kill the child (SIGKILL) after this many seconds
 };
 
 // argv[0] is the path of the executable (no PATH search).

@@ -54,7 +54,12 @@ std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Ve
   co.capture_stdout = true;
   co.tee_stderr = true;
   co.silence_stderr = s.verbosity < 2;
+  co.timeout_s = s.blocking_timeout_s;
   ChildResult r = run_child({exe, s.out_dir, arg, "-q"}, co);
+  if (r.timed_out) {
+    why = "asmplan-plan " + std::string(arg) + " took longer than " + fmt("%g", s.blocking_timeout_s) + " s";
+    return std::nullopt;
+  }
   if (r.exit_code != 0) {
     why = "asmplan-plan " + std::string(arg) + " exited " + std::to_string(r.exit_code) +
           (r.last_err_lines.empty() ? "" : ": " + r.last_err_lines.back());
@@ -69,6 +74,26 @@ std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Ve
     why = "asmplan-plan " + std::string(arg) + " printed no blocking graph: " + e.what();
     return std::nullopt;
   }
+}
+
+// The assembly tree as a flat node list in preorder (a deep nested tree would defeat JSON readers with a
+// recursion limit): leaves carry their parts, inner nodes their step, size and [base, moving] children.
+int flatten_tree(const TreeNode& n, json& nodes) {
+  int id = static_cast<int>(nodes.size());
+  nodes.push_back(json::object());
+  json node = {{"id", id}};
+  if (n.children.empty()) {
+    node["parts"] = n.parts;
+  } else {
+    node["step"] = n.step;
+    node["size"] = n.parts.size();
+    json kids = json::array();
+    for (const auto& c : n.children) kids.push_back(flatten_tree(c, nodes));
+    node["children"] = kids;
+  }
+  if (!n.label.empty()) node["label"] = n.label;
+  nodes[id] = node;
+  return id;
 }
 
 json warning(const std::string& source, const std::string& part, const std::string& message) {
@@ -220,7 +245,11 @@ json build_report(const ReportSettings& s) {
                     {"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}},
           {"parts", parts},
           {"steps", steps},
-          {"tree", to_json(p)["tree"]},
+          {"tree", [&] {
+             json nodes = json::array();
+             flatten_tree(p.tree, nodes);
+             return json{{"root", 0}, {"nodes", nodes}};
+           }()},
           {"metrics", metrics},
           {"suggestions", suggestions},
           {"locked", locked},
@@ -238,18 +267,33 @@ std::string names_html(const json& list) {
   return s.empty() ? "&mdash;" : s;
 }
 
-void tree_html(std::ostringstream& h, const json& node) {
-  h << "<li>";
-  if (node.contains("children")) {
-    h << "<span class=op>step " << node.value("step", 0) << "</span> ";
-    if (node.contains("label")) h << "<b>" << html_escape(node["label"].get<std::string>()) << "</b> ";
-    h << "<span class=muted>(" << node["parts"].size() << " parts)</span><ul>";
-    for (const auto& c : node["children"]) tree_html(h, c);
-    h << "</ul>";
-  } else {
-    h << names_html(node["parts"]);
+// Names for the page, at most `max` of them: a base of 400 parts is not worth 400 names per row.
+std::string names_html_short(const json& list, std::size_t max = 6) {
+  if (list.size() <= max) return names_html(list);
+  json first = json::array();
+  for (std::size_t k = 0; k < max; ++k) first.push_back(list[k]);
+  return names_html(first) + " <span class=muted>and " + std::to_string(list.size() - max) + " more</span>";
+}
+
+// The tree as the page shows it, in assembly order: a node's base items at the same level, then its step
+// adding the moving side; a moving subassembly is a nested list. A linear plan reads as a flat sequence.
+void tree_items(std::ostringstream& h, const json& nodes, int id) {
+  const json& n = nodes[id];
+  std::string label = n.contains("label") ? " <b>" + html_escape(n["label"].get<std::string>()) + "</b>" : "";
+  if (!n.contains("children")) {
+    h << "<li>" << names_html_short(n["parts"], 12) << label << "</li>";
+    return;
   }
-  h << "</li>";
+  tree_items(h, nodes, n["children"][0].get<int>());
+  const json& mv = nodes[n["children"][1].get<int>()];
+  h << "<li><span class=op>step " << n["step"] << "</span> + ";
+  if (!mv.contains("children")) {
+    h << names_html_short(mv["parts"], 12) << label << "</li>";
+  } else {
+    h << "subassembly of " << mv["size"] << " parts" << label << "<ul>";
+    tree_items(h, nodes, n["children"][1].get<int>());
+    h << "</ul></li>";
+  }
 }
 
 const char* kStyle = R"(body{font:15px/1.45 system-ui,sans-serif;margin:2em auto;max-width:1100px;padding:0 1em;color:#222}
@@ -341,15 +385,16 @@ std::string report_html(const json& r) {
       h << "<a href='" << html_escape(st["image"].get<std::string>()) << "'><img class=step loading=lazy src='"
         << html_escape(st["image"].get<std::string>()) << "' alt='step " << st["index"] << "'></a>";
     else h << "<span class=muted>no image</span>";
-    h << "</td><td>" << names_html(st["moving"]) << "</td><td>" << names_html(st["base"]) << "</td><td>"
+    h << "</td><td>" << names_html_short(st["moving"], 12) << "</td><td>" << names_html_short(st["base"]) << "</td><td>"
       << html_escape(st["direction"].get<std::string>()) << "</td><td>" << names_html(st["tools"]) << "</td><td>"
       << (st["fastener"].get<std::string>().empty() ? "&mdash;" : html_escape(st["fastener"].get<std::string>()))
       << "</td></tr>\n";
   }
   h << "</table>\n";
 
-  h << "<h2>Assembly tree</h2><ul class=tree>";
-  tree_html(h, r["tree"]);
+  h << "<h2>Assembly tree</h2><p class=muted>In assembly order; a nested list is a subassembly built on its "
+       "own and then added as one.</p><ul class=tree>";
+  if (!r["tree"]["nodes"].empty()) tree_items(h, r["tree"]["nodes"], r["tree"]["root"].get<int>());
   h << "</ul>\n";
 
   h << "<h2>Exploded view</h2>";

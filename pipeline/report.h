@@ -12,6 +12,7 @@ struct ReportSettings {
   std::string out_dir;
   std::string bin_dir;       // where asmplan-plan is (for --blocking); empty: next to this executable
   int verbosity = 1;
+  double blocking_timeout_s = 120;   // limit for `asmplan-plan --blocking`; then the contacts are used
 };
 
 // Reads the work files of OUT and builds the report document. Throws InputError on bad work files.

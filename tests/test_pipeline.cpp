@@ -264,6 +264,14 @@ TEST(Report, JsonAndEscapedHtml) {
   EXPECT_EQ(r["steps"][1]["direction"], "+X");
   EXPECT_EQ(r["steps"][1]["image"], "steps/step-002.png");
   EXPECT_EQ(r["images"]["exploded"], "exploded.png");
+  // The tree, flat in preorder: 5 inner nodes and 6 leaves; the root is step 5 with [base, moving].
+  const json& nodes = r["tree"]["nodes"];
+  ASSERT_EQ(nodes.size(), 11u);
+  EXPECT_EQ(r["tree"]["root"], 0);
+  EXPECT_EQ(nodes[0]["step"], 5);
+  EXPECT_EQ(nodes[0]["size"], 6);
+  EXPECT_EQ(nodes[nodes[0]["children"][1].get<int>()]["parts"], json{"label"});
+  EXPECT_EQ(nodes[nodes[0]["children"][0].get<int>()]["step"], 4);
   EXPECT_EQ(r["suggestions"][0]["blockers_source"], "infinitesimal");
   bool said = false;   // no asmplan-plan in the bin dir: the report says it fell back to the contacts
   for (const auto& w : r["warnings"]) said |= w["message"].get<std::string>().find("unavailable") != std::string::npos;
@@ -272,6 +280,7 @@ TEST(Report, JsonAndEscapedHtml) {
   EXPECT_NE(html.find("bracket &lt;test&gt; &amp; co"), std::string::npos);
   EXPECT_EQ(html.find("bracket <test>"), std::string::npos);
   EXPECT_NE(html.find("src='steps/step-005.png'"), std::string::npos);
+  EXPECT_NE(html.find("step 2</span> + pin"), std::string::npos);   // the tree reads as the sequence
   EXPECT_NE(html.find("exploded.png"), std::string::npos);
   EXPECT_EQ(html_escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
 }
@@ -490,6 +499,12 @@ TEST(Process, ExitStatusRusageAndCapture) {
   r = run_child({"/bin/sh", "-c", "kill -9 $$"}, co);
   EXPECT_EQ(r.signal, 9);
   EXPECT_EQ(r.exit_code, 137);
+  co.timeout_s = 0.2;                                                  // a child that hangs is killed
+  r = run_child({"/bin/sh", "-c", "echo started >&2; exec sleep 30"}, co);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(r.signal, 9);
+  EXPECT_LT(r.wall_s, 5.0);
+  co.timeout_s = 0;
   r = run_child({"/nonexistent/asmplan-x"}, co);
   EXPECT_FALSE(r.launched);
   EXPECT_EQ(r.exit_code, 127);
