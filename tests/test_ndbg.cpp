@@ -952,6 +952,14 @@ TEST(NdbgSamples, PlansOfTheSmallSamples) {
     std::string s = c.sample;
     if (s == "stack") {
       ASSERT_EQ(plan.steps.size(), 3u);
+      // A tampered plan (the top block inserted from below) fails --verify with exit 1.
+      std::string tampered = w + "-tampered";
+      fs::remove_all(tampered);
+      fs::copy(w, tampered);
+      json j = read_json_file(tampered + "/plan.json");
+      j["steps"][2]["insert_direction"] = json::array({0, 0, 1});
+      write_json_file(tampered + "/plan.json", j);
+      EXPECT_EQ(sh(bin("asmplan-plan") + " " + tampered + " -q --verify > /dev/null"), 1);
       for (int k = 0; k < 3; ++k) {
         EXPECT_EQ(plan.steps[k].moving, std::vector<std::string>{"block_" + std::to_string(k + 2)});
         EXPECT_TRUE(parallel(plan.steps[k].insert_direction, -Vec3::UnitZ()));
