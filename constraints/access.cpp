@@ -51,6 +51,27 @@ bool collides(const fcl::CollisionGeometryd* g1, const fcl::Transform3d& t1, con
   return res.isCollision();
 }
 
+// Separating-axis test of an oriented box (centre c, axes the columns of R, half extents h) against an
+// axis-aligned box: false when some axis separates them (15 candidate axes).
+bool obb_overlaps_aabb(const Vec3& c, const Mat3& R, const Vec3& h, const Aabb& box) {
+  const Vec3 bc = box.center(), bh = 0.5 * box.size();
+  const Vec3 d = bc - c;
+  auto separated = [&](const Vec3& axis) {
+    double len = axis.norm();
+    if (len < 1e-12) return false;
+    Vec3 u = axis / len;
+    double ra = h.x() * std::abs(R.col(0).dot(u)) + h.y() * std::abs(R.col(1).dot(u)) + h.z() * std::abs(R.col(2).dot(u));
+    double rb = bh.x() * std::abs(u.x()) + bh.y() * std::abs(u.y()) + bh.z() * std::abs(u.z());
+    return std::abs(d.dot(u)) > ra + rb;
+  };
+  for (int k = 0; k < 3; ++k)
+    if (separated(R.col(k)) || separated(Vec3::Unit(k))) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (separated(R.col(i).cross(Vec3::Unit(j)))) return false;
+  return true;
+}
+
 }  // namespace
 
 ToolPose ToolPose::turned(double deg) const {
@@ -112,10 +133,12 @@ std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const Too
   for (const auto& p : tool.geometry) {
     std::shared_ptr<fcl::CollisionGeometryd> shape;
     fcl::Transform3d local = fcl::Transform3d::Identity();
+    Vec3 half;   // half extents of the grown primitive's oriented box in its local frame
     if (p.shape == "box") {
       Vec3 ext = p.max - p.min + Vec3::Constant(2 * grow);
       shape = std::make_shared<fcl::Boxd>(ext.x(), ext.y(), ext.z());
       local.translation() = 0.5 * (p.min + p.max);
+      half = 0.5 * ext;
     } else {
       Vec3 axis = p.to - p.from;
       double len = axis.norm();
@@ -125,6 +148,7 @@ std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const Too
       local.translation() = 0.5 * (p.from + p.to);
       if (p.shape == "cylinder") shape = std::make_shared<fcl::Cylinderd>(p.radius + grow, len + 2 * grow);
       else shape = std::make_shared<fcl::Capsuled>(p.radius + grow, len);
+      half = Vec3(p.radius + grow, p.radius + grow, 0.5 * len + (p.shape == "cylinder" ? grow : p.radius + grow));
     }
     fcl::Transform3d world = fcl::Transform3d::Identity();
     world.linear() = R;
@@ -137,8 +161,10 @@ std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const Too
     box.extend(Vec3(ab.min_));
     box.extend(Vec3(ab.max_));
     fcl::Transform3d id = fcl::Transform3d::Identity();
+    const Vec3 obb_c = world.translation();
+    const Mat3 obb_r = world.linear();
     for (int j : candidates) {
-      if (blocked[j] || !g.boxes[j].overlaps(box)) continue;
+      if (blocked[j] || !g.boxes[j].overlaps(box) || !obb_overlaps_aabb(obb_c, obb_r, half, g.boxes[j])) continue;
       const FclModel* model = g.model(j);
       if (model && collides(shape.get(), world, model, id)) blocked[j] = 1;
     }
