@@ -152,6 +152,9 @@ int cmd_report(int argc, char** argv) {
   ReportSettings s;
   bool quiet = false, verbose = false;
   app.add_option("OUT", s.out_dir, "work directory")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--blocking-timeout", s.blocking_timeout_s,
+                 "seconds allowed for asmplan-plan --blocking (default 120); then the contacts are used")
+      ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.add_flag("-v,--verbose", verbose, "more detail");
   try {
