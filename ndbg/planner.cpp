@@ -688,20 +688,35 @@ class Planner {
       }
     };
     bool multi = S_.strategy == "balanced";
-    for (const Vec3& d : dirs) add_direction(d, multi);
+    // Directions are evaluated lazily, best first: a candidate is taken from the queue only when no
+    // direction still unevaluated could give a better one (the score's direction terms are known upfront).
+    auto dir_terms = [&](const Vec3& d) {
+      std::vector<long> t = score(L, d, {}, 0);
+      return S_.strategy == "balanced" ? std::vector<long>{0, t[1], t[2], t[3], t[4], 0}
+                                       : std::vector<long>{0, 0, t[2], t[3], t[4], t[5], 1};
+    };
+    std::stable_sort(dirs.begin(), dirs.end(), [&](const Vec3& a, const Vec3& b) { return dir_terms(a) < dir_terms(b); });
+    std::size_t next_dir = 0;
+    auto beats_rest = [&](const Candidate& c) {
+      if (next_dir >= dirs.size()) return true;
+      std::vector<long> prefix(c.score.begin(), c.score.end() - 1);
+      return prefix <= dir_terms(dirs[next_dir]);
+    };
 
     int cells_left = S_.max_cell_vertices;
     std::set<Key> celled;
+    std::vector<Vec3> cell_dirs;
     const int kMaxChecks = 400;
     int checks = 0;
     bool found = false;
     Candidate best;
     while (true) {
+      while (next_dir < dirs.size() && (queue.empty() || !beats_rest(queue.top()))) add_direction(dirs[next_dir++], multi);
       if (queue.empty()) {
         if (!multi && !H_.linear_only) {   // linear: fall back to subassemblies
           multi = true;
-          for (const Vec3& d : dirs) add_direction(d, true);
-          if (!queue.empty()) continue;
+          for (std::size_t k = 0; k < next_dir; ++k) add_direction(dirs[k], true);
+          if (!queue.empty() || next_dir < dirs.size()) continue;
         }
         break;
       }
@@ -711,7 +726,7 @@ class Planner {
       // linear: before settling for moving the largest part or a subassembly, let the subassemblies compete.
       if (!multi && !H_.linear_only && (c.score[0] == 1 || c.moving.size() > 1)) {
         multi = true;
-        for (const Vec3& d : std::vector<Vec3>(dirs)) add_direction(d, true);
+        for (std::size_t k = 0; k < next_dir; ++k) add_direction(dirs[k], true);
         queue.push(c);
         continue;
       }
@@ -741,7 +756,7 @@ class Planner {
         --cells_left;
         for (const Vec3& e : cell_directions(P_, L.cs, c.d))
           if (allowed(e)) {
-            dirs.push_back(e);
+            cell_dirs.push_back(e);
             add_direction(e, multi);
           }
       }
@@ -749,7 +764,9 @@ class Planner {
 
     if (!found) {
       infeasible_ = true;
-      std::string why = lock_reason(L, dirs);
+      std::vector<Vec3> all_dirs = dirs;
+      all_dirs.insert(all_dirs.end(), cell_dirs.begin(), cell_dirs.end());
+      std::string why = lock_reason(L, all_dirs);
       if (checks >= kMaxChecks)
         why += "; (the search stopped after " + std::to_string(kMaxChecks) + " extended checks of this subassembly)";
       plan_.locked.push_back({names(L.S), why});
