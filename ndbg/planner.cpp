@@ -576,9 +576,12 @@ class Planner {
         plan_.locked.push_back({names(grp), "fastener " + P_.names[f] + " cannot be placed into {" +
                                                  join_names(names(current)) + "}: " + pl.why_not});
       }
+      // A fastener that could not be placed joins no node of the tree (every inner node is a step) and is
+      // in no later base; `locked` names it.
+      if (!pl.ok) continue;
       up.children = {std::move(node), std::move(leaf)};
       node = std::move(up);
-      if (pl.ok) current = std::move(next);   // a fastener that could not be placed is not in later bases
+      current = std::move(next);
     }
     return node;
   }
