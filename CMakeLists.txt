@@ -58,4 +58,5 @@ endforeach()
 if(EXISTS ${CMAKE_SOURCE_DIR}/samples/CMakeLists.txt)
   add_subdirectory(samples)   # generators of synthetic products
 endif()
+add_subdirectory(bench)     # benchmark programs, EXCLUDE_FROM_ALL
 add_subdirectory(tests)

@@ -23,6 +23,7 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
 bench: build
+	@./scripts/install-deps --bench
 	./bench/run
 
 clean:
