@@ -16,7 +16,11 @@ $(BUILD)/CMakeCache.txt: | deps
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
-run: build
+STAGES = asmplan asmplan-import asmplan-contacts asmplan-plan asmplan-render
+
+# `make run` builds only the driver and the stages it runs (not the tests).
+run: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS) --target $(STAGES)
 	$(BUILD)/bin/asmplan run $(SAMPLE) -o $(OUT)
 
 test: build
