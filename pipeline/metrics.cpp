@@ -218,7 +218,7 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
         g.contacts.push_back(i.a_name + "-" + i.b_name + ": interference, depth " + fmt("%.4g", i.depth) + " mm");
     g.message = "Parts " + join(l.parts) + " cannot be taken apart" + (l.reason.empty() ? "" : ": " + l.reason) +
                 ". The group has " + std::to_string(g.contacts.size()) +
-                " contacts inside it (listed); changing the geometry that blocks (a split part, an opening, "
+                (g.contacts.size() == 1 ? " contact" : " contacts") + " inside it (listed); changing the geometry that blocks (a split part, an opening, "
                 "a chamfer, another insertion path) unlocks it.";
     out.push_back(std::move(g));
   }
