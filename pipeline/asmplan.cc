@@ -112,7 +112,7 @@ int cmd_batch(int argc, char** argv) {
                "OUT/summary.json: product, status, exit code, time, parts, steps and the DFA metrics.\n"
                "Any job scheduler can run the `asmplan run` commands instead.\n"
                "Exit status: 0 all complete, 3 some infeasible and none failed, else the status of the first\n"
-               "product that failed.\n\nExample:\n  asmplan batch samples/* -o out/batch -j 2\n",
+               "product that failed.\n\nExample:\n  asmplan batch samples/*/ -o out/batch -j 2\n",
                "asmplan batch"};
   BatchSettings s;
   bool quiet = false, verbose = false;
