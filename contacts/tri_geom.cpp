@@ -26,8 +26,6 @@ Tri make_tri(const Vec3& a, const Vec3& b, const Vec3& c) {
   return t;
 }
 
-namespace {
-
 Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   Vec3 ab = b - a, ac = c - a, ap = p - a;
   double d1 = ab.dot(ap), d2 = ac.dot(ap);
@@ -47,6 +45,8 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
+
+namespace {
 
 double closest_segments(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2, Vec3& c1, Vec3& c2) {
   Vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;

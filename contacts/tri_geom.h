@@ -15,6 +15,9 @@ struct Tri {
 };
 Tri make_tri(const Vec3& a, const Vec3& b, const Vec3& c);
 
+// The point of triangle (a, b, c) closest to p (Voronoi regions of the vertices, edges and face).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 // Closest points between two triangles; returns the distance. Exact for non-intersecting triangles; for
 // intersecting ones the result may be positive: call `tri_tri_crossing` first.
 double tri_tri_distance(const Tri& s, const Tri& t, Vec3& ps, Vec3& pt);

@@ -1,6 +1,7 @@
 // Triangle AABB tree (see tri_tree.h): a flat array of nodes, children adjacent, built top-down by
 // median splits; dual-tree descent for close triangle pairs; ray parity for inside tests.
 #include "contacts/tri_tree.h"
+#include "contacts/tri_geom.h"
 
 #include <algorithm>
 #include <cmath>
@@ -155,25 +156,6 @@ double box_distance2(const Aabb& b, const Vec3& p) {
   Vec3 d = (b.min - p).cwiseMax(p - b.max).cwiseMax(Vec3::Zero());
   return d.squaredNorm();
 }
-Vec3 closest_on_tri(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  Vec3 ab = b - a, ac = c - a, ap = p - a;
-  double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  Vec3 bp = p - b;
-  double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
-  Vec3 cp = p - c;
-  double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
-  double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
-  double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
 }  // namespace
 
 double distance_to_mesh(const Mesh& m, const TriTree& tree, const Vec3& p, Vec3* closest) {
@@ -198,7 +180,7 @@ double distance_to_mesh(const Mesh& m, const TriTree& tree, const Vec3& p, Vec3*
     }
     for (std::uint32_t x = nd.first; x < nd.first + nd.count; ++x) {
       const auto& tr = m.triangles[tree.order[x]];
-      Vec3 q = closest_on_tri(p, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
+      Vec3 q = contacts_detail::closest_on_triangle(p, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
       double d = (q - p).squaredNorm();
       if (d < best) {
         best = d;
