@@ -23,14 +23,14 @@ namespace {
 const char* kTopHelp = R"(asmplan: batch assembly planning (motion-space method of Halperin, Latombe and Wilson).
 
 Usage:
-  asmplan run PRODUCT_DIR [-o OUT] [--force | --from STAGE] [-q | -v] [-X STAGE:ARG]...
-  asmplan batch DIR... -o OUT [-j N] [--force] [-q | -v] [-X STAGE:ARG]...
+  asmplan run PRODUCT_DIR [-o OUT] [--strategy linear|balanced] [--force | --from STAGE] [-q | -v] [-X STAGE:ARG]...
+  asmplan batch DIR... -o OUT [-j N] [--strategy S] [--force] [-q | -v] [-X STAGE:ARG]...
   asmplan import PRODUCT_DIR -o OUT [...]     (runs asmplan-import)
   asmplan contacts OUT [...]                  (runs asmplan-contacts)
   asmplan plan OUT [...]                      (runs asmplan-plan)
   asmplan render OUT [...]                    (runs asmplan-render)
   asmplan report OUT [-q | -v]                (writes OUT/report.html and OUT/report.json)
-  asmplan verify OUT [...]                    (runs asmplan-plan OUT --verify)
+  asmplan verify OUT [--tolerance MM] [-q|-v]  (replays OUT/plan.json: runs asmplan-plan OUT --verify)
   asmplan timings OUT                         (prints OUT/timings.json as a Markdown table)
 
 `asmplan run` reads a product directory (part files, optionally product.json) and writes into OUT
@@ -50,17 +50,45 @@ int internal(const std::exception& e) {
   return kExitInternal;
 }
 
-// Adds -X STAGE:ARG parsing results into a stage-argument map; throws InputError on a bad value.
+// A bad command line found after CLI11 parsed it (exit 64, like CLI11's own errors).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Adds -X STAGE:ARG parsing results into a stage-argument map; throws UsageError on a bad value.
 std::map<std::string, std::vector<std::string>> stage_args(const std::vector<std::string>& xs) {
   std::map<std::string, std::vector<std::string>> m;
   for (const auto& x : xs) {
     auto colon = x.find(':');
     std::string st = x.substr(0, colon);
     if (colon == std::string::npos || stage_index(st) < 0 || st == "report")
-      throw InputError("-X " + x + ": expected STAGE:ARG with STAGE one of import, contacts, plan, render");
+      throw UsageError("-X " + x + ": expected STAGE:ARG with STAGE one of import, contacts, plan, render");
     m[st].push_back(x.substr(colon + 1));
   }
   return m;
+}
+
+// --strategy: linear or balanced (the plan stage's own choices), and not also given through -X plan:.
+void check_strategy(const std::string& strategy, const std::vector<std::string>& xs) {
+  if (strategy.empty()) return;
+  if (strategy != "linear" && strategy != "balanced")
+    throw UsageError("--strategy " + strategy + ": expected linear (one part at a time) or balanced (even subassemblies)");
+  for (const auto& x : xs)
+    if (x.rfind("plan:--strategy", 0) == 0)
+      throw UsageError("--strategy " + strategy + " and -X " + x + " both set the plan strategy: give only --strategy");
+}
+
+// Arguments CLI11 did not recognise (the app allows extras so that this message, not CLI11's, is shown):
+// stage options are not driver options, they go through -X STAGE:ARG.
+void check_no_extras(const CLI::App& app, const std::string& cmd) {
+  std::vector<std::string> extra = app.remaining();
+  if (extra.empty()) return;
+  std::string list;
+  for (const auto& x : extra) list += (list.empty() ? "" : " ") + x;
+  throw UsageError("unknown argument" + std::string(extra.size() > 1 ? "s" : "") + " \"" + list + "\". " + cmd +
+                   " takes PRODUCT_DIR and the options in `" + cmd +
+                   " --help`; an option of one stage goes through -X STAGE:ARG, e.g. -X plan:--tolerance=0.05 or "
+                   "-X render:--size=640x480 (see asmplan-plan --help, asmplan-render --help)");
 }
 
 int cmd_run(int argc, char** argv) {
@@ -72,13 +100,18 @@ int cmd_run(int argc, char** argv) {
                "are unchanged and its outputs are still there. Each stage is an ordinary executable next to\n"
                "asmplan and can be rerun alone. An infeasible product still gets its partial plan rendered and\n"
                "a report naming the locked groups; the run then exits 3.\n\n"
-               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --from plan -X plan:--strategy=balanced\n",
+               "Options of a single stage go through -X STAGE:ARG (e.g. -X plan:--tolerance=0.05,\n"
+               "-X render:--size=640x480; see asmplan-plan --help and the other stages' --help).\n\n"
+               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --strategy balanced\n",
                "asmplan run"};
   RunSettings s;
   bool quiet = false, verbose = false;
   std::vector<std::string> xs;
   app.add_option("PRODUCT_DIR", s.product_dir, "product directory")->required();
   app.add_option("-o,--out", s.out_dir, "work and output directory (default: ./out/<product name>); not inside PRODUCT_DIR");
+  app.add_option("--strategy", s.strategy,
+                 "plan strategy: linear (one part at a time, the default) or balanced (even subassemblies); "
+                 "passed to asmplan-plan, part of the plan stage's cache key");
   app.add_flag("--force", s.force, "rerun every stage");
   app.add_option("--from", s.from, "rerun this stage and every later one")
       ->check(CLI::IsMember({"import", "contacts", "plan", "render", "report"}));
@@ -87,6 +120,7 @@ int cmd_run(int argc, char** argv) {
   app.add_option("-X,--stage-arg", xs, "extra argument for one stage, STAGE:ARG (e.g. plan:--strategy=balanced); "
                  "it is part of that stage's cache key")->allow_extra_args(false);
   app.add_option("--bin", s.bin_dir, "directory of the stage executables (default: next to asmplan)");
+  app.allow_extras();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -94,7 +128,14 @@ int cmd_run(int argc, char** argv) {
   }
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
+    check_no_extras(app, "asmplan run");
+    check_strategy(s.strategy, xs);
     s.stage_args = stage_args(xs);
+  } catch (const UsageError& e) {
+    std::cerr << "asmplan run: " << e.what() << std::endl;
+    return kExitUsage;
+  }
+  try {
     RunResult r = run_pipeline(s);
     return r.exit_code;
   } catch (const InputError& e) {
@@ -119,7 +160,9 @@ int cmd_batch(int argc, char** argv) {
   std::vector<std::string> xs;
   app.add_option("DIR", s.product_dirs, "product directories")->required();
   app.add_option("-o,--out", s.out_dir, "output directory")->required();
-  app.add_option("-j,--jobs", s.jobs, "runs at a time (default 1)");
+  std::string strategy;
+  app.add_option("-j,--jobs", s.jobs, "runs at a time, at least 1 (default 1)");
+  app.add_option("--strategy", strategy, "plan strategy of every run: linear (default) or balanced");
   app.add_flag("--force", s.force, "rerun every stage of every product");
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.add_flag("-v,--verbose", verbose, "more detail");
@@ -131,7 +174,15 @@ int cmd_batch(int argc, char** argv) {
   }
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
+    if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
+    check_strategy(strategy, xs);
     stage_args(xs);   // validates
+  } catch (const UsageError& e) {
+    std::cerr << "asmplan batch: " << e.what() << std::endl;
+    return kExitUsage;
+  }
+  try {
+    if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
     for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
     return run_batch(s);
   } catch (const InputError& e) {
@@ -205,6 +256,37 @@ int cmd_timings(int argc, char** argv) {
 }
 
 // Replaces this process with a stage executable, so its exit status is ours.
+int exec_stage(const std::string& exe, std::vector<std::string> args);
+
+int cmd_verify(int argc, char** argv) {
+  CLI::App app{"asmplan verify: replays a plan and reports every collision (runs asmplan-plan OUT --verify).\n\n"
+               "Reads OUT/plan.json, OUT/assembly.json and OUT/meshes.bin (and OUT/contacts.json for the contact\n"
+               "tolerance, when it is there); writes nothing. Starting from the assembled product, it replays\n"
+               "the steps in reverse order, removing each step's moving parts from its base along the removal\n"
+               "direction to infinity, pair by pair, with no planner state: a collision deeper than the\n"
+               "tolerance, or a step that does not match the plan's subassemblies, is a violation. Prints one\n"
+               "line per violation and a summary line (steps replayed, pair sweeps, violations) on stdout.\n\n"
+               "Exit status: 0 clean, 1 violations, 2 bad input (a missing or invalid work file), 64 usage.\n\n"
+               "Example:\n  asmplan run samples/bolted -o out/bolted && asmplan verify out/bolted\n",
+               "asmplan verify"};
+  std::string out, tolerance;
+  bool quiet = false, verbose = false;
+  app.add_option("OUT", out, "work directory holding plan.json (from asmplan run or asmplan-plan)")->required();
+  app.add_option("--tolerance", tolerance, "contact tolerance in mm (default: contacts.json, then assembly.json)");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", verbose, "more progress");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
+  }
+  std::vector<std::string> args = {out, "--verify"};
+  if (!tolerance.empty()) args.insert(args.end(), {"--tolerance", tolerance});
+  if (quiet) args.push_back("-q");
+  if (verbose) args.push_back("-v");
+  return exec_stage("asmplan-plan", args);
+}
+
 int exec_stage(const std::string& exe, std::vector<std::string> args) {
   std::string path;
   try {
@@ -239,14 +321,7 @@ int main(int argc, char** argv) {
   if (cmd == "report") return cmd_report(argc - 1, argv + 1);
   if (cmd == "timings") return cmd_timings(argc - 1, argv + 1);
   if (cmd == "import" || cmd == "contacts" || cmd == "plan" || cmd == "render") return exec_stage("asmplan-" + cmd, rest);
-  if (cmd == "verify") {
-    if (!rest.empty() && rest[0] != "--help" && rest[0] != "-h") rest.insert(rest.begin() + 1, "--verify");
-    else if (rest.empty()) {
-      std::cerr << "asmplan verify: expected OUT (a work directory with plan.json); see asmplan verify --help\n";
-      return kExitUsage;
-    }
-    return exec_stage("asmplan-plan", rest);
-  }
+  if (cmd == "verify") return cmd_verify(argc - 1, argv + 1);
   std::cerr << "asmplan: unknown command \"" << cmd << "\"; see asmplan --help\n";
   return kExitUsage;
 }

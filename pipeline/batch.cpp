@@ -107,8 +107,8 @@ json row_json(const BatchRow& r) {
 }  // namespace
 
 int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
-  if (s.product_dirs.empty()) throw InputError("batch: no product directories given");
-  if (s.jobs < 1) throw InputError("batch: -j must be at least 1, got " + std::to_string(s.jobs));
+  if (s.product_dirs.empty()) throw InputError("no product directories given");
+  if (s.jobs < 1) throw InputError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
   std::error_code ec;
   fs::create_directories(s.out_dir, ec);
   if (ec) throw InputError(s.out_dir + ": cannot create the output directory: " + ec.message());

@@ -2,6 +2,7 @@
 #include "pipeline/process.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -39,6 +40,43 @@ std::string shell_quote(const std::vector<std::string>& argv) {
   return s;
 }
 
+namespace {
+
+bool contains_error(const std::string& line) {
+  std::string l = line;
+  for (auto& c : l) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return l.find("error") != std::string::npos;
+}
+
+bool is_noise(const std::string& line) {
+  if (line.find_first_not_of(" \t\r") == std::string::npos) return true;
+  return line.find("Run with --help for more information") != std::string::npos;   // CLI11's second line
+}
+
+}  // namespace
+
+std::string error_summary(const std::vector<std::string>& lines, const std::string& first_error) {
+  if (!first_error.empty()) return first_error;
+  for (const auto& l : lines)
+    if (contains_error(l)) return l;
+  std::vector<std::string> kept;
+  for (const auto& l : lines)
+    if (!is_noise(l)) kept.push_back(l);
+  std::string out;
+  std::size_t from = kept.size() > 3 ? kept.size() - 3 : 0;
+  for (std::size_t k = from; k < kept.size(); ++k) out += (out.empty() ? "" : " | ") + kept[k];
+  return out;
+}
+
+std::vector<std::string> error_lines(const std::vector<std::string>& lines, const std::string& first_error) {
+  std::vector<std::string> v = lines;
+  if (!first_error.empty() && std::find(v.begin(), v.end(), first_error) == v.end()) {
+    v.insert(v.begin(), "...");
+    v.insert(v.begin(), first_error);
+  }
+  return v;
+}
+
 ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt) {
   ChildResult r;
   int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1}, exec_pipe[2] = {-1, -1};
@@ -66,6 +104,7 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
 
   std::string err_partial;
   auto keep = [&](const std::string& line) {
+    if (r.first_error_line.empty() && contains_error(line)) r.first_error_line = line;
     r.last_err_lines.push_back(line);
     if (r.last_err_lines.size() > opt.keep_lines) r.last_err_lines.erase(r.last_err_lines.begin());
   };

@@ -16,6 +16,7 @@ struct ChildResult {
   long max_rss_kb = 0;        // ru_maxrss of the child
   std::string out;            // stdout, when captured
   std::vector<std::string> last_err_lines;   // the last lines the child wrote to stderr, when teed
+  std::string first_error_line;              // the first stderr line containing "error" (any case), when teed
 };
 
 struct ChildOptions {
@@ -32,6 +33,15 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
 // Directory holding the running executable (/proc/self/exe), where the stage executables live.
 std::string self_dir();
 std::string self_exe();
+
+// The meaningful part of what a failed child said on stderr, for one summary line: its first line
+// containing "error" (any case; `first_error`, else searched in `lines`), else its last lines (up to 3,
+// joined by " | ") without CLI11's "Run with --help for more information." and blank lines. Empty when
+// it said nothing.
+std::string error_summary(const std::vector<std::string>& lines, const std::string& first_error = "");
+
+// The lines to show for a failed child: `lines`, with `first_error` put first when it scrolled out of them.
+std::vector<std::string> error_lines(const std::vector<std::string>& lines, const std::string& first_error);
 
 // Renders argv as a shell would need it quoted (for messages and -v output).
 std::string shell_quote(const std::vector<std::string>& argv);

@@ -200,6 +200,8 @@ RunResult run_pipeline(const RunSettings& s) {
     if (k < 0) throw InputError("--from " + s.from + ": not a stage (import, contacts, plan, render, report)");
     forced_from = std::min(forced_from, k);
   }
+  if (!s.strategy.empty() && s.strategy != "linear" && s.strategy != "balanced")
+    throw InputError("--strategy " + s.strategy + ": expected linear or balanced");
   check_run_dirs(s.product_dir, out);
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -236,7 +238,8 @@ RunResult run_pipeline(const RunSettings& s) {
                       st.exe + ")",
                   {});
     std::vector<std::string> extra;
-    if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra = it->second;
+    if (st.name == "plan" && !s.strategy.empty()) extra.push_back("--strategy=" + s.strategy);
+    if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra.insert(extra.end(), it->second.begin(), it->second.end());
 
     // The cache key: the stage's executable, its extra arguments, and the content of every input.
     KeyBuilder kb;
@@ -278,6 +281,7 @@ RunResult run_pipeline(const RunSettings& s) {
 
     int code = 0;
     std::vector<std::string> lines;
+    std::string what;   // on failure: the stage's meaningful words (error_summary)
     if (st.exe.empty()) {   // the report, in process
       say(2, tag + ": writing " + (fs::path(out) / kReportHtml).string());
       rusage before{};
@@ -311,20 +315,26 @@ RunResult run_pipeline(const RunSettings& s) {
       co.tee_stderr = true;
       ChildResult cr = run_child(argv, co);
       code = cr.exit_code;
-      lines = cr.last_err_lines;
+      lines = error_lines(cr.last_err_lines, cr.first_error_line);
+      what = error_summary(cr.last_err_lines, cr.first_error_line);
       t.user_s = cr.user_s;
       t.sys_s = cr.sys_s;
       t.max_rss_kb = cr.max_rss_kb;
-      if (cr.signal) lines.push_back("killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")");
+      if (cr.signal) {
+        std::string killed = "killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")";
+        lines.push_back(killed);
+        what = killed + (what.empty() ? "" : "; before that: " + what);
+      }
     }
     t.ran = true;
     t.exit_code = code;
     t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.timings.push_back(t);
     if (!st.ok_codes.count(code)) {
-      std::string what = lines.empty() ? std::string() : ": " + lines.back();
+      if (what.empty()) what = error_summary(lines);
       return fail(st.name, code == 0 ? kExitInternal : code,
-                  "stage " + st.name + " failed with exit status " + std::to_string(code) + what, lines);
+                  "stage " + st.name + " failed with exit status " + std::to_string(code) + (what.empty() ? "" : ": " + what),
+                  lines);
     }
     if (st.name == "plan") plan_exit = code;
     CacheEntry ce;

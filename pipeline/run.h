@@ -18,6 +18,7 @@ struct RunSettings {
   std::string out_dir;                 // empty: ./out/<product directory name>
   bool force = false;                  // rerun every stage
   std::string from;                    // rerun this stage and every later one; empty: none
+  std::string strategy;                // plan strategy "linear" | "balanced" (asmplan-plan --strategy); empty: the stage's default
   int verbosity = 1;                   // 0 quiet (-q), 1 normal, 2 verbose (-v); passed to the stages
   std::map<std::string, std::vector<std::string>> stage_args;   // extra arguments per stage (-X STAGE:ARG)
   std::string bin_dir;                 // where the stage executables are; empty: next to this executable
