@@ -5,8 +5,13 @@
 #include "contacts/sweep.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 namespace asmplan {
 
@@ -361,10 +366,110 @@ SweepHit SweepIndex::hit(int i, int j, const Vec3& dir) {
   return sweep_projected(*A, *B, tol_, true, triangle_tests_);
 }
 
+namespace {
+// Runs body(k) for k in [0, n) on up to `threads` threads (dynamic schedule); the first exception thrown
+// by a body is rethrown here after all threads join. Results must be written per k by the body.
+void parallel_for(int n, int threads, const std::function<void(int)>& body) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    for (int k = 0; k < n; ++k) body(k);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    while (!failed) {
+      int k = next++;
+      if (k >= n) return;
+      try {
+        body(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+}  // namespace
+
 std::vector<std::pair<int, int>> SweepIndex::extended_dbg(const Vec3& dir) {
+  // Same pairs and the same exact test as hits(i, d) for every i, but each part is projected once (not
+  // through the bounded cache, which thrashes on large products) and parts are swept on 2 threads; the
+  // arcs are gathered per mover, so the output order does not depend on the schedule.
+  Vec3 d = dir.normalized();
+  const int n = size();
+  // Candidate pairs: swept boxes overlap. Per part, its box extents on (e1, e2, d), as in
+  // swept_boxes_overlap, so the pruning is the same test.
+  Vec3 e1, e2;
+  basis(d, e1, e2);
+  struct Ext {
+    double lo[3], hi[3];
+    bool empty;
+  };
+  std::vector<Ext> ext(n);
+  for (int k = 0; k < n; ++k) {
+    const Aabb& b = boxes_[k];
+    ext[k].empty = b.empty();
+    if (ext[k].empty) continue;
+    Vec3 c = b.center(), h = 0.5 * b.size();
+    const Vec3* axes[3] = {&e1, &e2, &d};
+    for (int q = 0; q < 3; ++q) {
+      const Vec3& ax = *axes[q];
+      double r = std::fabs(ax.x()) * h.x() + std::fabs(ax.y()) * h.y() + std::fabs(ax.z()) * h.z();
+      ext[k].lo[q] = c.dot(ax) - r;
+      ext[k].hi[q] = c.dot(ax) + r;
+    }
+  }
+  // Sort by the low end on e1: once ahi < blo + tol, no later part overlaps i on e1.
+  std::vector<int> order;
+  for (int k = 0; k < n; ++k)
+    if (!ext[k].empty) order.push_back(k);
+  std::sort(order.begin(), order.end(), [&](int x, int y) {
+    return ext[x].lo[0] < ext[y].lo[0] || (ext[x].lo[0] == ext[y].lo[0] && x < y);
+  });
+  std::vector<std::vector<int>> cand(n);
+  std::vector<char> needed(n, 0);
+  for (int i = 0; i < n; ++i) {
+    if (ext[i].empty) continue;
+    const Ext& A = ext[i];
+    for (int j : order) {
+      const Ext& B = ext[j];
+      if (A.hi[0] < B.lo[0] + tol_) break;   // and so for every later j (lo ascending)
+      if (j == i) continue;
+      if (A.hi[0] < B.lo[0] + tol_ || B.hi[0] < A.lo[0] + tol_) continue;
+      if (A.hi[1] < B.lo[1] + tol_ || B.hi[1] < A.lo[1] + tol_) continue;
+      if (!(B.hi[2] >= A.lo[2] + tol_)) continue;
+      cand[i].push_back(j);
+    }
+    std::sort(cand[i].begin(), cand[i].end());
+    if (!cand[i].empty()) needed[i] = 1;
+    for (int j : cand[i]) needed[j] = 1;
+  }
+  int threads = static_cast<int>(std::min(2u, std::max(1u, std::thread::hardware_concurrency())));
+  std::vector<std::shared_ptr<Projected>> proj(n);
+  parallel_for(n, threads, [&](int k) {
+    if (needed[k]) proj[k] = project(meshes_[k], d, tol_);
+  });
+  std::vector<std::vector<int>> out(n);
+  std::vector<long> tests(n, 0);
+  parallel_for(n, threads, [&](int i) {
+    for (int j : cand[i])
+      if (sweep_projected(*proj[i], *proj[j], tol_, false, tests[i]).hit) out[i].push_back(j);
+  });
   std::vector<std::pair<int, int>> arcs;
-  for (int i = 0; i < size(); ++i)
-    for (int j : hits(i, dir)) arcs.emplace_back(i, j);
+  for (int i = 0; i < n; ++i) {
+    pair_sweeps_ += static_cast<long>(cand[i].size());
+    triangle_tests_ += tests[i];
+    for (int j : out[i]) arcs.emplace_back(i, j);
+  }
   return arcs;
 }
 

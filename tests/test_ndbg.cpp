@@ -1058,3 +1058,34 @@ TEST(NdbgSamples, PenExtendedDbgsEqualTheGroundTruth) {
   EXPECT_EQ(plan.steps.size(), 5u);
   EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
 }
+
+// extended_dbg (projections built once, pairs on 2 threads) gives exactly the arcs of the per-part
+// hits(i, d) (bounded cache, one pair at a time), in the same order, along axes and slanted directions.
+TEST(NdbgSweep, ExtendedDbgEqualsPerPartHits) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  std::vector<std::string> works = {prepare(std::string(ASMPLAN_TEST_DATA) + "/aplan-pen", "pen-dbg")};
+  std::string gen = bin("asmplan-generate-product");
+  if (fs::exists(gen)) {
+    std::string product = (fs::temp_directory_path() / "asmplan-test-ndbg-gen-product").string();
+    fs::remove_all(product);
+    EXPECT_EQ(sh(gen + " " + product + " --parts 24 --triangles 20000"), 0);
+    works.push_back(prepare(product, "gen-dbg"));
+  }
+  const std::vector<Vec3> dirs = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(),
+                                  -Vec3::UnitZ(), Vec3(1, 1, 0), Vec3(0.3, -0.5, 0.8), Vec3(-1, 2, -3)};
+  for (const auto& w : works) {
+    auto g = load(w);
+    SweepIndex fresh(g->meshes, g->index->tolerance());
+    long arcs_seen = 0;
+    for (const Vec3& d : dirs) {
+      std::vector<std::pair<int, int>> expect;
+      for (int i = 0; i < g->index->size(); ++i)
+        for (int j : g->index->hits(i, d)) expect.emplace_back(i, j);
+      long before = fresh.pair_sweeps();
+      EXPECT_EQ(fresh.extended_dbg(d), expect) << w << " along " << d.transpose();
+      EXPECT_GE(fresh.pair_sweeps() - before, static_cast<long>(expect.size()));
+      arcs_seen += static_cast<long>(expect.size());
+    }
+    EXPECT_GT(arcs_seen, 0) << w;
+  }
+}
