@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <sstream>
 #include <sys/resource.h>
@@ -96,15 +97,42 @@ int run(const Options& o) {
     if (!o.quiet) std::fprintf(stderr, "asmplan-plan: %s\n", s.c_str());
   };
   Assembly a = assembly_from_json(read_json_file(path_in(o, kAssemblyFile)), path_in(o, kAssemblyFile));
-  std::vector<Mesh> meshes = read_mesh_store(path_in(o, kMeshStoreFile), a);
+  // The mesh store (the largest file) is read on a second thread while contacts.json is parsed; errors
+  // are reported in the sequential order: the mesh store's before contacts.json's.
+  std::future<std::vector<Mesh>> meshes_later =
+      std::async(std::launch::async, [&o, &a] { return read_mesh_store(path_in(o, kMeshStoreFile), a); });
+  std::vector<Mesh> meshes;
+  auto read_contacts_then_meshes = [&](bool optional, bool* have) {
+    ContactSet c;
+    std::exception_ptr error;
+    try {
+      bool exists = !optional || std::filesystem::exists(path_in(o, kContactsFile));
+      if (have) *have = exists;
+      if (exists) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    meshes = meshes_later.get();
+    if (error) std::rethrow_exception(error);
+    return c;
+  };
+  // Runs f; if it throws, waits for the mesh store first (its error comes first, as read in sequence).
+  auto before_meshes = [&](const auto& f) {
+    try {
+      return f();
+    } catch (...) {
+      std::exception_ptr error = std::current_exception();
+      if (meshes_later.valid()) meshes = meshes_later.get();
+      std::rethrow_exception(error);
+    }
+  };
   std::vector<std::string> names;
   for (const auto& p : a.parts) names.push_back(p.name);
 
   if (o.verify) {
-    Plan plan = plan_from_json(read_json_file(path_in(o, kPlanFile)), path_in(o, kPlanFile));
-    ContactSet c;
-    bool have_c = std::filesystem::exists(path_in(o, kContactsFile));
-    if (have_c) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+    Plan plan = before_meshes([&] { return plan_from_json(read_json_file(path_in(o, kPlanFile)), path_in(o, kPlanFile)); });
+    bool have_c = false;
+    ContactSet c = read_contacts_then_meshes(true, &have_c);
     double tol = resolve_tol(o, a, have_c ? &c : nullptr);
     // The replay sweeps pair by pair with no cache and no planner state.
     std::vector<Aabb> boxes;
@@ -124,18 +152,17 @@ int run(const Options& o) {
   }
 
   if (!o.blocking.empty()) {
-    Vec3 d = parse_direction(o.blocking);
+    Vec3 d = before_meshes([&] { return parse_direction(o.blocking); });
     std::vector<std::pair<int, int>> arcs;
     if (o.infinitesimal) {
-      ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+      ContactSet c = read_contacts_then_meshes(false, nullptr);
       ndbg::Problem p = ndbg::make_problem(a, c);
       ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d);
       for (int i = 0; i < p.size(); ++i)
         for (int j : g[i]) arcs.push_back({i, j});
     } else {
-      ContactSet c;
-      bool have_c = std::filesystem::exists(path_in(o, kContactsFile));
-      if (have_c) c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+      bool have_c = false;
+      ContactSet c = read_contacts_then_meshes(true, &have_c);
       SweepIndex index(meshes, resolve_tol(o, a, have_c ? &c : nullptr));
       arcs = index.extended_dbg(d);
     }
@@ -146,7 +173,7 @@ int run(const Options& o) {
     return kExitOk;
   }
 
-  ContactSet c = contacts_from_json(read_json_file(path_in(o, kContactsFile)), path_in(o, kContactsFile), a);
+  ContactSet c = read_contacts_then_meshes(false, nullptr);
   double tol = resolve_tol(o, a, &c);
   auto since = [&] {
     struct rusage r;
