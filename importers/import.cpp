@@ -14,6 +14,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -106,9 +109,25 @@ std::string sanitize(std::string n) {
   return n;
 }
 
+// glibc's default heap policy returns freed memory to the kernel at once (trim threshold) and serves
+// blocks above a sliding threshold with fresh mmap pages: every file's read buffer and scene then
+// page-faults anew (about a third of an import's page faults, each costly on a virtual machine).
+// Importing holds a few hundred MB at most, so keep freed memory for reuse; set once per process.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);   // fixed: blocks under 32 MB come from the heap
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);  // give the heap top back only above 512 MB free
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
 }  // namespace
 
 ImportResult import_product(const ImportOptions& opt) {
+  keep_freed_memory();
   ImportResult res;
   Assembly& a = res.assembly;
   std::error_code ec;
