@@ -62,7 +62,7 @@ std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Ve
   }
   if (r.exit_code != 0) {
     why = "asmplan-plan " + std::string(arg) + " exited " + std::to_string(r.exit_code) +
-          (r.last_err_lines.empty() ? "" : ": " + r.last_err_lines.back());
+          (r.last_err_lines.empty() ? "" : ": " + error_summary(r.last_err_lines, r.first_error_line));
     return std::nullopt;
   }
   try {
@@ -301,7 +301,9 @@ h1{margin-bottom:.2em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left;vertical-align:top}
 th{background:#f3f3f3}.status{display:inline-block;padding:.2em .7em;border-radius:4px;font-weight:bold;color:#fff}
 .complete{background:#2a7a2a}.infeasible{background:#b36b00}.failed{background:#b00020}
-.muted{color:#777}.op{font-family:monospace}img.step{max-width:420px;border:1px solid #ddd}
+.muted{color:#777}.op{font-family:monospace}table.steps{width:100%}tr.stepimg td{padding:.2em .6em .8em}
+img.step{display:block;max-width:100%;height:auto;border:1px solid #ddd}
+pre,p.summary{white-space:pre-wrap;overflow-wrap:anywhere}pre{background:#f6f6f6;padding:.6em}
 img.big{max-width:100%;border:1px solid #ddd}ul.tree,ul.tree ul{list-style:none;padding-left:1.2em;border-left:1px dotted #aaa}
 li.sug{margin:.4em 0}code{background:#f6f6f6;padding:0 .2em})";
 
@@ -313,7 +315,7 @@ std::string report_html(const json& r) {
   const std::string name = r.contains("product") ? r["product"].value("name", "") : "";
   h << "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>asmplan report: " << html_escape(name)
     << "</title><style>" << kStyle << "</style></head><body>\n";
-  h << "<h1>" << html_escape(name) << "</h1>\n<p><span class='status " << html_escape(status) << "'>"
+  h << "<h1>" << html_escape(name) << "</h1>\n<p class=summary><span class='status " << html_escape(status) << "'>"
     << html_escape(status) << "</span> " << html_escape(r.value("summary", "")) << "</p>\n";
   if (status == "failed") {
     h << "<h2>Run failed</h2><p>Stage <b>" << html_escape(r.value("failed_stage", "")) << "</b> exited with status "
@@ -377,18 +379,22 @@ std::string report_html(const json& r) {
     h << "</ul>\n";
   }
 
-  h << "<h2>Steps</h2><table><tr><th>step</th><th>image</th><th>parts added</th><th>onto</th><th>direction</th>"
-       "<th>tools</th><th>fastener</th></tr>";
+  // Each step's image on its own row spanning the table, as wide as the page allows (its caption is baked
+  // in), and a link to the full-size PNG.
+  h << "<h2>Steps</h2><p class=muted>Click an image for the full-size picture.</p><table class=steps><tr><th>step</th>"
+       "<th>parts added</th><th>onto</th><th>direction</th><th>tools</th><th>fastener</th></tr>";
   for (const auto& st : r["steps"]) {
-    h << "<tr><td>" << st["index"] << "</td><td>";
-    if (st["image"].is_string())
-      h << "<a href='" << html_escape(st["image"].get<std::string>()) << "'><img class=step loading=lazy src='"
-        << html_escape(st["image"].get<std::string>()) << "' alt='step " << st["index"] << "'></a>";
-    else h << "<span class=muted>no image</span>";
-    h << "</td><td>" << names_html_short(st["moving"], 12) << "</td><td>" << names_html_short(st["base"]) << "</td><td>"
-      << html_escape(st["direction"].get<std::string>()) << "</td><td>" << names_html(st["tools"]) << "</td><td>"
+    h << "<tr><td>" << st["index"] << "</td><td>" << names_html_short(st["moving"], 12) << "</td><td>"
+      << names_html_short(st["base"]) << "</td><td>" << html_escape(st["direction"].get<std::string>()) << "</td><td>"
+      << names_html(st["tools"]) << "</td><td>"
       << (st["fastener"].get<std::string>().empty() ? "&mdash;" : html_escape(st["fastener"].get<std::string>()))
-      << "</td></tr>\n";
+      << "</td></tr>\n<tr class=stepimg><td colspan=6>";
+    if (st["image"].is_string())
+      h << "<a href='" << html_escape(st["image"].get<std::string>()) << "' title='step " << st["index"]
+        << ", full size'><img class=step loading=lazy src='" << html_escape(st["image"].get<std::string>())
+        << "' alt='step " << st["index"] << "'></a>";
+    else h << "<span class=muted>no image</span>";
+    h << "</td></tr>\n";
   }
   h << "</table>\n";
 
@@ -400,7 +406,8 @@ std::string report_html(const json& r) {
   h << "<h2>Exploded view</h2>";
   for (const char* n : {"exploded", "assembled"}) {
     if (r["images"][n].is_string())
-      h << "<p><img class=big src='" << html_escape(r["images"][n].get<std::string>()) << "' alt='" << n << " view'></p>";
+      h << "<p><a href='" << html_escape(r["images"][n].get<std::string>()) << "'><img class=big src='"
+        << html_escape(r["images"][n].get<std::string>()) << "' alt='" << n << " view'></a></p>";
     else h << "<p class=muted>no " << n << " image</p>";
   }
 
