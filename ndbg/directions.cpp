@@ -8,15 +8,26 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <set>
+#include <unordered_set>
 
 namespace asmplan::ndbg {
 
 namespace {
 
+struct KeyHash {
+  std::size_t operator()(const std::array<long long, 3>& k) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (long long x : k) h = (h ^ static_cast<std::uint64_t>(x)) * 1099511628211ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
+// Directions in the order first added, without repeats (equal after rounding the unit vector to 1e-6).
 struct DirectionSet {
   std::vector<Vec3> dirs;
-  std::set<std::array<long long, 3>> keys;
+  std::unordered_set<std::array<long long, 3>, KeyHash> keys;
   void add(Vec3 d) {
     double len = d.norm();
     if (!(len > 1e-12)) return;
@@ -69,6 +80,7 @@ std::vector<Vec3> candidate_directions(const Problem& p, const std::vector<int>&
     }
     pairs.assign(ps.begin(), ps.end());
   }
+  out.keys.reserve(2 * pairs.size() + 2 * cl.size() + 32);
   std::size_t vertices = 0;
   for (auto [i, j] : pairs) {
     Vec3 x = p.normals[i].cross(p.normals[j]);

@@ -579,7 +579,10 @@ class Planner {
       // A fastener that could not be placed joins no node of the tree (every inner node is a step) and is
       // in no later base; `locked` names it.
       if (!pl.ok) continue;
-      up.children = {std::move(node), std::move(leaf)};
+      // Not `= {a, b}`: an initializer list holds const copies, which would deep-copy the whole subtree.
+      up.children.reserve(2);
+      up.children.push_back(std::move(node));
+      up.children.push_back(std::move(leaf));
       node = std::move(up);
       current = std::move(next);
     }
@@ -837,7 +840,9 @@ class Planner {
     std::merge(B.begin(), B.end(), M.begin(), M.end(), std::back_inserter(cur));
     node.parts = names(cur);
     node.step = st.index;
-    node.children = {std::move(nb), std::move(nm)};
+    node.children.reserve(2);   // moved in, not through an initializer list (that deep-copies the subtrees)
+    node.children.push_back(std::move(nb));
+    node.children.push_back(std::move(nm));
     return add_fasteners(std::move(node), cur, here);
   }
 
