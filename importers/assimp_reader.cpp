@@ -53,6 +53,17 @@ namespace {
 
 bool is_identity(const aiMatrix4x4& m) { return m.IsIdentity(); }
 
+// Hash of a float position's bits; every input bit reaches the low (slot) bits, since mesh coordinates
+// often have all-zero low mantissa bits.
+inline std::uint64_t hash_of(const aiVector3D& p) {
+  std::uint32_t bits[3];
+  std::memcpy(bits, &p, sizeof bits);
+  std::uint64_t h = ((std::uint64_t(bits[0]) << 32) | bits[1]) * 0x9E3779B97F4A7C15ULL ^ (bits[2] * 0xC2B2AE3D27D4EB4FULL);
+  h ^= h >> 32;
+  h *= 0xD6E8FEB86659FD93ULL;
+  return h ^ (h >> 32);
+}
+
 // Appends the triangles of `am` placed by `xf`. Bitwise-identical positions (triangle soups: STL) are
 // merged on the way, so the body holds each distinct point once; the tolerance weld comes later.
 void append_mesh(const aiMesh* am, const aiMatrix4x4& xf, Mesh& out) {
@@ -68,10 +79,7 @@ void append_mesh(const aiMesh* am, const aiMatrix4x4& xf, Mesh& out) {
   const bool identity = is_identity(xf);
   for (unsigned v = 0; v < nv; ++v) {
     const aiVector3D& p = am->mVertices[v];
-    std::uint32_t bits[3];
-    std::memcpy(bits, &p, sizeof bits);
-    std::uint64_t h = (bits[0] * 0x9E3779B97F4A7C15ULL) ^ (bits[1] * 0xC2B2AE3D27D4EB4FULL) ^ (bits[2] * 0x165667B19E3779F9ULL);
-    h ^= h >> 29;
+    const std::uint64_t h = hash_of(p);
     std::size_t s = h & (cap - 1);
     for (;;) {
       std::uint32_t q = slot[s];
