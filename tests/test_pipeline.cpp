@@ -85,6 +85,9 @@ struct MetricsCase {
 // balanced (up +Z): all three steps within 5 deg of -Z: 1 direction, 0 reorientations, top-down 3/3, a stack;
 //   step 3 moves {p3, p4}: 1 non-linear step; the tree is two pairs joined: depth 2.
 // locked (up +Y): one step along -Y = top-down; infeasible, so no stack; 1 locked group, 1 interference; depth 1.
+// gtest prints a parameter with this (else as a byte dump in ctest's and gtest's lines).
+void PrintTo(const MetricsCase& c, std::ostream* os) { *os << c.fixture; }
+
 class Metrics : public ::testing::TestWithParam<MetricsCase> {};
 
 TEST_P(Metrics, ByHand) {
@@ -280,6 +283,9 @@ TEST(Report, JsonAndEscapedHtml) {
   EXPECT_NE(html.find("bracket &lt;test&gt; &amp; co"), std::string::npos);
   EXPECT_EQ(html.find("bracket <test>"), std::string::npos);
   EXPECT_NE(html.find("src='steps/step-005.png'"), std::string::npos);
+  // Each step image is a link to the full-size PNG, on its own row spanning the table (readable captions).
+  EXPECT_NE(html.find("<tr class=stepimg><td colspan=6><a href='steps/step-002.png'"), std::string::npos);
+  EXPECT_EQ(html.find("max-width:420px"), std::string::npos);
   EXPECT_NE(html.find("step 2</span> + pin"), std::string::npos);   // the tree reads as the sequence
   EXPECT_NE(html.find("exploded.png"), std::string::npos);
   EXPECT_EQ(html_escape("<a href='x'>&\"</a>"), "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
@@ -326,7 +332,7 @@ fs::path fake_bin(const std::string& fixture, const std::string& name) {
          "cp '" + fx + "/contacts.json' \"$1/\"\n");
   script("asmplan-plan",
          "if [[ \"$*\" == *--blocking=* ]]; then echo '{\"nodes\": [], \"links\": [{\"source\": \"pin\", \"target\": \"plate\"}]}'; exit 0; fi\n"
-         "cp '" + fx + "/plan.json' \"$1/\"\nif grep -q '\"infeasible\"' \"$1/plan.json\"; then exit 3; fi\n");
+         "echo \"$*\" >> \"$1/plan.args\"\ncp '" + fx + "/plan.json' \"$1/\"\nif grep -q '\"infeasible\"' \"$1/plan.json\"; then exit 3; fi\n");
   script("asmplan-render",
          "rm -rf \"$1/steps\"; mkdir -p \"$1/steps\"; n=$(grep -o '\"index\"' \"$1/plan.json\" | wc -l)\n"
          "for i in $(seq 1 $n); do printf 'png%d' $i > \"$1/steps/step-$(printf %03d $i).png\"; done\n"
@@ -421,11 +427,84 @@ TEST(Driver, FailingStageLeavesAFailureReport) {
   EXPECT_EQ(rep["failed_stage"], "contacts");
   EXPECT_EQ(rep["exit"], 2);
   EXPECT_NE(read_file((out / "report.html").string()).find("FAILED"), std::string::npos);
+  EXPECT_NE(rep["summary"].get<std::string>().find("part pin: broken mesh"), std::string::npos) << rep["summary"];
   EXPECT_EQ(read_json_file((out / "timings.json").string())["status"], "failed");
   // Repaired: import reruns, contacts and the rest run again (the failed stage was not cached).
   write(prod / "pin.stl", "solid pin\nendsolid pin\n");
   EXPECT_EQ(run_pipeline(s).exit_code, 0);
   EXPECT_EQ(read_json_file((out / "report.json").string())["status"], "complete");
+}
+
+TEST(Driver, StageErrorKeepsTheMeaningfulLine) {
+  // A stage that says what is wrong, then CLI11's hint: the summary keeps the error, not the hint.
+  fs::path bin = fake_bin("bracket", "errline"), prod = fake_product("errline"), out = temp_dir("errline_out");
+  std::string long_path(300, 'x');   // one unbroken word, wider than the page
+  write(bin / "asmplan-contacts",
+        "#!/bin/bash\necho 'asmplan-contacts: reading meshes' >&2\n"
+        "echo 'asmplan-contacts: error: /data/" + long_path + "/pin.stl: part pin: 3 open edges' >&2\n"
+        "echo 'Run with --help for more information.' >&2\nexit 2\n");
+  fs::permissions(bin / "asmplan-contacts", fs::perms::owner_all);
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  RunResult r = run_pipeline(s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("exit status 2: asmplan-contacts: error: /data/"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("part pin: 3 open edges"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.find("Run with --help"), std::string::npos) << r.message;
+  json rep = read_json_file((out / "report.json").string());
+  EXPECT_NE(rep["summary"].get<std::string>().find("part pin: 3 open edges"), std::string::npos) << rep["summary"];
+  ASSERT_EQ(rep["stage_messages"].size(), 3u);                         // every line the stage wrote
+  EXPECT_EQ(rep["stage_messages"][0], "asmplan-contacts: reading meshes");
+  std::string html = read_file((out / "report.html").string());
+  EXPECT_NE(html.find("part pin: 3 open edges"), std::string::npos);
+  EXPECT_NE(html.find("overflow-wrap:anywhere"), std::string::npos);   // the long line wraps
+  EXPECT_NE(html.find("white-space:pre-wrap"), std::string::npos);
+}
+
+TEST(Driver, StrategyIsForwardedToPlanAndKeyed) {
+  fs::path bin = fake_bin("bracket", "strat"), prod = fake_product("strat"), out = temp_dir("strat_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  s.strategy = "balanced";
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_NE(read_file((out / "plan.args").string()).find("--strategy=balanced"), std::string::npos);
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), kNone);                                          // same strategy: cached
+  s.strategy = "linear";
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));   // another strategy: plan reruns
+  std::string args = read_file((out / "plan.args").string());
+  EXPECT_NE(args.find("--strategy=linear"), std::string::npos) << args;
+  s.strategy = "bogus";
+  EXPECT_THROW(run_pipeline(s), InputError);
+}
+
+TEST(Process, ErrorSummary) {
+  // The first line with "error" wins, wherever it is; else the last (up to 3) lines without CLI11's hint.
+  EXPECT_EQ(error_summary({"asmplan-plan: 4 parts", "asmplan-plan: error: plan.json: bad step", "Run with --help for more information."}),
+            "asmplan-plan: error: plan.json: bad step");
+  EXPECT_EQ(error_summary({"The following arguments were not expected: bogus --strategy",
+                           "Run with --help for more information."}),
+            "The following arguments were not expected: bogus --strategy");
+  EXPECT_EQ(error_summary({"a", "b", "", "c", "d"}), "b | c | d");
+  EXPECT_EQ(error_summary({"x"}, "scrolled out: Error 5"), "scrolled out: Error 5");
+  EXPECT_EQ(error_summary({}), "");
+  EXPECT_EQ(error_lines({"p", "q"}, "e: error"), (std::vector<std::string>{"e: error", "...", "p", "q"}));
+  EXPECT_EQ(error_lines({"e: error", "q"}, "e: error"), (std::vector<std::string>{"e: error", "q"}));
+  // run_child remembers the first error line even after it scrolled out of the kept last lines.
+  ChildOptions co;
+  co.tee_stderr = true;
+  co.silence_stderr = true;
+  co.keep_lines = 2;
+  ChildResult r = run_child({"/bin/sh", "-c", "echo 'x: error: first' >&2; echo a >&2; echo b >&2; echo c >&2; exit 2"}, co);
+  EXPECT_EQ(r.last_err_lines, (std::vector<std::string>{"b", "c"}));
+  EXPECT_EQ(r.first_error_line, "x: error: first");
 }
 
 TEST(Driver, InfeasibleIsAResultWithExit3) {
@@ -697,4 +776,40 @@ TEST(EndToEnd, BrokenProductFailsNamingTheStage) {
          tmp / "err.txt");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("inside the product directory"), std::string::npos) << r.err;
+}
+
+TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
+  fs::path asmplan = kBin / "asmplan";
+  ASSERT_TRUE(fs::is_regular_file(asmplan)) << asmplan << " is not built";
+  fs::path tmp = temp_dir("cli"), prod = fake_product("cli");
+  std::string a = "'" + asmplan.string() + "' ";
+  std::string p = "'" + prod.string() + "' -o '" + (tmp / "out").string() + "' ";
+  RunOut r = sh(a + "batch " + p + "-j 0", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_EQ(r.err, "asmplan batch: -j 0: must be at least 1 (runs at a time)\n");
+  r = sh(a + "run " + p + "--strategy bogus", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_EQ(r.err.rfind("asmplan run: --strategy bogus: expected linear", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));                               // checked before any stage ran
+  r = sh(a + "run " + p + "--strategy balanced -X plan:--strategy=linear", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("both set the plan strategy"), std::string::npos) << r.err;
+  r = sh(a + "run " + p + "--tolerance 0.1", tmp / "err.txt");        // a stage option given to the driver
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("unknown arguments \"--tolerance 0.1\""), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("-X STAGE:ARG"), std::string::npos) << r.err;
+  r = sh(a + "run " + p + "-X bogus", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("expected STAGE:ARG"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  // verify has its own help (it reads plan.json; the plan stage's help says it writes it).
+  int st = std::system((a + "verify --help > '" + (tmp / "help.txt").string() + "' 2>&1").c_str());
+  EXPECT_EQ(WEXITSTATUS(st), 0);
+  std::string help = read_file((tmp / "help.txt").string());
+  EXPECT_NE(help.find("asmplan verify"), std::string::npos) << help;
+  EXPECT_NE(help.find("Reads OUT/plan.json"), std::string::npos) << help;
+  EXPECT_NE(help.find("0 clean, 1 violations, 2 bad input"), std::string::npos) << help;
+  EXPECT_EQ(help.find("writes OUT/plan.json"), std::string::npos) << help;
+  r = sh(a + "verify '" + (tmp / "nowhere").string() + "'", tmp / "err.txt");   // forwarded: the plan stage's bad input
+  EXPECT_EQ(r.code, kExitInput) << r.err;
 }
