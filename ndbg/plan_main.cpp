@@ -210,6 +210,7 @@ int run(const Options& o) {
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
+  if (o.verbose) say("planned (" + since() + ")");
   std::string text;
   pretty(to_json(plan), 0, text);
   write_file_atomic(path_in(o, kPlanFile), text + "\n");
