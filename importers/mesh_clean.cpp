@@ -167,8 +167,14 @@ MeshReport normalise_mesh(Mesh& m, double weld_tol) {
     for (std::size_t v = 0; v < nvert; ++v) {
       std::uint64_t* lo = e.data() + start[v];
       std::uint64_t* hi = e.data() + start[v + 1];
-      for (std::uint64_t* x = lo + 1; x < hi; ++x)  // insertion sort: buckets hold a handful of edges
-        for (std::uint64_t* y = x; y > lo && *(y - 1) > *y; --y) std::swap(*(y - 1), *y);
+      // Insertion sort (buckets hold a handful of edges), shifting rather than swapping: pairwise swaps
+      // compile to overlapping 16-byte loads and stores that stall on store forwarding.
+      for (std::uint64_t* x = lo + 1; x < hi; ++x) {
+        const std::uint64_t key = *x;
+        std::uint64_t* y = x;
+        for (; y > lo && *(y - 1) > key; --y) *y = *(y - 1);
+        *y = key;
+      }
       for (std::uint64_t* i = lo; i < hi;) {
         std::uint64_t* j = i;
         int fwd = 0, bwd = 0;
