@@ -55,6 +55,23 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Runs a subcommand's body with the documented exit codes: UsageError 64, InputError 2 (the message
+// prefixed with `who`), anything else 70.
+template <class Body>
+int guarded(const std::string& who, Body&& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::cerr << who << ": " << e.what() << std::endl;
+    return kExitUsage;
+  } catch (const InputError& e) {
+    std::cerr << who << ": " << e.what() << std::endl;
+    return kExitInput;
+  } catch (const std::exception& e) {
+    return internal(e);
+  }
+}
+
 // Adds -X STAGE:ARG parsing results into a stage-argument map; throws UsageError on a bad value.
 std::map<std::string, std::vector<std::string>> stage_args(const std::vector<std::string>& xs) {
   std::map<std::string, std::vector<std::string>> m;
@@ -127,23 +144,14 @@ int cmd_run(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  int usage = guarded("asmplan run", [&] {
     check_no_extras(app, "asmplan run");
     check_strategy(s.strategy, xs);
     s.stage_args = stage_args(xs);
-  } catch (const UsageError& e) {
-    std::cerr << "asmplan run: " << e.what() << std::endl;
-    return kExitUsage;
-  }
-  try {
-    RunResult r = run_pipeline(s);
-    return r.exit_code;
-  } catch (const InputError& e) {
-    std::cerr << "asmplan: " << e.what() << std::endl;
-    return kExitInput;
-  } catch (const std::exception& e) {
-    return internal(e);
-  }
+    return 0;
+  });
+  if (usage != 0) return usage;
+  return guarded("asmplan", [&] { return run_pipeline(s).exit_code; });
 }
 
 int cmd_batch(int argc, char** argv) {
@@ -173,24 +181,14 @@ int cmd_batch(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  return guarded("asmplan batch", [&] {
     if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
     check_strategy(strategy, xs);
     stage_args(xs);   // validates
-  } catch (const UsageError& e) {
-    std::cerr << "asmplan batch: " << e.what() << std::endl;
-    return kExitUsage;
-  }
-  try {
     if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
     for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
     return run_batch(s);
-  } catch (const InputError& e) {
-    std::cerr << "asmplan batch: " << e.what() << std::endl;
-    return kExitInput;
-  } catch (const std::exception& e) {
-    return internal(e);
-  }
+  });
 }
 
 int cmd_report(int argc, char** argv) {
@@ -214,17 +212,12 @@ int cmd_report(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  return guarded("asmplan report", [&] {
     std::string status = write_report(s);
     if (s.verbosity >= 1)
       std::cerr << "asmplan: report: " << (fs::path(s.out_dir) / kReportHtml).string() << " (" << status << ")" << std::endl;
     return status == "infeasible" ? kExitInfeasible : kExitOk;
-  } catch (const InputError& e) {
-    std::cerr << "asmplan report: " << e.what() << std::endl;
-    return kExitInput;
-  } catch (const std::exception& e) {
-    return internal(e);
-  }
+  });
 }
 
 int cmd_timings(int argc, char** argv) {
