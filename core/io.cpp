@@ -71,6 +71,12 @@ double tidy(double x) {
   return std::fabs(r) < 1e-300 ? 0.0 : r;
 }
 
+std::string fmt(const char* printf_format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, printf_format, x);
+  return buf;
+}
+
 json to_json(const Vec3& v) { return json::array({tidy(v.x()), tidy(v.y()), tidy(v.z())}); }
 
 namespace {

@@ -4,6 +4,7 @@
 // whose post-order is the linear sequence of operations. Constraints (hooks.h) only add arcs or remove
 // directions, so the search never backtracks. The choice rules are documented in docs/plan-json.md.
 #include "ndbg/ndbg.h"
+#include "core/io.h"
 
 #include <algorithm>
 #include <array>
@@ -40,12 +41,6 @@ std::string join_names(const std::vector<std::string>& names, std::size_t cap = 
   for (std::size_t k = 0; k < names.size() && k < cap; ++k) s += (k ? ", " : "") + names[k];
   if (names.size() > cap) s += ", ... (" + std::to_string(names.size()) + " in all)";
   return s;
-}
-
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
 }
 
 std::string point_name(const Vec3& p) {

@@ -1,6 +1,7 @@
 // DFA metrics and suggestions from the work files (see metrics.h). Directions are compared by angle
 // (kSameDirectionDeg); the sequence order is the plan's assembly order (paper, 2).
 #include "pipeline/metrics.h"
+#include "core/io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,12 +13,6 @@ namespace asmplan {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;

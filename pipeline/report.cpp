@@ -19,12 +19,6 @@ namespace asmplan {
 
 namespace {
 
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
-
 std::string step_image(int index) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "steps/step-%03d.png", index);

@@ -29,12 +29,6 @@ namespace asmplan {
 
 namespace {
 
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
-
 double round6(double x) { return std::round(x * 1e6) / 1e6; }
 
 std::string fmt_mb(long kb) { return fmt("%.1f MB", kb / 1024.0); }
