@@ -1,0 +1,203 @@
+// The per-node local view of a subassembly S (paper, 6.2 and 8): its non-fastener parts grouped into units
+// (joined parts, hook bindings, fasteners that cannot be placed yet), the constraints between units, the
+// rule arcs (precedence, base part), the contact graph on units, and the connectivity rule (8.1) on it.
+#include "ndbg/planner_internal.h"
+
+#include <algorithm>
+
+namespace asmplan::ndbg::detail {
+
+// Binds `parts` (those in P) into one unit, recording why, when they are not one unit already.
+void Planner::bind(Local& L, UnitSets& U, const PartSet& parts, const std::string& why) {
+  std::vector<int> in;
+  for (int k : parts)
+    if (U.has(k)) in.push_back(k);
+  bool split = false;
+  for (std::size_t k = 1; k < in.size(); ++k)
+    if (U.root(in[k]) != U.root(in[0])) split = true;
+  if (!split) return;
+  for (std::size_t k = 1; k < in.size(); ++k) U.unite(in[0], in[k]);
+  L.bind_reasons.push_back(why);
+}
+
+namespace {
+
+void sort_unique(std::vector<std::vector<int>>& adj) {
+  for (auto& v : adj) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+}
+
+// Connected components of the unit contact graph: L.comp, L.ncomp.
+void label_components(Local& L) {
+  int m = static_cast<int>(L.units.size());
+  L.comp.assign(m, -1);
+  for (int u = 0; u < m; ++u) {
+    if (L.comp[u] >= 0) continue;
+    std::vector<int> todo = {u};
+    L.comp[u] = L.ncomp;
+    while (!todo.empty()) {
+      int v = todo.back();
+      todo.pop_back();
+      for (int w : L.conn[v])
+        if (L.comp[w] < 0) {
+          L.comp[w] = L.ncomp;
+          todo.push_back(w);
+        }
+    }
+    ++L.ncomp;
+  }
+}
+
+}  // namespace
+
+Local Planner::build(const PartSet& S) {
+  Local L;
+  L.S = S;
+  for (int k : S) (fast_[k] >= 0 ? L.F : L.P).push_back(k);
+  L.unit_of.assign(n_, -1);
+  // Union-find over P: joined units, then hook bindings, then fasteners that cannot be placed into S.
+  UnitSets U;
+  for (int k : L.P) U.parent[k] = k;
+  for (int k : L.P)
+    if (U.has(P_.unit[k])) U.unite(k, P_.unit[k]);
+  if (H_.bindings && L.P.size() > 1)
+    for (const auto& b : H_.bindings(S)) bind(L, U, b.parts, b.reason);
+  bind_unplaceable_fasteners(L, U);
+  std::map<int, int> unit_index;
+  for (int k : L.P) {
+    int r = U.root(k);
+    auto it = unit_index.find(r);
+    if (it == unit_index.end()) {
+      it = unit_index.emplace(r, static_cast<int>(L.units.size())).first;
+      L.units.emplace_back();
+    }
+    L.units[it->second].push_back(k);
+    L.unit_of[k] = it->second;
+  }
+  int m = static_cast<int>(L.units.size());
+  for (int k : L.P)
+    if (L.heaviest < 0 || vol(k) > vol(L.heaviest)) L.heaviest = k;
+  for (std::size_t c = 0; c < P_.constraints.size(); ++c) {
+    const auto& con = P_.constraints[c];
+    int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
+    if (ua >= 0 && ub >= 0 && ua != ub) L.cs.push_back(static_cast<int>(c));
+  }
+  L.rule.assign(m, {});
+  for (auto [a, b] : H_.precedence) {
+    if (a < 0 || b < 0 || a >= n_ || b >= n_) continue;
+    int ua = L.unit_of[a], ub = L.unit_of[b];
+    if (ua >= 0 && ub >= 0 && ua != ub) L.rule[ua].push_back(ub);   // a moves only together with b
+  }
+  if (H_.base_part >= 0 && H_.base_part < n_ && L.unit_of[H_.base_part] >= 0) {
+    L.base_unit = L.unit_of[H_.base_part];
+    for (int u = 0; u < m; ++u)
+      if (u != L.base_unit) L.rule[L.base_unit].push_back(u);
+  }
+  L.conn.assign(m, {});
+  auto link = [&](int a, int b) {
+    int ua = L.unit_of[a], ub = L.unit_of[b];
+    if (ua >= 0 && ub >= 0 && ua != ub) {
+      L.conn[ua].push_back(ub);
+      L.conn[ub].push_back(ua);
+    }
+  };
+  for (int a : L.P)
+    for (int b : P_.contact_adj[a]) link(a, b);
+  for (int f : L.F) {    // a fastener holds its fastened parts together
+    const auto& fs = H_.fasteners[fast_[f]].fastens;
+    for (std::size_t k = 1; k < fs.size(); ++k) link(fs[0], fs[k]);
+  }
+  sort_unique(L.conn);
+  sort_unique(L.rule);
+  label_components(L);
+  return L;
+}
+
+// Connected components (in the unit contact graph) of the unit set `set`.
+std::vector<std::vector<int>> Planner::components(const Local& L, const std::vector<int>& set) const {
+  std::vector<char> in(L.units.size(), 0), seen(L.units.size(), 0);
+  for (int u : set) in[u] = 1;
+  std::vector<std::vector<int>> out;
+  for (int u : set) {
+    if (seen[u]) continue;
+    std::vector<int> c, todo = {u};
+    seen[u] = 1;
+    while (!todo.empty()) {
+      int v = todo.back();
+      todo.pop_back();
+      c.push_back(v);
+      for (int w : L.conn[v])
+        if (in[w] && !seen[w]) {
+          seen[w] = 1;
+          todo.push_back(w);
+        }
+    }
+    std::sort(c.begin(), c.end());
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::vector<int> Planner::complement(const Local& L, const std::vector<int>& M) const {
+  std::vector<char> in(L.units.size(), 0);
+  for (int u : M) in[u] = 1;
+  std::vector<int> out;
+  for (int u = 0; u < static_cast<int>(L.units.size()); ++u)
+    if (!in[u]) out.push_back(u);
+  return out;
+}
+
+std::size_t Planner::part_count(const Local& L, const std::vector<int>& M) const {
+  std::size_t c = 0;
+  for (int u : M) c += L.units[u].size();
+  return c;
+}
+
+// Turns a closed set M along d into candidates that honour the connectivity rule (paper, 8.1).
+std::vector<std::pair<Vec3, std::vector<int>>> Planner::derive(Local& L, const Vec3& d, const std::vector<int>& M) {
+  std::vector<std::pair<Vec3, std::vector<int>>> out;
+  int m = static_cast<int>(L.units.size());
+  if (M.empty() || static_cast<int>(M.size()) >= m) return out;
+  if (!H_.connected) {
+    out.push_back({d, M});
+    return out;
+  }
+  if (L.ncomp > 1) {   // S itself is disconnected: never split one of its connected pieces
+    std::vector<int> cnt(L.ncomp, 0), tot(L.ncomp, 0);
+    for (int u = 0; u < m; ++u) ++tot[L.comp[u]];
+    for (int u : M) ++cnt[L.comp[u]];
+    for (int c = 0; c < L.ncomp; ++c)
+      if (cnt[c] != 0 && cnt[c] != tot[c]) return out;
+    out.push_back({d, M});
+    return out;
+  }
+  for (const auto& Mc : components(L, M)) {
+    auto rest = complement(L, Mc);
+    auto rc = components(L, rest);
+    if (rc.size() == 1) {
+      if (closed(full(L, d), Mc)) out.push_back({d, Mc});
+      continue;
+    }
+    // The base side falls apart: move one of its pieces C along -d instead (A \ C stays connected).
+    if (!allowed(-d)) continue;
+    Digraph gn = full(L, -d);
+    for (const auto& C : rc) {
+      if (components(L, complement(L, C)).size() != 1) continue;
+      if (closed(gn, C)) out.push_back({Vec3(-d), C});
+    }
+  }
+  return out;
+}
+
+bool Planner::linear_ok(const Local& L, const std::vector<int>& M) const {
+  if (!H_.linear_only) return true;
+  if (M.size() != 1) return false;
+  const auto& parts = L.units[M[0]];
+  for (int k : parts)
+    if (P_.unit[k] != P_.unit[parts[0]]) return false;
+  return true;
+}
+
+}  // namespace asmplan::ndbg::detail

@@ -1,0 +1,162 @@
+// Internal declarations of the sequence search (planner.cpp, local_view.cpp, local_dbg.cpp,
+// fastener_steps.cpp, explain.cpp): the per-node local view of a subassembly, candidate operations and the
+// Planner state shared by the recursion (paper, 2, 6.2 and 8). Internal to ndbg/: include nowhere else.
+#pragma once
+#include "ndbg/ndbg.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace asmplan::ndbg::detail {
+
+// Directions as map keys: rounded to 1e-7.
+using Key = std::array<long long, 3>;
+inline Key key_of(const Vec3& d) {
+  return {std::llround(d.x() * 1e7), std::llround(d.y() * 1e7), std::llround(d.z() * 1e7)};
+}
+
+// Snaps a unit direction to a principal axis when it is within 1e-6 of it (tessellation noise), and
+// turns negative zeros into zeros.
+Vec3 tidy_direction(Vec3 d);
+// "a, b, c, ... (N in all)" after `cap` names.
+std::string join_names(const std::vector<std::string>& names, std::size_t cap = 12);
+// "(x, y, z)" with 4 significant digits.
+std::string point_name(const Vec3& p);
+
+// A candidate operation at one node: units `moving` leave along `d`.
+struct Candidate {
+  std::vector<long> score;
+  Vec3 d;
+  std::vector<int> moving;   // local unit indices, sorted
+  bool derived = false;      // already passed the connectivity rule (derive)
+  bool operator<(const Candidate& o) const { return score > o.score; }   // min-heap by score
+};
+
+// Per-node view of a subassembly S: its non-fastener parts P grouped into local units (joined parts and
+// hook bindings), the constraints between units, the rule arcs and the contact graph on units.
+struct Local {
+  PartSet S, P, F;
+  std::vector<int> unit_of;                 // global part id -> local unit, -1 when not in P
+  std::vector<std::vector<int>> units;      // local unit -> global part ids
+  std::vector<std::string> bind_reasons;
+  std::vector<int> cs;                      // constraints between different local units
+  Digraph rule;                             // precedence and base-part arcs (direction independent)
+  std::vector<std::vector<int>> conn;       // contact graph on units (with fasteners' virtual edges)
+  int base_unit = -1;
+  int heaviest = -1;                        // the part of P with the largest volume
+  std::vector<int> comp;                    // connected component of each unit
+  int ncomp = 0;
+  std::map<Key, Digraph> geo;               // geometric unit DBG per direction
+};
+
+// Union-find over the parts P of a node while its units are built (the root of a set is its smallest id).
+struct UnitSets {
+  std::map<int, int> parent;
+  bool has(int k) const { return parent.count(k) != 0; }
+  int root(int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); }
+  void unite(int a, int b) {
+    int ra = root(a), rb = root(b);
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+  }
+};
+
+// The split of S chosen by decide(): base side B, moving side M (leaving along d), and the fasteners
+// placed right after the operation; `leaf` instead when S is not split.
+struct Decision {
+  bool split = false;
+  TreeNode leaf;
+  PartSet B, M, here;
+  Vec3 d = Vec3::Zero();
+};
+
+// The best-first search of one node: the candidate queue, the directions in order of their score terms
+// and what the search has spent.
+struct Search {
+  Local* L = nullptr;
+  int m = 0;                                      // units of the node
+  std::vector<Vec3> dirs;                         // candidate directions, best score terms first
+  std::size_t next_dir = 0;                       // dirs[0..next_dir) are evaluated
+  std::priority_queue<Candidate> queue;
+  std::set<std::pair<Key, std::vector<int>>> tried;
+  long seq = 0;
+  bool multi = false;                             // subassemblies compete too
+  int cells_left = 0;
+  std::set<Key> celled;
+  std::vector<Vec3> cell_dirs;
+  int checks = 0;                                 // extended checks of candidates
+};
+
+class Planner {
+ public:
+  Planner(const Problem& p, const Hooks& h, const ExtendedCheck& x, const PlanSettings& s);
+  Plan run();
+
+  // ---- shared state
+  const Problem& P_;
+  const Hooks& H_;
+  const ExtendedCheck& X_;
+  const PlanSettings& S_;
+  int n_;
+  std::vector<int> fast_;                   // part id -> index into H_.fasteners, -1 when not a fastener
+  Plan plan_;
+  bool infeasible_ = false;
+  std::map<Key, std::vector<std::pair<bool, std::vector<int>>>> hits_;   // extended hits per direction, part
+  std::vector<Vec3> used_;
+  Vec3 last_ = Vec3::Zero();
+  bool warned_disconnected_ = false;
+
+  std::vector<std::string> names(const PartSet& s) const;
+  double vol(int k) const { return k < static_cast<int>(P_.volume.size()) ? P_.volume[k] : 0.0; }
+  bool allowed(const Vec3& removal) const { return !H_.allowed_insertion || H_.allowed_insertion(-removal); }
+  bool is_axis(const Vec3& d) const;
+
+  // ---- the recursion and the search (planner.cpp)
+  TreeNode solve(const PartSet& S);
+  TreeNode solve_node(const PartSet& S);
+  Decision decide(const PartSet& S);
+  Decision leaf_decision(TreeNode leaf);
+  Decision unsplit_leaf(const Local& L);
+  std::vector<long> score(const Local& L, const Vec3& d, const std::vector<int>& M, long seq) const;
+  std::vector<long> dir_terms(const Search& s, const Vec3& d) const;
+  void push(Search& s, const Vec3& d, const std::vector<int>& M);
+  void add_direction(Search& s, const Vec3& d, bool multi);
+  bool best_first(Search& s, Candidate& best);
+  Decision locked_leaf(Search& s);
+  Decision accept(const Local& L, const Candidate& best);
+
+  // ---- the node's local view (local_view.cpp)
+  Local build(const PartSet& S);
+  void bind(Local& L, UnitSets& U, const PartSet& parts, const std::string& why);
+  std::vector<std::vector<int>> components(const Local& L, const std::vector<int>& set) const;
+  std::vector<int> complement(const Local& L, const std::vector<int>& M) const;
+  std::size_t part_count(const Local& L, const std::vector<int>& M) const;
+  std::vector<std::pair<Vec3, std::vector<int>>> derive(Local& L, const Vec3& d, const std::vector<int>& M);
+  bool linear_ok(const Local& L, const std::vector<int>& M) const;
+
+  // ---- blocking graphs and extended checks on the local view (local_dbg.cpp)
+  const std::vector<int>& hits(int i, const Vec3& d);
+  const Digraph& geo(Local& L, const Vec3& d);
+  Digraph full(Local& L, const Vec3& d);
+  bool closed(const Digraph& g, const std::vector<int>& M) const;
+  std::vector<std::pair<int, int>> extended(Local& L, const Vec3& d, const std::vector<int>& M, bool all = false);
+  std::vector<int> extended_closure(Local& L, const Vec3& d, const std::vector<int>& M);
+
+  // ---- fasteners (fastener_steps.cpp)
+  void bind_unplaceable_fasteners(Local& L, UnitSets& U);
+  FastenerPlacement place(int k, const PartSet& into);
+  PartSet without_later(const PartSet& S, int f) const;
+  int side_of(const Local& L, int f, const std::vector<char>& moving) const;
+  TreeNode add_fasteners(TreeNode node, PartSet current, std::vector<int> todo);
+
+  // ---- why a subassembly is locked (explain.cpp)
+  std::string lock_reason(Local& L, const std::vector<Vec3>& dirs);
+};
+
+}  // namespace asmplan::ndbg::detail
