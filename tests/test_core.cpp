@@ -1,10 +1,16 @@
-// Tests of core/: mesh measures, JSON round trips of the work files, the mesh store and atomic writes.
+// Tests of core/: mesh measures, JSON round trips of the work files, the mesh store, atomic writes and the
+// progress ticker.
 #include "core/error.h"
 #include "core/io.h"
+#include "core/progress.h"
 
 #include <gtest/gtest.h>
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <unistd.h>
 
 using namespace asmplan;
 namespace fs = std::filesystem;
@@ -115,4 +121,102 @@ TEST(Io, Tidy) {
   EXPECT_EQ(tidy(0.1 + 0.2), 0.3);
   EXPECT_EQ(tidy(0.0), 0.0);
   EXPECT_NEAR(tidy(123456.789), 123456.789, 1e-9);
+}
+
+namespace {
+// Points fd 2 at a pipe and records what arrives, with the time of each newline since construction.
+class StderrCapture {
+ public:
+  using Clock = std::chrono::steady_clock;
+  StderrCapture() : t0_(Clock::now()) {
+    if (::pipe(fds_) != 0) throw std::runtime_error("pipe");
+    saved_ = ::dup(2);
+    ::dup2(fds_[1], 2);
+    reader_ = std::thread([this] {
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::read(fds_[0], buf, sizeof buf)) > 0) {
+        double t = std::chrono::duration<double>(Clock::now() - t0_).count();
+        for (ssize_t k = 0; k < n; ++k)
+          if (buf[k] == '\n') line_times.push_back(t);
+        text.append(buf, static_cast<std::size_t>(n));
+      }
+    });
+  }
+  // Restores stderr and waits for the last bytes; returns the seconds since construction.
+  double stop() {
+    double t = std::chrono::duration<double>(Clock::now() - t0_).count();
+    ::dup2(saved_, 2);
+    ::close(saved_);
+    ::close(fds_[1]);
+    reader_.join();
+    ::close(fds_[0]);
+    return t;
+  }
+  std::string text;
+  std::vector<double> line_times;
+
+ private:
+  Clock::time_point t0_;
+  int fds_[2] = {-1, -1}, saved_ = -1;
+  std::thread reader_;
+};
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+}  // namespace
+
+TEST(Progress, LinesAtMostTwoSecondsApartOnAPipe) {
+  ::unsetenv("ASMPLAN_PROGRESS");
+  StderrCapture cap;
+  {
+    Progress p("test", true);
+    p.set("building", 3, 10);   // once: the ticker must repeat it while the worker is busy
+    sleep_s(4.6);
+  }
+  double end = cap.stop();
+  ASSERT_GE(cap.line_times.size(), 2u) << cap.text;
+  EXPECT_EQ(cap.text.rfind("asmplan-test: building 3/10 (", 0), 0u) << cap.text;
+  EXPECT_EQ(cap.text.find('\r'), std::string::npos) << "no bar on a pipe";
+  double prev = 0, longest = 0;
+  for (double t : cap.line_times) longest = std::max(longest, t - prev), prev = t;
+  longest = std::max(longest, end - prev);
+  EXPECT_LE(longest, 2.0) << cap.text;
+  EXPECT_GE(cap.line_times.front(), 0.9) << "quiet during the first second";
+}
+
+TEST(Progress, SilentForShortJobsAndWhenDisabled) {
+  ::unsetenv("ASMPLAN_PROGRESS");
+  StderrCapture cap;
+  {
+    Progress p("test", true);
+    p.set("short", 1, 2);
+    sleep_s(0.3);
+  }
+  {
+    Progress p("test", false);
+    p.set("quiet", 1, 2);
+    p.line("not shown");
+    sleep_s(1.7);
+  }
+  cap.stop();
+  EXPECT_EQ(cap.text, "");
+}
+
+TEST(Progress, PermanentLinesAndBar) {
+  ::setenv("ASMPLAN_PROGRESS", "bar", 1);
+  StderrCapture cap;
+  {
+    Progress p("test", true);
+    p.line("read 4 parts");         // printed at once, even in a short job
+    p.set("sweeping", 5, 10);
+    sleep_s(1.5);
+    p.line("halfway");
+  }
+  cap.stop();
+  ::unsetenv("ASMPLAN_PROGRESS");
+  EXPECT_EQ(cap.text.rfind("asmplan-test: read 4 parts\n", 0), 0u) << cap.text;
+  EXPECT_NE(cap.text.find("sweeping [############............] 5/10 ("), std::string::npos) << cap.text;
+  // The permanent line replaces the bar (cleared first), then the bar is redrawn; the end clears it.
+  EXPECT_NE(cap.text.find("\r\033[Kasmplan-test: halfway\n\r\033[Kasmplan-test: sweeping"), std::string::npos)
+      << cap.text;
+  EXPECT_EQ(cap.text.substr(cap.text.size() - 4), "\r\033[K");
 }
