@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -341,28 +342,107 @@ ContactSet contacts_from_json(const json& j, const std::string& file, const Asse
 
 // ---------------------------------------------------------------- plan.json
 
-namespace {
-json tree_json(const TreeNode& n) {
-  json j = {{"parts", n.parts}};
-  if (n.step > 0) j["step"] = n.step;
-  if (!n.label.empty()) j["label"] = n.label;
-  if (!n.children.empty()) {
-    j["children"] = json::array();
-    for (const auto& c : n.children) j["children"].push_back(tree_json(c));
+json tree_to_json(const TreeNode& root) {
+  json nodes = json::array();
+  if (root.parts.empty() && root.children.empty()) return {{"root", nullptr}, {"nodes", nodes}};
+  // Preorder with an explicit stack: (node, parent id, slot in the parent's children).
+  struct Todo {
+    const TreeNode* n;
+    int parent, slot;
+  };
+  std::map<const TreeNode*, std::size_t> size;   // parts under each inner node, from its leaves
+  visit_postorder(root, [&](const TreeNode& n) {
+    if (n.children.empty()) return;
+    std::size_t k = 0;
+    for (const auto& c : n.children) k += c.children.empty() ? c.parts.size() : size[&c];
+    size[&n] = k;
+  });
+  std::vector<Todo> stack = {{&root, -1, 0}};
+  while (!stack.empty()) {
+    Todo t = stack.back();
+    stack.pop_back();
+    const TreeNode& n = *t.n;
+    int id = static_cast<int>(nodes.size());
+    json j = {{"id", id}};
+    if (n.children.empty()) {
+      j["parts"] = n.parts;
+    } else {
+      j["step"] = n.step;
+      j["size"] = size[&n];
+      j["children"] = json::array();
+      for (std::size_t k = 0; k < n.children.size(); ++k) j["children"].push_back(-1);
+    }
+    if (!n.label.empty()) j["label"] = n.label;
+    nodes.push_back(std::move(j));
+    if (t.parent >= 0) nodes[static_cast<std::size_t>(t.parent)]["children"][static_cast<std::size_t>(t.slot)] = id;
+    for (int k = static_cast<int>(n.children.size()) - 1; k >= 0; --k) stack.push_back({&n.children[static_cast<std::size_t>(k)], id, k});
   }
-  return j;
+  return {{"root", 0}, {"nodes", nodes}};
 }
+
 TreeNode tree_from_json(const json& j, const std::string& file, const std::string& where) {
-  TreeNode n;
-  n.parts = string_list(need(j, "parts", file, where), file, where + ".parts");
-  n.step = j.value("step", 0);
-  n.label = j.value("label", "");
-  if (j.contains("children"))
-    for (std::size_t k = 0; k < j["children"].size(); ++k)
-      n.children.push_back(tree_from_json(j["children"][k], file, where + ".children[" + std::to_string(k) + "]"));
-  return n;
+  if (!j.is_object()) bad(file, where, "expected an object {\"root\", \"nodes\"}");
+  if (j.contains("parts") && !j.contains("nodes"))
+    bad(file, where, "a nested tree (plan.json version 1); this asmplan reads the flat tree of version 2: rerun asmplan-plan");
+  const json& nodes = need(j, "nodes", file, where);
+  if (!nodes.is_array()) bad(file, where + ".nodes", "expected an array");
+  if (nodes.empty()) return TreeNode{};
+  const json& root = need(j, "root", file, where);
+  if (!root.is_number_integer() || root.get<long>() != 0)
+    bad(file, where + ".root", "expected 0 (the first node), got " + root.dump());
+  const std::size_t n = nodes.size();
+  // Children have larger ids than their parent and every node but the root has exactly one parent: then
+  // the nodes form one tree (following parents strictly decreases the id and ends at the root).
+  std::vector<char> has_parent(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::string w = where + ".nodes[" + std::to_string(k) + "]";
+    const json& jn = nodes[k];
+    const json& id = need(jn, "id", file, w);
+    if (!id.is_number_integer() || id.get<long>() != static_cast<long>(k))
+      bad(file, w + ".id", "expected " + std::to_string(k) + " (ids are the positions in the array), got " + id.dump());
+    if (!jn.contains("children")) {
+      string_list(need(jn, "parts", file, w), file, w + ".parts");
+      continue;
+    }
+    if (jn.contains("parts")) bad(file, w, "an inner node lists no parts (its parts are its leaves')");
+    const json& ch = jn["children"];
+    if (!ch.is_array() || ch.size() != 2) bad(file, w + ".children", "expected two node ids [base, moving], got " + ch.dump());
+    for (const auto& c : ch) {
+      if (!c.is_number_integer() || c.get<long>() <= static_cast<long>(k) || c.get<long>() >= static_cast<long>(n))
+        bad(file, w + ".children", "expected ids of later nodes (" + std::to_string(k + 1) + ".." + std::to_string(n - 1) +
+                                       "), got " + c.dump());
+      if (has_parent[c.get<std::size_t>()]++) bad(file, w + ".children", "node " + c.dump() + " has two parents");
+    }
+    const json& step = need(jn, "step", file, w);
+    if (!step.is_number_integer() || step.get<long>() < 1) bad(file, w + ".step", "expected a step index >= 1, got " + step.dump());
+  }
+  for (std::size_t k = 1; k < n; ++k)
+    if (!has_parent[k]) bad(file, where + ".nodes[" + std::to_string(k) + "]", "is no node's child (not in the tree)");
+  // Build from the last node to the first: children are done before their parent; moving a TreeNode
+  // into its parent is O(1), so the depth of the tree costs nothing. Inner nodes get no `parts` (plan.h).
+  std::vector<TreeNode> built(n);
+  std::vector<std::size_t> size(n, 0);
+  for (std::size_t k = n; k-- > 0;) {
+    const json& jn = nodes[k];
+    TreeNode& t = built[k];
+    t.label = jn.value("label", "");
+    if (!jn.contains("children")) {
+      t.parts = jn["parts"].get<std::vector<std::string>>();
+      size[k] = t.parts.size();
+      continue;
+    }
+    t.step = jn["step"].get<int>();
+    t.children.reserve(2);
+    for (const auto& c : jn["children"]) {
+      size[k] += size[c.get<std::size_t>()];
+      t.children.push_back(std::move(built[c.get<std::size_t>()]));
+    }
+    if (jn.contains("size") && (!jn["size"].is_number_integer() || jn["size"].get<std::size_t>() != size[k]))
+      bad(file, where + ".nodes[" + std::to_string(k) + "].size",
+          "says " + jn["size"].dump() + " but its leaves hold " + std::to_string(size[k]) + " parts");
+  }
+  return std::move(built[0]);
 }
-}  // namespace
 
 json to_json(const Plan& p) {
   json steps = json::array();
@@ -384,23 +464,26 @@ json to_json(const Plan& p) {
     if (!f.why.empty()) jf["why"] = f.why;
     fasteners.push_back(jf);
   }
+  json limits = json::array();
+  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
   return {{"format", "asmplan-plan"},
-          {"version", 1},
+          {"version", 2},
           {"status", p.status},
           {"strategy", p.strategy},
           {"steps", steps},
-          {"tree", tree_json(p.tree)},
+          {"tree", tree_to_json(p.tree)},
           {"locked", locked},
           {"fasteners", fasteners},
           {"warnings", p.warnings},
+          {"limits", limits},
           {"stats", {{"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}}};
 }
 
 Plan plan_from_json(const json& j, const std::string& file) {
   Plan p;
   p.status = need_string(j, "status", file, "$");
-  if (p.status != "complete" && p.status != "infeasible")
-    bad(file, "$.status", "expected \"complete\" or \"infeasible\", got \"" + p.status + "\"");
+  if (p.status != "complete" && p.status != "partial" && p.status != "infeasible")
+    bad(file, "$.status", "expected \"complete\", \"partial\" or \"infeasible\", got \"" + p.status + "\"");
   p.strategy = j.value("strategy", std::string("linear"));
   const json& steps = need(j, "steps", file, "$");
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -423,6 +506,14 @@ Plan plan_from_json(const json& j, const std::string& file) {
       p.fasteners.push_back({f.value("name", ""), string_list(f.value("fastens", json::array()), file, "$.fasteners"),
                              f.value("found_by", ""), f.value("tool", ""), f.value("why", "")});
   if (j.contains("warnings")) p.warnings = string_list(j["warnings"], file, "$.warnings");
+  if (j.contains("limits")) {
+    const json& lim = j["limits"];
+    if (!lim.is_array()) bad(file, "$.limits", "expected an array");
+    for (std::size_t k = 0; k < lim.size(); ++k) {
+      std::string w = "$.limits[" + std::to_string(k) + "]";
+      p.limits.push_back({need_string(lim[k], "search", file, w), need_string(lim[k], "detail", file, w)});
+    }
+  }
   if (j.contains("stats")) {
     p.directions_evaluated = j["stats"].value("directions_evaluated", 0L);
     p.sweeps = j["stats"].value("sweeps", 0L);

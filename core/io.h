@@ -26,6 +26,11 @@ json to_json(const ContactSet& c);
 ContactSet contacts_from_json(const json& j, const std::string& file, const Assembly& a);
 json to_json(const Plan& p);
 Plan plan_from_json(const json& j, const std::string& file);
+// The assembly tree flat, as in plan.json and report.json: {"root": 0, "nodes": [...]} in preorder, a leaf
+// {"id", "parts"}, an inner node {"id", "step", "size", "children": [base id, moving id]}, optional
+// "label"; an empty tree is {"root": null, "nodes": []}. Neither function recurses.
+json tree_to_json(const TreeNode& root);
+TreeNode tree_from_json(const json& j, const std::string& file, const std::string& where);
 json to_json(const Vec3& v);
 Vec3 vec3_from_json(const json& j, const std::string& where);
 

@@ -3,6 +3,7 @@
 #pragma once
 #include "core/geometry.h"
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace asmplan {
@@ -19,7 +20,13 @@ struct Step {
 
 // A node of the assembly tree: a leaf holds one part (or a joined group); an inner node is the union of
 // its two children, built by the step `step` (index into Plan::steps, 1-based; 0 for a leaf).
+// In memory the tree is nested (a linear plan of n parts is n levels deep); plan.json holds it flat (nodes
+// with ids and child ids, docs/plan-json.md), and nothing walks it recursively: use visit_preorder(),
+// visit_postorder() and tree_parts() below.
 struct TreeNode {
+  // A leaf: its part(s). An inner node: the planner lists the union of its leaves here, but plan_from_json
+  // leaves it empty (in a linear plan of n parts that union would cost n^2/2 names): readers use
+  // tree_parts(), which collects the leaves.
   std::vector<std::string> parts;
   int step = 0;
   std::vector<TreeNode> children;      // empty (leaf) or two: {base, moving}
@@ -39,17 +46,71 @@ struct FastenerUse {
   std::string why;                     // for detected fasteners: what made them one
 };
 
+// A search of the planner that stopped at its budget or at the time limit (filled by the plan stage):
+// which search (e.g. "candidate directions", "lock explanation", "time limit") and how far it got.
+struct SearchLimit {
+  std::string search;
+  std::string detail;
+};
+
 struct Plan {
-  std::string status = "complete";     // "complete" | "infeasible"
+  // "complete": every part is in a step (or the product is one piece); "partial": the search stopped
+  // at a limit (`limits` says which) before every part was placed; "infeasible": some group cannot be
+  // taken apart (`locked` says which and why).
+  std::string status = "complete";     // "complete" | "partial" | "infeasible"
   std::string strategy = "linear";
   std::vector<Step> steps;
   TreeNode tree;
   std::vector<Locked> locked;
   std::vector<FastenerUse> fasteners;
   std::vector<std::string> warnings;
+  std::vector<SearchLimit> limits;     // budgets and time limits that were hit (plan.json "limits")
   // Counters for benchmarks and the report.
   long directions_evaluated = 0;
   long sweeps = 0;
 };
+
+// Visits every node once, parent before children, base child before moving child: f(node, depth), the root
+// at depth 0. Iterative (an explicit stack), so a tree as deep as the part count is fine.
+template <class F>
+void visit_preorder(const TreeNode& root, F&& f) {
+  std::vector<std::pair<const TreeNode*, int>> stack = {{&root, 0}};
+  while (!stack.empty()) {
+    auto [n, depth] = stack.back();
+    stack.pop_back();
+    f(*n, depth);
+    for (auto c = n->children.rbegin(); c != n->children.rend(); ++c) stack.push_back({&*c, depth + 1});
+  }
+}
+
+// Visits every node once, children (base, then moving) before their parent. Iterative.
+template <class F>
+void visit_postorder(const TreeNode& root, F&& f) {
+  std::vector<std::pair<const TreeNode*, bool>> stack = {{&root, false}};
+  while (!stack.empty()) {
+    auto& [n, expanded] = stack.back();
+    if (expanded || n->children.empty()) {
+      const TreeNode* done = n;
+      stack.pop_back();
+      f(*done);
+      continue;
+    }
+    expanded = true;
+    const TreeNode* parent = n;   // `n` dangles once the stack grows
+    for (auto c = parent->children.rbegin(); c != parent->children.rend(); ++c) stack.push_back({&*c, false});
+  }
+}
+
+// The parts of a node: its leaves' parts, base side first, in preorder.
+inline std::vector<std::string> tree_parts(const TreeNode& node) {
+  std::vector<std::string> out;
+  visit_preorder(node, [&](const TreeNode& t, int) {
+    if (t.children.empty()) out.insert(out.end(), t.parts.begin(), t.parts.end());
+  });
+  return out;
+}
+
+// True for the empty tree (no parts, no children): a plan stage that split nothing.
+inline bool tree_empty(const TreeNode& t) { return t.parts.empty() && t.children.empty(); }
 
 }  // namespace asmplan

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 #include <unistd.h>
 
@@ -88,7 +89,7 @@ TEST(Json, AssemblyRoundTrip) {
 
 TEST(Json, PlanRoundTrip) {
   Plan p;
-  p.status = "infeasible";
+  p.status = "partial";
   Step s;
   s.index = 1;
   s.moving = {"a"};
@@ -97,13 +98,151 @@ TEST(Json, PlanRoundTrip) {
   p.steps.push_back(s);
   p.tree.parts = {"a", "b"};
   p.tree.step = 1;
+  p.tree.label = "pair";
   p.tree.children = {TreeNode{{"b"}, 0, {}, ""}, TreeNode{{"a"}, 0, {}, ""}};
   p.locked.push_back({{"c", "d"}, "held"});
-  Plan q = plan_from_json(to_json(p), "plan.json");
-  EXPECT_EQ(q.status, "infeasible");
+  p.limits.push_back({"candidate directions", "stopped at 4000 of 9120 directions"});
+  json j = to_json(p);
+  EXPECT_EQ(j["version"], 2);
+  // Flat: the root (step 1, two parts) then its base leaf and its moving leaf, in preorder.
+  EXPECT_EQ(j["tree"]["root"], 0);
+  ASSERT_EQ(j["tree"]["nodes"].size(), 3u);
+  EXPECT_EQ(j["tree"]["nodes"][0]["children"], json::array({1, 2}));
+  EXPECT_EQ(j["tree"]["nodes"][0]["size"], 2);
+  EXPECT_FALSE(j["tree"]["nodes"][0].contains("parts"));
+  EXPECT_EQ(j["tree"]["nodes"][2]["parts"], json::array({"a"}));
+  Plan q = plan_from_json(j, "plan.json");
+  EXPECT_EQ(q.status, "partial");
   EXPECT_EQ(q.steps[0].insert_direction, Vec3(0, 0, -1));
   EXPECT_EQ(q.tree.children[1].parts[0], "a");
+  EXPECT_TRUE(q.tree.parts.empty());   // an inner node's parts are its leaves'
+  EXPECT_EQ(tree_parts(q.tree), (std::vector<std::string>{"b", "a"}));   // base side's parts, then the moving side's
+  EXPECT_EQ(q.tree.step, 1);
+  EXPECT_EQ(q.tree.label, "pair");
   EXPECT_EQ(q.locked[0].reason, "held");
+  ASSERT_EQ(q.limits.size(), 1u);
+  EXPECT_EQ(q.limits[0].search, "candidate directions");
+  EXPECT_EQ(q.limits[0].detail, "stopped at 4000 of 9120 directions");
+  // An empty tree (an infeasible plan that split nothing) round-trips as no nodes.
+  p.tree = TreeNode{};
+  j = to_json(p);
+  EXPECT_TRUE(j["tree"]["root"].is_null());
+  EXPECT_TRUE(j["tree"]["nodes"].empty());
+  EXPECT_TRUE(plan_from_json(j, "plan.json").tree.parts.empty());
+}
+
+TEST(Json, PlanTreeIsCheckedWithTheNodeNamed) {
+  Plan p;
+  p.steps.push_back(Step{1, {"a"}, {"b"}, Vec3(0, 0, -1), "translation", {}, ""});
+  p.tree = TreeNode{{"b", "a"}, 1, {TreeNode{{"b"}, 0, {}, ""}, TreeNode{{"a"}, 0, {}, ""}}, ""};
+  struct Case {
+    const char* label;
+    std::function<void(json&)> edit;
+    const char* says;
+  };
+  std::vector<Case> cases = {
+      {"child id out of range", [](json& t) { t["nodes"][0]["children"][1] = 3; }, "$.tree.nodes[0].children"},
+      {"child before its parent", [](json& t) { t["nodes"][0]["children"][0] = 0; }, "$.tree.nodes[0].children"},
+      {"two parents", [](json& t) { t["nodes"][0]["children"][1] = 1; }, "two parents"},
+      {"id not the position", [](json& t) { t["nodes"][2]["id"] = 7; }, "$.tree.nodes[2].id"},
+      {"one child", [](json& t) { t["nodes"][0]["children"] = json::array({1}); }, "two node ids"},
+      {"size disagrees", [](json& t) { t["nodes"][0]["size"] = 5; }, "$.tree.nodes[0].size"},
+      {"leaf without parts", [](json& t) { t["nodes"][1].erase("parts"); }, "$.tree.nodes[1]: missing key \"parts\""},
+      {"nested (version 1)", [](json& t) { t = {{"parts", {"a", "b"}}, {"step", 1}}; }, "version 1"},
+  };
+  for (const auto& c : cases) {
+    json j = to_json(p);
+    c.edit(j["tree"]);
+    try {
+      plan_from_json(j, "plan.json");
+      ADD_FAILURE() << c.label << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << c.label << ": " << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("plan.json: ", 0), 0u) << c.label << ": " << e.what();
+    }
+  }
+}
+
+namespace {
+// The deepest nesting of [ and { in JSON text, outside strings.
+int json_text_depth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    char c = text[k];
+    if (in_string) {
+      if (c == '\\') ++k;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+}  // namespace
+
+TEST(Json, LinearPlanOf5000PartsIsShallow) {
+  // A linear plan of 5000 parts: step k adds part k onto the chain of parts 0..k-1, so the nested tree
+  // is 4999 levels deep. (Each step's base names only the previous part, and inner nodes list no parts:
+  // the steps are not what is tested, and 12.5 million names would make the test slow.)
+  const int n = 5000;
+  Plan p;
+  TreeNode chain{{"part0"}, 0, {}, ""};
+  for (int k = 1; k < n; ++k) {
+    std::string name = "part" + std::to_string(k);
+    p.steps.push_back(Step{k, {name}, {"part" + std::to_string(k - 1)}, Vec3(0, 0, -1), "translation", {}, ""});
+    TreeNode up;
+    up.step = k;
+    up.children.reserve(2);
+    up.children.push_back(std::move(chain));
+    up.children.push_back(TreeNode{{name}, 0, {}, ""});
+    chain = std::move(up);
+  }
+  p.tree = std::move(chain);
+  fs::path d = temp_dir("deep");
+  std::string file = (d / "plan.json").string();
+  write_json_file(file, to_json(p));
+  std::string text = read_file(file);
+  EXPECT_LE(json_text_depth(text), 5) << "plan.json nests no deeper than a few levels";
+  Plan q = plan_from_json(read_json_file(file), file);
+  ASSERT_EQ(q.steps.size(), static_cast<std::size_t>(n - 1));
+  // Walk the chain back without recursion: n - 1 inner nodes, each adding its step's part.
+  int inner = 0, leaves = 0, deepest = 0;
+  visit_preorder(q.tree, [&](const TreeNode& t, int depth) {
+    deepest = std::max(deepest, depth);
+    if (t.children.empty()) ++leaves;
+    else ++inner;
+  });
+  EXPECT_EQ(inner, n - 1);
+  EXPECT_EQ(leaves, n);
+  EXPECT_EQ(deepest, n - 1);
+  const TreeNode* t = &q.tree;
+  for (int k = n - 1; k >= 1; --k) {
+    ASSERT_EQ(t->step, k);
+    ASSERT_TRUE(t->parts.empty());
+    ASSERT_EQ(t->children[1].parts, std::vector<std::string>{"part" + std::to_string(k)});
+    t = &t->children[0];
+  }
+  EXPECT_EQ(t->parts, std::vector<std::string>{"part0"});
+  EXPECT_EQ(tree_parts(q.tree).size(), static_cast<std::size_t>(n));
+  // And written again, it is the same text; the root says how many parts it holds.
+  EXPECT_EQ(to_json(q).dump(2) + "\n", text);
+  EXPECT_EQ(to_json(q)["tree"]["nodes"][0]["size"], n);
+}
+
+TEST(Plan, VisitOrders) {
+  // ((a b) c): preorder root, (a b), a, b, c; postorder a, b, (a b), c, root.
+  TreeNode ab{{"a", "b"}, 1, {TreeNode{{"a"}, 0, {}, ""}, TreeNode{{"b"}, 0, {}, ""}}, ""};
+  TreeNode root{{"a", "b", "c"}, 2, {ab, TreeNode{{"c"}, 0, {}, ""}}, ""};
+  std::string pre, post;
+  visit_preorder(root, [&](const TreeNode& t, int depth) { pre += std::to_string(t.parts.size()) + ":" + std::to_string(depth) + " "; });
+  visit_postorder(root, [&](const TreeNode& t) { post += t.parts.size() == 1 ? t.parts[0] : std::to_string(t.parts.size()); post += " "; });
+  EXPECT_EQ(pre, "3:0 2:1 1:2 1:2 1:1 ");
+  EXPECT_EQ(post, "a b 2 c 3 ");
 }
 
 TEST(Io, AtomicWriteLeavesNoTemporary) {
