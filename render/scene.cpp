@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <limits>
 #include <set>
 
@@ -114,37 +113,93 @@ void validate_plan(const Assembly& a, const Plan& plan, const std::string& file)
     covered.insert(s.moving.begin(), s.moving.end());
     covered.insert(s.base.begin(), s.base.end());
   }
-  if (plan.status == "complete" && a.parts.size() > 1)
+  validate_tree(a, plan, file);
+  // A complete plan assembles every part: in a step, or (a product that is one piece, e.g. one joined
+  // unit) in the tree of a plan without steps. A partial or infeasible plan is drawn as far as it goes.
+  if (plan.status == "complete" && a.parts.size() > 1) {
+    if (plan.steps.empty())
+      for (const auto& p : tree_parts(plan.tree)) covered.insert(p);
+    std::vector<std::string> missing;
     for (const auto& p : a.parts)
-      if (!covered.count(p.name))
-        throw InputError(file + ": does not match assembly.json: part \"" + p.name + "\" is in no step of a complete plan");
-  // The assembly tree.
-  struct Walk {
-    const Assembly& a;
-    const Plan& plan;
-    const std::function<void(const std::string&, const std::string&)>& fail;
-    void names(const TreeNode& n, const std::string& where) {
-      for (const auto& p : n.parts)
-        if (a.find(p) < 0) fail(where, "unknown part \"" + p + "\" (not in assembly.json)");
-      for (std::size_t k = 0; k < n.children.size(); ++k) names(n.children[k], where + ".children[" + std::to_string(k) + "]");
+      if (!covered.count(p.name)) missing.push_back(p.name);
+    if (!missing.empty()) {
+      std::string list;
+      for (std::size_t k = 0; k < missing.size() && k < 5; ++k) list += (k ? ", \"" : "\"") + missing[k] + "\"";
+      if (missing.size() > 5) list += " and " + std::to_string(missing.size() - 5) + " more";
+      throw InputError(file + ": contradicts itself: its status is \"complete\" but " +
+                       (missing.size() == 1 ? "part " : std::to_string(missing.size()) + " parts, ") + list +
+                       (missing.size() == 1 ? ", is" : ", are") + " in no step (a complete plan assembles every part of " +
+                       "assembly.json); rerun asmplan-plan, and report it if it happens again");
     }
-    void node(const TreeNode& n, const std::string& where) {
-      if (n.children.empty()) return;
-      if (n.children.size() != 2) fail(where, "an inner node needs two children {base, moving}");
-      if (n.step < 1 || n.step > static_cast<int>(plan.steps.size()))
-        fail(where, "names step " + std::to_string(n.step) + " but the plan has " + std::to_string(plan.steps.size()));
-      std::set<std::string> mv(n.children[1].parts.begin(), n.children[1].parts.end());
-      const Step& s = plan.steps[static_cast<std::size_t>(n.step - 1)];
-      if (mv != std::set<std::string>(s.moving.begin(), s.moving.end()))
-        fail(where, "its moving child does not hold the parts that step " + std::to_string(n.step) + " moves");
-      node(n.children[0], where + ".children[0]");
-      node(n.children[1], where + ".children[1]");
-    }
+  }
+}
+
+// ---------------------------------------------------------------- the tree, flat
+
+FlatTree flatten_tree(const TreeNode& root) {
+  FlatTree t;
+  if (tree_empty(root)) return t;
+  struct Todo {
+    const TreeNode* n;
+    int parent, slot;
   };
-  std::function<void(const std::string&, const std::string&)> f = fail;
-  Walk walk{a, plan, f};
-  walk.names(plan.tree, "$.tree");
-  walk.node(plan.tree, "$.tree");
+  std::vector<Todo> stack = {{&root, -1, 0}};
+  while (!stack.empty()) {
+    Todo td = stack.back();
+    stack.pop_back();
+    int id = static_cast<int>(t.nodes.size());
+    t.nodes.push_back({td.n, {}, 0});
+    t.nodes.back().children.assign(td.n->children.size(), -1);
+    if (td.parent >= 0) t.nodes[static_cast<std::size_t>(td.parent)].children[static_cast<std::size_t>(td.slot)] = id;
+    for (int k = static_cast<int>(td.n->children.size()) - 1; k >= 0; --k)
+      stack.push_back({&td.n->children[static_cast<std::size_t>(k)], id, k});
+  }
+  for (std::size_t k = t.nodes.size(); k-- > 0;) {   // children come later in preorder
+    auto& fn = t.nodes[k];
+    fn.end = static_cast<int>(k) + 1;
+    for (int c : fn.children) fn.end = std::max(fn.end, t.nodes[static_cast<std::size_t>(c)].end);
+  }
+  return t;
+}
+
+void validate_tree(const Assembly& a, const Plan& plan, const std::string& file) {
+  FlatTree t = flatten_tree(plan.tree);
+  auto fail = [&](std::size_t k, const std::string& what) {
+    throw InputError(file + ": $.tree.nodes[" + std::to_string(k) + "]: " + what);
+  };
+  // Each part in at most one leaf; leaf_of[part] = the leaf's preorder index.
+  std::vector<int> leaf_of(a.parts.size(), -1);
+  std::vector<std::size_t> parts_in(t.nodes.size(), 0);   // leaf parts under each node
+  for (std::size_t k = 0; k < t.nodes.size(); ++k) {
+    const TreeNode& n = *t.nodes[k].node;
+    if (!n.children.empty()) continue;
+    for (const auto& p : n.parts) {
+      int id = a.find(p);
+      if (id < 0) fail(k, "unknown part \"" + p + "\" (not in assembly.json)");
+      if (leaf_of[static_cast<std::size_t>(id)] >= 0) fail(k, "part \"" + p + "\" is in two leaves of the tree");
+      leaf_of[static_cast<std::size_t>(id)] = static_cast<int>(k);
+    }
+    parts_in[k] = n.parts.size();
+  }
+  for (std::size_t k = t.nodes.size(); k-- > 0;)
+    for (int c : t.nodes[k].children) parts_in[k] += parts_in[static_cast<std::size_t>(c)];
+  // Each inner node joins {base, moving} by a step that moves exactly the moving child's parts.
+  for (std::size_t k = 0; k < t.nodes.size(); ++k) {
+    const TreeNode& n = *t.nodes[k].node;
+    if (n.children.empty()) continue;
+    if (n.children.size() != 2) fail(k, "an inner node needs two children {base, moving}");
+    if (n.step < 1 || n.step > static_cast<int>(plan.steps.size()))
+      fail(k, "names step " + std::to_string(n.step) + " but the plan has " + std::to_string(plan.steps.size()));
+    const Step& s = plan.steps[static_cast<std::size_t>(n.step - 1)];
+    const FlatNode& mv = t.nodes[static_cast<std::size_t>(t.nodes[k].children[1])];
+    int from = t.nodes[k].children[1];
+    bool same = parts_in[static_cast<std::size_t>(from)] == s.moving.size();
+    for (const auto& p : s.moving) {
+      int leaf = leaf_of[static_cast<std::size_t>(a.find(p))];
+      if (leaf < from || leaf >= mv.end) same = false;
+    }
+    if (!same) fail(k, "its moving child does not hold the parts that step " + std::to_string(n.step) + " moves");
+  }
 }
 
 // ---------------------------------------------------------------- separation
@@ -387,23 +442,33 @@ TreeNode tree_from_steps(const Plan& plan) {
   return root;
 }
 
-void explode(const Geometry& g, const Plan& plan, const Camera& view, const TreeNode& node, std::vector<Item>& out) {
+// The exploded view's items, children before parents (reverse preorder): a node's moving side is offset
+// back along its step's insertion direction until it clears the base side; its own children carry the
+// offset along. No recursion: the tree of a linear plan is as deep as the part count.
+std::vector<Item> explode(const Geometry& g, const Plan& plan, const Camera& view, const TreeNode& root) {
   const Assembly& a = g.assembly();
-  if (node.children.size() != 2 || node.step < 1) {
-    for (const auto& p : node.parts) {
-      int id = a.find(p);
-      out.push_back({id, Vec3::Zero(), rest_role(g, id)});
+  FlatTree t = flatten_tree(root);
+  if (t.nodes.empty()) return {};
+  std::vector<std::vector<Item>> items(t.nodes.size());
+  for (std::size_t k = t.nodes.size(); k-- > 0;) {
+    const TreeNode& node = *t.nodes[k].node;
+    std::vector<Item>& out = items[k];
+    if (node.children.size() != 2 || node.step < 1) {
+      for (const auto& p : tree_parts(node)) {
+        int id = a.find(p);
+        out.push_back({id, Vec3::Zero(), rest_role(g, id)});
+      }
+      continue;
     }
-    return;
+    std::vector<Item> base = std::move(items[static_cast<std::size_t>(t.nodes[k].children[0])]);
+    std::vector<Item> mov = std::move(items[static_cast<std::size_t>(t.nodes[k].children[1])]);
+    Vec3 d = unit_or(plan.steps[static_cast<std::size_t>(node.step - 1)].insert_direction, Vec3::UnitZ());
+    double dist = separation(g, mov, base, d, view);
+    for (auto& it : mov) it.offset -= dist * d;
+    out = std::move(base);
+    out.insert(out.end(), mov.begin(), mov.end());
   }
-  std::vector<Item> base, mov;
-  explode(g, plan, view, node.children[0], base);
-  explode(g, plan, view, node.children[1], mov);
-  Vec3 d = unit_or(plan.steps[static_cast<std::size_t>(node.step - 1)].insert_direction, Vec3::UnitZ());
-  double k = separation(g, mov, base, d, view);
-  for (auto& it : mov) it.offset -= k * d;
-  out.insert(out.end(), base.begin(), base.end());
-  out.insert(out.end(), mov.begin(), mov.end());
+  return std::move(items[0]);
 }
 }  // namespace
 
@@ -411,9 +476,9 @@ Shot exploded_shot(const Geometry& g, const Plan& plan, const Camera& view) {
   const Assembly& a = g.assembly();
   Shot shot;
   shot.name = "exploded";
-  TreeNode tree = plan.tree.parts.empty() ? tree_from_steps(plan) : plan.tree;
-  std::vector<Item> items;
-  explode(g, plan, view, tree, items);
+  TreeNode folded;
+  if (tree_empty(plan.tree)) folded = tree_from_steps(plan);
+  std::vector<Item> items = explode(g, plan, view, tree_empty(plan.tree) ? folded : plan.tree);
   // Parts the tree leaves out (a partial, infeasible plan) stay in place; each part is drawn once.
   std::vector<char> seen(a.parts.size(), 0);
   for (const auto& it : items)

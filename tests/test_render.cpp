@@ -595,7 +595,10 @@ TEST(Render, PlanValidationTable) {
       {"zero direction", [](Plan& p) { p.steps[0].insert_direction = Vec3::Zero(); }, "non-zero"},
       {"part never assembled", [](Plan& p) { p.steps.pop_back(); p.tree = TreeNode{}; }, "block3"},
       {"tree names a missing step", [](Plan& p) { p.tree.step = 7; }, "step 7"},
-      {"tree disagrees with the steps", [](Plan& p) { p.tree.children[1].parts = {"block1"}; }, "moving child"},
+      {"tree disagrees with the steps", [](Plan& p) { std::swap(p.tree.children[0], p.tree.children[1]); }, "moving child"},
+      {"part in two leaves", [](Plan& p) { p.tree.children[1].parts = {"block1"}; }, "two leaves"},
+      {"complete plan leaves a part out", [](Plan& p) { p.steps.pop_back(); p.tree = TreeNode{}; },
+       "contradicts itself: its status is \"complete\" but part \"block3\", is in no step"},
   };
   EXPECT_NO_THROW(validate_plan(base.a, base.plan, "plan.json"));
   for (const auto& c : cases) {
@@ -609,12 +612,50 @@ TEST(Render, PlanValidationTable) {
       EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << e.what();
     }
   }
-  // An infeasible plan may leave parts out.
-  Plan partial = base.plan;
-  partial.status = "infeasible";
-  partial.steps.pop_back();
-  partial.tree = TreeNode{};
-  EXPECT_NO_THROW(validate_plan(base.a, partial, "plan.json"));
+  // A partial or infeasible plan may leave parts out.
+  for (const char* status : {"infeasible", "partial"}) {
+    Plan partial = base.plan;
+    partial.status = status;
+    partial.steps.pop_back();
+    partial.tree = TreeNode{};
+    EXPECT_NO_THROW(validate_plan(base.a, partial, "plan.json")) << status;
+  }
+  // A product that is one piece (one joined unit) is complete without a step.
+  Plan one = base.plan;
+  one.steps.clear();
+  one.tree = TreeNode{{"block1", "block2", "block3"}, 0, {}, ""};
+  EXPECT_NO_THROW(validate_plan(base.a, one, "plan.json"));
+}
+
+TEST(Render, DeepLinearTreeIsWalkedWithoutRecursion) {
+  // 3000 blocks stacked along +Z, each lowered onto the one below: the tree is 2999 levels deep. The
+  // exploded view lifts every block past the exploded stack under it, so the lifts grow with the height.
+  const int n = 3000;
+  Product p;
+  p.a.name = "tower";
+  p.a.tolerance = 0.01;
+  TreeNode chain{{"b0"}, 0, {}, ""};
+  for (int k = 0; k < n; ++k) {
+    std::string name = "b" + std::to_string(k);
+    add_part(p, name, box({0, 0, 10.0 * k}, {40, 30, 10.0 * k + 10}));
+    if (k == 0) continue;
+    p.plan.steps.push_back(step(k, {name}, {"b" + std::to_string(k - 1)}, {0, 0, -1}));
+    TreeNode up;
+    up.step = k;
+    up.children.reserve(2);
+    up.children.push_back(std::move(chain));
+    up.children.push_back(TreeNode{{name}, 0, {}, ""});
+    chain = std::move(up);
+  }
+  p.plan.tree = std::move(chain);
+  EXPECT_NO_THROW(validate_plan(p.a, p.plan, "plan.json"));
+  Geometry g(p.a, p.meshes);
+  Shot s = exploded_shot(g, p.plan, default_view(p.a.up));
+  ASSERT_EQ(s.items.size(), static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) ASSERT_EQ(s.items[static_cast<std::size_t>(k)].part, k);
+  EXPECT_EQ(s.items[0].offset, Vec3::Zero());
+  for (int k = 1; k < n; ++k)
+    ASSERT_GT(s.items[static_cast<std::size_t>(k)].offset.z(), s.items[static_cast<std::size_t>(k - 1)].offset.z()) << k;
 }
 
 TEST(Render, ExecutableExitCodes) {
@@ -638,6 +679,21 @@ TEST(Render, ExecutableExitCodes) {
   bad.steps[0].base = {"block0"};
   write_json_file((d / kPlanFile).string(), to_json(bad));
   EXPECT_EQ(run(d.string() + " -q"), 2);
+  // A complete plan with a part in no step contradicts itself: bad input (2), the part named.
+  Plan gap = p.plan;
+  gap.steps.pop_back();
+  gap.tree = TreeNode{};
+  write_json_file((d / kPlanFile).string(), to_json(gap));
+  fs::path err = d / "stderr.txt";
+  int rc2 = std::system((exe + " " + d.string() + " -q 2>" + err.string()).c_str());
+  EXPECT_EQ(WIFEXITED(rc2) ? WEXITSTATUS(rc2) : -1, 2);
+  EXPECT_NE(read_file(err.string()).find("\"block3\", is in no step"), std::string::npos) << read_file(err.string());
+  // The same plan marked partial is drawn as far as it goes.
+  gap.status = "partial";
+  write_json_file((d / kPlanFile).string(), to_json(gap));
+  EXPECT_EQ(run(d.string() + " --size 160x120 -q"), 0);
+  EXPECT_TRUE(fs::exists(d / "steps/step-001.png"));
+  EXPECT_FALSE(fs::exists(d / "steps/step-002.png"));
 }
 
 TEST(Render, UnwritableOutputDirectoryIsAnInputError) {
