@@ -45,7 +45,10 @@ const char* kClearLine = "\r\033[K";
 }  // namespace
 
 Progress::Progress(std::string stage, bool enabled)
-    : prefix_("asmplan-" + stage + ": "), enabled_(enabled), start_(Clock::now()), last_output_(start_) {
+    : prefix_(stage.empty() ? std::string("asmplan: ") : "asmplan-" + stage + ": "),
+      enabled_(enabled),
+      start_(Clock::now()),
+      last_output_(start_) {
   if (!enabled_) return;
   bar_ = want_bar();
   ticker_ = std::thread([this] { run(); });
@@ -73,22 +76,24 @@ void Progress::set(std::string what, long done, long total) {
 void Progress::line(const std::string& text) {
   if (!enabled_) return;
   std::lock_guard<std::mutex> lock(mu_);
-  emit_locked(prefix_ + text + "\n");
+  emit_locked(prefix_ + text + "\n", true);
 }
 
 void Progress::echo(const std::string& raw) {
   if (!enabled_ || raw.empty()) return;
   std::lock_guard<std::mutex> lock(mu_);
-  emit_locked(raw);
+  emit_locked(raw, false);   // a child's bar may follow: ours comes back only when it has gone quiet
+  last_echo_ = last_output_;
+  any_echo_ = true;
 }
 
-void Progress::emit_locked(const std::string& text) {
-  bool redraw = bar_shown_;
-  write_all(redraw ? kClearLine + text : text);
+void Progress::emit_locked(const std::string& text, bool redraw_bar) {
+  bool shown = bar_shown_;
+  write_all(shown ? kClearLine + text : text);
   bar_shown_ = false;
   last_output_ = Clock::now();
   any_output_ = true;
-  if (redraw && text.back() == '\n') draw_bar_locked(seconds(last_output_));
+  if (shown && redraw_bar && text.back() == '\n') draw_bar_locked(seconds(last_output_));
 }
 
 std::string Progress::state_locked(double t) const {
@@ -139,7 +144,10 @@ void Progress::run() {
     if (t < kQuietStart) continue;
     double quiet = any_output_ ? std::chrono::duration<double>(now - last_output_).count() : t;
     if (bar_) {
-      if (!bar_shown_ || quiet >= kBarEvery) draw_bar_locked(t);
+      // Our bar is redrawn often; after someone else's output (a child's bar passed through echo())
+      // only when that has gone quiet, so that two bars do not take turns on one line.
+      bool others_quiet = !any_echo_ || std::chrono::duration<double>(now - last_echo_).count() >= kLineEvery;
+      if (others_quiet && (!bar_shown_ || quiet >= kBarEvery)) draw_bar_locked(t);
     } else if (!any_output_ || quiet >= kLineEvery) {
       write_all(prefix_ + state_locked(t) + "\n");
       last_output_ = now;

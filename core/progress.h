@@ -14,7 +14,8 @@ namespace asmplan {
 
 class Progress {
  public:
-  // `stage` names the prefix: "plan" prints "asmplan-plan: ...". The display mode follows stderr (a
+  // `stage` names the prefix: "plan" prints "asmplan-plan: ...", "" prints "asmplan: ..." (the driver).
+  // The display mode follows stderr (a
   // terminal: bar; anything else: lines); the environment variable ASMPLAN_PROGRESS=bar or =lines
   // overrides it (the driver sets it for the stages whose stderr it tees to a terminal).
   Progress(std::string stage, bool enabled);
@@ -38,15 +39,15 @@ class Progress {
  private:
   using Clock = std::chrono::steady_clock;
   void run();
-  void emit_locked(const std::string& text);   // writes text above the bar, with mu_ held
+  void emit_locked(const std::string& text, bool redraw_bar);   // writes text above the bar, with mu_ held
   std::string state_locked(double t) const;    // "<what> <done>/<total> (<t> s)"
   void draw_bar_locked(double t);
   double seconds(Clock::time_point p) const { return std::chrono::duration<double>(p - start_).count(); }
 
   std::string prefix_;
   bool enabled_ = false, bar_ = false, bar_shown_ = false, stop_ = false;
-  Clock::time_point start_, last_output_;
-  bool any_output_ = false;
+  Clock::time_point start_, last_output_, last_echo_;
+  bool any_output_ = false, any_echo_ = false;
   std::string what_ = "working";
   long done_ = -1, total_ = -1;
   std::mutex mu_;

@@ -359,3 +359,23 @@ TEST(Progress, PermanentLinesAndBar) {
       << cap.text;
   EXPECT_EQ(cap.text.substr(cap.text.size() - 4), "\r\033[K");
 }
+
+TEST(Progress, EchoedOutputKeepsTheTickerQuiet) {
+  // The driver passes its children's lines through echo(): while they come, its own ticker says nothing;
+  // once they stop, it speaks within kLineEvery.
+  ::unsetenv("ASMPLAN_PROGRESS");
+  StderrCapture cap;
+  {
+    Progress p("", true);
+    p.set("[3/5] plan");
+    for (int k = 0; k < 6; ++k) {
+      p.echo("asmplan-plan: child line " + std::to_string(k) + "\n");
+      sleep_s(0.4);
+    }
+    sleep_s(1.9);
+  }
+  cap.stop();
+  std::size_t own = cap.text.find("asmplan: [3/5] plan (");
+  ASSERT_NE(own, std::string::npos) << cap.text;
+  EXPECT_GT(own, cap.text.find("child line 5")) << "no ticker line while the child talks: " << cap.text;
+}
