@@ -23,8 +23,9 @@ namespace {
 const char* kTopHelp = R"(asmplan: batch assembly planning (motion-space method of Halperin, Latombe and Wilson).
 
 Usage:
-  asmplan run PRODUCT_DIR [-o OUT] [--strategy linear|balanced] [--force | --from STAGE] [-q | -v] [-X STAGE:ARG]...
-  asmplan batch DIR... -o OUT [-j N] [--strategy S] [--force] [-q | -v] [-X STAGE:ARG]...
+  asmplan run PRODUCT_DIR [-o OUT] [--strategy linear|balanced] [--time-limit S] [--force | --from STAGE] [-q | -v]
+              [-X STAGE:ARG]...
+  asmplan batch DIR... -o OUT [-j N] [--strategy S] [--time-limit S] [--force] [-q | -v] [-X STAGE:ARG]...
   asmplan import PRODUCT_DIR -o OUT [...]     (runs asmplan-import)
   asmplan contacts OUT [...]                  (runs asmplan-contacts)
   asmplan plan OUT [...]                      (runs asmplan-plan)
@@ -38,8 +39,8 @@ Usage:
 exploded.png, assembled.png, report.html, report.json, timings.json. Stages whose inputs did not change
 are skipped. Each subcommand has --help.
 
-Exit status: 0 complete, 1 verify violations, 2 bad input, 3 infeasible plan, 64 usage, 70 internal
-error (docs/exit-codes.md).
+Exit status: 0 complete, 1 verify violations, 2 bad input, 3 plan not complete (partial or infeasible),
+64 usage, 70 internal error (docs/exit-codes.md).
 
 Example:
   asmplan run samples/bolted -o out/bolted && xdg-open out/bolted/report.html
@@ -95,6 +96,19 @@ void check_strategy(const std::string& strategy, const std::vector<std::string>&
       throw UsageError("--strategy " + strategy + " and -X " + x + " both set the plan strategy: give only --strategy");
 }
 
+// --time-limit: a positive number of seconds, and not given twice (-X plan:--time-limit too).
+void check_time_limit_option(const std::string& seconds, const std::vector<std::string>& xs) {
+  if (seconds.empty()) return;
+  try {
+    check_time_limit(seconds);
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+  for (const auto& x : xs)
+    if (x.rfind("plan:--time-limit", 0) == 0)
+      throw UsageError("--time-limit " + seconds + " and -X " + x + " both set the plan stage's time limit: give only --time-limit");
+}
+
 // Arguments CLI11 did not recognise (the app allows extras so that this message, not CLI11's, is shown):
 // stage options are not driver options, they go through -X STAGE:ARG.
 void check_no_extras(const CLI::App& app, const std::string& cmd) {
@@ -116,10 +130,14 @@ int cmd_run(int argc, char** argv) {
                "and .asmplan-cache.json. A stage is skipped when its inputs, its arguments and its executable\n"
                "are unchanged and its outputs are still there. Each stage is an ordinary executable next to\n"
                "asmplan and can be rerun alone. An infeasible product still gets its partial plan rendered and\n"
-               "a report naming the locked groups; the run then exits 3.\n\n"
+               "a report naming the locked groups; so does a plan the time limit or a search budget cut short\n"
+               "(status partial, the report names the limits); the run then exits 3.\n\n"
+               "Progress goes to stderr at least every 2 s during long work: plain lines, or one bar per stage\n"
+               "on a terminal (ASMPLAN_PROGRESS=lines or =bar overrides); -q silences it.\n\n"
                "Options of a single stage go through -X STAGE:ARG (e.g. -X plan:--tolerance=0.05,\n"
                "-X render:--size=640x480; see asmplan-plan --help and the other stages' --help).\n\n"
-               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --strategy balanced\n",
+               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --strategy balanced\n"
+               "  asmplan run big/pump -o out/pump --time-limit 60\n",
                "asmplan run"};
   RunSettings s;
   bool quiet = false, verbose = false;
@@ -129,6 +147,9 @@ int cmd_run(int argc, char** argv) {
   app.add_option("--strategy", s.strategy,
                  "plan strategy: linear (one part at a time, the default) or balanced (even subassemblies); "
                  "passed to asmplan-plan, part of the plan stage's cache key");
+  app.add_option("--time-limit", s.time_limit,
+                 "seconds the plan stage may search (asmplan-plan --time-limit; default: the stage's); when they\n"
+                 "run out the plan is partial or infeasible, with the reason. Part of the plan stage's cache key");
   app.add_flag("--force", s.force, "rerun every stage");
   app.add_option("--from", s.from, "rerun this stage and every later one")
       ->check(CLI::IsMember({"import", "contacts", "plan", "render", "report"}));
@@ -147,6 +168,7 @@ int cmd_run(int argc, char** argv) {
   int usage = guarded("asmplan run", [&] {
     check_no_extras(app, "asmplan run");
     check_strategy(s.strategy, xs);
+    check_time_limit_option(s.time_limit, xs);
     s.stage_args = stage_args(xs);
     return 0;
   });
@@ -160,8 +182,8 @@ int cmd_batch(int argc, char** argv) {
                "and a log OUT/<name>/run.log; at most N runs at a time. Then writes OUT/summary.csv and\n"
                "OUT/summary.json: product, status, exit code, time, parts, steps and the DFA metrics.\n"
                "Any job scheduler can run the `asmplan run` commands instead.\n"
-               "Exit status: 0 all complete, 3 some infeasible and none failed, else the status of the first\n"
-               "product that failed.\n\nExample:\n  asmplan batch samples/*/ -o out/batch -j 2\n",
+               "Exit status: 0 all complete, 3 some partial or infeasible and none failed, else the status of\n"
+               "the first product that failed.\n\nExample:\n  asmplan batch samples/*/ -o out/batch -j 2 --time-limit 120\n",
                "asmplan batch"};
   BatchSettings s;
   bool quiet = false, verbose = false;
@@ -171,6 +193,8 @@ int cmd_batch(int argc, char** argv) {
   std::string strategy;
   app.add_option("-j,--jobs", s.jobs, "runs at a time, at least 1 (default 1)");
   app.add_option("--strategy", strategy, "plan strategy of every run: linear (default) or balanced");
+  std::string time_limit;
+  app.add_option("--time-limit", time_limit, "seconds the plan stage of every run may search (asmplan run --time-limit)");
   app.add_flag("--force", s.force, "rerun every stage of every product");
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.add_flag("-v,--verbose", verbose, "more detail");
@@ -184,8 +208,10 @@ int cmd_batch(int argc, char** argv) {
   return guarded("asmplan batch", [&] {
     if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
     check_strategy(strategy, xs);
+    check_time_limit_option(time_limit, xs);
     stage_args(xs);   // validates
     if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
+    if (!time_limit.empty()) s.run_args.insert(s.run_args.end(), {"--time-limit", time_limit});
     for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
     return run_batch(s);
   });
@@ -216,7 +242,7 @@ int cmd_report(int argc, char** argv) {
     std::string status = write_report(s);
     if (s.verbosity >= 1)
       std::cerr << "asmplan: report: " << (fs::path(s.out_dir) / kReportHtml).string() << " (" << status << ")" << std::endl;
-    return status == "infeasible" ? kExitInfeasible : kExitOk;
+    return status == "complete" ? kExitOk : kExitInfeasible;   // partial or infeasible: 3
   });
 }
 

@@ -2,6 +2,7 @@
 #include "pipeline/batch.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/progress.h"
 #include "pipeline/process.h"
 
 #include <sys/wait.h>
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -17,6 +19,8 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+
+extern char** environ;
 
 namespace asmplan {
 
@@ -54,9 +58,11 @@ std::string num(double x) {
 void fill_row(BatchRow& r) {
   std::error_code ec;
   fs::path w(r.work_dir);
+  std::string report_status;
   if (fs::is_regular_file(w / "report.json", ec)) {
     try {
       json j = read_json_file((w / "report.json").string());
+      report_status = j.value("status", "");
       if (j.value("status", "") != "failed" && j.contains("metrics")) {
         const json& m = j["metrics"];
         r.parts = m.value("parts", -1);
@@ -80,7 +86,7 @@ void fill_row(BatchRow& r) {
     }
   }
   if (r.exit_code == kExitOk) r.status = "complete";
-  else if (r.exit_code == kExitInfeasible) r.status = "infeasible";
+  else if (r.exit_code == kExitInfeasible) r.status = report_status == "partial" ? "partial" : "infeasible";
   else {
     r.status = "failed";
     if (r.message.empty()) r.message = "asmplan run exited " + std::to_string(r.exit_code);
@@ -125,6 +131,21 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
   std::map<pid_t, std::chrono::steady_clock::time_point> started;
   std::size_t next = 0, done = 0;
   auto t0 = std::chrono::steady_clock::now();
+  // Progress: which products are running, at least every 2 s; the runs' own progress goes to their
+  // run.log as plain lines (ASMPLAN_PROGRESS=lines: a log is no terminal).
+  Progress progress("", s.verbosity >= 1);
+  auto running_names = [&]() {
+    std::string names;
+    for (const auto& [pid, k] : running) names += (names.empty() ? "" : ", ") + rows[k].product;
+    return names;
+  };
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, "ASMPLAN_PROGRESS=", 17) != 0) env_strings.push_back(*e);
+  env_strings.push_back("ASMPLAN_PROGRESS=lines");
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   while (done < rows.size()) {
     while (running.size() < static_cast<std::size_t>(s.jobs) && next < rows.size()) {
       BatchRow& r = rows[next];
@@ -144,13 +165,15 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
       if (pid == 0) {
         FILE* f = std::fopen(log.c_str(), "w");
         if (f) { ::dup2(::fileno(f), 2); }
-        ::execv(args[0], args.data());
+        ::execve(args[0], args.data(), envp.data());
         ::_exit(127);
       }
       running[pid] = next;
       started[pid] = std::chrono::steady_clock::now();
       ++next;
     }
+    progress.set("batch: running " + running_names() + "; products done", static_cast<long>(done),
+                 static_cast<long>(rows.size()));
     int status = 0;
     pid_t pid = ::waitpid(-1, &status, 0);
     if (pid < 0) {
@@ -168,9 +191,9 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
     if (s.verbosity >= 1) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.2f s", r.wall_s);
-      std::cerr << "asmplan batch: [" << done << "/" << rows.size() << "] " << r.product << ": " << r.status
-                << " (exit " << r.exit_code << ", " << buf << ")"
-                << (r.status == "failed" ? ": " + r.message : std::string()) << std::endl;
+      progress.echo("asmplan batch: [" + std::to_string(done) + "/" + std::to_string(rows.size()) + "] " + r.product +
+                    ": " + r.status + " (exit " + std::to_string(r.exit_code) + ", " + buf + ")" +
+                    (r.status == "failed" ? ": " + r.message : std::string()) + "\n");
     }
   }
 
@@ -190,7 +213,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
         << "," << opt(r.interferences) << "," << csv_field(r.failed_stage) << "," << csv_field(r.work_dir) << "\n";
     jrows.push_back(row_json(r));
     if (r.status == "failed" && worst == 0) worst = r.exit_code ? r.exit_code : kExitInternal;
-    if (r.status == "infeasible") infeasible = true;
+    if (r.status == "infeasible" || r.status == "partial") infeasible = true;
   }
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomic((fs::path(s.out_dir) / "summary.csv").string(), csv.str());
@@ -198,8 +221,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
                   {{"format", "asmplan-batch-summary"}, {"version", 1}, {"jobs", s.jobs}, {"wall_s", std::round(wall * 1e3) / 1e3},
                    {"products", jrows}});
   if (s.verbosity >= 1)
-    std::cerr << "asmplan batch: summary: " << (fs::path(s.out_dir) / "summary.csv").string() << " and summary.json"
-              << std::endl;
+    progress.echo("asmplan batch: summary: " + (fs::path(s.out_dir) / "summary.csv").string() + " and summary.json\n");
   if (rows_out) *rows_out = rows;
   if (worst) return worst;
   return infeasible ? kExitInfeasible : kExitOk;

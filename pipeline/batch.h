@@ -17,7 +17,7 @@ struct BatchSettings {
 };
 
 struct BatchRow {
-  std::string product, dir, work_dir, status;   // status: complete | infeasible | failed
+  std::string product, dir, work_dir, status;   // status: complete | partial | infeasible | failed
   int exit_code = 0;
   double wall_s = 0;
   std::string failed_stage, message;
@@ -30,8 +30,8 @@ struct BatchRow {
 // Unique work-directory names for the products: the directory's name, with "-2", "-3"... on clashes.
 std::vector<std::string> batch_names(const std::vector<std::string>& dirs);
 
-// Runs the batch; returns 0 when every product planned complete, 3 when some were infeasible and none
-// failed, else the exit status of the first product (in argument order) that failed.
+// Runs the batch; returns 0 when every product planned complete, 3 when some were partial or infeasible
+// and none failed, else the exit status of the first product (in argument order) that failed.
 int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows = nullptr);
 
 }  // namespace asmplan

@@ -52,10 +52,10 @@ bool same_direction(const Vec3& a, const Vec3& b, double deg) {
   return a.dot(b) / (na * nb) >= std::cos(deg * kPi / 180.0);
 }
 
-int tree_depth(const TreeNode& n) {
-  int d = 0;
-  for (const auto& c : n.children) d = std::max(d, tree_depth(c));
-  return n.children.empty() ? 0 : d + 1;
+int tree_depth(const TreeNode& root) {
+  int deepest = 0;   // a leaf at depth d lies under d operations; no recursion (a linear tree is n deep)
+  visit_preorder(root, [&](const TreeNode&, int depth) { deepest = std::max(deepest, depth); });
+  return deepest;
 }
 
 std::string direction_label(const Vec3& d) {

@@ -16,6 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+extern char** environ;
+
 namespace asmplan {
 
 std::string self_exe() {
@@ -86,6 +88,19 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // The child's environment, built before fork (only exec is called between fork and exec).
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    std::string kv = *e;
+    bool overridden = std::any_of(opt.env.begin(), opt.env.end(), [&](const std::string& o) {
+      return kv.compare(0, o.find('=') + 1, o, 0, o.find('=') + 1) == 0;
+    });
+    if (!overridden) env_strings.push_back(kv);
+  }
+  env_strings.insert(env_strings.end(), opt.env.begin(), opt.env.end());
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   auto t0 = std::chrono::steady_clock::now();
   pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
@@ -93,7 +108,7 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
     if (opt.capture_stdout) { ::dup2(out_pipe[1], 1); ::close(out_pipe[0]); ::close(out_pipe[1]); }
     if (opt.tee_stderr) { ::dup2(err_pipe[1], 2); ::close(err_pipe[0]); ::close(err_pipe[1]); }
     ::close(exec_pipe[0]);
-    ::execv(args[0], args.data());
+    ::execve(args[0], args.data(), envp.data());
     int e = errno;
     (void)!::write(exec_pipe[1], &e, sizeof e);
     ::_exit(127);
@@ -103,7 +118,12 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   if (opt.tee_stderr) ::close(err_pipe[1]);
 
   std::string err_partial;
-  auto keep = [&](const std::string& line) {
+  auto keep = [&](std::string line) {
+    // A progress bar redraws its line after "\r" and clears it with ESC [K: keep what was left standing.
+    std::size_t cr = line.rfind('\r');
+    if (cr != std::string::npos) line.erase(0, cr + 1);
+    for (std::size_t k; (k = line.find("\033[K")) != std::string::npos;) line.erase(k, 3);
+    if (cr != std::string::npos && line.empty()) return;   // only a bar, cleared
     if (r.first_error_line.empty() && contains_error(line)) r.first_error_line = line;
     r.last_err_lines.push_back(line);
     if (r.last_err_lines.size() > opt.keep_lines) r.last_err_lines.erase(r.last_err_lines.begin());
@@ -143,13 +163,18 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
       if (opt.capture_stdout && fds[k].fd == out_pipe[0]) {
         r.out.append(buf, n);
       } else {
-        if (!opt.silence_stderr) (void)!::write(2, buf, n);
+        if (!opt.silence_stderr) {
+          if (opt.on_stderr) opt.on_stderr(std::string(buf, static_cast<std::size_t>(n)));
+          else (void)!::write(2, buf, n);
+        }
         err_partial.append(buf, n);
         std::size_t nl;
         while ((nl = err_partial.find('\n')) != std::string::npos) {
           keep(err_partial.substr(0, nl));
           err_partial.erase(0, nl + 1);
         }
+        std::size_t cr = err_partial.rfind('\r');   // bar redraws: only the last one matters
+        if (cr != std::string::npos && cr > 0) err_partial.erase(0, cr);
       }
       ++k;
     }

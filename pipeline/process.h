@@ -2,6 +2,7 @@
 // (wait4 rusage: user and system time, peak resident memory), optional capture of stdout and a tee of
 // stderr that keeps its last lines for the report.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,8 @@ struct ChildResult {
   double wall_s = 0, user_s = 0, sys_s = 0;
   long max_rss_kb = 0;        // ru_maxrss of the child
   std::string out;            // stdout, when captured
-  std::vector<std::string> last_err_lines;   // the last lines the child wrote to stderr, when teed
+  std::vector<std::string> last_err_lines;   // the last lines the child wrote to stderr, when teed (a progress
+                                             // bar's redraws removed: the text after the last carriage return)
   std::string first_error_line;              // the first stderr line containing "error" (any case), when teed
 };
 
@@ -25,6 +27,10 @@ struct ChildOptions {
   bool silence_stderr = false;   // with tee_stderr: keep the lines but do not copy them
   std::size_t keep_lines = 20;
   double timeout_s = 0;          // > 0: kill the child (SIGKILL) after this many seconds
+  // With tee_stderr and not silence_stderr: called with what the child wrote, instead of writing it to
+  // our stderr (the driver passes it through its Progress, so that its own ticker stays quiet).
+  std::function<void(const std::string&)> on_stderr;
+  std::vector<std::string> env;  // "NAME=VALUE" set for the child on top of our environment
 };
 
 // argv[0] is the path of the executable (no PATH search).

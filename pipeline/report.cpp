@@ -70,26 +70,6 @@ std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Ve
   }
 }
 
-// The assembly tree as a flat node list in preorder (a deep nested tree would defeat JSON readers with a
-// recursion limit): leaves carry their parts, inner nodes their step, size and [base, moving] children.
-int flatten_tree(const TreeNode& n, json& nodes) {
-  int id = static_cast<int>(nodes.size());
-  nodes.push_back(json::object());
-  json node = {{"id", id}};
-  if (n.children.empty()) {
-    node["parts"] = n.parts;
-  } else {
-    node["step"] = n.step;
-    node["size"] = n.parts.size();
-    json kids = json::array();
-    for (const auto& c : n.children) kids.push_back(flatten_tree(c, nodes));
-    node["children"] = kids;
-  }
-  if (!n.label.empty()) node["label"] = n.label;
-  nodes[id] = node;
-  return id;
-}
-
 json warning(const std::string& source, const std::string& part, const std::string& message) {
   json w = {{"source", source}, {"message", message}};
   if (!part.empty()) w["part"] = part;
@@ -190,6 +170,8 @@ json build_report(const ReportSettings& s) {
   }
   json locked = json::array();
   for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
+  json limits = json::array();
+  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
   json inter = json::array();
   for (const auto& i : c.interferences)
     inter.push_back({{"a", i.a_name}, {"b", i.b_name}, {"depth", tidy(i.depth)}, {"at", to_json(i.at)}});
@@ -222,6 +204,16 @@ json build_report(const ReportSettings& s) {
   if (p.status == "infeasible") {
     summary += "; the plan is INFEASIBLE: " + std::to_string(p.locked.size()) +
                (p.locked.size() == 1 ? " group" : " groups") + " of parts cannot be taken apart";
+  } else if (p.status == "partial") {
+    std::set<std::string> placed;
+    for (const auto& st : p.steps) {
+      placed.insert(st.moving.begin(), st.moving.end());
+      placed.insert(st.base.begin(), st.base.end());
+    }
+    summary += "; the plan is PARTIAL: it places " + std::to_string(placed.size()) + " of " +
+               std::to_string(a.parts.size()) + " parts, the search stopped at " +
+               (p.limits.empty() ? std::string("a limit") : p.limits.front().search +
+                                                                (p.limits.size() > 1 ? " (and " + std::to_string(p.limits.size() - 1) + " more limits)" : ""));
   } else {
     summary += "; the plan is complete";
     if (m.stack_assembly) summary += " (a stack assembly)";
@@ -235,18 +227,15 @@ json build_report(const ReportSettings& s) {
           {"product", {{"name", a.name}, {"units", a.units}, {"up", vec_json(a.up)}, {"tolerance", tidy(a.tolerance)},
                        {"parts", a.parts.size()}, {"triangles", tris},
                        {"box", {{"min", to_json(a.box().min)}, {"max", to_json(a.box().max)}}}}},
-          {"plan", {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()},
+          {"plan", {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()}, {"limits", p.limits.size()},
                     {"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}},
           {"parts", parts},
           {"steps", steps},
-          {"tree", [&] {
-             json nodes = json::array();
-             flatten_tree(p.tree, nodes);
-             return json{{"root", 0}, {"nodes", nodes}};
-           }()},
+          {"tree", tree_to_json(p.tree)},
           {"metrics", metrics},
           {"suggestions", suggestions},
           {"locked", locked},
+          {"limits", limits},
           {"interferences", inter},
           {"fasteners", fasteners},
           {"warnings", warnings},
@@ -271,22 +260,40 @@ std::string names_html_short(const json& list, std::size_t max = 6) {
 
 // The tree as the page shows it, in assembly order: a node's base items at the same level, then its step
 // adding the moving side; a moving subassembly is a nested list. A linear plan reads as a flat sequence.
-void tree_items(std::ostringstream& h, const json& nodes, int id) {
-  const json& n = nodes[id];
-  std::string label = n.contains("label") ? " <b>" + html_escape(n["label"].get<std::string>()) + "</b>" : "";
-  if (!n.contains("children")) {
-    h << "<li>" << names_html_short(n["parts"], 12) << label << "</li>";
-    return;
-  }
-  tree_items(h, nodes, n["children"][0].get<int>());
-  const json& mv = nodes[n["children"][1].get<int>()];
-  h << "<li><span class=op>step " << n["step"] << "</span> + ";
-  if (!mv.contains("children")) {
-    h << names_html_short(mv["parts"], 12) << label << "</li>";
-  } else {
-    h << "subassembly of " << mv["size"] << " parts" << label << "<ul>";
-    tree_items(h, nodes, n["children"][1].get<int>());
-    h << "</ul></li>";
+// An explicit stack of things to do (a linear plan's tree is as deep as its part count).
+void tree_items(std::ostringstream& h, const json& nodes, int root) {
+  enum Do { kVisit, kStep, kClose };
+  std::vector<std::pair<Do, int>> todo = {{kVisit, root}};
+  auto label_of = [&](const json& n) {
+    return n.contains("label") ? " <b>" + html_escape(n["label"].get<std::string>()) + "</b>" : std::string();
+  };
+  while (!todo.empty()) {
+    auto [what, id] = todo.back();
+    todo.pop_back();
+    if (what == kClose) {
+      h << "</ul></li>";
+      continue;
+    }
+    const json& n = nodes[static_cast<std::size_t>(id)];
+    if (what == kVisit) {
+      if (!n.contains("children")) {
+        h << "<li>" << names_html_short(n["parts"], 12) << label_of(n) << "</li>";
+      } else {   // the base side's items, then this step
+        todo.push_back({kStep, id});
+        todo.push_back({kVisit, n["children"][0].get<int>()});
+      }
+      continue;
+    }
+    int moving = n["children"][1].get<int>();
+    const json& mv = nodes[static_cast<std::size_t>(moving)];
+    h << "<li><span class=op>step " << n["step"] << "</span> + ";
+    if (!mv.contains("children")) {
+      h << names_html_short(mv["parts"], 12) << label_of(n) << "</li>";
+    } else {
+      h << "subassembly of " << mv["size"] << " parts" << label_of(n) << "<ul>";
+      todo.push_back({kClose, moving});
+      todo.push_back({kVisit, moving});
+    }
   }
 }
 
@@ -294,7 +301,7 @@ const char* kStyle = R"(body{font:15px/1.45 system-ui,sans-serif;margin:2em auto
 h1{margin-bottom:.2em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left;vertical-align:top}
 th{background:#f3f3f3}.status{display:inline-block;padding:.2em .7em;border-radius:4px;font-weight:bold;color:#fff}
-.complete{background:#2a7a2a}.infeasible{background:#b36b00}.failed{background:#b00020}
+.complete{background:#2a7a2a}.partial{background:#8a6d00}.infeasible{background:#b36b00}.failed{background:#b00020}
 .muted{color:#777}.op{font-family:monospace}table.steps{width:100%}tr.stepimg td{padding:.2em .6em .8em}
 img.step{display:block;max-width:100%;height:auto;border:1px solid #ddd}
 pre,p.summary{white-space:pre-wrap;overflow-wrap:anywhere}pre{background:#f6f6f6;padding:.6em}
@@ -328,6 +335,15 @@ std::string report_html(const json& r) {
     << "<tr><th>plan</th><td>" << html_escape(r["plan"]["status"].get<std::string>()) << ", "
     << html_escape(r["plan"]["strategy"].get<std::string>()) << " strategy, " << r["plan"]["steps"] << " steps</td></tr>"
     << "</table>\n";
+
+  if (r.contains("limits") && !r["limits"].empty()) {
+    h << "<h2>Search limits</h2><p>The planner stopped these searches at their budget or time limit; the plan "
+         "is what it had found by then.</p><table><tr><th>search</th><th>how far it got</th></tr>";
+    for (const auto& l : r["limits"])
+      h << "<tr><td>" << html_escape(l["search"].get<std::string>()) << "</td><td>" << html_escape(l["detail"].get<std::string>())
+        << "</td></tr>";
+    h << "</table>\n";
+  }
 
   if (!r["locked"].empty()) {
     h << "<h2>Locked groups</h2><table><tr><th>parts</th><th>why</th></tr>";

@@ -19,7 +19,7 @@ struct ReportSettings {
 nlohmann::json build_report(const ReportSettings& s);
 // The HTML page for a report document (names HTML-escaped).
 std::string report_html(const nlohmann::json& report);
-// Builds and writes both files atomically. Returns the report's status ("complete" | "infeasible").
+// Builds and writes both files atomically. Returns the report's status ("complete" | "partial" | "infeasible").
 std::string write_report(const ReportSettings& s);
 
 // A report for a run that failed: status "failed", the stage, its exit status and its last messages.

@@ -3,6 +3,7 @@
 #include "pipeline/run.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/progress.h"
 #include "pipeline/cache.h"
 #include "pipeline/process.h"
 #include "pipeline/report.h"
@@ -20,8 +21,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <iostream>
+#include <locale>
 #include <set>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -90,6 +94,19 @@ bool is_inside(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
+// plan.json's status ("complete" | "partial" | "infeasible"); when it cannot be read, what the plan
+// stage's exit status says (3: infeasible).
+std::string read_plan_status(const std::string& out, int plan_exit) {
+  std::string fallback = plan_exit == kExitInfeasible ? "infeasible" : "complete";
+  try {
+    json j = read_json_file((fs::path(out) / kPlanFile).string());
+    std::string st = j.value("status", "");
+    if (st == "complete" || st == "partial" || st == "infeasible") return st;
+  } catch (const std::exception&) {
+  }
+  return fallback;
+}
+
 json timings_json(const RunResult& r, const std::string& product) {
   json st = json::array();
   for (const auto& t : r.timings)
@@ -117,6 +134,21 @@ int stage_index(const std::string& name) {
   const auto& n = stage_names();
   auto it = std::find(n.begin(), n.end(), name);
   return it == n.end() ? -1 : static_cast<int>(it - n.begin());
+}
+
+void check_time_limit(const std::string& v) {
+  if (v.empty()) return;
+  std::istringstream in(v);
+  in.imbue(std::locale::classic());
+  double x = 0;
+  if (!(in >> x) || !(in >> std::ws).eof() || !std::isfinite(x) || !(x > 0))
+    throw InputError("--time-limit " + v + ": expected a positive number of seconds");
+}
+
+bool progress_bar_wanted() {
+  const char* mode = std::getenv("ASMPLAN_PROGRESS");
+  if (mode) return std::strcmp(mode, "bar") == 0;
+  return ::isatty(2) == 1;
 }
 
 std::string default_out_dir(const std::string& product_dir) {
@@ -159,8 +191,17 @@ RunResult run_pipeline(const RunSettings& s) {
   if (product_path.filename().empty()) product_path = product_path.parent_path();
   std::string product_name = product_path.filename().string();
   std::string bin = s.bin_dir.empty() ? self_dir() : s.bin_dir;
+  // Progress: a ticker line (or bar) whenever stderr has been quiet for 1.5 s, e.g. between stages; the
+  // stages' own output passes through it. On a terminal the stages draw bars too (ASMPLAN_PROGRESS=bar:
+  // their stderr is our pipe, not the terminal).
+  Progress progress("", s.verbosity >= 1);
+  const bool bars = progress_bar_wanted();
+  auto emit = [&](const std::string& text) {
+    if (s.verbosity >= 1) progress.echo(text);
+    else std::cerr << text << std::flush;
+  };
   auto say = [&](int level, const std::string& line) {
-    if (s.verbosity >= level) std::cerr << "asmplan: " << line << std::endl;
+    if (s.verbosity >= level) emit("asmplan: " + line + "\n");
   };
 
   auto finish = [&](int code, const std::string& status) {
@@ -177,12 +218,12 @@ RunResult run_pipeline(const RunSettings& s) {
   auto fail = [&](const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines) {
     r.failed_stage = stage;
     r.message = message;
-    std::cerr << "asmplan: " << message << std::endl;
+    emit("asmplan: " + message + "\n");
     try {
       write_failure_report(out, product_name, stage, code, message, lines);
       say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (FAILED at stage " + stage + ")");
     } catch (const std::exception& e) {
-      std::cerr << "asmplan: cannot write the failure report: " << e.what() << std::endl;
+      emit(std::string("asmplan: cannot write the failure report: ") + e.what() + "\n");
     }
     return finish(code, "failed");
   };
@@ -196,6 +237,7 @@ RunResult run_pipeline(const RunSettings& s) {
   }
   if (!s.strategy.empty() && s.strategy != "linear" && s.strategy != "balanced")
     throw InputError("--strategy " + s.strategy + ": expected linear or balanced");
+  check_time_limit(s.time_limit);
   check_run_dirs(s.product_dir, out);
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -219,6 +261,7 @@ RunResult run_pipeline(const RunSettings& s) {
   const int total = static_cast<int>(all.size());
   bool report_invalidated = false;
   int plan_exit = 0;
+  std::string plan_status = "complete";
   for (int i = 0; i < total; ++i) {
     const Stage& st = all[i];
     std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name;
@@ -231,8 +274,10 @@ RunResult run_pipeline(const RunSettings& s) {
                   "stage " + st.name + ": the executable " + exe_path + " is missing (build it: cmake --build BUILD --target " +
                       st.exe + ")",
                   {});
+    progress.set("[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name);
     std::vector<std::string> extra;
     if (st.name == "plan" && !s.strategy.empty()) extra.push_back("--strategy=" + s.strategy);
+    if (st.name == "plan" && !s.time_limit.empty()) extra.push_back("--time-limit=" + s.time_limit);
     if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra.insert(extra.end(), it->second.begin(), it->second.end());
 
     // The cache key: the stage's executable, its extra arguments, and the content of every input.
@@ -257,7 +302,10 @@ RunResult run_pipeline(const RunSettings& s) {
       t.ran = false;
       t.exit_code = entry->exit_code;
       t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (st.name == "plan") plan_exit = entry->exit_code;
+      if (st.name == "plan") {
+        plan_exit = entry->exit_code;
+        plan_status = read_plan_status(out, plan_exit);
+      }
       say(1, tag + ": unchanged, skipped" + (entry->exit_code ? " (exit " + std::to_string(entry->exit_code) + ")" : ""));
       r.timings.push_back(t);
       continue;
@@ -286,11 +334,11 @@ RunResult run_pipeline(const RunSettings& s) {
       } catch (const InputError& e) {
         code = kExitInput;
         lines = {e.what()};
-        std::cerr << "asmplan-report: " << e.what() << std::endl;
+        emit(std::string("asmplan-report: ") + e.what() + "\n");
       } catch (const std::exception& e) {
         code = kExitInternal;
         lines = {e.what()};
-        std::cerr << "asmplan-report: internal error: " << e.what() << std::endl;
+        emit(std::string("asmplan-report: internal error: ") + e.what() + "\n");
       }
       rusage after{};
       ::getrusage(RUSAGE_SELF, &after);
@@ -307,6 +355,8 @@ RunResult run_pipeline(const RunSettings& s) {
       say(2, tag + ": " + shell_quote(argv));
       ChildOptions co;
       co.tee_stderr = true;
+      if (s.verbosity >= 1) co.on_stderr = [&](const std::string& text) { progress.echo(text); };
+      if (bars) co.env.push_back("ASMPLAN_PROGRESS=bar");
       ChildResult cr = run_child(argv, co);
       code = cr.exit_code;
       lines = error_lines(cr.last_err_lines, cr.first_error_line);
@@ -330,7 +380,10 @@ RunResult run_pipeline(const RunSettings& s) {
                   "stage " + st.name + " failed with exit status " + std::to_string(code) + (what.empty() ? "" : ": " + what),
                   lines);
     }
-    if (st.name == "plan") plan_exit = code;
+    if (st.name == "plan") {
+      plan_exit = code;
+      plan_status = read_plan_status(out, code);
+    }
     CacheEntry ce;
     ce.key = key;
     ce.exit_code = code;
@@ -340,11 +393,13 @@ RunResult run_pipeline(const RunSettings& s) {
         return fail(st.name, kExitInternal, "stage " + st.name + " exited " + std::to_string(code) + " but did not write " + p, lines);
     cache.stages[st.name] = ce;
     write_cache(out, cache);
-    std::string extra_note = code == kExitInfeasible ? ", infeasible" : "";
+    std::string extra_note = st.name == "plan" && plan_status != "complete" ? ", " + plan_status : "";
     say(1, tag + ": done in " + fmt("%.2f s", t.wall_s) + ", peak " + fmt_mb(t.max_rss_kb) + extra_note);
   }
-  std::string status = plan_exit == kExitInfeasible ? "infeasible" : "complete";
-  finish(plan_exit == kExitInfeasible ? kExitInfeasible : kExitOk, status);
+  // The plan's own status decides: complete 0; partial or infeasible 3 (the plan is not complete).
+  const std::string status = plan_status;
+  (void)plan_exit;
+  finish(status == "complete" ? kExitOk : kExitInfeasible, status);
   say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + ", " + fmt("%.2f s", r.wall_s) + ")");
   return r;
 }

@@ -19,6 +19,8 @@ struct RunSettings {
   bool force = false;                  // rerun every stage
   std::string from;                    // rerun this stage and every later one; empty: none
   std::string strategy;                // plan strategy "linear" | "balanced" (asmplan-plan --strategy); empty: the stage's default
+  std::string time_limit;              // seconds for the plan stage (asmplan-plan --time-limit), a positive number as
+                                       // typed; empty: the stage's default. Part of the plan stage's cache key
   int verbosity = 1;                   // 0 quiet (-q), 1 normal, 2 verbose (-v); passed to the stages
   std::map<std::string, std::vector<std::string>> stage_args;   // extra arguments per stage (-X STAGE:ARG)
   std::string bin_dir;                 // where the stage executables are; empty: next to this executable
@@ -33,14 +35,19 @@ struct StageTiming {
 };
 
 struct RunResult {
-  int exit_code = 0;                   // 0 complete, 3 infeasible, else the failing stage's status
-  std::string status;                  // "complete" | "infeasible" | "failed"
+  int exit_code = 0;                   // 0 complete, 3 partial or infeasible, else the failing stage's status
+  std::string status;                  // "complete" | "partial" | "infeasible" (plan.json's status) | "failed"
   std::string failed_stage;            // when failed
   std::string message;                 // when failed: what went wrong
   std::string out_dir;
   std::vector<StageTiming> timings;
   double wall_s = 0;
 };
+
+// Checks a --time-limit value: empty, or a positive finite number of seconds (else InputError).
+void check_time_limit(const std::string& seconds);
+// Whether progress is drawn as a bar: ASMPLAN_PROGRESS=bar, or unset and stderr a terminal.
+bool progress_bar_wanted();
 
 // Checks the product directory and the output directory (bad input throws InputError naming them).
 void check_run_dirs(const std::string& product_dir, const std::string& out_dir);

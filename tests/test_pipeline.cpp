@@ -315,8 +315,8 @@ namespace {
 
 // Fake stage executables that copy a fixture's work files, so that the driver's logic is tested alone.
 // import: meshes.bin is the concatenation of the product's *.stl files (a changed part changes it);
-// contacts fails with status 2 when a part file contains FAIL_CONTACTS; plan exits 3 for an infeasible
-// fixture and answers --blocking; render writes one file per step.
+// contacts fails with status 2 when a part file contains FAIL_CONTACTS; plan exits 3 for an infeasible or
+// partial fixture and answers --blocking; render writes one file per step.
 fs::path fake_bin(const std::string& fixture, const std::string& name) {
   fs::path bin = temp_dir(name + "_bin");
   std::string fx = (kData / fixture).string();
@@ -332,7 +332,8 @@ fs::path fake_bin(const std::string& fixture, const std::string& name) {
          "cp '" + fx + "/contacts.json' \"$1/\"\n");
   script("asmplan-plan",
          "if [[ \"$*\" == *--blocking=* ]]; then echo '{\"nodes\": [], \"links\": [{\"source\": \"pin\", \"target\": \"plate\"}]}'; exit 0; fi\n"
-         "echo \"$*\" >> \"$1/plan.args\"\ncp '" + fx + "/plan.json' \"$1/\"\nif grep -q '\"infeasible\"' \"$1/plan.json\"; then exit 3; fi\n");
+         "echo \"$*\" >> \"$1/plan.args\"\ncp '" + fx + "/plan.json' \"$1/\"\n"
+         "if grep -q '\"status\": \"\\(infeasible\\|partial\\)\"' \"$1/plan.json\"; then exit 3; fi\n");
   script("asmplan-render",
          "rm -rf \"$1/steps\"; mkdir -p \"$1/steps\"; n=$(grep -o '\"index\"' \"$1/plan.json\" | wc -l)\n"
          "for i in $(seq 1 $n); do printf 'png%d' $i > \"$1/steps/step-$(printf %03d $i).png\"; done\n"
@@ -483,6 +484,117 @@ TEST(Driver, StrategyIsForwardedToPlanAndKeyed) {
   EXPECT_NE(args.find("--strategy=linear"), std::string::npos) << args;
   s.strategy = "bogus";
   EXPECT_THROW(run_pipeline(s), InputError);
+}
+
+TEST(Driver, TimeLimitIsForwardedToPlanAndKeyed) {
+  fs::path bin = fake_bin("bracket", "tlim"), prod = fake_product("tlim"), out = temp_dir("tlim_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  s.time_limit = "30";
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_NE(read_file((out / "plan.args").string()).find("--time-limit=30"), std::string::npos);
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), kNone);                                          // same limit: cached
+  s.time_limit = "2.5";
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+  EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));   // another limit: plan reruns
+  EXPECT_NE(read_file((out / "plan.args").string()).find("--time-limit=2.5"), std::string::npos);
+  for (const char* bad : {"0", "-3", "abc", "1e999", "5s"}) {
+    s.time_limit = bad;
+    EXPECT_THROW(run_pipeline(s), InputError) << bad;
+  }
+}
+
+TEST(Driver, PartialPlanIsAResultWithExit3) {
+  // The plan stage's time limit ran out: the plan is partial, rendered and reported with its limits.
+  fs::path bin = fake_bin("partial", "part"), prod = fake_product("part"), out = temp_dir("part_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  RunResult r = run_pipeline(s);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.status, "partial");
+  EXPECT_EQ(read_json_file((out / "timings.json").string())["status"], "partial");
+  json rep = read_json_file((out / "report.json").string());
+  EXPECT_EQ(rep["status"], "partial");
+  EXPECT_EQ(rep["plan"]["limits"], 1);
+  ASSERT_EQ(rep["limits"].size(), 1u);
+  EXPECT_EQ(rep["limits"][0]["search"], "time limit");
+  // 2 steps place screw_b and the label onto the unsplit group: all 6 parts are in a step.
+  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, the search stopped at time limit"),
+            std::string::npos) << rep["summary"];
+  std::string html = read_file((out / "report.html").string());
+  EXPECT_NE(html.find("<h2>Search limits</h2>"), std::string::npos);
+  EXPECT_NE(html.find("30 s ran out while splitting {base, pin, plate, screw_a}"), std::string::npos);
+  EXPECT_NE(html.find("class='status partial'"), std::string::npos);
+  EXPECT_NE(html.find("<li>base, pin, plate, screw_a</li>"), std::string::npos);   // the unsplit leaf
+  EXPECT_TRUE(fs::exists(out / "steps/step-002.png"));
+  EXPECT_EQ(run_pipeline(s).exit_code, 3);                             // cached: still partial
+  EXPECT_EQ(run_pipeline(s).status, "partial");
+}
+
+TEST(Report, DeepLinearTreeIsFlatAndReadsAsASequence) {
+  // 3000 parts added one by one: the tree is 2999 levels deep; report.json stays shallow and the page
+  // lists the steps in order (no recursion on the way).
+  const int n = 3000;
+  fs::path d = temp_dir("report_deep");
+  Assembly a;
+  a.name = "tower";
+  a.tolerance = 0.01;
+  Plan p;
+  TreeNode chain{{"b0"}, 0, {}, ""};
+  ContactSet c;
+  c.tolerance = 0.01;
+  for (int k = 0; k < n; ++k) {
+    Part part;
+    part.id = k;
+    part.name = "b" + std::to_string(k);
+    part.triangles = 12;
+    part.vertices = 8;
+    part.box = {Vec3(0, 0, k), Vec3(1, 1, k + 1)};
+    a.parts.push_back(part);
+    if (k == 0) continue;
+    p.steps.push_back(Step{k, {part.name}, {"b" + std::to_string(k - 1)}, Vec3(0, 0, -1), "translation", {}, ""});
+    TreeNode up;
+    up.step = k;
+    up.children.reserve(2);
+    up.children.push_back(std::move(chain));
+    up.children.push_back(TreeNode{{part.name}, 0, {}, ""});
+    chain = std::move(up);
+  }
+  p.tree = std::move(chain);
+  write_json_file((d / "assembly.json").string(), to_json(a));
+  write_json_file((d / "contacts.json").string(), to_json(c));
+  write_json_file((d / "plan.json").string(), to_json(p));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "complete");
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_EQ(r["tree"]["nodes"].size(), static_cast<std::size_t>(2 * n - 1));
+  EXPECT_EQ(r["metrics"]["tree_depth"], n - 1);
+  std::string text = read_file((d / "report.json").string());
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    char ch = text[k];
+    if (in_string) {
+      if (ch == '\\') ++k;
+      else if (ch == '"') in_string = false;
+    } else if (ch == '"') in_string = true;
+    else if (ch == '[' || ch == '{') deepest = std::max(deepest, ++depth);
+    else if (ch == ']' || ch == '}') --depth;
+  }
+  EXPECT_LE(deepest, 5);
+  std::string html = read_file((d / "report.html").string());
+  std::size_t at1 = html.find("step 1</span> + b1<"), at2999 = html.find("step 2999</span> + b2999<");
+  ASSERT_NE(at1, std::string::npos);
+  ASSERT_NE(at2999, std::string::npos);
+  EXPECT_LT(at1, at2999);
+  EXPECT_LT(html.find("<ul class=tree><li>b0</li>"), at1);
 }
 
 TEST(Process, ErrorSummary) {
@@ -801,6 +913,12 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
   r = sh(a + "run " + p + "-X bogus", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("expected STAGE:ARG"), std::string::npos) << r.err;
+  r = sh(a + "run " + p + "--time-limit 0", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_EQ(r.err, "asmplan run: --time-limit 0: expected a positive number of seconds\n");
+  r = sh(a + "batch " + p + "--time-limit 10 -X plan:--time-limit=5", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("both set the plan stage's time limit"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(tmp / "out"));
   // verify has its own help (it reads plan.json; the plan stage's help says it writes it).
   int st = std::system((a + "verify --help > '" + (tmp / "help.txt").string() + "' 2>&1").c_str());
