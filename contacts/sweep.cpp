@@ -145,6 +145,7 @@ std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, dou
     P->wmax = std::max(P->wmax, T.wmax);
     P->tris.push_back(T);
   }
+  P->tris.shrink_to_fit();   // only the triangles wider than tol stay: the cache counts what is held
   if (P->tris.empty()) return P;
   double su = P->umax - P->umin, sv = P->vmax - P->vmin;
   double n = static_cast<double>(P->tris.size());
@@ -287,38 +288,41 @@ SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& 
   return sweep_projected(*A, *B, tol, detail, tests);
 }
 
-SweepIndex::SweepIndex(const std::vector<Mesh>& meshes, double tol) : meshes_(meshes), tol_(tol) {
+SweepIndex::SweepIndex(const std::vector<Mesh>& meshes, double tol, std::size_t cache_bytes)
+    : meshes_(meshes), tol_(tol), cache_budget_(cache_bytes) {
   boxes_.reserve(meshes.size());
   for (const auto& m : meshes) boxes_.push_back(bounds(m));
 }
 
+namespace {
+std::size_t bytes_of(const SweepIndex::Projected& p) {
+  return sizeof(p) + p.tris.capacity() * sizeof(Tri2) + (p.start.capacity() + p.items.capacity()) * sizeof(std::uint32_t);
+}
+}  // namespace
+
 std::shared_ptr<const SweepIndex::Projected> SweepIndex::projected(int i, const Vec3& d) {
-  auto key = key_of(d);
-  std::size_t t = meshes_[i].triangles.size();
+  CacheKey key{key_of(d), i};
   auto it = cache_.find(key);
-  if (it != cache_.end() && it->second[i]) return it->second[i];
-  // Bounded memory: past the budget of cached projected triangles, start over (holders keep theirs).
-  if (cached_triangles_ + t > kCacheTriangles) {
-    cache_.clear();
-    cache_order_.clear();
-    cached_triangles_ = 0;
-    it = cache_.end();
+  if (it != cache_.end()) {
+    lru_.splice(lru_.begin(), lru_, it->second.pos);   // most recently used
+    return it->second.p;
   }
-  if (it == cache_.end()) {
-    if (cache_order_.size() >= 8) {
-      auto old = cache_.find(cache_order_.front());
-      for (const auto& p : old->second)
-        if (p) cached_triangles_ -= p->tris.size();
-      cache_.erase(old);
-      cache_order_.erase(cache_order_.begin());
-    }
-    it = cache_.emplace(key, std::vector<std::shared_ptr<Projected>>(meshes_.size())).first;
-    cache_order_.push_back(key);
+  auto p = project(meshes_[i], d, tol_);
+  ++projections_;
+  std::size_t b = bytes_of(*p);
+  // Bounded memory: the least recently used projections go first (holders keep theirs alive).
+  while (!lru_.empty() && cached_bytes_ + b > cache_budget_) {
+    auto old = cache_.find(lru_.back());
+    cached_bytes_ -= old->second.bytes;
+    cache_.erase(old);
+    lru_.pop_back();
   }
-  auto& slot = it->second[i];
-  slot = project(meshes_[i], d, tol_);
-  cached_triangles_ += slot->tris.size();
-  return slot;
+  if (b <= cache_budget_) {
+    lru_.push_front(key);
+    cache_.emplace(key, CacheEntry{p, b, lru_.begin()});
+    cached_bytes_ += b;
+  }
+  return p;
 }
 
 bool swept_boxes_overlap(const Aabb& A, const Aabb& B, const Vec3& d, double tol) {
@@ -347,10 +351,15 @@ bool SweepIndex::may_hit(int i, int j, const Vec3& d) const { return swept_boxes
 std::vector<int> SweepIndex::hits(int i, const Vec3& dir) {
   Vec3 d = dir.normalized();
   std::vector<int> out;
+  std::shared_ptr<const Projected> A;
   for (int j = 0; j < size(); ++j) {
     if (j == i || !may_hit(i, j, d)) continue;
+    if (deadline_ != std::chrono::steady_clock::time_point::max() && std::chrono::steady_clock::now() >= deadline_) {
+      timed_out_ = true;   // the caller must not take the incomplete answer for "free"
+      return out;
+    }
     ++pair_sweeps_;
-    auto A = projected(i, d);
+    if (!A) A = projected(i, d);   // held for the whole scan, whatever the cache evicts
     auto B = projected(j, d);
     if (sweep_projected(*A, *B, tol_, false, triangle_tests_).hit) out.push_back(j);
   }

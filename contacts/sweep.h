@@ -13,7 +13,9 @@
 #pragma once
 #include "core/geometry.h"
 #include "core/mesh.h"
+#include <chrono>
 #include <cstdint>
+#include <list>
 #include <map>
 #include <memory>
 #include <utility>
@@ -36,15 +38,22 @@ SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& 
 // Cheap necessary condition for a hit: A's box swept along unit d meets B's box (with the tol margins).
 bool swept_boxes_overlap(const Aabb& a, const Aabb& b, const Vec3& d, double tol);
 
-// The extended DBG along directions, over all parts of a product: bounding boxes prune pairs, projected
-// meshes are cached for the most recent directions. Not thread-safe.
+// The extended DBG along directions, over all parts of a product: bounding boxes prune pairs. Each part's
+// projection along a direction is computed once and cached per (part, direction), least recently used
+// first out when the cache passes `cache_bytes` (about 170 bytes per projected triangle: the default 256 MB
+// holds some 1.5M triangles, e.g. every part of a 274k-triangle product along 5 directions). Not thread-safe.
 class SweepIndex {
  public:
+  static constexpr std::size_t kDefaultCacheBytes = std::size_t(256) << 20;
   // Keeps a reference to `meshes`: they must outlive the index.
-  SweepIndex(const std::vector<Mesh>& meshes, double tol);
+  SweepIndex(const std::vector<Mesh>& meshes, double tol, std::size_t cache_bytes = kDefaultCacheBytes);
 
-  // Parts j != i that part i hits when translated alone along d to infinity, ascending.
+  // Parts j != i that part i hits when translated alone along d to infinity, ascending. Past the deadline
+  // (set_deadline) the scan stops between pairs and the answer is incomplete: see timed_out().
   std::vector<int> hits(int i, const Vec3& d);
+  // No pair is swept by hits() after `t` (default: no deadline).
+  void set_deadline(std::chrono::steady_clock::time_point t) { deadline_ = t; }
+  bool timed_out() const { return timed_out_; }
   // One pair, with detail (the distance and the point where i first runs into j).
   SweepHit hit(int i, int j, const Vec3& d);
   // The extended DBG along d: arcs (i, j) meaning "i alone along d hits j", sorted.
@@ -52,6 +61,8 @@ class SweepIndex {
 
   long pair_sweeps() const { return pair_sweeps_; }      // exact triangle-level pair tests performed
   long triangle_tests() const { return triangle_tests_; }
+  long projections() const { return projections_; }      // part projections computed (cache misses)
+  std::size_t cached_bytes() const { return cached_bytes_; }
   double tolerance() const { return tol_; }
   const Aabb& box(int i) const { return boxes_[i]; }
   int size() const { return static_cast<int>(meshes_.size()); }
@@ -65,13 +76,22 @@ class SweepIndex {
   const std::vector<Mesh>& meshes_;
   double tol_;
   std::vector<Aabb> boxes_;
-  // Cache: direction key -> per-part projection (built lazily). Bounded to a few directions.
-  std::map<std::array<long long, 3>, std::vector<std::shared_ptr<Projected>>> cache_;
-  std::vector<std::array<long long, 3>> cache_order_;
-  std::size_t cached_triangles_ = 0;
-  static constexpr std::size_t kCacheTriangles = 300000;   // ~45 MB of projected triangles
+  // Cache: (direction key, part) -> projection, with its place in the LRU list (front: most recent).
+  using CacheKey = std::pair<std::array<long long, 3>, int>;
+  struct CacheEntry {
+    std::shared_ptr<Projected> p;
+    std::size_t bytes = 0;
+    std::list<CacheKey>::iterator pos;
+  };
+  std::map<CacheKey, CacheEntry> cache_;
+  std::list<CacheKey> lru_;
+  std::size_t cache_budget_;
+  std::size_t cached_bytes_ = 0;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  bool timed_out_ = false;
   long pair_sweeps_ = 0;
   long triangle_tests_ = 0;
+  long projections_ = 0;
 };
 
 }  // namespace asmplan

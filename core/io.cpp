@@ -378,6 +378,8 @@ json to_json(const Plan& p) {
   }
   json locked = json::array();
   for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
+  json limits = json::array();
+  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
   json fasteners = json::array();
   for (const auto& f : p.fasteners) {
     json jf = {{"name", f.name}, {"fastens", f.fastens}, {"found_by", f.found_by}, {"tool", f.tool}};
@@ -393,14 +395,15 @@ json to_json(const Plan& p) {
           {"locked", locked},
           {"fasteners", fasteners},
           {"warnings", p.warnings},
+          {"limits", limits},
           {"stats", {{"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}}};
 }
 
 Plan plan_from_json(const json& j, const std::string& file) {
   Plan p;
   p.status = need_string(j, "status", file, "$");
-  if (p.status != "complete" && p.status != "infeasible")
-    bad(file, "$.status", "expected \"complete\" or \"infeasible\", got \"" + p.status + "\"");
+  if (p.status != "complete" && p.status != "partial" && p.status != "infeasible")
+    bad(file, "$.status", "expected \"complete\", \"partial\" or \"infeasible\", got \"" + p.status + "\"");
   p.strategy = j.value("strategy", std::string("linear"));
   const json& steps = need(j, "steps", file, "$");
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -423,6 +426,8 @@ Plan plan_from_json(const json& j, const std::string& file) {
       p.fasteners.push_back({f.value("name", ""), string_list(f.value("fastens", json::array()), file, "$.fasteners"),
                              f.value("found_by", ""), f.value("tool", ""), f.value("why", "")});
   if (j.contains("warnings")) p.warnings = string_list(j["warnings"], file, "$.warnings");
+  if (j.contains("limits"))
+    for (const auto& l : j["limits"]) p.limits.push_back({l.value("search", ""), l.value("detail", "")});
   if (j.contains("stats")) {
     p.directions_evaluated = j["stats"].value("directions_evaluated", 0L);
     p.sweeps = j["stats"].value("sweeps", 0L);

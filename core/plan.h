@@ -31,6 +31,12 @@ struct Locked {
   std::string reason;
 };
 
+// A search that stopped at its budget or at the time limit (plan.json "limits"): which one, how far it got.
+struct SearchLimit {
+  std::string search;                  // e.g. "candidate directions", "extended checks", "time limit"
+  std::string detail;                  // how far it got, naming the subassembly
+};
+
 struct FastenerUse {
   std::string name;
   std::vector<std::string> fastens;
@@ -40,13 +46,14 @@ struct FastenerUse {
 };
 
 struct Plan {
-  std::string status = "complete";     // "complete" | "infeasible"
+  std::string status = "complete";     // "complete" | "partial" | "infeasible"
   std::string strategy = "linear";
   std::vector<Step> steps;
   TreeNode tree;
   std::vector<Locked> locked;
   std::vector<FastenerUse> fasteners;
   std::vector<std::string> warnings;
+  std::vector<SearchLimit> limits;     // searches cut short by a budget or the time limit
   // Counters for benchmarks and the report.
   long directions_evaluated = 0;
   long sweeps = 0;

@@ -1,5 +1,7 @@
 // Why a subassembly is locked (paper, 6.2): for each unit, whether some candidate direction frees it from
 // its contacts, what its extended motion along that direction hits (and where), or which rule holds it.
+// Explaining builds no new DBG (only the directions the search evaluated, and the axes) and reuses the
+// search's sweeps; new extended checks are budgeted (PlanSettings::max_explain_checks) and stop at the deadline.
 #include "ndbg/planner_internal.h"
 #include "core/io.h"
 
@@ -8,67 +10,117 @@ namespace asmplan::ndbg::detail {
 // The reason of `locked` for the node L, from the directions its search tried.
 std::string Planner::lock_reason(Local& L, const std::vector<Vec3>& dirs) {
   std::vector<std::string> parts;
-  for (const auto& r : L.bind_reasons) parts.push_back("bound: " + r);
+  const std::size_t kMaxBindings = 8;
+  for (std::size_t k = 0; k < L.bind_reasons.size() && k < kMaxBindings; ++k) parts.push_back("bound: " + L.bind_reasons[k]);
+  if (L.bind_reasons.size() > kMaxBindings)
+    parts.push_back("... (" + std::to_string(L.bind_reasons.size()) + " bindings in all)");
+  std::vector<Vec3> known;   // the directions whose DBG the search built
+  for (const Vec3& d : dirs)
+    if (L.geo.count(key_of(d))) known.push_back(d);
   int m = static_cast<int>(L.units.size());
-  const Vec3 axes[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
-  const std::size_t kMaxUnits = 16;
-  for (int u = 0; u < m && static_cast<std::size_t>(u) < kMaxUnits; ++u) {
-    std::string who = join_names(names(L.units[u]), 4);
-    // Directions along which u alone is free of its contacts.
-    const Vec3* free_dir = nullptr;
-    std::vector<std::pair<int, int>> blocked_ext;
-    Vec3 chosen;
-    for (const Vec3& d : dirs) {
-      if (!geo(L, d)[u].empty()) continue;
-      auto bad = extended(L, d, {u}, false);
-      if (!free_dir) {
-        chosen = d;
-        free_dir = &chosen;
-        blocked_ext = bad;
-      }
-      if (bad.empty()) {
-        chosen = d;
-        free_dir = &chosen;
-        blocked_ext.clear();
-        break;
-      }
+  int new_checks = 0;
+  bool cut = false;
+  int u = 0;
+  for (; u < m && u < S_.max_explained_units; ++u) {
+    if (expired()) {
+      cut = true;
+      break;
     }
-    if (!free_dir) {
-      std::string s = who + " is held by its contacts (no direction frees it):";
-      for (const Vec3& d : axes) {
-        std::vector<std::string> by;
-        for (int v : geo(L, d)[u]) by.push_back(join_names(names(L.units[v]), 3));
-        s += " along " + direction_name(d) + " by " + (by.empty() ? std::string("nothing") : join_names(by, 6)) + ";";
-      }
-      s.pop_back();
-      parts.push_back(s);
-    } else if (!blocked_ext.empty()) {
-      auto [i, j] = blocked_ext.front();
-      std::string s = who + " can start to move along " + direction_name(*free_dir) + " but hits " + P_.names[j];
-      double dist = 0;
-      Vec3 at;
-      if (X_.detail && X_.detail(i, j, *free_dir, dist, at))
-        s += " after " + fmt("%.4g", dist) + " mm at " + point_name(at);
-      parts.push_back(s);
-    } else {
-      std::string s = who + " could leave along " + direction_name(*free_dir) + " alone, but ";
-      if (u == L.base_unit) s += "it is the base part";
-      else if (!L.rule[u].empty()) {
-        std::vector<std::string> after;
-        for (int v : L.rule[u]) after.push_back(join_names(names(L.units[v]), 3));
-        s += "the precedence rules require it to be assembled before " + join_names(after, 6);
-      } else if (H_.linear_only || H_.connected) {
-        s += "the rest would not stay connected" + std::string(H_.allowed_insertion ? " or the direction is not allowed" : "");
-      } else {
-        s += "no rule allows it";
-      }
-      parts.push_back(s);
-    }
+    report(nullptr);
+    parts.push_back(explain_unit(L, u, known, new_checks, cut));
   }
-  if (static_cast<std::size_t>(m) > kMaxUnits) parts.push_back("... (" + std::to_string(m) + " units in all)");
+  if (u < m) parts.push_back("... (" + std::to_string(m) + " units in all)");
+  if (cut) {
+    std::string why = timed_out_ ? time_limit_text() + " reached" : std::to_string(S_.max_explain_checks) + " new extended checks made";
+    parts.push_back("(explanation cut short: " + why + ")");
+    note_limit("lock explanations", why + " while explaining a locked subassembly of " + std::to_string(L.S.size()) +
+                                        " parts {" + join_names(names(L.S), 6) + "}");
+  }
   std::string out;
   for (const auto& s : parts) out += (out.empty() ? "" : "; ") + s;
   return out;
+}
+
+// One unit u of a locked node: held by its contacts, blocked further along its free direction, or held by a
+// rule. A direction whose sweeps are not cached costs one of the explanation's new extended checks.
+std::string Planner::explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut) {
+  const Vec3 axes[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+  std::string who = join_names(names(L.units[u]), 4);
+  std::vector<char> moving(n_, 0);
+  for (int k : L.units[u]) moving[k] = 1;
+  std::vector<int> movers = L.units[u];
+  for (int f : L.F)
+    if (side_of(L, f, moving) == 1) movers.push_back(f);
+  // Directions along which u alone is free of its contacts.
+  const Vec3* free_dir = nullptr;
+  std::vector<std::pair<int, int>> blocked_ext;
+  Vec3 chosen, unchecked;
+  bool have_unchecked = false;
+  for (const Vec3& d : dirs) {
+    if (!geo(L, d)[u].empty()) continue;
+    bool cached = true;
+    for (int i : movers)
+      if (!hits_cached(i, d)) cached = false;
+    if (!cached) {
+      if (new_checks >= S_.max_explain_checks || expired()) {
+        cut = true;
+        if (!have_unchecked) unchecked = d;
+        have_unchecked = true;
+        continue;
+      }
+      ++new_checks;
+    }
+    auto bad = extended(L, d, {u}, false);
+    if (timed_out_) {   // the sweeps stopped at the deadline: this direction proves nothing
+      cut = true;
+      break;
+    }
+    if (!free_dir) {
+      chosen = d;
+      free_dir = &chosen;
+      blocked_ext = bad;
+    }
+    if (bad.empty()) {
+      chosen = d;
+      free_dir = &chosen;
+      blocked_ext.clear();
+      break;
+    }
+  }
+  if (!free_dir && have_unchecked)
+    return who + " can start to move along " + direction_name(unchecked) +
+           " (its motion to infinity was not checked: the explanation's budget was spent)";
+  if (!free_dir) {
+    std::string s = who + " is held by its contacts (no direction frees it):";
+    for (const Vec3& d : axes) {
+      std::vector<std::string> by;
+      for (int v : geo(L, d)[u]) by.push_back(join_names(names(L.units[v]), 3));
+      s += " along " + direction_name(d) + " by " + (by.empty() ? std::string("nothing") : join_names(by, 6)) + ";";
+    }
+    s.pop_back();
+    return s;
+  }
+  if (!blocked_ext.empty()) {
+    auto [i, j] = blocked_ext.front();
+    std::string s = who + " can start to move along " + direction_name(*free_dir) + " but hits " + P_.names[j];
+    double dist = 0;
+    Vec3 at;
+    if (X_.detail && !expired() && X_.detail(i, j, *free_dir, dist, at) && !expired())
+      s += " after " + fmt("%.4g", dist) + " mm at " + point_name(at);
+    return s;
+  }
+  std::string s = who + " could leave along " + direction_name(*free_dir) + " alone, but ";
+  if (u == L.base_unit) s += "it is the base part";
+  else if (!L.rule[u].empty()) {
+    std::vector<std::string> after;
+    for (int v : L.rule[u]) after.push_back(join_names(names(L.units[v]), 3));
+    s += "the precedence rules require it to be assembled before " + join_names(after, 6);
+  } else if (H_.linear_only || H_.connected) {
+    s += "the rest would not stay connected" + std::string(H_.allowed_insertion ? " or the direction is not allowed" : "");
+  } else {
+    s += "no rule allows it";
+  }
+  return s;
 }
 
 }  // namespace asmplan::ndbg::detail

@@ -51,12 +51,14 @@ FastenerPlacement Planner::place(int k, const PartSet& into) {
     bool hit = false;
     for (int j : hits(f, d))
       if (in[j]) hit = true;
+    if (timed_out_) break;   // no sweep after the deadline: nothing is proven free
     if (hit) continue;
     out.ok = true;
     out.insert_direction = -d;
     return out;
   }
-  out.why_not = "no direction along which " + P_.names[f] + " leaves freely";
+  out.why_not = timed_out_ ? time_limit_text() + " reached before its path was checked"
+                           : "no direction along which " + P_.names[f] + " leaves freely";
   return out;
 }
 
@@ -121,7 +123,7 @@ TreeNode Planner::add_fasteners(TreeNode node, PartSet current, std::vector<int>
         std::fprintf(stderr, "asmplan-plan: step %d: fastener %s along %s\n", st.index, P_.names[f].c_str(),
                      direction_name(st.insert_direction).c_str());
     } else {
-      infeasible_ = true;
+      (timed_out_ ? stopped_ : infeasible_) = true;   // the deadline proves nothing
       PartSet grp = {f};
       for (int q : H_.fasteners[fast_[f]].fastens) grp.push_back(q);
       std::sort(grp.begin(), grp.end());

@@ -7,15 +7,19 @@
 
 namespace asmplan::ndbg::detail {
 
-// The parts that part i hits along d (ExtendedCheck::hits), computed once per part and direction.
+// The parts that part i hits along d (ExtendedCheck::hits), swept once per part and direction and reused by
+// the search, the fasteners and the explanations. No sweep starts after the deadline, and one that ran
+// into it is not kept: then the answer is empty, and callers check timed_out_ before trusting a "free".
 const std::vector<int>& Planner::hits(int i, const Vec3& d) {
-  auto& v = hits_[key_of(d)];
-  if (v.empty()) v.resize(n_);
-  if (!v[i].first) {
-    v[i].first = true;
-    if (X_.hits) v[i].second = X_.hits(i, d);
-  }
-  return v[i].second;
+  static const std::vector<int> none;
+  auto key = std::make_pair(key_of(d), i);
+  auto it = hits_.find(key);
+  if (it != hits_.end()) return it->second;
+  if (expired()) return none;
+  std::vector<int> r;
+  if (X_.hits) r = X_.hits(i, d);
+  if (expired()) return none;
+  return hits_.emplace(key, std::move(r)).first->second;
 }
 
 // Geometric DBG on the units of L along d (G(-d) is read as the reverse of G(d)).

@@ -9,6 +9,7 @@
 #include "core/geometry.h"
 #include "core/plan.h"
 #include "ndbg/hooks.h"
+#include <chrono>
 #include <functional>
 #include <string>
 #include <utility>
@@ -81,15 +82,36 @@ struct ExtendedCheck {
   std::function<long()> sweeps;    // optional: sweeps performed so far
 };
 
+// How the search runs and what it may spend. Every search is budgeted per node of the assembly tree (one
+// subassembly being split), so the cost grows with the number of nodes (about 2 x parts) times a constant
+// number of DBGs (each linear in the constraints) and extended checks (each linear in the parts): about
+// quadratic in the part count. A search that stops at its budget says so in Plan::limits; a node left
+// unsplit by a budget or the time limit makes the plan "partial", not "infeasible" (docs/plan-json.md).
 struct PlanSettings {
   std::string strategy = "linear";   // "linear": one unit at a time when possible; "balanced": even halves
   int verbose = 1;                   // 0 quiet, 1 progress, 2 detail (stderr)
   int max_cell_vertices = 64;        // vertices whose surrounding cells are tried after a rejection, per node
+  int max_directions = 2000;         // candidate directions whose DBG is built, per node
+  int max_checks = 400;              // extended checks of candidate operations, per node
+  long max_subassemblies = 20000;    // candidate operations moving several units, queued per node
+  int max_explained_units = 16;      // units described in the reason of a locked subassembly
+  int max_explain_checks = 64;       // extended checks an explanation may sweep anew (cached ones are free)
+  // The time limit: no search starts and no sweep is made after `deadline`; the plan is then "partial"
+  // (or "infeasible" when some subassembly was proven locked). `time_limit` is its length in seconds, for
+  // the messages (0: no limit, with deadline = max()).
+  double time_limit = 0;
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  // Optional progress: the current state (what, parts placed, parts in all). Called on the planning thread
+  // at most a few times per second; must be cheap (core/progress.h's Progress::set is).
+  std::function<void(const std::string& what, long done, long total)> progress;
 };
 
 // Assembly by disassembly: recursive partitioning of the product into a binary assembly tree and the linear
 // order of its operations (assembly order), honouring every field of `hooks`. Never throws for an
-// infeasible product: the plan's status says "infeasible" and `locked` says why.
+// infeasible product: the plan's status says "infeasible" and `locked` says why. Status "complete" means
+// every part is in a step (or the product has one part); "partial": a budget or the time limit left some
+// subassembly unsplit (`locked` and `limits` say which and why); "infeasible": some subassembly was proven
+// locked (or a fastener could not be placed).
 Plan plan_assembly(const Problem& p, const Hooks& hooks, const ExtendedCheck& check, const PlanSettings& s);
 
 // Canonical text of a direction for messages: "+Z", "-X" or "(0.707, 0, 0.707)".

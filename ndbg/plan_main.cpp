@@ -6,6 +6,7 @@
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "ndbg/ndbg.h"
+#include "ndbg/progress_stub.h"
 #include "ndbg/verify.h"
 
 #include <CLI/CLI.hpp>
@@ -32,6 +33,7 @@ struct Options {
   double tolerance = 0;          // 0: from contacts.json / assembly.json
   bool quiet = false;
   int verbose = 0;
+  double time_limit = 600;       // seconds for the whole stage; 0: none
 };
 
 Vec3 parse_direction(const std::string& s) {
@@ -93,8 +95,13 @@ std::string path_in(const Options& o, const char* f) { return (std::filesystem::
 
 int run(const Options& o) {
   auto t0 = std::chrono::steady_clock::now();
+  auto deadline = o.time_limit > 0 ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                              std::chrono::duration<double>(o.time_limit))
+                                   : std::chrono::steady_clock::time_point::max();
+  Progress progress("plan", !o.quiet);
+  progress.set("reading the work files");
   auto say = [&](const std::string& s) {
-    if (!o.quiet) std::fprintf(stderr, "asmplan-plan: %s\n", s.c_str());
+    if (!o.quiet) progress.line(s);
   };
   Assembly a = assembly_from_json(read_json_file(path_in(o, kAssemblyFile)), path_in(o, kAssemblyFile));
   // The mesh store (the largest file) is read on a second thread while contacts.json is parsed; errors
@@ -184,6 +191,7 @@ int run(const Options& o) {
     return std::string(b);
   };
   if (o.verbose) say("read the work files (" + since() + ")");
+  progress.set("building the constraint hooks (fasteners, tools, rules)");
   ndbg::Problem problem = ndbg::make_problem(a, c);
   // The constraints stage (paper, 8): rules, fasteners, tool access, connectivity, as hooks of the search.
   constraints::ConstraintsInfo info;
@@ -195,6 +203,7 @@ int run(const Options& o) {
       std::to_string(tol) + " mm");
 
   SweepIndex index(meshes, tol);
+  index.set_deadline(deadline);
   ndbg::ExtendedCheck check;
   check.hits = [&](int i, const Vec3& d) { return index.hits(i, d); };
   check.detail = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
@@ -207,7 +216,12 @@ int run(const Options& o) {
   ndbg::PlanSettings s;
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;
+  s.time_limit = o.time_limit;
+  s.deadline = deadline;
+  s.progress = [&](const std::string& what, long done, long total) { progress.set(what, done, total); };
+  progress.set("planning");
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  progress.set("writing plan.json");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
   if (o.verbose) say("planned (" + since() + ")");
@@ -223,9 +237,10 @@ int run(const Options& o) {
                 secs, ru.ru_maxrss / 1024.0);
   say(buf);
   say("wrote " + path_in(o, kPlanFile));
+  for (const auto& l : plan.limits) say("limit: " + l.search + ": " + l.detail);
   if (plan.status != "complete")
     for (const auto& l : plan.locked) say("locked: " + l.reason);
-  return plan.status == "complete" ? kExitOk : kExitInfeasible;
+  return plan.status == "complete" ? kExitOk : kExitInfeasible;   // "partial" too: 3
 }
 
 }  // namespace
@@ -238,7 +253,9 @@ int main(int argc, char** argv) {
       "Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json (from asmplan-import and\n"
       "asmplan-contacts), writes OUT/plan.json (docs/plan-json.md). Each operation is free for infinitesimal\n"
       "translations (the DBG of its direction) and checked as a real translation to infinity (exact sweep).\n"
-      "Exit codes: 0 complete, 3 infeasible (plan.json still written, with `locked`), 2 bad input;\n"
+      "Planning stops at --time-limit (default 600 s) and at the budgets of its searches; the plan is then\n"
+      "`partial` (the steps found so far, the unsplit subassemblies in `locked`, the searches in `limits`).\n"
+      "Exit codes: 0 complete, 3 infeasible or partial (plan.json still written, with `locked`), 2 bad input;\n"
       "with --verify: 0 clean, 1 violations.\n\n"
       "Examples:\n"
       "  asmplan-plan out/pen                       # write out/pen/plan.json\n"
@@ -254,6 +271,9 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", o.strategy, "linear (one part at a time) or balanced (even subassemblies)")
       ->check(CLI::IsMember({"linear", "balanced"}));
   app.add_option("--tolerance", o.tolerance, "contact tolerance in mm (default: contacts.json, assembly.json)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--time-limit", o.time_limit,
+                 "seconds for the whole stage (default 600; 0: none); when reached the plan is partial, exit 3")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", o.quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", o.verbose, "more progress (every step)");

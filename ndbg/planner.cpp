@@ -50,11 +50,77 @@ Plan Planner::run() {
     plan_.status = "complete";
     return plan_;
   }
+  next_report_ = Clock::now();
   plan_.tree = solve(all);
-  if (!infeasible_) plan_.status = "complete";
-  else plan_.status = "infeasible";
+  check_status();
+  for (const auto& s : limit_order_) {
+    const auto& [times, detail] = limits_[s];
+    plan_.limits.push_back({s, detail + (times > 1 ? " (and " + std::to_string(times - 1) + " more times)" : "")});
+  }
   if (X_.sweeps) plan_.sweeps = X_.sweeps();
   return plan_;
+}
+
+// The status model: "infeasible" when some subassembly was proven locked, else "partial" when a budget or
+// the time limit left one unsplit, else "complete", and "complete" only when every part is in a step.
+void Planner::check_status() {
+  plan_.status = infeasible_ ? "infeasible" : stopped_ ? "partial" : "complete";
+  if (plan_.status != "complete" || n_ <= 1) return;
+  std::set<std::string> covered;
+  for (const auto& st : plan_.steps) {
+    covered.insert(st.moving.begin(), st.moving.end());
+    covered.insert(st.base.begin(), st.base.end());
+  }
+  std::vector<std::string> missing;
+  for (const auto& name : P_.names)
+    if (!covered.count(name)) missing.push_back(name);
+  if (missing.empty()) return;
+  plan_.status = "infeasible";
+  plan_.locked.push_back({missing, join_names(missing) + (missing.size() == 1 ? " is" : " are") +
+                                       " in no assembly step (the product is one rigid unit: nothing is "
+                                       "assembled), so the plan cannot be complete"});
+}
+
+bool Planner::expired() {
+  if (timed_out_) return true;
+  if (S_.deadline == Clock::time_point::max() || Clock::now() < S_.deadline) return false;
+  timed_out_ = true;
+  return true;
+}
+
+std::string Planner::time_limit_text() const { return "time limit of " + fmt("%g", S_.time_limit) + " s"; }
+
+// Limits are gathered per search: the first detail, and how many more nodes reached the same budget.
+void Planner::note_limit(const std::string& search, const std::string& detail) {
+  auto it = limits_.find(search);
+  if (it == limits_.end()) {
+    limits_.emplace(search, std::make_pair(1, detail));
+    limit_order_.push_back(search);
+  } else {
+    ++it->second.first;
+  }
+}
+
+void Planner::report(const Search* s) {
+  if (!S_.progress) return;
+  auto now = Clock::now();
+  if (now < next_report_) return;
+  next_report_ = now + std::chrono::milliseconds(250);
+  std::string what = "planning: node of " + std::to_string(node_size_) + " parts";
+  if (s) what += ", " + std::to_string(s->evaluated) + " directions, " + std::to_string(s->checks) + " extended checks";
+  S_.progress(what + "; parts placed", placed_, n_);
+}
+
+// The deadline has passed before S was split: S is a leaf listed in `locked`, and the plan is partial.
+Decision Planner::timeout_leaf(const PartSet& S, const std::string& doing) {
+  stopped_ = true;
+  std::string why = time_limit_text() + " reached " + doing;
+  note_limit("time limit", why + " {" + join_names(names(S)) + "}");
+  plan_.locked.push_back({names(S), why});
+  placed_ += static_cast<long>(S.size());
+  TreeNode leaf;
+  leaf.parts = names(S);
+  return leaf_decision(std::move(leaf));
 }
 
 std::vector<std::string> Planner::names(const PartSet& s) const {
@@ -161,13 +227,18 @@ Decision Planner::unsplit_leaf(const Local& L) {
       plan_.locked.push_back({leaf.parts, "bound together by constraints and cannot be split: " + why});
     }
   }
+  placed_ += static_cast<long>(L.P.size());
   return leaf_decision(add_fasteners(leaf, L.P, L.F));
 }
 
 Decision Planner::decide(const PartSet& S) {
+  node_size_ = static_cast<int>(S.size());
+  report(nullptr);
+  if (S.size() > 1 && expired()) return timeout_leaf(S, "before this subassembly was split");
   Local L = build(S);
   int m = static_cast<int>(L.units.size());
   if (m <= 1) return unsplit_leaf(L);
+  if (expired()) return timeout_leaf(S, "while its constraints were evaluated, before it was split");
   if (L.ncomp > 1 && H_.connected && !warned_disconnected_ && L.S.size() == static_cast<std::size_t>(n_)) {
     warned_disconnected_ = true;
     std::string w = "the product is not connected in its contact graph (" + std::to_string(L.ncomp) +
@@ -187,8 +258,21 @@ Decision Planner::decide(const PartSet& S) {
                    [&](const Vec3& a, const Vec3& b) { return dir_terms(s, a) < dir_terms(s, b); });
   s.cells_left = S_.max_cell_vertices;
   Candidate best;
-  if (!best_first(s, best)) return locked_leaf(s);
+  bool found = best_first(s, best);
+  std::string at = " at a node of " + std::to_string(S.size()) + " parts {" + join_names(names(S), 6) + "}";
+  if (s.directions_cut)
+    note_limit("candidate directions", "built the DBGs of " + std::to_string(s.evaluated) + " of " +
+                                           std::to_string(s.dirs.size() + s.cell_dirs.size()) + " candidate directions" + at);
+  if (s.checks_cut) note_limit("extended checks", "made " + std::to_string(s.checks) + " extended checks" + at);
+  if (s.subassemblies_cut)
+    note_limit("subassembly splits", "queued " + std::to_string(s.subassemblies) + " candidate subassemblies" + at);
+  if (!found) return locked_leaf(s);
   return accept(L, best);
+}
+
+std::string Planner::search_state(const Search& s) const {
+  return std::to_string(s.evaluated) + " of " + std::to_string(s.dirs.size()) + " candidate directions evaluated, " +
+         std::to_string(s.checks) + " extended checks, " + std::to_string(s.subassemblies) + " candidate subassemblies";
 }
 
 // ---------------------------------------------------------------- the candidate search of one node
@@ -199,9 +283,15 @@ std::vector<long> Planner::dir_terms(const Search& s, const Vec3& d) const {
 }
 
 // Candidates are queued raw (cheap) and pass the connectivity rule when they come up.
+// Subassembly candidates (several units) count against max_subassemblies.
 void Planner::push(Search& s, const Vec3& d, const std::vector<int>& M) {
   if (M.empty() || static_cast<int>(M.size()) >= s.m || !linear_ok(*s.L, M)) return;
+  if (M.size() > 1 && s.subassemblies >= S_.max_subassemblies) {
+    s.subassemblies_cut = true;
+    return;
+  }
   if (!s.tried.insert({key_of(d), M}).second) return;
+  if (M.size() > 1) ++s.subassemblies;
   s.queue.push({score(*s.L, d, M, s.seq++), d, M, false});
 }
 
@@ -244,8 +334,14 @@ void Planner::add_direction(Search& s, const Vec3& d, bool multi) {
   }
 }
 
-namespace {
-const int kMaxChecks = 400;
+// Directions remain to be evaluated, within the node's budget.
+bool Planner::more_directions(Search& s) {
+  if (s.next_dir >= s.dirs.size()) return false;
+  if (s.evaluated >= S_.max_directions) {
+    s.directions_cut = true;
+    return false;
+  }
+  return true;
 }
 
 // The best-first loop: takes candidates in score order, evaluating directions lazily, until one passes the
@@ -253,7 +349,7 @@ const int kMaxChecks = 400;
 bool Planner::best_first(Search& s, Candidate& best) {
   Local& L = *s.L;
   auto beats_rest = [&](const Candidate& c) {
-    if (s.next_dir >= s.dirs.size()) return true;
+    if (!more_directions(s)) return true;
     std::vector<long> prefix(c.score.begin(), c.score.end() - 1);
     return prefix <= dir_terms(s, s.dirs[s.next_dir]);
   };
@@ -262,16 +358,24 @@ bool Planner::best_first(Search& s, Candidate& best) {
     for (std::size_t k = 0; k < s.next_dir; ++k) add_direction(s, s.dirs[k], true);
   };
   while (true) {
-    while (s.next_dir < s.dirs.size() && (s.queue.empty() || !beats_rest(s.queue.top())))
+    if (expired()) return false;
+    report(&s);
+    while (more_directions(s) && (s.queue.empty() || !beats_rest(s.queue.top()))) {
+      ++s.evaluated;
       add_direction(s, s.dirs[s.next_dir++], s.multi);
+      if (expired()) return false;
+    }
     if (s.queue.empty()) {
       if (!s.multi && !H_.linear_only) {   // linear: fall back to subassemblies
         open_multi();
-        if (!s.queue.empty() || s.next_dir < s.dirs.size()) continue;
+        if (!s.queue.empty() || more_directions(s)) continue;
       }
       return false;
     }
-    if (s.checks >= kMaxChecks) return false;
+    if (s.checks >= S_.max_checks) {
+      s.checks_cut = true;
+      return false;
+    }
     Candidate c = s.queue.top();
     s.queue.pop();
     // linear: before settling for moving the largest part or a subassembly, let the subassemblies compete.
@@ -295,6 +399,7 @@ bool Planner::best_first(Search& s, Candidate& best) {
     }
     ++s.checks;
     if (extended(L, c.d, c.moving).empty()) {
+      if (timed_out_) return false;   // the sweeps stopped at the deadline: "free" is not proven
       best = c;
       return true;
     }
@@ -303,25 +408,44 @@ bool Planner::best_first(Search& s, Candidate& best) {
     if (static_cast<int>(M2.size()) < s.m) push(s, c.d, M2);
     if (s.cells_left > 0 && !is_axis(c.d) && s.celled.insert(key_of(c.d)).second) {
       --s.cells_left;
-      for (const Vec3& e : cell_directions(P_, L.cs, c.d))
-        if (allowed(e)) {
-          s.cell_dirs.push_back(e);
-          add_direction(s, e, s.multi);
+      for (const Vec3& e : cell_directions(P_, L.cs, c.d)) {
+        if (!allowed(e)) continue;
+        if (s.evaluated >= S_.max_directions) {
+          s.directions_cut = true;
+          break;
         }
+        ++s.evaluated;
+        s.cell_dirs.push_back(e);
+        add_direction(s, e, s.multi);
+      }
     }
   }
 }
 
-// No operation splits the node: it becomes a leaf listed in `locked` with the reason.
+// No operation splits the node: it becomes a leaf listed in `locked` with the reason. Proven locked when
+// the search ran to its end; when a budget or the deadline stopped it, the plan is partial instead.
 Decision Planner::locked_leaf(Search& s) {
   Local& L = *s.L;
-  infeasible_ = true;
+  bool timed = timed_out_;
+  bool cut = timed || s.directions_cut || s.checks_cut || s.subassemblies_cut;
+  (cut ? stopped_ : infeasible_) = true;
   std::vector<Vec3> all_dirs = s.dirs;
   all_dirs.insert(all_dirs.end(), s.cell_dirs.begin(), s.cell_dirs.end());
-  std::string why = lock_reason(L, all_dirs);
-  if (s.checks >= kMaxChecks)
-    why += "; (the search stopped after " + std::to_string(kMaxChecks) + " extended checks of this subassembly)";
+  std::string why;
+  if (timed) {
+    why = time_limit_text() + " reached while searching a split of this subassembly (" + search_state(s) + ")";
+    note_limit("time limit", why + " {" + join_names(names(L.S), 6) + "}");
+  } else if (cut) {
+    std::vector<std::string> which;
+    if (s.directions_cut) which.push_back("candidate directions (" + std::to_string(S_.max_directions) + ")");
+    if (s.checks_cut) which.push_back("extended checks (" + std::to_string(S_.max_checks) + ")");
+    if (s.subassemblies_cut) which.push_back("subassembly splits (" + std::to_string(S_.max_subassemblies) + ")");
+    why = "the search stopped at its budget of " + join_names(which) + " without a split (" + search_state(s) + ")";
+  }
+  std::string expl = lock_reason(L, all_dirs);
+  if (!expl.empty()) why += (why.empty() ? "" : "; ") + expl;
   plan_.locked.push_back({names(L.S), why});
+  placed_ += static_cast<long>(L.S.size());
   if (S_.verbose >= 1) std::fprintf(stderr, "asmplan-plan: cannot split {%s}\n", join_names(names(L.S)).c_str());
   TreeNode leaf;
   leaf.parts = names(L.S);

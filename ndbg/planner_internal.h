@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <queue>
@@ -91,6 +92,11 @@ struct Search {
   std::set<Key> celled;
   std::vector<Vec3> cell_dirs;
   int checks = 0;                                 // extended checks of candidates
+  int evaluated = 0;                              // directions whose DBG this node built
+  long subassemblies = 0;                         // candidates moving several units, queued
+  bool directions_cut = false;                    // max_directions reached
+  bool subassemblies_cut = false;                 // max_subassemblies reached
+  bool checks_cut = false;                        // max_checks reached
 };
 
 class Planner {
@@ -107,10 +113,26 @@ class Planner {
   std::vector<int> fast_;                   // part id -> index into H_.fasteners, -1 when not a fastener
   Plan plan_;
   bool infeasible_ = false;
-  std::map<Key, std::vector<std::pair<bool, std::vector<int>>>> hits_;   // extended hits per direction, part
+  std::map<std::pair<Key, int>, std::vector<int>> hits_;   // extended hits per (direction, part)
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
   bool warned_disconnected_ = false;
+
+  // ---- budgets, the time limit and progress (planner.cpp)
+  using Clock = std::chrono::steady_clock;
+  bool timed_out_ = false;                  // the deadline has passed: no more searches or sweeps
+  bool stopped_ = false;                    // a budget or the deadline left some subassembly unsplit
+  long placed_ = 0;                         // parts in finished leaves (for progress)
+  int node_size_ = 0;                       // parts of the node being searched (for progress)
+  Clock::time_point next_report_{};
+  std::map<std::string, std::pair<int, std::string>> limits_;   // search -> (times reached, first detail)
+  std::vector<std::string> limit_order_;
+  bool expired();                           // the deadline has passed (checks the clock)
+  void report(const Search* s);             // progress, at most 4 times a second
+  void note_limit(const std::string& search, const std::string& detail);
+  std::string time_limit_text() const;      // "time limit of 600 s"
+  Decision timeout_leaf(const PartSet& S, const std::string& doing);
+  void check_status();                      // the status invariants, at the end of run()
 
   std::vector<std::string> names(const PartSet& s) const;
   double vol(int k) const { return k < static_cast<int>(P_.volume.size()) ? P_.volume[k] : 0.0; }
@@ -128,6 +150,8 @@ class Planner {
   void push(Search& s, const Vec3& d, const std::vector<int>& M);
   void add_direction(Search& s, const Vec3& d, bool multi);
   bool best_first(Search& s, Candidate& best);
+  bool more_directions(Search& s);
+  std::string search_state(const Search& s) const;
   Decision locked_leaf(Search& s);
   Decision accept(const Local& L, const Candidate& best);
 
@@ -157,6 +181,8 @@ class Planner {
 
   // ---- why a subassembly is locked (explain.cpp)
   std::string lock_reason(Local& L, const std::vector<Vec3>& dirs);
+  std::string explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut);
+  bool hits_cached(int i, const Vec3& d) const { return hits_.count({key_of(d), i}) != 0; }
 };
 
 }  // namespace asmplan::ndbg::detail
