@@ -458,6 +458,8 @@ json to_json(const Plan& p) {
   }
   json locked = json::array();
   for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
+  json limits = json::array();
+  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
   json fasteners = json::array();
   for (const auto& f : p.fasteners) {
     json jf = {{"name", f.name}, {"fastens", f.fastens}, {"found_by", f.found_by}, {"tool", f.tool}};
