@@ -1,7 +1,9 @@
 // Blocking constraints from contact patches (paper, 4.3) and the infinitesimal directional blocking graph
 // G(d) (paper, 3 and 6.2): a patch with normal n (from b into a) gives the arc a -> b when n . d < -eps and
 // b -> a when n . d > eps. Normals are clustered first, so a tessellated surface does not flood the
-// arrangement of great circles with slivers. Also Tarjan's strong components and closures of G(d).
+// arrangement of great circles with slivers. Edge and point contacts give weak constraints, whose arcs
+// count only where the geometry confirms them (docs/blocking-rule.md). Also Tarjan's strong components
+// and closures of G(d).
 #include "ndbg/ndbg.h"
 #include "core/error.h"
 
@@ -38,7 +40,7 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
   };
   double cos_c = std::cos(s.cluster_angle_deg * M_PI / 180.0);
   p.eps = std::sin(s.cluster_angle_deg * M_PI / 180.0) + 1e-9;
-  std::set<std::tuple<int, int, int>> seen;
+  std::map<std::tuple<int, int, int>, std::size_t> seen;   // (a, b, cluster) -> index into constraints
   p.contact_adj.assign(n, {});
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -65,7 +67,11 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
         cl = static_cast<int>(p.normals.size());
         p.normals.push_back(nn);
       }
-      if (seen.insert({pair.a, pair.b, cl}).second) p.constraints.push_back({pair.a, pair.b, p.normals[cl], cl});
+      // Edge and point contacts are weak; a face patch of the same pair and cluster makes it hard.
+      bool weak = patch.type == "edge" || patch.type == "point";
+      auto [it, fresh] = seen.emplace(std::make_tuple(pair.a, pair.b, cl), p.constraints.size());
+      if (fresh) p.constraints.push_back({pair.a, pair.b, p.normals[cl], cl, weak});
+      else if (!weak) p.constraints[it->second].weak = false;
     }
   }
   if (c.interference_policy == "join") {
@@ -98,12 +104,24 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
   return p;
 }
 
-Digraph infinitesimal_dbg(const Problem& p, const Vec3& d) {
+int constraint_arc(const Problem& p, const Constraint& c, const Vec3& d, const ConfirmBlock& confirm) {
+  double s = c.n.dot(d);
+  if (s < -p.eps) return !c.weak || !confirm || confirm(c.a, c.b, d) ? 1 : 0;
+  if (s > p.eps) return !c.weak || !confirm || confirm(c.b, c.a, d) ? -1 : 0;
+  return 0;
+}
+
+void use_weak_rule(Problem& p, ExtendedCheck& check, ConfirmBlock confirm) {
+  p.weak_confirmed = static_cast<bool>(confirm);
+  check.confirm = std::move(confirm);
+}
+
+Digraph infinitesimal_dbg(const Problem& p, const Vec3& d, const ConfirmBlock& confirm) {
   Digraph g(p.size());
   for (const auto& c : p.constraints) {
-    double s = c.n.dot(d);
-    if (s < -p.eps) g[c.a].push_back(c.b);
-    else if (s > p.eps) g[c.b].push_back(c.a);
+    int arc = constraint_arc(p, c, d, confirm);
+    if (arc > 0) g[c.a].push_back(c.b);
+    else if (arc < 0) g[c.b].push_back(c.a);
   }
   for (auto& adj : g) {
     std::sort(adj.begin(), adj.end());

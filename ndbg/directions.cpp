@@ -2,7 +2,9 @@
 // {d : d . n = 0} of the clustered contact normals n. Moving from a cell onto one of its vertices only turns
 // strict signs into zeros, so the vertices +-(n_i x n_j) carry every maximally free DBG; degenerate cases
 // (a lone great circle, no contacts) add points of the circle or the principal axes. Cell interiors around a
-// vertex are the fallback when the extended check rejects the vertex itself.
+// vertex are the fallback when the extended check rejects the vertex itself. When weak constraints are
+// confirmed by geometry (Problem::weak_confirmed), only hard normals span the arrangement: the edge and
+// point contacts of tessellated chamfers would flood it (docs/blocking-rule.md).
 #include "ndbg/ndbg.h"
 
 #include <algorithm>
@@ -39,9 +41,14 @@ struct DirectionSet {
   }
 };
 
+// The clusters of the constraints `cs` that span the arrangement: all of them, or only those of hard
+// constraints when weak ones are confirmed by geometry.
+bool spans(const Problem& p, int c) { return !p.weak_confirmed || !p.constraints[c].weak; }
+
 std::vector<int> clusters_of(const Problem& p, const std::vector<int>& cs) {
   std::vector<int> cl;
-  for (int c : cs) cl.push_back(p.constraints[c].cluster);
+  for (int c : cs)
+    if (spans(p, c)) cl.push_back(p.constraints[c].cluster);
   std::sort(cl.begin(), cl.end());
   cl.erase(std::unique(cl.begin(), cl.end()), cl.end());
   return cl;
@@ -68,6 +75,7 @@ std::vector<Vec3> candidate_directions(const Problem& p, const std::vector<int>&
   } else {
     std::vector<std::vector<int>> by_part(p.size());
     for (int c : cs) {
+      if (!spans(p, c)) continue;
       by_part[p.constraints[c].a].push_back(p.constraints[c].cluster);
       by_part[p.constraints[c].b].push_back(p.constraints[c].cluster);
     }

@@ -19,10 +19,13 @@ namespace asmplan::ndbg {
 // One blocking constraint: part b blocks part a along every d with n . d < -eps (arc a -> b in G(d)),
 // and a blocks b along every d with n . d > eps (arc b -> a). `n` is a clustered contact normal (unit),
 // pointing from b into a, as in core/contact_set.h.
+// A weak constraint (from an edge or point contact, docs/blocking-rule.md) gives its arc only where the
+// geometry confirms it (ExtendedCheck::confirm); a hard one (a face patch) always does.
 struct Constraint {
   int a = 0, b = 0;
   Vec3 n = Vec3::UnitZ();
   int cluster = -1;       // index into Problem::normals
+  bool weak = false;      // from an edge or point contact: blocks only where confirmed
 };
 
 // Everything the search needs, derived once from the assembly and its contacts.
@@ -38,6 +41,9 @@ struct Problem {
   Vec3 up = Vec3::UnitZ();
   std::vector<Vec3> axes;                        // principal axes of the product (unit, both signs added later)
   std::vector<Vec3> extra_directions;            // more removal directions to try (e.g. the allowed ones)
+  // Set when weak constraints are confirmed by geometry (ExtendedCheck::confirm wired, see
+  // use_weak_rule): the arrangement of candidate directions is then built from hard normals only.
+  bool weak_confirmed = false;
   int size() const { return static_cast<int>(names.size()); }
 };
 
@@ -52,9 +58,18 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
 // A directed graph on 0..n-1 (adjacency lists, sorted, no duplicates).
 using Digraph = std::vector<std::vector<int>>;
 
+// Whether part a, starting to move along unit d, is really blocked by part b: the weak rule's geometric
+// confirmation (docs/blocking-rule.md). Symmetric: confirm(a, b, d) == confirm(b, a, -d). Empty: every
+// weak constraint counts as hard.
+using ConfirmBlock = std::function<bool(int a, int b, const Vec3& d)>;
+
+// Does constraint c put an arc into G(d)? +1: a -> b (b blocks a), -1: b -> a, 0: none. A weak constraint
+// gives its arc only when `confirm` (if not empty) confirms it.
+int constraint_arc(const Problem& p, const Constraint& c, const Vec3& d, const ConfirmBlock& confirm);
+
 // The infinitesimal DBG G(d) over all parts: arc a -> b when b blocks a along d (unit d). Arcs between
-// parts of one unit are kept (callers contract units).
-Digraph infinitesimal_dbg(const Problem& p, const Vec3& d);
+// parts of one unit are kept (callers contract units). Weak constraints count only where `confirm` says so.
+Digraph infinitesimal_dbg(const Problem& p, const Vec3& d, const ConfirmBlock& confirm = {});
 
 // Strong components by Tarjan's algorithm: comp[v] in 0..k-1, numbered in reverse topological order of the
 // condensation (a component's successors have smaller numbers; component 0 is a sink).
@@ -79,7 +94,12 @@ struct ExtendedCheck {
   // Optional detail for reasons: how far i travels along d before hitting j, and where. Empty: none.
   std::function<bool(int i, int j, const Vec3& d, double& distance, Vec3& at)> detail;
   std::function<long()> sweeps;    // optional: sweeps performed so far
+  // The weak rule (docs/blocking-rule.md): is the weak arc a -> b of G(d) real? Empty: weak = hard.
+  ConfirmBlock confirm;
 };
+
+// Wires the weak rule: check.confirm = confirm, and p.weak_confirmed (hard-only arrangement) when it is set.
+void use_weak_rule(Problem& p, ExtendedCheck& check, ConfirmBlock confirm);
 
 struct PlanSettings {
   std::string strategy = "linear";   // "linear": one unit at a time when possible; "balanced": even halves

@@ -35,7 +35,7 @@ std::vector<Partition> single_step_partitions(const Problem& p, const ExtendedCh
   const std::size_t n0 = dirs.size();   // cells only around the original candidates
   for (std::size_t q = 0; q < dirs.size(); ++q) {
     Vec3 d = dirs[q];
-    Digraph g = infinitesimal_dbg(p, d);
+    Digraph g = infinitesimal_dbg(p, d, check.confirm);
     std::vector<unsigned> out_mask(m, 0);
     for (int a = 0; a < n; ++a)
       for (int b : g[a])

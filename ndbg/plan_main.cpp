@@ -1,6 +1,7 @@
 // asmplan-plan: the plan stage. Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json, plans by
 // disassembly over the NDBG with the extended translational sweep (contacts/sweep.h) as the geometric
 // check, writes OUT/plan.json. Also prints extended or infinitesimal DBGs, and verifies a plan.
+#include "contacts/near_sweep.h"
 #include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -157,7 +158,9 @@ int run(const Options& o) {
     if (o.infinitesimal) {
       ContactSet c = read_contacts_then_meshes(false, nullptr);
       ndbg::Problem p = ndbg::make_problem(a, c);
-      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d);
+      // Weak (edge and point) constraints count only where the short sweep confirms them.
+      NearSweep near(meshes, resolve_tol(o, a, &c));
+      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d, [&](int i, int j, const Vec3& e) { return near.blocked(i, j, e); });
       for (int i = 0; i < p.size(); ++i)
         for (int j : g[i]) arcs.push_back({i, j});
     } else {
@@ -204,6 +207,8 @@ int run(const Options& o) {
     return h.hit;
   };
   check.sweeps = [&] { return index.pair_sweeps(); };
+  NearSweep near(meshes, tol);   // the weak rule (docs/blocking-rule.md)
+  ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
   ndbg::PlanSettings s;
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;

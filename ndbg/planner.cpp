@@ -263,10 +263,10 @@ class Planner {
     } else {
       for (int c : L.cs) {
         const auto& con = P_.constraints[c];
-        double s = con.n.dot(d);
+        int arc = constraint_arc(P_, con, d, X_.confirm);   // weak arcs only where confirmed
         int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
-        if (s < -P_.eps) g[ua].push_back(ub);
-        else if (s > P_.eps) g[ub].push_back(ua);
+        if (arc > 0) g[ua].push_back(ub);
+        else if (arc < 0) g[ub].push_back(ua);
       }
     }
     for (auto& v : g) {
