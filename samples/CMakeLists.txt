@@ -7,3 +7,5 @@ if(TARGET asmplan_importers)
   add_executable(asmplan-import-bench import_bench.cpp)
   target_link_libraries(asmplan-import-bench PRIVATE asmplan_importers CLI11::CLI11)
 endif()
+add_executable(asmplan-make-cad-samples make_cad_samples.cpp)   # chamfers, fillets, mismatched facets
+target_link_libraries(asmplan-make-cad-samples PRIVATE nlohmann_json::nlohmann_json)
