@@ -3,6 +3,7 @@
 // the stage's file contract and bad input, and the executable on a work directory.
 #include "contacts/contacts.h"
 #include "contacts/fcl_models.h"
+#include "contacts/near_sweep.h"
 #include "contacts/tri_tree.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -597,5 +598,66 @@ TEST(ContactsStage, PenFromStepThroughBothExecutables) {
     }
     EXPECT_EQ(axial, e.axial ? 1 : 0);
     EXPECT_GE(radial, 40);
+  }
+}
+
+// ================================================================== the weak rule's short sweep
+// near_blocked confirms an edge or point contact along d only where moving along d really drives one part
+// into the other (deeper than tol within the reach): exact boxes meeting along an edge, and tessellated
+// cylinders lying on a plate (24, 44 and 87 facets; touching and sunk 0.5 tol), each against hand-derived
+// answers; and the cache answers (i, j, d) and (j, i, -d) alike.
+TEST(NearSweep, ConfirmsEdgeContactsOnlyWhereTheyBlock) {
+  struct Case {
+    std::string label;
+    std::vector<Mesh> m;   // part 1 moves against part 0
+    std::vector<std::pair<Vec3, bool>> dirs;
+  };
+  std::vector<Case> cases;
+  // Part 1 = [0,1]^3 below-left of part 0 = [1,2]x[0,1]x[1,2]: they share only the edge x = 1, z = 1.
+  cases.push_back({"boxes along an edge",
+                   {box({1, 0, 1}, {2, 1, 2}), box({0, 0, 0}, {1, 1, 1})},
+                   {{Vec3(1, 0, 1), true}, {Vec3(1, 0, 0.2), true}, {Vec3::UnitX(), false}, {Vec3::UnitZ(), false},
+                    {Vec3(1, 0, -1), false}, {Vec3(-1, 0, 1), false}, {-Vec3::UnitZ(), false}, {Vec3::UnitY(), false}}});
+  for (int n : {24, 44, 87})
+    for (double sink : {0.0, 0.5}) {
+      Rigid tf = Rigid::Identity();
+      tf.translate(Vec3(0, 0, 3 - sink * kTol));
+      tf.rotate(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
+      // The cylinder's axis along X, a facet edge (or, for odd n, a vertex) lowest; the plate below.
+      Mesh cyl = transformed(cylinder(3, n, -4, 4, M_PI), tf);
+      cases.push_back({"cylinder of " + std::to_string(n) + " facets sunk " + std::to_string(sink) + " tol",
+                       {box({-5, -5, -1}, {5, 5, 0}), cyl},
+                       {{-Vec3::UnitZ(), true}, {Vec3(1, 0, -0.3), true}, {Vec3(0, 1, -1), true}, {Vec3::UnitZ(), false},
+                        {Vec3::UnitX(), false}, {Vec3::UnitY(), false}, {Vec3(1, 1, 0.5), false}}});
+    }
+  for (const auto& c : cases) {
+    TriTree t0 = build_tri_tree(c.m[0]), t1 = build_tri_tree(c.m[1]);
+    NearSweep near(c.m, kTol);
+    EXPECT_DOUBLE_EQ(near.reach(), kNearReachTol * kTol);
+    for (const auto& [d, blocked] : c.dirs) {
+      std::string what = c.label + " along (" + std::to_string(d.x()) + ", " + std::to_string(d.y()) + ", " +
+                         std::to_string(d.z()) + ")";
+      EXPECT_EQ(near_blocked(c.m[1], t1, c.m[0], t0, d, kTol, kNearReachTol * kTol), blocked) << what;
+      EXPECT_EQ(near_blocked(c.m[0], t0, c.m[1], t1, -d, kTol, kNearReachTol * kTol), blocked) << what << " (reversed)";
+      EXPECT_EQ(near.blocked(1, 0, d), blocked) << what;
+      EXPECT_EQ(near.blocked(0, 1, -d), blocked) << what << " (cached)";
+    }
+  }
+  EXPECT_THROW(near_blocked(cases[0].m[0], build_tri_tree(cases[0].m[0]), cases[0].m[1], build_tri_tree(cases[0].m[1]),
+                            Vec3::UnitX(), kTol, 0.5 * kTol),
+               std::invalid_argument);
+}
+
+// Line to line on a tessellated pin: a pin of 87 facets in a hole of 44 (radius 9.5, overlapping by up to
+// the hole's sagitta, 0.024 mm) is confirmed blocked radially and free along its axis, for tol above and
+// below the sagitta.
+TEST(NearSweep, LineToLinePinIsFreeAlongItsAxisOnly) {
+  for (double tol : {0.05, 0.01}) {
+    std::vector<Mesh> m{tube(9.5, 20, 44, 0, 25), cylinder(9.5, 87, 0, 25, 0.01)};
+    NearSweep near(m, tol);
+    EXPECT_FALSE(near.blocked(1, 0, Vec3::UnitZ())) << tol;
+    EXPECT_FALSE(near.blocked(1, 0, -Vec3::UnitZ())) << tol;
+    for (double a : {0.0, 0.3, 1.0, 2.0, 4.0}) EXPECT_TRUE(near.blocked(1, 0, Vec3(std::cos(a), std::sin(a), 0))) << tol << " " << a;
+    EXPECT_TRUE(near.blocked(1, 0, Vec3(1, 0, 1))) << tol;
   }
 }
