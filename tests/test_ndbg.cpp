@@ -253,6 +253,77 @@ TEST(NdbgInfinitesimalDbg, ArcsFromOneContact) {
   }
 }
 
+// The weak rule (docs/blocking-rule.md): an edge contact gives its arc only where `confirm` says so (all
+// of them when it is empty); a face patch of the same pair and cluster makes it hard; with the rule wired,
+// weak normals stay out of the arrangement of candidate directions.
+TEST(NdbgWeakRule, WeakArcsOnlyWhereConfirmed) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  int lo = p.add("post", box_mesh({0, 0, 0}, {1, 1, 1}));
+  int hi = p.add("beam", box_mesh({-1, -1, 1}, {2, 2, 2}));
+  p.touch(hi, lo, Vec3::UnitZ());                       // the beam rests on the post: face, hard
+  ContactPair& pr = p.c.pairs[0];
+  Vec3 chamfer = Vec3(-0.968, 0, -0.252).normalized();  // an edge contact of a tessellated chamfer
+  pr.patches.push_back({pr.a == hi ? chamfer : Vec3(-chamfer), {}, 0.0, "edge"});
+  Problem pr0 = make_problem(p.a, p.c);
+  ASSERT_EQ(pr0.constraints.size(), 2u);
+  EXPECT_FALSE(pr0.constraints[0].weak);
+  EXPECT_TRUE(pr0.constraints[1].weak);
+  auto arcs = [&](const Problem& q, const Vec3& d, const ConfirmBlock& confirm) {
+    std::vector<std::pair<int, int>> out;
+    Digraph g = infinitesimal_dbg(q, d, confirm);
+    for (int a = 0; a < q.size(); ++a)
+      for (int b : g[a]) out.push_back({a, b});
+    return out;
+  };
+  using Arcs = std::vector<std::pair<int, int>>;
+  ConfirmBlock never = [](int, int, const Vec3&) { return false; };
+  ConfirmBlock always = [](int, int, const Vec3&) { return true; };
+  // Along +Z the face gives post -> beam (the post cannot rise into the beam); the chamfer's edge
+  // contact would give beam -> post.
+  EXPECT_EQ(arcs(pr0, Vec3::UnitZ(), {}), (Arcs{{lo, hi}, {hi, lo}})) << "weak = hard when not wired";
+  EXPECT_EQ(arcs(pr0, Vec3::UnitZ(), never), (Arcs{{lo, hi}})) << "unconfirmed weak arc dropped";
+  EXPECT_EQ(arcs(pr0, Vec3::UnitZ(), always), (Arcs{{lo, hi}, {hi, lo}}));
+  EXPECT_EQ(arcs(pr0, -Vec3::UnitZ(), never), (Arcs{{hi, lo}})) << "the hard face still blocks";
+  // confirm is asked about the part that would move: (beam, post, +Z) for the arc beam -> post.
+  std::vector<std::tuple<int, int, Vec3>> asked;
+  ConfirmBlock log = [&](int a, int b, const Vec3& d) { asked.emplace_back(a, b, d); return false; };
+  arcs(pr0, Vec3::UnitZ(), log);
+  ASSERT_EQ(asked.size(), 1u);
+  EXPECT_EQ(std::get<0>(asked[0]), hi);
+  EXPECT_EQ(std::get<1>(asked[0]), lo);
+  // A face patch in the edge's cluster makes the constraint hard.
+  Product q = p;
+  q.c.pairs[0].patches.push_back({q.c.pairs[0].patches[1].normal, {}, 1.0, "face"});
+  Problem pr1 = make_problem(q.a, q.c);
+  ASSERT_EQ(pr1.constraints.size(), 2u);
+  EXPECT_FALSE(pr1.constraints[1].weak);
+  EXPECT_EQ(arcs(pr1, Vec3::UnitZ(), never), (Arcs{{lo, hi}, {hi, lo}}));
+  // The arrangement: the weak normal is a candidate only while weak counts as hard.
+  auto has = [&](const std::vector<Vec3>& dirs, const Vec3& v) {
+    for (const auto& d : dirs)
+      if ((d - v).norm() < 1e-6) return true;
+    return false;
+  };
+  std::vector<int> all = {0, 1};
+  EXPECT_TRUE(has(candidate_directions(pr0, all), chamfer));
+  ExtendedCheck check;
+  use_weak_rule(pr0, check, never);
+  EXPECT_TRUE(pr0.weak_confirmed);
+  EXPECT_FALSE(has(candidate_directions(pr0, all), chamfer));
+  EXPECT_TRUE(has(candidate_directions(pr0, all), Vec3::UnitZ()));
+  // single_step_partitions honours check.confirm: the beam lifts off along +Z.
+  bool up = false;
+  for (const auto& part : single_step_partitions(pr0, check))
+    if (part.moving == std::vector<int>{hi} && (part.d - Vec3::UnitZ()).norm() < 1e-9) up = true;
+  EXPECT_TRUE(up);
+  ExtendedCheck hard;
+  bool up_hard = false;
+  for (const auto& part : single_step_partitions(pr1, hard))
+    if (part.moving == std::vector<int>{hi} && (part.d - Vec3::UnitZ()).norm() < 1e-9) up_hard = true;
+  EXPECT_FALSE(up_hard);
+}
+
 TEST(NdbgCandidateDirections, VerticesLoneCircleAndNoContacts) {
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -1087,5 +1158,59 @@ TEST(NdbgSweep, ExtendedDbgEqualsPerPartHits) {
       arcs_seen += static_cast<long>(expect.size());
     }
     EXPECT_GT(arcs_seen, 0) << w;
+  }
+}
+
+// The shared beam frame (tests/data/asap-beam, MIT): edge contacts of its chamfered, finely tessellated
+// tenons must not hold beam_0 and beam_1 down. Four single-part steps along the axes, beam_0 and beam_1
+// lifting off along +Z first (the last two assembly steps, inserted along -Z); the replay is clean; the
+// infinitesimal DBG along +Z has no arc beam_0 -> beam_2.
+TEST(NdbgWeakRule, SharedBeamPlansAlongAxes) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  std::string w = prepare(std::string(ASMPLAN_TEST_DATA) + "/asap-beam", "asap-beam");
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0);
+  Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+  EXPECT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 4u);
+  for (const auto& st : plan.steps) {
+    EXPECT_EQ(st.moving.size(), 1u);
+    Vec3 d = st.insert_direction;
+    EXPECT_NEAR(std::max({std::fabs(d.x()), std::fabs(d.y()), std::fabs(d.z())}), 1.0, 1e-9) << st.moving[0];
+  }
+  std::set<std::string> last = {plan.steps[2].moving[0], plan.steps[3].moving[0]};
+  EXPECT_EQ(last, (std::set<std::string>{"beam_0", "beam_1"}));
+  EXPECT_TRUE(parallel(plan.steps[2].insert_direction, -Vec3::UnitZ()));
+  EXPECT_TRUE(parallel(plan.steps[3].insert_direction, -Vec3::UnitZ()));
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
+  std::string file = w + "/inf.json";
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --infinitesimal --blocking 0,0,1 > " + file), 0);
+  auto links = read_links(read_json_file(file)).links;
+  EXPECT_FALSE(links.count({"beam_0", "beam_2"}));
+  EXPECT_FALSE(links.count({"beam_1", "beam_3"}));
+  EXPECT_TRUE(links.count({"beam_2", "beam_0"}));   // the post cannot rise into the beam resting on it
+}
+
+// The samples tessellated like CAD (samples/README.md): each plans complete with its hand-derived answer
+// and replays clean.
+TEST(NdbgWeakRule, CadSamplesPlanTheirAnswers) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  struct Case {
+    const char* sample;
+    const char* moving;   // the one part that moves in the one step
+    Vec3 insert;
+  };
+  for (const Case& c : {Case{"tenon", "board", -Vec3::UnitZ()}, Case{"pin", "pin", -Vec3::UnitZ()},
+                        Case{"lap", "beam_a", Vec3::UnitZ()}}) {
+    std::string w = prepare(std::string(ASMPLAN_SAMPLES) + "/" + c.sample, c.sample);
+    EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0) << c.sample;
+    Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+    EXPECT_EQ(plan.status, "complete") << c.sample;
+    ASSERT_EQ(plan.steps.size(), 1u) << c.sample;
+    EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{c.moving}) << c.sample;
+    EXPECT_TRUE(parallel(plan.steps[0].insert_direction, c.insert)) << c.sample;
+    EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0) << c.sample;
+    ContactSet cs = contacts_from_json(read_json_file(w + "/contacts.json"), "contacts.json",
+                                       assembly_from_json(read_json_file(w + "/assembly.json"), "assembly.json"));
+    EXPECT_TRUE(cs.interferences.empty()) << c.sample;
   }
 }
