@@ -256,6 +256,34 @@ struct UnionFind {
 
 }  // namespace
 
+// Chord error of each triangle of a tessellated smooth surface: across an edge shared with a neighbour
+// at dihedral angle phi (0 < phi <= 30 degrees: a facet boundary of a curved surface, not a crease), the
+// facet of width h (the triangle's height over that edge) deviates from the arc it approximates by its
+// sagitta (h / 2) tan(phi / 4). A 9.5 mm hole of 44 facets: 0.024 mm. Zero for flat faces and creases.
+std::vector<double> chord_errors(const Mesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> edges;
+  for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t u = m.triangles[t][k], v = m.triangles[t][(k + 1) % 3];
+      edges[{std::min(u, v), std::max(u, v)}].push_back(t);
+    }
+  std::vector<double> out(m.triangles.size(), 0.0);
+  const double max_phi = 30.0 * M_PI / 180.0;
+  for (const auto& [e, ts] : edges) {
+    if (ts.size() != 2) continue;
+    Vec3 n0 = face_normal(m, ts[0]), n1 = face_normal(m, ts[1]);
+    double phi = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0));
+    if (!(phi > 1e-9) || phi > max_phi) continue;
+    double len = (m.vertices[e.second] - m.vertices[e.first]).norm();
+    if (!(len > 0)) continue;
+    for (auto t : ts) {
+      double h = 2 * face_area(m, t) / len;
+      out[t] = std::max(out[t], 0.5 * h * std::tan(0.25 * phi));
+    }
+  }
+  return out;
+}
+
 constexpr double kEdgeWidth = 0.05;
 
 PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
@@ -274,6 +302,12 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
   };
   std::vector<Pending> pending;   // non-facing and degenerate facing candidates
   bool evidence = false;   // a real crossing or overlapping coplanar faces: the solids may overlap
+  // Penetrations deeper than tol, by triangle pair (-1: a sample), for the chord-error allowance below.
+  struct Deep {
+    double depth;
+    std::int64_t s, t;
+  };
+  std::vector<Deep> deep;
 
   for_each_close_triangle_pair(ma, ta, mb, tb, tol, [&](std::uint32_t si, std::uint32_t ti) {
     ++out.triangle_pairs;
@@ -310,6 +344,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       double k = t.n.dot(n), ct = t.n.dot(t.p[0]);
       for (const auto& v : q) {
         double g = (t.n.dot(v) - ct) / k;
+        if (-g > tol) deep.push_back({-g, si, ti});
         if (-g > out.depth) {
           out.depth = -g;
           out.at = v - 0.5 * g * n;
@@ -405,6 +440,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
       // The triangle that pokes less is the feature; its depth is the local penetration. Triangles that
       // meet only along their boundaries (depth 0 both ways) touch: they are not a crossing.
       double local = std::min(hs, ht);
+      if (local > tol) deep.push_back({local, si, ti});
       if (local > out.depth) {
         out.depth = local;
         out.at = hs <= ht ? Vec3(ds + 0.5 * hs * t.n) : Vec3(dt + 0.5 * ht * s.n);
@@ -459,6 +495,7 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
         if (!box.overlaps(Aabb{p, p})) return;
         double d = distance_to_mesh(other, other_tree, p);
         if (d > out.depth && point_inside(other, other_tree, p)) {
+          deep.push_back({d, -1, -1});
           out.depth = d;
           out.at = p;
         }
@@ -470,6 +507,20 @@ PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, con
     sample(mb, ma, ta);
   }
   out.interferes = out.depth > tol;
+  if (out.interferes) {
+    // Line-to-line fits of tessellated curved surfaces cross by the facets' chord error (a pin of 87
+    // facets in a hole of 44): each penetration is reduced by the chord errors of its two triangles or,
+    // if larger, by the largest over the pair's facing triangles (a facet crossing the flat rim of a
+    // faceted hole pokes in by the hole's chord error); only what remains deeper than tol interferes
+    // (docs/blocking-rule.md, "Line-to-line fits").
+    std::vector<double> ca = chord_errors(ma), cb = chord_errors(mb);
+    double facing = 0;
+    for (const auto& p : pieces) facing = std::max(facing, ca[p.s] + cb[p.t]);
+    double excess = 0;
+    for (const auto& x : deep)
+      excess = std::max(excess, x.depth - (x.s < 0 ? facing : std::max(facing, ca[x.s] + cb[x.t])));
+    out.interferes = excess > tol;
+  }
   if (out.interferes) {
     // Deep overlap: crossing triangles are not contacts. Keep the face patches (gap within tol) only.
     finish(out.patches);

@@ -661,3 +661,18 @@ TEST(NearSweep, LineToLinePinIsFreeAlongItsAxisOnly) {
     EXPECT_TRUE(near.blocked(1, 0, Vec3(1, 0, 1))) << tol;
   }
 }
+
+// Line to line: a pin of 87 facets in a hole of 44 (radius 9.5) crosses the hole's facets by up to their
+// sagitta, 9.5 (1 - cos(pi / 44)) = 0.024 mm. That is contact for tol above it (0.05) and, through the
+// chord-error allowance, below it (0.01); a pin 0.3 mm too large still interferes at both.
+TEST(Contacts, LineToLinePinIsContactNotInterference) {
+  for (double tol : {0.05, 0.01}) {
+    ContactSet fit = run({tube(9.5, 20, 44, 0, 25), cylinder(9.5, 87, -1, 26, 0.01)}, tol);
+    EXPECT_TRUE(fit.interferences.empty()) << tol << "\n" << to_json(fit).dump(1).substr(0, 400);
+    ASSERT_EQ(fit.pairs.size(), 1u) << tol;
+    EXPECT_FALSE(fit.pairs[0].patches.empty()) << tol;
+    ContactSet press = run({tube(9.5, 20, 44, 0, 25), cylinder(9.8, 87, -1, 26, 0.01)}, tol);
+    ASSERT_EQ(press.interferences.size(), 1u) << tol;
+    EXPECT_GT(press.interferences[0].depth, 0.2) << tol;
+  }
+}
