@@ -186,12 +186,11 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
   if (A.tris.empty() || B.tris.empty()) return out;
   if (A.umax < B.umin + tol || B.umax < A.umin + tol || A.vmax < B.vmin + tol || B.vmax < A.vmin + tol)
     return out;
-  if (B.wmax < A.wmin + tol) return out;
+  if (B.wmax < A.wmin - tol) return out;
   std::vector<std::uint32_t> stamp(B.tris.size(), 0);
   std::uint32_t cur = 0;
-  // Pruning margin on depth: a hit needs B more than tol ahead; with detail, the first contact also
-  // counts pairs that touch (B up to tol behind).
-  const double ahead = detail ? -tol : tol;
+  // Pruning margin on depth: a hit (and a first contact) needs B's entry face at most tol behind A's exit.
+  const double ahead = -tol;
   double best = std::numeric_limits<double>::infinity();
   Vec3 best_at = Vec3::Zero();
   for (const Tri2& TA : A.tris) {
@@ -251,9 +250,13 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
               best_at = where.u * B.e1 + where.v * B.e2 + wb * B.d;
             }
           }
-          if (gmax <= tol) continue;
+          // A hit: A's exit face runs into B's entry face ahead of it, or within tol behind it (touching or
+          // crossing by up to tol). Pairs with other orientations never count, so surfaces that already
+          // overlap by a tessellation's chord error (a faceted pin line to line in a faceted hole) do not
+          // block the motion that takes them apart.
+          if (!TA.front || TB.front || gmax < -tol) continue;
           Poly deep;
-          clip(*in, fu, fv, fc - tol, deep);
+          clip(*in, fu, fv, fc + tol, deep);
           if (deep.n < 3 || width(deep) <= tol) continue;
           if (!out.hit) {
             out.hit = true;

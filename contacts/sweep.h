@@ -3,13 +3,18 @@
 // exactly by projecting both meshes onto the plane orthogonal to d (no sampling, so no tunnelling).
 //
 // Criterion. Along a line parallel to d, A occupies intervals [a1, a2] and B intervals [b1, b2]; A moving
-// forward meets B on that line iff some b2 > a1. So A hits B iff some surface point of B lies ahead of some
-// surface point of A on the same line. With the tolerance: for a pair of triangles (one of A, one of B)
-// whose projections overlap in the polygon P, the depth difference w_B - w_A is linear over P; the pair
-// counts only where w_B - w_A > tol on a sub-polygon of P that is wider than tol. That ignores:
+// forward runs into B on that line iff some entry point b1 of B lies ahead of an exit point a2 of A (for
+// disjoint solids: iff some surface point of B lies ahead of some surface point of A). With the
+// tolerance: for a pair of triangles, an exit face of A (outward normal along +d) and an entry face of B
+// (outward normal along -d), whose projections overlap in the polygon P, the depth difference
+// g = w_B - w_A is linear over P; the pair counts where g >= -tol (B's face ahead, touching, or crossed
+// by at most tol) on a sub-polygon of P that is wider than tol. That ignores:
 //   - sliding faces parallel to d (their projections have no width),
-//   - tessellation slivers (a faceted peg pokes out of its faceted hole by at most the sagitta <= tol),
-//   - faces that touch (depth difference 0) or interpenetrate by at most tol.
+//   - tessellation slivers narrower than tol,
+//   - surfaces that already overlap at rest and that the motion takes apart: a faceted pin line to line
+//     in a faceted hole crosses it by the hole's chord error (0.024 mm for a 9.5 mm hole of 44 facets),
+//     whatever tol; only the faces that approach each other count (docs/blocking-rule.md).
+// Meshes must be outward oriented (the importer checks it); open meshes are fine.
 #pragma once
 #include "core/geometry.h"
 #include "core/mesh.h"

@@ -411,8 +411,13 @@ TEST(NdbgSweep, FacetedPegInFacetedHole) {
   EXPECT_FALSE(sweep_translation(peg, block, -Vec3::UnitZ(), tol).hit);
   EXPECT_TRUE(sweep_translation(peg, block, Vec3::UnitX(), tol).hit);
   EXPECT_TRUE(sweep_translation(peg, block, Vec3(0.05, 0, 1).normalized(), tol).hit);   // a slant catches the rim
-  // With a tolerance below the sagitta the slivers are real interference.
-  EXPECT_TRUE(sweep_translation(peg, block, Vec3::UnitZ(), 0.005).hit);
+  // With a tolerance below the sagitta the slivers are still not a collision along the axis (issue 10: a
+  // line-to-line fit comes apart whatever tol; the motion takes the overlapping surfaces apart), while
+  // radial motion and the slant still hit.
+  EXPECT_FALSE(sweep_translation(peg, block, Vec3::UnitZ(), 0.005).hit);
+  EXPECT_FALSE(sweep_translation(peg, block, -Vec3::UnitZ(), 0.005).hit);
+  EXPECT_TRUE(sweep_translation(peg, block, Vec3::UnitX(), 0.005).hit);
+  EXPECT_TRUE(sweep_translation(peg, block, Vec3(0.05, 0, 1).normalized(), 0.005).hit);
   std::vector<Mesh> both = {block, peg};
   SweepIndex ix(both, tol);
   EXPECT_EQ(ix.hits(1, Vec3::UnitZ()), std::vector<int>{});
@@ -1213,4 +1218,16 @@ TEST(NdbgWeakRule, CadSamplesPlanTheirAnswers) {
                                        assembly_from_json(read_json_file(w + "/assembly.json"), "assembly.json"));
     EXPECT_TRUE(cs.interferences.empty()) << c.sample;
   }
+  // The pin with a tolerance below the hole's sagitta (0.024 mm): still contact, still free along its axis.
+  std::string w = (fs::temp_directory_path() / "asmplan-test-ndbg-pin-tol").string();
+  fs::remove_all(w);
+  ASSERT_EQ(sh(bin("asmplan-import") + " " + std::string(ASMPLAN_SAMPLES) + "/pin -o " + w + " -q --tolerance 0.01"), 0);
+  ASSERT_EQ(sh(bin("asmplan-contacts") + " " + w + " -q"), 0);
+  Assembly a = assembly_from_json(read_json_file(w + "/assembly.json"), "assembly.json");
+  EXPECT_TRUE(contacts_from_json(read_json_file(w + "/contacts.json"), "contacts.json", a).interferences.empty());
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0);
+  Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+  ASSERT_EQ(plan.steps.size(), 1u);
+  EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"pin"});
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
 }
