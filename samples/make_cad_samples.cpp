@@ -272,9 +272,9 @@ std::vector<Level> fillet_levels(double hx, double hy, double rc, int m, double 
 // A 60 x 40 x 30 block with a blind 20 x 10 mortise 20 deep (z 10-30): its vertical corners rounded r 2.5
 // (6 segments), its floor filleted r 1.5 (6 segments), its entry chamfered 1 mm; the block's vertical
 // edges rounded r 3 (4 segments), its top edges chamfered 1 mm. A 60 x 40 x 10 board (z 30-40) on it,
-// whose tenon fills the mortise line to line (the same nominal shape, other facets: corners 9 segments,
-// so the corners interpenetrate by their chord error, under 0.013 mm) down to 2 mm above its floor, tip
-// filleted r 1.5 (8 segments); the board's edges chamfered 1 mm, rounded r 3 (5 segments).
+// whose tenon fills the mortise line to line down to its floor: the same nominal shape with other facets
+// (corners 9 segments, tip fillet r 1.5 of 8 segments), so corners and fillets interpenetrate by their
+// chord error (under 0.013 mm); the board's edges chamfered 1 mm, rounded r 3 (5 segments).
 Product tenon() {
   Ring O = rounded_rect(30, 20, 3, 4), O1 = rounded_rect(29, 19, 2, 4);
   Ring M = rounded_rect(10, 5, 2.5, 6), M1 = rounded_rect(11, 6, 3.5, 6);
@@ -284,7 +284,7 @@ Product tenon() {
   block.push_back({30, O1, M1});
   Ring T = rounded_rect(10, 5, 2.5, 9);
   Ring B = rounded_rect(30, 20, 3, 5), B1 = rounded_rect(29, 19, 2, 5);
-  std::vector<Level> board = fillet_levels(10, 5, 2.5, 9, 1.5, 12, 8, false);
+  std::vector<Level> board = fillet_levels(10, 5, 2.5, 9, 1.5, 10, 8, false);
   for (const Level& l : std::vector<Level>{{30, T, {}}, {30, B1, {}}, {31, B, {}}, {39, B, {}}, {40, B1, {}}})
     board.push_back(l);
   return {"tenon", {{"block", stack_mesh(block)}, {"board", stack_mesh(board)}}};
