@@ -193,8 +193,11 @@ int run(const Options& o) {
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
   for (const auto& w : info.warnings) say("warning: " + w);
   if (o.verbose) say("constraint hooks ready (" + since() + ")");
+  std::size_t weak = 0;
+  for (const auto& k : problem.constraints) weak += k.weak;
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
-      " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
+      " blocking constraints (" + std::to_string(weak) + " weak: edge and point contacts) in " +
+      std::to_string(problem.normals.size()) + " normal clusters, tol " +
       std::to_string(tol) + " mm");
 
   SweepIndex index(meshes, tol);
@@ -213,6 +216,7 @@ int run(const Options& o) {
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps (" + since() + ")");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
   if (o.verbose) say("planned (" + since() + ")");
