@@ -38,12 +38,6 @@ struct Locked {
   std::string reason;
 };
 
-// A search that stopped at its budget or at the time limit (plan.json "limits"): which one, how far it got.
-struct SearchLimit {
-  std::string search;                  // e.g. "candidate directions", "extended checks", "time limit"
-  std::string detail;                  // how far it got, naming the subassembly
-};
-
 struct FastenerUse {
   std::string name;
   std::vector<std::string> fastens;

@@ -1,6 +1,7 @@
 // asmplan-plan: the plan stage. Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json, plans by
 // disassembly over the NDBG with the extended translational sweep (contacts/sweep.h) as the geometric
 // check, writes OUT/plan.json. Also prints extended or infinitesimal DBGs, and verifies a plan.
+#include "contacts/near_sweep.h"
 #include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -164,7 +165,9 @@ int run(const Options& o) {
     if (o.infinitesimal) {
       ContactSet c = read_contacts_then_meshes(false, nullptr);
       ndbg::Problem p = ndbg::make_problem(a, c);
-      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d);
+      // Weak (edge and point) constraints count only where the short sweep confirms them.
+      NearSweep near(meshes, resolve_tol(o, a, &c));
+      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d, [&](int i, int j, const Vec3& e) { return near.blocked(i, j, e); });
       for (int i = 0; i < p.size(); ++i)
         for (int j : g[i]) arcs.push_back({i, j});
     } else {
@@ -198,8 +201,11 @@ int run(const Options& o) {
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
   for (const auto& w : info.warnings) say("warning: " + w);
   if (o.verbose) say("constraint hooks ready (" + since() + ")");
+  std::size_t weak = 0;
+  for (const auto& k : problem.constraints) weak += k.weak;
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
-      " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
+      " blocking constraints (" + std::to_string(weak) + " weak: edge and point contacts) in " +
+      std::to_string(problem.normals.size()) + " normal clusters, tol " +
       std::to_string(tol) + " mm");
 
   SweepIndex index(meshes, tol);
@@ -213,6 +219,8 @@ int run(const Options& o) {
     return h.hit;
   };
   check.sweeps = [&] { return index.pair_sweeps(); };
+  NearSweep near(meshes, tol);   // the weak rule (docs/blocking-rule.md)
+  ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
   ndbg::PlanSettings s;
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;
@@ -221,6 +229,7 @@ int run(const Options& o) {
   s.progress = [&](const std::string& what, long done, long total) { progress.set(what, done, total); };
   progress.set("planning");
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps (" + since() + ")");
   progress.set("writing plan.json");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
