@@ -14,7 +14,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -128,6 +130,11 @@ struct FastenerInfo {
   std::vector<int> nuts;           // rings threaded on its tip side (they go in after it)
   std::vector<int> targets;        // the part and what it depends on (a nut's bolt, a washer under the
                                    // head): the only parts its tool may touch
+  std::vector<int> inserted;       // parts it interferes with, all of which it fastens (or its threaded
+                                   // bolt or nut): it is inserted into them, threading or pressing
+  bool before_bolt = false;        // a nut or washer that goes in before its bolt (no tool: held by its
+                                   // seat, the bolt is driven into it)
+  bool generic_tool = false;       // its head was not recognised: tools are generic envelopes
   std::vector<const Tool*> tools;  // declared (one) or matched
   std::vector<DirOption> dirs;
 };
@@ -146,6 +153,7 @@ struct Context {
   std::vector<ndbg::RequiredGroup> required;
   std::vector<Vec3> allowed;
   double allowed_angle_deg = 5;
+  std::deque<Tool> generic;        // generic tool envelopes for fasteners of unknown head (stable addresses)
 };
 
 std::vector<char> membership(std::size_t n, const std::vector<int>& s) {
@@ -319,211 +327,262 @@ std::vector<int> precedence_cycle(int n, const std::vector<std::pair<int, int>>&
 }
 
 // ------------------------------------------------------------------------------------ make_hooks
+//
+// make_hooks runs in stages over one Builder: the user rules; the fastener candidates (declared, by name,
+// by shape); their order, fastened parts and insertion interferences; the fasteners planned as ordinary
+// parts after all; the tools; the order of nuts that must precede their bolts; the hooks themselves.
 
-ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const ContactSet& contacts,
-                       const ToolLibrary& library, ConstraintsInfo* info, const ConstraintOptions& opt) {
-  const int n = static_cast<int>(a.parts.size());
-  if (static_cast<int>(meshes.size()) != n)
-    throw InputError(std::string(kMeshStoreFile) + ": holds " + std::to_string(meshes.size()) + " meshes for " +
-                     std::to_string(n) + " parts of " + kAssemblyFile);
-  auto ctx = std::make_shared<Context>();
-  for (const auto& p : a.parts) ctx->names.push_back(p.name);
-  ctx->allowed_angle_deg = opt.allowed_angle_deg;
+namespace {
+
+using Paths = std::vector<std::pair<Vec3, std::vector<int>>>;
+
+double product_tolerance(const Assembly& a) { return a.tolerance > 0 ? a.tolerance : std::max(1e-6, 1e-4 * a.box().diagonal()); }
+
+struct Builder {
+  const Assembly& a;
+  const std::vector<Mesh>& meshes;
+  const ContactSet& contacts;
+  const ToolLibrary& library;
+  const ConstraintOptions& opt;
+  const int n;
+  const double tol;
+  std::shared_ptr<Context> ctx = std::make_shared<Context>();
   std::vector<std::string> warnings;
-  const double tol = a.tolerance > 0 ? a.tolerance : std::max(1e-6, 1e-4 * a.box().diagonal());
+  std::vector<std::vector<int>> touches;       // contact graph: patches and interferences
+  std::vector<std::vector<int>> interferes;    // interference partners, sorted
+  GeometryCache cache;
+  SweepIndex sweeps;
+  std::vector<int> others_all;                 // every part id
+  std::vector<int> kind;                       // 0 none, 1 manifest, 2 name, 3 shape candidate
+  std::map<int, const FastenerDecl*> decl;
+  std::vector<char> is_fastener;
+  std::vector<std::string> demoted;            // per part: why a fastener is planned as an ordinary part
+  std::map<int, const Tool*> tool_for_fastener;
+  std::vector<FastenerShape> shapes;
+  std::vector<char> shaped;
+  std::map<int, Paths> paths;
 
-  auto part_id = [&](const std::string& name, const std::string& rule) {
+  Builder(const Assembly& a_, const std::vector<Mesh>& m, const ContactSet& c, const ToolLibrary& l,
+          const ConstraintOptions& o)
+      : a(a_), meshes(m), contacts(c), library(l), opt(o), n(static_cast<int>(a_.parts.size())),
+        tol(product_tolerance(a_)), cache(m), sweeps(m, product_tolerance(a_)) {
+    for (const auto& p : a.parts) ctx->names.push_back(p.name);
+    ctx->allowed_angle_deg = opt.allowed_angle_deg;
+    others_all.resize(n);
+    for (int k = 0; k < n; ++k) others_all[k] = k;
+    kind.assign(n, 0);
+    is_fastener.assign(n, 0);
+    demoted.assign(n, "");
+    shapes.resize(n);
+    shaped.assign(n, 0);
+  }
+
+  int part_id(const std::string& name, const std::string& rule) const {
     int id = a.find(name);
     if (id < 0) throw InputError(where_rules() + rule + ": unknown part \"" + name + "\"");
     return id;
-  };
-  auto tool_named = [&](const std::string& name, const std::string& rule) {
-    const Tool* t = library.find(name);
-    if (!t) {
-      std::string families;
-      for (std::size_t k = 0; k < library.families.size(); ++k) families += (k ? ", " : "") + library.families[k];
-      throw InputError(where_rules() + rule + ": unknown tool \"" + name + "\" (the " + library.source + " has " +
-                       std::to_string(library.tools.size()) + " tools in the families " + families +
-                       ", named like hex-key-3, socket-10, phillips-PH2: see docs/tool-library.md)");
-    }
-    return t;
-  };
-
-  // Contact graph: partners of every part.
-  std::vector<std::vector<int>> touches(n);
-  for (const auto& p : contacts.pairs) {
-    if (p.a < 0 || p.b < 0 || p.a >= n || p.b >= n || p.a == p.b) continue;
-    touches[p.a].push_back(p.b);
-    touches[p.b].push_back(p.a);
   }
-  for (auto& t : touches) t = sorted_unique(t);
+  const Tool* tool_named(const std::string& name, const std::string& rule) const {
+    const Tool* t = library.find(name);
+    if (t) return t;
+    std::string families;
+    for (std::size_t k = 0; k < library.families.size(); ++k) families += (k ? ", " : "") + library.families[k];
+    throw InputError(where_rules() + rule + ": unknown tool \"" + name + "\" (the " + library.source + " has " +
+                     std::to_string(library.tools.size()) + " tools in the families " + families +
+                     ", named like hex-key-3, socket-10, phillips-PH2: see docs/tool-library.md)");
+  }
+  const FastenerDecl* declared(int p) const {
+    auto it = decl.find(p);
+    return it == decl.end() ? nullptr : it->second;
+  }
+  const FastenerShape& shape_of(int p) {
+    if (!shaped[p]) { shapes[p] = analyse_fastener_shape(meshes[p]); shaped[p] = 1; }
+    return shapes[p];
+  }
+  FastenerInfo* info_of(int p) { return ctx->fastener_of[p] >= 0 ? &ctx->fasteners[ctx->fastener_of[p]] : nullptr; }
+  bool interfere(int p, int q) const { return contains(interferes[p], q); }
+  const Paths& directions(int p);
+};
 
-  // ---- user rules
-  ndbg::Hooks hooks;
+// Removal directions of a fastener and the parts its translation to infinity along each hits: the plan
+// stage's exact extended check (contacts/sweep.h), so fastener paths and partitions agree.
+const Paths& Builder::directions(int p) {
+  auto it = paths.find(p);
+  if (it != paths.end()) return it->second;
+  const FastenerShape& s = shape_of(p);
+  std::vector<Vec3> dirs;
+  auto add = [&](const Vec3& d) {
+    for (const auto& x : dirs)
+      if (x.dot(d) > 0.999) return;
+    dirs.push_back(d);
+  };
+  if (s.valid && s.has_head) add(s.axis);
+  else if (s.valid && s.axisymmetric) {
+    Vec3 d = s.axis.dot(a.up) >= 0 ? s.axis : Vec3(-s.axis);
+    add(d);
+    add(-d);
+  } else {
+    if (s.valid) {   // its own (longest) axis first, then up and down, then the other principal axes
+      add(s.axis.dot(a.up) >= 0 ? s.axis : Vec3(-s.axis));
+      add(-dirs.back());
+    }
+    add(a.up.normalized());
+    add(-a.up.normalized());
+    if (s.valid)
+      for (int k = 0; k < 3; ++k) {
+        add(s.inertia.axes.col(k));
+        add(-s.inertia.axes.col(k));
+      }
+  }
+  Paths out;
+  for (const auto& d : dirs) out.emplace_back(d, sweeps.hits(p, d));
+  return paths[p] = out;
+}
+
+// The contact graph (patches and interferences) and the interference partners of every part.
+void contact_graph(Builder& B) {
+  B.touches.assign(B.n, {});
+  B.interferes.assign(B.n, {});
+  auto ok = [&](int p, int q) { return p >= 0 && q >= 0 && p < B.n && q < B.n && p != q; };
+  for (const auto& p : B.contacts.pairs) {
+    if (!ok(p.a, p.b)) continue;
+    B.touches[p.a].push_back(p.b);
+    B.touches[p.b].push_back(p.a);
+  }
+  for (const auto& x : B.contacts.interferences) {
+    if (!ok(x.a, x.b)) continue;
+    B.touches[x.a].push_back(x.b);
+    B.touches[x.b].push_back(x.a);
+    B.interferes[x.a].push_back(x.b);
+    B.interferes[x.b].push_back(x.a);
+  }
+  for (auto& t : B.touches) t = sorted_unique(t);
+  for (auto& t : B.interferes) t = sorted_unique(t);
+}
+
+// Base part, allowed directions, precedence (checked for cycles).
+void user_rules(Builder& B, ndbg::Hooks& hooks) {
+  const Assembly& a = B.a;
   hooks.connected = true;
   hooks.linear_only = a.rules.linear_only;
-  if (!a.rules.base_part.empty()) hooks.base_part = part_id(a.rules.base_part, "rules.base_part");
+  if (!a.rules.base_part.empty()) hooks.base_part = B.part_id(a.rules.base_part, "rules.base_part");
   for (std::size_t k = 0; k < a.rules.allowed_directions.size(); ++k) {
     const Vec3& d = a.rules.allowed_directions[k];
     if (!(d.norm() > 1e-12) || !d.allFinite())
       throw InputError(where_rules() + "rules.allowed_directions[" + std::to_string(k) + "]: a direction must be a non-zero vector, got " + fmt(d));
-    ctx->allowed.push_back(d.normalized());
+    B.ctx->allowed.push_back(d.normalized());
   }
   for (std::size_t k = 0; k < a.rules.precedence.size(); ++k) {
     const auto& [x, y] = a.rules.precedence[k];
     std::string rule = "rules.precedence[" + std::to_string(k) + "] (" + x + " before " + y + ")";
-    int ix = part_id(x, rule), iy = part_id(y, rule);
+    int ix = B.part_id(x, rule), iy = B.part_id(y, rule);
     if (ix == iy) throw InputError(where_rules() + rule + ": a part cannot come before itself");
     hooks.precedence.emplace_back(ix, iy);
   }
-  if (auto cycle = precedence_cycle(n, hooks.precedence); !cycle.empty()) {
+  if (auto cycle = precedence_cycle(B.n, hooks.precedence); !cycle.empty()) {
     std::string s;
-    for (std::size_t k = 0; k < cycle.size(); ++k) s += (k ? " before " : "") + ctx->names[cycle[k]];
+    for (std::size_t k = 0; k < cycle.size(); ++k) s += (k ? " before " : "") + B.ctx->names[cycle[k]];
     throw InputError(where_rules() + "rules.precedence: contradictory precedence, a cycle: " + s);
   }
-  for (std::size_t k = 0; k < a.subassemblies.size(); ++k) {
-    const auto& r = a.subassemblies[k];
+}
+
+// Required subassemblies (each connected in the contact graph) and a warning when the product is not.
+void required_subassemblies(Builder& B) {
+  const auto& names = B.ctx->names;
+  for (std::size_t k = 0; k < B.a.subassemblies.size(); ++k) {
+    const auto& r = B.a.subassemblies[k];
     std::string rule = "subassemblies[" + std::to_string(k) + "] \"" + r.name + "\"";
     if (r.parts.empty()) throw InputError(where_rules() + rule + ": a required subassembly needs parts");
     ndbg::RequiredGroup g;
     g.name = r.name;
-    for (const auto& p : r.parts) g.parts.push_back(part_id(p, rule));
+    for (const auto& p : r.parts) g.parts.push_back(B.part_id(p, rule));
     g.parts = sorted_unique(g.parts);
-    auto comps = contact_components(contacts, g.parts);
+    auto comps = contact_components(B.contacts, g.parts);
     if (comps.size() > 1) {
       std::string pieces;
-      for (std::size_t c = 0; c < comps.size(); ++c) pieces += (c ? "} and {" : "{") + join_names(comps[c], ctx->names);
+      for (std::size_t c = 0; c < comps.size(); ++c) pieces += (c ? "} and {" : "{") + join_names(comps[c], names);
       throw InputError(where_rules() + rule + ": the required subassembly is not connected in the contact graph: " +
                        pieces + "} touch nowhere");
     }
-    ctx->required.push_back(g);
+    B.ctx->required.push_back(g);
   }
-  {
-    std::vector<int> all(n);
-    for (int k = 0; k < n; ++k) all[k] = k;
-    auto comps = contact_components(contacts, all);
-    if (comps.size() > 1)
-      warnings.push_back("the product is not connected in the contact graph: " + std::to_string(comps.size()) +
+  auto comps = contact_components(B.contacts, B.others_all);
+  if (comps.size() > 1) {
+    std::vector<int> first(comps[0].begin(), comps[0].begin() + std::min<std::size_t>(comps[0].size(), 5));
+    B.warnings.push_back("the product is not connected in the contact graph: " + std::to_string(comps.size()) +
                          " pieces (the first holds " + std::to_string(comps[0].size()) + " parts: " +
-                         join_names(std::vector<int>(comps[0].begin(), comps[0].begin() + std::min<std::size_t>(comps[0].size(), 5)), ctx->names) +
-                         (comps[0].size() > 5 ? ", ..." : "") + ")");
+                         join_names(first, names) + (comps[0].size() > 5 ? ", ..." : "") + ")");
   }
+}
 
-  // ---- fasteners: declared, by name, by shape
-  GeometryCache cache(meshes);
-  std::vector<int> others_all(n);
-  for (int k = 0; k < n; ++k) others_all[k] = k;
-  std::vector<int> kind(n, 0);   // 0 none, 1 manifest, 2 name, 3 shape candidate
-  std::map<int, const FastenerDecl*> decl;
+// Fastener candidates: declared in the manifest, by name, by shape (small, axisymmetric or slender,
+// touching >= 2 parts); shape candidates become fasteners when removable along their own axis once the
+// fasteners found so far are out (a bolt held by a nut is found after the nut), ignoring the parts they
+// interfere with (a screw modelled into the wood it cuts): a fixpoint.
+void find_fasteners(Builder& B) {
+  const Assembly& a = B.a;
   for (std::size_t k = 0; k < a.fasteners.size(); ++k) {
     const auto& f = a.fasteners[k];
     std::string rule = "fasteners[" + std::to_string(k) + "] (" + f.part + ")";
-    int id = part_id(f.part, rule);
+    int id = B.part_id(f.part, rule);
     if (a.parts[id].kind_declared && a.parts[id].kind == "part")
       throw InputError(where_rules() + rule + ": part \"" + f.part + "\" is declared of kind \"part\", not a fastener");
-    if (decl.count(id)) throw InputError(where_rules() + rule + ": fastener \"" + f.part + "\" is declared twice");
-    decl[id] = &f;
-    kind[id] = 1;
+    if (B.decl.count(id)) throw InputError(where_rules() + rule + ": fastener \"" + f.part + "\" is declared twice");
+    B.decl[id] = &f;
+    B.kind[id] = 1;
   }
-  for (int p = 0; p < n; ++p) {
-    if (kind[p]) continue;
-    const Part& part = a.parts[p];
-    if (part.kind == "fastener") { kind[p] = 1; continue; }
-    if (part.kind_declared && part.kind == "part") continue;
-    if (opt.detect_by_name && !fastener_word(part.name).empty()) kind[p] = 2;
-  }
-  std::vector<FastenerShape> shapes(n);
-  std::vector<char> shaped(n, 0);
-  auto shape_of = [&](int p) -> const FastenerShape& {
-    if (!shaped[p]) { shapes[p] = analyse_fastener_shape(meshes[p]); shaped[p] = 1; }
-    return shapes[p];
-  };
-  const Aabb product = cache.product_box();
+  const Aabb product = B.cache.product_box();
   double total_volume = 0;
-  for (const auto& m : meshes) total_volume += std::abs(signed_volume(m));
-  if (opt.detect_by_shape)
-    for (int p = 0; p < n; ++p) {
-      if (kind[p] || (a.parts[p].kind_declared && a.parts[p].kind == "part")) continue;
-      if (touches[p].size() < 2) continue;
-      if (cache.box(p).diagonal() > opt.small_fraction * product.diagonal()) continue;
-      if (std::abs(signed_volume(meshes[p])) > opt.small_volume * total_volume) continue;
-      const FastenerShape& s = shape_of(p);
-      if (!s.valid || !(s.axisymmetric || s.slender)) continue;
-      kind[p] = 3;
+  for (const auto& m : B.meshes) total_volume += std::abs(signed_volume(m));
+  for (int p = 0; p < B.n; ++p) {
+    const Part& part = a.parts[p];
+    if (B.kind[p] || (part.kind_declared && part.kind == "part")) continue;
+    if (part.kind == "fastener") B.kind[p] = 1;
+    else if (B.opt.detect_by_name && !fastener_word(part.name).empty()) B.kind[p] = 2;
+    else if (B.opt.detect_by_shape && B.touches[p].size() >= 2 &&
+             B.cache.box(p).diagonal() <= B.opt.small_fraction * product.diagonal() &&
+             std::abs(signed_volume(B.meshes[p])) <= B.opt.small_volume * total_volume) {
+      const FastenerShape& s = B.shape_of(p);
+      if (s.valid && (s.axisymmetric || s.slender)) B.kind[p] = 3;
     }
-  // Removal directions of a fastener and the parts its translation to infinity along each hits: the
-  // plan stage's exact extended check (contacts/sweep.h), so fastener paths and partitions agree.
-  SweepIndex sweeps(meshes, tol);
-  std::map<int, std::vector<std::pair<Vec3, std::vector<int>>>> paths;
-  auto directions = [&](int p) -> const std::vector<std::pair<Vec3, std::vector<int>>>& {
-    auto it = paths.find(p);
-    if (it != paths.end()) return it->second;
-    const FastenerShape& s = shape_of(p);
-    std::vector<Vec3> dirs;
-    if (s.valid && s.has_head) dirs.push_back(s.axis);
-    else if (s.valid && s.axisymmetric) {
-      Vec3 d = s.axis.dot(a.up) >= 0 ? s.axis : Vec3(-s.axis);
-      dirs.push_back(d);
-      dirs.push_back(-d);
-    } else {
-      if (s.valid) {   // its own (longest) axis first, then up and down, then the other principal axes
-        dirs.push_back(s.axis.dot(a.up) >= 0 ? s.axis : Vec3(-s.axis));
-        dirs.push_back(-dirs.back());
-      }
-      for (Vec3 d : {Vec3(a.up.normalized()), Vec3(-a.up.normalized())}) {
-        bool dup = false;
-        for (const auto& x : dirs) dup = dup || x.dot(d) > 0.999;
-        if (!dup) dirs.push_back(d);
-      }
-      if (s.valid)
-        for (int k = 0; k < 3; ++k) {
-          Vec3 e = s.inertia.axes.col(k);
-          for (Vec3 d : {e, Vec3(-e)}) {
-            bool dup = false;
-            for (const auto& x : dirs) dup = dup || x.dot(d) > 0.999;
-            if (!dup) dirs.push_back(d);
-          }
-        }
-    }
-    std::vector<std::pair<Vec3, std::vector<int>>> out;
-    for (const auto& d : dirs) out.emplace_back(d, sweeps.hits(p, d));
-    return paths[p] = out;
-  };
-  // Shape candidates become fasteners when removable along their own axis once the fasteners found so far
-  // are out (a bolt held by a nut is found after the nut): a fixpoint over the candidates.
-  std::vector<char> is_fastener(n, 0);
-  for (int p = 0; p < n; ++p) is_fastener[p] = kind[p] == 1 || kind[p] == 2;
+  }
+  for (int p = 0; p < B.n; ++p) B.is_fastener[p] = B.kind[p] == 1 || B.kind[p] == 2;
   for (bool changed = true; changed;) {
     changed = false;
-    for (int p = 0; p < n; ++p) {
-      if (kind[p] != 3 || is_fastener[p]) continue;
-      for (const auto& [d, blockers] : directions(p)) {
-        if (std::abs(d.dot(shape_of(p).axis)) < 0.999) continue;   // along its own axis only
+    for (int p = 0; p < B.n; ++p) {
+      if (B.kind[p] != 3 || B.is_fastener[p]) continue;
+      for (const auto& [d, blockers] : B.directions(p)) {
+        if (std::abs(d.dot(B.shape_of(p).axis)) < 0.999) continue;   // along its own axis only
         bool free = true;
-        for (int j : blockers) free = free && is_fastener[j];
-        if (free) { is_fastener[p] = 1; changed = true; break; }
+        for (int j : blockers) free = free && (B.is_fastener[j] || B.interfere(p, j));
+        if (free) { B.is_fastener[p] = 1; changed = true; break; }
       }
     }
   }
+}
 
-  ctx->fastener_of.assign(n, -1);
-  for (int p = 0; p < n; ++p) {
-    if (!is_fastener[p]) continue;
+// One FastenerInfo per fastener (not yet demoted): what made it one, its head type and size.
+void fastener_infos(Builder& B) {
+  const Assembly& a = B.a;
+  const Aabb product = B.cache.product_box();
+  B.ctx->fasteners.clear();
+  B.ctx->fastener_of.assign(B.n, -1);
+  for (int p = 0; p < B.n; ++p) {
+    if (!B.is_fastener[p]) continue;
     FastenerInfo f;
     f.part = p;
-    f.declared = kind[p] == 1;
-    f.shape = shape_of(p);
-    f.touches = touches[p];
-    std::string word = fastener_word(a.parts[p].name);
-    if (kind[p] == 1) { f.found_by = "manifest"; f.why = "declared in the manifest"; }
-    else if (kind[p] == 2) { f.found_by = "name"; f.why = "the name \"" + a.parts[p].name + "\" has the word \"" + word + "\""; }
+    f.declared = B.kind[p] == 1;
+    f.shape = B.shape_of(p);
+    f.touches = B.touches[p];
+    if (B.kind[p] == 1) { f.found_by = "manifest"; f.why = "declared in the manifest"; }
+    else if (B.kind[p] == 2) { f.found_by = "name"; f.why = "the name \"" + a.parts[p].name + "\" has the word \"" + fastener_word(a.parts[p].name) + "\""; }
     else {
       f.found_by = "shape";
-      f.why = "small (" + fmt(cache.box(p).diagonal()) + " mm across, product " + fmt(product.diagonal()) + " mm), " +
+      f.why = "small (" + fmt(B.cache.box(p).diagonal()) + " mm across, product " + fmt(product.diagonal()) + " mm), " +
               f.shape.describe() + ", touches " + std::to_string(f.touches.size()) + " parts, removable along its axis";
     }
-    if (kind[p] != 3) f.why += "; shape: " + f.shape.describe();
-    const FastenerDecl* d = decl.count(p) ? decl[p] : nullptr;
+    if (B.kind[p] != 3) f.why += "; shape: " + f.shape.describe();
+    const FastenerDecl* d = B.declared(p);
     f.head = d && !d->head.empty() ? (d->head == "none" ? "plain" : d->head) : "";
     if (!f.head.empty()) {
       const auto& heads = known_head_types();
@@ -533,41 +592,48 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     if (f.head.empty()) f.head = head_hint(a.parts[p].name);
     if (f.head.empty()) f.head = f.shape.head;
     f.size = d && d->size > 0 ? d->size : f.shape.size;
-    ctx->fastener_of[p] = static_cast<int>(ctx->fasteners.size());
-    ctx->fasteners.push_back(std::move(f));
+    B.ctx->fastener_of[p] = static_cast<int>(B.ctx->fasteners.size());
+    B.ctx->fasteners.push_back(std::move(f));
   }
-  // Order between touching fasteners. Coaxial ones are threaded on each other, which the geometry does
-  // not show: a ring (nut, washer) on the tip side of a headed fastener goes in after it, on the head side
-  // before it; of two rings on one bolt, the one farther from the joint goes in after the nearer one.
-  // Otherwise f goes in after g when f can leave with g present and g cannot leave while f is there.
+}
+
+bool coaxial(const FastenerShape& f, const FastenerShape& g, double tol) {
+  if (!f.valid || !g.valid || !f.axisymmetric || !g.axisymmetric || std::abs(f.axis.dot(g.axis)) < 0.996) return false;
+  Vec3 d = f.center - g.center;
+  return (d - d.dot(g.axis) * g.axis).norm() <= 0.25 * std::max({g.shank_radius, f.shank_radius, f.inner_radius}) + tol;
+}
+
+// Position of p along h's axis, 0 at mid-length.
+double along(const FastenerShape& h, const Vec3& p) { return (p - h.center).dot(h.axis) - 0.5 * (h.t_min + h.t_max); }
+
+// Order between touching fasteners (FastenerInfo::depends, ::nuts). Coaxial ones are threaded on each
+// other, which the geometry does not show: a ring (nut, washer) on the tip side of a headed fastener goes
+// in after it, on the head side before it; of two rings on one bolt, the one farther from the joint goes
+// in after the nearer one. Otherwise f goes in after g when f can leave with g present and g cannot leave
+// while f is there.
+void fastener_order(Builder& B) {
+  auto& fasteners = B.ctx->fasteners;
   auto leaves_without_hitting = [&](int p, int q) {
-    for (const auto& [d, blockers] : directions(p))
-      if (!std::binary_search(blockers.begin(), blockers.end(), q)) return true;
+    for (const auto& [d, blockers] : B.directions(p))
+      if (!std::binary_search(blockers.begin(), blockers.end(), q) || B.interfere(p, q)) return true;
     return false;
   };
-  auto coaxial = [&](const FastenerShape& f, const FastenerShape& g) {
-    if (!f.valid || !g.valid || !f.axisymmetric || !g.axisymmetric || std::abs(f.axis.dot(g.axis)) < 0.996) return false;
-    Vec3 d = f.center - g.center;
-    return (d - d.dot(g.axis) * g.axis).norm() <= 0.25 * std::max({g.shank_radius, f.shank_radius, f.inner_radius}) + tol;
-  };
-  auto along = [](const FastenerShape& h, const Vec3& p) {   // position along h's axis, 0 mid-length
-    return (p - h.center).dot(h.axis) - 0.5 * (h.t_min + h.t_max);
-  };
-  for (auto& f : ctx->fasteners) {
+  for (auto& f : fasteners) {
     const FastenerShape& fs_ = f.shape;
     for (int g : f.touches) {
-      if (!is_fastener[g]) continue;
-      const FastenerShape& gs = ctx->fasteners[ctx->fastener_of[g]].shape;
+      if (!B.is_fastener[g]) continue;
+      FastenerInfo& gf = *B.info_of(g);
+      const FastenerShape& gs = gf.shape;
       bool after;
-      if (coaxial(fs_, gs) && fs_.ring && gs.has_head) {
+      if (coaxial(fs_, gs, B.tol) && fs_.ring && gs.has_head) {
         after = along(gs, fs_.center) < 0;          // tip side
-        if (after) ctx->fasteners[ctx->fastener_of[g]].nuts.push_back(f.part);
-      } else if (coaxial(fs_, gs) && gs.ring && fs_.has_head) {
+        if (after) gf.nuts.push_back(f.part);
+      } else if (coaxial(fs_, gs, B.tol) && gs.ring && fs_.has_head) {
         after = along(fs_, gs.center) > 0;          // g on f's head side: f after g
-      } else if (coaxial(fs_, gs) && fs_.ring && gs.ring) {
+      } else if (coaxial(fs_, gs, B.tol) && fs_.ring && gs.ring) {
         const FastenerShape* h = nullptr;           // the headed fastener through both
-        for (const auto& o : ctx->fasteners)
-          if (o.shape.has_head && coaxial(fs_, o.shape) && coaxial(gs, o.shape)) { h = &o.shape; break; }
+        for (const auto& o : fasteners)
+          if (o.shape.has_head && coaxial(fs_, o.shape, B.tol) && coaxial(gs, o.shape, B.tol)) { h = &o.shape; break; }
         if (!h) continue;
         double tf = along(*h, fs_.center), tg = along(*h, gs.center);
         after = tf < 0 ? tf < tg : tf > tg;         // farther from the joint
@@ -577,90 +643,150 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       if (after) f.depends.push_back(g);
     }
   }
-  // Fastened parts: declared, else the non-fastener parts it touches and what the fasteners it depends on fasten.
-  std::vector<int> state(ctx->fasteners.size(), 0);
+}
+
+// Fastened parts: declared, else the non-fastener parts it touches and what the fasteners it goes in after
+// fasten; a bolt also clamps what its nuts touch (its shank may pass a clearance hole without touching).
+void fastened_parts(Builder& B) {
+  auto& fasteners = B.ctx->fasteners;
+  std::vector<int> state(fasteners.size(), 0);
   std::function<void(int)> resolve = [&](int k) {
     if (state[k]) return;
     state[k] = 1;   // a dependency cycle stops here
-    FastenerInfo& f = ctx->fasteners[k];
-    const FastenerDecl* d = decl.count(f.part) ? decl[f.part] : nullptr;
+    FastenerInfo& f = fasteners[k];
+    const FastenerDecl* d = B.declared(f.part);
     std::vector<int> fs;
     if (d && !d->fastens.empty()) {
-      std::string rule = "fasteners (" + a.parts[f.part].name + ").fastens";
+      std::string rule = "fasteners (" + B.a.parts[f.part].name + ").fastens";
       for (const auto& name : d->fastens) {
-        int id = part_id(name, rule);
+        int id = B.part_id(name, rule);
         if (id == f.part) throw InputError(where_rules() + rule + ": a fastener cannot fasten itself");
         fs.push_back(id);
       }
     } else {
       for (int t : f.touches)
-        if (!is_fastener[t]) fs.push_back(t);
+        if (!B.is_fastener[t]) fs.push_back(t);
       for (int g : f.depends) {
-        resolve(ctx->fastener_of[g]);
-        const auto& gf = ctx->fasteners[ctx->fastener_of[g]].fastens;
+        resolve(B.ctx->fastener_of[g]);
+        const auto& gf = fasteners[B.ctx->fastener_of[g]].fastens;
         fs.insert(fs.end(), gf.begin(), gf.end());
       }
     }
     f.fastens = sorted_unique(fs);
     state[k] = 2;
   };
-  for (std::size_t k = 0; k < ctx->fasteners.size(); ++k) resolve(static_cast<int>(k));
-  // A bolt clamps what its nuts touch too (its shank may pass a clearance hole without touching).
-  for (auto& f : ctx->fasteners) {
-    const FastenerDecl* d = decl.count(f.part) ? decl[f.part] : nullptr;
+  for (std::size_t k = 0; k < fasteners.size(); ++k) resolve(static_cast<int>(k));
+  for (auto& f : fasteners) {
+    const FastenerDecl* d = B.declared(f.part);
     if (d && !d->fastens.empty()) continue;
     std::vector<int> fs = f.fastens;
     for (int nut : f.nuts)
-      for (int t : touches[nut])
-        if (!is_fastener[t]) fs.push_back(t);
+      for (int t : B.touches[nut])
+        if (!B.is_fastener[t]) fs.push_back(t);
     f.fastens = sorted_unique(fs);
   }
-  // A fastener that fastens nothing: an error when declared, else a part after all.
-  {
-    std::vector<FastenerInfo> kept;
-    for (auto& f : ctx->fasteners) {
-      if (!f.fastens.empty()) { kept.push_back(std::move(f)); continue; }
-      if (f.declared)
-        throw InputError(where_rules() + "fasteners (" + a.parts[f.part].name + "): the fastener fastens nothing: it touches no other part and declares no \"fastens\"");
-      warnings.push_back("part \"" + a.parts[f.part].name + "\" looks like a fastener (" + f.found_by +
+}
+
+// A fastener that fastens nothing: an error when declared, else a part after all. Then the order and
+// the tool targets among the fasteners that are left.
+void drop_fastening_nothing(Builder& B) {
+  auto& ctx = *B.ctx;
+  std::vector<FastenerInfo> kept;
+  for (auto& f : ctx.fasteners) {
+    if (!f.fastens.empty()) { kept.push_back(std::move(f)); continue; }
+    if (f.declared)
+      throw InputError(where_rules() + "fasteners (" + B.a.parts[f.part].name + "): the fastener fastens nothing: it touches no other part and declares no \"fastens\"");
+    B.warnings.push_back("part \"" + B.a.parts[f.part].name + "\" looks like a fastener (" + f.found_by +
                          ") but touches no part other than fasteners: planned as a part");
-      is_fastener[f.part] = 0;
-    }
-    ctx->fasteners = std::move(kept);
-    ctx->fastener_of.assign(n, -1);
-    for (std::size_t k = 0; k < ctx->fasteners.size(); ++k) ctx->fastener_of[ctx->fasteners[k].part] = static_cast<int>(k);
-    for (auto& f : ctx->fasteners) {
-      std::vector<int> dep;
-      for (int g : f.depends)
-        if (is_fastener[g]) dep.push_back(g);
-      f.depends = sorted_unique(dep);
-      std::vector<int> t = f.depends;
-      t.push_back(f.part);
-      f.targets = sorted_unique(t);
-    }
+    B.is_fastener[f.part] = 0;
+    B.kind[f.part] = 0;
   }
-  // Tool uses of the manifest: on a fastener they name its tool, otherwise they are post-tools on parts.
-  std::map<int, const Tool*> tool_for_fastener;
-  for (std::size_t k = 0; k < a.tools.size(); ++k) {
-    const auto& u = a.tools[k];
+  ctx.fasteners = std::move(kept);
+  ctx.fastener_of.assign(B.n, -1);
+  for (std::size_t k = 0; k < ctx.fasteners.size(); ++k) ctx.fastener_of[ctx.fasteners[k].part] = static_cast<int>(k);
+  for (auto& f : ctx.fasteners) {
+    std::vector<int> dep, nuts;
+    for (int g : f.depends)
+      if (B.is_fastener[g]) dep.push_back(g);
+    for (int g : f.nuts)
+      if (B.is_fastener[g]) nuts.push_back(g);
+    f.depends = sorted_unique(dep);
+    f.nuts = sorted_unique(nuts);
+    std::vector<int> t = f.depends;
+    t.push_back(f.part);
+    f.targets = sorted_unique(t);
+  }
+}
+
+// Interference of fasteners is insertion (threading, pressing) when a fastener interferes only with parts
+// it fastens or with its threaded bolt or nut: FastenerInfo::inserted. A fastener that interferes with
+// anything else stays joined to it (the interference policy) and is planned as an ordinary part; so is a
+// headless one (nut, washer, pin) whose path along both ends of its axis is blocked by its own fastened
+// parts (a captive nut in a slot, which slides in sideways). A headed one that its fastened parts block
+// keeps its placement rule: that is a real lock, reported with the blocking parts. Returns whether a fastener was demoted (the caller starts over).
+bool insertions_and_demotions(Builder& B) {
+  auto& ctx = *B.ctx;
+  const auto& names = ctx.names;
+  bool any = false;
+  auto demote = [&](const FastenerInfo& f, const std::string& why) {
+    B.is_fastener[f.part] = 0;
+    B.demoted[f.part] = why;
+    B.warnings.push_back("fastener \"" + names[f.part] + "\" (" + f.found_by + ") " + why + ": planned as an ordinary part");
+    any = true;
+  };
+  for (auto& f : ctx.fasteners) {
+    std::vector<int> partners = f.fastens;
+    partners.insert(partners.end(), f.depends.begin(), f.depends.end());
+    partners.insert(partners.end(), f.nuts.begin(), f.nuts.end());
+    for (const auto& g : ctx.fasteners)
+      if (contains(g.depends, f.part) || contains(g.nuts, f.part)) partners.push_back(g.part);
+    partners = sorted_unique(partners);
+    std::vector<int> other;
+    for (int j : B.interferes[f.part])
+      if (!contains(partners, j)) other.push_back(j);
+    if (!other.empty()) {
+      demote(f, "interferes with " + join_names(other, names) + ", which it does not fasten (so they stay joined)");
+      continue;
+    }
+    f.inserted = B.interferes[f.part];
+    std::vector<int> least;
+    bool clear = false, have = false;
+    for (const auto& [d, blockers] : B.directions(f.part)) {
+      bool axial = !f.shape.valid || std::abs(d.dot(f.shape.axis)) > 0.999;
+      std::vector<int> own;
+      for (int j : blockers)
+        if (contains(f.fastens, j) && !(axial && contains(f.inserted, j))) own.push_back(j);
+      if (own.empty()) { clear = true; break; }
+      if (!have || own.size() < least.size()) { least = own; have = true; }
+    }
+    if (!clear && have && !f.shape.has_head)
+      demote(f, "cannot go in along its axis: every way in is blocked by what it fastens (" + join_names(least, names) + ")");
+  }
+  return any;
+}
+
+// Tool uses of the manifest: on a fastener they name its tool, otherwise they are post-tools on parts,
+// placed on the largest contact patch between the targets (approaching along its normal from the up
+// side), or on top of a single target along `up`.
+void declared_tool_uses(Builder& B, ndbg::Hooks& hooks) {
+  for (std::size_t k = 0; k < B.a.tools.size(); ++k) {
+    const auto& u = B.a.tools[k];
     std::string rule = "tools[" + std::to_string(k) + "] (" + u.tool + ")";
-    const Tool* t = tool_named(u.tool, rule);
+    const Tool* t = B.tool_named(u.tool, rule);
     if (u.targets.empty()) throw InputError(where_rules() + rule + ": a tool use needs targets");
     std::vector<int> targets;
-    for (const auto& name : u.targets) targets.push_back(part_id(name, rule + ".targets"));
+    for (const auto& name : u.targets) targets.push_back(B.part_id(name, rule + ".targets"));
     targets = sorted_unique(targets);
     bool on_fastener = false;
     for (int p : targets)
-      if (ctx->fastener_of[p] >= 0) { tool_for_fastener.emplace(p, t); on_fastener = true; }
+      if (B.ctx->fastener_of[p] >= 0) { B.tool_for_fastener.emplace(p, t); on_fastener = true; }
     if (on_fastener) continue;
     DeclaredUse use;
     use.tool = t;
     use.targets = targets;
-    // Pose: on the largest contact patch between two targets, approaching along its normal from the up
-    // side; a single target: on top of it along `up`.
     ToolPose pose;
     const Patch* best = nullptr;
-    for (const auto& pr : contacts.pairs)
+    for (const auto& pr : B.contacts.pairs)
       if (contains(targets, pr.a) && contains(targets, pr.b))
         for (const auto& patch : pr.patches)
           if (!patch.points.empty() && (!best || patch.area > best->area)) best = &patch;
@@ -668,188 +794,332 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
       Vec3 c = Vec3::Zero();
       for (const auto& q : best->points) c += q;
       pose.origin = c / static_cast<double>(best->points.size());
-      pose.z = best->normal.dot(a.up) >= 0 ? best->normal : Vec3(-best->normal);
+      pose.z = best->normal.dot(B.a.up) >= 0 ? best->normal : Vec3(-best->normal);
     } else {
       Aabb b;
-      for (int p : targets) b.extend(cache.box(p));
-      Vec3 up = a.up.normalized();
+      for (int p : targets) b.extend(B.cache.box(p));
+      Vec3 up = B.a.up.normalized();
       pose.z = up;
       pose.origin = b.center() + up * (0.5 * std::abs(b.size().dot(up)));
     }
     pose.x = pose.z.unitOrthogonal();
-    use.option = make_option(cache, *t, pose, tol, others_all);
-    ctx->uses.push_back(std::move(use));
+    use.option = make_option(B.cache, *t, pose, B.tol, B.others_all);
+    B.ctx->uses.push_back(std::move(use));
     hooks.tool_uses.push_back({t->name, targets});
   }
-  // Tools of the fasteners and their blocker sets at each end that the fastener may leave by.
-  for (auto& f : ctx->fasteners) {
-    const Part& part = a.parts[f.part];
-    const FastenerDecl* d = decl.count(f.part) ? decl[f.part] : nullptr;
-    if (d && !d->tool.empty()) f.tools.push_back(tool_named(d->tool, "fasteners (" + part.name + ").tool"));
-    else if (tool_for_fastener.count(f.part)) f.tools.push_back(tool_for_fastener[f.part]);
+}
+
+// The generic tool of a fastener whose head no tool of the library drives: the envelope of its family
+// (a screwdriver for headed screws, a socket wrench for bolts and nuts, a hand for headless ones) in the
+// size nearest to the fastener's, named e.g. "generic-screwdriver-M4".
+const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
+  std::string word = fastener_word(B.ctx->names[f.part]);
+  std::string family = "phillips", label = "screwdriver";
+  if (word == "bolt" || word == "nut" || word == "locknut" || word == "hexnut" || word == "wingnut" ||
+      (word.empty() && f.shape.ring)) { family = "socket_wrench"; label = "socket"; }
+  else if (!f.shape.has_head && !f.shape.ring && word != "screw" && word != "woodscrew") { family = "human_hand"; label = "hand"; }
+  const Tool* best = nullptr;
+  double best_err = 0;
+  for (const auto& t : B.library.tools) {
+    if (t.family != family) continue;
+    double err = std::numeric_limits<double>::infinity();
+    for (double x : t.fits) err = std::min(err, std::abs(x - f.size));
+    if (t.fits_max >= t.fits_min) err = f.size < t.fits_min ? t.fits_min - f.size : f.size > t.fits_max ? f.size - t.fits_max : 0;
+    if (!best || err < best_err) { best = &t; best_err = err; }
+  }
+  if (!best) return nullptr;
+  Tool g = *best;
+  g.name = "generic-" + label + "-M" + fmt(f.size);
+  g.title = "generic " + label + " for size " + fmt(f.size) + " mm (head not recognised; envelope of " + best->name + ")";
+  B.ctx->generic.push_back(std::move(g));
+  return &B.ctx->generic.back();
+}
+
+// Tools of the fasteners (declared, named by a tool use, matched, else generic) and, at each end the
+// fastener may leave by, its path (less what it is inserted into, along its axis) and tool poses.
+void fastener_tools(Builder& B) {
+  for (auto& f : B.ctx->fasteners) {
+    const Part& part = B.a.parts[f.part];
+    const FastenerDecl* d = B.declared(f.part);
+    if (d && !d->tool.empty()) f.tools.push_back(B.tool_named(d->tool, "fasteners (" + part.name + ").tool"));
+    else if (B.tool_for_fastener.count(f.part)) f.tools.push_back(B.tool_for_fastener[f.part]);
     else {
-      auto m = match_tools(library, f.head, f.size);
-      if (static_cast<int>(m.size()) > opt.max_tools_per_fastener) m.resize(opt.max_tools_per_fastener);
+      auto m = match_tools(B.library, f.head, f.size);
+      if (static_cast<int>(m.size()) > B.opt.max_tools_per_fastener) m.resize(B.opt.max_tools_per_fastener);
       f.tools = m;
-      if (m.empty())
-        warnings.push_back("fastener \"" + part.name + "\": no tool of the library drives head type \"" + f.head +
-                           "\" of size " + fmt(f.size) + " mm: it is placed without a tool check");
+      std::string head = f.head.empty() ? "an unrecognised head" : "head type \"" + f.head + "\"";
+      if (m.empty()) {
+        if (const Tool* g = generic_tool(B, f)) {
+          f.tools.push_back(g);
+          f.generic_tool = true;
+          B.warnings.push_back("fastener \"" + part.name + "\": no tool of the library drives " + head + " of size " +
+                               fmt(f.size) + " mm: its access is checked with " + g->name + " (head not recognised)");
+        } else {
+          B.warnings.push_back("fastener \"" + part.name + "\": no tool of the library drives " + head + " of size " +
+                               fmt(f.size) + " mm: it is placed without a tool check");
+        }
+      }
     }
-    for (const auto& [dir, blockers] : directions(f.part)) {
+    for (const auto& [dir, blockers] : B.directions(f.part)) {
       DirOption o;
       o.removal = dir;
-      o.path = blockers;
-      ToolPose pose = pose_at_end(meshes[f.part], f.shape, dir);
-      for (const Tool* t : f.tools) o.tools.push_back(make_option(cache, *t, pose, tol, others_all));
+      bool axial = !f.shape.valid || std::abs(dir.dot(f.shape.axis)) > 0.999;
+      for (int j : blockers)
+        if (!(axial && contains(f.inserted, j))) o.path.push_back(j);
+      ToolPose pose = pose_at_end(B.meshes[f.part], f.shape, dir);
+      for (const Tool* t : f.tools) o.tools.push_back(make_option(B.cache, *t, pose, B.tol, B.others_all));
       f.dirs.push_back(std::move(o));
     }
     if (!f.tools.empty() && f.found_by != "manifest") {
-      f.why += "; head " + f.head + ", size " + fmt(f.size) + " mm -> tools";
+      f.why += "; head " + (f.head.empty() ? std::string("not recognised") : f.head) + ", size " + fmt(f.size) + " mm -> tools";
       for (const Tool* t : f.tools) f.why += " " + t->name;
     }
   }
+}
 
-  for (auto& f : ctx->fasteners) {
-    if (!f.depends.empty()) f.why += "; goes in after " + join_names(f.depends, ctx->names);
-    for (int g : f.depends) {
-      const FastenerInfo& gf = ctx->fasteners[ctx->fastener_of[g]];
-      if (f.shape.ring && !f.shape.has_head && gf.shape.has_head && !gf.tools.empty())
-        f.why += ", holding the head of " + ctx->names[g] + " with " + gf.tools.front()->name;
+// The first of `tools` that can be applied (targets in_t may be touched); else nullptr and the parts
+// obstructing the first one.
+const ToolOption* first_feasible(const std::vector<ToolOption>& tools, const std::vector<char>& in_s,
+                                 const std::vector<char>& in_t, std::vector<int>* obstructing) {
+  for (const auto& o : tools) {
+    std::vector<int> ob;
+    if (feasible(o, in_s, in_t, &ob)) return &o;
+    if (&o == &tools.front()) *obstructing = ob;
+  }
+  return nullptr;
+}
+
+// A nut holds its bolt: the bolt's tool must reach the bolt's head while the nut is driven. Adds the tools
+// used to `tools`; false with a reason when a head cannot be held.
+bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<char>& in_s,
+                std::vector<std::string>& tools, std::vector<std::string>& reasons) {
+  const std::size_t n = ctx.names.size();
+  for (int g : f.depends) {
+    int gi = ctx.fastener_of[g];
+    if (gi < 0) continue;
+    const FastenerInfo& gf = ctx.fasteners[gi];
+    if (!gf.shape.has_head || f.shape.has_head || gf.dirs.empty() || gf.dirs.front().tools.empty()) continue;
+    std::vector<int> t = gf.targets;
+    t.push_back(f.part);
+    std::vector<int> obstructing;
+    const ToolOption* chosen = first_feasible(gf.dirs.front().tools, in_s, membership(n, t), &obstructing);
+    if (!chosen) {
+      reasons.push_back("the head of " + ctx.names[g] + " cannot be held with " + gf.dirs.front().tools.front().tool->name +
+                        " while " + ctx.names[f.part] + " is driven: obstructed by " + join_names(obstructing, ctx.names));
+      return false;
+    }
+    if (std::find(tools.begin(), tools.end(), chosen->tool->name) == tools.end()) tools.push_back(chosen->tool->name);
+  }
+  return true;
+}
+
+// Whether f can go in along -d.removal into S (membership in_s, its later fasteners already removed):
+// the direction is allowed, the path is clear, its tool reaches it (not for a nut that precedes its bolt:
+// it is held by its seat), its bolt's head can be held. Fills `res` when it can, else adds a reason.
+bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d, const std::vector<char>& in_s,
+                   std::vector<std::string>& reasons, ndbg::FastenerPlacement& res) {
+  const std::string& name = ctx.names[f.part];
+  Vec3 insert = -d.removal;
+  if (!direction_allowed(insert, ctx.allowed, ctx.allowed_angle_deg)) {
+    reasons.push_back("inserting " + name + " along " + fmt(insert) + " is not allowed by rules.allowed_directions");
+    return false;
+  }
+  std::vector<int> path;
+  for (int j : d.path)
+    if (j != f.part && in_s[j]) path.push_back(j);
+  if (!path.empty()) {
+    reasons.push_back("the path of " + name + " along " + fmt(insert) + " is blocked by " + join_names(path, ctx.names));
+    return false;
+  }
+  std::vector<std::string> tools;
+  if (!d.tools.empty() && !f.before_bolt) {
+    std::vector<int> obstructing;
+    const ToolOption* chosen = first_feasible(d.tools, in_s, membership(ctx.names.size(), f.targets), &obstructing);
+    if (!chosen) {
+      std::string names;
+      for (std::size_t t = 0; t < d.tools.size(); ++t) names += (t ? ", " : "") + d.tools[t].tool->name;
+      reasons.push_back((d.tools.size() > 1 ? "no tool of " + names + " can" : names + " cannot") + " reach " + name +
+                        " from " + fmt(d.removal) + ": obstructed by " + join_names(obstructing, ctx.names));
+      return false;
+    }
+    tools.push_back(chosen->tool->name);
+  }
+  if (!hold_heads(ctx, f, in_s, tools, reasons)) return false;
+  res.ok = true;
+  res.insert_direction = insert;
+  res.tools = tools;
+  return true;
+}
+
+// Hooks::place_fastener (docs/constraints.md, "Placement").
+ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::PartSet& S) {
+  ndbg::FastenerPlacement res;
+  if (k < 0 || k >= static_cast<int>(ctx.fasteners.size())) {
+    res.why_not = "no fastener #" + std::to_string(k);
+    return res;
+  }
+  const FastenerInfo& f = ctx.fasteners[k];
+  const std::string& name = ctx.names[f.part];
+  std::vector<char> in_s = membership(ctx.names.size(), S);
+  // Fasteners that go in after this one (its nut) are not there yet, whatever S says; the ones it goes
+  // in after (its bolt) must be.
+  for (const auto& g : ctx.fasteners)
+    if (in_s[g.part] && contains(g.depends, f.part)) in_s[g.part] = 0;
+  for (int g : f.depends)
+    if (!in_s[g]) {
+      res.why_not = name + " goes in after " + ctx.names[g] + ", which is not in place";
+      return res;
+    }
+  std::vector<std::string> reasons;
+  for (const auto& d : f.dirs)
+    if (try_direction(ctx, f, d, in_s, reasons, res)) return res;
+  for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
+  if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
+  return res;
+}
+
+void set_targets(FastenerInfo& f) {
+  std::vector<int> t = f.depends;
+  t.push_back(f.part);
+  f.targets = sorted_unique(t);
+}
+
+// The `after` order is a preference: a nut or washer that cannot go in after its bolt even among only the
+// parts of that joint (its seat covers it, its wrench cannot reach it), but can go in before it with the
+// bolt then driven into it, goes in before its bolt (a warning says why).
+void nuts_before_bolts(Builder& B) {
+  auto& ctx = *B.ctx;
+  for (std::size_t k = 0; k < ctx.fasteners.size(); ++k) {
+    FastenerInfo& f = ctx.fasteners[k];
+    if (!f.shape.ring || f.shape.has_head) continue;
+    for (int g : std::vector<int>(f.depends)) {
+      FastenerInfo& gf = *B.info_of(g);
+      if (!gf.shape.has_head) continue;
+      std::vector<int> joint = f.fastens;
+      joint.insert(joint.end(), gf.fastens.begin(), gf.fastens.end());
+      joint.insert(joint.end(), gf.depends.begin(), gf.depends.end());
+      joint.push_back(f.part);
+      joint.push_back(g);
+      joint = sorted_unique(joint);
+      ndbg::FastenerPlacement after = place_fastener(ctx, static_cast<int>(k), joint);
+      if (after.ok) continue;
+      f.depends.erase(std::find(f.depends.begin(), f.depends.end(), g));
+      gf.depends = sorted_unique([&] { auto v = gf.depends; v.push_back(f.part); return v; }());
+      f.before_bolt = true;
+      set_targets(f);
+      set_targets(gf);
+      ndbg::FastenerPlacement before = place_fastener(ctx, static_cast<int>(k), joint);
+      ndbg::FastenerPlacement bolt = place_fastener(ctx, ctx.fastener_of[g], joint);
+      if (before.ok && bolt.ok) {
+        std::string w = ctx.names[f.part] + " goes in before its bolt " + ctx.names[g] + " (held by its seat, no tool of its own; the bolt is driven into it): after the bolt, " + after.why_not;
+        B.warnings.push_back("fastener \"" + ctx.names[f.part] + "\": " + w);
+        f.why += "; " + w;
+        continue;
+      }
+      f.depends = sorted_unique([&] { auto v = f.depends; v.push_back(g); return v; }());
+      gf.depends.erase(std::find(gf.depends.begin(), gf.depends.end(), f.part));
+      f.before_bolt = false;
+      set_targets(f);
+      set_targets(gf);
     }
   }
+}
 
-  // ---- outputs
+// FastenerUse::why gets the order and the insertions; ConstraintsInfo the fasteners, the insertion
+// interferences and the warnings; the hooks the fasteners and required subassemblies.
+void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
+  auto& ctx = *B.ctx;
+  std::vector<Interference> insertions;
+  for (auto& f : ctx.fasteners) {
+    if (!f.depends.empty()) f.why += "; goes in after " + join_names(f.depends, ctx.names);
+    for (int g : f.depends) {
+      const FastenerInfo& gf = ctx.fasteners[ctx.fastener_of[g]];
+      if (f.shape.ring && !f.shape.has_head && gf.shape.has_head && !gf.tools.empty())
+        f.why += ", holding the head of " + ctx.names[g] + " with " + gf.tools.front()->name;
+    }
+    for (int j : f.inserted)
+      for (const auto& x : B.contacts.interferences)
+        if ((x.a == f.part && x.b == j) || (x.b == f.part && x.a == j)) {
+          f.why += "; inserted into " + ctx.names[j] + " (interference " + fmt(x.depth) +
+                   " mm: threading or pressing along its axis, not joined)";
+          if (f.part < j || ctx.fastener_of[j] < 0) insertions.push_back(x);
+          break;
+        }
+  }
+  std::sort(insertions.begin(), insertions.end(), [](const Interference& x, const Interference& y) {
+    return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+  });
+  insertions.erase(std::unique(insertions.begin(), insertions.end(), [](const Interference& x, const Interference& y) {
+    return x.a == y.a && x.b == y.b;
+  }), insertions.end());
   if (info) {
     info->fasteners.clear();
-    for (const auto& f : ctx->fasteners) {
+    for (const auto& f : ctx.fasteners) {
       FastenerUse u;
-      u.name = ctx->names[f.part];
-      for (int p : f.fastens) u.fastens.push_back(ctx->names[p]);
+      u.name = ctx.names[f.part];
+      for (int p : f.fastens) u.fastens.push_back(ctx.names[p]);
       u.found_by = f.found_by;
-      u.tool = f.tools.empty() ? "" : f.tools.front()->name;
+      u.tool = f.tools.empty() || f.before_bolt ? "" : f.tools.front()->name + (f.generic_tool ? " (head not recognised)" : "");
       u.why = f.why;
       info->fasteners.push_back(u);
     }
-    info->warnings = warnings;
+    info->warnings = B.warnings;
+    info->insertions = insertions;
   }
-  for (const auto& f : ctx->fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends});
-  hooks.required = ctx->required;
+  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends});
+  hooks.required = ctx.required;
+}
 
+// Hooks::bindings: required subassemblies strictly inside S, declared tool uses obstructed in S.
+std::vector<ndbg::Binding> bindings(const Context& ctx, const ndbg::PartSet& S) {
+  std::vector<ndbg::Binding> out;
+  std::vector<int> s = sorted_unique(S);
+  auto subset = [&](const std::vector<int>& t) { return std::includes(s.begin(), s.end(), t.begin(), t.end()); };
+  for (const auto& r : ctx.required)
+    if (s.size() > r.parts.size() && subset(r.parts))
+      out.push_back({r.parts, "required subassembly \"" + r.name + "\" (" + join_names(r.parts, ctx.names) + ")"});
+  if (ctx.uses.empty()) return out;
+  std::vector<char> in_s = membership(ctx.names.size(), s);
+  for (const auto& u : ctx.uses) {
+    if (!subset(u.targets)) continue;
+    std::vector<int> obstructing;
+    if (feasible(u.option, in_s, membership(ctx.names.size(), u.targets), &obstructing)) continue;
+    out.push_back({u.targets, "tool " + u.tool->name + " on " + join_names(u.targets, ctx.names) +
+                                  " is obstructed by " + join_names(obstructing, ctx.names)});
+  }
+  return out;
+}
+
+}  // namespace
+
+ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const ContactSet& contacts,
+                       const ToolLibrary& library, ConstraintsInfo* info, const ConstraintOptions& opt) {
+  if (meshes.size() != a.parts.size())
+    throw InputError(std::string(kMeshStoreFile) + ": holds " + std::to_string(meshes.size()) + " meshes for " +
+                     std::to_string(a.parts.size()) + " parts of " + kAssemblyFile);
+  Builder B(a, meshes, contacts, library, opt);
+  ndbg::Hooks hooks;
+  contact_graph(B);
+  user_rules(B, hooks);
+  required_subassemblies(B);
+  find_fasteners(B);
+  for (int round = 0; round <= B.n; ++round) {   // each round demotes a fastener or ends
+    fastener_infos(B);
+    fastener_order(B);
+    fastened_parts(B);
+    drop_fastening_nothing(B);
+    if (!insertions_and_demotions(B)) break;
+  }
+  declared_tool_uses(B, hooks);
+  fastener_tools(B);
+  nuts_before_bolts(B);
+  record(B, hooks, info);
+  std::shared_ptr<const Context> ctx = B.ctx;
   if (!ctx->allowed.empty())
     hooks.allowed_insertion = [ctx](const Vec3& d) { return direction_allowed(d, ctx->allowed, ctx->allowed_angle_deg); };
-
   if (!ctx->required.empty() || !ctx->uses.empty())
-    hooks.bindings = [ctx](const ndbg::PartSet& S) {
-      std::vector<ndbg::Binding> out;
-      const std::size_t n = ctx->names.size();
-      std::vector<int> s = sorted_unique(S);
-      auto subset = [&](const std::vector<int>& t) { return std::includes(s.begin(), s.end(), t.begin(), t.end()); };
-      for (const auto& r : ctx->required)
-        if (s.size() > r.parts.size() && subset(r.parts))
-          out.push_back({r.parts, "required subassembly \"" + r.name + "\" (" + join_names(r.parts, ctx->names) + ")"});
-      if (!ctx->uses.empty()) {
-        std::vector<char> in_s = membership(n, s);
-        for (const auto& u : ctx->uses) {
-          if (!subset(u.targets)) continue;
-          std::vector<int> obstructing;
-          if (feasible(u.option, in_s, membership(n, u.targets), &obstructing)) continue;
-          out.push_back({u.targets, "tool " + u.tool->name + " on " + join_names(u.targets, ctx->names) +
-                                        " is obstructed by " + join_names(obstructing, ctx->names)});
-        }
-      }
-      return out;
-    };
-
-  hooks.place_fastener = [ctx](int k, const ndbg::PartSet& S) {
-    ndbg::FastenerPlacement res;
-    if (k < 0 || k >= static_cast<int>(ctx->fasteners.size())) {
-      res.why_not = "no fastener #" + std::to_string(k);
-      return res;
-    }
-    const FastenerInfo& f = ctx->fasteners[k];
-    const std::size_t n = ctx->names.size();
-    const std::string& name = ctx->names[f.part];
-    std::vector<char> in_s = membership(n, S);
-    std::vector<char> in_t = membership(n, f.targets);
-    std::vector<std::string> reasons;
-    // Fasteners that go in after this one (its nut) are not there yet, whatever S says; the ones it goes
-    // in after (its bolt) must be.
-    for (const auto& g : ctx->fasteners)
-      if (in_s[g.part] && std::binary_search(g.depends.begin(), g.depends.end(), f.part)) in_s[g.part] = 0;
-    for (int g : f.depends)
-      if (!in_s[g]) {
-        res.why_not = name + " goes in after " + ctx->names[g] + ", which is not in place";
-        return res;
-      }
-    for (const auto& d : f.dirs) {
-      Vec3 insert = -d.removal;
-      if (!direction_allowed(insert, ctx->allowed, ctx->allowed_angle_deg)) {
-        reasons.push_back("inserting " + name + " along " + fmt(insert) + " is not allowed by rules.allowed_directions");
-        continue;
-      }
-      std::vector<int> path;
-      for (int j : d.path)
-        if (j != f.part && in_s[j]) path.push_back(j);
-      if (!path.empty()) {
-        reasons.push_back("the path of " + name + " along " + fmt(insert) + " is blocked by " + join_names(path, ctx->names));
-        continue;
-      }
-      std::vector<std::string> tools;
-      if (!d.tools.empty()) {
-        const ToolOption* chosen = nullptr;
-        std::vector<int> obstructing;
-        for (const auto& o : d.tools) {
-          std::vector<int> ob;
-          if (feasible(o, in_s, in_t, &ob)) { chosen = &o; break; }
-          if (&o == &d.tools.front()) obstructing = ob;
-        }
-        if (!chosen) {
-          std::string names;
-          for (std::size_t t = 0; t < d.tools.size(); ++t) names += (t ? ", " : "") + d.tools[t].tool->name;
-          reasons.push_back((d.tools.size() > 1 ? "no tool of " + names + " can" : names + " cannot") + " reach " + name +
-                            " from " + fmt(d.removal) + ": obstructed by " + join_names(obstructing, ctx->names));
-          continue;
-        }
-        tools.push_back(chosen->tool->name);
-      }
-      // A nut holds its bolt: the bolt's tool must reach the bolt's head too.
-      bool held_ok = true;
-      for (int g : f.depends) {
-        int gi = ctx->fastener_of[g];
-        if (gi < 0) continue;
-        const FastenerInfo& gf = ctx->fasteners[gi];
-        if (!gf.shape.has_head || f.shape.has_head || gf.dirs.empty() || gf.dirs.front().tools.empty()) continue;
-        std::vector<int> t = gf.targets;
-        t.push_back(f.part);
-        std::vector<char> in_tg = membership(n, t);
-        const ToolOption* chosen = nullptr;
-        std::vector<int> obstructing;
-        for (const auto& o : gf.dirs.front().tools) {
-          std::vector<int> ob;
-          if (feasible(o, in_s, in_tg, &ob)) { chosen = &o; break; }
-          if (&o == &gf.dirs.front().tools.front()) obstructing = ob;
-        }
-        if (!chosen) {
-          reasons.push_back("the head of " + ctx->names[g] + " cannot be held with " + gf.dirs.front().tools.front().tool->name +
-                            " while " + name + " is driven" +
-                            ": obstructed by " + join_names(obstructing, ctx->names));
-          held_ok = false;
-          break;
-        }
-        if (std::find(tools.begin(), tools.end(), chosen->tool->name) == tools.end()) tools.push_back(chosen->tool->name);
-      }
-      if (!held_ok) continue;
-      res.ok = true;
-      res.insert_direction = insert;
-      res.tools = tools;
-      return res;
-    }
-    for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
-    if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
-    return res;
-  };
-
-  hooks.base_part = hooks.base_part;
+    hooks.bindings = [ctx](const ndbg::PartSet& S) { return bindings(*ctx, S); };
+  hooks.place_fastener = [ctx](int k, const ndbg::PartSet& S) { return place_fastener(*ctx, k, S); };
   return hooks;
 }
 

@@ -26,8 +26,13 @@ struct ConstraintOptions {
 
 // What make_hooks found besides the hooks: the plan's `fasteners` and warnings for plan.json.
 struct ConstraintsInfo {
-  std::vector<FastenerUse> fasteners;     // in part-id order
-  std::vector<std::string> warnings;      // e.g. "the product is not connected", a fastener without a tool
+  std::vector<FastenerUse> fasteners;     // in part-id order (fasteners planned as ordinary parts are not)
+  std::vector<std::string> warnings;      // e.g. "the product is not connected", a generic tool, a nut that
+                                          // goes in before its bolt, a fastener planned as an ordinary part
+  // Interferences of the contact set that are insertions, not locking: a fastener interfering only with
+  // parts it fastens (or its threaded bolt or nut) is threaded or pressed in along its axis. The plan stage
+  // removes them from ContactSet::interferences before ndbg::make_problem, so they are not joined.
+  std::vector<Interference> insertions;   // sorted by (a, b)
 };
 
 // Validates the rules of `a` (names resolved against the parts and `tools`) and builds the hooks:

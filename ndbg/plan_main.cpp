@@ -9,12 +9,15 @@
 #include "ndbg/verify.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <clocale>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
+#include <set>
 #include <iostream>
 #include <sstream>
 #include <sys/resource.h>
@@ -137,7 +140,18 @@ int run(const Options& o) {
     // The replay sweeps pair by pair with no cache and no planner state.
     std::vector<Aabb> boxes;
     for (const auto& m : meshes) boxes.push_back(bounds(m));
+    // A fastener of the plan is threaded or pressed into what it interferes with: the parts it fastens and
+    // its threaded bolt or nut (docs/constraints.md, "Insertion").
+    std::map<std::string, std::set<std::string>> into;
+    for (const auto& f : plan.fasteners) into[f.name].insert(f.fastens.begin(), f.fastens.end());
+    for (const auto& f : plan.fasteners)
+      for (const auto& g : plan.fasteners) into[f.name].insert(g.name);
+    std::set<std::pair<int, int>> insertion;
+    for (const auto& x : c.interferences)
+      if ((into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
+        insertion.insert({std::min(x.a, x.b), std::max(x.a, x.b)});
     ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+      if (insertion.count({std::min(i, j), std::max(i, j)})) return false;
       if (!swept_boxes_overlap(boxes[i], boxes[j], d, tol)) return false;
       SweepHit h = sweep_translation(meshes[i], meshes[j], d, tol, true);
       dist = h.distance;
@@ -184,10 +198,17 @@ int run(const Options& o) {
     return std::string(b);
   };
   if (o.verbose) say("read the work files (" + since() + ")");
-  ndbg::Problem problem = ndbg::make_problem(a, c);
   // The constraints stage (paper, 8): rules, fasteners, tool access, connectivity, as hooks of the search.
   constraints::ConstraintsInfo info;
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
+  // A fastener's interference with what it fastens is its insertion (threading, pressing), not a joint.
+  auto inserted = [&](const Interference& x) {
+    for (const auto& y : info.insertions)
+      if (y.a == x.a && y.b == x.b) return true;
+    return false;
+  };
+  c.interferences.erase(std::remove_if(c.interferences.begin(), c.interferences.end(), inserted), c.interferences.end());
+  ndbg::Problem problem = ndbg::make_problem(a, c);
   for (const auto& w : info.warnings) say("warning: " + w);
   if (o.verbose) say("constraint hooks ready (" + since() + ")");
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
