@@ -915,9 +915,10 @@ bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<cha
 
 // Whether f can go in along -d.removal into S (membership in_s, its later fasteners already removed):
 // the direction is allowed, the path is clear, its tool reaches it (not for a nut that precedes its bolt:
-// it is held by its seat), its bolt's head can be held. Fills `res` when it can, else adds a reason.
+// it is held by its seat), its bolt's head can be held; `path_only`: the direction and the path only.
+// Fills `res` when it can, else adds a reason.
 bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d, const std::vector<char>& in_s,
-                   std::vector<std::string>& reasons, ndbg::FastenerPlacement& res) {
+                   std::vector<std::string>& reasons, ndbg::FastenerPlacement& res, bool path_only = false) {
   const std::string& name = ctx.names[f.part];
   Vec3 insert = -d.removal;
   if (!direction_allowed(insert, ctx.allowed, ctx.allowed_angle_deg)) {
@@ -932,7 +933,7 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
     return false;
   }
   std::vector<std::string> tools;
-  if (!d.tools.empty() && !f.before_bolt) {
+  if (!d.tools.empty() && !f.before_bolt && !path_only) {
     std::vector<int> obstructing;
     const ToolOption* chosen = first_feasible(d.tools, in_s, membership(ctx.names.size(), f.targets), &obstructing);
     if (!chosen) {
@@ -944,7 +945,7 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
     }
     tools.push_back(chosen->tool->name);
   }
-  if (!hold_heads(ctx, f, in_s, tools, reasons)) return false;
+  if (!path_only && !hold_heads(ctx, f, in_s, tools, reasons)) return false;
   res.ok = true;
   res.insert_direction = insert;
   res.tools = tools;
@@ -973,6 +974,32 @@ ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::Pa
   std::vector<std::string> reasons;
   for (const auto& d : f.dirs)
     if (try_direction(ctx, f, d, in_s, reasons, res)) return res;
+  for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
+  if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
+  return res;
+}
+
+// Hooks::place_fastener_early: a headless fastener (nut, washer, pin) into S before the rest of what it
+// fastens and before the fasteners it goes in after: the direction is allowed and the path is clear; no
+// tool (it is held by its seat; its bolt is driven into it later).
+ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const ndbg::PartSet& S) {
+  ndbg::FastenerPlacement res;
+  if (k < 0 || k >= static_cast<int>(ctx.fasteners.size())) {
+    res.why_not = "no fastener #" + std::to_string(k);
+    return res;
+  }
+  const FastenerInfo& f = ctx.fasteners[k];
+  const std::string& name = ctx.names[f.part];
+  if (f.shape.has_head) {
+    res.why_not = name + " has a head: it is driven, so it goes in after all it fastens";
+    return res;
+  }
+  std::vector<char> in_s = membership(ctx.names.size(), S);
+  for (const auto& g : ctx.fasteners)
+    if (contains(g.depends, f.part) || contains(f.depends, g.part)) in_s[g.part] = 0;
+  std::vector<std::string> reasons;
+  for (const auto& d : f.dirs)
+    if (try_direction(ctx, f, d, in_s, reasons, res, true)) return res;
   for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
   if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
   return res;
@@ -1066,7 +1093,7 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
     info->warnings = B.warnings;
     info->insertions = insertions;
   }
-  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends});
+  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.shape.has_head});
   hooks.required = ctx.required;
 }
 
@@ -1120,6 +1147,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   if (!ctx->required.empty() || !ctx->uses.empty())
     hooks.bindings = [ctx](const ndbg::PartSet& S) { return bindings(*ctx, S); };
   hooks.place_fastener = [ctx](int k, const ndbg::PartSet& S) { return place_fastener(*ctx, k, S); };
+  hooks.place_fastener_early = [ctx](int k, const ndbg::PartSet& S) { return place_fastener_early(*ctx, k, S); };
   return hooks;
 }
 

@@ -1,6 +1,8 @@
 // Fasteners in the sequence (paper, 8.4): partitioning works on S \ F; a fastener whose fastened parts
 // cannot yet take it binds them into one unit, and each fastener gets its own step right after its
 // fastened parts meet (those it must follow first), along the direction and with the tools of its placement.
+// That order is a preference: when the binding leaves S unsplittable, a fastener that can go in early
+// (a nut into its seat before its bolt) does so, into the side of the operation that can take it.
 #include "ndbg/planner_internal.h"
 
 #include <algorithm>
@@ -9,7 +11,9 @@
 namespace asmplan::ndbg::detail {
 
 // Binds the fastened parts of every fastener of L that they would split and that cannot be placed into S.
-void Planner::bind_unplaceable_fasteners(Local& L, UnitSets& U) {
+// A fastener that could go in early (Hooks::place_fastener_early: into one side, before the rest of its
+// fastened parts) is listed in L.early_bound; with `early` it is not bound but goes in early from now on.
+void Planner::bind_unplaceable_fasteners(Local& L, UnitSets& U, bool early) {
   for (int f : L.F) {
     const auto& spec = H_.fasteners[fast_[f]];
     std::vector<int> in;
@@ -21,13 +25,23 @@ void Planner::bind_unplaceable_fasteners(Local& L, UnitSets& U) {
     if (!split) continue;
     PartSet rest = without_later(L.S, f);
     FastenerPlacement pl = place(fast_[f], rest);
-    if (!pl.ok) bind(L, U, in, "fastener " + P_.names[f] + " cannot be placed into {" + join_names(names(rest)) +
-                                   "}: " + pl.why_not + "; so its fastened parts stay together");
+    if (pl.ok) continue;
+    bool can_early = spec.early && !early_[f] && H_.place_fastener_early;
+    if (can_early && early) {
+      early_[f] = 1;
+      early_why_[f] = "it cannot go in right after its fastened parts meet in {" + join_names(names(rest)) + "} (" +
+                      pl.why_not + ")";
+      continue;
+    }
+    if (can_early) L.early_bound.push_back(f);
+    bind(L, U, in, "fastener " + P_.names[f] + " cannot be placed into {" + join_names(names(rest)) + "}: " +
+                       pl.why_not + "; so its fastened parts stay together");
   }
 }
 
 // Whether fastener k can go into `into`: the hook, or any direction along which it alone is free.
 FastenerPlacement Planner::place(int k, const PartSet& into) {
+  if (early_[H_.fasteners[k].part] && H_.place_fastener_early) return H_.place_fastener_early(k, into);
   if (H_.place_fastener) return H_.place_fastener(k, into);
   // Default: any direction along which the fastener alone is free, infinitesimally and extended.
   int f = H_.fasteners[k].part;
@@ -116,6 +130,12 @@ TreeNode Planner::add_fasteners(TreeNode node, PartSet current, std::vector<int>
       st.tools = pl.tools;
       st.fastener = P_.names[f];
       plan_.steps.push_back(st);
+      if (early_[f]) {
+        std::string w = "fastener " + P_.names[f] + " goes in early, at step " + std::to_string(st.index) + " into {" +
+                        join_names(st.base) + "}, before the rest of what it fastens: " + early_why_[f];
+        plan_.warnings.push_back(w);
+        if (S_.verbose >= 1) std::fprintf(stderr, "asmplan-plan: warning: %s\n", w.c_str());
+      }
       up.step = st.index;
       if (S_.verbose >= 2)
         std::fprintf(stderr, "asmplan-plan: step %d: fastener %s along %s\n", st.index, P_.names[f].c_str(),
@@ -153,6 +173,19 @@ int Planner::side_of(const Local& L, int f, const std::vector<char>& moving) con
   if (mv == 0 && st == 0) return 0;   // fastens nothing here: stays with the base
   if (st == 0) return 1;
   if (mv == 0) return 0;
+  return early_[f] ? early_side(L, f, moving) : -1;
+}
+
+// A fastener that goes in early and whose fastened parts the operation splits travels with the side it
+// can go into (the base side first): 0 base, 1 moving, -1 neither (it is placed after the operation).
+int Planner::early_side(const Local& L, int f, const std::vector<char>& moving) const {
+  for (int side : {0, 1}) {
+    PartSet X;
+    for (int k : L.P)
+      if ((moving[k] != 0) == (side == 1)) X.push_back(k);
+    X.insert(std::upper_bound(X.begin(), X.end(), f), f);
+    if (H_.place_fastener_early(fast_[f], X).ok) return side;
+  }
   return -1;
 }
 

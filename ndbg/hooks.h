@@ -18,12 +18,15 @@ struct Binding {
   std::string reason;   // goes into plan.json `locked` when the binding leaves S unsplittable
 };
 
-// A fastener (8.4): added as soon as its fastened parts are first brought together.
+// A fastener (8.4): added as soon as its fastened parts are first brought together (a preference: see
+// Hooks::place_fastener_early for the fallback).
 struct FastenerSpec {
   int part = -1;        // the fastener's part id
   PartSet fastens;      // the fastened parts
   PartSet after;        // fasteners that go in before this one (a nut's bolt, a washer under a head):
                         // place them first; empty: no order among fasteners
+  bool early = false;   // may go in before all its fastened parts meet, when that order cannot be met
+                        // (a nut, washer or pin: Hooks::place_fastener_early); a driven screw may not
 };
 
 // The answer of Hooks::place_fastener: can the fastener be placed into S, which holds its fastened parts?
@@ -59,6 +62,11 @@ struct Hooks {
   std::vector<FastenerSpec> fasteners;
   // Index k into `fasteners`. Empty function: every fastener can be placed along any free direction.
   std::function<FastenerPlacement(int k, const PartSet& S)> place_fastener;
+  // The fallback when "right after its fastened parts meet" cannot be met (8.4 makes it a preference):
+  // can fastener k go in early, into S holding only some of its fastened parts and not the fasteners it
+  // goes in after (a nut in its seat before the bolt, a dowel into one part)? Path and direction only:
+  // such a fastener is held by its seat, no tool drives it. Empty function, or not ok: it cannot.
+  std::function<FastenerPlacement(int k, const PartSet& S)> place_fastener_early;
   int base_part = -1;                             // stays in the base side of every operation
   std::vector<std::pair<int, int>> precedence;    // (a, b): a is assembled before b
   bool linear_only = false;                       // every operation moves one part (or one joined unit)

@@ -52,7 +52,7 @@ void label_components(Local& L) {
 
 }  // namespace
 
-Local Planner::build(const PartSet& S) {
+Local Planner::build(const PartSet& S, bool early) {
   Local L;
   L.S = S;
   for (int k : S) (fast_[k] >= 0 ? L.F : L.P).push_back(k);
@@ -64,7 +64,7 @@ Local Planner::build(const PartSet& S) {
     if (U.has(P_.unit[k])) U.unite(k, P_.unit[k]);
   if (H_.bindings && L.P.size() > 1)
     for (const auto& b : H_.bindings(S)) bind(L, U, b.parts, b.reason);
-  bind_unplaceable_fasteners(L, U);
+  bind_unplaceable_fasteners(L, U, early);
   std::map<int, int> unit_index;
   for (int k : L.P) {
     int r = U.root(k);

@@ -40,6 +40,7 @@ Planner::Planner(const Problem& p, const Hooks& h, const ExtendedCheck& x, const
   fast_.assign(n_, -1);
   for (std::size_t k = 0; k < h.fasteners.size(); ++k)
     if (h.fasteners[k].part >= 0 && h.fasteners[k].part < n_) fast_[h.fasteners[k].part] = static_cast<int>(k);
+  early_.assign(n_, 0);
 }
 
 Plan Planner::run() {
@@ -165,9 +166,24 @@ Decision Planner::unsplit_leaf(const Local& L) {
 }
 
 Decision Planner::decide(const PartSet& S) {
-  Local L = build(S);
+  // When binding the fastened parts of fasteners that could go in early leaves S unsplittable, those
+  // fasteners go in early instead ("right after their parts meet" is a preference) and S is tried again.
+  for (int pass = 0;; ++pass) {
+    Local L = build(S, pass > 0);
+    bool retry = pass == 0 && !L.early_bound.empty();
+    if (static_cast<int>(L.units.size()) <= 1 && retry) continue;
+    Decision dec;
+    if (decide_node(L, retry, dec)) return dec;
+  }
+}
+
+// The search of one node; false (nothing recorded) when it fails and `retry` asks for another pass.
+bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
   int m = static_cast<int>(L.units.size());
-  if (m <= 1) return unsplit_leaf(L);
+  if (m <= 1) {
+    dec = unsplit_leaf(L);
+    return true;
+  }
   if (L.ncomp > 1 && H_.connected && !warned_disconnected_ && L.S.size() == static_cast<std::size_t>(n_)) {
     warned_disconnected_ = true;
     std::string w = "the product is not connected in its contact graph (" + std::to_string(L.ncomp) +
@@ -187,8 +203,13 @@ Decision Planner::decide(const PartSet& S) {
                    [&](const Vec3& a, const Vec3& b) { return dir_terms(s, a) < dir_terms(s, b); });
   s.cells_left = S_.max_cell_vertices;
   Candidate best;
-  if (!best_first(s, best)) return locked_leaf(s);
-  return accept(L, best);
+  if (!best_first(s, best)) {
+    if (retry) return false;
+    dec = locked_leaf(s);
+    return true;
+  }
+  dec = accept(L, best);
+  return true;
 }
 
 // ---------------------------------------------------------------- the candidate search of one node

@@ -46,6 +46,7 @@ struct Local {
   std::vector<int> unit_of;                 // global part id -> local unit, -1 when not in P
   std::vector<std::vector<int>> units;      // local unit -> global part ids
   std::vector<std::string> bind_reasons;
+  std::vector<int> early_bound;             // fasteners whose parts were bound though they could go in early
   std::vector<int> cs;                      // constraints between different local units
   Digraph rule;                             // precedence and base-part arcs (direction independent)
   std::vector<std::vector<int>> conn;       // contact graph on units (with fasteners' virtual edges)
@@ -111,6 +112,8 @@ class Planner {
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
   bool warned_disconnected_ = false;
+  std::vector<char> early_;                 // per part: a fastener that goes in early (place_fastener_early)
+  std::map<int, std::string> early_why_;    // why it could not go in right after its fastened parts meet
 
   std::vector<std::string> names(const PartSet& s) const;
   double vol(int k) const { return k < static_cast<int>(P_.volume.size()) ? P_.volume[k] : 0.0; }
@@ -121,6 +124,7 @@ class Planner {
   TreeNode solve(const PartSet& S);
   TreeNode solve_node(const PartSet& S);
   Decision decide(const PartSet& S);
+  bool decide_node(Local& L, bool retry, Decision& dec);
   Decision leaf_decision(TreeNode leaf);
   Decision unsplit_leaf(const Local& L);
   std::vector<long> score(const Local& L, const Vec3& d, const std::vector<int>& M, long seq) const;
@@ -132,7 +136,7 @@ class Planner {
   Decision accept(const Local& L, const Candidate& best);
 
   // ---- the node's local view (local_view.cpp)
-  Local build(const PartSet& S);
+  Local build(const PartSet& S, bool early = false);
   void bind(Local& L, UnitSets& U, const PartSet& parts, const std::string& why);
   std::vector<std::vector<int>> components(const Local& L, const std::vector<int>& set) const;
   std::vector<int> complement(const Local& L, const std::vector<int>& M) const;
@@ -149,10 +153,11 @@ class Planner {
   std::vector<int> extended_closure(Local& L, const Vec3& d, const std::vector<int>& M);
 
   // ---- fasteners (fastener_steps.cpp)
-  void bind_unplaceable_fasteners(Local& L, UnitSets& U);
+  void bind_unplaceable_fasteners(Local& L, UnitSets& U, bool early);
   FastenerPlacement place(int k, const PartSet& into);
   PartSet without_later(const PartSet& S, int f) const;
   int side_of(const Local& L, int f, const std::vector<char>& moving) const;
+  int early_side(const Local& L, int f, const std::vector<char>& moving) const;
   TreeNode add_fasteners(TreeNode node, PartSet current, std::vector<int> todo);
 
   // ---- why a subassembly is locked (explain.cpp)
