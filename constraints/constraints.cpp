@@ -811,7 +811,8 @@ void declared_tool_uses(Builder& B, ndbg::Hooks& hooks) {
 
 // The generic tool of a fastener whose head no tool of the library drives: the envelope of its family
 // (a screwdriver for headed screws, a socket wrench for bolts and nuts, a hand for headless ones) in the
-// size nearest to the fastener's, named e.g. "generic-screwdriver-M4".
+// size nearest to the fastener's, named e.g. "generic-screwdriver-M4"; a bit reaches 0.3 x the size into
+// the head.
 const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
   std::string word = fastener_word(B.ctx->names[f.part]);
   std::string family = "phillips", label = "screwdriver";
@@ -829,6 +830,17 @@ const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
   }
   if (!best) return nullptr;
   Tool g = *best;
+  // Its bit engages at most 0.3 x the size deep: the recess of an unknown head may be shallow.
+  if (g.engage.mode == "recess") {
+    const double floor_z = -std::min(g.engage.depth, 0.3 * f.size);
+    g.engage.depth = -floor_z;
+    for (auto& pr : g.geometry) {
+      pr.from.z() = std::max(pr.from.z(), floor_z);
+      pr.to.z() = std::max(pr.to.z(), floor_z);
+      pr.min.z() = std::max(pr.min.z(), floor_z);
+    }
+    g.box.min.z() = std::max(g.box.min.z(), floor_z);
+  }
   g.name = "generic-" + label + "-M" + fmt(f.size);
   g.title = "generic " + label + " for size " + fmt(f.size) + " mm (head not recognised; envelope of " + best->name + ")";
   B.ctx->generic.push_back(std::move(g));

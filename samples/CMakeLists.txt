@@ -1,6 +1,8 @@
 # Generators of the sample products (checked in under samples/<name>/) and of large synthetic products.
 add_executable(asmplan-make-samples make_samples.cpp)
 target_link_libraries(asmplan-make-samples PRIVATE nlohmann_json::nlohmann_json)
+add_executable(asmplan-make-fastener-samples make_fastener_samples.cpp)
+target_link_libraries(asmplan-make-fastener-samples PRIVATE nlohmann_json::nlohmann_json)
 add_executable(asmplan-generate-product generate_product.cpp)
 target_link_libraries(asmplan-generate-product PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 if(TARGET asmplan_importers)

@@ -1,0 +1,218 @@
+// asmplan-make-fastener-samples: writes the fastener samples of samples/ (product.json + binary STL per
+// part) whose answers samples/README.md derives by hand: captive nuts that slide sideways into slots under
+// a plate before their bolts, nuts pushed up into seats under a bracket before their bolts, and wood
+// screws modelled at full size into boards without pilot holes. Round features are tessellated as real
+// CAD exports them: a bolt of 20 facets in a nut of 24 and a clearance hole of 28, so mating cylinders
+// cross each other (line-to-line fits) instead of sharing one polygon. Meshes from cellmesh.h.
+//   build/bin/asmplan-make-fastener-samples samples
+#include "samples/cellmesh.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using cellmesh::Part;
+using cellmesh::Polygon;
+using json = nlohmann::json;
+
+namespace {
+
+const double kPi = 3.14159265358979323846;
+
+struct Product {
+  std::string name;
+  std::vector<Part> parts;
+  json extra = json::object();  // annotations merged into product.json
+};
+
+void write_product(const fs::path& root, const Product& p) {
+  fs::path dir = root / p.name;
+  fs::create_directories(dir);
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".stl") fs::remove(e.path());
+  json parts = json::array();
+  for (const auto& part : p.parts) {
+    auto tris = cellmesh::mesh(part);
+    cellmesh::write_stl((dir / (part.name + ".stl")).string(), tris, part.name);
+    parts.push_back({{"name", part.name}, {"file", part.name + ".stl"}});
+    std::printf("  %-14s %6zu triangles\n", part.name.c_str(), tris.size());
+  }
+  json m = {{"name", p.name}, {"units", "mm"}, {"up", "+Z"}, {"parts", parts}};
+  for (auto it = p.extra.begin(); it != p.extra.end(); ++it) m[it.key()] = it.value();
+  std::ofstream(dir / "product.json") << m.dump(2) << "\n";
+  std::printf("%s: %zu parts\n", p.name.c_str(), p.parts.size());
+}
+
+Polygon round(int facets, double r) { return {facets, r, 0}; }
+Polygon hex(double circumradius) { return {6, circumradius, kPi / 6}; }   // a vertex at +Y, flats at +-X
+
+// M6: shank of 20 facets, radius 3; nut hole of 24 facets, radius 3 (they cross by at most 0.026 mm);
+// clearance holes of 28 facets, radius 3.3; hex head and nut 10 mm across flats.
+const Polygon kShank = round(20, 3), kNutHole = round(24, 3), kClear = round(28, 3.3);
+const Polygon kHex = hex(10 / std::sqrt(3.0));
+
+// A round stepped part on the axis (cx, cy): `steps` are (z_top, polygon) from z0 up, one cell of
+// half-width `half` around the axis.
+Part stepped(const std::string& name, double cx, double cy, double z0, const std::vector<std::pair<double, Polygon>>& steps,
+             double half) {
+  std::vector<Polygon> rings;
+  for (const auto& s : steps) rings.push_back(s.second);
+  std::sort(rings.begin(), rings.end(), [](const Polygon& a, const Polygon& b) { return a.r < b.r; });
+  std::vector<double> zs = {z0};
+  for (const auto& s : steps) zs.push_back(s.first);
+  Part p;
+  p.name = name;
+  p.init({cx - half, cx + half}, {cy - half, cy + half}, zs, rings);
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    std::size_t b = 0;
+    while (!(rings[b].n == steps[k].second.n && rings[b].r == steps[k].second.r)) ++b;
+    p.at(0, 0, int(k)) = (1u << (b + 1)) - 1;   // regions 0..b
+  }
+  return p;
+}
+
+// A hex nut (hole kNutHole) on the axis (cx, cy) from z0 to z1.
+Part nut(const std::string& name, double cx, double cy, double z0, double z1) {
+  Part p;
+  p.name = name;
+  p.init({cx - 7, cx + 7}, {cy - 7, cy + 7}, {z0, z1}, {kNutHole, kHex});
+  p.at(0, 0, 0) = 2;   // between the hole and the hexagon
+  return p;
+}
+
+// An M6 hex bolt on (cx, cy): shank from z_tip to z_head, head 5 mm above (taller than ISO 4017's 4 mm,
+// so that a socket, 0.4 x 10 mm deep over the head, stays off the part under it).
+Part bolt(const std::string& name, double cx, double cy, double z_tip, double z_head) {
+  return stepped(name, cx, cy, z_tip, {{z_head, kShank}, {z_head + 5, kHex}}, 7);
+}
+
+// ---------------------------------------------------------------- captive nuts
+
+// Block 80 x 40 x 30 (z 0-30) with two M6 axes at x = -20 and x = 20 (y = 0): a blind clearance hole
+// z 5-15, a slot z 15-20 one nut wide (x +-5 about the axis, the nut's flats) that runs from y = -6 to
+// the face y = +20 (axis 1) or from y = +6 to the face y = -20 (axis 2), and a clearance hole z 20-30.
+// A plate 80 x 40 x 6 on top (z 30-36) with clearance holes; nuts in the slots (z 15-20); bolts from the
+// top (head z 36-41, tip z 8).
+Product captive_nuts() {
+  Product p{"captive-nuts", {}};
+  const std::vector<double> xs = {-40, -25, -15, 15, 25, 40}, ys = {-20, -6, 6, 20};
+  Part block;
+  block.name = "block";
+  block.init(xs, ys, {0, 5, 15, 20, 30}, {kClear});
+  block.fill(3);
+  for (int i : {1, 3}) {
+    block.at(i, 1, 1) = 2;   // blind hole below the slot
+    block.at(i, 1, 2) = 0;   // the slot at the axis
+    block.at(i, i == 1 ? 2 : 0, 2) = 0;   // ... and out to the face
+    block.at(i, 1, 3) = 2;   // hole above the slot
+  }
+  p.parts.push_back(block);
+  Part plate;
+  plate.name = "plate";
+  plate.init(xs, ys, {30, 36}, {kClear});
+  plate.fill(3);
+  plate.at(1, 1, 0) = 2;
+  plate.at(3, 1, 0) = 2;
+  p.parts.push_back(plate);
+  const double ax[2] = {-20, 20};
+  for (int k = 0; k < 2; ++k) {
+    std::string n = std::to_string(k + 1);
+    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 8, 36));
+    p.parts.push_back(nut("nut_" + n, ax[k], 0, 15, 20));
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------- nuts in seats from below
+
+// Base 120 x 80 x 10 (z 0-10). Bracket 60 x 40 x 22 on it (z 10-32) with two hexagonal seats in its
+// underside (z 10-16, 0.3 mm wider than the nut across flats) at x = -15 and 15, and clearance holes from
+// the seats up (z 16-32). Plate 60 x 40 x 6 on the bracket (z 32-38) with clearance holes. Nuts in the
+// seats (z 11-16: 1 mm above the base), bolts from the top (head z 38-43, tip z 11.2).
+Product nut_seats() {
+  Product p{"nut-seats", {}};
+  Part base;
+  base.name = "base";
+  base.init({-60, 60}, {-40, 40}, {0, 10});
+  base.fill(1);
+  p.parts.push_back(base);
+  const std::vector<double> xs = {-30, -22, -8, 8, 22, 30}, ys = {-20, -7, 7, 20};
+  const Polygon seat = hex((10 + 0.3) / std::sqrt(3.0));
+  Part bracket;
+  bracket.name = "bracket";
+  bracket.init(xs, ys, {10, 16, 32}, {kClear, seat});
+  bracket.fill(7);
+  for (int i : {1, 3}) {
+    bracket.at(i, 1, 0) = 4;   // the seat: solid only outside the hexagon
+    bracket.at(i, 1, 1) = 6;   // the clearance hole
+  }
+  p.parts.push_back(bracket);
+  Part plate;
+  plate.name = "plate";
+  plate.init(xs, ys, {32, 38}, {kClear});
+  plate.fill(3);
+  plate.at(1, 1, 0) = 2;
+  plate.at(3, 1, 0) = 2;
+  p.parts.push_back(plate);
+  const double ax[2] = {-15, 15};
+  for (int k = 0; k < 2; ++k) {
+    std::string n = std::to_string(k + 1);
+    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 11.2, 38));
+    p.parts.push_back(nut("nut_" + n, ax[k], 0, 11, 16));
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------- wood screws without pilot holes
+
+// Board 120 x 80 x 18 (z 0-18); slats 50 x 70 x 6 on it (z 18-24) at x -55..-5 and 5..55. Four wood
+// screws, named s1..s4 (no fastener word: found by shape), at x = +-30, y = +-20: shank 3.5 mm (20
+// facets) from z 15.5 through the slat (no hole) into the board (no pilot hole: 2.5 mm deep), round head
+// 7 mm (28 facets) z 24-27 on the slat. Every screw interferes with its slat and the board.
+Product wood_screws() {
+  Product p{"wood-screws", {}};
+  p.parts.push_back([] {
+    Part b;
+    b.name = "board";
+    b.init({-60, 60}, {-40, 40}, {0, 18});
+    b.fill(1);
+    return b;
+  }());
+  for (int s = 0; s < 2; ++s) {
+    Part slat;
+    slat.name = s == 0 ? "slat_a" : "slat_b";
+    slat.init({s == 0 ? -55.0 : 5.0, s == 0 ? -5.0 : 55.0}, {-35, 35}, {18, 24});
+    slat.fill(1);
+    p.parts.push_back(slat);
+  }
+  const double sx[4] = {-30, -30, 30, 30}, sy[4] = {-20, 20, -20, 20};
+  for (int k = 0; k < 4; ++k)
+    p.parts.push_back(stepped("s" + std::to_string(k + 1), sx[k], sy[k], 15.5, {{24, round(20, 1.75)}, {27, round(28, 3.5)}}, 5));
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fprintf(stderr,
+                 "usage: asmplan-make-fastener-samples SAMPLES_DIR\n"
+                 "Writes the fastener samples (captive-nuts, nut-seats, wood-screws) as\n"
+                 "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
+    return argc == 2 ? 0 : 64;
+  }
+  try {
+    fs::path root(argv[1]);
+    for (const auto& p : {captive_nuts(), nut_seats(), wood_screws()}) write_product(root, p);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asmplan-make-fastener-samples: %s\n", e.what());
+    return 70;
+  }
+  return 0;
+}
