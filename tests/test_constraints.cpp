@@ -628,6 +628,111 @@ TEST(ConstraintsHooks, BoltAndNutBetweenPlates) {
   EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
 }
 
+// ------------------------------------------------------------------ insertion, generic tools, captive nuts
+
+namespace {
+
+void interfere(Scene& s, int i, int j, double depth) {
+  Interference x;
+  x.a = std::min(i, j);
+  x.b = std::max(i, j);
+  x.a_name = s.a.parts[x.a].name;
+  x.b_name = s.a.parts[x.b].name;
+  x.depth = depth;
+  s.contacts.interferences.push_back(x);
+  std::sort(s.contacts.interferences.begin(), s.contacts.interferences.end(),
+            [](const Interference& p, const Interference& q) { return std::make_pair(p.a, p.b) < std::make_pair(q.a, q.b); });
+}
+
+// A board (z 0-18), a slat on it (z 18-24) and a wood screw without a name word, modelled at full size
+// with no pilot hole: shank radius 1.75 (`facets` sides) from z 15.5, round head radius 3.5, z 24-27.
+Scene wood_screw_scene(int facets) {
+  Scene s;
+  s.a.tolerance = 0.01;
+  int board = s.add("board", box({-60, -40, 0}, {60, 40, 18}));
+  int slat = s.add("slat", box({-25, -35, 18}, {25, 35, 24}));
+  Mesh sc;
+  add_prism(sc, 1.75, 15.5, 24, facets);
+  add_prism(sc, 3.5, 24, 27, facets);
+  int screw = s.add("s1", sc);
+  s.touch(board, slat, Vec3::UnitZ(), {{-25, -35, 18}, {25, -35, 18}, {25, 35, 18}, {-25, 35, 18}}, 3500);
+  s.touch(slat, screw, Vec3::UnitZ(), {{3.5, 0, 24}, {0, 3.5, 24}, {-3.5, 0, 24}}, 28);
+  interfere(s, screw, board, 2.5);
+  interfere(s, screw, slat, 1.75);
+  return s;
+}
+
+}  // namespace
+
+TEST(ConstraintsHooks, WoodScrewInterferenceIsInsertionWithAGenericScrewdriver) {
+  for (int facets : {12, 20, 44}) {
+    SCOPED_TRACE("shank and head of " + std::to_string(facets) + " facets");
+    Scene s = wood_screw_scene(facets);
+    ConstraintsInfo info;
+    ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+    ASSERT_EQ(info.fasteners.size(), 1u);
+    const FastenerUse& f = info.fasteners[0];
+    EXPECT_EQ(f.found_by, "shape") << f.why;   // removable along its axis once its insertion is ignored
+    EXPECT_EQ(f.fastens, (std::vector<std::string>{"board", "slat"}));
+    // M3.5: no hex key or bit fits within 12 %, so a generic screwdriver envelope checks its access.
+    EXPECT_EQ(f.tool, "generic-screwdriver-M3.5 (head not recognised)") << f.why;
+    EXPECT_TRUE(has(f.why, "inserted into board") && has(f.why, "inserted into slat")) << f.why;
+    ASSERT_EQ(info.insertions.size(), 2u);   // both interferences are insertions, not joints
+    auto p = h.place_fastener(0, {0, 1, 2});
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
+    EXPECT_EQ(p.tools, std::vector<std::string>{"generic-screwdriver-M3.5"});
+    // A tall chimney round the head (a square hole 7.6 wide, z 28-200) lets the screw out but not the
+    // screwdriver's handle: access is still checked.
+    Scene t = wood_screw_scene(facets);
+    int lid = t.add("lid", plate_with_hole(20, 3.8, 28, 200));
+    ndbg::Hooks h2 = make_hooks(t.a, t.meshes, t.contacts, builtin_tool_library());
+    ASSERT_EQ(h2.fasteners.size(), 1u);
+    p = h2.place_fastener(0, {0, 1, 2, lid});
+    EXPECT_FALSE(p.ok);
+    EXPECT_TRUE(has(p.why_not, "generic-screwdriver-M3.5") && has(p.why_not, "lid")) << p.why_not;
+  }
+}
+
+TEST(ConstraintsHooks, AFastenerInterferingWithWhatItDoesNotFastenStaysJoinedAsAPart) {
+  Scene s = wood_screw_scene(20);
+  s.a.fasteners.push_back({"s1", {"board"}, "", "", 0});   // declared to fasten the board only
+  ConstraintsInfo info;
+  ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+  EXPECT_TRUE(h.fasteners.empty());
+  EXPECT_TRUE(info.insertions.empty());   // the interference with the slat joins them (policy join)
+  bool warned = false;
+  for (const auto& w : info.warnings) warned = warned || (has(w, "s1") && has(w, "slat") && has(w, "ordinary part"));
+  EXPECT_TRUE(warned);
+}
+
+TEST(ConstraintsHooks, CaptiveNutInASlotIsPlannedAsAnOrdinaryPart) {
+  // A nut (hex ring, hole of n facets) in a slot between the floor z 0-15 and the roof z 20-30 of one
+  // block: along its axis it meets the block both ways, so it slides in sideways as an ordinary part.
+  // Without the roof it drops in from above and stays a fastener.
+  for (int hole : {24, 40}) {
+    for (bool roof : {true, false}) {
+      SCOPED_TRACE(std::to_string(hole) + "-facet hole, " + (roof ? "slot" : "open seat"));
+      Scene s;
+      s.a.tolerance = 0.01;
+      Mesh block;
+      add_box(block, {-20, -20, 0}, {20, 20, 15});
+      if (roof) add_box(block, {-20, -20, 20}, {20, 20, 30});
+      int b = s.add("block", block);
+      Mesh nut;
+      add_ring(nut, 3, 10 / std::sqrt(3.0), 15, 20, 6, hole);
+      int nu = s.add("nut_1", nut);
+      s.touch(nu, b);
+      ConstraintsInfo info;
+      ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+      EXPECT_EQ(h.fasteners.size(), roof ? 0u : 1u);
+      bool warned = false;
+      for (const auto& w : info.warnings) warned = warned || (has(w, "nut_1") && has(w, "ordinary part") && has(w, "block"));
+      EXPECT_EQ(warned, roof);
+    }
+  }
+}
+
 // ----------------------------------------------------------------------------- samples
 
 namespace {
@@ -785,6 +890,39 @@ TEST(ConstraintsSamples, BracketBoltsAndNutsDetectedByNameAndByShape) {
     ASSERT_TRUE(p.ok) << p.why_not;
     EXPECT_GT(p.insert_direction.dot(-Vec3::UnitZ()), 0.999);
   }
+}
+
+TEST(ConstraintsSamples, NutSeatsNutsGoInBeforeTheirBoltsWithoutATool) {
+  if (!have_stage_binaries()) GTEST_SKIP() << "asmplan-import / asmplan-contacts not built in " << ASMPLAN_BIN;
+  Work w = load("nut-seats");
+  ConstraintsInfo info;
+  ndbg::Hooks h = make_hooks(w.a, w.meshes, w.contacts, builtin_tool_library(), &info);
+  int b1 = fastener_index(h, w.a.find("bolt_1")), n1 = fastener_index(h, w.a.find("nut_1"));
+  ASSERT_GE(b1, 0);
+  ASSERT_GE(n1, 0);
+  // No wrench reaches a nut in its seat: the nut goes in first (the `after` order reversed) and the bolt
+  // is driven into it.
+  EXPECT_EQ(h.fasteners[b1].after, ndbg::PartSet{w.a.find("nut_1")});
+  EXPECT_TRUE(h.fasteners[n1].after.empty());
+  EXPECT_TRUE(h.fasteners[n1].early);
+  EXPECT_FALSE(h.fasteners[b1].early);
+  auto p = h.place_fastener(n1, ids(w.a, {"bracket", "plate", "bolt_1"}));
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_GT(p.insert_direction.dot(Vec3::UnitZ()), 0.999);   // up into the seat, from below
+  EXPECT_TRUE(p.tools.empty());
+  p = h.place_fastener(b1, ids(w.a, {"bracket", "plate"}));
+  EXPECT_FALSE(p.ok);
+  EXPECT_TRUE(has(p.why_not, "goes in after nut_1")) << p.why_not;
+  p = h.place_fastener(b1, ids(w.a, {"bracket", "plate", "nut_1"}));
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_EQ(p.tools, std::vector<std::string>{"socket-10"});
+  // With the base under the bracket the seat is closed; early, into the bracket alone, it is open.
+  EXPECT_FALSE(h.place_fastener(n1, ids(w.a, {"base", "bracket", "plate"})).ok);
+  EXPECT_TRUE(h.place_fastener_early(n1, ids(w.a, {"bracket"})).ok);
+  EXPECT_FALSE(h.place_fastener_early(b1, ids(w.a, {"bracket"})).ok);   // a driven bolt never goes in early
+  bool warned = false;
+  for (const auto& s : info.warnings) warned = warned || has(s, "nut_1 goes in before its bolt bolt_1");
+  EXPECT_TRUE(warned);
 }
 
 // ----------------------------------------------------------------------------- end to end (asmplan-plan)
@@ -999,5 +1137,40 @@ TEST(ConstraintsEndToEnd, UndeclaredScrewsAreDetectedAndMatchedToTheSameTools) {
     if (std::string(c.sample) == "bolted-covered") {
       EXPECT_LT(step_of(p.plan, "screw_1"), step_moving(p.plan, "lid"));
     }
+  }
+}
+
+TEST(ConstraintsEndToEnd, FastenerSamplesPlanCompleteAndReplayClean) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  // samples/README.md derives each answer: the steps, and what goes in along which direction.
+  struct Case {
+    const char* sample;
+    std::size_t steps;
+    std::vector<std::pair<std::string, Vec3>> inserted;   // part (its own step) and insertion direction
+  } cases[] = {
+      {"captive-nuts", 5, {{"nut_1", -Vec3::UnitY()}, {"nut_2", Vec3::UnitY()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
+      {"nut-seats", 6, {{"nut_1", Vec3::UnitZ()}, {"nut_2", Vec3::UnitZ()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
+      {"wood-screws", 6, {{"s1", -Vec3::UnitZ()}, {"s2", -Vec3::UnitZ()}, {"s3", -Vec3::UnitZ()}, {"s4", -Vec3::UnitZ()}}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.sample);
+    Planned p = plan_sample(c.sample);
+    ASSERT_EQ(p.rc, 0) << p.err;
+    ASSERT_EQ(p.plan.status, "complete");
+    EXPECT_EQ(p.plan.steps.size(), c.steps);
+    for (const auto& [part, dir] : c.inserted) {
+      const Step* st = nullptr;
+      for (const auto& s : p.plan.steps)
+        if (s.moving == std::vector<std::string>{part}) st = &s;
+      ASSERT_NE(st, nullptr) << part;
+      EXPECT_GT(st->insert_direction.dot(dir), 0.999) << part;
+    }
+    for (const std::string nut : {"nut_1", "nut_2"}) {   // a nut precedes its bolt
+      std::string bolt = "bolt_" + nut.substr(4);
+      if (step_moving(p.plan, nut) > 0) {
+        EXPECT_LT(step_moving(p.plan, nut), step_of(p.plan, bolt)) << nut;
+      }
+    }
+    EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + p.dir), 0) << "asmplan-plan --verify " << p.dir;
   }
 }
