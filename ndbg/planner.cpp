@@ -40,6 +40,7 @@ Planner::Planner(const Problem& p, const Hooks& h, const ExtendedCheck& x, const
   fast_.assign(n_, -1);
   for (std::size_t k = 0; k < h.fasteners.size(); ++k)
     if (h.fasteners[k].part >= 0 && h.fasteners[k].part < n_) fast_[h.fasteners[k].part] = static_cast<int>(k);
+  early_.assign(n_, 0);
 }
 
 Plan Planner::run() {
@@ -235,10 +236,26 @@ Decision Planner::decide(const PartSet& S) {
   node_size_ = static_cast<int>(S.size());
   report(nullptr);
   if (S.size() > 1 && expired()) return timeout_leaf(S, "before this subassembly was split");
-  Local L = build(S);
+  // When binding the fastened parts of fasteners that could go in early leaves S unsplittable, those
+  // fasteners go in early instead ("right after their parts meet" is a preference) and S is tried again.
+  for (int pass = 0;; ++pass) {
+    Local L = build(S, pass > 0);
+    bool retry = pass == 0 && !L.early_bound.empty();
+    if (static_cast<int>(L.units.size()) <= 1 && retry) continue;
+    if (L.units.size() > 1 && expired())
+      return timeout_leaf(S, "while its constraints were evaluated, before it was split");
+    Decision dec;
+    if (decide_node(L, retry, dec)) return dec;
+  }
+}
+
+// The search of one node; false (nothing recorded) when it fails and `retry` asks for another pass.
+bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
   int m = static_cast<int>(L.units.size());
-  if (m <= 1) return unsplit_leaf(L);
-  if (expired()) return timeout_leaf(S, "while its constraints were evaluated, before it was split");
+  if (m <= 1) {
+    dec = unsplit_leaf(L);
+    return true;
+  }
   if (L.ncomp > 1 && H_.connected && !warned_disconnected_ && L.S.size() == static_cast<std::size_t>(n_)) {
     warned_disconnected_ = true;
     std::string w = "the product is not connected in its contact graph (" + std::to_string(L.ncomp) +
@@ -259,15 +276,16 @@ Decision Planner::decide(const PartSet& S) {
   s.cells_left = S_.max_cell_vertices;
   Candidate best;
   bool found = best_first(s, best);
-  std::string at = " at a node of " + std::to_string(S.size()) + " parts {" + join_names(names(S), 6) + "}";
+  if (!found && retry && !timed_out_) return false;   // tried again with the early fasteners
+  std::string at = " at a node of " + std::to_string(L.S.size()) + " parts {" + join_names(names(L.S), 6) + "}";
   if (s.directions_cut)
     note_limit("candidate directions", "built the DBGs of " + std::to_string(s.evaluated) + " of " +
                                            std::to_string(s.dirs.size() + s.cell_dirs.size()) + " candidate directions" + at);
   if (s.checks_cut) note_limit("extended checks", "made " + std::to_string(s.checks) + " extended checks" + at);
   if (s.subassemblies_cut)
     note_limit("subassembly splits", "queued " + std::to_string(s.subassemblies) + " candidate subassemblies" + at);
-  if (!found) return locked_leaf(s);
-  return accept(L, best);
+  dec = found ? accept(L, best) : locked_leaf(s);
+  return true;
 }
 
 std::string Planner::search_state(const Search& s) const {
