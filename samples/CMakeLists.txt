@@ -7,3 +7,8 @@ if(TARGET asmplan_importers)
   add_executable(asmplan-import-bench import_bench.cpp)
   target_link_libraries(asmplan-import-bench PRIVATE asmplan_importers CLI11::CLI11)
 endif()
+# Curved benchmark products (bench/run-curved): units of tiles, tubes and pins; a pump-like product.
+add_executable(asmplan-generate-curved EXCLUDE_FROM_ALL generate_curved.cpp)
+target_link_libraries(asmplan-generate-curved PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+add_executable(asmplan-generate-pump EXCLUDE_FROM_ALL generate_pump.cpp)
+target_link_libraries(asmplan-generate-pump PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)

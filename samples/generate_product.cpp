@@ -1,7 +1,13 @@
 // asmplan-generate-product: a large synthetic product for benchmarks: a grid of finely tessellated
 // blocks standing side by side on a base plate (face contacts between neighbours), every fourth block
 // with a blind hole holding a tight polygonal peg. Exact meshes from cellmesh.h, one binary STL per part.
+// `--layout wall`: instead a wall of N bricks (40 x 20 x 20 mm) stacked in a box of nx x ny x nz without
+// a bond (512: 8 x 8 x 8), every face subdivided alike so that neighbours share grid lines: 1344 pairs
+// share a face, 3724 more touch only along an edge or at a corner (DESIGN.md). Right answer: complete;
+// the bricks come off one by one along +Z from the top layer down (and any brick whose +Z neighbour is
+// gone is free along +Z), so every brick but one is removed along an axis.
 #include "samples/cellmesh.h"
+#include "samples/expected_plan.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -51,27 +57,73 @@ Part block(const std::string& name, double x0, double y0, double z0, double s, i
   return p;
 }
 
+// The wall: bricks of 40 x 20 x 20 in an nx x ny x nz box (nx ny nz >= n, the last layer cut short),
+// faces subdivided into k cells per 20 mm; every brick is a plain box with exact, shared grid lines.
+int write_wall(const std::string& out, int n, long triangles, const std::string& expected) {
+  int nz = std::max(1, static_cast<int>(std::lround(std::cbrt(double(n)))));
+  int ny = nz, nx = (n + ny * nz - 1) / (ny * nz);
+  const double bx = 40, b = 20;
+  // A brick has 4 (2 k k + k k + 2 k k) = 20 k^2 triangles.
+  int k = std::max(1, static_cast<int>(std::lround(std::sqrt(double(triangles) / (20.0 * n)))));
+  fs::create_directories(out);
+  nlohmann::json jparts = nlohmann::json::array();
+  long total = 0;
+  int made = 0;
+  for (int z = 0; z < nz && made < n; ++z)
+    for (int y = 0; y < ny && made < n; ++y)
+      for (int x = 0; x < nx && made < n; ++x, ++made) {
+        Part p;
+        char name[40];
+        std::snprintf(name, sizeof name, "brick_%d_%d_%d", x + 1, y + 1, z + 1);
+        p.name = name;
+        p.init(lines(x * bx, (x + 1) * bx, 2 * k), lines(y * b, (y + 1) * b, k), lines(z * b, (z + 1) * b, k));
+        p.fill(1);
+        auto tris = cellmesh::mesh(p);
+        cellmesh::write_stl((fs::path(out) / (p.name + ".stl")).string(), tris, p.name);
+        jparts.push_back({{"name", p.name}, {"file", p.name + ".stl"}});
+        total += static_cast<long>(tris.size());
+      }
+  nlohmann::json m = {{"name", "brick wall " + std::to_string(n) + " parts"}, {"units", "mm"}, {"parts", jparts}};
+  std::ofstream(fs::path(out) / "product.json") << m.dump(1) << "\n";
+  if (!expected.empty()) {  // bottom layer first, every brick along -Z
+    std::vector<std::string> order;
+    for (const auto& jp : jparts) order.push_back(jp["name"]);
+    expected_plan::write(expected, order, {0, 0, -1});
+  }
+  std::fprintf(stderr, "asmplan-generate-product: wall of %d bricks (%d x %d x %d), %ld triangles in %s\n", n, nx, ny, nz,
+               total, out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string out;
   int parts = 500;
   long triangles = 2000000;
+  std::string layout = "grid";
+  std::string expected;
   CLI::App app{
       "asmplan-generate-product: write a large synthetic product for benchmarks.\n\n"
       "OUTDIR/product.json plus one binary STL per part: a square grid of blocks (20 mm cubes, their faces\n"
       "subdivided to reach the triangle budget) side by side on a base plate, every fourth block holding a\n"
-      "tight 64-gon peg in a blind hole. Contacts are exact (shared grid lines, identical polygons).\n\n"
-      "Example:\n  asmplan-generate-product /tmp/big --parts 500 --triangles 2000000"};
+      "tight 64-gon peg in a blind hole. Contacts are exact (shared grid lines, identical polygons).\n"
+      "--layout wall: a wall of N bricks 40 x 20 x 20 mm stacked without a bond (512: 8 x 8 x 8).\n\n"
+      "Example:\n  asmplan-generate-product /tmp/big --parts 500 --triangles 2000000\n"
+      "  asmplan-generate-product /tmp/wall --layout wall --parts 512 --triangles 2000000"};
   app.add_option("OUTDIR", out, "output product directory")->required();
   app.add_option("--parts", parts, "number of parts (at least 3)")->check(CLI::Range(3, 1000000));
   app.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
+  app.add_option("--layout", layout, "grid (blocks and pegs on a plate, the default) or wall (stacked bricks)")
+      ->check(CLI::IsMember({"grid", "wall"}));
+  app.add_option("--expected", expected, "wall: also write the hand-derived plan (plan.json format) to this file");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 64;
   }
   try {
+    if (layout == "wall") return write_wall(out, parts, triangles, expected);
     // parts = 1 plate + blocks + pegs, pegs = ceil(blocks / 4).
     int blocks = std::max(1, static_cast<int>(std::floor((parts - 1) * 4.0 / 5.0)));
     int pegs = parts - 1 - blocks;
