@@ -16,8 +16,9 @@
 // The facet pairs (n1, m1) and (n2, m2) cycle through (44, 87), (87, 44), (48, 64), (36, 72), (60, 41)
 // and (44, 87), (32, 57), (40, 40) half a facet apart, (24, 90), (57, 32) with a per-unit phase: both
 // polygons are inscribed in the same circle, so they interpenetrate by up to the bore's sagitta
-// r (1 - cos(pi / n)) along the whole fit (at most 0.026 mm here, below the default tolerance of 5e-4 of
-// the diagonal: 0.07 mm for 50 parts, 0.22 mm for 500). The last unit is cut short to reach N parts.
+// r (1 - cos(pi / n)) along the whole fit (at most 3.2 (1 - cos(pi / 24)) = 0.028 mm here, below the
+// default tolerance of 5e-4 of the diagonal: 0.07 mm for 50 parts, 0.22 mm for 500).
+// The last unit is cut short to reach N parts.
 //
 // Right answer (derivable): the product comes apart completely along the axes: every pin leaves along
 // +Z (its only contacts are the bore, sliding along Z, the flange under its head and the base under it),
