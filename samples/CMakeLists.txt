@@ -11,3 +11,8 @@ if(TARGET asmplan_importers)
 endif()
 add_executable(asmplan-make-cad-samples make_cad_samples.cpp)   # chamfers, fillets, mismatched facets
 target_link_libraries(asmplan-make-cad-samples PRIVATE nlohmann_json::nlohmann_json)
+# Curved benchmark products (bench/run-curved): units of tiles, tubes and pins; a pump-like product.
+add_executable(asmplan-generate-curved EXCLUDE_FROM_ALL generate_curved.cpp)
+target_link_libraries(asmplan-generate-curved PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+add_executable(asmplan-generate-pump EXCLUDE_FROM_ALL generate_pump.cpp)
+target_link_libraries(asmplan-generate-pump PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
