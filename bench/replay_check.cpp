@@ -1,0 +1,294 @@
+// Independent collision replay of a plan (no asmplan contacts/sweep code): for every step, the moving
+// parts, offset inward along angle-weighted vertex normals, travel along the insertion direction from
+// beyond the base's extent to their assembled placement, in increments no longer than the offset (longer
+// only where FCL's exact distance proves the gap), and FCL mesh-mesh `collide` tests them against every
+// base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
+//
+//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q]
+//
+// Prints one line per step (clean, or the first colliding pair and where), then a summary. Exit 0: every
+// step clean; 1: a collision (or a part in no step of a complete plan); 2: bad input or usage.
+#include "core/error.h"
+#include "core/io.h"
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+using namespace asmplan;
+
+namespace {
+
+using Model = fcl::BVHModel<fcl::OBBRSSd>;
+
+struct Options {
+  std::string out;
+  double offset = -1;       // mm; < 0: offset_tol * tolerance
+  double offset_tol = 0.5;  // fraction of the contact tolerance
+  double step = -1;         // mm; < 0: the offset
+  bool quiet = false;
+};
+
+struct StepIn {
+  int index = 0;
+  std::vector<std::string> moving, base;
+  Vec3 dir = Vec3::Zero();
+  std::string motion = "translation";
+};
+
+// Vertices welded by position (1e-7 of the part's size), then moved by -offset along the normalised sum
+// of angle-weighted face normals at each welded vertex, so that edges and corners move inward too.
+Mesh offset_inward(const Mesh& m, double offset) {
+  Mesh r = m;
+  if (offset <= 0 || m.vertices.empty()) return r;
+  Aabb box = bounds(m);
+  double q = std::max(box.diagonal() * 1e-7, 1e-12);
+  std::map<std::tuple<long long, long long, long long>, int> key_of;
+  std::vector<int> weld(m.vertices.size());
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Vec3& v = m.vertices[i];
+    auto k = std::make_tuple(std::llround(v.x() / q), std::llround(v.y() / q), std::llround(v.z() / q));
+    auto it = key_of.emplace(k, int(key_of.size())).first;
+    weld[i] = it->second;
+  }
+  std::vector<Vec3> normal(key_of.size(), Vec3::Zero());
+  for (const auto& t : m.triangles) {
+    Vec3 p[3] = {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]};
+    Vec3 n = (p[1] - p[0]).cross(p[2] - p[0]);
+    if (n.norm() == 0) continue;
+    n.normalize();
+    for (int c = 0; c < 3; ++c) {
+      Vec3 a = p[(c + 1) % 3] - p[c], b = p[(c + 2) % 3] - p[c];
+      if (a.norm() == 0 || b.norm() == 0) continue;
+      double ang = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+      normal[weld[t[c]]] += ang * n;
+    }
+  }
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    Vec3 n = normal[weld[i]];
+    if (n.norm() > 1e-12) r.vertices[i] -= offset * n.normalized();
+  }
+  return r;
+}
+
+std::shared_ptr<Model> build_model(const Mesh& m) {
+  auto model = std::make_shared<Model>();
+  std::vector<fcl::Vector3d> v(m.vertices.begin(), m.vertices.end());
+  std::vector<fcl::Triangle> t;
+  t.reserve(m.triangles.size());
+  for (const auto& tri : m.triangles) t.emplace_back(tri[0], tri[1], tri[2]);
+  model->beginModel();
+  model->addSubModel(v, t);
+  model->endModel();
+  return model;
+}
+
+std::vector<StepIn> read_steps(const json& plan, const std::string& file) {
+  std::vector<StepIn> steps;
+  if (!plan.contains("steps") || !plan["steps"].is_array())
+    throw InputError(file + ": no array \"steps\"");
+  for (const auto& s : plan["steps"]) {
+    StepIn st;
+    st.index = s.value("index", int(steps.size()) + 1);
+    st.moving = s.at("moving").get<std::vector<std::string>>();
+    st.base = s.at("base").get<std::vector<std::string>>();
+    st.dir = vec3_from_json(s.at("insert_direction"), file + ": steps[" + std::to_string(st.index) + "]");
+    st.motion = s.value("motion", std::string("translation"));
+    steps.push_back(st);
+  }
+  return steps;
+}
+
+struct Replay {
+  const Assembly& a;
+  const std::vector<Mesh>& meshes;
+  double offset, step;
+  std::vector<std::shared_ptr<Model>> full, shrunk;     // lazily built per part
+  std::vector<Aabb> full_box, shrunk_box;
+
+  std::shared_ptr<Model> model(int p, bool shrink) {
+    auto& cache = shrink ? shrunk : full;
+    if (!cache[p]) {
+      Mesh m = shrink ? offset_inward(meshes[p], offset) : meshes[p];
+      (shrink ? shrunk_box : full_box)[p] = bounds(m);
+      cache[p] = build_model(m);
+    }
+    return cache[p];
+  }
+};
+
+struct Hit {
+  bool collided = false;
+  std::string moving, base;
+  double s = 0;     // distance before the assembled placement, along -insert_direction
+  long positions = 0;
+};
+
+int part_index(const Assembly& a, const std::string& name, int step) {
+  int i = a.find(name);
+  if (i < 0) throw InputError("plan.json: step " + std::to_string(step) + " names unknown part '" + name + "'");
+  return i;
+}
+
+// Sweeps the step's moving set from s = s0 down to 0 (position -s*d) against the base parts.
+Hit sweep_step(Replay& r, const StepIn& st) {
+  Hit hit;
+  Vec3 d = st.dir.normalized();
+  std::vector<int> mv, bs;
+  for (const auto& n : st.moving) mv.push_back(part_index(r.a, n, st.index));
+  for (const auto& n : st.base) bs.push_back(part_index(r.a, n, st.index));
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> mo, bo;
+  std::vector<std::string> mname, bname;
+  double max_m = -1e300, min_b = 1e300;
+  for (int p : mv) {
+    if (r.meshes[p].triangles.empty()) continue;
+    mo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, true)));
+    mname.push_back(r.a.parts[p].name);
+    for (const auto& v : r.meshes[p].vertices) max_m = std::max(max_m, d.dot(v));
+  }
+  for (int p : bs) {
+    if (r.meshes[p].triangles.empty()) continue;
+    bo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, false)));
+    bo.back()->computeAABB();
+    bname.push_back(r.a.parts[p].name);
+    for (const auto& v : r.meshes[p].vertices) min_b = std::min(min_b, d.dot(v));
+  }
+  if (mo.empty() || bo.empty()) return hit;
+  double s = std::max(0.0, max_m - min_b) + 2 * r.step + 1e-6;
+  fcl::CollisionRequestd creq;
+  fcl::DistanceRequestd dreq;
+  int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
+  while (true) {
+    ++hit.positions;
+    Vec3 t = -s * d;
+    double gap = 1e300;
+    bool want_distance = skip_distance == 0;
+    for (std::size_t i = 0; i < mo.size(); ++i) {
+      mo[i]->setTranslation(t);
+      mo[i]->computeAABB();
+      for (std::size_t j = 0; j < bo.size(); ++j) {
+        double aabb_gap = mo[i]->getAABB().distance(bo[j]->getAABB());
+        if (aabb_gap > r.step) { gap = std::min(gap, aabb_gap); continue; }
+        fcl::CollisionResultd cres;
+        if (fcl::collide(mo[i].get(), bo[j].get(), creq, cres) > 0) {
+          hit.collided = true;
+          hit.moving = mname[i];
+          hit.base = bname[j];
+          hit.s = s;
+          return hit;
+        }
+        if (!want_distance) { gap = 0; continue; }
+        fcl::DistanceResultd dres;
+        fcl::distance(mo[i].get(), bo[j].get(), dreq, dres);
+        gap = std::min(gap, std::max(0.0, dres.min_distance));
+      }
+    }
+    if (!want_distance) --skip_distance;
+    else if (gap < 4 * r.step) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
+    else skip_next = 1;
+    if (s <= 0) break;
+    // A translation shorter than the exact gap cannot reach a collision; otherwise step by `step`.
+    double adv = std::max(r.step, 0.95 * gap);
+    s = std::max(0.0, s - adv);
+  }
+  return hit;
+}
+
+int usage(const char* msg) {
+  std::fprintf(stderr, "asmplan-replay-check: %s\nusage: asmplan-replay-check OUT [--offset MM | --offset-tol F] "
+               "[--step MM] [-q]\n", msg);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto num = [&](double& x) {
+      if (i + 1 >= argc) return false;
+      char* end = nullptr;
+      x = std::strtod(argv[++i], &end);
+      return end && *end == 0;
+    };
+    if (a == "--offset") { if (!num(o.offset) || o.offset <= 0) return usage("--offset needs a positive number"); }
+    else if (a == "--offset-tol") { if (!num(o.offset_tol) || o.offset_tol <= 0) return usage("--offset-tol needs a positive number"); }
+    else if (a == "--step") { if (!num(o.step) || o.step <= 0) return usage("--step needs a positive number"); }
+    else if (a == "-q") o.quiet = true;
+    else if (a == "-h" || a == "--help") { usage("replays OUT/plan.json with inward-offset sweeps"); return 0; }
+    else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
+    else if (o.out.empty()) o.out = a;
+    else return usage("one work directory only");
+  }
+  if (o.out.empty()) return usage("no work directory");
+  auto t0 = std::chrono::steady_clock::now();
+  try {
+    std::string af = o.out + "/" + kAssemblyFile, pf = o.out + "/" + kPlanFile;
+    Assembly a = assembly_from_json(read_json_file(af), af);
+    std::vector<Mesh> meshes = read_mesh_store(o.out + "/" + kMeshStoreFile, a);
+    json pj = read_json_file(pf);
+    std::vector<StepIn> steps = read_steps(pj, pf);
+    std::string status = pj.value("status", std::string("?"));
+    double offset = o.offset > 0 ? o.offset : o.offset_tol * a.tolerance;
+    double step = o.step > 0 ? o.step : offset;
+    if (!(offset > 0) || !(step > 0)) throw InputError(af + ": tolerance is 0; give --offset");
+    std::printf("replay %s: %zu parts, %zu steps, status %s, tolerance %.4g mm, offset %.4g mm, step %.4g mm\n",
+                o.out.c_str(), a.parts.size(), steps.size(), status.c_str(), a.tolerance, offset, step);
+    Replay r{a, meshes, offset, step, {}, {}, {}, {}};
+    r.full.resize(a.parts.size());
+    r.shrunk.resize(a.parts.size());
+    r.full_box.resize(a.parts.size());
+    r.shrunk_box.resize(a.parts.size());
+    int collisions = 0, unsupported = 0;
+    std::set<std::string> placed;
+    for (const auto& st : steps) {
+      for (const auto& n : st.moving) placed.insert(n);
+      for (const auto& n : st.base) placed.insert(n);
+      if (st.motion != "translation") {
+        ++unsupported;
+        std::printf("step %d: motion '%s' not replayed\n", st.index, st.motion.c_str());
+        continue;
+      }
+      Hit h = sweep_step(r, st);
+      if (h.collided) {
+        ++collisions;
+        Vec3 at = -h.s * st.dir.normalized();
+        std::printf("step %d: COLLISION %s with %s at %.6g mm before the assembled placement "
+                    "(translation %.6g %.6g %.6g; dir %.4g %.4g %.4g)%s\n",
+                    st.index, h.moving.c_str(), h.base.c_str(), h.s, at.x(), at.y(), at.z(), st.dir.x(),
+                    st.dir.y(), st.dir.z(), h.s == 0 ? " [at the assembled placement]" : "");
+      } else if (!o.quiet) {
+        std::printf("step %d: clean (%zu moving, %zu base, %ld positions)\n", st.index, st.moving.size(),
+                    st.base.size(), h.positions);
+      }
+    }
+    int missing = 0;
+    for (const auto& p : a.parts)
+      if (!placed.count(p.name) && a.parts.size() > 1) ++missing;
+    if (missing)
+      std::printf("%d part(s) in no step%s\n", missing, status == "complete" ? " of a complete plan" : "");
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("replay: %s: %d colliding step(s), %d not replayed, %zu steps, %.2f s\n",
+                collisions ? "FAIL" : "clean", collisions, unsupported, steps.size(), secs);
+    return collisions || (missing && status == "complete") ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asmplan-replay-check: %s\n", e.what());
+    return 2;
+  }
+}
