@@ -17,6 +17,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <thread>
 
 using namespace asmplan;
 using namespace asmplan::ndbg;
@@ -1088,4 +1089,309 @@ TEST(NdbgSweep, ExtendedDbgEqualsPerPartHits) {
     }
     EXPECT_GT(arcs_seen, 0) << w;
   }
+}
+
+// ================================================================== budgets, time limit, status (issue 11)
+namespace {
+
+// Every part of the product is in some step (the invariant of "complete"), or in `locked`.
+std::set<std::string> in_steps(const Plan& plan) {
+  std::set<std::string> s;
+  for (const auto& st : plan.steps) {
+    s.insert(st.moving.begin(), st.moving.end());
+    s.insert(st.base.begin(), st.base.end());
+  }
+  return s;
+}
+
+void expect_status_invariants(const Plan& plan, const Problem& pr, const std::string& label) {
+  std::set<std::string> covered = in_steps(plan);
+  for (const auto& l : plan.locked) covered.insert(l.parts.begin(), l.parts.end());
+  if (plan.status == "complete" && pr.size() > 1)
+    for (const auto& n : pr.names) EXPECT_TRUE(in_steps(plan).count(n)) << label << ": " << n << " is in no step";
+  if (plan.status != "complete") {
+    EXPECT_FALSE(plan.locked.empty()) << label;
+    for (const auto& n : pr.names) EXPECT_TRUE(covered.count(n)) << label << ": " << n << " is nowhere";
+  }
+  if (plan.status == "partial") EXPECT_FALSE(plan.limits.empty()) << label;
+}
+
+bool has_limit(const Plan& plan, const std::string& search) {
+  for (const auto& l : plan.limits)
+    if (l.search == search) return true;
+  return false;
+}
+
+// Two parts whose every motion is blocked further out: 1 rests on 0 (normal +Z), but each hits the other
+// along every direction. An exhaustive search proves it locked.
+Product resting_pair(Problem& pr) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("bottom", box_mesh({0, 0, 0}, {2, 2, 1}));
+  p.add("top", box_mesh({0, 0, 1}, {2, 2, 2}));
+  p.touch(1, 0, Vec3::UnitZ());
+  pr = make_problem(p.a, p.c);
+  return p;
+}
+
+}  // namespace
+
+TEST(NdbgBudget, DirectionBudgetMakesThePlanPartialAndSaysSo) {
+  // a wedged in a slot on every side: the candidates are the 6 axes (the normals and their crossings), all
+  // blocked. Exhaustively: infeasible; with a budget of 2 directions: partial, and `limits` says 2 of 6.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("frame", box_mesh({0, 0, 0}, {1, 1, 1}));
+  p.add("a", box_mesh({2, 0, 0}, {3, 1, 1}));
+  for (const Vec3& n : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(-Vec3::UnitX()),
+                        Vec3(-Vec3::UnitY()), Vec3(-Vec3::UnitZ())})
+    p.touch(1, 0, n);
+  Problem pr = make_problem(p.a, p.c);
+  Plan full = plan_assembly(pr, Hooks{}, relation({}), quiet());
+  EXPECT_EQ(full.status, "infeasible");
+  EXPECT_TRUE(full.limits.empty());
+  expect_status_invariants(full, pr, "exhaustive");
+  PlanSettings s = quiet();
+  s.max_directions = 2;
+  Plan cut = plan_assembly(pr, Hooks{}, relation({}), s);
+  EXPECT_EQ(cut.status, "partial");
+  ASSERT_TRUE(has_limit(cut, "candidate directions"));
+  EXPECT_NE(cut.limits[0].detail.find("built the DBGs of 2 of 6 candidate directions"), std::string::npos)
+      << cut.limits[0].detail;
+  ASSERT_EQ(cut.locked.size(), 1u);
+  EXPECT_NE(cut.locked[0].reason.find("stopped at its budget of candidate directions (2)"), std::string::npos)
+      << cut.locked[0].reason;
+  expect_status_invariants(cut, pr, "2 directions");
+}
+
+TEST(NdbgBudget, ExtendedCheckBudget) {
+  Problem pr;
+  Product p = resting_pair(pr);
+  ExtendedCheck x = relation({{0, {1}}, {1, {0}}});
+  // Every candidate fails: the search runs through every direction and the cells around them (some 1000
+  // checks) before it proves the pair locked; with the default of 400 checks it stops at its budget.
+  PlanSettings unlimited = quiet();
+  unlimited.max_checks = 1 << 20;
+  Plan full = plan_assembly(pr, Hooks{}, x, unlimited);
+  EXPECT_EQ(full.status, "infeasible");
+  EXPECT_FALSE(has_limit(full, "extended checks"));
+  EXPECT_EQ(plan_assembly(pr, Hooks{}, x, quiet()).status, "partial");
+  PlanSettings s = quiet();
+  s.max_checks = 1;
+  Plan cut = plan_assembly(pr, Hooks{}, x, s);
+  EXPECT_EQ(cut.status, "partial");
+  ASSERT_TRUE(has_limit(cut, "extended checks"));
+  EXPECT_NE(cut.limits[0].detail.find("made 1 extended checks at a node of 2 parts {bottom, top}"), std::string::npos)
+      << cut.limits[0].detail;
+  expect_status_invariants(cut, pr, "1 check");
+}
+
+TEST(NdbgBudget, SubassemblyBudget) {
+  // The interlock of NdbgPlan.InterlockNeedsATwoPartStep with the base fixed: only {a, b} together can go.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("base", box_mesh({0, 0, 0}, {4, 2, 1}));
+  p.add("a", box_mesh({0, 0, 1}, {2, 2, 2}));
+  p.add("b", box_mesh({2, 0, 1}, {4, 2, 2}));
+  p.touch(1, 0, Vec3::UnitZ());
+  p.touch(2, 0, Vec3::UnitZ());
+  p.touch(2, 1, Vec3::UnitX());
+  Problem pr = make_problem(p.a, p.c);
+  ExtendedCheck x;
+  x.hits = [](int i, const Vec3& d) {
+    if (i == 1) return d.dot(-Vec3::UnitX()) < 0.999 ? std::vector<int>{2} : std::vector<int>{0};
+    if (i == 2) return d.dot(Vec3::UnitX()) < 0.999 ? std::vector<int>{1} : std::vector<int>{0};
+    return std::vector<int>{};
+  };
+  Hooks h;
+  h.base_part = 0;
+  Plan full = plan_assembly(pr, h, x, quiet());
+  ASSERT_EQ(full.status, "complete");
+  EXPECT_EQ(full.steps.back().moving, (std::vector<std::string>{"a", "b"}));
+  PlanSettings s = quiet();
+  s.max_subassemblies = 0;
+  Plan cut = plan_assembly(pr, h, x, s);
+  EXPECT_EQ(cut.status, "partial");
+  EXPECT_TRUE(has_limit(cut, "subassembly splits"));
+  EXPECT_TRUE(cut.steps.empty());
+  expect_status_invariants(cut, pr, "no subassemblies");
+}
+
+// The search sweeps each (part, direction) once, explanations included; with no budget for new checks the
+// explanation sweeps nothing of its own and says that it was cut short.
+TEST(NdbgBudget, ExplanationsReuseTheSweeps) {
+  Problem pr;
+  Product p = resting_pair(pr);
+  for (int budget : {64, 0}) {
+    auto calls = std::make_shared<std::map<std::pair<int, std::array<long long, 3>>, int>>();
+    ExtendedCheck x;
+    x.hits = [calls](int i, const Vec3& d) {
+      ++(*calls)[{i, {std::llround(d.x() * 1e6), std::llround(d.y() * 1e6), std::llround(d.z() * 1e6)}}];
+      return std::vector<int>{1 - i};
+    };
+    PlanSettings s = quiet();
+    s.max_checks = 1 << 20;
+    s.max_explain_checks = budget;
+    Plan plan = plan_assembly(pr, Hooks{}, x, s);
+    EXPECT_EQ(plan.status, "infeasible") << budget;
+    ASSERT_EQ(plan.locked.size(), 1u);
+    for (const auto& [key, n] : *calls) EXPECT_EQ(n, 1) << "part " << key.first << " swept twice along one direction";
+    EXPECT_NE(plan.locked[0].reason.find("top can start to move along +Z but hits bottom"), std::string::npos)
+        << plan.locked[0].reason;
+  }
+}
+
+TEST(NdbgTimeLimit, SlowChecksStopAtTheDeadline) {
+  // A row of 24 blocks on a plate; a slow extended check (50 ms a call). Without a limit the plan is
+  // complete after N >= 24 calls (more than 1.2 s); with a limit of 0.2 s it stops after about 4 calls:
+  // partial, every part in a step or in `locked`, and the reason names the time limit.
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  const int n = 24;
+  p.add("plate", box_mesh({0, 0, 0}, {10.0 * n, 10, 1}));
+  for (int k = 1; k <= n; ++k) {
+    p.add("p" + std::to_string(k), box_mesh({10.0 * (k - 1), 0, 1}, {10.0 * k, 10, 2}));
+    p.touch(k, 0, Vec3::UnitZ());
+    if (k > 1) p.touch(k, k - 1, Vec3::UnitX());
+  }
+  Problem pr = make_problem(p.a, p.c);
+  auto calls = std::make_shared<long>(0);
+  auto delay = std::make_shared<int>(0);
+  ExtendedCheck x;
+  x.hits = [calls, delay](int, const Vec3&) {
+    ++*calls;
+    if (*delay) std::this_thread::sleep_for(std::chrono::milliseconds(*delay));
+    return std::vector<int>{};
+  };
+  Plan full = plan_assembly(pr, Hooks{}, x, quiet());
+  ASSERT_EQ(full.status, "complete");
+  long needed = *calls;
+  ASSERT_GE(needed, 24);   // so that the slow run would take more than 1.2 s without the limit
+  *calls = 0;
+  *delay = 50;
+  PlanSettings s = quiet();
+  s.time_limit = 0.2;
+  auto t0 = std::chrono::steady_clock::now();
+  s.deadline = t0 + std::chrono::milliseconds(200);
+  long reports = 0, last_done = -1;
+  s.progress = [&](const std::string& what, long done, long total) {
+    ++reports;
+    EXPECT_EQ(what.rfind("planning: node of ", 0), 0u) << what;
+    EXPECT_LE(done, total);
+    last_done = done;
+  };
+  Plan cut = plan_assembly(pr, Hooks{}, x, s);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(secs, 0.7);   // the deadline, one check in flight and slack for a busy machine; unlimited: > 1.2 s
+  EXPECT_LT(*calls, needed);
+  EXPECT_EQ(cut.status, "partial");
+  ASSERT_TRUE(has_limit(cut, "time limit"));
+  ASSERT_FALSE(cut.locked.empty());
+  EXPECT_NE(cut.locked.back().reason.find("time limit of 0.2 s reached"), std::string::npos) << cut.locked.back().reason;
+  expect_status_invariants(cut, pr, "time limit");
+  EXPECT_GE(reports, 1);
+  EXPECT_GE(last_done, 0);
+}
+
+TEST(NdbgTimeLimit, SweepIndexStopsBetweenPairs) {
+  Product p = stack3();
+  SweepIndex ix(p.meshes, p.c.tolerance);
+  EXPECT_EQ(ix.hits(0, Vec3::UnitZ()), (std::vector<int>{1, 2}));
+  EXPECT_FALSE(ix.timed_out());
+  ix.set_deadline(std::chrono::steady_clock::now() - std::chrono::seconds(1));
+  EXPECT_TRUE(ix.hits(0, Vec3::UnitZ()).empty());
+  EXPECT_TRUE(ix.timed_out());
+}
+
+// Projections are made once per (part, direction) and reused while they fit the cache's budget.
+TEST(NdbgSweep, ProjectionsAreCachedPerPartAndDirection) {
+  Product p = stack3();
+  const std::vector<Vec3> dirs = {Vec3::UnitZ(), -Vec3::UnitZ(), Vec3(0.3, 0.1, 1).normalized()};
+  auto pass = [&](SweepIndex& ix) {
+    std::vector<std::vector<int>> out;
+    for (const Vec3& d : dirs)
+      for (int i = 0; i < 3; ++i) out.push_back(ix.hits(i, d));
+    return out;
+  };
+  SweepIndex big(p.meshes, p.c.tolerance), none(p.meshes, p.c.tolerance, 0);
+  auto first = pass(big);
+  long made = big.projections();
+  EXPECT_LE(made, 9);   // at most 3 parts x 3 directions
+  EXPECT_GT(big.cached_bytes(), 0u);
+  EXPECT_EQ(pass(big), first);
+  EXPECT_EQ(big.projections(), made);   // all reused
+  EXPECT_EQ(pass(none), first);         // no cache: same answers, projected anew
+  EXPECT_GT(none.projections(), made);
+  EXPECT_EQ(none.cached_bytes(), 0u);
+}
+
+// A part that touches nothing is a piece of its own, brought in along a direction that is free to
+// infinity; a part that touches nothing but cannot get out (in a closed cavity) makes the product
+// infeasible, and the reason names it.
+TEST(NdbgStatus, PartThatTouchesNothing) {
+  Product p = stack3();
+  p.add("lone", box_mesh({30, 0, 0}, {34, 4, 4}));
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  expect_status_invariants(plan, pr, "lone");
+  EXPECT_TRUE(in_steps(plan).count("lone"));
+  ASSERT_EQ(plan.steps.size(), 3u);
+  for (const auto& st : plan.steps) {   // the step that brings `lone` in is free to infinity (exact sweep)
+    bool lone_moves = std::find(st.moving.begin(), st.moving.end(), "lone") != st.moving.end();
+    bool lone_stays = std::find(st.base.begin(), st.base.end(), "lone") != st.base.end();
+    if (!lone_moves && !lone_stays) continue;
+    for (const auto& mv : st.moving)
+      for (const auto& b : st.base)
+        EXPECT_TRUE(g.index->hit(p.a.find(mv), p.a.find(b), -st.insert_direction).hit == false) << mv << " hits " << b;
+  }
+  // In a closed cavity, clear of every wall.
+  Product q;
+  q.a.tolerance = q.c.tolerance = 0.01;
+  Mesh box = box_mesh({0, 0, 0}, {50, 50, 50});
+  append(box, box_mesh({10, 10, 10}, {40, 40, 40}), true);
+  q.add("box", box);
+  q.add("floater", box_mesh({20, 20, 20}, {30, 30, 30}));
+  Geometry gq = geometry(q);
+  Problem pq = make_problem(q.a, q.c);
+  Plan locked = plan_assembly(pq, Hooks{}, gq.check, quiet());
+  EXPECT_EQ(locked.status, "infeasible");
+  ASSERT_EQ(locked.locked.size(), 1u);
+  EXPECT_NE(locked.locked[0].reason.find("floater can start to move along"), std::string::npos) << locked.locked[0].reason;
+  EXPECT_NE(locked.locked[0].reason.find("hits box"), std::string::npos) << locked.locked[0].reason;
+  expect_status_invariants(locked, pq, "floater");
+}
+
+// "complete" only when every part is in a step: two parts joined into one rigid unit and nothing else
+// leave no operation to plan, which is reported, not called complete with 0 steps.
+TEST(NdbgStatus, CompleteOnlyWhenEveryPartIsInAStep) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("a", box_mesh({0, 0, 0}, {2, 2, 2}));
+  p.add("b", box_mesh({1, 1, 1}, {3, 3, 3}));
+  Interference in;
+  in.a = 0;
+  in.b = 1;
+  in.a_name = "a";
+  in.b_name = "b";
+  in.depth = 1;
+  p.c.interferences.push_back(in);
+  Geometry g = geometry(p);
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
+  EXPECT_TRUE(plan.steps.empty());
+  EXPECT_EQ(plan.status, "infeasible");
+  ASSERT_FALSE(plan.locked.empty());
+  EXPECT_NE(plan.locked.back().reason.find("in no assembly step"), std::string::npos) << plan.locked.back().reason;
+  expect_status_invariants(plan, pr, "joined pair");
+  // One part alone: complete with no step.
+  Product one;
+  one.a.tolerance = one.c.tolerance = 0.01;
+  one.add("solo", box_mesh({0, 0, 0}, {1, 1, 1}));
+  Geometry g1 = geometry(one);
+  Problem p1 = make_problem(one.a, one.c);
+  Plan solo = plan_assembly(p1, Hooks{}, g1.check, quiet());
+  EXPECT_EQ(solo.status, "complete");
+  EXPECT_TRUE(solo.steps.empty());
 }
