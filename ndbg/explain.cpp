@@ -16,8 +16,13 @@ std::string Planner::lock_reason(Local& L, const std::vector<Vec3>& dirs) {
     parts.push_back("... (" + std::to_string(L.bind_reasons.size()) + " bindings in all)");
   std::vector<Vec3> known;   // the directions whose DBG the search built
   for (const Vec3& d : dirs)
-    if (L.geo.count(key_of(d))) known.push_back(d);
+    if (L.evaluated.count(key_of(d))) known.push_back(d);
   int m = static_cast<int>(L.units.size());
+  std::vector<std::vector<int>> ucs(m);   // the constraints of each unit: its arcs without building DBGs
+  for (int c : L.cs) {
+    ucs[L.unit_of[P_.constraints[c].a]].push_back(c);
+    ucs[L.unit_of[P_.constraints[c].b]].push_back(c);
+  }
   int new_checks = 0;
   bool cut = false;
   int u = 0;
@@ -27,7 +32,7 @@ std::string Planner::lock_reason(Local& L, const std::vector<Vec3>& dirs) {
       break;
     }
     report(nullptr);
-    parts.push_back(explain_unit(L, u, known, new_checks, cut));
+    parts.push_back(explain_unit(L, u, ucs[u], known, new_checks, cut));
   }
   if (u < m) parts.push_back("... (" + std::to_string(m) + " units in all)");
   if (cut) {
@@ -43,7 +48,8 @@ std::string Planner::lock_reason(Local& L, const std::vector<Vec3>& dirs) {
 
 // One unit u of a locked node: held by its contacts, blocked further along its free direction, or held by a
 // rule. A direction whose sweeps are not cached costs one of the explanation's new extended checks.
-std::string Planner::explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut) {
+std::string Planner::explain_unit(Local& L, int u, const std::vector<int>& cs, const std::vector<Vec3>& dirs,
+                                  int& new_checks, bool& cut) {
   const Vec3 axes[6] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
   std::string who = join_names(names(L.units[u]), 4);
   std::vector<char> moving(n_, 0);
@@ -56,8 +62,16 @@ std::string Planner::explain_unit(Local& L, int u, const std::vector<Vec3>& dirs
   std::vector<std::pair<int, int>> blocked_ext;
   Vec3 chosen, unchecked;
   bool have_unchecked = false;
+  auto free_of_contacts = [&](const Vec3& d) {   // no arc of G(d) leaves u
+    for (int c : cs) {
+      const auto& con = P_.constraints[c];
+      double s = con.n.dot(d);
+      if ((L.unit_of[con.a] == u && s < -P_.eps) || (L.unit_of[con.b] == u && s > P_.eps)) return false;
+    }
+    return true;
+  };
   for (const Vec3& d : dirs) {
-    if (!geo(L, d)[u].empty()) continue;
+    if (!free_of_contacts(d)) continue;
     bool cached = true;
     for (int i : movers)
       if (!hits_cached(i, d)) cached = false;

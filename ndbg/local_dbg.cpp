@@ -27,7 +27,7 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
   Key k = key_of(d);
   auto it = L.geo.find(k);
   if (it != L.geo.end()) return it->second;
-  ++plan_.directions_evaluated;
+  if (L.evaluated.insert(k).second) ++plan_.directions_evaluated;
   int m = static_cast<int>(L.units.size());
   Key nk = key_of(-d);
   auto rev = L.geo.find(nk);
@@ -44,10 +44,21 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
       else if (s > P_.eps) g[ub].push_back(ua);
     }
   }
+  std::size_t size = g.size() * sizeof(std::vector<int>);   // bytes held, with the allocator's overhead
   for (auto& v : g) {
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end()), v.end());
+    v.shrink_to_fit();   // many constraints give few arcs between units
+    if (v.capacity()) size += v.capacity() * sizeof(int) + 16;
   }
+  // Bounded memory (a node of 500 units along 20000 directions would hold gigabytes): past the budget
+  // the cache starts over; a DBG is rebuilt when needed again. Callers copy or use the result at once.
+  const std::size_t kGeoBudget = std::size_t(48) << 20;   // bytes
+  if (L.geo_size + size > kGeoBudget) {
+    L.geo.clear();
+    L.geo_size = 0;
+  }
+  L.geo_size += size;
   return L.geo.emplace(k, std::move(g)).first->second;
 }
 

@@ -54,7 +54,9 @@ struct Local {
   int heaviest = -1;                        // the part of P with the largest volume
   std::vector<int> comp;                    // connected component of each unit
   int ncomp = 0;
-  std::map<Key, Digraph> geo;               // geometric unit DBG per direction
+  std::map<Key, Digraph> geo;               // geometric unit DBG per direction (a bounded cache)
+  std::size_t geo_size = 0;                 // bytes held in `geo`
+  std::set<Key> evaluated;                  // every direction whose DBG was built at this node
 };
 
 // Union-find over the parts P of a node while its units are built (the root of a set is its smallest id).
@@ -181,7 +183,8 @@ class Planner {
 
   // ---- why a subassembly is locked (explain.cpp)
   std::string lock_reason(Local& L, const std::vector<Vec3>& dirs);
-  std::string explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut);
+  std::string explain_unit(Local& L, int u, const std::vector<int>& cs, const std::vector<Vec3>& dirs, int& new_checks,
+                           bool& cut);
   bool hits_cached(int i, const Vec3& d) const { return hits_.count({key_of(d), i}) != 0; }
 };
 
