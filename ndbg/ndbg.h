@@ -91,7 +91,8 @@ struct PlanSettings {
   std::string strategy = "linear";   // "linear": one unit at a time when possible; "balanced": even halves
   int verbose = 1;                   // 0 quiet, 1 progress, 2 detail (stderr)
   int max_cell_vertices = 64;        // vertices whose surrounding cells are tried after a rejection, per node
-  int max_directions = 20000;        // candidate directions whose DBG is built, per node
+  int max_directions = 20000;        // candidate directions whose DBG is built, per node, and at most
+  long max_dbg_work = 50000000;      // constraint tests (directions x constraints of the node) per node
   int max_checks = 400;              // extended checks of candidate operations, per node
   long max_subassemblies = 20000;    // candidate operations moving several units, queued per node
   int max_explained_units = 16;      // units described in the reason of a locked subassembly

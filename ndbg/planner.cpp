@@ -257,6 +257,8 @@ Decision Planner::decide(const PartSet& S) {
   std::stable_sort(s.dirs.begin(), s.dirs.end(),
                    [&](const Vec3& a, const Vec3& b) { return dir_terms(s, a) < dir_terms(s, b); });
   s.cells_left = S_.max_cell_vertices;
+  long per_dbg = std::max<long>(1, static_cast<long>(L.cs.size()));
+  s.direction_budget = static_cast<int>(std::min<long>(S_.max_directions, std::max<long>(64, S_.max_dbg_work / per_dbg)));
   Candidate best;
   bool found = best_first(s, best);
   std::string at = " at a node of " + std::to_string(S.size()) + " parts {" + join_names(names(S), 6) + "}";
@@ -337,7 +339,7 @@ void Planner::add_direction(Search& s, const Vec3& d, bool multi) {
 // Directions remain to be evaluated, within the node's budget.
 bool Planner::more_directions(Search& s) {
   if (s.next_dir >= s.dirs.size()) return false;
-  if (s.evaluated >= S_.max_directions) {
+  if (s.evaluated >= s.direction_budget) {
     s.directions_cut = true;
     return false;
   }
@@ -410,7 +412,7 @@ bool Planner::best_first(Search& s, Candidate& best) {
       --s.cells_left;
       for (const Vec3& e : cell_directions(P_, L.cs, c.d)) {
         if (!allowed(e)) continue;
-        if (s.evaluated >= S_.max_directions) {
+        if (s.evaluated >= s.direction_budget) {
           s.directions_cut = true;
           break;
         }
@@ -437,7 +439,7 @@ Decision Planner::locked_leaf(Search& s) {
     note_limit("time limit", why + " {" + join_names(names(L.S), 6) + "}");
   } else if (cut) {
     std::vector<std::string> which;
-    if (s.directions_cut) which.push_back("candidate directions (" + std::to_string(S_.max_directions) + ")");
+    if (s.directions_cut) which.push_back("candidate directions (" + std::to_string(s.direction_budget) + ")");
     if (s.checks_cut) which.push_back("extended checks (" + std::to_string(S_.max_checks) + ")");
     if (s.subassemblies_cut) which.push_back("subassembly splits (" + std::to_string(S_.max_subassemblies) + ")");
     why = "the search stopped at its budget of " + join_names(which) + " without a split (" + search_state(s) + ")";

@@ -95,6 +95,7 @@ struct Search {
   std::vector<Vec3> cell_dirs;
   int checks = 0;                                 // extended checks of candidates
   int evaluated = 0;                              // directions whose DBG this node built
+  int direction_budget = 0;                       // max_directions, or less for a node of many constraints
   long subassemblies = 0;                         // candidates moving several units, queued
   bool directions_cut = false;                    // max_directions reached
   bool subassemblies_cut = false;                 // max_subassemblies reached
