@@ -7,7 +7,7 @@
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "ndbg/ndbg.h"
-#include "ndbg/progress_stub.h"
+#include "core/progress.h"
 #include "ndbg/verify.h"
 
 #include <CLI/CLI.hpp>
