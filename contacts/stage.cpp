@@ -3,6 +3,7 @@
 #include "contacts/contacts.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/progress.h"
 
 #include <chrono>
 #include <cmath>
@@ -29,8 +30,12 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
   const std::string assembly_path = (fs::path(dir) / kAssemblyFile).string();
   const std::string mesh_path = (fs::path(dir) / kMeshStoreFile).string();
   const std::string out_path = (fs::path(dir) / kContactsFile).string();
+  // Progress at least every 2 s (the ticker repeats the state while find_contacts builds its trees);
+  // lines go above the bar.
+  Progress progress("contacts", o.verbosity >= 1);
+  progress.set("reading " + assembly_path);
   auto say = [&](int level, const std::string& line) {
-    if (o.verbosity >= level) std::fprintf(stderr, "asmplan-contacts: %s\n", line.c_str());
+    if (o.verbosity >= level) progress.line(line);
   };
 
   Assembly a = assembly_from_json(read_json_file(assembly_path), assembly_path);
@@ -54,15 +59,20 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
                      ": expected join, warn or error, got \"" + s.interference + "\"");
   s.threads = std::max(1, o.threads);
 
+  progress.set("reading " + mesh_path);
   std::vector<Mesh> meshes = read_mesh_store(mesh_path, a);
   std::size_t tris = 0;
   for (const auto& m : meshes) tris += m.triangles.size();
   say(2, "read " + std::to_string(a.parts.size()) + " parts, " + std::to_string(tris) + " triangles; tolerance " +
              num(s.tolerance) + " mm");
-  if (o.verbosity >= 1 && tris >= 200000) s.progress = [&](const std::string& line) { say(1, line); };
+  // find_contacts reports "pairs n/N" about once a second once its trees are built.
+  if (o.verbosity >= 1) s.progress = [&](const std::string& line) { progress.set("finding contacts: " + line); };
 
   ContactStageResult r;
+  progress.set("finding contacts: broadphase and triangle trees of " + std::to_string(a.parts.size()) + " parts, " +
+               std::to_string(tris) + " triangles");
   r.contacts = find_contacts(a, meshes, s, &r.stats);
+  progress.set("writing " + out_path);
   for (const auto& x : r.contacts.interferences) {
     std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(x.depth) +
                       " mm at (" + num(x.at.x()) + ", " + num(x.at.y()) + ", " + num(x.at.z()) +

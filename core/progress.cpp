@@ -1,6 +1,7 @@
 // Progress ticker (see progress.h): one thread per Progress wakes every 100 ms and, after the first
 // second, repeats the latest state with the elapsed time, so stderr is never silent for more than
-// kLineEvery plus one wake during long work, however rarely the worker calls set().
+// kLineEvery plus one wake during long work (kEchoQuiet plus one wake for a driver between two
+// children), however rarely the worker calls set().
 #include "core/progress.h"
 
 #include <algorithm>
@@ -143,11 +144,12 @@ void Progress::run() {
     double t = seconds(now);
     if (t < kQuietStart) continue;
     double quiet = any_output_ ? std::chrono::duration<double>(now - last_output_).count() : t;
+    // After someone else's output (a child's lines or bar passed through echo()) we wait until it has
+    // gone quiet, so that a driver and its child do not take turns.
+    bool others_quiet = !any_echo_ || std::chrono::duration<double>(now - last_echo_).count() >= kEchoQuiet;
+    if (!others_quiet) continue;
     if (bar_) {
-      // Our bar is redrawn often; after someone else's output (a child's bar passed through echo())
-      // only when that has gone quiet, so that two bars do not take turns on one line.
-      bool others_quiet = !any_echo_ || std::chrono::duration<double>(now - last_echo_).count() >= kLineEvery;
-      if (others_quiet && (!bar_shown_ || quiet >= kBarEvery)) draw_bar_locked(t);
+      if (!bar_shown_ || quiet >= kBarEvery) draw_bar_locked(t);
     } else if (!any_output_ || quiet >= kLineEvery) {
       write_all(prefix_ + state_locked(t) + "\n");
       last_output_ = now;

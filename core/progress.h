@@ -33,8 +33,10 @@ class Progress {
   void echo(const std::string& raw);
 
   // Timing of the ticker (seconds): no output before kQuietStart, a plain line whenever stderr has been
-  // silent for kLineEvery, a bar redraw every kBarEvery.
-  static constexpr double kQuietStart = 1.0, kLineEvery = 1.5, kBarEvery = 0.25;
+  // silent for kLineEvery, a bar redraw every kBarEvery; after echo()ed output, nothing of our own until
+  // it has been quiet for kEchoQuiet (longer than a child's kLineEvery, so that a driver and its child
+  // do not both tick; short enough that the gap between two children stays under 2 s).
+  static constexpr double kQuietStart = 1.0, kLineEvery = 1.2, kBarEvery = 0.25, kEchoQuiet = 1.7;
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -7,6 +7,7 @@
 #include "importers/readers.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/progress.h"
 
 #include <algorithm>
 #include <atomic>
@@ -128,6 +129,9 @@ void keep_freed_memory() {
 
 ImportResult import_product(const ImportOptions& opt) {
   keep_freed_memory();
+  // Progress at least every 2 s, also while one large STEP file is being read (the ticker repeats it).
+  Progress ticker("import", opt.verbosity >= 1);
+  ticker.set("reading the product directory " + opt.product_dir);
   ImportResult res;
   Assembly& a = res.assembly;
   std::error_code ec;
@@ -292,19 +296,14 @@ ImportResult import_product(const ImportOptions& opt) {
   };
 
   std::atomic<std::size_t> next{0}, done{0};
-  std::mutex print_mutex;
   auto progress = [&]() {
     std::size_t d = ++done;
-    if (opt.verbosity >= 1 && jobs.size() >= 50 && (d % std::max<std::size_t>(1, jobs.size() / 10) == 0 || d == jobs.size())) {
-      std::lock_guard<std::mutex> lock(print_mutex);
-      std::fprintf(stderr, "asmplan-import: read %zu/%zu files\n", d, jobs.size());
-    }
+    ticker.set("reading files", static_cast<long>(d), static_cast<long>(jobs.size()));
   };
   auto guarded = [&](Job& job) {
-    if (opt.verbosity >= 2) {
-      std::lock_guard<std::mutex> lock(print_mutex);
-      std::fprintf(stderr, "asmplan-import: reading %s\n", (dir / job.file).string().c_str());
-    }
+    if (opt.verbosity >= 2) ticker.line("reading " + (dir / job.file).string());
+    if (is_step_extension(extension_of(job.file)))
+      ticker.set("reading " + job.file + " (STEP: tessellating)", static_cast<long>(done.load()), static_cast<long>(jobs.size()));
     try {
       run_job(job);
     } catch (const InputError& e) {
@@ -334,6 +333,7 @@ ImportResult import_product(const ImportOptions& opt) {
   for (const auto& job : jobs)
     if (!job.error.empty()) throw InputError(job.error);  // the first failing file, in file order
 
+  ticker.set("ordering and checking " + std::to_string(jobs.size()) + " files' parts");
   // 3. Parts in order: manifest order, or files in name order and their bodies in file order.
   std::set<std::string> units_seen;
   std::vector<Mesh> meshes;

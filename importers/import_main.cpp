@@ -1,5 +1,6 @@
 // asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
 #include "importers/import.h"
+#include "core/progress.h"
 #include "core/error.h"
 
 #include <CLI/CLI.hpp>
@@ -46,7 +47,11 @@ int main(int argc, char** argv) {
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
     asmplan::ImportResult r = asmplan::import_product(opt);
-    asmplan::write_import(out, r, glb);
+    {
+      asmplan::Progress progress("import", opt.verbosity >= 1);
+      progress.set("writing " + out + "/meshes.bin and assembly.json");
+      asmplan::write_import(out, r, glb);
+    }
     if (opt.verbosity > 0) {
       for (const auto& line : r.summary) std::fprintf(stderr, "asmplan-import: %s\n", line.c_str());
       std::fprintf(stderr, "asmplan-import: wrote %s/assembly.json and %s/meshes.bin%s\n", out.c_str(), out.c_str(),

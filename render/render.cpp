@@ -2,6 +2,7 @@
 // pictures, renders them with OSMesa, sets the captions with FreeType, and swaps the new steps/ folder in
 // as a whole so that images of an earlier plan never look current.
 #include "render/render.h"
+#include "core/progress.h"
 #include "core/error.h"
 #include "core/io.h"
 
@@ -160,8 +161,9 @@ double cpu_seconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-void say(const RenderSettings& s, int level, const std::string& msg) {
-  if (s.verbosity >= level) std::fprintf(stderr, "asmplan-render: %s\n", msg.c_str());
+// A line on stderr, through the stage's Progress (above its bar on a terminal).
+void say(const RenderSettings& s, Progress& progress, int level, const std::string& msg) {
+  if (s.verbosity >= level) progress.line(msg);
 }
 
 std::string seconds(double x) {
@@ -207,6 +209,8 @@ struct Staging {
 
 RenderReport render_work_dir(const RenderSettings& st) {
   auto t_start = Clock::now();
+  Progress progress("render", st.verbosity >= 1);
+  progress.set("reading the work files");
   RenderReport rep;
   if (st.width < 16 || st.height < 16 || st.width > 8192 || st.height > 8192)
     throw InputError("--size " + std::to_string(st.width) + "x" + std::to_string(st.height) +
@@ -224,7 +228,7 @@ RenderReport render_work_dir(const RenderSettings& st) {
     validate_plan(a, plan, pfile);
     std::size_t tris = 0;
     for (const auto& m : meshes) tris += m.triangles.size();
-    say(st, 1, (a.name.empty() ? std::string("product") : a.name) + ": " + std::to_string(a.parts.size()) + " parts, " +
+    say(st, progress, 1, (a.name.empty() ? std::string("product") : a.name) + ": " + std::to_string(a.parts.size()) + " parts, " +
                    std::to_string(tris) + " triangles, " + std::to_string(plan.steps.size()) + " steps, " +
                    std::to_string(st.width) + "x" + std::to_string(st.height));
 
@@ -232,7 +236,7 @@ RenderReport render_work_dir(const RenderSettings& st) {
     if (st.captions) {
       rep.font = find_caption_font();
       font = std::make_unique<Font>(rep.font, caption_pixel_size(st.height));
-      say(st, 2, "caption font " + rep.font);
+      say(st, progress, 2, "caption font " + rep.font);
     }
 
     // Staging folders left by a render that died (its process is gone) are removed.
@@ -256,14 +260,17 @@ RenderReport render_work_dir(const RenderSettings& st) {
     Geometry g(a, meshes);
     Renderer renderer(g);
     rep.gl_version = renderer.gl_version();
-    say(st, 2, "OpenGL " + rep.gl_version);
+    say(st, progress, 2, "OpenGL " + rep.gl_version);
 
+    progress.set(st.best_view ? "composing the pictures (choosing the best view per step)" : "composing the pictures");
     Pictures pics = plan_pictures(g, plan, st.width, st.height, st.captions, st.best_view ? &renderer : nullptr);
+    const long total_images = static_cast<long>(pics.steps.size()) + 2;
 
     int images = 0;
     double rest = 0;
     double rest_cpu = 0;
     auto emit = [&](const Shot& shot, int lines, const fs::path& rel) {
+      progress.set("drawing images", images, total_images);
       auto t0 = Clock::now();
       double c0 = cpu_seconds();
       Image img = picture(renderer, shot, st.width, st.height, lines, font.get());
@@ -276,7 +283,7 @@ RenderReport render_work_dir(const RenderSettings& st) {
         rest_cpu += dc;
       }
       ++images;
-      say(st, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
+      say(st, progress, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
     };
     for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
     emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png");
@@ -307,11 +314,11 @@ RenderReport render_work_dir(const RenderSettings& st) {
     rep.files.push_back("assembled.png");
   } catch (...) {
     cleaned = remove_outputs(work);
-    if (cleaned) say(st, 1, "removed the images of an earlier run from " + st.work_dir + " (so that none looks current)");
+    if (cleaned) say(st, progress, 1, "removed the images of an earlier run from " + st.work_dir + " (so that none looks current)");
     throw;
   }
   rep.seconds_total = since(t_start);
-  say(st, 1, "wrote " + std::to_string(rep.step_images) + " step images, exploded.png and assembled.png to " +
+  say(st, progress, 1, "wrote " + std::to_string(rep.step_images) + " step images, exploded.png and assembled.png to " +
                  st.work_dir + " in " + seconds(rep.seconds_total) +
                  (rep.step_images + 2 > 1 ? " (" + seconds(rep.seconds_per_image_after_first) + " per image after the first)"
                                           : std::string()));
