@@ -9,6 +9,7 @@
 #include "core/geometry.h"
 #include "core/plan.h"
 #include "ndbg/hooks.h"
+#include <chrono>
 #include <functional>
 #include <string>
 #include <utility>
@@ -19,10 +20,13 @@ namespace asmplan::ndbg {
 // One blocking constraint: part b blocks part a along every d with n . d < -eps (arc a -> b in G(d)),
 // and a blocks b along every d with n . d > eps (arc b -> a). `n` is a clustered contact normal (unit),
 // pointing from b into a, as in core/contact_set.h.
+// A weak constraint (from an edge or point contact, docs/blocking-rule.md) gives its arc only where the
+// geometry confirms it (ExtendedCheck::confirm); a hard one (a face patch) always does.
 struct Constraint {
   int a = 0, b = 0;
   Vec3 n = Vec3::UnitZ();
   int cluster = -1;       // index into Problem::normals
+  bool weak = false;      // from an edge or point contact: blocks only where confirmed
 };
 
 // Everything the search needs, derived once from the assembly and its contacts.
@@ -38,6 +42,9 @@ struct Problem {
   Vec3 up = Vec3::UnitZ();
   std::vector<Vec3> axes;                        // principal axes of the product (unit, both signs added later)
   std::vector<Vec3> extra_directions;            // more removal directions to try (e.g. the allowed ones)
+  // Set when weak constraints are confirmed by geometry (ExtendedCheck::confirm wired, see
+  // use_weak_rule): the arrangement of candidate directions is then built from hard normals only.
+  bool weak_confirmed = false;
   int size() const { return static_cast<int>(names.size()); }
 };
 
@@ -52,9 +59,18 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
 // A directed graph on 0..n-1 (adjacency lists, sorted, no duplicates).
 using Digraph = std::vector<std::vector<int>>;
 
+// Whether part a, starting to move along unit d, is really blocked by part b: the weak rule's geometric
+// confirmation (docs/blocking-rule.md). Symmetric: confirm(a, b, d) == confirm(b, a, -d). Empty: every
+// weak constraint counts as hard.
+using ConfirmBlock = std::function<bool(int a, int b, const Vec3& d)>;
+
+// Does constraint c put an arc into G(d)? +1: a -> b (b blocks a), -1: b -> a, 0: none. A weak constraint
+// gives its arc only when `confirm` (if not empty) confirms it.
+int constraint_arc(const Problem& p, const Constraint& c, const Vec3& d, const ConfirmBlock& confirm);
+
 // The infinitesimal DBG G(d) over all parts: arc a -> b when b blocks a along d (unit d). Arcs between
-// parts of one unit are kept (callers contract units).
-Digraph infinitesimal_dbg(const Problem& p, const Vec3& d);
+// parts of one unit are kept (callers contract units). Weak constraints count only where `confirm` says so.
+Digraph infinitesimal_dbg(const Problem& p, const Vec3& d, const ConfirmBlock& confirm = {});
 
 // Strong components by Tarjan's algorithm: comp[v] in 0..k-1, numbered in reverse topological order of the
 // condensation (a component's successors have smaller numbers; component 0 is a sink).
@@ -79,17 +95,43 @@ struct ExtendedCheck {
   // Optional detail for reasons: how far i travels along d before hitting j, and where. Empty: none.
   std::function<bool(int i, int j, const Vec3& d, double& distance, Vec3& at)> detail;
   std::function<long()> sweeps;    // optional: sweeps performed so far
+  // The weak rule (docs/blocking-rule.md): is the weak arc a -> b of G(d) real? Empty: weak = hard.
+  ConfirmBlock confirm;
 };
 
+// Wires the weak rule: check.confirm = confirm, and p.weak_confirmed (hard-only arrangement) when it is set.
+void use_weak_rule(Problem& p, ExtendedCheck& check, ConfirmBlock confirm);
+
+// How the search runs and what it may spend. Every search is budgeted per node of the assembly tree (one
+// subassembly being split), so the cost grows with the number of nodes (about 2 x parts) times a constant
+// number of DBGs (each linear in the constraints) and extended checks (each linear in the parts): about
+// quadratic in the part count. A search that stops at its budget says so in Plan::limits; a node left
+// unsplit by a budget or the time limit makes the plan "partial", not "infeasible" (docs/plan-json.md).
 struct PlanSettings {
   std::string strategy = "linear";   // "linear": one unit at a time when possible; "balanced": even halves
   int verbose = 1;                   // 0 quiet, 1 progress, 2 detail (stderr)
   int max_cell_vertices = 64;        // vertices whose surrounding cells are tried after a rejection, per node
+  int max_directions = 2000;         // candidate directions whose DBG is built, per node
+  int max_checks = 400;              // extended checks of candidate operations, per node
+  long max_subassemblies = 20000;    // candidate operations moving several units, queued per node
+  int max_explained_units = 16;      // units described in the reason of a locked subassembly
+  int max_explain_checks = 64;       // extended checks an explanation may sweep anew (cached ones are free)
+  // The time limit: no search starts and no sweep is made after `deadline`; the plan is then "partial"
+  // (or "infeasible" when some subassembly was proven locked). `time_limit` is its length in seconds, for
+  // the messages (0: no limit, with deadline = max()).
+  double time_limit = 0;
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  // Optional progress: the current state (what, parts placed, parts in all). Called on the planning thread
+  // at most a few times per second; must be cheap (core/progress.h's Progress::set is).
+  std::function<void(const std::string& what, long done, long total)> progress;
 };
 
 // Assembly by disassembly: recursive partitioning of the product into a binary assembly tree and the linear
 // order of its operations (assembly order), honouring every field of `hooks`. Never throws for an
-// infeasible product: the plan's status says "infeasible" and `locked` says why.
+// infeasible product: the plan's status says "infeasible" and `locked` says why. Status "complete" means
+// every part is in a step (or the product has one part); "partial": a budget or the time limit left some
+// subassembly unsplit (`locked` and `limits` say which and why); "infeasible": some subassembly was proven
+// locked (or a fastener could not be placed).
 Plan plan_assembly(const Problem& p, const Hooks& hooks, const ExtendedCheck& check, const PlanSettings& s);
 
 // Canonical text of a direction for messages: "+Z", "-X" or "(0.707, 0, 0.707)".
