@@ -362,7 +362,7 @@ TEST(Progress, PermanentLinesAndBar) {
 
 TEST(Progress, EchoedOutputKeepsTheTickerQuiet) {
   // The driver passes its children's lines through echo(): while they come, its own ticker says nothing;
-  // once they stop, it speaks within kLineEvery.
+  // once they stop, it speaks within kEchoQuiet.
   ::unsetenv("ASMPLAN_PROGRESS");
   StderrCapture cap;
   {
