@@ -68,13 +68,23 @@ with open(os.path.join(a.out, "assembly.json"), "w") as f:
     json.dump(assembly, f)
 
 names = [p["name"] for p in parts]
-steps, tree = [], {"parts": [names[0]]}
+steps = []
 for k in range(1, len(names)):
     steps.append({"index": k, "moving": [names[k]], "base": names[:k], "insert_direction": [0, 0, -1],
                   "motion": "translation", "tools": []})
-    tree = {"parts": names[:k + 1], "step": k, "children": [tree, {"parts": [names[k]]}]}
-plan = {"format": "asmplan-plan", "version": 1, "status": "complete", "strategy": "linear",
-        "steps": steps, "tree": tree, "locked": [], "fasteners": [], "warnings": []}
+# The flat tree of plan.json version 2 (docs/plan-json.md), in preorder: the chain of steps n-1 .. 1 down
+# the base side (ids 0 .. n-2), the first part's leaf (id n-1), then the moving leaves of steps 1 .. n-1.
+n = len(names)
+nodes = []
+for d in range(n - 1):   # node d is step n-1-d
+    k = n - 1 - d
+    nodes.append({"id": d, "step": k, "size": k + 1, "children": [d + 1, 2 * n - 2 - d]})
+nodes.append({"id": n - 1, "parts": [names[0]]})
+for k in range(1, n):
+    nodes.append({"id": n - 1 + k, "parts": [names[k]]})
+tree = {"root": 0, "nodes": nodes} if n > 1 else {"root": 0, "nodes": [{"id": 0, "parts": [names[0]]}]}
+plan = {"format": "asmplan-plan", "version": 2, "status": "complete", "strategy": "linear",
+        "steps": steps, "tree": tree, "locked": [], "fasteners": [], "warnings": [], "limits": []}
 with open(os.path.join(a.out, "plan.json"), "w") as f:
     json.dump(plan, f)
 print("render_product: %d parts, %d triangles -> %s" % (len(parts), sum(p["triangles"] for p in parts), a.out))
