@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdint>
 #include <stdexcept>
+#include <time.h>
 
 namespace asmplan {
 
@@ -77,14 +79,64 @@ bool near_blocked(const Mesh& a, const TriTree& ta, const Mesh& b, const TriTree
   return blocked;
 }
 
-NearSweep::NearSweep(const std::vector<Mesh>& meshes, double tol, double reach)
-    : meshes_(meshes), tol_(tol), reach_(reach > 0 ? reach : kNearReachTol * tol), trees_(meshes.size()) {
+NearSweep::NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactSet* contacts, double reach)
+    : meshes_(meshes), tol_(tol), reach_(reach > 0 ? reach : kNearReachTol * tol) {
   if (!(tol > 0) || !std::isfinite(tol)) throw std::invalid_argument("NearSweep: tolerance must be positive");
+  if (!contacts) return;
+  for (const auto& pr : contacts->pairs)
+    for (const auto& patch : pr.patches) {
+      if (patch.type != "edge" && patch.type != "point") continue;
+      if (patch.points.empty() || pr.a < 0 || pr.b < 0 || pr.a == pr.b) continue;
+      Aabb box;
+      for (const auto& q : patch.points) box.extend(q);
+      box.min.array() -= reach_ + tol_;
+      box.max.array() += reach_ + tol_;
+      regions_[{std::min(pr.a, pr.b), std::max(pr.a, pr.b)}].push_back(box);
+    }
 }
 
-const TriTree& NearSweep::tree(int i) {
-  if (!trees_[i]) trees_[i] = std::make_unique<TriTree>(build_tri_tree(meshes_[i]));
-  return *trees_[i];
+namespace {
+// The triangles of m whose bounding boxes meet one of `boxes`, as a mesh of their own.
+Mesh near_part(const Mesh& m, const std::vector<Aabb>& boxes) {
+  Mesh out;
+  std::vector<std::uint32_t> index(m.vertices.size(), UINT32_MAX);
+  for (const auto& t : m.triangles) {
+    Aabb tb;
+    for (auto v : t) tb.extend(m.vertices[v]);
+    bool in = false;
+    for (const auto& b : boxes)
+      if (b.overlaps(tb)) { in = true; break; }
+    if (!in) continue;
+    std::array<std::uint32_t, 3> f;
+    for (int k = 0; k < 3; ++k) {
+      if (index[t[k]] == UINT32_MAX) {
+        index[t[k]] = static_cast<std::uint32_t>(out.vertices.size());
+        out.vertices.push_back(m.vertices[t[k]]);
+      }
+      f[k] = index[t[k]];
+    }
+    out.triangles.push_back(f);
+  }
+  return out;
+}
+}  // namespace
+
+const NearSweep::Local& NearSweep::local(int i, int j) {
+  auto& slot = locals_[{i, j}];
+  if (!slot) {
+    slot = std::make_unique<Local>();
+    auto r = regions_.find({i, j});
+    if (r != regions_.end()) {
+      slot->a = near_part(meshes_[i], r->second);
+      slot->b = near_part(meshes_[j], r->second);
+    } else {
+      slot->a = meshes_[i];
+      slot->b = meshes_[j];
+    }
+    slot->ta = build_tri_tree(slot->a);
+    slot->tb = build_tri_tree(slot->b);
+  }
+  return *slot;
 }
 
 bool NearSweep::blocked(int i, int j, const Vec3& dir) {
@@ -97,7 +149,12 @@ bool NearSweep::blocked(int i, int j, const Vec3& dir) {
   auto it = cache_.find(key);
   if (it != cache_.end()) return it->second;
   ++pair_tests_;
-  bool b = near_blocked(meshes_[i], tree(i), meshes_[j], tree(j), d, tol_, reach_);
+  timespec t0, t1;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+  const Local& L = local(i, j);
+  bool b = !L.a.triangles.empty() && !L.b.triangles.empty() && near_blocked(L.a, L.ta, L.b, L.tb, d, tol_, reach_);
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+  seconds_ += (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
   cache_.emplace(key, b);
   return b;
 }

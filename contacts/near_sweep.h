@@ -12,6 +12,7 @@
 // point contacts of chamfers and fillets that A moves away from.
 #pragma once
 #include "contacts/tri_tree.h"
+#include "core/contact_set.h"
 #include "core/geometry.h"
 #include "core/mesh.h"
 
@@ -31,25 +32,34 @@ constexpr double kNearReachTol = 8.0;
 bool near_blocked(const Mesh& a, const TriTree& ta, const Mesh& b, const TriTree& tb, const Vec3& d, double tol,
                   double reach);
 
-// The confirmation over a product's parts, cached per (pair, direction): near_blocked(i, j, d) is the
-// same question as near_blocked(j, i, -d) and is answered once. Triangle trees are built when a part is
-// first asked about. Not thread-safe.
+// The confirmation over a product's parts, cached per (pair, direction): blocked(i, j, d) is the same
+// question as blocked(j, i, -d) and is answered once. With `contacts`, the sweep of a pair is local to its
+// edge and point contacts (the weak ones, docs/blocking-rule.md): only the triangles within reach + tol of
+// those contacts' points take part, extracted once per pair; a pair without such contacts, or no
+// `contacts`, uses the whole meshes. Not thread-safe.
 class NearSweep {
  public:
-  // Keeps a reference to `meshes`: they must outlive it. reach <= 0: kNearReachTol * tol.
-  NearSweep(const std::vector<Mesh>& meshes, double tol, double reach = 0);
+  // Keeps references to `meshes` (and `contacts`): they must outlive it. reach <= 0: kNearReachTol * tol.
+  NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactSet* contacts = nullptr, double reach = 0);
   // Is part i, starting to move along d, blocked by part j?
   bool blocked(int i, int j, const Vec3& d);
   long pair_tests() const { return pair_tests_; }   // uncached pair tests performed
+  double seconds() const { return seconds_; }        // thread CPU time spent in them (and their set-up)
   double reach() const { return reach_; }
 
  private:
-  const TriTree& tree(int i);
+  struct Local {              // the triangles of a pair (i < j) near its weak contacts
+    Mesh a, b;
+    TriTree ta, tb;
+  };
+  const Local& local(int i, int j);
   const std::vector<Mesh>& meshes_;
   double tol_, reach_;
-  std::vector<std::unique_ptr<TriTree>> trees_;
+  std::map<std::pair<int, int>, std::vector<Aabb>> regions_;   // per pair (i < j): boxes around weak contacts
+  std::map<std::pair<int, int>, std::unique_ptr<Local>> locals_;
   std::map<std::tuple<int, int, long long, long long, long long>, bool> cache_;
   long pair_tests_ = 0;
+  double seconds_ = 0;
 };
 
 }  // namespace asmplan

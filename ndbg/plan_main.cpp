@@ -180,7 +180,7 @@ int run(const Options& o) {
       ContactSet c = read_contacts_then_meshes(false, nullptr);
       ndbg::Problem p = ndbg::make_problem(a, c);
       // Weak (edge and point) constraints count only where the short sweep confirms them.
-      NearSweep near(meshes, resolve_tol(o, a, &c));
+      NearSweep near(meshes, resolve_tol(o, a, &c), &c);
       ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d, [&](int i, int j, const Vec3& e) { return near.blocked(i, j, e); });
       for (int i = 0; i < p.size(); ++i)
         for (int j : g[i]) arcs.push_back({i, j});
@@ -240,7 +240,7 @@ int run(const Options& o) {
     return h.hit;
   };
   check.sweeps = [&] { return index.pair_sweeps(); };
-  NearSweep near(meshes, tol);   // the weak rule (docs/blocking-rule.md)
+  NearSweep near(meshes, tol, &c);   // the weak rule (docs/blocking-rule.md), local to the weak contacts
   ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
   ndbg::PlanSettings s;
   s.strategy = o.strategy;
@@ -250,7 +250,8 @@ int run(const Options& o) {
   s.progress = [&](const std::string& what, long done, long total) { progress.set(what, done, total); };
   progress.set("planning");
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
-  if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps (" + since() + ")");
+  if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps, " + fmt("%.3f", near.seconds()) +
+                     " s CPU (" + since() + ")");
   progress.set("writing plan.json");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());

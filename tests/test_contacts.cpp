@@ -643,6 +643,19 @@ TEST(NearSweep, ConfirmsEdgeContactsOnlyWhereTheyBlock) {
       EXPECT_EQ(near.blocked(0, 1, -d), blocked) << what << " (cached)";
     }
   }
+  // Local to the weak contacts found by the contacts stage: the same answers.
+  for (const auto& c : cases) {
+    ContactSet cs = run(c.m, kTol);
+    bool weak = false;
+    for (const auto& pr : cs.pairs)
+      for (const auto& p : pr.patches) weak = weak || p.type != "face";
+    // The boxes and the 24-gon touch along a line; the 44- and 87-gon facets next to the lowest vertex
+    // lie within the angle tolerance of the plate (4.1 and 2.1 degrees), so they give narrow face patches.
+    bool line = c.label.find("boxes") != std::string::npos || c.label.find(" 24 ") != std::string::npos;
+    EXPECT_EQ(weak, line) << c.label;
+    NearSweep near(c.m, kTol, &cs);
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(near.blocked(1, 0, d), blocked) << c.label << " (local)";
+  }
   EXPECT_THROW(near_blocked(cases[0].m[0], build_tri_tree(cases[0].m[0]), cases[0].m[1], build_tri_tree(cases[0].m[1]),
                             Vec3::UnitX(), kTol, 0.5 * kTol),
                std::invalid_argument);
