@@ -169,6 +169,59 @@ Product nut_seats() {
   return p;
 }
 
+// ---------------------------------------------------------------- nuts that must go in early
+
+// As nut-seats, but the bracket slides into the base along -X: the base (80 x 60) has a floor z 0-10,
+// rails z 10-22 at |y| > 22, lips z 22-26 at |y| > 16 over the bracket's flange, and an end wall x -40..-36
+// up to z 34. Bracket: flange x -36..40, |y| <= 22, z 10-22 with the nut seats (z 10-16) at x = +-15;
+// body |y| <= 16, z 22-34. Plate z 34-40 over x -46..40, |y| <= 16, with a leg x -46..-40 down to z 4
+// beside the base's end. Bracket and plate together are locked in the base (the lips hold them down,
+// the wall stops -X, the leg stops +X), so the nuts cannot wait for both: they go into the bracket
+// before it slides in.
+Product slide_in_bracket() {
+  Product p{"slide-in-bracket", {}};
+  Part base;
+  base.name = "base";
+  base.init({-40, -36, 40}, {-30, -22, -16, 16, 22, 30}, {0, 10, 22, 26, 34});
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 2; ++i) {
+      base.at(i, j, 0) = 1;                                      // floor
+      base.at(i, j, 1) = (i == 0 || j == 0 || j == 4) ? 1 : 0;   // end wall, rails
+      base.at(i, j, 2) = (i == 0 || j != 2) ? 1 : 0;             // end wall, lips
+      base.at(i, j, 3) = i == 0 ? 1 : 0;                         // end wall
+    }
+  p.parts.push_back(base);
+  const Polygon seat = hex((10 + 0.3) / std::sqrt(3.0));
+  Part bracket;
+  bracket.name = "bracket";
+  bracket.init({-36, -22, -8, 8, 22, 40}, {-22, -16, -7, 7, 16, 22}, {10, 16, 22, 34}, {kClear, seat});
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      bool axis = (i == 1 || i == 3) && j == 2;
+      bracket.at(i, j, 0) = axis ? 4 : 7;   // the seat: solid only outside the hexagon
+      bracket.at(i, j, 1) = axis ? 6 : 7;   // the clearance hole
+      bracket.at(i, j, 2) = (j == 0 || j == 4) ? 0 : axis ? 6 : 7;
+    }
+  p.parts.push_back(bracket);
+  Part plate;
+  plate.name = "plate";
+  plate.init({-46, -40, -36, -22, -8, 8, 22, 40}, {-16, -7, 7, 16}, {4, 10, 34, 40}, {kClear});
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 3; ++j) {
+      plate.at(i, j, 0) = i == 0 ? 3 : 0;   // the leg
+      plate.at(i, j, 1) = i == 0 ? 3 : 0;
+      plate.at(i, j, 2) = ((i == 3 || i == 5) && j == 1) ? 2 : 3;
+    }
+  p.parts.push_back(plate);
+  const double ax[2] = {-15, 15};
+  for (int k = 0; k < 2; ++k) {
+    std::string n = std::to_string(k + 1);
+    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 11.2, 40));
+    p.parts.push_back(nut("nut_" + n, ax[k], 0, 11, 16));
+  }
+  return p;
+}
+
 // ---------------------------------------------------------------- wood screws without pilot holes
 
 // Board 120 x 80 x 18 (z 0-18); slats 50 x 70 x 6 on it (z 18-24) at x -55..-5 and 5..55. Four wood
@@ -203,13 +256,13 @@ int main(int argc, char** argv) {
   if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::fprintf(stderr,
                  "usage: asmplan-make-fastener-samples SAMPLES_DIR\n"
-                 "Writes the fastener samples (captive-nuts, nut-seats, wood-screws) as\n"
+                 "Writes the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws) as\n"
                  "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
     return argc == 2 ? 0 : 64;
   }
   try {
     fs::path root(argv[1]);
-    for (const auto& p : {captive_nuts(), nut_seats(), wood_screws()}) write_product(root, p);
+    for (const auto& p : {captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws()}) write_product(root, p);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "asmplan-make-fastener-samples: %s\n", e.what());
     return 70;

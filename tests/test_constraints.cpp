@@ -1150,6 +1150,7 @@ TEST(ConstraintsEndToEnd, FastenerSamplesPlanCompleteAndReplayClean) {
   } cases[] = {
       {"captive-nuts", 5, {{"nut_1", -Vec3::UnitY()}, {"nut_2", Vec3::UnitY()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
       {"nut-seats", 6, {{"nut_1", Vec3::UnitZ()}, {"nut_2", Vec3::UnitZ()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
+      {"slide-in-bracket", 6, {{"nut_1", Vec3::UnitZ()}, {"nut_2", Vec3::UnitZ()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
       {"wood-screws", 6, {{"s1", -Vec3::UnitZ()}, {"s2", -Vec3::UnitZ()}, {"s3", -Vec3::UnitZ()}, {"s4", -Vec3::UnitZ()}}},
   };
   for (const auto& c : cases) {
@@ -1172,5 +1173,17 @@ TEST(ConstraintsEndToEnd, FastenerSamplesPlanCompleteAndReplayClean) {
       }
     }
     EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + p.dir), 0) << "asmplan-plan --verify " << p.dir;
+    if (std::string(c.sample) == "slide-in-bracket") {
+      // Bracket and plate together are locked in the base: the nuts go in early, into the bracket alone,
+      // and the bracket slides in with them along -X; a warning says so for each nut.
+      int early = 0;
+      for (const auto& w : p.plan.warnings) early += has(w, "goes in early") && has(w, "into {bracket");
+      EXPECT_EQ(early, 2);
+      bool slid = false;
+      for (const auto& s : p.plan.steps)
+        slid = slid || (std::find(s.moving.begin(), s.moving.end(), "bracket") != s.moving.end() &&
+                        s.insert_direction.dot(-Vec3::UnitX()) > 0.999 && s.moving.size() == 3);
+      EXPECT_TRUE(slid);
+    }
   }
 }
