@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <tuple>
 
 namespace asmplan::constraints {
 namespace {
@@ -402,7 +403,63 @@ struct Builder {
   FastenerInfo* info_of(int p) { return ctx->fastener_of[p] >= 0 ? &ctx->fasteners[ctx->fastener_of[p]] : nullptr; }
   bool interfere(int p, int q) const { return contains(interferes[p], q); }
   const Paths& directions(int p);
+  bool exit_clear(int p, const Vec3& d, int j);
+  std::map<std::tuple<int, int, long long, long long, long long>, bool> exits;
 };
+
+// A closed n-sided prism of radius r about the axis from c along the unit direction d, `len` long.
+Mesh prism_along(const Vec3& c, const Vec3& d, double r, double len, int n = 8) {
+  Mesh m;
+  Vec3 u = d.unitOrthogonal(), v = d.cross(u);
+  for (int k = 0; k < n; ++k) {
+    double a = 2 * M_PI * k / n;
+    Vec3 q = c + r * (std::cos(a) * u + std::sin(a) * v);
+    m.vertices.push_back(q);
+    m.vertices.push_back(q + len * d);
+  }
+  m.vertices.push_back(c);
+  m.vertices.push_back(c + len * d);
+  const auto c0 = static_cast<std::uint32_t>(2 * n), c1 = c0 + 1;
+  for (int k = 0; k < n; ++k) {
+    auto i0 = static_cast<std::uint32_t>(2 * k), i1 = i0 + 1, j0 = static_cast<std::uint32_t>(2 * ((k + 1) % n)), j1 = j0 + 1;
+    m.triangles.push_back({i0, j0, j1});
+    m.triangles.push_back({i0, j1, i1});
+    m.triangles.push_back({c0, j0, i0});
+    m.triangles.push_back({c1, i1, j1});
+  }
+  return m;
+}
+
+// Whether part p, threaded or pressed into j (they interfere), can leave j along its axis direction d:
+// j covers nothing of p's exit end. Short cores (radius 0.3 x the shank; for a ring, four of them in its
+// wall) just beyond p's end along d are swept along d against j: a wood screw's head end is open, a dowel
+// in blind holes of both parts is covered both ways.
+bool Builder::exit_clear(int p, const Vec3& d, int j) {
+  auto key = std::make_tuple(p, j, std::llround(d.x() * 1e6), std::llround(d.y() * 1e6), std::llround(d.z() * 1e6));
+  if (auto it = exits.find(key); it != exits.end()) return it->second;
+  const FastenerShape& s = shape_of(p);
+  bool clear = false;
+  if (s.valid && std::abs(d.dot(s.axis)) > 0.999) {
+    double t = -std::numeric_limits<double>::infinity();
+    for (const auto& v : meshes[p].vertices) t = std::max(t, (v - s.center).dot(d));
+    Vec3 end = s.center + (t + 2 * tol) * d;
+    Mesh cores;
+    auto add = [&](const Mesh& m) {
+      auto b = static_cast<std::uint32_t>(cores.vertices.size());
+      cores.vertices.insert(cores.vertices.end(), m.vertices.begin(), m.vertices.end());
+      for (auto f : m.triangles) cores.triangles.push_back({f[0] + b, f[1] + b, f[2] + b});
+    };
+    if (s.ring && s.inner_radius > 0) {
+      double rm = 0.5 * (s.inner_radius + s.max_radius), w = 0.15 * (s.max_radius - s.inner_radius);
+      Vec3 u = d.unitOrthogonal(), v = d.cross(u);
+      for (const Vec3& e : {u, v, Vec3(-u), Vec3(-v)}) add(prism_along(end + rm * e, d, w, 0.5));
+    } else {
+      add(prism_along(end, d, 0.3 * (s.shank_radius > 0 ? s.shank_radius : s.max_radius), 0.5));
+    }
+    clear = !sweep_translation(cores, meshes[j], d, tol).hit;
+  }
+  return exits[key] = clear;
+}
 
 // Removal directions of a fastener and the parts its translation to infinity along each hits: the plan
 // stage's exact extended check (contacts/sweep.h), so fastener paths and partitions agree.
@@ -554,7 +611,7 @@ void find_fasteners(Builder& B) {
       for (const auto& [d, blockers] : B.directions(p)) {
         if (std::abs(d.dot(B.shape_of(p).axis)) < 0.999) continue;   // along its own axis only
         bool free = true;
-        for (int j : blockers) free = free && (B.is_fastener[j] || B.interfere(p, j));
+        for (int j : blockers) free = free && (B.is_fastener[j] || (B.interfere(p, j) && B.exit_clear(p, d, j)));
         if (free) { B.is_fastener[p] = 1; changed = true; break; }
       }
     }
@@ -615,7 +672,7 @@ void fastener_order(Builder& B) {
   auto& fasteners = B.ctx->fasteners;
   auto leaves_without_hitting = [&](int p, int q) {
     for (const auto& [d, blockers] : B.directions(p))
-      if (!std::binary_search(blockers.begin(), blockers.end(), q) || B.interfere(p, q)) return true;
+      if (!std::binary_search(blockers.begin(), blockers.end(), q) || (B.interfere(p, q) && B.exit_clear(p, d, q))) return true;
     return false;
   };
   for (auto& f : fasteners) {
@@ -755,7 +812,7 @@ bool insertions_and_demotions(Builder& B) {
       bool axial = !f.shape.valid || std::abs(d.dot(f.shape.axis)) > 0.999;
       std::vector<int> own;
       for (int j : blockers)
-        if (contains(f.fastens, j) && !(axial && contains(f.inserted, j))) own.push_back(j);
+        if (contains(f.fastens, j) && !(axial && contains(f.inserted, j) && B.exit_clear(f.part, d, j))) own.push_back(j);
       if (own.empty()) { clear = true; break; }
       if (!have || own.size() < least.size()) { least = own; have = true; }
     }
@@ -877,7 +934,7 @@ void fastener_tools(Builder& B) {
       o.removal = dir;
       bool axial = !f.shape.valid || std::abs(dir.dot(f.shape.axis)) > 0.999;
       for (int j : blockers)
-        if (!(axial && contains(f.inserted, j))) o.path.push_back(j);
+        if (!(axial && contains(f.inserted, j) && B.exit_clear(f.part, dir, j))) o.path.push_back(j);
       ToolPose pose = pose_at_end(B.meshes[f.part], f.shape, dir);
       for (const Tool* t : f.tools) o.tools.push_back(make_option(B.cache, *t, pose, B.tol, B.others_all));
       f.dirs.push_back(std::move(o));

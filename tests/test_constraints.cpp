@@ -706,6 +706,38 @@ TEST(ConstraintsHooks, AFastenerInterferingWithWhatItDoesNotFastenStaysJoinedAsA
   EXPECT_TRUE(warned);
 }
 
+TEST(ConstraintsHooks, ADowelSealedInsideBothPartsIsNotAnInsertion) {
+  // A dowel (n-gon, radius 2, z 5-15) modelled into two solid blocks (z 0-10 and 10-20): each block covers
+  // one of its ends, so neither way along its axis leaves what it is pressed into. It is no insertion: it
+  // stays joined to the blocks (an ordinary part). Lowered to z 12-22 it pokes out of the top block and
+  // is pressed in from above: an insertion.
+  for (int facets : {16, 40}) {
+    for (double z0 : {5.0, 12.0}) {
+      SCOPED_TRACE(std::to_string(facets) + " facets, dowel from z " + std::to_string(z0));
+      Scene s;
+      s.a.tolerance = 0.01;
+      int lower = s.add("lower", box({-20, -20, 0}, {20, 20, 10}));
+      int upper = s.add("upper", box({-20, -20, 10}, {20, 20, 20}));
+      Mesh pin;
+      add_prism(pin, 2, z0, z0 + 10, facets);
+      int d = s.add("dowel_1", pin);
+      s.touch(lower, upper, Vec3::UnitZ(), {{-20, -20, 10}, {20, -20, 10}, {20, 20, 10}, {-20, 20, 10}}, 1600);
+      if (z0 < 10) interfere(s, d, lower, 2);
+      interfere(s, d, upper, 2);
+      ConstraintsInfo info;
+      ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+      bool sealed = z0 < 10;
+      EXPECT_EQ(h.fasteners.size(), sealed ? 0u : 1u);
+      EXPECT_EQ(info.insertions.size(), sealed ? 0u : 1u);
+      if (!sealed) {   // the way in from above is clear of both blocks (the pliers' jaws are not: 2 mm to grip)
+        auto p = h.place_fastener(0, {lower, upper, d});
+        EXPECT_FALSE(has(p.why_not, "path of dowel_1 along (0, 0, -1)")) << p.why_not;
+        EXPECT_TRUE(has(p.why_not, "path of dowel_1 along (0, 0, 1) is blocked by lower, upper")) << p.why_not;
+      }
+    }
+  }
+}
+
 TEST(ConstraintsHooks, CaptiveNutInASlotIsPlannedAsAnOrdinaryPart) {
   // A nut (hex ring, hole of n facets) in a slot between the floor z 0-15 and the roof z 20-30 of one
   // block: along its axis it meets the block both ways, so it slides in sideways as an ordinary part.
