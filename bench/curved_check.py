@@ -75,13 +75,12 @@ def check_plan(out_dir):
     multi = 0
     for s in steps:
         seen.update(s.get("moving", []))
+        seen.update(s.get("base", []))
         d = s.get("insert_direction", [0, 0, 0])
         if max(abs(x) for x in d) < 1 - 1e-6:
             off_axis += 1
         if len(s.get("moving", [])) > 1:
             multi += 1
-    if steps:
-        seen.update(steps[0].get("base", []))
     res["off_axis_steps"] = off_axis
     res["multi_part_steps"] = multi
     missing = [n for n in names if n not in seen]
