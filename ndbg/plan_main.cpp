@@ -1,20 +1,25 @@
 // asmplan-plan: the plan stage. Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json, plans by
 // disassembly over the NDBG with the extended translational sweep (contacts/sweep.h) as the geometric
 // check, writes OUT/plan.json. Also prints extended or infinitesimal DBGs, and verifies a plan.
+#include "contacts/near_sweep.h"
 #include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "ndbg/ndbg.h"
+#include "ndbg/progress_stub.h"
 #include "ndbg/verify.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <clocale>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
+#include <set>
 #include <iostream>
 #include <sstream>
 #include <sys/resource.h>
@@ -32,6 +37,7 @@ struct Options {
   double tolerance = 0;          // 0: from contacts.json / assembly.json
   bool quiet = false;
   int verbose = 0;
+  double time_limit = 600;       // seconds for the whole stage; 0: none
 };
 
 Vec3 parse_direction(const std::string& s) {
@@ -93,8 +99,13 @@ std::string path_in(const Options& o, const char* f) { return (std::filesystem::
 
 int run(const Options& o) {
   auto t0 = std::chrono::steady_clock::now();
+  auto deadline = o.time_limit > 0 ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                              std::chrono::duration<double>(o.time_limit))
+                                   : std::chrono::steady_clock::time_point::max();
+  Progress progress("plan", !o.quiet);
+  progress.set("reading the work files");
   auto say = [&](const std::string& s) {
-    if (!o.quiet) std::fprintf(stderr, "asmplan-plan: %s\n", s.c_str());
+    if (!o.quiet) progress.line(s);
   };
   Assembly a = assembly_from_json(read_json_file(path_in(o, kAssemblyFile)), path_in(o, kAssemblyFile));
   // The mesh store (the largest file) is read on a second thread while contacts.json is parsed; errors
@@ -137,7 +148,18 @@ int run(const Options& o) {
     // The replay sweeps pair by pair with no cache and no planner state.
     std::vector<Aabb> boxes;
     for (const auto& m : meshes) boxes.push_back(bounds(m));
+    // A fastener of the plan is threaded or pressed into what it interferes with: the parts it fastens and
+    // its threaded bolt or nut (docs/constraints.md, "Insertion").
+    std::map<std::string, std::set<std::string>> into;
+    for (const auto& f : plan.fasteners) into[f.name].insert(f.fastens.begin(), f.fastens.end());
+    for (const auto& f : plan.fasteners)
+      for (const auto& g : plan.fasteners) into[f.name].insert(g.name);
+    std::set<std::pair<int, int>> insertion;
+    for (const auto& x : c.interferences)
+      if ((into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
+        insertion.insert({std::min(x.a, x.b), std::max(x.a, x.b)});
     ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+      if (insertion.count({std::min(i, j), std::max(i, j)})) return false;
       if (!swept_boxes_overlap(boxes[i], boxes[j], d, tol)) return false;
       SweepHit h = sweep_translation(meshes[i], meshes[j], d, tol, true);
       dist = h.distance;
@@ -157,7 +179,9 @@ int run(const Options& o) {
     if (o.infinitesimal) {
       ContactSet c = read_contacts_then_meshes(false, nullptr);
       ndbg::Problem p = ndbg::make_problem(a, c);
-      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d);
+      // Weak (edge and point) constraints count only where the short sweep confirms them.
+      NearSweep near(meshes, resolve_tol(o, a, &c));
+      ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d, [&](int i, int j, const Vec3& e) { return near.blocked(i, j, e); });
       for (int i = 0; i < p.size(); ++i)
         for (int j : g[i]) arcs.push_back({i, j});
     } else {
@@ -184,17 +208,29 @@ int run(const Options& o) {
     return std::string(b);
   };
   if (o.verbose) say("read the work files (" + since() + ")");
-  ndbg::Problem problem = ndbg::make_problem(a, c);
+  progress.set("building the constraint hooks (fasteners, tools, rules)");
   // The constraints stage (paper, 8): rules, fasteners, tool access, connectivity, as hooks of the search.
   constraints::ConstraintsInfo info;
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info);
+  // A fastener's interference with what it fastens is its insertion (threading, pressing), not a joint.
+  auto inserted = [&](const Interference& x) {
+    for (const auto& y : info.insertions)
+      if (y.a == x.a && y.b == x.b) return true;
+    return false;
+  };
+  c.interferences.erase(std::remove_if(c.interferences.begin(), c.interferences.end(), inserted), c.interferences.end());
+  ndbg::Problem problem = ndbg::make_problem(a, c);
   for (const auto& w : info.warnings) say("warning: " + w);
   if (o.verbose) say("constraint hooks ready (" + since() + ")");
+  std::size_t weak = 0;
+  for (const auto& k : problem.constraints) weak += k.weak;
   say(std::to_string(a.parts.size()) + " parts, " + std::to_string(problem.constraints.size()) +
-      " blocking constraints in " + std::to_string(problem.normals.size()) + " normal clusters, tol " +
+      " blocking constraints (" + std::to_string(weak) + " weak: edge and point contacts) in " +
+      std::to_string(problem.normals.size()) + " normal clusters, tol " +
       std::to_string(tol) + " mm");
 
   SweepIndex index(meshes, tol);
+  index.set_deadline(deadline);
   ndbg::ExtendedCheck check;
   check.hits = [&](int i, const Vec3& d) { return index.hits(i, d); };
   check.detail = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
@@ -204,10 +240,18 @@ int run(const Options& o) {
     return h.hit;
   };
   check.sweeps = [&] { return index.pair_sweeps(); };
+  NearSweep near(meshes, tol);   // the weak rule (docs/blocking-rule.md)
+  ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
   ndbg::PlanSettings s;
   s.strategy = o.strategy;
   s.verbose = o.quiet ? 0 : 1 + o.verbose;
+  s.time_limit = o.time_limit;
+  s.deadline = deadline;
+  s.progress = [&](const std::string& what, long done, long total) { progress.set(what, done, total); };
+  progress.set("planning");
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps (" + since() + ")");
+  progress.set("writing plan.json");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
   if (o.verbose) say("planned (" + since() + ")");
@@ -223,9 +267,10 @@ int run(const Options& o) {
                 secs, ru.ru_maxrss / 1024.0);
   say(buf);
   say("wrote " + path_in(o, kPlanFile));
+  for (const auto& l : plan.limits) say("limit: " + l.search + ": " + l.detail);
   if (plan.status != "complete")
     for (const auto& l : plan.locked) say("locked: " + l.reason);
-  return plan.status == "complete" ? kExitOk : kExitInfeasible;
+  return plan.status == "complete" ? kExitOk : kExitInfeasible;   // "partial" too: 3
 }
 
 }  // namespace
@@ -238,7 +283,9 @@ int main(int argc, char** argv) {
       "Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json (from asmplan-import and\n"
       "asmplan-contacts), writes OUT/plan.json (docs/plan-json.md). Each operation is free for infinitesimal\n"
       "translations (the DBG of its direction) and checked as a real translation to infinity (exact sweep).\n"
-      "Exit codes: 0 complete, 3 infeasible (plan.json still written, with `locked`), 2 bad input;\n"
+      "Planning stops at --time-limit (default 600 s) and at the budgets of its searches; the plan is then\n"
+      "`partial` (the steps found so far, the unsplit subassemblies in `locked`, the searches in `limits`).\n"
+      "Exit codes: 0 complete, 3 infeasible or partial (plan.json still written, with `locked`), 2 bad input;\n"
       "with --verify: 0 clean, 1 violations.\n\n"
       "Examples:\n"
       "  asmplan-plan out/pen                       # write out/pen/plan.json\n"
@@ -254,6 +301,9 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", o.strategy, "linear (one part at a time) or balanced (even subassemblies)")
       ->check(CLI::IsMember({"linear", "balanced"}));
   app.add_option("--tolerance", o.tolerance, "contact tolerance in mm (default: contacts.json, assembly.json)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--time-limit", o.time_limit,
+                 "seconds for the whole stage (default 600; 0: none); when reached the plan is partial, exit 3")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-q,--quiet", o.quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", o.verbose, "more progress (every step)");
