@@ -112,9 +112,9 @@ def case(name, out_dir, log, verify_exit, run_exit, expected_exit):
     clusters = None
     with open(log, encoding="utf-8", errors="replace") as f:
         for line in f:
-            m = re.search(r"(\d+) blocking constraints in (\d+) normal clusters", line)
+            m = re.search(r"blocking constraints.*? in (\d+) normal clusters", line)
             if m:
-                clusters = int(m.group(2))
+                clusters = int(m.group(1))
     r["normal_clusters"] = clusters
     r.update(check_plan(out_dir))
     r["verify_exit"] = int(verify_exit)
