@@ -139,9 +139,10 @@ def verdict(x, lim):
 def table(label, results_md, header_file, files):
     cases = [json.load(open(f, encoding="utf-8")) for f in files]
     lines = [open(header_file, encoding="utf-8").read().rstrip("\n"), ""]
-    lines.append("| product | parts | triangles | normal clusters | import s | contacts s | plan s | plan peak MB | "
-                 "plan share | status | steps | answer | derived plan | longest silence s (import/contacts/plan/render/report) |")
-    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---|---|")
+    lines.append("| product | parts | triangles | normal clusters | import s | import MB | contacts s | contacts MB | "
+                 "plan s | plan MB | plan share | status | steps | answer | derived plan | "
+                 "longest silence s (import/contacts/plan/render/report) |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---|---|")
     for c in cases:
         st = c["stages"]
         g = lambda s, k: (st.get(s) or {}).get(k)
@@ -152,9 +153,10 @@ def table(label, results_md, header_file, files):
         derived = "replays clean" if ex == 0 else ("not run" if ex < 0 else "REPLAY FAILS (exit %d)" % ex)
         plan_exit = g("plan", "exit")
         status = c["status"] + ("" if plan_exit in (0, 3, None) else " (plan exit %s)" % plan_exit)
-        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             c["case"], c.get("parts", ""), c.get("triangles", ""), c.get("normal_clusters") or "",
-            fmt(g("import", "wall")), fmt(g("contacts", "wall")), fmt(g("plan", "wall")), fmt(g("plan", "mb"), "%.1f"),
+            fmt(g("import", "wall")), fmt(g("import", "mb"), "%.1f"), fmt(g("contacts", "wall")),
+            fmt(g("contacts", "mb"), "%.1f"), fmt(g("plan", "wall")), fmt(g("plan", "mb"), "%.1f"),
             fmt(c.get("plan_share"), "%.3f"), status, c["steps"], c["answer"], derived, sil))
     lines.append("")
     lines.append("| target (issue 11) | product | measured | |")
