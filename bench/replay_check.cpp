@@ -4,7 +4,10 @@
 // only where FCL's exact distance proves the gap), and FCL mesh-mesh `collide` tests them against every
 // base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
 //
-//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q]
+//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q] [--disassemble]
+//
+// --disassemble: instead of replaying plan.json, the oracle: is there any plan of single units (parts
+// joined by contacts.json's interferences) removed one at a time along the six axis directions?
 //
 // Prints one line per step (clean, or the first colliding pair and where), then a summary. Exit 0: every
 // step clean; 1: a collision (or a part in no step of a complete plan); 2: bad input or usage.
@@ -23,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -42,6 +46,7 @@ struct Options {
   double offset_tol = 0.5;  // fraction of the contact tolerance
   double step = -1;         // mm; < 0: the offset
   bool quiet = false;
+  bool disassemble = false;  // the oracle: greedy single-unit removals along the axes
 };
 
 struct StepIn {
@@ -136,6 +141,7 @@ struct Hit {
   bool collided = false;
   std::string moving, base;
   double s = 0;     // distance before the assembled placement, along -insert_direction
+  int base_id = -1;
   long positions = 0;
 };
 
@@ -145,15 +151,14 @@ int part_index(const Assembly& a, const std::string& name, int step) {
   return i;
 }
 
-// Sweeps the step's moving set from s = s0 down to 0 (position -s*d) against the base parts.
-Hit sweep_step(Replay& r, const StepIn& st) {
+// Sweeps the parts `mv` (offset inward) along the insertion direction d, from beyond the extent of `bs`
+// (position -s*d, s > 0) to the assembled placement (s = 0), against the full parts `bs`.
+Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, const Vec3& dir) {
   Hit hit;
-  Vec3 d = st.dir.normalized();
-  std::vector<int> mv, bs;
-  for (const auto& n : st.moving) mv.push_back(part_index(r.a, n, st.index));
-  for (const auto& n : st.base) bs.push_back(part_index(r.a, n, st.index));
+  Vec3 d = dir.normalized();
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> mo, bo;
   std::vector<std::string> mname, bname;
+  std::vector<int> bid;
   double max_m = -1e300, min_b = 1e300;
   for (int p : mv) {
     if (r.meshes[p].triangles.empty()) continue;
@@ -166,6 +171,7 @@ Hit sweep_step(Replay& r, const StepIn& st) {
     bo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, false)));
     bo.back()->computeAABB();
     bname.push_back(r.a.parts[p].name);
+    bid.push_back(p);
     for (const auto& v : r.meshes[p].vertices) min_b = std::min(min_b, d.dot(v));
   }
   if (mo.empty() || bo.empty()) return hit;
@@ -189,6 +195,7 @@ Hit sweep_step(Replay& r, const StepIn& st) {
           hit.collided = true;
           hit.moving = mname[i];
           hit.base = bname[j];
+          hit.base_id = bid[j];
           hit.s = s;
           return hit;
         }
@@ -209,9 +216,80 @@ Hit sweep_step(Replay& r, const StepIn& st) {
   return hit;
 }
 
+// The oracle (--disassemble): parts joined by an interference of contacts.json form units; a unit is
+// removed when it translates to infinity along one of the six axis directions without colliding with the
+// units still there. Removing a unit never blocks another, so greedy removal finds a plan whenever a
+// sequential, monotone plan of single units along the axes exists; a blocker found for (unit, direction)
+// is reused while it is still there.
+int disassemble(Replay& r, const std::string& out) {
+  const auto& a = r.a;
+  std::vector<int> root(a.parts.size());
+  for (std::size_t i = 0; i < root.size(); ++i) root[i] = int(i);
+  std::function<int(int)> find = [&](int x) { return root[x] == x ? x : root[x] = find(root[x]); };
+  std::string cf = out + "/" + kContactsFile;
+  json cj = read_json_file(cf);
+  int joins = 0;
+  for (const auto& it : cj.value("interferences", json::array())) {
+    int x = a.find(it.at("a").get<std::string>()), y = a.find(it.at("b").get<std::string>());
+    if (x < 0 || y < 0) throw InputError(cf + ": interference names an unknown part");
+    if (find(x) != find(y)) { root[find(x)] = find(y); ++joins; }
+  }
+  std::map<int, std::vector<int>> unit;
+  for (std::size_t i = 0; i < root.size(); ++i) unit[find(int(i))].push_back(int(i));
+  std::vector<std::vector<int>> units;
+  for (auto& [k, v] : unit) units.push_back(v);
+  const Vec3 dirs[6] = {Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY()};
+  const char* dname[6] = {"+Z", "-Z", "+X", "-X", "+Y", "-Y"};
+  std::vector<bool> gone(units.size(), false);
+  std::vector<std::array<int, 6>> blocker(units.size());
+  for (auto& b : blocker) b.fill(-1);
+  std::vector<int> part_unit(a.parts.size());
+  for (std::size_t u = 0; u < units.size(); ++u) for (int p : units[u]) part_unit[p] = int(u);
+  std::printf("oracle: %zu units (%d interference joins), removal along +-X, +-Y, +-Z\n", units.size(), joins);
+  std::size_t left = units.size();
+  int sweeps = 0;
+  std::vector<std::string> order;
+  while (left > 1) {
+    bool removed = false;
+    for (std::size_t u = 0; u < units.size() && !removed; ++u) {
+      if (gone[u]) continue;
+      std::vector<int> rest;
+      for (std::size_t v = 0; v < units.size(); ++v)
+        if (!gone[v] && v != u) rest.insert(rest.end(), units[v].begin(), units[v].end());
+      for (int k = 0; k < 6 && !removed; ++k) {
+        if (blocker[u][k] >= 0 && !gone[part_unit[blocker[u][k]]]) continue;
+        ++sweeps;
+        Hit h = sweep(r, units[u], rest, -dirs[k]);
+        if (h.collided) { blocker[u][k] = h.base_id; continue; }
+        gone[u] = true; --left; removed = true;
+        std::string names;
+        for (int p : units[u]) names += (names.empty() ? "" : "+") + a.parts[p].name;
+        order.push_back(names + " " + dname[k]);
+      }
+    }
+    if (!removed) break;
+  }
+  for (std::size_t i = 0; i < order.size(); ++i) std::printf("oracle: removal %zu: %s\n", i + 1, order[i].c_str());
+  if (left <= 1) {
+    std::printf("oracle: FEASIBLE: %zu single-unit removals along the axes (%d sweeps)\n", order.size(), sweeps);
+    return 0;
+  }
+  std::printf("oracle: STUCK with %zu units (%d sweeps):\n", left, sweeps);
+  for (std::size_t u = 0; u < units.size(); ++u) {
+    if (gone[u]) continue;
+    std::string line;
+    for (int p : units[u]) line += (line.empty() ? "" : "+") + a.parts[p].name;
+    line += ":";
+    for (int k = 0; k < 6; ++k)
+      line += std::string(" ") + dname[k] + " by " + (blocker[u][k] >= 0 ? a.parts[blocker[u][k]].name : "?");
+    std::printf("  %s\n", line.c_str());
+  }
+  return 1;
+}
+
 int usage(const char* msg) {
   std::fprintf(stderr, "asmplan-replay-check: %s\nusage: asmplan-replay-check OUT [--offset MM | --offset-tol F] "
-               "[--step MM] [-q]\n", msg);
+               "[--step MM] [-q] [--disassemble]\n", msg);
   return 2;
 }
 
@@ -231,6 +309,7 @@ int main(int argc, char** argv) {
     else if (a == "--offset-tol") { if (!num(o.offset_tol) || o.offset_tol <= 0) return usage("--offset-tol needs a positive number"); }
     else if (a == "--step") { if (!num(o.step) || o.step <= 0) return usage("--step needs a positive number"); }
     else if (a == "-q") o.quiet = true;
+    else if (a == "--disassemble") o.disassemble = true;
     else if (a == "-h" || a == "--help") { usage("replays OUT/plan.json with inward-offset sweeps"); return 0; }
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else if (o.out.empty()) o.out = a;
@@ -255,6 +334,7 @@ int main(int argc, char** argv) {
     r.shrunk.resize(a.parts.size());
     r.full_box.resize(a.parts.size());
     r.shrunk_box.resize(a.parts.size());
+    if (o.disassemble) return disassemble(r, o.out);
     int collisions = 0, unsupported = 0;
     std::set<std::string> placed;
     for (const auto& st : steps) {
@@ -265,7 +345,10 @@ int main(int argc, char** argv) {
         std::printf("step %d: motion '%s' not replayed\n", st.index, st.motion.c_str());
         continue;
       }
-      Hit h = sweep_step(r, st);
+      std::vector<int> mv, bs;
+      for (const auto& n : st.moving) mv.push_back(part_index(r.a, n, st.index));
+      for (const auto& n : st.base) bs.push_back(part_index(r.a, n, st.index));
+      Hit h = sweep(r, mv, bs, st.dir);
       if (h.collided) {
         ++collisions;
         Vec3 at = -h.s * st.dir.normalized();
