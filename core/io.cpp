@@ -466,8 +466,6 @@ json to_json(const Plan& p) {
     if (!f.why.empty()) jf["why"] = f.why;
     fasteners.push_back(jf);
   }
-  json limits = json::array();
-  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
   return {{"format", "asmplan-plan"},
           {"version", 2},
           {"status", p.status},
