@@ -4,8 +4,11 @@
 // only where FCL's exact distance proves the gap), and FCL mesh-mesh `collide` tests them against every
 // base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
 //
-//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q] [--disassemble]
+//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q] [--disassemble] [--allow-recorded]
 //
+// --allow-recorded: pairs that contacts.json records as interfering (threaded or pressed fasteners, joined
+// parts) are not tested against each other; every other pair still is. Without it they are tested and a
+// collision of such a pair is labelled.//
 // --disassemble: instead of replaying plan.json, the oracle: is there any plan of single units (parts
 // joined by contacts.json's interferences) removed one at a time along the six axis directions?
 //
@@ -47,6 +50,7 @@ struct Options {
   double step = -1;         // mm; < 0: the offset
   bool quiet = false;
   bool disassemble = false;  // the oracle: greedy single-unit removals along the axes
+  bool allow_recorded = false;  // pairs recorded as interfering in contacts.json are not tested
 };
 
 struct StepIn {
@@ -125,6 +129,7 @@ struct Replay {
   double offset, step;
   std::vector<std::shared_ptr<Model>> full, shrunk;     // lazily built per part
   std::vector<Aabb> full_box, shrunk_box;
+  std::set<std::pair<int, int>> skip;                    // (moving, base) part pairs not tested
 
   std::shared_ptr<Model> model(int p, bool shrink) {
     auto& cache = shrink ? shrunk : full;
@@ -158,12 +163,13 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
   Vec3 d = dir.normalized();
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> mo, bo;
   std::vector<std::string> mname, bname;
-  std::vector<int> bid;
+  std::vector<int> bid, mid;
   double max_m = -1e300, min_b = 1e300;
   for (int p : mv) {
     if (r.meshes[p].triangles.empty()) continue;
     mo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, true)));
     mname.push_back(r.a.parts[p].name);
+    mid.push_back(p);
     for (const auto& v : r.meshes[p].vertices) max_m = std::max(max_m, d.dot(v));
   }
   for (int p : bs) {
@@ -188,6 +194,7 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
       mo[i]->setTranslation(t);
       mo[i]->computeAABB();
       for (std::size_t j = 0; j < bo.size(); ++j) {
+        if (r.skip.count({mid[i], bid[j]})) continue;
         double aabb_gap = mo[i]->getAABB().distance(bo[j]->getAABB());
         if (aabb_gap > r.step) { gap = std::min(gap, aabb_gap); continue; }
         fcl::CollisionResultd cres;
@@ -289,7 +296,7 @@ int disassemble(Replay& r, const std::string& out) {
 
 int usage(const char* msg) {
   std::fprintf(stderr, "asmplan-replay-check: %s\nusage: asmplan-replay-check OUT [--offset MM | --offset-tol F] "
-               "[--step MM] [-q] [--disassemble]\n", msg);
+               "[--step MM] [-q] [--disassemble] [--allow-recorded]\n", msg);
   return 2;
 }
 
@@ -310,6 +317,7 @@ int main(int argc, char** argv) {
     else if (a == "--step") { if (!num(o.step) || o.step <= 0) return usage("--step needs a positive number"); }
     else if (a == "-q") o.quiet = true;
     else if (a == "--disassemble") o.disassemble = true;
+    else if (a == "--allow-recorded") o.allow_recorded = true;
     else if (a == "-h" || a == "--help") { usage("replays OUT/plan.json with inward-offset sweeps"); return 0; }
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else if (o.out.empty()) o.out = a;
@@ -329,13 +337,25 @@ int main(int argc, char** argv) {
     if (!(offset > 0) || !(step > 0)) throw InputError(af + ": tolerance is 0; give --offset");
     std::printf("replay %s: %zu parts, %zu steps, status %s, tolerance %.4g mm, offset %.4g mm, step %.4g mm\n",
                 o.out.c_str(), a.parts.size(), steps.size(), status.c_str(), a.tolerance, offset, step);
-    Replay r{a, meshes, offset, step, {}, {}, {}, {}};
+    Replay r{a, meshes, offset, step, {}, {}, {}, {}, {}};
     r.full.resize(a.parts.size());
     r.shrunk.resize(a.parts.size());
     r.full_box.resize(a.parts.size());
     r.shrunk_box.resize(a.parts.size());
     if (o.disassemble) return disassemble(r, o.out);
-    int collisions = 0, unsupported = 0;
+    // Pairs that contacts.json records as interfering (deeper than the tolerance at the assembled
+    // placement): a collision of such a pair is labelled, since no inward offset below their depth clears it.
+    std::map<std::pair<std::string, std::string>, double> interfering;
+    try {
+      json cj = read_json_file(o.out + "/" + kContactsFile);
+      for (const auto& it : cj.value("interferences", json::array())) {
+        std::string x = it.at("a"), y = it.at("b");
+        interfering[{std::min(x, y), std::max(x, y)}] = it.value("depth", 0.0);
+        int ix = a.find(x), iy = a.find(y);
+        if (o.allow_recorded && ix >= 0 && iy >= 0) { r.skip.insert({ix, iy}); r.skip.insert({iy, ix}); }
+      }
+    } catch (const std::exception&) {}
+    int collisions = 0, unsupported = 0, recorded = 0;
     std::set<std::string> placed;
     for (const auto& st : steps) {
       for (const auto& n : st.moving) placed.insert(n);
@@ -352,10 +372,16 @@ int main(int argc, char** argv) {
       if (h.collided) {
         ++collisions;
         Vec3 at = -h.s * st.dir.normalized();
+        auto rec = interfering.find({std::min(h.moving, h.base), std::max(h.moving, h.base)});
+        std::string note = h.s == 0 ? " [at the assembled placement]" : "";
+        if (rec != interfering.end()) {
+          ++recorded;
+          note += " [a recorded interference of " + fmt("%.3g", rec->second) + " mm (insertion or join)]";
+        }
         std::printf("step %d: COLLISION %s with %s at %.6g mm before the assembled placement "
                     "(translation %.6g %.6g %.6g; dir %.4g %.4g %.4g)%s\n",
                     st.index, h.moving.c_str(), h.base.c_str(), h.s, at.x(), at.y(), at.z(), st.dir.x(),
-                    st.dir.y(), st.dir.z(), h.s == 0 ? " [at the assembled placement]" : "");
+                    st.dir.y(), st.dir.z(), note.c_str());
       } else if (!o.quiet) {
         std::printf("step %d: clean (%zu moving, %zu base, %ld positions)\n", st.index, st.moving.size(),
                     st.base.size(), h.positions);
@@ -367,8 +393,9 @@ int main(int argc, char** argv) {
     if (missing)
       std::printf("%d part(s) in no step%s\n", missing, status == "complete" ? " of a complete plan" : "");
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("replay: %s: %d colliding step(s), %d not replayed, %zu steps, %.2f s\n",
-                collisions ? "FAIL" : "clean", collisions, unsupported, steps.size(), secs);
+    std::printf("replay: %s: %d colliding step(s) (%d of them a recorded interference pair), %d not replayed, "
+                "%zu steps, %.2f s\n", collisions ? "FAIL" : "clean", collisions, recorded, unsupported,
+                steps.size(), secs);
     return collisions || (missing && status == "complete") ? 1 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "asmplan-replay-check: %s\n", e.what());
