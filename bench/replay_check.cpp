@@ -130,11 +130,16 @@ struct Replay {
   std::vector<std::shared_ptr<Model>> full, shrunk;     // lazily built per part
   std::vector<Aabb> full_box, shrunk_box;
   std::set<std::pair<int, int>> skip;                    // (moving, base) part pairs not tested
+  int clamped = 0;                                       // parts whose offset was clamped
 
   std::shared_ptr<Model> model(int p, bool shrink) {
     auto& cache = shrink ? shrunk : full;
     if (!cache[p]) {
-      Mesh m = shrink ? offset_inward(meshes[p], offset) : meshes[p];
+      // An inward offset deeper than half a part's thickness turns it inside out (and larger): clamp it
+      // to a quarter of the part's smallest box extent.
+      double off = std::min(offset, 0.25 * bounds(meshes[p]).size().minCoeff());
+      if (shrink && off < offset) ++clamped;
+      Mesh m = shrink ? offset_inward(meshes[p], off) : meshes[p];
       (shrink ? shrunk_box : full_box)[p] = bounds(m);
       cache[p] = build_model(m);
     }
@@ -165,8 +170,14 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
   std::vector<std::string> mname, bname;
   std::vector<int> bid, mid;
   double max_m = -1e300, min_b = 1e300;
+  // Mesh-mesh collide tests surfaces only: a part must not jump from outside an obstacle to wholly
+  // inside it between two samples, so the step is also at most half of each moving part's length along d.
+  double h = r.step;
   for (int p : mv) {
     if (r.meshes[p].triangles.empty()) continue;
+    double lo = 1e300, hi = -1e300;
+    for (const auto& v : r.meshes[p].vertices) { lo = std::min(lo, d.dot(v)); hi = std::max(hi, d.dot(v)); }
+    if (hi > lo) h = std::min(h, 0.5 * (hi - lo));
     mo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, true)));
     mname.push_back(r.a.parts[p].name);
     mid.push_back(p);
@@ -181,7 +192,7 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
     for (const auto& v : r.meshes[p].vertices) min_b = std::min(min_b, d.dot(v));
   }
   if (mo.empty() || bo.empty()) return hit;
-  double s = std::max(0.0, max_m - min_b) + 2 * r.step + 1e-6;
+  double s = std::max(0.0, max_m - min_b) + 2 * h + 1e-6;
   fcl::CollisionRequestd creq;
   fcl::DistanceRequestd dreq;
   int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
@@ -196,7 +207,7 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
       for (std::size_t j = 0; j < bo.size(); ++j) {
         if (r.skip.count({mid[i], bid[j]})) continue;
         double aabb_gap = mo[i]->getAABB().distance(bo[j]->getAABB());
-        if (aabb_gap > r.step) { gap = std::min(gap, aabb_gap); continue; }
+        if (aabb_gap > h) { gap = std::min(gap, aabb_gap); continue; }
         fcl::CollisionResultd cres;
         if (fcl::collide(mo[i].get(), bo[j].get(), creq, cres) > 0) {
           hit.collided = true;
@@ -213,11 +224,11 @@ Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, con
       }
     }
     if (!want_distance) --skip_distance;
-    else if (gap < 4 * r.step) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
+    else if (gap < 4 * h) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
     else skip_next = 1;
     if (s <= 0) break;
     // A translation shorter than the exact gap cannot reach a collision; otherwise step by `step`.
-    double adv = std::max(r.step, 0.95 * gap);
+    double adv = std::max(h, 0.95 * gap);
     s = std::max(0.0, s - adv);
   }
   return hit;
@@ -337,7 +348,7 @@ int main(int argc, char** argv) {
     if (!(offset > 0) || !(step > 0)) throw InputError(af + ": tolerance is 0; give --offset");
     std::printf("replay %s: %zu parts, %zu steps, status %s, tolerance %.4g mm, offset %.4g mm, step %.4g mm\n",
                 o.out.c_str(), a.parts.size(), steps.size(), status.c_str(), a.tolerance, offset, step);
-    Replay r{a, meshes, offset, step, {}, {}, {}, {}, {}};
+    Replay r{a, meshes, offset, step, {}, {}, {}, {}, {}, 0};
     r.full.resize(a.parts.size());
     r.shrunk.resize(a.parts.size());
     r.full_box.resize(a.parts.size());
@@ -393,6 +404,7 @@ int main(int argc, char** argv) {
     if (missing)
       std::printf("%d part(s) in no step%s\n", missing, status == "complete" ? " of a complete plan" : "");
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r.clamped) std::printf("%d part(s) thinner than 4 x the offset: their offset was clamped\n", r.clamped);
     std::printf("replay: %s: %d colliding step(s) (%d of them a recorded interference pair), %d not replayed, "
                 "%zu steps, %.2f s\n", collisions ? "FAIL" : "clean", collisions, recorded, unsupported,
                 steps.size(), secs);
