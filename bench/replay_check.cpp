@@ -4,7 +4,13 @@
 // only where FCL's exact distance proves the gap), and FCL mesh-mesh `collide` tests them against every
 // base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
 //
-//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q]
+//   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q] [--disassemble] [--allow-recorded]
+//
+// --allow-recorded: pairs that contacts.json records as interfering (threaded or pressed fasteners, joined
+// parts) are not tested against each other; every other pair still is. Without it they are tested and a
+// collision of such a pair is labelled.//
+// --disassemble: instead of replaying plan.json, the oracle: is there any plan of single units (parts
+// joined by contacts.json's interferences) removed one at a time along the six axis directions?
 //
 // Prints one line per step (clean, or the first colliding pair and where), then a summary. Exit 0: every
 // step clean; 1: a collision (or a part in no step of a complete plan); 2: bad input or usage.
@@ -23,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -42,6 +49,8 @@ struct Options {
   double offset_tol = 0.5;  // fraction of the contact tolerance
   double step = -1;         // mm; < 0: the offset
   bool quiet = false;
+  bool disassemble = false;  // the oracle: greedy single-unit removals along the axes
+  bool allow_recorded = false;  // pairs recorded as interfering in contacts.json are not tested
 };
 
 struct StepIn {
@@ -120,11 +129,17 @@ struct Replay {
   double offset, step;
   std::vector<std::shared_ptr<Model>> full, shrunk;     // lazily built per part
   std::vector<Aabb> full_box, shrunk_box;
+  std::set<std::pair<int, int>> skip;                    // (moving, base) part pairs not tested
+  int clamped = 0;                                       // parts whose offset was clamped
 
   std::shared_ptr<Model> model(int p, bool shrink) {
     auto& cache = shrink ? shrunk : full;
     if (!cache[p]) {
-      Mesh m = shrink ? offset_inward(meshes[p], offset) : meshes[p];
+      // An inward offset deeper than half a part's thickness turns it inside out (and larger): clamp it
+      // to a quarter of the part's smallest box extent.
+      double off = std::min(offset, 0.25 * bounds(meshes[p]).size().minCoeff());
+      if (shrink && off < offset) ++clamped;
+      Mesh m = shrink ? offset_inward(meshes[p], off) : meshes[p];
       (shrink ? shrunk_box : full_box)[p] = bounds(m);
       cache[p] = build_model(m);
     }
@@ -136,6 +151,7 @@ struct Hit {
   bool collided = false;
   std::string moving, base;
   double s = 0;     // distance before the assembled placement, along -insert_direction
+  int base_id = -1;
   long positions = 0;
 };
 
@@ -145,20 +161,26 @@ int part_index(const Assembly& a, const std::string& name, int step) {
   return i;
 }
 
-// Sweeps the step's moving set from s = s0 down to 0 (position -s*d) against the base parts.
-Hit sweep_step(Replay& r, const StepIn& st) {
+// Sweeps the parts `mv` (offset inward) along the insertion direction d, from beyond the extent of `bs`
+// (position -s*d, s > 0) to the assembled placement (s = 0), against the full parts `bs`.
+Hit sweep(Replay& r, const std::vector<int>& mv, const std::vector<int>& bs, const Vec3& dir) {
   Hit hit;
-  Vec3 d = st.dir.normalized();
-  std::vector<int> mv, bs;
-  for (const auto& n : st.moving) mv.push_back(part_index(r.a, n, st.index));
-  for (const auto& n : st.base) bs.push_back(part_index(r.a, n, st.index));
+  Vec3 d = dir.normalized();
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> mo, bo;
   std::vector<std::string> mname, bname;
+  std::vector<int> bid, mid;
   double max_m = -1e300, min_b = 1e300;
+  // Mesh-mesh collide tests surfaces only: a part must not jump from outside an obstacle to wholly
+  // inside it between two samples, so the step is also at most half of each moving part's length along d.
+  double h = r.step;
   for (int p : mv) {
     if (r.meshes[p].triangles.empty()) continue;
+    double lo = 1e300, hi = -1e300;
+    for (const auto& v : r.meshes[p].vertices) { lo = std::min(lo, d.dot(v)); hi = std::max(hi, d.dot(v)); }
+    if (hi > lo) h = std::min(h, 0.5 * (hi - lo));
     mo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, true)));
     mname.push_back(r.a.parts[p].name);
+    mid.push_back(p);
     for (const auto& v : r.meshes[p].vertices) max_m = std::max(max_m, d.dot(v));
   }
   for (int p : bs) {
@@ -166,10 +188,11 @@ Hit sweep_step(Replay& r, const StepIn& st) {
     bo.push_back(std::make_unique<fcl::CollisionObjectd>(r.model(p, false)));
     bo.back()->computeAABB();
     bname.push_back(r.a.parts[p].name);
+    bid.push_back(p);
     for (const auto& v : r.meshes[p].vertices) min_b = std::min(min_b, d.dot(v));
   }
   if (mo.empty() || bo.empty()) return hit;
-  double s = std::max(0.0, max_m - min_b) + 2 * r.step + 1e-6;
+  double s = std::max(0.0, max_m - min_b) + 2 * h + 1e-6;
   fcl::CollisionRequestd creq;
   fcl::DistanceRequestd dreq;
   int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
@@ -182,13 +205,15 @@ Hit sweep_step(Replay& r, const StepIn& st) {
       mo[i]->setTranslation(t);
       mo[i]->computeAABB();
       for (std::size_t j = 0; j < bo.size(); ++j) {
+        if (r.skip.count({mid[i], bid[j]})) continue;
         double aabb_gap = mo[i]->getAABB().distance(bo[j]->getAABB());
-        if (aabb_gap > r.step) { gap = std::min(gap, aabb_gap); continue; }
+        if (aabb_gap > h) { gap = std::min(gap, aabb_gap); continue; }
         fcl::CollisionResultd cres;
         if (fcl::collide(mo[i].get(), bo[j].get(), creq, cres) > 0) {
           hit.collided = true;
           hit.moving = mname[i];
           hit.base = bname[j];
+          hit.base_id = bid[j];
           hit.s = s;
           return hit;
         }
@@ -199,19 +224,90 @@ Hit sweep_step(Replay& r, const StepIn& st) {
       }
     }
     if (!want_distance) --skip_distance;
-    else if (gap < 4 * r.step) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
+    else if (gap < 4 * h) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
     else skip_next = 1;
     if (s <= 0) break;
     // A translation shorter than the exact gap cannot reach a collision; otherwise step by `step`.
-    double adv = std::max(r.step, 0.95 * gap);
+    double adv = std::max(h, 0.95 * gap);
     s = std::max(0.0, s - adv);
   }
   return hit;
 }
 
+// The oracle (--disassemble): parts joined by an interference of contacts.json form units; a unit is
+// removed when it translates to infinity along one of the six axis directions without colliding with the
+// units still there. Removing a unit never blocks another, so greedy removal finds a plan whenever a
+// sequential, monotone plan of single units along the axes exists; a blocker found for (unit, direction)
+// is reused while it is still there.
+int disassemble(Replay& r, const std::string& out) {
+  const auto& a = r.a;
+  std::vector<int> root(a.parts.size());
+  for (std::size_t i = 0; i < root.size(); ++i) root[i] = int(i);
+  std::function<int(int)> find = [&](int x) { return root[x] == x ? x : root[x] = find(root[x]); };
+  std::string cf = out + "/" + kContactsFile;
+  json cj = read_json_file(cf);
+  int joins = 0;
+  for (const auto& it : cj.value("interferences", json::array())) {
+    int x = a.find(it.at("a").get<std::string>()), y = a.find(it.at("b").get<std::string>());
+    if (x < 0 || y < 0) throw InputError(cf + ": interference names an unknown part");
+    if (find(x) != find(y)) { root[find(x)] = find(y); ++joins; }
+  }
+  std::map<int, std::vector<int>> unit;
+  for (std::size_t i = 0; i < root.size(); ++i) unit[find(int(i))].push_back(int(i));
+  std::vector<std::vector<int>> units;
+  for (auto& [k, v] : unit) units.push_back(v);
+  const Vec3 dirs[6] = {Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY()};
+  const char* dname[6] = {"+Z", "-Z", "+X", "-X", "+Y", "-Y"};
+  std::vector<bool> gone(units.size(), false);
+  std::vector<std::array<int, 6>> blocker(units.size());
+  for (auto& b : blocker) b.fill(-1);
+  std::vector<int> part_unit(a.parts.size());
+  for (std::size_t u = 0; u < units.size(); ++u) for (int p : units[u]) part_unit[p] = int(u);
+  std::printf("oracle: %zu units (%d interference joins), removal along +-X, +-Y, +-Z\n", units.size(), joins);
+  std::size_t left = units.size();
+  int sweeps = 0;
+  std::vector<std::string> order;
+  while (left > 1) {
+    bool removed = false;
+    for (std::size_t u = 0; u < units.size() && !removed; ++u) {
+      if (gone[u]) continue;
+      std::vector<int> rest;
+      for (std::size_t v = 0; v < units.size(); ++v)
+        if (!gone[v] && v != u) rest.insert(rest.end(), units[v].begin(), units[v].end());
+      for (int k = 0; k < 6 && !removed; ++k) {
+        if (blocker[u][k] >= 0 && !gone[part_unit[blocker[u][k]]]) continue;
+        ++sweeps;
+        Hit h = sweep(r, units[u], rest, -dirs[k]);
+        if (h.collided) { blocker[u][k] = h.base_id; continue; }
+        gone[u] = true; --left; removed = true;
+        std::string names;
+        for (int p : units[u]) names += (names.empty() ? "" : "+") + a.parts[p].name;
+        order.push_back(names + " " + dname[k]);
+      }
+    }
+    if (!removed) break;
+  }
+  for (std::size_t i = 0; i < order.size(); ++i) std::printf("oracle: removal %zu: %s\n", i + 1, order[i].c_str());
+  if (left <= 1) {
+    std::printf("oracle: FEASIBLE: %zu single-unit removals along the axes (%d sweeps)\n", order.size(), sweeps);
+    return 0;
+  }
+  std::printf("oracle: STUCK with %zu units (%d sweeps):\n", left, sweeps);
+  for (std::size_t u = 0; u < units.size(); ++u) {
+    if (gone[u]) continue;
+    std::string line;
+    for (int p : units[u]) line += (line.empty() ? "" : "+") + a.parts[p].name;
+    line += ":";
+    for (int k = 0; k < 6; ++k)
+      line += std::string(" ") + dname[k] + " by " + (blocker[u][k] >= 0 ? a.parts[blocker[u][k]].name : "?");
+    std::printf("  %s\n", line.c_str());
+  }
+  return 1;
+}
+
 int usage(const char* msg) {
   std::fprintf(stderr, "asmplan-replay-check: %s\nusage: asmplan-replay-check OUT [--offset MM | --offset-tol F] "
-               "[--step MM] [-q]\n", msg);
+               "[--step MM] [-q] [--disassemble] [--allow-recorded]\n", msg);
   return 2;
 }
 
@@ -231,6 +327,8 @@ int main(int argc, char** argv) {
     else if (a == "--offset-tol") { if (!num(o.offset_tol) || o.offset_tol <= 0) return usage("--offset-tol needs a positive number"); }
     else if (a == "--step") { if (!num(o.step) || o.step <= 0) return usage("--step needs a positive number"); }
     else if (a == "-q") o.quiet = true;
+    else if (a == "--disassemble") o.disassemble = true;
+    else if (a == "--allow-recorded") o.allow_recorded = true;
     else if (a == "-h" || a == "--help") { usage("replays OUT/plan.json with inward-offset sweeps"); return 0; }
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else if (o.out.empty()) o.out = a;
@@ -250,12 +348,25 @@ int main(int argc, char** argv) {
     if (!(offset > 0) || !(step > 0)) throw InputError(af + ": tolerance is 0; give --offset");
     std::printf("replay %s: %zu parts, %zu steps, status %s, tolerance %.4g mm, offset %.4g mm, step %.4g mm\n",
                 o.out.c_str(), a.parts.size(), steps.size(), status.c_str(), a.tolerance, offset, step);
-    Replay r{a, meshes, offset, step, {}, {}, {}, {}};
+    Replay r{a, meshes, offset, step, {}, {}, {}, {}, {}, 0};
     r.full.resize(a.parts.size());
     r.shrunk.resize(a.parts.size());
     r.full_box.resize(a.parts.size());
     r.shrunk_box.resize(a.parts.size());
-    int collisions = 0, unsupported = 0;
+    if (o.disassemble) return disassemble(r, o.out);
+    // Pairs that contacts.json records as interfering (deeper than the tolerance at the assembled
+    // placement): a collision of such a pair is labelled, since no inward offset below their depth clears it.
+    std::map<std::pair<std::string, std::string>, double> interfering;
+    try {
+      json cj = read_json_file(o.out + "/" + kContactsFile);
+      for (const auto& it : cj.value("interferences", json::array())) {
+        std::string x = it.at("a"), y = it.at("b");
+        interfering[{std::min(x, y), std::max(x, y)}] = it.value("depth", 0.0);
+        int ix = a.find(x), iy = a.find(y);
+        if (o.allow_recorded && ix >= 0 && iy >= 0) { r.skip.insert({ix, iy}); r.skip.insert({iy, ix}); }
+      }
+    } catch (const std::exception&) {}
+    int collisions = 0, unsupported = 0, recorded = 0;
     std::set<std::string> placed;
     for (const auto& st : steps) {
       for (const auto& n : st.moving) placed.insert(n);
@@ -265,14 +376,23 @@ int main(int argc, char** argv) {
         std::printf("step %d: motion '%s' not replayed\n", st.index, st.motion.c_str());
         continue;
       }
-      Hit h = sweep_step(r, st);
+      std::vector<int> mv, bs;
+      for (const auto& n : st.moving) mv.push_back(part_index(r.a, n, st.index));
+      for (const auto& n : st.base) bs.push_back(part_index(r.a, n, st.index));
+      Hit h = sweep(r, mv, bs, st.dir);
       if (h.collided) {
         ++collisions;
         Vec3 at = -h.s * st.dir.normalized();
+        auto rec = interfering.find({std::min(h.moving, h.base), std::max(h.moving, h.base)});
+        std::string note = h.s == 0 ? " [at the assembled placement]" : "";
+        if (rec != interfering.end()) {
+          ++recorded;
+          note += " [a recorded interference of " + fmt("%.3g", rec->second) + " mm (insertion or join)]";
+        }
         std::printf("step %d: COLLISION %s with %s at %.6g mm before the assembled placement "
                     "(translation %.6g %.6g %.6g; dir %.4g %.4g %.4g)%s\n",
                     st.index, h.moving.c_str(), h.base.c_str(), h.s, at.x(), at.y(), at.z(), st.dir.x(),
-                    st.dir.y(), st.dir.z(), h.s == 0 ? " [at the assembled placement]" : "");
+                    st.dir.y(), st.dir.z(), note.c_str());
       } else if (!o.quiet) {
         std::printf("step %d: clean (%zu moving, %zu base, %ld positions)\n", st.index, st.moving.size(),
                     st.base.size(), h.positions);
@@ -284,8 +404,10 @@ int main(int argc, char** argv) {
     if (missing)
       std::printf("%d part(s) in no step%s\n", missing, status == "complete" ? " of a complete plan" : "");
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("replay: %s: %d colliding step(s), %d not replayed, %zu steps, %.2f s\n",
-                collisions ? "FAIL" : "clean", collisions, unsupported, steps.size(), secs);
+    if (r.clamped) std::printf("%d part(s) thinner than 4 x the offset: their offset was clamped\n", r.clamped);
+    std::printf("replay: %s: %d colliding step(s) (%d of them a recorded interference pair), %d not replayed, "
+                "%zu steps, %.2f s\n", collisions ? "FAIL" : "clean", collisions, recorded, unsupported,
+                steps.size(), secs);
     return collisions || (missing && status == "complete") ? 1 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "asmplan-replay-check: %s\n", e.what());
