@@ -82,7 +82,7 @@ PartSet Planner::without_later(const PartSet& S, int f) const {
   for (bool grew = true; grew;) {
     grew = false;
     for (int g : S) {
-      if (fast_[g] < 0 || later.count(g)) continue;
+      if (!is_fastener(g) || later.count(g)) continue;
       for (int a : H_.fasteners[fast_[g]].after)
         if (later.count(a)) {
           later.insert(g);

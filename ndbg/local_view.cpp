@@ -55,7 +55,7 @@ void label_components(Local& L) {
 Local Planner::build(const PartSet& S, bool early) {
   Local L;
   L.S = S;
-  for (int k : S) (fast_[k] >= 0 ? L.F : L.P).push_back(k);
+  for (int k : S) (is_fastener(k) ? L.F : L.P).push_back(k);
   L.unit_of.assign(n_, -1);
   // Union-find over P: joined units, then hook bindings, then fasteners that cannot be placed into S.
   UnitSets U;

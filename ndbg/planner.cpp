@@ -38,6 +38,7 @@ std::string point_name(const Vec3& p) {
 Planner::Planner(const Problem& p, const Hooks& h, const ExtendedCheck& x, const PlanSettings& s)
     : P_(p), H_(h), X_(x), S_(s), n_(p.size()) {
   fast_.assign(n_, -1);
+  ordinary_.assign(n_, 0);
   for (std::size_t k = 0; k < h.fasteners.size(); ++k)
     if (h.fasteners[k].part >= 0 && h.fasteners[k].part < n_) fast_[h.fasteners[k].part] = static_cast<int>(k);
   early_.assign(n_, 0);
@@ -238,15 +239,48 @@ Decision Planner::decide(const PartSet& S) {
   if (S.size() > 1 && expired()) return timeout_leaf(S, "before this subassembly was split");
   // When binding the fastened parts of fasteners that could go in early leaves S unsplittable, those
   // fasteners go in early instead ("right after their parts meet" is a preference) and S is tried again.
+  // As a last resort the fasteners of S are planned as ordinary parts (issue 10: a fastener never makes
+  // a feasible product infeasible); only then may S be reported locked.
   for (int pass = 0;; ++pass) {
     Local L = build(S, pass > 0);
-    bool retry = pass == 0 && !L.early_bound.empty();
-    if (static_cast<int>(L.units.size()) <= 1 && retry) continue;
+    bool early_retry = pass == 0 && !L.early_bound.empty();
+    bool retry = early_retry || headless_fasteners(L);
+    bool bound_leaf = L.units.size() <= 1 && L.P.size() > 1 && !L.bind_reasons.empty();
+    if (bound_leaf && retry) {
+      if (!early_retry) plan_fasteners_as_parts(L);
+      continue;   // the next pass has fewer fasteners (or uses early placement): the loop ends
+    }
     if (L.units.size() > 1 && expired())
       return timeout_leaf(S, "while its constraints were evaluated, before it was split");
     Decision dec;
-    if (decide_node(L, retry, dec)) return dec;
+    if (decide_node(L, retry && L.units.size() > 1, dec)) return dec;
+    if (!early_retry) plan_fasteners_as_parts(L);
   }
+}
+
+// The last resort for the fasteners of a node that cannot be split with them as fastener steps: from here
+// down they are ordinary parts, partitioned with their contacts like any other; a warning says why.
+// Only headless fasteners (nuts, washers, pins: FastenerSpec::early) qualify: a driven screw or bolt whose
+// tool cannot reach it is a real lock (it cannot be tightened), and is reported as such.
+bool Planner::headless_fasteners(const Local& L) const {
+  for (int f : L.F)
+    if (H_.fasteners[fast_[f]].early) return true;
+  return false;
+}
+
+void Planner::plan_fasteners_as_parts(const Local& L) {
+  std::vector<std::string> fs;
+  for (int f : L.F) {
+    if (!H_.fasteners[fast_[f]].early) continue;
+    ordinary_[f] = 1;
+    fs.push_back(P_.names[f]);
+  }
+  std::string w = "fastener" + std::string(fs.size() > 1 ? "s " : " ") + join_names(fs) +
+                  " planned as ordinary parts: {" + join_names(names(L.S), 8) +
+                  "} cannot be taken apart with them placed as fastener steps" +
+                  (L.bind_reasons.empty() ? std::string() : " (" + L.bind_reasons.front() + ")");
+  plan_.warnings.push_back(w);
+  if (S_.verbose >= 1) std::fprintf(stderr, "asmplan-plan: warning: %s\n", w.c_str());
 }
 
 // The search of one node; false (nothing recorded) when it fails and `retry` asks for another pass.

@@ -121,6 +121,10 @@ class Planner {
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
   bool warned_disconnected_ = false;
+  std::vector<char> ordinary_;              // per part: a fastener planned as an ordinary part (last resort)
+  bool is_fastener(int k) const { return fast_[k] >= 0 && !ordinary_[k]; }
+  bool headless_fasteners(const Local& L) const;
+  void plan_fasteners_as_parts(const Local& L);
   std::vector<char> early_;                 // per part: a fastener that goes in early (place_fastener_early)
   std::map<int, std::string> early_why_;    // why it could not go in right after its fastened parts meet
 
