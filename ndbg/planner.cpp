@@ -300,8 +300,11 @@ bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
   Search s;
   s.L = &L;
   s.m = m;
-  for (const Vec3& d : candidate_directions(P_, L.cs))
-    if (allowed(d)) s.dirs.push_back(d);
+  // Directions come in two tiers: first the few with a preferred score term (the principal axes, the up
+  // axis, the directions already used, the extra ones), and the whole arrangement of the node's
+  // constraints (candidate_directions, O(clusters^2)) only when those run out (more_directions).
+  for (const Vec3& d : preferred_directions())
+    if (allowed(d) && s.seen_dirs.insert(key_of(d)).second) s.dirs.push_back(d);
   s.multi = S_.strategy == "balanced";
   // Directions are evaluated lazily, best first: a candidate is taken from the queue only when no
   // direction still unevaluated could give a better one (the score's direction terms are known upfront).
@@ -325,7 +328,7 @@ bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
 }
 
 std::string Planner::search_state(const Search& s) const {
-  return std::to_string(s.evaluated) + " of " + std::to_string(s.dirs.size()) + " candidate directions evaluated, " +
+  return std::to_string(s.evaluated) + " of " + std::to_string(s.dirs.size() + s.cell_dirs.size()) + " candidate directions evaluated, " +
          std::to_string(s.checks) + " extended checks, " + std::to_string(s.subassemblies) + " candidate subassemblies";
 }
 
@@ -389,7 +392,31 @@ void Planner::add_direction(Search& s, const Vec3& d, bool multi) {
 }
 
 // Directions remain to be evaluated, within the node's budget.
+// The first tier of a node's directions: those whose direction terms in the score can be 0.
+std::vector<Vec3> Planner::preferred_directions() const {
+  std::vector<Vec3> out;
+  for (const Vec3& a : P_.axes) {
+    out.push_back(a.normalized());
+    out.push_back(-a.normalized());
+  }
+  out.push_back(P_.up.normalized());
+  out.push_back(-P_.up.normalized());
+  for (const Vec3& u : used_) out.push_back(u);
+  if (last_.norm() > 0.5) out.push_back(last_);
+  for (const Vec3& e : P_.extra_directions)
+    if (e.norm() > 1e-12) out.push_back(e.normalized());
+  return out;
+}
+
 bool Planner::more_directions(Search& s) {
+  if (s.next_dir >= s.dirs.size() && !s.expanded) {   // the second tier: the node's whole arrangement
+    s.expanded = true;
+    std::size_t from = s.dirs.size();
+    for (const Vec3& d : candidate_directions(P_, s.L->cs))
+      if (allowed(d) && s.seen_dirs.insert(key_of(d)).second) s.dirs.push_back(d);
+    std::stable_sort(s.dirs.begin() + static_cast<long>(from), s.dirs.end(),
+                     [&](const Vec3& a, const Vec3& b) { return dir_terms(s, a) < dir_terms(s, b); });
+  }
   if (s.next_dir >= s.dirs.size()) return false;
   if (s.evaluated >= s.direction_budget) {
     s.directions_cut = true;

@@ -87,6 +87,8 @@ struct Search {
   int m = 0;                                      // units of the node
   std::vector<Vec3> dirs;                         // candidate directions, best score terms first
   std::size_t next_dir = 0;                       // dirs[0..next_dir) are evaluated
+  bool expanded = false;                          // the arrangement's directions are in dirs too
+  std::set<Key> seen_dirs;                        // keys of dirs
   std::priority_queue<Candidate> queue;
   std::set<std::pair<Key, std::vector<int>>> tried;
   long seq = 0;
@@ -124,6 +126,7 @@ class Planner {
   std::vector<char> ordinary_;              // per part: a fastener planned as an ordinary part (last resort)
   bool is_fastener(int k) const { return fast_[k] >= 0 && !ordinary_[k]; }
   bool headless_fasteners(const Local& L) const;
+  std::vector<Vec3> preferred_directions() const;
   void plan_fasteners_as_parts(const Local& L);
   std::vector<char> early_;                 // per part: a fastener that goes in early (place_fastener_early)
   std::map<int, std::string> early_why_;    // why it could not go in right after its fastened parts meet
