@@ -36,12 +36,30 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
     for (int u = 0; u < m; ++u)
       for (int v : rev->second[u]) g[v].push_back(u);
   } else {
+    // Hard constraints first; a weak one is confirmed (a short sweep) only when its arc between the two
+    // units is not there already.
+    std::vector<int> weak;
     for (int c : L.cs) {
       const auto& con = P_.constraints[c];
-      int arc = constraint_arc(P_, con, d, X_.confirm);   // weak arcs only where confirmed
+      if (con.weak && X_.confirm) {
+        weak.push_back(c);
+        continue;
+      }
+      int arc = constraint_arc(P_, con, d, X_.confirm);
       int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
       if (arc > 0) g[ua].push_back(ub);
       else if (arc < 0) g[ub].push_back(ua);
+    }
+    for (auto& v : g) std::sort(v.begin(), v.end());
+    for (int c : weak) {
+      const auto& con = P_.constraints[c];
+      double sd = con.n.dot(d);
+      if (std::fabs(sd) <= P_.eps) continue;
+      int from = L.unit_of[sd < 0 ? con.a : con.b], to = L.unit_of[sd < 0 ? con.b : con.a];
+      auto& adj = g[from];
+      auto at = std::lower_bound(adj.begin(), adj.end(), to);
+      if (at != adj.end() && *at == to) continue;   // already blocked by a hard (or confirmed) constraint
+      if (constraint_arc(P_, con, d, X_.confirm) != 0) adj.insert(at, to);
     }
   }
   std::size_t size = g.size() * sizeof(std::vector<int>);   // bytes held, with the allocator's overhead
