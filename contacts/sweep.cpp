@@ -83,7 +83,10 @@ double width(const Poly& q) {
 
 struct SweepIndex::Projected {
   Vec3 d, e1, e2;
-  std::vector<Tri2> tris;   // only triangles whose projection is wider than tol
+  std::vector<Tri2> tris;   // only triangles whose projection is wider than wtol
+  // The width below which an overlap is a sliver: tol, or a twentieth of the mesh's own projected extent
+  // when that is smaller, so a part thinner than tol (a speck, a foil) is never swept through a wall.
+  double wtol = 0;
   double umin = 0, umax = 0, vmin = 0, vmax = 0, wmin = 0, wmax = 0;
   // Uniform grid (CSR) over the projected triangles.
   double cell = 1;
@@ -105,6 +108,14 @@ std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, dou
     uv[k] = {m.vertices[k].dot(P->e1), m.vertices[k].dot(P->e2)};
     w[k] = m.vertices[k].dot(d);
   }
+  double lo_u = std::numeric_limits<double>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
+  for (const V2& p : uv) {
+    lo_u = std::min(lo_u, p.u);
+    hi_u = std::max(hi_u, p.u);
+    lo_v = std::min(lo_v, p.v);
+    hi_v = std::max(hi_v, p.v);
+  }
+  P->wtol = uv.empty() ? tol : std::min(tol, 0.05 * std::min(hi_u - lo_u, hi_v - lo_v));
   P->tris.reserve(m.triangles.size());
   for (const auto& t : m.triangles) {
     Tri2 T;
@@ -124,7 +135,7 @@ std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, dou
       longest = std::max(longest, std::hypot(T.p[(k + 1) % 3].u - T.p[k].u, T.p[(k + 1) % 3].v - T.p[k].v));
     // A pair's overlap is no wider than either triangle: skip projections no wider than tol (faces
     // parallel to d and slivers), they can never count.
-    if (longest <= 0 || area2 / longest <= tol) continue;
+    if (longest <= 0 || area2 / longest <= P->wtol) continue;
     // Plane of w over (u, v).
     double du1 = T.p[1].u - T.p[0].u, dv1 = T.p[1].v - T.p[0].v, dw1 = T.w[1] - T.w[0];
     double du2 = T.p[2].u - T.p[0].u, dv2 = T.p[2].v - T.p[0].v, dw2 = T.w[2] - T.w[0];
@@ -185,7 +196,8 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
                          bool detail, long& tests) {
   SweepHit out;
   if (A.tris.empty() || B.tris.empty()) return out;
-  if (A.umax < B.umin + tol || B.umax < A.umin + tol || A.vmax < B.vmin + tol || B.vmax < A.vmin + tol)
+  const double wt = std::min(A.wtol, B.wtol);   // sliver width: tol, less for a part thinner than tol
+  if (A.umax < B.umin + wt || B.umax < A.umin + wt || A.vmax < B.vmin + wt || B.vmax < A.vmin + wt)
     return out;
   if (B.wmax < A.wmin - tol) return out;
   std::vector<std::uint32_t> stamp(B.tris.size(), 0);
@@ -211,8 +223,8 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
           stamp[tb] = cur;
           const Tri2& TB = B.tris[tb];
           if (TB.wmax < TA.wmin + ahead) continue;   // B entirely behind this triangle of A
-          if (TA.umax < TB.umin + tol || TB.umax < TA.umin + tol || TA.vmax < TB.vmin + tol ||
-              TB.vmax < TA.vmin + tol)
+          if (TA.umax < TB.umin + wt || TB.umax < TA.umin + wt || TA.vmax < TB.vmin + wt ||
+              TB.vmax < TA.vmin + wt)
             continue;
           ++tests;
           // Overlap polygon P = TA ∩ TB.
@@ -229,7 +241,7 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
             clip(*in, nu, nv, -(nu * a.u + nv * a.v), *o);
             std::swap(in, o);
           }
-          if (in->n < 3 || width(*in) <= tol) continue;
+          if (in->n < 3 || width(*in) <= wt) continue;
           // g = wB - wA over the overlap: linear.
           double fu = TB.a - TA.a, fv = TB.b - TA.b, fc = TB.c - TA.c;
           double gmin = std::numeric_limits<double>::infinity(), gmax = -gmin;
@@ -258,7 +270,7 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
           if (!TA.front || TB.front || gmax < -tol) continue;
           Poly deep;
           clip(*in, fu, fv, fc + tol, deep);
-          if (deep.n < 3 || width(deep) <= tol) continue;
+          if (deep.n < 3 || width(deep) <= wt) continue;
           if (!out.hit) {
             out.hit = true;
             double wb = TB.a * where.u + TB.b * where.v + TB.c;

@@ -5,6 +5,7 @@
 #include "contacts/fcl_models.h"
 #include "contacts/near_sweep.h"
 #include "contacts/tri_tree.h"
+#include "contacts/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
 
@@ -688,4 +689,23 @@ TEST(Contacts, LineToLinePinIsContactNotInterference) {
     ASSERT_EQ(press.interferences.size(), 1u) << tol;
     EXPECT_GT(press.interferences[0].depth, 0.2) << tol;
   }
+}
+
+// A part thinner than the tolerance (a 0.02 mm speck some models carry, here a 24-gon pin of 0.01 mm
+// radius, exact box and fan-tessellated cylinder alike) is never swept through a wall: the sliver width
+// scales down to a twentieth of the mover's own projected extent. Along the wall it is free.
+TEST(SweepThinParts, SpeckBelowAPlateHitsItGoingUp) {
+  const double tol = 0.045;
+  Mesh plate = box({-5, -5, 0.1}, {5, 5, 2});
+  Mesh speck_box = box({-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  Mesh speck_pin = cylinder(0.01, 24, -0.01, 0.01);
+  for (const Mesh* s : {&speck_box, &speck_pin}) {
+    EXPECT_TRUE(sweep_translation(*s, plate, Vec3::UnitZ(), tol).hit);
+    EXPECT_FALSE(sweep_translation(*s, plate, -Vec3::UnitZ(), tol).hit);
+    EXPECT_FALSE(sweep_translation(*s, plate, Vec3::UnitX(), tol).hit);
+  }
+  // A normal part in the same place behaves as before.
+  Mesh block = box({-1, -1, -1}, {1, 1, 0.1});
+  EXPECT_TRUE(sweep_translation(block, plate, Vec3::UnitZ(), tol).hit);
+  EXPECT_FALSE(sweep_translation(block, plate, Vec3::UnitX(), tol).hit);
 }
