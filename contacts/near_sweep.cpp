@@ -59,29 +59,60 @@ bool pair_blocks(const Tri& s, const Tri& t, const Vec3& d, double tol, double r
   return q.size() >= 3 && projected_width(q, d) > tol;
 }
 
+// The triangles of a mesh as Tri (normals and areas computed once).
+std::vector<Tri> tris_of(const Mesh& m) {
+  std::vector<Tri> out;
+  out.reserve(m.triangles.size());
+  for (std::uint32_t t = 0; t < m.triangles.size(); ++t) out.push_back(tri_of(m, t));
+  return out;
+}
+
+// The triangle pairs (index into a, index into b) within the travel of each other (inflated boxes
+// overlap), without degenerate triangles.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> close_pairs(const Mesh& a, const TriTree& ta, const Mesh& b,
+                                                                 const TriTree& tb, const std::vector<Tri>& sa,
+                                                                 const std::vector<Tri>& sb, double margin) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  for_each_close_triangle_pair(a, ta, b, tb, margin, [&](std::uint32_t si, std::uint32_t ti) {
+    if (sa[si].area > 0 && sb[ti].area > 0) out.emplace_back(si, ti);
+  });
+  return out;
+}
+
+// Does any pair block, with a moving along unit d?
+bool pairs_block(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs, const std::vector<Tri>& sa,
+                 const std::vector<Tri>& sb, const Vec3& d, double tol, double reach) {
+  for (const auto& [i, j] : pairs)
+    if (pair_blocks(sa[i], sb[j], d, tol, reach)) return true;
+  return false;
+}
+
+void check_args(double tol, double reach, const Vec3& dir) {
+  if (!(tol > 0) || !std::isfinite(tol) || !(reach > tol) || !std::isfinite(reach))
+    throw std::invalid_argument("near_blocked: need tol > 0 and reach > tol");
+  if (!(dir.norm() > 1e-12)) throw std::invalid_argument("near_blocked: direction has no length");
+}
+
 }  // namespace
 
 bool near_blocked(const Mesh& a, const TriTree& ta, const Mesh& b, const TriTree& tb, const Vec3& dir, double tol,
                   double reach) {
-  if (!(tol > 0) || !std::isfinite(tol) || !(reach > tol) || !std::isfinite(reach))
-    throw std::invalid_argument("near_blocked: need tol > 0 and reach > tol");
-  double len = dir.norm();
-  if (!(len > 1e-12)) throw std::invalid_argument("near_blocked: direction has no length");
-  Vec3 d = dir / len;
-  bool blocked = false;
-  // Triangle pairs whose inflated boxes overlap: every pair that can meet within the travel.
-  for_each_close_triangle_pair(a, ta, b, tb, reach + tol, [&](std::uint32_t si, std::uint32_t ti) {
-    if (blocked) return;
-    Tri s = tri_of(a, si), t = tri_of(b, ti);
-    if (s.area == 0 || t.area == 0) return;
-    blocked = pair_blocks(s, t, d, tol, reach);
-  });
-  return blocked;
+  check_args(tol, reach, dir);
+  std::vector<Tri> sa = tris_of(a), sb = tris_of(b);
+  return pairs_block(close_pairs(a, ta, b, tb, sa, sb, reach + tol), sa, sb, dir.normalized(), tol, reach);
 }
+
+// Per pair of parts: its triangles near the weak contacts and their close pairs, found once; each
+// direction only filters and clips them.
+struct NearSweep::Local {
+  std::vector<Tri> a, b;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+};
 
 NearSweep::NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactSet* contacts, double reach)
     : meshes_(meshes), tol_(tol), reach_(reach > 0 ? reach : kNearReachTol * tol) {
   if (!(tol > 0) || !std::isfinite(tol)) throw std::invalid_argument("NearSweep: tolerance must be positive");
+  check_args(tol_, reach_, Vec3::UnitZ());
   if (!contacts) return;
   for (const auto& pr : contacts->pairs)
     for (const auto& patch : pr.patches) {
@@ -121,20 +152,20 @@ Mesh near_part(const Mesh& m, const std::vector<Aabb>& boxes) {
 }
 }  // namespace
 
+NearSweep::~NearSweep() = default;
+
 const NearSweep::Local& NearSweep::local(int i, int j) {
   auto& slot = locals_[{i, j}];
   if (!slot) {
     slot = std::make_unique<Local>();
     auto r = regions_.find({i, j});
-    if (r != regions_.end()) {
-      slot->a = near_part(meshes_[i], r->second);
-      slot->b = near_part(meshes_[j], r->second);
-    } else {
-      slot->a = meshes_[i];
-      slot->b = meshes_[j];
+    Mesh a = r != regions_.end() ? near_part(meshes_[i], r->second) : meshes_[i];
+    Mesh b = r != regions_.end() ? near_part(meshes_[j], r->second) : meshes_[j];
+    if (!a.triangles.empty() && !b.triangles.empty()) {
+      slot->a = tris_of(a);
+      slot->b = tris_of(b);
+      slot->pairs = close_pairs(a, build_tri_tree(a), b, build_tri_tree(b), slot->a, slot->b, reach_ + tol_);
     }
-    slot->ta = build_tri_tree(slot->a);
-    slot->tb = build_tri_tree(slot->b);
   }
   return *slot;
 }
@@ -152,7 +183,7 @@ bool NearSweep::blocked(int i, int j, const Vec3& dir) {
   timespec t0, t1;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
   const Local& L = local(i, j);
-  bool b = !L.a.triangles.empty() && !L.b.triangles.empty() && near_blocked(L.a, L.ta, L.b, L.tb, d, tol_, reach_);
+  bool b = pairs_block(L.pairs, L.a, L.b, d, tol_, reach_);
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
   seconds_ += (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
   cache_.emplace(key, b);

@@ -41,6 +41,7 @@ class NearSweep {
  public:
   // Keeps references to `meshes` (and `contacts`): they must outlive it. reach <= 0: kNearReachTol * tol.
   NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactSet* contacts = nullptr, double reach = 0);
+  ~NearSweep();
   // Is part i, starting to move along d, blocked by part j?
   bool blocked(int i, int j, const Vec3& d);
   long pair_tests() const { return pair_tests_; }   // uncached pair tests performed
@@ -48,10 +49,7 @@ class NearSweep {
   double reach() const { return reach_; }
 
  private:
-  struct Local {              // the triangles of a pair (i < j) near its weak contacts
-    Mesh a, b;
-    TriTree ta, tb;
-  };
+  struct Local;              // the triangle pairs of a pair (i < j) near its weak contacts (near_sweep.cpp)
   const Local& local(int i, int j);
   const std::vector<Mesh>& meshes_;
   double tol_, reach_;
