@@ -55,7 +55,9 @@ struct Local {
   int heaviest = -1;                        // the part of P with the largest volume
   std::vector<int> comp;                    // connected component of each unit
   int ncomp = 0;
-  std::map<Key, Digraph> geo;               // geometric unit DBG per direction
+  std::map<Key, Digraph> geo;               // geometric unit DBG per direction (a bounded cache)
+  std::size_t geo_size = 0;                 // bytes held in `geo`
+  std::set<Key> evaluated;                  // every direction whose DBG was built at this node
 };
 
 // Union-find over the parts P of a node while its units are built (the root of a set is its smallest id).
@@ -94,6 +96,7 @@ struct Search {
   std::vector<Vec3> cell_dirs;
   int checks = 0;                                 // extended checks of candidates
   int evaluated = 0;                              // directions whose DBG this node built
+  int direction_budget = 0;                       // max_directions, or less for a node of many constraints
   long subassemblies = 0;                         // candidates moving several units, queued
   bool directions_cut = false;                    // max_directions reached
   bool subassemblies_cut = false;                 // max_subassemblies reached
@@ -186,7 +189,8 @@ class Planner {
 
   // ---- why a subassembly is locked (explain.cpp)
   std::string lock_reason(Local& L, const std::vector<Vec3>& dirs);
-  std::string explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut);
+  std::string explain_unit(Local& L, int u, const std::vector<int>& cs, const std::vector<Vec3>& dirs, int& new_checks,
+                           bool& cut);
   bool hits_cached(int i, const Vec3& d) const { return hits_.count({key_of(d), i}) != 0; }
 };
 
