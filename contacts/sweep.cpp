@@ -251,13 +251,16 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
               best_at = where.u * B.e1 + where.v * B.e2 + wb * B.d;
             }
           }
-          // A hit: A's exit face runs into B's entry face ahead of it, or within tol behind it (touching or
-          // crossing by up to tol). Pairs with other orientations never count, so surfaces that already
-          // overlap by a tessellation's chord error (a faceted pin line to line in a faceted hole) do not
-          // block the motion that takes them apart.
-          if (!TA.front || TB.front || gmax < -tol) continue;
+          // A hit: an exit face of A runs into an entry face of B ahead of it or within tol behind it
+          // (touching, or crossed by up to tol), or lies inside B with an exit face of B more than tol
+          // ahead (A's front is in B's material and goes deeper). An entry face of A never counts, so
+          // surfaces that already overlap at rest and that the motion takes apart (a faceted pin line to
+          // line in a faceted hole, crossing it by the chord error) do not block it.
+          if (!TA.front) continue;
+          const double lo = TB.front ? tol : -tol;
+          if (gmax <= lo) continue;
           Poly deep;
-          clip(*in, fu, fv, fc + tol, deep);
+          clip(*in, fu, fv, fc - lo, deep);
           if (deep.n < 3 || width(deep) <= tol) continue;
           if (!out.hit) {
             out.hit = true;

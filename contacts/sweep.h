@@ -3,17 +3,18 @@
 // exactly by projecting both meshes onto the plane orthogonal to d (no sampling, so no tunnelling).
 //
 // Criterion. Along a line parallel to d, A occupies intervals [a1, a2] and B intervals [b1, b2]; A moving
-// forward runs into B on that line iff some entry point b1 of B lies ahead of an exit point a2 of A (for
-// disjoint solids: iff some surface point of B lies ahead of some surface point of A). With the
-// tolerance: for a pair of triangles, an exit face of A (outward normal along +d) and an entry face of B
-// (outward normal along -d), whose projections overlap in the polygon P, the depth difference
-// g = w_B - w_A is linear over P; the pair counts where g >= -tol (B's face ahead, touching, or crossed
-// by at most tol) on a sub-polygon of P that is wider than tol. That ignores:
+// forward runs into B on that line iff an exit point a2 of A has B's material ahead of it: an entry point
+// b1 of B ahead of a2, or a2 inside B (an exit point b2 of B ahead of it). With the tolerance: for a pair
+// of triangles, an exit face of A (outward normal along +d) and a face of B, whose projections overlap in
+// the polygon P, the depth difference g = w_B - w_A is linear over P; the pair counts where, on a
+// sub-polygon of P wider than tol, g >= -tol for an entry face of B (ahead, touching, or crossed by at
+// most tol) or g > tol for an exit face of B (A's front inside B by more than tol). That ignores:
 //   - sliding faces parallel to d (their projections have no width),
 //   - tessellation slivers narrower than tol,
-//   - surfaces that already overlap at rest and that the motion takes apart: a faceted pin line to line
-//     in a faceted hole crosses it by the hole's chord error (0.024 mm for a 9.5 mm hole of 44 facets),
-//     whatever tol; only the faces that approach each other count (docs/blocking-rule.md).
+//   - material of A that already overlaps B at rest and that the motion takes out of B (entry faces of A
+//     never count): a faceted pin line to line in a faceted hole crosses it by the hole's chord error
+//     (0.024 mm for a 9.5 mm hole of 44 facets) and still leaves along its axis, whatever tol
+//     (docs/blocking-rule.md); a dowel sealed inside a block hits it both ways.
 // Meshes must be outward oriented (the importer checks it); open meshes are fine.
 #pragma once
 #include "core/geometry.h"
