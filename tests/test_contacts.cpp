@@ -4,6 +4,7 @@
 #include "contacts/contacts.h"
 #include "contacts/fcl_models.h"
 #include "contacts/near_sweep.h"
+#include "contacts/sweep.h"
 #include "contacts/tri_tree.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -687,5 +688,30 @@ TEST(Contacts, LineToLinePinIsContactNotInterference) {
     ContactSet press = run({tube(9.5, 20, 44, 0, 25), cylinder(9.8, 87, -1, 26, 0.01)}, tol);
     ASSERT_EQ(press.interferences.size(), 1u) << tol;
     EXPECT_GT(press.interferences[0].depth, 0.2) << tol;
+  }
+}
+
+// The extended sweep's criterion (contacts/sweep.h): a line-to-line pin (87 facets in a 44-facet hole,
+// crossing it by 0.024 mm) leaves along its axis at tol 0.05 and 0.01 and hits radially; a dowel sealed
+// inside a block (a 2 mm deep interference at each end) hits it both ways along its axis; a box resting on
+// another hits it going down only.
+TEST(Sweep, OnlyTheMoversFrontCollides) {
+  for (double tol : {0.05, 0.01}) {
+    Mesh hole = tube(9.5, 20, 44, 0, 25), pin = cylinder(9.5, 87, -1, 26, 0.01);
+    EXPECT_FALSE(sweep_translation(pin, hole, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(pin, hole, -Vec3::UnitZ(), tol).hit) << tol;
+    // Not tested: the block moving along the axis past a pin that sticks out of it at both ends, with tol
+    // below the sagitta, hits (its front lies inside the pin's facets): the criterion is not symmetric
+    // for overlaps deeper than tol (docs/blocking-rule.md, "What is still weak").
+    EXPECT_TRUE(sweep_translation(pin, hole, Vec3::UnitX(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(pin, hole, Vec3(0.05, 0, 1), tol).hit) << tol;
+    Mesh block = box({-10, -10, 0}, {10, 10, 10}), dowel = cylinder(2, 16, 2, 8);
+    EXPECT_TRUE(sweep_translation(dowel, block, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(dowel, block, -Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(dowel, block, Vec3::UnitX(), tol).hit) << tol;
+    Mesh top = box({-5, -5, 10}, {5, 5, 15});
+    EXPECT_TRUE(sweep_translation(top, block, -Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(top, block, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(top, block, Vec3::UnitX(), tol).hit) << tol;
   }
 }
