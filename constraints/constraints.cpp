@@ -404,36 +404,47 @@ struct Builder {
   bool interfere(int p, int q) const { return contains(interferes[p], q); }
   const Paths& directions(int p);
   bool exit_clear(int p, const Vec3& d, int j);
+  std::vector<int> blockers(int p, const Vec3& d, const std::vector<int>& swept, const std::vector<int>& inserted);
   std::map<std::tuple<int, int, long long, long long, long long>, bool> exits;
 };
 
-// A closed n-sided prism of radius r about the axis from c along the unit direction d, `len` long.
-Mesh prism_along(const Vec3& c, const Vec3& d, double r, double len, int n = 8) {
-  Mesh m;
-  Vec3 u = d.unitOrthogonal(), v = d.cross(u);
-  for (int k = 0; k < n; ++k) {
-    double a = 2 * M_PI * k / n;
-    Vec3 q = c + r * (std::cos(a) * u + std::sin(a) * v);
-    m.vertices.push_back(q);
-    m.vertices.push_back(q + len * d);
+// The parts that block p leaving along d: those its sweep hits, less the parts it is inserted into whose
+// material leaves its exit end open, plus those that cover its exit end (the sweep lets a part embedded in
+// another leave it: only faces that approach each other count).
+std::vector<int> Builder::blockers(int p, const Vec3& d, const std::vector<int>& swept, const std::vector<int>& inserted) {
+  std::vector<int> out;
+  for (int j : swept)
+    if (!contains(inserted, j) || !exit_clear(p, d, j)) out.push_back(j);
+  for (int j : inserted)
+    if (!exit_clear(p, d, j)) out.push_back(j);
+  return sorted_unique(out);
+}
+
+// Whether point q lies inside the closed mesh m: the parity of the crossings of a ray from q (along u,
+// slightly tilted off the mesh's axes so it misses edges and vertices).
+bool inside(const Mesh& m, const Vec3& q, const Vec3& u) {
+  Vec3 r = (u + Vec3(1.3e-4, 2.9e-4, 0.7e-4)).normalized();
+  int crossings = 0;
+  for (const auto& t : m.triangles) {
+    const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
+    Vec3 e1 = b - a, e2 = c - a, pv = r.cross(e2);
+    double det = e1.dot(pv);
+    if (std::abs(det) < 1e-15) continue;
+    Vec3 tv = q - a;
+    double x = tv.dot(pv) / det;
+    if (x < 0 || x > 1) continue;
+    Vec3 qv = tv.cross(e1);
+    double y = r.dot(qv) / det;
+    if (y < 0 || x + y > 1) continue;
+    if (e2.dot(qv) / det > 0) ++crossings;
   }
-  m.vertices.push_back(c);
-  m.vertices.push_back(c + len * d);
-  const auto c0 = static_cast<std::uint32_t>(2 * n), c1 = c0 + 1;
-  for (int k = 0; k < n; ++k) {
-    auto i0 = static_cast<std::uint32_t>(2 * k), i1 = i0 + 1, j0 = static_cast<std::uint32_t>(2 * ((k + 1) % n)), j1 = j0 + 1;
-    m.triangles.push_back({i0, j0, j1});
-    m.triangles.push_back({i0, j1, i1});
-    m.triangles.push_back({c0, j0, i0});
-    m.triangles.push_back({c1, i1, j1});
-  }
-  return m;
+  return crossings % 2 == 1;
 }
 
 // Whether part p, threaded or pressed into j (they interfere), can leave j along its axis direction d:
-// j covers nothing of p's exit end. Short cores (radius 0.3 x the shank; for a ring, four of them in its
-// wall) just beyond p's end along d are swept along d against j: a wood screw's head end is open, a dowel
-// in blind holes of both parts is covered both ways.
+// j covers nothing of p's exit end. Probe points just beyond p's end along d (on the axis; for a ring, four
+// in its wall) must lie outside j: a wood screw's head end is open, a dowel in blind holes of both parts is
+// covered both ways.
 bool Builder::exit_clear(int p, const Vec3& d, int j) {
   auto key = std::make_tuple(p, j, std::llround(d.x() * 1e6), std::llround(d.y() * 1e6), std::llround(d.z() * 1e6));
   if (auto it = exits.find(key); it != exits.end()) return it->second;
@@ -443,20 +454,16 @@ bool Builder::exit_clear(int p, const Vec3& d, int j) {
     double t = -std::numeric_limits<double>::infinity();
     for (const auto& v : meshes[p].vertices) t = std::max(t, (v - s.center).dot(d));
     Vec3 end = s.center + (t + 2 * tol) * d;
-    Mesh cores;
-    auto add = [&](const Mesh& m) {
-      auto b = static_cast<std::uint32_t>(cores.vertices.size());
-      cores.vertices.insert(cores.vertices.end(), m.vertices.begin(), m.vertices.end());
-      for (auto f : m.triangles) cores.triangles.push_back({f[0] + b, f[1] + b, f[2] + b});
-    };
+    std::vector<Vec3> probes;
     if (s.ring && s.inner_radius > 0) {
-      double rm = 0.5 * (s.inner_radius + s.max_radius), w = 0.15 * (s.max_radius - s.inner_radius);
+      double rm = 0.5 * (s.inner_radius + s.max_radius);
       Vec3 u = d.unitOrthogonal(), v = d.cross(u);
-      for (const Vec3& e : {u, v, Vec3(-u), Vec3(-v)}) add(prism_along(end + rm * e, d, w, 0.5));
+      for (const Vec3& e : {u, v, Vec3(-u), Vec3(-v)}) probes.push_back(end + rm * e);
     } else {
-      add(prism_along(end, d, 0.3 * (s.shank_radius > 0 ? s.shank_radius : s.max_radius), 0.5));
+      probes.push_back(end);
     }
-    clear = !sweep_translation(cores, meshes[j], d, tol).hit;
+    clear = true;
+    for (const auto& q : probes) clear = clear && !inside(meshes[j], q, d);
   }
   return exits[key] = clear;
 }
@@ -608,10 +615,10 @@ void find_fasteners(Builder& B) {
     changed = false;
     for (int p = 0; p < B.n; ++p) {
       if (B.kind[p] != 3 || B.is_fastener[p]) continue;
-      for (const auto& [d, blockers] : B.directions(p)) {
+      for (const auto& [d, swept] : B.directions(p)) {
         if (std::abs(d.dot(B.shape_of(p).axis)) < 0.999) continue;   // along its own axis only
         bool free = true;
-        for (int j : blockers) free = free && (B.is_fastener[j] || (B.interfere(p, j) && B.exit_clear(p, d, j)));
+        for (int j : B.blockers(p, d, swept, B.interferes[p])) free = free && B.is_fastener[j];
         if (free) { B.is_fastener[p] = 1; changed = true; break; }
       }
     }
@@ -671,8 +678,8 @@ double along(const FastenerShape& h, const Vec3& p) { return (p - h.center).dot(
 void fastener_order(Builder& B) {
   auto& fasteners = B.ctx->fasteners;
   auto leaves_without_hitting = [&](int p, int q) {
-    for (const auto& [d, blockers] : B.directions(p))
-      if (!std::binary_search(blockers.begin(), blockers.end(), q) || (B.interfere(p, q) && B.exit_clear(p, d, q))) return true;
+    for (const auto& [d, swept] : B.directions(p))
+      if (!contains(B.blockers(p, d, swept, B.interferes[p]), q)) return true;
     return false;
   };
   for (auto& f : fasteners) {
@@ -808,11 +815,10 @@ bool insertions_and_demotions(Builder& B) {
     f.inserted = B.interferes[f.part];
     std::vector<int> least;
     bool clear = false, have = false;
-    for (const auto& [d, blockers] : B.directions(f.part)) {
-      bool axial = !f.shape.valid || std::abs(d.dot(f.shape.axis)) > 0.999;
+    for (const auto& [d, swept] : B.directions(f.part)) {
       std::vector<int> own;
-      for (int j : blockers)
-        if (contains(f.fastens, j) && !(axial && contains(f.inserted, j) && B.exit_clear(f.part, d, j))) own.push_back(j);
+      for (int j : B.blockers(f.part, d, swept, f.inserted))
+        if (contains(f.fastens, j)) own.push_back(j);
       if (own.empty()) { clear = true; break; }
       if (!have || own.size() < least.size()) { least = own; have = true; }
     }
@@ -929,12 +935,10 @@ void fastener_tools(Builder& B) {
         }
       }
     }
-    for (const auto& [dir, blockers] : B.directions(f.part)) {
+    for (const auto& [dir, swept] : B.directions(f.part)) {
       DirOption o;
       o.removal = dir;
-      bool axial = !f.shape.valid || std::abs(dir.dot(f.shape.axis)) > 0.999;
-      for (int j : blockers)
-        if (!(axial && contains(f.inserted, j) && B.exit_clear(f.part, dir, j))) o.path.push_back(j);
+      o.path = B.blockers(f.part, dir, swept, f.inserted);
       ToolPose pose = pose_at_end(B.meshes[f.part], f.shape, dir);
       for (const Tool* t : f.tools) o.tools.push_back(make_option(B.cache, *t, pose, B.tol, B.others_all));
       f.dirs.push_back(std::move(o));

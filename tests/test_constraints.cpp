@@ -972,6 +972,17 @@ struct Planned {
   std::string err;   // asmplan-plan's stderr
 };
 
+// plan.json's flat tree lists parts at the leaves only: give every inner node the parts of its leaves.
+void fill_parts(TreeNode& n) {
+  if (n.children.empty()) return;
+  n.parts.clear();
+  for (auto& c : n.children) {
+    fill_parts(c);
+    n.parts.insert(n.parts.end(), c.parts.begin(), c.parts.end());
+  }
+  std::sort(n.parts.begin(), n.parts.end());
+}
+
 // Imports, computes contacts and plans `product` (a directory) in a fresh work directory.
 Planned plan_product(const std::string& product, const std::string& label) {
   Planned p;
@@ -985,6 +996,7 @@ Planned plan_product(const std::string& product, const std::string& label) {
   p.a = assembly_from_json(read_json_file(p.dir + "/assembly.json"), "assembly.json");
   p.contacts = contacts_from_json(read_json_file(p.dir + "/contacts.json"), "contacts.json", p.a);
   if (fs::exists(p.dir + "/plan.json")) p.plan = plan_from_json(read_json_file(p.dir + "/plan.json"), "plan.json");
+  fill_parts(p.plan.tree);
   return p;
 }
 Planned plan_sample(const std::string& sample) { return plan_product(std::string(ASMPLAN_SAMPLES) + "/" + sample, sample); }
