@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -130,7 +131,9 @@ void keep_freed_memory() {
 ImportResult import_product(const ImportOptions& opt) {
   keep_freed_memory();
   // Progress at least every 2 s, also while one large STEP file is being read (the ticker repeats it).
-  Progress ticker("import", opt.verbosity >= 1);
+  std::unique_ptr<Progress> own;
+  if (!opt.progress) own = std::make_unique<Progress>("import", opt.verbosity >= 1);
+  Progress& ticker = opt.progress ? *opt.progress : *own;
   ticker.set("reading the product directory " + opt.product_dir);
   ImportResult res;
   Assembly& a = res.assembly;

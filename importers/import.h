@@ -9,12 +9,15 @@
 
 namespace asmplan {
 
+class Progress;   // core/progress.h
+
 struct ImportOptions {
   std::string product_dir;
   std::optional<double> contact_tolerance;       // mm; overrides the manifest and the derived default
   std::optional<double> tessellation_tolerance;  // mm; STEP chord tolerance, overrides the manifest
   int verbosity = 1;                              // 0 quiet, 1 summary, 2 verbose
   int threads = 0;                                // worker threads reading mesh files; 0: up to 4 (cores)
+  Progress* progress = nullptr;                   // the stage's ticker (core/progress.h); null: import_product makes one
 };
 
 struct ImportResult {

@@ -46,9 +46,12 @@ int main(int argc, char** argv) {
   if (chord > 0) opt.tessellation_tolerance = chord;
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
-    asmplan::ImportResult r = asmplan::import_product(opt);
+    asmplan::ImportResult r;
     {
+      // One ticker for reading and writing, so that no fresh quiet second falls between them.
       asmplan::Progress progress("import", opt.verbosity >= 1);
+      opt.progress = &progress;
+      r = asmplan::import_product(opt);
       progress.set("writing " + out + "/meshes.bin and assembly.json");
       asmplan::write_import(out, r, glb);
     }

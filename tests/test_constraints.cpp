@@ -1062,7 +1062,7 @@ TEST(ConstraintsEndToEnd, NoPlanHasADisconnectedSubassembly) {
     int nodes = 0;
     for_each_node(p.plan.tree, [&](const TreeNode& n) {
       std::vector<int> parts;
-      for (const auto& name : n.parts) parts.push_back(p.a.find(name));
+      for (const auto& name : tree_parts(n)) parts.push_back(p.a.find(name));   // read back, inner nodes list no parts
       ++nodes;
       EXPECT_EQ(contact_components(p.contacts, parts).size(), 1u) << sample << ": a tree node is not connected";
     });
@@ -1083,7 +1083,8 @@ TEST(ConstraintsEndToEnd, RequiredSubassemblyIsATreeNode) {
   ASSERT_EQ(p.plan.status, "complete");
   bool found = false;
   for_each_node(p.plan.tree, [&](const TreeNode& n) {
-    std::set<std::string> s(n.parts.begin(), n.parts.end());
+    std::vector<std::string> in = tree_parts(n);   // plan.json's inner nodes list no parts: their leaves'
+    std::set<std::string> s(in.begin(), in.end());
     if (s == std::set<std::string>{"block_2", "block_3"}) found = n.label == "middle";
   });
   EXPECT_TRUE(found) << "no tree node {block_2, block_3} labelled middle";
