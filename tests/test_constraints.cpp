@@ -706,6 +706,38 @@ TEST(ConstraintsHooks, AFastenerInterferingWithWhatItDoesNotFastenStaysJoinedAsA
   EXPECT_TRUE(warned);
 }
 
+TEST(ConstraintsHooks, ADowelSealedInsideBothPartsIsNotAnInsertion) {
+  // A dowel (n-gon, radius 2, z 5-15) modelled into two solid blocks (z 0-10 and 10-20): each block covers
+  // one of its ends, so neither way along its axis leaves what it is pressed into. It is no insertion: it
+  // stays joined to the blocks (an ordinary part). Lowered to z 12-22 it pokes out of the top block and
+  // is pressed in from above: an insertion.
+  for (int facets : {16, 40}) {
+    for (double z0 : {5.0, 12.0}) {
+      SCOPED_TRACE(std::to_string(facets) + " facets, dowel from z " + std::to_string(z0));
+      Scene s;
+      s.a.tolerance = 0.01;
+      int lower = s.add("lower", box({-20, -20, 0}, {20, 20, 10}));
+      int upper = s.add("upper", box({-20, -20, 10}, {20, 20, 20}));
+      Mesh pin;
+      add_prism(pin, 2, z0, z0 + 10, facets);
+      int d = s.add("dowel_1", pin);
+      s.touch(lower, upper, Vec3::UnitZ(), {{-20, -20, 10}, {20, -20, 10}, {20, 20, 10}, {-20, 20, 10}}, 1600);
+      if (z0 < 10) interfere(s, d, lower, 2);
+      interfere(s, d, upper, 2);
+      ConstraintsInfo info;
+      ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+      bool sealed = z0 < 10;
+      EXPECT_EQ(h.fasteners.size(), sealed ? 0u : 1u);
+      EXPECT_EQ(info.insertions.size(), sealed ? 0u : 1u);
+      if (!sealed) {   // the way in from above is clear of both blocks (the pliers' jaws are not: 2 mm to grip)
+        auto p = h.place_fastener(0, {lower, upper, d});
+        EXPECT_FALSE(has(p.why_not, "path of dowel_1 along (0, 0, -1)")) << p.why_not;
+        EXPECT_TRUE(has(p.why_not, "path of dowel_1 along (0, 0, 1) is blocked by lower, upper")) << p.why_not;
+      }
+    }
+  }
+}
+
 TEST(ConstraintsHooks, CaptiveNutInASlotIsPlannedAsAnOrdinaryPart) {
   // A nut (hex ring, hole of n facets) in a slot between the floor z 0-15 and the roof z 20-30 of one
   // block: along its axis it meets the block both ways, so it slides in sideways as an ordinary part.
@@ -1062,7 +1094,7 @@ TEST(ConstraintsEndToEnd, NoPlanHasADisconnectedSubassembly) {
     int nodes = 0;
     for_each_node(p.plan.tree, [&](const TreeNode& n) {
       std::vector<int> parts;
-      for (const auto& name : tree_parts(n)) parts.push_back(p.a.find(name));   // read back, inner nodes list no parts
+      for (const auto& name : tree_parts(n)) parts.push_back(p.a.find(name));
       ++nodes;
       EXPECT_EQ(contact_components(p.contacts, parts).size(), 1u) << sample << ": a tree node is not connected";
     });
@@ -1083,8 +1115,8 @@ TEST(ConstraintsEndToEnd, RequiredSubassemblyIsATreeNode) {
   ASSERT_EQ(p.plan.status, "complete");
   bool found = false;
   for_each_node(p.plan.tree, [&](const TreeNode& n) {
-    std::vector<std::string> in = tree_parts(n);   // plan.json's inner nodes list no parts: their leaves'
-    std::set<std::string> s(in.begin(), in.end());
+    std::vector<std::string> np = tree_parts(n);
+    std::set<std::string> s(np.begin(), np.end());
     if (s == std::set<std::string>{"block_2", "block_3"}) found = n.label == "middle";
   });
   EXPECT_TRUE(found) << "no tree node {block_2, block_3} labelled middle";
@@ -1151,6 +1183,7 @@ TEST(ConstraintsEndToEnd, FastenerSamplesPlanCompleteAndReplayClean) {
   } cases[] = {
       {"captive-nuts", 5, {{"nut_1", -Vec3::UnitY()}, {"nut_2", Vec3::UnitY()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
       {"nut-seats", 6, {{"nut_1", Vec3::UnitZ()}, {"nut_2", Vec3::UnitZ()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
+      {"slide-in-bracket", 6, {{"nut_1", Vec3::UnitZ()}, {"nut_2", Vec3::UnitZ()}, {"bolt_1", -Vec3::UnitZ()}, {"bolt_2", -Vec3::UnitZ()}}},
       {"wood-screws", 6, {{"s1", -Vec3::UnitZ()}, {"s2", -Vec3::UnitZ()}, {"s3", -Vec3::UnitZ()}, {"s4", -Vec3::UnitZ()}}},
   };
   for (const auto& c : cases) {
@@ -1173,5 +1206,17 @@ TEST(ConstraintsEndToEnd, FastenerSamplesPlanCompleteAndReplayClean) {
       }
     }
     EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + p.dir), 0) << "asmplan-plan --verify " << p.dir;
+    if (std::string(c.sample) == "slide-in-bracket") {
+      // Bracket and plate together are locked in the base: the nuts go in early, into the bracket alone,
+      // and the bracket slides in with them along -X; a warning says so for each nut.
+      int early = 0;
+      for (const auto& w : p.plan.warnings) early += has(w, "goes in early") && has(w, "into {bracket");
+      EXPECT_EQ(early, 2);
+      bool slid = false;
+      for (const auto& s : p.plan.steps)
+        slid = slid || (std::find(s.moving.begin(), s.moving.end(), "bracket") != s.moving.end() &&
+                        s.insert_direction.dot(-Vec3::UnitX()) > 0.999 && s.moving.size() == 3);
+      EXPECT_TRUE(slid);
+    }
   }
 }
