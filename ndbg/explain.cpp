@@ -63,10 +63,11 @@ std::string Planner::explain_unit(Local& L, int u, const std::vector<int>& cs, c
   Vec3 chosen, unchecked;
   bool have_unchecked = false;
   auto free_of_contacts = [&](const Vec3& d) {   // no arc of G(d) leaves u
+    static const ConfirmBlock unconfirmed;
     for (int c : cs) {
       const auto& con = P_.constraints[c];
-      double s = con.n.dot(d);
-      if ((L.unit_of[con.a] == u && s < -P_.eps) || (L.unit_of[con.b] == u && s > P_.eps)) return false;
+      int arc = constraint_arc(P_, con, d, expired() ? unconfirmed : X_.confirm);   // as geo() counts it
+      if ((L.unit_of[con.a] == u && arc > 0) || (L.unit_of[con.b] == u && arc < 0)) return false;
     }
     return true;
   };

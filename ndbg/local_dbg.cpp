@@ -36,9 +36,14 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
     for (int u = 0; u < m; ++u)
       for (int v : rev->second[u]) g[v].push_back(u);
   } else {
+    static const ConfirmBlock unconfirmed;
+    int asked = 0;
     for (int c : L.cs) {
       const auto& con = P_.constraints[c];
-      int arc = constraint_arc(P_, con, d, X_.confirm);   // weak arcs only where confirmed
+      // Weak arcs only where confirmed; past the deadline no confirming sweep runs and a weak constraint
+      // blocks (never a false "free": the node's search stops there anyway).
+      bool late = con.weak && X_.confirm && (timed_out_ || ((++asked & 15) == 0 && expired()));
+      int arc = constraint_arc(P_, con, d, late ? unconfirmed : X_.confirm);
       int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
       if (arc > 0) g[ua].push_back(ub);
       else if (arc < 0) g[ub].push_back(ua);

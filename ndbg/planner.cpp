@@ -384,6 +384,7 @@ bool Planner::best_first(Search& s, Candidate& best) {
       ++s.evaluated;
       add_direction(s, s.dirs[s.next_dir++], s.multi);
       if (expired()) return false;
+      report(&s);
     }
     if (s.queue.empty()) {
       if (!s.multi && !H_.linear_only) {   // linear: fall back to subassemblies
