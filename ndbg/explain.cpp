@@ -64,9 +64,11 @@ std::string Planner::explain_unit(Local& L, int u, const std::vector<int>& cs, c
   bool have_unchecked = false;
   auto free_of_contacts = [&](const Vec3& d) {   // no arc of G(d) leaves u
     static const ConfirmBlock unconfirmed;
+    const ConfirmBlock cached = [this](int a, int b, const Vec3& e) { return confirm(a, b, e); };
     for (int c : cs) {
       const auto& con = P_.constraints[c];
-      int arc = constraint_arc(P_, con, d, expired() ? unconfirmed : X_.confirm);   // as geo() counts it
+      bool weak = con.weak && X_.confirm;
+      int arc = constraint_arc(P_, con, d, weak && expired() ? unconfirmed : weak ? cached : X_.confirm);   // as geo()
       if ((L.unit_of[con.a] == u && arc > 0) || (L.unit_of[con.b] == u && arc < 0)) return false;
     }
     return true;

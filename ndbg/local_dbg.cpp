@@ -22,6 +22,18 @@ const std::vector<int>& Planner::hits(int i, const Vec3& d) {
   return hits_.emplace(key, std::move(r)).first->second;
 }
 
+// "a, starting to move along d, is blocked by b" (ExtendedCheck::confirm), asked once per pair and
+// direction (the same question as (b, a, -d)); each new one counts against the node's max_confirms.
+bool Planner::confirm(int a, int b, const Vec3& d) {
+  auto key = a < b ? std::make_tuple(a, b, key_of(d)) : std::make_tuple(b, a, key_of(-d));
+  auto it = confirmed_.find(key);
+  if (it != confirmed_.end()) return it->second;
+  ++confirms_;
+  bool r = X_.confirm(a, b, d);
+  confirmed_.emplace(key, r);
+  return r;
+}
+
 // Geometric DBG on the units of L along d (G(-d) is read as the reverse of G(d)).
 const Digraph& Planner::geo(Local& L, const Vec3& d) {
   Key k = key_of(d);
@@ -37,13 +49,14 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
       for (int v : rev->second[u]) g[v].push_back(u);
   } else {
     static const ConfirmBlock unconfirmed;
+    const ConfirmBlock confirm_ = [this](int a, int b, const Vec3& e) { return confirm(a, b, e); };
     int asked = 0;
     for (int c : L.cs) {
       const auto& con = P_.constraints[c];
       // Weak arcs only where confirmed; past the deadline no confirming sweep runs and a weak constraint
       // blocks (never a false "free": the node's search stops there anyway).
       bool late = con.weak && X_.confirm && (timed_out_ || ((++asked & 15) == 0 && expired()));
-      int arc = constraint_arc(P_, con, d, late ? unconfirmed : X_.confirm);
+      int arc = constraint_arc(P_, con, d, late ? unconfirmed : confirm_);
       int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
       if (arc > 0) g[ua].push_back(ub);
       else if (arc < 0) g[ub].push_back(ua);

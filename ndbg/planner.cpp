@@ -275,6 +275,7 @@ bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
                    [&](const Vec3& a, const Vec3& b) { return dir_terms(s, a) < dir_terms(s, b); });
   s.cells_left = S_.max_cell_vertices;
   long per_dbg = std::max<long>(1, static_cast<long>(L.cs.size()));
+  s.confirms0 = confirms_;
   s.direction_budget = static_cast<int>(std::min<long>(S_.max_directions, std::max<long>(64, S_.max_dbg_work / per_dbg)));
   Candidate best;
   bool found = best_first(s, best);
@@ -283,6 +284,9 @@ bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
   if (s.directions_cut)
     note_limit("candidate directions", "built the DBGs of " + std::to_string(s.evaluated) + " of " +
                                            std::to_string(s.dirs.size() + s.cell_dirs.size()) + " candidate directions" + at);
+  if (s.confirms_cut)
+    note_limit("weak-constraint confirmations", "made " + std::to_string(confirms_ - s.confirms0) +
+                                                    " short sweeps after " + std::to_string(s.evaluated) + " DBGs" + at);
   if (s.checks_cut) note_limit("extended checks", "made " + std::to_string(s.checks) + " extended checks" + at);
   if (s.subassemblies_cut)
     note_limit("subassembly splits", "queued " + std::to_string(s.subassemblies) + " candidate subassemblies" + at);
@@ -361,6 +365,10 @@ bool Planner::more_directions(Search& s) {
     s.directions_cut = true;
     return false;
   }
+  if (confirms_ - s.confirms0 >= S_.max_confirms) {
+    s.confirms_cut = true;
+    return false;
+  }
   return true;
 }
 
@@ -431,8 +439,8 @@ bool Planner::best_first(Search& s, Candidate& best) {
       --s.cells_left;
       for (const Vec3& e : cell_directions(P_, L.cs, c.d)) {
         if (!allowed(e)) continue;
-        if (s.evaluated >= s.direction_budget) {
-          s.directions_cut = true;
+        if (s.evaluated >= s.direction_budget || confirms_ - s.confirms0 >= S_.max_confirms) {
+          (s.evaluated >= s.direction_budget ? s.directions_cut : s.confirms_cut) = true;
           break;
         }
         ++s.evaluated;
@@ -448,7 +456,7 @@ bool Planner::best_first(Search& s, Candidate& best) {
 Decision Planner::locked_leaf(Search& s) {
   Local& L = *s.L;
   bool timed = timed_out_;
-  bool cut = timed || s.directions_cut || s.checks_cut || s.subassemblies_cut;
+  bool cut = timed || s.directions_cut || s.checks_cut || s.subassemblies_cut || s.confirms_cut;
   (cut ? stopped_ : infeasible_) = true;
   std::vector<Vec3> all_dirs = s.dirs;
   all_dirs.insert(all_dirs.end(), s.cell_dirs.begin(), s.cell_dirs.end());
@@ -461,6 +469,7 @@ Decision Planner::locked_leaf(Search& s) {
     if (s.directions_cut) which.push_back("candidate directions (" + std::to_string(s.direction_budget) + ")");
     if (s.checks_cut) which.push_back("extended checks (" + std::to_string(S_.max_checks) + ")");
     if (s.subassemblies_cut) which.push_back("subassembly splits (" + std::to_string(S_.max_subassemblies) + ")");
+    if (s.confirms_cut) which.push_back("weak-constraint confirmations (" + std::to_string(S_.max_confirms) + ")");
     why = "the search stopped at its budget of " + join_names(which) + " without a split (" + search_state(s) + ")";
   }
   std::string expl = lock_reason(L, all_dirs);

@@ -12,6 +12,7 @@
 #include <queue>
 #include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -100,6 +101,8 @@ struct Search {
   long subassemblies = 0;                         // candidates moving several units, queued
   bool directions_cut = false;                    // max_directions reached
   bool subassemblies_cut = false;                 // max_subassemblies reached
+  long confirms0 = 0;                             // Planner::confirms_ when the search began
+  bool confirms_cut = false;                      // max_confirms reached
   bool checks_cut = false;                        // max_checks reached
 };
 
@@ -118,6 +121,9 @@ class Planner {
   Plan plan_;
   bool infeasible_ = false;
   std::map<std::pair<Key, int>, std::vector<int>> hits_;   // extended hits per (direction, part)
+  std::map<std::tuple<int, int, Key>, bool> confirmed_;     // weak-constraint confirmations, (a < b, d)
+  long confirms_ = 0;                                       // confirmations asked of the geometry
+  bool confirm(int a, int b, const Vec3& d);                // X_.confirm, once per pair and direction
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
   bool warned_disconnected_ = false;
