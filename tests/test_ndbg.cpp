@@ -1537,3 +1537,41 @@ TEST(NdbgStatus, CompleteOnlyWhenEveryPartIsInAStep) {
   EXPECT_EQ(solo.status, "complete");
   EXPECT_TRUE(solo.steps.empty());
 }
+
+// Weak (edge) constraints are confirmed once per pair and direction, and the confirmations of a node are
+// budgeted: past max_confirms the search stops there, and `limits` says so.
+TEST(NdbgBudget, WeakConfirmationsAreAskedOnceAndBudgeted) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  int lo = p.add("post", box_mesh({0, 0, 0}, {1, 1, 1}));
+  int hi = p.add("beam", box_mesh({-1, -1, 1}, {2, 2, 2}));
+  p.touch(hi, lo, Vec3::UnitZ());
+  ContactPair& cp = p.c.pairs[0];
+  for (const Vec3& e : {Vec3(-0.968, 0, -0.252), Vec3(0.968, 0, -0.252), Vec3(0, 0.968, -0.252), Vec3(0, -0.968, -0.252)}) {
+    Vec3 n = e.normalized();
+    cp.patches.push_back({cp.a == hi ? n : Vec3(-n), {}, 0.0, "edge"});
+  }
+  Problem pr = make_problem(p.a, p.c);
+  auto asked = std::make_shared<std::map<std::tuple<int, int, long long, long long, long long>, int>>();
+  ExtendedCheck x = relation({{0, {1}}, {1, {0}}});   // every operation fails further out: locked
+  x.confirm = [asked](int a, int b, const Vec3& d) {
+    Vec3 e = a < b ? d : Vec3(-d);
+    ++(*asked)[{std::min(a, b), std::max(a, b), std::llround(e.x() * 1e6), std::llround(e.y() * 1e6), std::llround(e.z() * 1e6)}];
+    return true;
+  };
+  PlanSettings s = quiet();
+  s.max_checks = 1 << 20;
+  s.max_confirms = 1 << 20;
+  Plan full = plan_assembly(pr, Hooks{}, x, s);
+  EXPECT_EQ(full.status, "infeasible");
+  EXPECT_FALSE(has_limit(full, "weak-constraint confirmations"));
+  ASSERT_GT(asked->size(), 2u);
+  for (const auto& [key, n] : *asked) EXPECT_EQ(n, 1) << "a pair and direction confirmed twice";
+  asked->clear();
+  s.max_confirms = 2;
+  Plan cut = plan_assembly(pr, Hooks{}, x, s);
+  EXPECT_EQ(cut.status, "partial");
+  EXPECT_TRUE(has_limit(cut, "weak-constraint confirmations"));
+  EXPECT_LE(asked->size(), 2u + 4u);   // the budget, plus at most the weak constraints of one DBG
+  expect_status_invariants(cut, pr, "2 confirmations");
+}
