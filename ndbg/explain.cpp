@@ -63,10 +63,13 @@ std::string Planner::explain_unit(Local& L, int u, const std::vector<int>& cs, c
   Vec3 chosen, unchecked;
   bool have_unchecked = false;
   auto free_of_contacts = [&](const Vec3& d) {   // no arc of G(d) leaves u
+    static const ConfirmBlock unconfirmed;
+    const ConfirmBlock cached = [this](int a, int b, const Vec3& e) { return confirm(a, b, e); };
     for (int c : cs) {
       const auto& con = P_.constraints[c];
-      double s = con.n.dot(d);
-      if ((L.unit_of[con.a] == u && s < -P_.eps) || (L.unit_of[con.b] == u && s > P_.eps)) return false;
+      bool weak = con.weak && X_.confirm;
+      int arc = constraint_arc(P_, con, d, weak && expired() ? unconfirmed : weak ? cached : X_.confirm);   // as geo()
+      if ((L.unit_of[con.a] == u && arc > 0) || (L.unit_of[con.b] == u && arc < 0)) return false;
     }
     return true;
   };

@@ -22,6 +22,18 @@ const std::vector<int>& Planner::hits(int i, const Vec3& d) {
   return hits_.emplace(key, std::move(r)).first->second;
 }
 
+// "a, starting to move along d, is blocked by b" (ExtendedCheck::confirm), asked once per pair and
+// direction (the same question as (b, a, -d)); each new one counts against the node's max_confirms.
+bool Planner::confirm(int a, int b, const Vec3& d) {
+  auto key = a < b ? std::make_tuple(a, b, key_of(d)) : std::make_tuple(b, a, key_of(-d));
+  auto it = confirmed_.find(key);
+  if (it != confirmed_.end()) return it->second;
+  ++confirms_;
+  bool r = X_.confirm(a, b, d);
+  confirmed_.emplace(key, r);
+  return r;
+}
+
 // Geometric DBG on the units of L along d (G(-d) is read as the reverse of G(d)).
 const Digraph& Planner::geo(Local& L, const Vec3& d) {
   Key k = key_of(d);
@@ -36,6 +48,8 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
     for (int u = 0; u < m; ++u)
       for (int v : rev->second[u]) g[v].push_back(u);
   } else {
+    static const ConfirmBlock unconfirmed;
+    const ConfirmBlock confirm_ = [this](int a, int b, const Vec3& e) { return confirm(a, b, e); };
     // Hard constraints first; a weak one is confirmed (a short sweep) only when its arc between the two
     // units is not there already.
     std::vector<int> weak;
@@ -45,12 +59,13 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
         weak.push_back(c);
         continue;
       }
-      int arc = constraint_arc(P_, con, d, X_.confirm);
+      int arc = constraint_arc(P_, con, d, unconfirmed);
       int ua = L.unit_of[con.a], ub = L.unit_of[con.b];
       if (arc > 0) g[ua].push_back(ub);
       else if (arc < 0) g[ub].push_back(ua);
     }
     for (auto& v : g) std::sort(v.begin(), v.end());
+    int asked = 0;
     for (int c : weak) {
       const auto& con = P_.constraints[c];
       double sd = con.n.dot(d);
@@ -59,7 +74,10 @@ const Digraph& Planner::geo(Local& L, const Vec3& d) {
       auto& adj = g[from];
       auto at = std::lower_bound(adj.begin(), adj.end(), to);
       if (at != adj.end() && *at == to) continue;   // already blocked by a hard (or confirmed) constraint
-      if (constraint_arc(P_, con, d, X_.confirm) != 0) adj.insert(at, to);
+      // Weak arcs only where confirmed; past the deadline no confirming sweep runs and a weak constraint
+      // blocks (never a false "free": the node's search stops there anyway).
+      bool late = timed_out_ || ((++asked & 15) == 0 && expired());
+      if (constraint_arc(P_, con, d, late ? unconfirmed : confirm_) != 0) adj.insert(at, to);
     }
   }
   std::size_t size = g.size() * sizeof(std::vector<int>);   // bytes held, with the allocator's overhead
