@@ -168,7 +168,7 @@ def table(label, results_md, header_file, files):
         vals = [v[0] for k, v in c["silence"].items() if not (skipped and k in ("render", "report"))]
         worst = max(vals) if vals else None
         if c["case"].startswith("pump"):
-            lines.append("| plans (or proves locked) in < 10 s | %s | %s s, %s | %s |" % (
+            lines.append("| plan stage ends with a status in < 10 s (right or not: next row) | %s | %s s, %s | %s |" % (
                 c["case"], fmt(p.get("wall")), c["status"],
                 "met" if p.get("wall") is not None and p["wall"] < 10 and c["status"] in ("complete", "infeasible")
                 and p.get("exit") in (0, 3) else "NOT met"))
