@@ -75,13 +75,12 @@ def check_plan(out_dir):
     multi = 0
     for s in steps:
         seen.update(s.get("moving", []))
+        seen.update(s.get("base", []))
         d = s.get("insert_direction", [0, 0, 0])
         if max(abs(x) for x in d) < 1 - 1e-6:
             off_axis += 1
         if len(s.get("moving", [])) > 1:
             multi += 1
-    if steps:
-        seen.update(steps[0].get("base", []))
     res["off_axis_steps"] = off_axis
     res["multi_part_steps"] = multi
     missing = [n for n in names if n not in seen]
@@ -113,9 +112,9 @@ def case(name, out_dir, log, verify_exit, run_exit, expected_exit):
     clusters = None
     with open(log, encoding="utf-8", errors="replace") as f:
         for line in f:
-            m = re.search(r"(\d+) blocking constraints in (\d+) normal clusters", line)
+            m = re.search(r"blocking constraints.*? in (\d+) normal clusters", line)
             if m:
-                clusters = int(m.group(2))
+                clusters = int(m.group(1))
     r["normal_clusters"] = clusters
     r.update(check_plan(out_dir))
     r["verify_exit"] = int(verify_exit)
@@ -140,9 +139,10 @@ def verdict(x, lim):
 def table(label, results_md, header_file, files):
     cases = [json.load(open(f, encoding="utf-8")) for f in files]
     lines = [open(header_file, encoding="utf-8").read().rstrip("\n"), ""]
-    lines.append("| product | parts | triangles | normal clusters | import s | contacts s | plan s | plan peak MB | "
-                 "plan share | status | steps | answer | derived plan | longest silence s (import/contacts/plan/render/report) |")
-    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---|---|")
+    lines.append("| product | parts | triangles | normal clusters | import s | import MB | contacts s | contacts MB | "
+                 "plan s | plan MB | plan share | status | steps | answer | derived plan | "
+                 "longest silence s (import/contacts/plan/render/report) |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|---|---|")
     for c in cases:
         st = c["stages"]
         g = lambda s, k: (st.get(s) or {}).get(k)
@@ -153,9 +153,10 @@ def table(label, results_md, header_file, files):
         derived = "replays clean" if ex == 0 else ("not run" if ex < 0 else "REPLAY FAILS (exit %d)" % ex)
         plan_exit = g("plan", "exit")
         status = c["status"] + ("" if plan_exit in (0, 3, None) else " (plan exit %s)" % plan_exit)
-        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             c["case"], c.get("parts", ""), c.get("triangles", ""), c.get("normal_clusters") or "",
-            fmt(g("import", "wall")), fmt(g("contacts", "wall")), fmt(g("plan", "wall")), fmt(g("plan", "mb"), "%.1f"),
+            fmt(g("import", "wall")), fmt(g("import", "mb"), "%.1f"), fmt(g("contacts", "wall")),
+            fmt(g("contacts", "mb"), "%.1f"), fmt(g("plan", "wall")), fmt(g("plan", "mb"), "%.1f"),
             fmt(c.get("plan_share"), "%.3f"), status, c["steps"], c["answer"], derived, sil))
     lines.append("")
     lines.append("| target (issue 11) | product | measured | |")

@@ -55,7 +55,9 @@ struct Local {
   int heaviest = -1;                        // the part of P with the largest volume
   std::vector<int> comp;                    // connected component of each unit
   int ncomp = 0;
-  std::map<Key, Digraph> geo;               // geometric unit DBG per direction
+  std::map<Key, Digraph> geo;               // geometric unit DBG per direction (a bounded cache)
+  std::size_t geo_size = 0;                 // bytes held in `geo`
+  std::set<Key> evaluated;                  // every direction whose DBG was built at this node
 };
 
 // Union-find over the parts P of a node while its units are built (the root of a set is its smallest id).
@@ -85,6 +87,8 @@ struct Search {
   int m = 0;                                      // units of the node
   std::vector<Vec3> dirs;                         // candidate directions, best score terms first
   std::size_t next_dir = 0;                       // dirs[0..next_dir) are evaluated
+  bool expanded = false;                          // the arrangement's directions are in dirs too
+  std::set<Key> seen_dirs;                        // keys of dirs
   std::priority_queue<Candidate> queue;
   std::set<std::pair<Key, std::vector<int>>> tried;
   long seq = 0;
@@ -94,6 +98,7 @@ struct Search {
   std::vector<Vec3> cell_dirs;
   int checks = 0;                                 // extended checks of candidates
   int evaluated = 0;                              // directions whose DBG this node built
+  int direction_budget = 0;                       // max_directions, or less for a node of many constraints
   long subassemblies = 0;                         // candidates moving several units, queued
   bool directions_cut = false;                    // max_directions reached
   bool subassemblies_cut = false;                 // max_subassemblies reached
@@ -118,6 +123,11 @@ class Planner {
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
   bool warned_disconnected_ = false;
+  std::vector<char> ordinary_;              // per part: a fastener planned as an ordinary part (last resort)
+  bool is_fastener(int k) const { return fast_[k] >= 0 && !ordinary_[k]; }
+  bool headless_fasteners(const Local& L) const;
+  std::vector<Vec3> preferred_directions() const;
+  void plan_fasteners_as_parts(const Local& L);
   std::vector<char> early_;                 // per part: a fastener that goes in early (place_fastener_early)
   std::map<int, std::string> early_why_;    // why it could not go in right after its fastened parts meet
 
@@ -186,7 +196,8 @@ class Planner {
 
   // ---- why a subassembly is locked (explain.cpp)
   std::string lock_reason(Local& L, const std::vector<Vec3>& dirs);
-  std::string explain_unit(Local& L, int u, const std::vector<Vec3>& dirs, int& new_checks, bool& cut);
+  std::string explain_unit(Local& L, int u, const std::vector<int>& cs, const std::vector<Vec3>& dirs, int& new_checks,
+                           bool& cut);
   bool hits_cached(int i, const Vec3& d) const { return hits_.count({key_of(d), i}) != 0; }
 };
 
