@@ -708,6 +708,7 @@ TEST(SweepThinParts, SpeckBelowAPlateHitsItGoingUp) {
   Mesh block = box({-1, -1, -1}, {1, 1, 0.1});
   EXPECT_TRUE(sweep_translation(block, plate, Vec3::UnitZ(), tol).hit);
   EXPECT_FALSE(sweep_translation(block, plate, Vec3::UnitX(), tol).hit);
+}
 
 // The extended sweep's criterion (contacts/sweep.h): a line-to-line pin (87 facets in a 44-facet hole,
 // crossing it by 0.024 mm) leaves along its axis at tol 0.05 and 0.01 and hits radially; a dowel sealed
