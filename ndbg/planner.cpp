@@ -376,8 +376,11 @@ bool Planner::more_directions(Search& s) {
 // connectivity rule and the extended check (true, `best`) or nothing is left (false).
 bool Planner::best_first(Search& s, Candidate& best) {
   Local& L = *s.L;
+  auto can_evaluate = [&] {   // as more_directions, without recording a cut: the search may not need more
+    return s.next_dir < s.dirs.size() && s.evaluated < s.direction_budget && confirms_ - s.confirms0 < S_.max_confirms;
+  };
   auto beats_rest = [&](const Candidate& c) {
-    if (!more_directions(s)) return true;
+    if (!can_evaluate()) return true;
     std::vector<long> prefix(c.score.begin(), c.score.end() - 1);
     return prefix <= dir_terms(s, s.dirs[s.next_dir]);
   };
@@ -388,7 +391,7 @@ bool Planner::best_first(Search& s, Candidate& best) {
   while (true) {
     if (expired()) return false;
     report(&s);
-    while (more_directions(s) && (s.queue.empty() || !beats_rest(s.queue.top()))) {
+    while ((s.queue.empty() || !beats_rest(s.queue.top())) && more_directions(s)) {
       ++s.evaluated;
       add_direction(s, s.dirs[s.next_dir++], s.multi);
       if (expired()) return false;
