@@ -1052,9 +1052,12 @@ ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::Pa
   return res;
 }
 
-// Hooks::place_fastener_early: a headless fastener (nut, washer, pin) into S before the rest of what it
+// Hooks::place_fastener_early: a headless or pressed fastener (nut, washer, pin, dowel) into S before the rest of what it
 // fastens and before the fasteners it goes in after: the direction is allowed and the path is clear; no
 // tool (it is held by its seat; its bolt is driven into it later).
+// Pins, dowels and rivets are pressed (or set), not driven: no tool has to turn them, head or not.
+bool pressed_head(const std::string& head) { return head == "pin" || head == "dowel" || head == "rivet"; }
+
 ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const ndbg::PartSet& S) {
   ndbg::FastenerPlacement res;
   if (k < 0 || k >= static_cast<int>(ctx.fasteners.size())) {
@@ -1063,7 +1066,7 @@ ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const nd
   }
   const FastenerInfo& f = ctx.fasteners[k];
   const std::string& name = ctx.names[f.part];
-  if (f.shape.has_head) {
+  if (f.shape.has_head && !pressed_head(f.head)) {
     res.why_not = name + " has a head: it is driven, so it goes in after all it fastens";
     return res;
   }
@@ -1166,7 +1169,10 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
     info->warnings = B.warnings;
     info->insertions = insertions;
   }
-  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.shape.has_head});
+  // `early` (and the planner's last resort, ordinary part): headless fasteners and pressed ones (pins,
+  // dowels, rivets), which need no driving tool; a driven screw or bolt whose tool cannot reach stays a lock.
+  for (const auto& f : ctx.fasteners)
+    hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.shape.has_head || pressed_head(f.head)});
   hooks.required = ctx.required;
 }
 

@@ -113,7 +113,7 @@ struct PlanSettings {
   int max_cell_vertices = 64;        // vertices whose surrounding cells are tried after a rejection, per node
   int max_directions = 20000;        // candidate directions whose DBG is built, per node, and at most
   long max_dbg_work = 50000000;      // constraint tests (directions x constraints of the node) per node
-  long max_confirms = 500;           // new confirmations of weak constraints (short sweeps) per node
+  long max_confirms = 20000;          // new confirmations of weak constraints (short sweeps) per node
   int max_checks = 400;              // extended checks of candidate operations, per node
   long max_subassemblies = 20000;    // candidate operations moving several units, queued per node
   int max_explained_units = 16;      // units described in the reason of a locked subassembly
