@@ -931,3 +931,52 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
   r = sh(a + "verify '" + (tmp / "nowhere").string() + "'", tmp / "err.txt");   // forwarded: the plan stage's bad input
   EXPECT_EQ(r.code, kExitInput) << r.err;
 }
+
+// Real products nobody on the team modelled (tests/data/*/expect.json, from helper F's independent oracle
+// and replay, bench/replay_check.cpp): import, contacts and plan must give the expected status; a locked
+// product names its blocking pairs; the battery holder's 0.02 mm speck is not swept through the floor.
+TEST(EndToEnd, RealProductsAsExpected) {
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path tmp = temp_dir("real");
+  int seen = 0;
+  for (const auto& e : fs::directory_iterator(ASMPLAN_TEST_DATA)) {
+    if (!fs::exists(e.path() / "expect.json")) continue;
+    ++seen;
+    std::string name = e.path().filename().string();
+    SCOPED_TRACE(name);
+    json want = read_json_file((e.path() / "expect.json").string());
+    fs::path out = tmp / name;
+    std::string q = "' -q";
+    RunOut r = sh("'" + (kBin / "asmplan-import").string() + "' '" + e.path().string() + "' -o '" + out.string() +
+                      q + " && '" + (kBin / "asmplan-contacts").string() + "' '" + out.string() + q + " && '" +
+                      (kBin / "asmplan-plan").string() + "' '" + out.string() + q,
+                  tmp / "err.txt");
+    ASSERT_TRUE(r.code == 0 || r.code == 3) << r.err;
+    Plan plan = plan_from_json(read_json_file((out / "plan.json").string()), "plan.json");
+    std::set<std::string> placed;
+    for (const auto& st : plan.steps) {
+      placed.insert(st.moving.begin(), st.moving.end());
+      placed.insert(st.base.begin(), st.base.end());
+    }
+    std::string status = want.value("status", "");
+    if (status == "complete") {
+      EXPECT_EQ(plan.status, "complete");
+      EXPECT_EQ(placed.size(), want.value("parts", 0u));
+    } else {
+      EXPECT_TRUE(plan.status == "complete" || !plan.locked.empty()) << "a plan that is not complete names its locked groups";
+    }
+    if (status == "infeasible" || status.rfind("partial", 0) == 0) EXPECT_NE(plan.status, "complete");
+    for (const auto& pair : want.value("locked_pairs", json::array())) {
+      bool named = false;
+      for (const auto& l : plan.locked) {
+        std::set<std::string> g(l.parts.begin(), l.parts.end());
+        named = named || (g.count(pair[0].get<std::string>()) && g.count(pair[1].get<std::string>()));
+      }
+      EXPECT_TRUE(named) << pair.dump();
+    }
+    for (const auto& st : plan.steps)   // the speck goes in from below, not down through the holder
+      if (st.moving == std::vector<std::string>{"Keystone_1042_1x18650_5"}) EXPECT_GT(st.insert_direction.z(), 0.5);
+  }
+  EXPECT_GE(seen, 5) << "real products with expect.json under " << ASMPLAN_TEST_DATA;
+}
