@@ -12,22 +12,42 @@
 
 namespace asmplan::constraints {
 
+// The tool checks' own BVH of a part: oriented boxes, not the contacts stage's OBBRSS. A tool primitive
+// against a mesh needs no distance (the RSS half), and an OBB tree holds about half the memory (the
+// 500-part, 2M-triangle curved product built 1.2 GB of OBBRSS models here). Not AABB: FCL 0.7 copies an
+// AABB model on every shape-mesh collide (only OBB, RSS, kIOS and OBBRSS have the in-place traversal).
+using ToolModel = fcl::BVHModel<fcl::OBBd>;
+
+std::shared_ptr<ToolModel> build_tool_model(const Mesh& m) {
+  if (m.triangles.empty() || m.vertices.empty()) return nullptr;
+  std::vector<fcl::Vector3d> v(m.vertices.begin(), m.vertices.end());
+  std::vector<fcl::Triangle> t;
+  t.reserve(m.triangles.size());
+  for (const auto& tri : m.triangles) t.emplace_back(tri[0], tri[1], tri[2]);
+  auto model = std::make_shared<ToolModel>();
+  model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
+  model->addSubModel(v, t);
+  model->endModel();
+  model->computeLocalAABB();
+  return model;
+}
+
 struct GeometryCacheImpl {
   const std::vector<Mesh>& meshes;
   std::vector<Aabb> boxes;
-  std::vector<FclModelPtr> models;
+  std::vector<std::shared_ptr<ToolModel>> models;
   std::vector<char> built;
   explicit GeometryCacheImpl(const std::vector<Mesh>& m)
       : meshes(m), boxes(m.size()), models(m.size()), built(m.size(), 0) {
     for (std::size_t k = 0; k < m.size(); ++k) boxes[k] = bounds(m[k]);
   }
-  // The part's BVH (contacts/fcl_models.h), or null for a part without triangles.
-  const FclModel* model(int k) {
+  // The part's BVH, built on first use, or null for a part without triangles.
+  const ToolModel* model(int k) {
     if (!built[k]) {
-      models[k] = build_fcl_model(meshes[k]);
+      models[k] = build_tool_model(meshes[k]);
       built[k] = 1;
     }
-    return fcl_model_usable(models[k]) ? models[k].get() : nullptr;
+    return models[k].get();
   }
 };
 
@@ -165,7 +185,7 @@ std::vector<int> tool_blockers(GeometryCache& cache, const Tool& tool, const Too
     const Mat3 obb_r = world.linear();
     for (int j : candidates) {
       if (blocked[j] || !g.boxes[j].overlaps(box) || !obb_overlaps_aabb(obb_c, obb_r, half, g.boxes[j])) continue;
-      const FclModel* model = g.model(j);
+      const ToolModel* model = g.model(j);
       if (model && collides(shape.get(), world, model, id)) blocked[j] = 1;
     }
   }
