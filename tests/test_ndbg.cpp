@@ -947,6 +947,7 @@ TEST(NdbgPlan, SlantedEscapeIsFoundInTheCells) {
   Hooks h;
   h.base_part = 0;
   h.connected = false;
+  h.linear_only = true;   // one part at a time: else {part, roof} may travel down together, also valid
   h.precedence = {{2, 1}, {3, 1}, {4, 1}, {5, 1}, {6, 1}};
   Plan plan = plan_assembly(pr, h, g.check, quiet());
   ASSERT_EQ(plan.status, "complete");
