@@ -1025,6 +1025,18 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
   return true;
 }
 
+// The first of the fastener's insertion directions that try_direction accepts, or why none is.
+ndbg::FastenerPlacement first_direction(const Context& ctx, const FastenerInfo& f, const std::vector<char>& in_s,
+                                        bool path_only) {
+  ndbg::FastenerPlacement res;
+  std::vector<std::string> reasons;
+  for (const auto& d : f.dirs)
+    if (try_direction(ctx, f, d, in_s, reasons, res, path_only)) return res;
+  for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
+  if (reasons.empty()) res.why_not = "no direction to insert " + ctx.names[f.part] + " along";
+  return res;
+}
+
 // Hooks::place_fastener (docs/constraints.md, "Placement").
 ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::PartSet& S) {
   ndbg::FastenerPlacement res;
@@ -1044,20 +1056,15 @@ ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::Pa
       res.why_not = name + " goes in after " + ctx.names[g] + ", which is not in place";
       return res;
     }
-  std::vector<std::string> reasons;
-  for (const auto& d : f.dirs)
-    if (try_direction(ctx, f, d, in_s, reasons, res)) return res;
-  for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
-  if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
-  return res;
+  return first_direction(ctx, f, in_s, false);
 }
 
-// Hooks::place_fastener_early: a headless or pressed fastener (nut, washer, pin, dowel) into S before the rest of what it
-// fastens and before the fasteners it goes in after: the direction is allowed and the path is clear; no
-// tool (it is held by its seat; its bolt is driven into it later).
 // Pins, dowels and rivets are pressed (or set), not driven: no tool has to turn them, head or not.
 bool pressed_head(const std::string& head) { return head == "pin" || head == "dowel" || head == "rivet"; }
 
+// Hooks::place_fastener_early: a headless or pressed fastener (nut, washer, pin, dowel) into S before the
+// rest of what it fastens and before the fasteners it goes in after: the direction is allowed and the path
+// is clear; no tool (it is held by its seat; its bolt is driven into it later).
 ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const ndbg::PartSet& S) {
   ndbg::FastenerPlacement res;
   if (k < 0 || k >= static_cast<int>(ctx.fasteners.size())) {
@@ -1073,12 +1080,7 @@ ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const nd
   std::vector<char> in_s = membership(ctx.names.size(), S);
   for (const auto& g : ctx.fasteners)
     if (contains(g.depends, f.part) || contains(f.depends, g.part)) in_s[g.part] = 0;
-  std::vector<std::string> reasons;
-  for (const auto& d : f.dirs)
-    if (try_direction(ctx, f, d, in_s, reasons, res, true)) return res;
-  for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
-  if (reasons.empty()) res.why_not = "no direction to insert " + name + " along";
-  return res;
+  return first_direction(ctx, f, in_s, true);
 }
 
 void set_targets(FastenerInfo& f) {
