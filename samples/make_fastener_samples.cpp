@@ -6,6 +6,7 @@
 // cross each other (line-to-line fits) instead of sharing one polygon. Meshes from cellmesh.h.
 //   build/bin/asmplan-make-fastener-samples samples
 #include "samples/cellmesh.h"
+#include "samples/sample_product.h"
 
 #include <nlohmann/json.hpp>
 
@@ -25,29 +26,8 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 
-struct Product {
-  std::string name;
-  std::vector<Part> parts;
-  json extra = json::object();  // annotations merged into product.json
-};
-
-void write_product(const fs::path& root, const Product& p) {
-  fs::path dir = root / p.name;
-  fs::create_directories(dir);
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".stl") fs::remove(e.path());
-  json parts = json::array();
-  for (const auto& part : p.parts) {
-    auto tris = cellmesh::mesh(part);
-    cellmesh::write_stl((dir / (part.name + ".stl")).string(), tris, part.name);
-    parts.push_back({{"name", part.name}, {"file", part.name + ".stl"}});
-    std::printf("  %-14s %6zu triangles\n", part.name.c_str(), tris.size());
-  }
-  json m = {{"name", p.name}, {"units", "mm"}, {"up", "+Z"}, {"parts", parts}};
-  for (auto it = p.extra.begin(); it != p.extra.end(); ++it) m[it.key()] = it.value();
-  std::ofstream(dir / "product.json") << m.dump(2) << "\n";
-  std::printf("%s: %zu parts\n", p.name.c_str(), p.parts.size());
-}
+using samples::Product;
+using samples::write_product;
 
 Polygon round(int facets, double r) { return {facets, r, 0}; }
 Polygon hex(double circumradius) { return {6, circumradius, kPi / 6}; }   // a vertex at +Y, flats at +-X

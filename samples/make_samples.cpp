@@ -3,6 +3,7 @@
 // can be derived by hand (samples/README.md). The generated files are checked in; rerun after edits:
 //   build/bin/asmplan-make-samples samples
 #include "samples/cellmesh.h"
+#include "samples/sample_product.h"
 
 #include <nlohmann/json.hpp>
 
@@ -22,29 +23,8 @@ using json = nlohmann::json;
 
 namespace {
 
-struct Product {
-  std::string name;
-  std::vector<Part> parts;
-  json extra = json::object();  // annotations merged into product.json
-};
-
-void write_product(const fs::path& root, const Product& p) {
-  fs::path dir = root / p.name;
-  fs::create_directories(dir);
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".stl") fs::remove(e.path());
-  json parts = json::array();
-  for (const auto& part : p.parts) {
-    auto tris = cellmesh::mesh(part);
-    cellmesh::write_stl((dir / (part.name + ".stl")).string(), tris, part.name);
-    parts.push_back({{"name", part.name}, {"file", part.name + ".stl"}});
-    std::printf("  %-14s %6zu triangles\n", part.name.c_str(), tris.size());
-  }
-  json m = {{"name", p.name}, {"units", "mm"}, {"up", "+Z"}, {"parts", parts}};
-  for (auto it = p.extra.begin(); it != p.extra.end(); ++it) m[it.key()] = it.value();
-  std::ofstream(dir / "product.json") << m.dump(2) << "\n";
-  std::printf("%s: %zu parts\n", p.name.c_str(), p.parts.size());
-}
+using samples::Product;
+using samples::write_product;
 
 // A solid box [x0,x1] x [y0,y1] x [z0,z1].
 Part box(const std::string& name, double x0, double x1, double y0, double y1, double z0, double z1) {
