@@ -64,6 +64,7 @@ struct ToolProbes {
   int angles = 1;                     // swing angles (one for an axisymmetric tool)
   int window = 1;                     // consecutive angles the swing needs
   bool by_ways = false;               // window 1 and a way in: see prepare()
+  std::vector<char> opens;            // per angle: a gripping tool's jaws clear its own target (grip_fits)
 };
 
 struct ToolOption {
@@ -74,6 +75,19 @@ struct ToolOption {
   int owner = -1;                           // the fastener it drives, a target of every query (not tested)
   mutable std::shared_ptr<ToolProbes> probes;   // made on first use (prepare)
 };
+
+// Per swing angle, whether a gripping tool (engage.mode "grip") opens wide enough for its target: its jaws,
+// which close on the target, do not overlap it at the pose. Other tools may touch their target (a bit in a
+// recess): every angle passes.
+std::vector<char> grip_fits(const ToolOption& o, bool round) {
+  const int angles = round ? 1 : kAngles;
+  std::vector<char> opens(angles, 1);
+  if (o.tool->engage.mode != "grip" || o.owner < 0) return opens;
+  ToolProbe self(*o.cache, *o.tool, round ? std::vector<ToolPose>{o.pose} : swing_poses(o.pose, kAngles, kAngleStep),
+                 o.margin, {o.owner});
+  for (int a = 0; a < angles; ++a) opens[a] = !self.hits(a, 0);
+  return opens;
+}
 
 // The option's probes (once). Candidates are the parts within reach of any angle and way, nearest to the
 // pose first (an obstruction is most often next to the target). With a swing of one angle and a way in,
@@ -116,6 +130,7 @@ ToolProbes& prepare(const ToolOption& o) {
     P.ways.emplace_back(cache, ways[w], swing_poses(o.pose, round_way ? 1 : kAngles, kAngleStep), o.margin, candidates);
   }
   P.by_ways = P.window == 1 && !P.ways.empty();
+  P.opens = grip_fits(o, round);
   if (!P.by_ways)
     P.swing = std::make_unique<ToolProbe>(cache, tool, round ? std::vector<ToolPose>{o.pose} : swing_poses(o.pose, kAngles, kAngleStep),
                                           o.margin, candidates);
@@ -143,12 +158,14 @@ std::vector<int> probe_blockers(ToolProbe& p, int a, const std::vector<char>& in
 }
 
 // The parts of the least obstructed swing (its angles and its least obstructed way in), the first on ties.
-std::vector<int> least_obstructed(ToolProbes& P, const std::vector<char>& in_s, const std::vector<char>& in_t) {
+std::vector<int> least_obstructed(ToolProbes& P, const std::vector<char>& in_s, const std::vector<char>& in_t, int owner) {
   const int n = P.angles, w = std::min(P.window, n);
   std::vector<int> best;
   bool have = false;
   for (int a0 = 0; a0 < n; ++a0) {
     std::vector<int> s;
+    for (int k = 0; k < w; ++k)
+      if (!P.opens[(a0 + k) % n]) s.push_back(owner);   // the target itself (grip_fits)
     if (P.swing)
       for (int k = 0; k < w; ++k)
         for (int j : probe_blockers(*P.swing, (a0 + k) % n, in_s, in_t)) s.push_back(j);
@@ -175,6 +192,7 @@ bool feasible(const ToolOption& o, const std::vector<char>& in_s, const std::vec
   const int n = P.angles, w = std::min(P.window, n);
   for (int a0 = 0; a0 < n; ++a0) {
     bool ok = true;
+    for (int k = 0; k < w && ok; ++k) ok = P.opens[(a0 + k) % n];
     if (P.swing)
       for (int k = 0; k < w && ok; ++k) ok = probe_clear(*P.swing, (a0 + k) % n, in_s, in_t);
     if (!ok) continue;
@@ -183,7 +201,7 @@ bool feasible(const ToolOption& o, const std::vector<char>& in_s, const std::vec
       way_in = probe_clear(P.ways[k], a0 % P.ways[k].poses(), in_s, in_t);
     if (way_in) return true;
   }
-  if (obstructing) *obstructing = least_obstructed(P, in_s, in_t);
+  if (obstructing) *obstructing = least_obstructed(P, in_s, in_t, o.owner);
   return false;
 }
 
@@ -988,6 +1006,29 @@ const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
   return &B.ctx->generic.back();
 }
 
+// How far the end of part p at `pose` (its engagement point, pose.z pointing away from it) stands proud of
+// what it touches: the engagement point's height above the highest point of p's contact patches with other
+// parts (a pin's head above the flange it sits on); infinity when p touches nothing.
+double standing_proud(const Builder& B, int p, const ToolPose& pose) {
+  double seat = -std::numeric_limits<double>::infinity();
+  for (const auto& pr : B.contacts.pairs)
+    if (pr.a == p || pr.b == p)
+      for (const auto& patch : pr.patches)
+        for (const auto& q : patch.points) seat = std::max(seat, (q - pose.origin).dot(pose.z));
+  return -seat;
+}
+
+// A gripping tool (pliers, hand, gripper: engage.mode "grip") closes on what stands proud of the seat: its
+// jaws reach down no further than that, so it is raised along its axis until its lowest point is clear of
+// the seat (by the contact tolerance its primitives are grown by, and as much again). A target standing
+// less than a millimetre proud cannot be gripped: the pose stays, and the jaws collide with the seat.
+ToolPose grip_pose(const Tool& t, ToolPose pose, double proud, double tol) {
+  const double reach = -t.box.min.z();   // how far the tool reaches below its engagement point
+  const double depth = proud - 2 * tol;  // how far it may reach
+  if (t.engage.mode == "grip" && depth >= 1.0 && depth < reach) pose.origin += (reach - depth) * pose.z;
+  return pose;
+}
+
 // Tools of the fasteners (declared, named by a tool use, matched, else generic) and, at each end the
 // fastener may leave by, its path (less what it is inserted into, along its axis) and tool poses.
 void fastener_tools(Builder& B) {
@@ -1018,7 +1059,8 @@ void fastener_tools(Builder& B) {
       o.removal = dir;
       o.path = B.blockers(f.part, dir, swept, f.inserted);
       ToolPose pose = pose_at_end(B.meshes[f.part], f.shape, dir);
-      for (const Tool* t : f.tools) o.tools.push_back(make_option(*B.ctx->cache, *t, pose, B.tol, f.part));
+      const double proud = standing_proud(B, f.part, pose);
+      for (const Tool* t : f.tools) o.tools.push_back(make_option(*B.ctx->cache, *t, grip_pose(*t, pose, proud, B.tol), B.tol, f.part));
       f.dirs.push_back(std::move(o));
     }
     if (!f.tools.empty() && f.found_by != "manifest") {
@@ -1056,6 +1098,16 @@ void prefetch_trees(Builder& B) {
   ctx.cache->prefetch(std::move(order));
 }
 
+// "obstructed by A, B", and first, when `self` (the tool's own target) is among them, that the tool's jaws
+// do not open wide enough for it (grip_fits).
+std::string obstruction_text(std::vector<int> parts, int self, const std::vector<std::string>& names) {
+  auto at = std::find(parts.begin(), parts.end(), self);
+  std::string narrow = at == parts.end() ? "" : "its jaws do not open wide enough for " + names[self];
+  if (at != parts.end()) parts.erase(at);
+  if (parts.empty()) return narrow.empty() ? "obstructed" : narrow;
+  return (narrow.empty() ? "" : narrow + ", and ") + "obstructed by " + join_names(parts, names);
+}
+
 // The first of `tools` that can be applied (targets in_t may be touched); else nullptr and the parts
 // obstructing the first one.
 const ToolOption* first_feasible(const std::vector<ToolOption>& tools, const std::vector<char>& in_s,
@@ -1082,7 +1134,7 @@ bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<cha
     const ToolOption* chosen = first_feasible(gf.dirs.front().tools, in_s, membership(n, t), &obstructing);
     if (!chosen) {
       reasons.push_back("the head of " + ctx.names[g] + " cannot be held with " + gf.dirs.front().tools.front().tool->name +
-                        " while " + ctx.names[f.part] + " is driven: obstructed by " + join_names(obstructing, ctx.names));
+                        " while " + ctx.names[f.part] + " is driven: " + obstruction_text(obstructing, g, ctx.names));
       return false;
     }
     if (std::find(tools.begin(), tools.end(), chosen->tool->name) == tools.end()) tools.push_back(chosen->tool->name);
@@ -1117,7 +1169,7 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
       std::string names;
       for (std::size_t t = 0; t < d.tools.size(); ++t) names += (t ? ", " : "") + d.tools[t].tool->name;
       reasons.push_back((d.tools.size() > 1 ? "no tool of " + names + " can" : names + " cannot") + " reach " + name +
-                        " from " + fmt(d.removal) + ": obstructed by " + join_names(obstructing, ctx.names));
+                        " from " + fmt(d.removal) + ": " + obstruction_text(obstructing, f.part, ctx.names));
       return false;
     }
     tools.push_back(chosen->tool->name);

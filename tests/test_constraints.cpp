@@ -1386,6 +1386,53 @@ Mesh uv_sphere(double r, Vec3 c, int rings, int sides) {
 
 }  // namespace
 
+// A headed pin (shank radius 3.2, z 0-15; head radius 5.5, z 15-18) in the bore of a round block (z 0-15),
+// its head standing 3 mm proud, or flush in a counterbore (z 15-18). A gripping tool closes on what stands
+// proud: the jaws of pliers-circlip-140 (40 mm long, opening 20) grip the head above the block, where they
+// used to reach 20 mm below its top into the block; pliers-needle-150 open only 8 mm, less than the 11 mm
+// head; a flush head cannot be gripped at all. Exact (same facets) and tessellated (44-gon bore, 87-gon
+// shank, 60-gon head; a 90-gon counterbore) meshes, contacts from the contacts stage.
+TEST(ConstraintsHooks, GripToolsCloseOnWhatStandsProudAndMustOpenWideEnough) {
+  struct Facets { int bore, shank, head, counterbore; } variants[] = {{24, 24, 24, 24}, {44, 87, 60, 90}};
+  for (const auto& v : variants)
+    for (bool flush : {false, true})
+      for (const char* tool : {"pliers-circlip-140", "pliers-needle-150"}) {
+        StabScene s;
+        s.a.name = "pinned";
+        Mesh block;
+        add_ring(block, 3.2, 15, 0, 15, 64, v.bore);
+        if (flush) add_ring(block, 5.5, 15, 15, 18, 64, v.counterbore);
+        s.add("block", block);
+        Mesh pin;
+        add_prism(pin, 3.2, 0, 15, v.shank);
+        add_prism(pin, 5.5, 15, 18, v.head);
+        s.add("pin", pin);
+        FastenerDecl f;
+        f.part = "pin";
+        f.tool = tool;
+        s.a.fasteners.push_back(f);
+        s.a.tolerance = 0.05;
+        ContactSettings cs;
+        cs.tolerance = 0.05;
+        ContactSet c = find_contacts(s.a, s.meshes, cs);
+        ndbg::Hooks h = make_hooks(s.a, s.meshes, c, builtin_tool_library());
+        ASSERT_EQ(h.fasteners.size(), 1u);
+        auto p = h.place_fastener(0, {0, 1});
+        std::string what = std::string(tool) + (flush ? ", flush" : ", proud") + ", facets " + std::to_string(v.shank);
+        if (!flush && std::string(tool) == "pliers-circlip-140") {
+          ASSERT_TRUE(p.ok) << what << ": " << p.why_not;
+          EXPECT_EQ(p.tools, std::vector<std::string>{tool}) << what;
+          EXPECT_NEAR(p.insert_direction.z(), -1, 1e-9) << what;
+        } else if (!flush) {
+          EXPECT_FALSE(p.ok) << what;
+          EXPECT_TRUE(has(p.why_not, "do not open wide enough for pin")) << what << ": " << p.why_not;
+        } else {
+          EXPECT_FALSE(p.ok) << what;
+          EXPECT_TRUE(has(p.why_not, "obstructed by block")) << what << ": " << p.why_not;
+        }
+      }
+}
+
 TEST(ConstraintsStability, MassPropertiesByTheDivergenceTheorem) {
   MassProperties b = mass_properties(box({1, 2, 3}, {3, 6, 9}));
   EXPECT_NEAR(b.volume, 2 * 4 * 6, 1e-9);
