@@ -22,26 +22,21 @@ namespace asmplan::constraints {
 // the box trees (and lazy options, constraints.cpp) 0.8 s and 133 MB. The answers are the same: the
 // culling is conservative and the leaf test is FCL's.
 //
-// Trees are built on first use, or ahead of it on a second thread (prefetch): each part's slot goes from
-// 0 (none) to 1 (being built, by whichever thread claimed it) to 2 (ready), so a tree is built once and the
-// planner's thread waits only for a tree the other thread is building at that moment.
+// Trees are built on first use by any thread (the tool checks run on the planner's thread and on the
+// worker that warms them, constraints.cpp): each part's slot goes from 0 (none) to 1 (being built, by
+// whichever thread claimed it) to 2 (ready), so a tree is built once and a thread waits only for a tree the
+// other one is building at that moment.
 struct GeometryCacheImpl {
   const std::vector<Mesh>& meshes;
   std::vector<Aabb> boxes;
   std::vector<TriTree> trees;
   std::unique_ptr<std::atomic<int>[]> state;
-  std::atomic<bool> stop{false};
-  std::thread ahead;
   explicit GeometryCacheImpl(const std::vector<Mesh>& m)
       : meshes(m), boxes(m.size()), trees(m.size()), state(new std::atomic<int>[m.size()]) {
     for (std::size_t k = 0; k < m.size(); ++k) {
       boxes[k] = bounds(m[k]);
       state[k].store(0);
     }
-  }
-  ~GeometryCacheImpl() {
-    stop = true;
-    if (ahead.joinable()) ahead.join();
   }
   // Builds part k's tree if no thread has claimed it yet; true if this call built it.
   bool claim(int k) {
@@ -61,17 +56,6 @@ struct GeometryCacheImpl {
 
 GeometryCache::GeometryCache(const std::vector<Mesh>& meshes) : impl_(std::make_unique<GeometryCacheImpl>(meshes)) {}
 GeometryCache::~GeometryCache() = default;
-
-void GeometryCache::prefetch(std::vector<int> parts) {
-  auto& g = *impl_;
-  if (g.ahead.joinable() || parts.empty()) return;
-  g.ahead = std::thread([&g, parts = std::move(parts)] {
-    for (int k : parts) {
-      if (g.stop) return;
-      if (k >= 0 && static_cast<std::size_t>(k) < g.meshes.size()) g.claim(k);
-    }
-  });
-}
 
 const std::vector<Mesh>& GeometryCache::meshes() const { return impl_->meshes; }
 const Aabb& GeometryCache::box(int part) const { return impl_->boxes[part]; }

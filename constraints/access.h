@@ -12,8 +12,8 @@ namespace asmplan::constraints {
 
 struct GeometryCacheImpl;
 
-// One box tree per part over its triangles (contacts/tri_tree.h), built on first use or ahead of it
-// (prefetch); the part meshes must outlive the cache.
+// One box tree per part over its triangles (contacts/tri_tree.h), built on first use by whichever thread
+// asks first (constraints.cpp warms the tool checks on a second thread); the meshes must outlive the cache.
 class GeometryCache {
  public:
   explicit GeometryCache(const std::vector<Mesh>& meshes);
@@ -23,10 +23,6 @@ class GeometryCache {
   const std::vector<Mesh>& meshes() const;
   const Aabb& box(int part) const;
   Aabb product_box() const;
-  // Builds the trees of `parts`, in that order, on a second thread (at most one call starts it): a part's
-  // tree is then ready, or being built, when the checks first need it. The cache joins the thread when
-  // destroyed.
-  void prefetch(std::vector<int> parts);
   GeometryCacheImpl& impl() { return *impl_; }
 
  private:

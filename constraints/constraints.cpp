@@ -12,6 +12,7 @@
 #include "core/io.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <thread>
 #include <tuple>
 
 namespace asmplan::constraints {
@@ -248,6 +250,22 @@ struct Context {
   double allowed_angle_deg = 5;
   std::deque<Tool> generic;        // generic tool envelopes for fasteners of unknown head (stable addresses)
   std::unique_ptr<GeometryCache> cache;   // the parts' box trees for the tool checks (on the caller's meshes)
+  // Hooks::place_fastener's answers, memoised per fastener by the parts of S that can change them
+  // (placement_parts): a descent that takes S apart part by part asks again only when one of those went.
+  bool final = false;   // make_hooks is done with the fasteners (nuts_before_bolts edits them): memoise
+  mutable std::vector<std::vector<int>> placement_parts;   // per fastener, sorted; made on first use
+  mutable std::vector<char> placement_parts_made;
+  mutable std::map<std::pair<int, std::vector<int>>, ndbg::FastenerPlacement> placements;
+  // The fasteners' first placements, warmed on a second thread (warm_placements): per fastener 0 (not yet),
+  // 1 (the worker is on it), 2 (done, or taken by the caller's thread); a fastener's tool options are
+  // touched by one thread at a time.
+  mutable std::unique_ptr<std::atomic<int>[]> warm;
+  mutable std::atomic<bool> warm_stop{false};
+  std::thread warm_worker;
+  ~Context() {
+    warm_stop = true;
+    if (warm_worker.joinable()) warm_worker.join();
+  }
 };
 
 std::vector<char> membership(std::size_t n, const std::vector<int>& s) {
@@ -1070,34 +1088,6 @@ void fastener_tools(Builder& B) {
   }
 }
 
-// The trees the tool checks will ask for first, built ahead on a second thread (GeometryCache::prefetch):
-// per fastener with tools, in fastener order, the parts within its largest tool's size, nearest first.
-void prefetch_trees(Builder& B) {
-  auto& ctx = *B.ctx;
-  const GeometryCache& cache = *ctx.cache;
-  std::vector<int> order;
-  std::vector<char> seen(B.n, 0);
-  for (const auto& f : ctx.fasteners) {
-    double r = 0;
-    for (const auto& d : f.dirs)
-      for (const auto& o : d.tools) r = std::max(r, o.tool->box.diagonal());
-    if (!(r > 0)) continue;
-    const Aabb& fb = cache.box(f.part);
-    std::vector<std::pair<double, int>> near;
-    for (int k = 0; k < B.n; ++k) {
-      const Aabb& b = cache.box(k);
-      double gap = (b.min - fb.max).cwiseMax(fb.min - b.max).cwiseMax(Vec3::Zero()).norm();
-      if (!seen[k] && gap <= r + B.tol) near.push_back({gap, k});
-    }
-    std::sort(near.begin(), near.end());
-    for (const auto& [gap, k] : near) {
-      seen[k] = 1;
-      order.push_back(k);
-    }
-  }
-  ctx.cache->prefetch(std::move(order));
-}
-
 // "obstructed by A, B", and first, when `self` (the tool's own target) is among them, that the tool's jaws
 // do not open wide enough for it (grip_fits).
 std::string obstruction_text(std::vector<int> parts, int self, const std::vector<std::string>& names) {
@@ -1121,7 +1111,7 @@ const ToolOption* first_feasible(const std::vector<ToolOption>& tools, const std
 // A nut holds its bolt: the bolt's tool must reach the bolt's head while the nut is driven. Adds the tools
 // used to `tools`; false with a reason when a head cannot be held.
 bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<char>& in_s,
-                std::vector<std::string>& tools, std::vector<std::string>& reasons) {
+                std::vector<std::string>& tools, std::vector<std::string>& reasons, bool explain) {
   const std::size_t n = ctx.names.size();
   for (int g : f.depends) {
     int gi = ctx.fastener_of[g];
@@ -1131,7 +1121,7 @@ bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<cha
     std::vector<int> t = gf.targets;
     t.push_back(f.part);
     std::vector<int> obstructing;
-    const ToolOption* chosen = first_feasible(gf.dirs.front().tools, in_s, membership(n, t), &obstructing);
+    const ToolOption* chosen = first_feasible(gf.dirs.front().tools, in_s, membership(n, t), explain ? &obstructing : nullptr);
     if (!chosen) {
       reasons.push_back("the head of " + ctx.names[g] + " cannot be held with " + gf.dirs.front().tools.front().tool->name +
                         " while " + ctx.names[f.part] + " is driven: " + obstruction_text(obstructing, g, ctx.names));
@@ -1147,7 +1137,7 @@ bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<cha
 // it is held by its seat), its bolt's head can be held; `path_only`: the direction and the path only.
 // Fills `res` when it can, else adds a reason.
 bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d, const std::vector<char>& in_s,
-                   std::vector<std::string>& reasons, ndbg::FastenerPlacement& res, bool path_only = false) {
+                   std::vector<std::string>& reasons, ndbg::FastenerPlacement& res, bool path_only, bool explain) {
   const std::string& name = ctx.names[f.part];
   Vec3 insert = -d.removal;
   if (!direction_allowed(insert, ctx.allowed, ctx.allowed_angle_deg)) {
@@ -1164,7 +1154,8 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
   std::vector<std::string> tools;
   if (!d.tools.empty() && !f.before_bolt && !path_only) {
     std::vector<int> obstructing;
-    const ToolOption* chosen = first_feasible(d.tools, in_s, membership(ctx.names.size(), f.targets), &obstructing);
+    const ToolOption* chosen =
+        first_feasible(d.tools, in_s, membership(ctx.names.size(), f.targets), explain ? &obstructing : nullptr);
     if (!chosen) {
       std::string names;
       for (std::size_t t = 0; t < d.tools.size(); ++t) names += (t ? ", " : "") + d.tools[t].tool->name;
@@ -1174,27 +1165,155 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
     }
     tools.push_back(chosen->tool->name);
   }
-  if (!path_only && !hold_heads(ctx, f, in_s, tools, reasons)) return false;
+  if (!path_only && !hold_heads(ctx, f, in_s, tools, reasons, explain)) return false;
   res.ok = true;
   res.insert_direction = insert;
   res.tools = tools;
   return true;
 }
 
-// The first of the fastener's insertion directions that try_direction accepts, or why none is.
+// The first of the fastener's insertion directions that try_direction accepts, or why none is. The parts
+// obstructing a tool are named only when no direction is accepted (a second pass, on memoised probes):
+// naming them tests every part near the tool, which a placement that succeeds never needs.
 ndbg::FastenerPlacement first_direction(const Context& ctx, const FastenerInfo& f, const std::vector<char>& in_s,
                                         bool path_only) {
   ndbg::FastenerPlacement res;
   std::vector<std::string> reasons;
   for (const auto& d : f.dirs)
-    if (try_direction(ctx, f, d, in_s, reasons, res, path_only)) return res;
+    if (try_direction(ctx, f, d, in_s, reasons, res, path_only, false)) return res;
+  reasons.clear();
+  for (const auto& d : f.dirs)
+    if (try_direction(ctx, f, d, in_s, reasons, res, path_only, true)) return res;   // not reached
   for (std::size_t r = 0; r < reasons.size(); ++r) res.why_not += (r ? "; " : "") + reasons[r];
   if (reasons.empty()) res.why_not = "no direction to insert " + ctx.names[f.part] + " along";
   return res;
 }
 
-// Hooks::place_fastener (docs/constraints.md, "Placement").
+// Bounds of everything a tool option may collide with, at any swing angle and on any way in (a superset of
+// prepare()'s candidates, without placing the tool): the tool turning about its axis stays in the cylinder
+// round that axis through its box's farthest corner; a way in along z lengthens it beyond the product, any
+// other way sweeps that far round the axis.
+Aabb reach_bounds(const ToolOption& o) {
+  const Tool& t = *o.tool;
+  const double grow = o.margin + t.engage.clearance;
+  const double far = o.cache->product_box().diagonal() + t.box.diagonal() + 1;
+  double r = 0;
+  for (int c = 0; c < 4; ++c)
+    r = std::max(r, std::hypot(c & 1 ? t.box.max.x() : t.box.min.x(), c & 2 ? t.box.max.y() : t.box.min.y()));
+  double z0 = t.box.min.z(), z1 = t.box.max.z();
+  for (const auto& u : t.engage.approach) {
+    if (u.isApprox(Vec3::UnitZ())) z1 = std::max(z1, t.box.max.z() + far);
+    else { r = std::max(r, far); z0 = std::min(z0, t.box.min.z() - far); z1 = std::max(z1, t.box.max.z() + far); }
+  }
+  r += grow;
+  const Vec3 a = o.pose.origin + (z0 - grow) * o.pose.z, b = o.pose.origin + (z1 + grow) * o.pose.z;
+  Vec3 e;
+  for (int i = 0; i < 3; ++i) e[i] = r * std::sqrt(std::max(0.0, 1 - o.pose.z[i] * o.pose.z[i]));
+  Aabb box;
+  box.extend(a - e);
+  box.extend(a + e);
+  box.extend(b - e);
+  box.extend(b + e);
+  return box;
+}
+
+// The parts whose presence in S can change place_fastener(k, S): those on its paths, those its tools (at
+// every end, angle and way in) and its bolts' tools may collide with (ToolProbes' candidates), the
+// fasteners it goes in after, and those that go in after it. Every other part is too far to matter.
+const std::vector<int>& placement_parts(const Context& ctx, int k) {
+  if (ctx.placement_parts_made.empty()) {
+    ctx.placement_parts_made.assign(ctx.fasteners.size(), 0);
+    ctx.placement_parts.assign(ctx.fasteners.size(), {});
+  }
+  std::vector<int>& out = ctx.placement_parts[k];
+  if (ctx.placement_parts_made[k]) return out;
+  const FastenerInfo& f = ctx.fasteners[k];
+  auto add_tools = [&](const std::vector<ToolOption>& tools) {
+    for (const auto& o : tools) {
+      Aabb reach = reach_bounds(o);
+      for (std::size_t q = 0; q < ctx.names.size(); ++q)
+        if (static_cast<int>(q) != o.owner && ctx.cache->box(static_cast<int>(q)).overlaps(reach)) out.push_back(static_cast<int>(q));
+    }
+  };
+  for (const auto& d : f.dirs) {
+    out.insert(out.end(), d.path.begin(), d.path.end());
+    add_tools(d.tools);
+  }
+  for (int g : f.depends) {
+    out.push_back(g);
+    int gi = ctx.fastener_of[g];
+    if (gi >= 0 && !ctx.fasteners[gi].dirs.empty()) add_tools(ctx.fasteners[gi].dirs.front().tools);
+  }
+  for (const auto& g : ctx.fasteners)
+    if (contains(g.depends, f.part)) out.push_back(g.part);
+  out = sorted_unique(out);
+  ctx.placement_parts_made[k] = 1;
+  return out;
+}
+
+ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg::PartSet& S);
+
+// Fastener k's tool options become the calling thread's: taken before the worker starts on them, or waited
+// for while it is on them.
+void take_from_worker(const Context& ctx, int k) {
+  if (!ctx.warm) return;
+  int none = 0;
+  if (ctx.warm[k].compare_exchange_strong(none, 2)) return;
+  while (ctx.warm[k].load(std::memory_order_acquire) != 2) std::this_thread::yield();
+}
+
+// What the first placement of fastener k into the whole product computes, done ahead: along its
+// directions in order, the tools of the first one whose path is clear, up to the first that fits (the
+// probes and box trees memoise every answer). The answer itself is not kept: only the probes are warm.
+void warm_fastener(const Context& ctx, int k) {
+  const FastenerInfo& f = ctx.fasteners[k];
+  const std::vector<char> in_s(ctx.names.size(), 1), in_t = membership(ctx.names.size(), f.targets);
+  for (const auto& d : f.dirs) {
+    bool clear = true;
+    for (int j : d.path) clear = clear && (j == f.part);
+    if (!clear) continue;
+    for (const auto& o : d.tools) {
+      if (ctx.warm_stop) return;
+      if (feasible(o, in_s, in_t, nullptr)) return;
+    }
+    return;
+  }
+}
+
+// Starts the worker that warms every fastener's first placement (warm_fastener), in fastener order, on a
+// second thread while the planner gets ready; the planner's thread takes over a fastener it needs first.
+void warm_placements(Context& ctx) {
+  if (ctx.fasteners.empty()) return;
+  ctx.warm.reset(new std::atomic<int>[ctx.fasteners.size()]);
+  for (std::size_t k = 0; k < ctx.fasteners.size(); ++k) ctx.warm[k].store(0);
+  ctx.warm_worker = std::thread([&ctx] {
+    for (std::size_t k = 0; k < ctx.fasteners.size() && !ctx.warm_stop; ++k) {
+      int none = 0;
+      if (!ctx.warm[k].compare_exchange_strong(none, 1)) continue;
+      warm_fastener(ctx, static_cast<int>(k));
+      ctx.warm[k].store(2, std::memory_order_release);
+    }
+  });
+}
+
+// Hooks::place_fastener (docs/constraints.md, "Placement"), memoised by the parts of S near the fastener.
 ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::PartSet& S) {
+  if (!ctx.final || k < 0 || k >= static_cast<int>(ctx.fasteners.size())) return place_fastener_now(ctx, k, S);
+  std::vector<int> key;
+  for (int p : placement_parts(ctx, k))
+    if (std::binary_search(S.begin(), S.end(), p)) key.push_back(p);
+  auto memo = ctx.placements.find({k, key});
+  if (memo != ctx.placements.end()) return memo->second;
+  take_from_worker(ctx, k);
+  for (int g : ctx.fasteners[k].depends)   // hold_heads tests its bolts' tools
+    if (ctx.fastener_of[g] >= 0) take_from_worker(ctx, ctx.fastener_of[g]);
+  ndbg::FastenerPlacement r = place_fastener_now(ctx, k, S);
+  ctx.placements.emplace(std::make_pair(k, std::move(key)), r);
+  return r;
+}
+
+// place_fastener's answer, computed.
+ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg::PartSet& S) {
   ndbg::FastenerPlacement res;
   if (k < 0 || k >= static_cast<int>(ctx.fasteners.size())) {
     res.why_not = "no fastener #" + std::to_string(k);
@@ -1376,7 +1495,6 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   }
   declared_tool_uses(B, hooks);
   fastener_tools(B);
-  prefetch_trees(B);
   nuts_before_bolts(B);
   record(B, hooks, info);
   std::shared_ptr<const Context> ctx = B.ctx;
@@ -1386,6 +1504,8 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     hooks.bindings = [ctx](const ndbg::PartSet& S) { return bindings(*ctx, S); };
   hooks.place_fastener = [ctx](int k, const ndbg::PartSet& S) { return place_fastener(*ctx, k, S); };
   hooks.place_fastener_early = [ctx](int k, const ndbg::PartSet& S) { return place_fastener_early(*ctx, k, S); };
+  B.ctx->final = true;
+  warm_placements(*B.ctx);
   return hooks;
 }
 
