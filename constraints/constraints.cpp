@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 
@@ -498,12 +499,15 @@ struct Builder {
     return it == decl.end() ? nullptr : it->second;
   }
   const FastenerShape& shape_of(int p) {
+    if (opt.shapes && opt.shapes->analysed[p]) return opt.shapes->shapes[p];
     if (!shaped[p]) { shapes[p] = analyse_fastener_shape(meshes[p]); shaped[p] = 1; }
     return shapes[p];
   }
+  double volume_of(int p) const { return opt.shapes ? opt.shapes->volume[p] : std::abs(signed_volume(meshes[p])); }
   FastenerInfo* info_of(int p) { return ctx->fastener_of[p] >= 0 ? &ctx->fasteners[ctx->fastener_of[p]] : nullptr; }
   bool interfere(int p, int q) const { return contains(interferes[p], q); }
   const Paths& directions(int p);
+  std::vector<Vec3> path_directions(int p);
   bool exit_clear(int p, const Vec3& d, int j);
   std::vector<int> blockers(int p, const Vec3& d, const std::vector<int>& swept, const std::vector<int>& inserted);
   std::map<std::tuple<int, int, long long, long long, long long>, bool> exits;
@@ -574,6 +578,15 @@ bool Builder::exit_clear(int p, const Vec3& d, int j) {
 const Paths& Builder::directions(int p) {
   auto it = paths.find(p);
   if (it != paths.end()) return it->second;
+  Paths out;
+  for (const auto& d : path_directions(p)) out.emplace_back(d, sweeps.hits(p, d));
+  return paths[p] = out;
+}
+
+// The directions a fastener (candidate) may leave along, in preference order: a headed one along its axis
+// towards the head; an axisymmetric one both ways, up first; any other its own axis, up, down, then its
+// other principal axes.
+std::vector<Vec3> Builder::path_directions(int p) {
   const FastenerShape& s = shape_of(p);
   std::vector<Vec3> dirs;
   auto add = [&](const Vec3& d) {
@@ -599,9 +612,27 @@ const Paths& Builder::directions(int p) {
         add(-s.inertia.axes.col(k));
       }
   }
-  Paths out;
-  for (const auto& d : dirs) out.emplace_back(d, sweeps.hits(p, d));
-  return paths[p] = out;
+  return dirs;
+}
+
+// The paths of every fastener and fastener candidate (Builder::directions), swept ahead on two threads.
+void sweep_paths(Builder& B) {
+  std::vector<int> parts;
+  std::vector<std::pair<int, Vec3>> queries;
+  for (int p = 0; p < B.n; ++p) {
+    if (!(B.is_fastener[p] || B.kind[p] == 3) || B.paths.count(p)) continue;
+    parts.push_back(p);
+    for (const auto& d : B.path_directions(p)) queries.push_back({p, d});
+  }
+  auto hits = B.sweeps.hits_many(queries, 2);
+  std::size_t q = 0;
+  for (int p : parts) {
+    Paths& out = B.paths[p];
+    while (q < queries.size() && queries[q].first == p) {
+      out.emplace_back(queries[q].second, std::move(hits[q]));
+      ++q;
+    }
+  }
 }
 
 // The contact graph (patches and interferences) and the interference partners of every part.
@@ -698,7 +729,7 @@ void find_fasteners(Builder& B) {
   }
   const Aabb product = B.ctx->cache->product_box();
   double total_volume = 0;
-  for (const auto& m : B.meshes) total_volume += std::abs(signed_volume(m));
+  for (int p = 0; p < B.n; ++p) total_volume += B.volume_of(p);
   for (int p = 0; p < B.n; ++p) {
     const Part& part = a.parts[p];
     if (B.kind[p] || (part.kind_declared && part.kind == "part")) continue;
@@ -706,12 +737,13 @@ void find_fasteners(Builder& B) {
     else if (B.opt.detect_by_name && !fastener_word(part.name).empty()) B.kind[p] = 2;
     else if (B.opt.detect_by_shape && B.touches[p].size() >= 2 &&
              B.ctx->cache->box(p).diagonal() <= B.opt.small_fraction * product.diagonal() &&
-             std::abs(signed_volume(B.meshes[p])) <= B.opt.small_volume * total_volume) {
+             B.volume_of(p) <= B.opt.small_volume * total_volume) {
       const FastenerShape& s = B.shape_of(p);
       if (s.valid && (s.axisymmetric || s.slender)) B.kind[p] = 3;
     }
   }
   for (int p = 0; p < B.n; ++p) B.is_fastener[p] = B.kind[p] == 1 || B.kind[p] == 2;
+  sweep_paths(B);
   for (bool changed = true; changed;) {
     changed = false;
     for (int p = 0; p < B.n; ++p) {
@@ -1475,11 +1507,44 @@ std::vector<ndbg::Binding> bindings(const Context& ctx, const ndbg::PartSet& S) 
 
 }  // namespace
 
+ShapeCache precompute_shapes(const Assembly& a, const std::vector<Mesh>& meshes, const ConstraintOptions& opt) {
+  const std::size_t n = std::min(a.parts.size(), meshes.size());
+  ShapeCache c;
+  c.volume.assign(meshes.size(), 0);
+  c.shapes.resize(meshes.size());
+  c.analysed.assign(meshes.size(), 0);
+  Aabb product;
+  std::vector<Aabb> boxes(n);
+  double total = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    boxes[p] = bounds(meshes[p]);
+    product.extend(boxes[p]);
+    c.volume[p] = std::abs(signed_volume(meshes[p]));
+    total += c.volume[p];
+  }
+  std::set<std::string> declared;
+  for (const auto& f : a.fasteners) declared.insert(f.part);
+  for (std::size_t p = 0; p < n; ++p) {
+    const Part& part = a.parts[p];
+    bool ask = declared.count(part.name) || part.kind == "fastener" ||
+               (!(part.kind_declared && part.kind == "part") &&
+                ((opt.detect_by_name && !fastener_word(part.name).empty()) ||
+                 (opt.detect_by_shape && boxes[p].diagonal() <= opt.small_fraction * product.diagonal() &&
+                  c.volume[p] <= opt.small_volume * total)));
+    if (!ask) continue;
+    c.shapes[p] = analyse_fastener_shape(meshes[p]);
+    c.analysed[p] = 1;
+  }
+  return c;
+}
+
 ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const ContactSet& contacts,
                        const ToolLibrary& library, ConstraintsInfo* info, const ConstraintOptions& opt) {
   if (meshes.size() != a.parts.size())
     throw InputError(std::string(kMeshStoreFile) + ": holds " + std::to_string(meshes.size()) + " meshes for " +
                      std::to_string(a.parts.size()) + " parts of " + kAssemblyFile);
+  if (opt.shapes && (opt.shapes->analysed.size() != meshes.size() || opt.shapes->volume.size() != meshes.size()))
+    throw std::logic_error("make_hooks: ConstraintOptions::shapes is for another product");
   Builder B(a, meshes, contacts, library, opt);
   ndbg::Hooks hooks;
   contact_graph(B);

@@ -3,6 +3,7 @@
 // ndbg::Hooks that the partition search honours (every constraint edits DBGs: no generate-and-test).
 // docs/constraints.md describes every rule, the detection of fasteners and the tool predicates.
 #pragma once
+#include "constraints/fastener_shape.h"
 #include "constraints/tool_library.h"
 #include "core/assembly.h"
 #include "core/contact_set.h"
@@ -18,6 +19,14 @@ class SweepIndex;
 
 namespace asmplan::constraints {
 
+// The parts' shape analyses (fastener_shape.h) and volumes, computed from the meshes alone: before the
+// contacts are read, on another thread (precompute_shapes), for make_hooks to use instead of its own.
+struct ShapeCache {
+  std::vector<double> volume;             // |signed volume| per part
+  std::vector<FastenerShape> shapes;      // per part: valid only where analysed
+  std::vector<char> analysed;             // per part
+};
+
 struct ConstraintOptions {
   bool detect_by_name = true;     // parts named screw, bolt, nut, ... are fasteners (8.4)
   bool detect_by_shape = true;    // small, axisymmetric or slender parts touching >= 2 parts, removable
@@ -30,7 +39,14 @@ struct ConstraintOptions {
   // is the product's (product_tolerance): the planner then reuses those sweeps and projections. Null: an
   // index of its own. Must outlive the hooks' construction only.
   SweepIndex* sweeps = nullptr;
+  // Shapes and volumes computed ahead (precompute_shapes, with these options); null: computed here.
+  const ShapeCache* shapes = nullptr;
 };
+
+// Every part's volume, and the shape analysis of every part that fastener detection may ask about (a
+// declared or named fastener, or one small enough for detection by shape: ConstraintOptions'
+// small_fraction and small_volume); make_hooks analyses any other part it needs itself.
+ShapeCache precompute_shapes(const Assembly& a, const std::vector<Mesh>& meshes, const ConstraintOptions& options = {});
 
 // What make_hooks found besides the hooks: the plan's `fasteners` and warnings for plan.json.
 struct ConstraintsInfo {

@@ -10,6 +10,7 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -426,6 +427,71 @@ void parallel_for(int n, int threads, const std::function<void(int)>& body) {
   if (error) std::rethrow_exception(error);
 }
 }  // namespace
+
+std::vector<std::vector<int>> SweepIndex::hits_many(const std::vector<std::pair<int, Vec3>>& queries, int threads) {
+  const int q = static_cast<int>(queries.size());
+  std::vector<Vec3> dirs(q);
+  std::vector<std::vector<int>> cand(q);
+  // The projections every query needs, each once: held here whatever the cache evicts meanwhile.
+  std::map<CacheKey, std::shared_ptr<const Projected>> need;
+  for (int k = 0; k < q; ++k) {
+    const int i = queries[k].first;
+    dirs[k] = queries[k].second.normalized();
+    for (int j = 0; j < size(); ++j)
+      if (j != i && may_hit(i, j, dirs[k])) cand[k].push_back(j);
+    if (cand[k].empty()) continue;
+    need.emplace(CacheKey{key_of(dirs[k]), i}, nullptr);
+    for (int j : cand[k]) need.emplace(CacheKey{key_of(dirs[k]), j}, nullptr);
+  }
+  std::vector<std::pair<CacheKey, Vec3>> todo;
+  for (auto& [key, p] : need) {
+    auto it = cache_.find(key);
+    if (it != cache_.end()) p = it->second.p;
+  }
+  for (int k = 0; k < q; ++k) {   // the direction of each missing projection, in key order
+    auto add = [&](int part) {
+      auto it = need.find(CacheKey{key_of(dirs[k]), part});
+      if (!it->second) todo.push_back({it->first, dirs[k]});
+    };
+    if (cand[k].empty()) continue;
+    add(queries[k].first);
+    for (int j : cand[k]) add(j);
+  }
+  std::sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  todo.erase(std::unique(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), todo.end());
+  std::vector<std::shared_ptr<Projected>> made(todo.size());
+  parallel_for(static_cast<int>(todo.size()), threads,
+               [&](int t) { made[t] = project(meshes_[todo[t].first.second], todo[t].second, tol_); });
+  for (std::size_t t = 0; t < todo.size(); ++t) {
+    need[todo[t].first] = made[t];
+    ++projections_;
+    std::size_t b = bytes_of(*made[t]);
+    while (!lru_.empty() && cached_bytes_ + b > cache_budget_) {   // as projected()
+      auto old = cache_.find(lru_.back());
+      cached_bytes_ -= old->second.bytes;
+      cache_.erase(old);
+      lru_.pop_back();
+    }
+    if (b <= cache_budget_ && !cache_.count(todo[t].first)) {
+      lru_.push_front(todo[t].first);
+      cache_.emplace(todo[t].first, CacheEntry{made[t], b, lru_.begin()});
+      cached_bytes_ += b;
+    }
+  }
+  std::vector<std::vector<int>> out(q);
+  std::vector<long> tests(q, 0);
+  parallel_for(q, threads, [&](int k) {
+    if (cand[k].empty()) return;
+    const Projected& A = *need.at(CacheKey{key_of(dirs[k]), queries[k].first});
+    for (int j : cand[k])
+      if (sweep_projected(A, *need.at(CacheKey{key_of(dirs[k]), j}), tol_, false, tests[k]).hit) out[k].push_back(j);
+  });
+  for (int k = 0; k < q; ++k) {
+    pair_sweeps_ += static_cast<long>(cand[k].size());
+    triangle_tests_ += tests[k];
+  }
+  return out;
+}
 
 std::vector<std::pair<int, int>> SweepIndex::extended_dbg(const Vec3& dir) {
   // Same pairs and the same exact test as hits(i, d) for every i, but each part is projected once (not

@@ -57,6 +57,9 @@ class SweepIndex {
   // Parts j != i that part i hits when translated alone along d to infinity, ascending. Past the deadline
   // (set_deadline) the scan stops between pairs and the answer is incomplete: see timed_out().
   std::vector<int> hits(int i, const Vec3& d);
+  // hits(i, d) for each query (i, d), the same answers, computed on up to `threads` threads: the missing
+  // projections first, then the pairs; every projection it makes is cached as hits() would. No deadline.
+  std::vector<std::vector<int>> hits_many(const std::vector<std::pair<int, Vec3>>& queries, int threads);
   // No pair is swept by hits() after `t` (default: no deadline).
   void set_deadline(std::chrono::steady_clock::time_point t) { deadline_ = t; }
   bool timed_out() const { return timed_out_; }

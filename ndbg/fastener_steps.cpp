@@ -78,22 +78,29 @@ FastenerPlacement Planner::place(int k, const PartSet& into) {
 
 // S without the fastener f and the fasteners that go in after it (FastenerSpec::after, transitively).
 PartSet Planner::without_later(const PartSet& S, int f) const {
-  std::set<int> later = {f};
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (int g : S) {
-      if (!is_fastener(g) || later.count(g)) continue;
-      for (int a : H_.fasteners[fast_[g]].after)
-        if (later.count(a)) {
-          later.insert(g);
-          grew = true;
-          break;
-        }
-    }
+  // Walks the `after` arcs backwards from f (followers_: per part, the fasteners listing it in `after`),
+  // through the fasteners of S: the same set as scanning S until nothing grows, without scanning it.
+  if (followers_.empty()) {
+    followers_.assign(n_, {});
+    for (const auto& spec : H_.fasteners)
+      for (int a : spec.after)
+        if (a >= 0 && a < n_ && spec.part >= 0 && spec.part < n_) followers_[a].push_back(spec.part);
+  }
+  std::vector<int> later = {f}, todo = {f};
+  while (!todo.empty()) {
+    int a = todo.back();
+    todo.pop_back();
+    for (int g : followers_[a])
+      if (is_fastener(g) && std::binary_search(S.begin(), S.end(), g) &&
+          std::find(later.begin(), later.end(), g) == later.end()) {
+        later.push_back(g);
+        todo.push_back(g);
+      }
   }
   PartSet out;
+  out.reserve(S.size());
   for (int k : S)
-    if (!later.count(k)) out.push_back(k);
+    if (std::find(later.begin(), later.end(), k) == later.end()) out.push_back(k);
   return out;
 }
 

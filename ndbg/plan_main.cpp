@@ -145,8 +145,14 @@ int run(const Options& o) {
   Assembly a = assembly_from_json(read_json_file(path_in(o, kAssemblyFile)), path_in(o, kAssemblyFile));
   // The mesh store (the largest file) is read on a second thread while contacts.json is parsed; errors
   // are reported in the sequential order: the mesh store's before contacts.json's.
-  std::future<std::vector<Mesh>> meshes_later =
-      std::async(std::launch::async, [&o, &a] { return read_mesh_store(path_in(o, kMeshStoreFile), a); });
+  // Planning also analyses the parts' shapes there (fastener detection needs only the meshes).
+  constraints::ShapeCache shapes;
+  const bool planning = !o.verify && o.blocking.empty();
+  std::future<std::vector<Mesh>> meshes_later = std::async(std::launch::async, [&o, &a, &shapes, planning] {
+    std::vector<Mesh> m = read_mesh_store(path_in(o, kMeshStoreFile), a);
+    if (planning && m.size() == a.parts.size()) shapes = constraints::precompute_shapes(a, m);
+    return m;
+  });
   std::vector<Mesh> meshes;
   auto read_contacts_then_meshes = [&](bool optional, bool* have) {
     ContactSet c;
@@ -259,6 +265,7 @@ int run(const Options& o) {
   SweepIndex index(meshes, tol);   // the extended sweeps, shared with the fasteners' paths (make_hooks)
   constraints::ConstraintOptions copt;
   copt.sweeps = &index;
+  copt.shapes = &shapes;
   ndbg::Hooks hooks = constraints::make_hooks(a, meshes, c, constraints::builtin_tool_library(), &info, copt);
   index.set_deadline(deadline);   // after the hooks: their paths are never cut short
   // A fastener's interference with what it fastens is its insertion (threading, pressing), not a joint.

@@ -266,6 +266,7 @@ class Planner {
   void bind_unplaceable_fasteners(Local& L, UnitSets& U, bool early);
   FastenerPlacement place(int k, const PartSet& into);
   PartSet without_later(const PartSet& S, int f) const;
+  mutable std::vector<std::vector<int>> followers_;   // per part: the fasteners listing it in `after`
   int side_of(const Local& L, int f, const std::vector<char>& moving) const;
   int early_side(const Local& L, int f, const std::vector<char>& moving) const;
   TreeNode add_fasteners(TreeNode node, PartSet current, std::vector<int> todo);

@@ -541,6 +541,39 @@ TEST(ConstraintsHooks, PlacementFailsWhenTheHeadIsCoveredOrTheToolIsBoxedIn) {
   EXPECT_TRUE(p.ok) << p.why_not;
 }
 
+// Shapes analysed ahead (precompute_shapes, as the plan stage does on its mesh thread) give the same
+// fasteners, fastened parts and placements as make_hooks analysing them itself; a cache for another product
+// is refused.
+TEST(ConstraintsHooks, PrecomputedShapesGiveTheSameHooks) {
+  for (const char* name : {"screw-1", "part-7"}) {   // detected by name, and by shape alone
+    Scene s = screw_scene(name);
+    ConstraintsInfo own, ahead;
+    ndbg::Hooks h1 = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &own);
+    ShapeCache shapes = precompute_shapes(s.a, s.meshes);
+    ConstraintOptions opt;
+    opt.shapes = &shapes;
+    ndbg::Hooks h2 = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &ahead, opt);
+    ASSERT_EQ(h1.fasteners.size(), 1u) << name;
+    ASSERT_EQ(h2.fasteners.size(), h1.fasteners.size()) << name;
+    EXPECT_EQ(h2.fasteners[0].part, h1.fasteners[0].part);
+    EXPECT_EQ(h2.fasteners[0].fastens, h1.fasteners[0].fastens);
+    ASSERT_EQ(ahead.fasteners.size(), own.fasteners.size());
+    EXPECT_EQ(ahead.fasteners[0].why, own.fasteners[0].why);
+    auto p1 = h1.place_fastener(0, all_parts(s)), p2 = h2.place_fastener(0, all_parts(s));
+    EXPECT_EQ(p2.ok, p1.ok);
+    EXPECT_EQ(p2.tools, p1.tools);
+    EXPECT_TRUE(shapes.analysed[2]);    // the screw
+    EXPECT_FALSE(shapes.analysed[0]);   // the base: as large as the product
+  }
+  Scene s = screw_scene("screw-1");
+  Scene other = screw_scene("screw-1");
+  other.add("extra", box({30, 30, 0}, {31, 31, 1}));
+  ShapeCache wrong = precompute_shapes(other.a, other.meshes);
+  ConstraintOptions opt;
+  opt.shapes = &wrong;
+  EXPECT_THROW(make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), nullptr, opt), std::logic_error);
+}
+
 TEST(ConstraintsHooks, RequiredSubassemblyBindings) {
   Scene s;
   s.a.tolerance = 0.01;

@@ -426,6 +426,30 @@ TEST(NdbgSweep, FacetedPegInFacetedHole) {
   EXPECT_EQ(ix.hits(0, -Vec3::UnitY()), std::vector<int>{1});   // i hits j along d == j hits i along -d
 }
 
+// hits_many: the same answers as hits() one by one, query for query, on two threads, with a cache too
+// small to hold every projection (evictions while the batch holds its own), exact and faceted parts.
+TEST(NdbgSweep, HitsManyAnswersAsHitsDoes) {
+  double tol = 0.05;
+  std::vector<Mesh> parts = {holed_block({-10, -10, 0}, {10, 10, 10}, 5, 32), prism(5, 24, 0, 20, 0.1),
+                             prism(3, 8, 10.5, 14, 0), holed_block({-10, -10, 20.5}, {10, 10, 25}, 4, 40),
+                             prism(2, 6, -5, 30, 0.2)};
+  std::vector<std::pair<int, Vec3>> queries;
+  const Vec3 dirs[] = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ(), Vec3(1, 1, 2)};
+  for (int i = 0; i < static_cast<int>(parts.size()); ++i)
+    for (const Vec3& d : dirs) queries.push_back({i, d});
+  SweepIndex one(parts, tol), many(parts, tol, 4096);
+  auto batch = many.hits_many(queries, 2);
+  ASSERT_EQ(batch.size(), queries.size());
+  int hit = 0;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    EXPECT_EQ(batch[q], one.hits(queries[q].first, queries[q].second)) << "query " << q;
+    hit += !batch[q].empty();
+  }
+  EXPECT_GT(hit, 5);   // the scene has hits and frees
+  EXPECT_EQ(many.pair_sweeps(), one.pair_sweeps());
+  EXPECT_EQ(many.hits(1, Vec3::UnitY()), std::vector<int>{0});   // the index answers on afterwards
+}
+
 // ================================================================== the partition search
 TEST(NdbgPlan, StackTopDown) {
   Product p = stack3();
