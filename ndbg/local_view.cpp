@@ -63,7 +63,16 @@ std::vector<int> Planner::constraints_within(const Local& L) {
   for (int k : L.P)
     for (int c : part_cs_[k])
       if (L.unit_of[P_.constraints[c].b] >= 0) out.push_back(c);
-  std::sort(out.begin(), out.end());
+  const std::size_t all = P_.constraints.size();
+  if (out.size() * 16 < all) {
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+  std::vector<char> in(all, 0);   // most constraints: a scan in order instead of a sort
+  for (int c : out) in[c] = 1;
+  out.clear();
+  for (std::size_t c = 0; c < all; ++c)
+    if (in[c]) out.push_back(static_cast<int>(c));
   return out;
 }
 
@@ -73,23 +82,22 @@ Local Planner::build(const PartSet& S, bool early) {
   for (int k : S) (is_fastener(k) ? L.F : L.P).push_back(k);
   L.unit_of.assign(n_, -1);
   // Union-find over P: joined units, then hook bindings, then fasteners that cannot be placed into S.
-  UnitSets U;
-  for (int k : L.P) U.parent[k] = k;
+  UnitSets U(n_);
+  for (int k : L.P) U.add(k);
   for (int k : L.P)
     if (U.has(P_.unit[k])) U.unite(k, P_.unit[k]);
   if (H_.bindings && L.P.size() > 1)
     for (const auto& b : H_.bindings(S)) bind(L, U, b.parts, b.reason);
   bind_unplaceable_fasteners(L, U, early);
-  std::map<int, int> unit_index;
+  std::vector<int> unit_index(n_, -1);   // root part -> local unit, numbered in order of first member
   for (int k : L.P) {
     int r = U.root(k);
-    auto it = unit_index.find(r);
-    if (it == unit_index.end()) {
-      it = unit_index.emplace(r, static_cast<int>(L.units.size())).first;
+    if (unit_index[r] < 0) {
+      unit_index[r] = static_cast<int>(L.units.size());
       L.units.emplace_back();
     }
-    L.units[it->second].push_back(k);
-    L.unit_of[k] = it->second;
+    L.units[unit_index[r]].push_back(k);
+    L.unit_of[k] = unit_index[r];
   }
   int m = static_cast<int>(L.units.size());
   for (int k : L.P)

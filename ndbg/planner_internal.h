@@ -76,9 +76,20 @@ struct Local {
 
 // Union-find over the parts P of a node while its units are built (the root of a set is its smallest id).
 struct UnitSets {
-  std::map<int, int> parent;
-  bool has(int k) const { return parent.count(k) != 0; }
-  int root(int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); }
+  std::vector<int> parent;   // per part id: its parent, -1 when not in P
+  explicit UnitSets(int n) : parent(n, -1) {}
+  void add(int k) { parent[k] = k; }
+  bool has(int k) const { return k >= 0 && k < static_cast<int>(parent.size()) && parent[k] >= 0; }
+  int root(int x) {
+    int r = x;
+    while (parent[r] != r) r = parent[r];
+    while (parent[x] != r) {   // path compression
+      int next = parent[x];
+      parent[x] = r;
+      x = next;
+    }
+    return r;
+  }
   void unite(int a, int b) {
     int ra = root(a), rb = root(b);
     if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
