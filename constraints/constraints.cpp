@@ -257,16 +257,10 @@ struct Context {
   mutable std::vector<std::vector<int>> placement_parts;   // per fastener, sorted; made on first use
   mutable std::vector<char> placement_parts_made;
   mutable std::map<std::pair<int, std::vector<int>>, ndbg::FastenerPlacement> placements;
-  // The fasteners' first placements, warmed on a second thread (warm_placements): per fastener 0 (not yet),
-  // 1 (the worker is on it), 2 (done, or taken by the caller's thread); a fastener's tool options are
-  // touched by one thread at a time.
+  // The fasteners' first placements, warmed on another thread (Hooks::warm): per fastener 0 (not yet),
+  // 1 (the warming thread is on it), 2 (done, or taken by the planning thread); a fastener's tool options
+  // are touched by one thread at a time.
   mutable std::unique_ptr<std::atomic<int>[]> warm;
-  mutable std::atomic<bool> warm_stop{false};
-  std::thread warm_worker;
-  ~Context() {
-    warm_stop = true;
-    if (warm_worker.joinable()) warm_worker.join();
-  }
 };
 
 std::vector<char> membership(std::size_t n, const std::vector<int>& s) {
@@ -1297,7 +1291,7 @@ void take_from_worker(const Context& ctx, int k) {
 // What the first placement of fastener k into the whole product computes, done ahead: along its
 // directions in order, the tools of the first one whose path is clear, up to the first that fits (the
 // probes and box trees memoise every answer). The answer itself is not kept: only the probes are warm.
-void warm_fastener(const Context& ctx, int k) {
+void warm_fastener(const Context& ctx, int k, const std::atomic<bool>& stop) {
   const FastenerInfo& f = ctx.fasteners[k];
   const std::vector<char> in_s(ctx.names.size(), 1), in_t = membership(ctx.names.size(), f.targets);
   for (const auto& d : f.dirs) {
@@ -1305,27 +1299,22 @@ void warm_fastener(const Context& ctx, int k) {
     for (int j : d.path) clear = clear && (j == f.part);
     if (!clear) continue;
     for (const auto& o : d.tools) {
-      if (ctx.warm_stop) return;
+      if (stop) return;
       if (feasible(o, in_s, in_t, nullptr)) return;
     }
     return;
   }
 }
 
-// Starts the worker that warms every fastener's first placement (warm_fastener), in fastener order, on a
-// second thread while the planner gets ready; the planner's thread takes over a fastener it needs first.
-void warm_placements(Context& ctx) {
-  if (ctx.fasteners.empty()) return;
-  ctx.warm.reset(new std::atomic<int>[ctx.fasteners.size()]);
-  for (std::size_t k = 0; k < ctx.fasteners.size(); ++k) ctx.warm[k].store(0);
-  ctx.warm_worker = std::thread([&ctx] {
-    for (std::size_t k = 0; k < ctx.fasteners.size() && !ctx.warm_stop; ++k) {
-      int none = 0;
-      if (!ctx.warm[k].compare_exchange_strong(none, 1)) continue;
-      warm_fastener(ctx, static_cast<int>(k));
-      ctx.warm[k].store(2, std::memory_order_release);
-    }
-  });
+// Hooks::warm: every fastener's first placement (warm_fastener), in fastener order, on the calling thread;
+// the planning thread takes over a fastener it needs first.
+void warm_placements(const Context& ctx, const std::atomic<bool>& stop) {
+  for (std::size_t k = 0; k < ctx.fasteners.size() && !stop; ++k) {
+    int none = 0;
+    if (!ctx.warm[k].compare_exchange_strong(none, 1)) continue;
+    warm_fastener(ctx, static_cast<int>(k), stop);
+    ctx.warm[k].store(2, std::memory_order_release);
+  }
 }
 
 // Hooks::place_fastener (docs/constraints.md, "Placement"), memoised by the parts of S near the fastener.
@@ -1570,7 +1559,11 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   hooks.place_fastener = [ctx](int k, const ndbg::PartSet& S) { return place_fastener(*ctx, k, S); };
   hooks.place_fastener_early = [ctx](int k, const ndbg::PartSet& S) { return place_fastener_early(*ctx, k, S); };
   B.ctx->final = true;
-  warm_placements(*B.ctx);
+  if (!ctx->fasteners.empty()) {
+    B.ctx->warm.reset(new std::atomic<int>[ctx->fasteners.size()]);
+    for (std::size_t k = 0; k < ctx->fasteners.size(); ++k) B.ctx->warm[k].store(0);
+    hooks.warm = [ctx](const std::atomic<bool>& stop) { warm_placements(*ctx, stop); };
+  }
   return hooks;
 }
 

@@ -10,6 +10,7 @@
 #include <limits>
 #include <cstdint>
 #include <stdexcept>
+#include <thread>
 #include <time.h>
 
 namespace asmplan {
@@ -124,6 +125,10 @@ NearSweep::NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactS
       box.max.array() += reach_ + tol_;
       regions_[{std::min(pr.a, pr.b), std::max(pr.a, pr.b)}].push_back(box);
     }
+  for (const auto& r : regions_) weak_pairs_.push_back(r.first);
+  weak_locals_.resize(weak_pairs_.size());
+  weak_state_.reset(new std::atomic<int>[weak_pairs_.size()]);
+  for (std::size_t k = 0; k < weak_pairs_.size(); ++k) weak_state_[k].store(0);
 }
 
 namespace {
@@ -154,19 +159,53 @@ Mesh near_part(const Mesh& m, const std::vector<Aabb>& boxes) {
 
 NearSweep::~NearSweep() = default;
 
-const NearSweep::Local& NearSweep::local(int i, int j) {
-  auto& slot = locals_[{i, j}];
-  if (!slot) {
-    slot = std::make_unique<Local>();
-    auto r = regions_.find({i, j});
-    Mesh a = r != regions_.end() ? near_part(meshes_[i], r->second) : meshes_[i];
-    Mesh b = r != regions_.end() ? near_part(meshes_[j], r->second) : meshes_[j];
-    if (!a.triangles.empty() && !b.triangles.empty()) {
-      slot->a = tris_of(a);
-      slot->b = tris_of(b);
-      slot->pairs = close_pairs(a, build_tri_tree(a), b, build_tri_tree(b), slot->a, slot->b, reach_ + tol_);
-    }
+std::unique_ptr<NearSweep::Local> NearSweep::make_local(int i, int j) const {
+  auto out = std::make_unique<Local>();
+  auto r = regions_.find({i, j});
+  Mesh a = r != regions_.end() ? near_part(meshes_[i], r->second) : meshes_[i];
+  Mesh b = r != regions_.end() ? near_part(meshes_[j], r->second) : meshes_[j];
+  if (!a.triangles.empty() && !b.triangles.empty()) {
+    out->a = tris_of(a);
+    out->b = tris_of(b);
+    out->pairs = close_pairs(a, build_tri_tree(a), b, build_tri_tree(b), out->a, out->b, reach_ + tol_);
   }
+  return out;
+}
+
+bool NearSweep::claim(std::size_t slot) {
+  int none = 0;
+  if (!weak_state_[slot].compare_exchange_strong(none, 1)) return false;
+  weak_locals_[slot] = make_local(weak_pairs_[slot].first, weak_pairs_[slot].second);
+  weak_state_[slot].store(2, std::memory_order_release);
+  return true;
+}
+
+void NearSweep::warm(const Vec3& up, const std::atomic<bool>& stop) {
+  std::vector<std::pair<double, std::size_t>> order;   // highest pair first (the top of its parts)
+  for (std::size_t k = 0; k < weak_pairs_.size(); ++k) {
+    auto [i, j] = weak_pairs_[k];
+    double h = -std::numeric_limits<double>::infinity();
+    for (int p : {i, j})
+      for (const auto& v : meshes_[p].vertices) h = std::max(h, v.dot(up));
+    order.push_back({-h, k});
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [h, k] : order) {
+    if (stop) return;
+    claim(k);
+  }
+}
+
+const NearSweep::Local& NearSweep::local(int i, int j) {
+  auto w = std::lower_bound(weak_pairs_.begin(), weak_pairs_.end(), std::make_pair(i, j));
+  if (w != weak_pairs_.end() && *w == std::make_pair(i, j)) {
+    std::size_t slot = static_cast<std::size_t>(w - weak_pairs_.begin());
+    if (weak_state_[slot].load(std::memory_order_acquire) != 2 && !claim(slot))
+      while (weak_state_[slot].load(std::memory_order_acquire) != 2) std::this_thread::yield();
+    return *weak_locals_[slot];
+  }
+  auto& slot = locals_[{i, j}];
+  if (!slot) slot = make_local(i, j);
   return *slot;
 }
 

@@ -17,6 +17,7 @@
 #include "core/mesh.h"
 
 #include <array>
+#include <atomic>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -36,12 +37,17 @@ bool near_blocked(const Mesh& a, const TriTree& ta, const Mesh& b, const TriTree
 // question as blocked(j, i, -d) and is answered once. With `contacts`, the sweep of a pair is local to its
 // edge and point contacts (the weak ones, docs/blocking-rule.md): only the triangles within reach + tol of
 // those contacts' points take part, extracted once per pair; a pair without such contacts, or no
-// `contacts`, uses the whole meshes. Not thread-safe.
+// `contacts`, uses the whole meshes. Not thread-safe, but for warm() on one other thread.
 class NearSweep {
  public:
   // Keeps references to `meshes` (and `contacts`): they must outlive it. reach <= 0: kNearReachTol * tol.
   NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactSet* contacts = nullptr, double reach = 0);
   ~NearSweep();
+  // Sets up on the calling thread, ahead of their first question from another thread, the pairs with weak
+  // contacts (their triangles near those contacts and close pairs), those higher along `up` first (the
+  // order a product assembled from below asks them in), until done or `stop`. Answers are the same with or
+  // without it; blocked() sets up a pair itself when no thread has started on it.
+  void warm(const Vec3& up, const std::atomic<bool>& stop);
   // Is part i, starting to move along d, blocked by part j?
   bool blocked(int i, int j, const Vec3& d);
   long pair_tests() const { return pair_tests_; }   // uncached pair tests performed
@@ -54,7 +60,14 @@ class NearSweep {
   const std::vector<Mesh>& meshes_;
   double tol_, reach_;
   std::map<std::pair<int, int>, std::vector<Aabb>> regions_;   // per pair (i < j): boxes around weak contacts
-  std::map<std::pair<int, int>, std::unique_ptr<Local>> locals_;
+  std::map<std::pair<int, int>, std::unique_ptr<Local>> locals_;   // pairs without weak contacts
+  // Pairs with weak contacts (the keys of regions_, in order): set up once by whichever thread claims the
+  // slot first (0 none, 1 being set up, 2 ready).
+  std::vector<std::pair<int, int>> weak_pairs_;
+  std::vector<std::unique_ptr<Local>> weak_locals_;
+  std::unique_ptr<std::atomic<int>[]> weak_state_;
+  std::unique_ptr<Local> make_local(int i, int j) const;
+  bool claim(std::size_t slot);
   std::map<std::tuple<int, int, long long, long long, long long>, bool> cache_;
   long pair_tests_ = 0;
   double seconds_ = 0;

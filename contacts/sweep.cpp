@@ -71,7 +71,7 @@ double width(const Poly& q) {
   for (int k = 0; k < q.n; ++k) {
     const V2& a = q.p[k];
     const V2& b = q.p[(k + 1) % q.n];
-    double len = std::hypot(b.u - a.u, b.v - a.v);
+    double len = std::sqrt((b.u - a.u) * (b.u - a.u) + (b.v - a.v) * (b.v - a.v));
     if (len < 1e-12) continue;
     double h = 0;
     for (int m = 0; m < q.n; ++m) h = std::max(h, std::fabs(cross2(a, b, q.p[m])) / len);
@@ -131,9 +131,12 @@ std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, dou
       std::swap(T.w[1], T.w[2]);
       area2 = -area2;
     }
-    double longest = 0;
-    for (int k = 0; k < 3; ++k)
-      longest = std::max(longest, std::hypot(T.p[(k + 1) % 3].u - T.p[k].u, T.p[(k + 1) % 3].v - T.p[k].v));
+    double longest2 = 0;   // the longest edge, squared (one square root per triangle, not three hypot)
+    for (int k = 0; k < 3; ++k) {
+      double du = T.p[(k + 1) % 3].u - T.p[k].u, dv = T.p[(k + 1) % 3].v - T.p[k].v;
+      longest2 = std::max(longest2, du * du + dv * dv);
+    }
+    const double longest = std::sqrt(longest2);
     // A pair's overlap is no wider than either triangle: skip projections no wider than tol (faces
     // parallel to d and slivers), they can never count.
     if (longest <= 0 || area2 / longest <= P->wtol) continue;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <set>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,6 +113,103 @@ std::size_t json_nesting_depth(const std::string& text) {
   return deepest;
 }
 
+namespace {
+
+// The largest array member of a top-level object, as byte offsets: `key` is its name, [open, close] its
+// brackets and `cuts` the offsets of the commas between its elements. False when the text is not such an
+// object or a key repeats (then the text is parsed in one piece).
+struct BigArray {
+  std::string key;
+  std::size_t open = 0, close = 0;
+  std::vector<std::size_t> cuts;
+};
+bool find_big_array(const std::string& text, BigArray& out) {
+  std::size_t k = text.find_first_not_of(" \t\r\n");
+  if (k == std::string::npos || text[k] != '{') return false;
+  std::set<std::string> keys;
+  std::size_t depth = 0, key_start = 0, best = 0;
+  std::string last_key;
+  BigArray cur;
+  bool in_string = false, expect_key = true, in_array = false;   // in_array: inside a member's array
+  for (; k < text.size(); ++k) {
+    char c = text[k];
+    if (in_string) {
+      if (c == '\\') ++k;
+      else if (c == '"') {
+        in_string = false;
+        if (depth == 1 && expect_key) {
+          last_key = text.substr(key_start, k - key_start);
+          if (!keys.insert(last_key).second) return false;   // a repeated key: keep nlohmann's semantics
+          expect_key = false;
+        }
+      }
+    } else if (c == '"') {
+      in_string = true;
+      key_start = k + 1;
+    } else if (c == '[' || c == '{') {
+      if (depth == 1 && c == '[') {
+        cur = BigArray{last_key, k, 0, {}};
+        in_array = true;
+      }
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      if (depth == 0) return false;
+      --depth;
+      if (depth == 1 && c == ']') {
+        in_array = false;
+        if (k - cur.open > best) {
+          best = k - cur.open;
+          cur.close = k;
+          out = cur;
+        }
+      }
+      if (depth == 0) return best > 0;
+    } else if (c == ',') {
+      if (depth == 1) expect_key = true;
+      else if (depth == 2 && in_array) cur.cuts.push_back(k);
+    }
+  }
+  return false;
+}
+
+// Parses a large document in pieces on two threads: the elements of its largest top-level array in two
+// halves, each as an array of its own, and the rest with that array empty; then splices them. The same
+// value as json::parse(text) (the same parser on the same characters); any error: false, and the caller
+// parses the text in one piece for the exact message.
+bool parse_in_halves(const std::string& text, json& out) {
+  BigArray big;
+  if (!find_big_array(text, big) || big.cuts.size() < 2) return false;
+  std::size_t mid = big.cuts[big.cuts.size() / 2];
+  std::string first = text.substr(big.open, mid - big.open) + "]";
+  std::string second = "[" + text.substr(mid + 1, big.close - mid);
+  std::string rest = text.substr(0, big.open) + "[]" + text.substr(big.close + 1);
+  json a, b;
+  bool ok_a = true;
+  std::thread other([&] {
+    try {
+      a = json::parse(first);
+    } catch (const json::exception&) {
+      ok_a = false;
+    }
+  });
+  bool ok = true;
+  try {
+    b = json::parse(second);
+    out = json::parse(rest);
+  } catch (const json::exception&) {
+    ok = false;
+  }
+  other.join();
+  if (!ok || !ok_a || !out.is_object() || !out.contains(big.key) || !a.is_array() || !b.is_array()) return false;
+  json& arr = out[big.key];
+  if (!arr.is_array() || !arr.empty()) return false;
+  arr = std::move(a);
+  for (auto& e : b) arr.push_back(std::move(e));
+  return true;
+}
+
+}  // namespace
+
 json parse_json_text(const std::string& text, const std::string& path) {
   // Deep nesting: nlohmann's parser is iterative, but dump(), comparisons and copies recurse once per
   // level; refuse before parsing rather than risk the stack.
@@ -118,6 +217,9 @@ json parse_json_text(const std::string& text, const std::string& path) {
   if (depth > kMaxJsonDepth)
     throw InputError(path + ": not valid JSON for asmplan: nested " + std::to_string(depth) +
                      " levels deep, more than the limit of " + std::to_string(kMaxJsonDepth));
+  // Work files of large products (contacts.json of 500 parts: 18 MB) are parsed in two halves at once.
+  json j;
+  if (text.size() >= kParallelJsonBytes && parse_in_halves(text, j)) return j;
   try {
     return json::parse(text);
   } catch (const json::exception& e) {

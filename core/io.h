@@ -25,6 +25,8 @@ std::string read_file(const std::string& path, std::size_t max_bytes);
 // JSON document nested deeper than kMaxJsonDepth, is refused (InputError, exit 2) before it is parsed.
 inline constexpr std::size_t kMaxJsonFileBytes = std::size_t(1) << 30;   // 1 GiB
 inline constexpr std::size_t kMaxJsonDepth = 512;
+// Documents at least this large are parsed in two halves on two threads (the same value; io.cpp).
+inline constexpr std::size_t kParallelJsonBytes = std::size_t(4) << 20;
 // The deepest nesting of [ and { in `text` (outside strings); a linear scan, no recursion.
 std::size_t json_nesting_depth(const std::string& text);
 // Parses `text` (read from `path`, named in messages): InputError on bad JSON or too deep nesting.

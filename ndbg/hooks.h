@@ -3,6 +3,7 @@
 // The constraints stage fills a Hooks; ndbg/ honours it. Part sets are sorted vectors of part ids.
 #pragma once
 #include "core/geometry.h"
+#include <atomic>
 #include <functional>
 #include <string>
 #include <utility>
@@ -67,6 +68,9 @@ struct Hooks {
   // goes in after (a nut in its seat before the bolt, a dowel into one part)? Path and direction only:
   // such a fastener is held by its seat, no tool drives it. Empty function, or not ok: it cannot.
   std::function<FastenerPlacement(int k, const PartSet& S)> place_fastener_early;
+  // Computes ahead, on the calling thread while another one plans, what place_fastener will first be asked
+  // (each fastener into the whole product), until done or `stop`; the answers do not change. Empty: nothing.
+  std::function<void(const std::atomic<bool>& stop)> warm;
   int base_part = -1;                             // stays in the base side of every operation
   std::vector<std::pair<int, int>> precedence;    // (a, b): a is assembled before b
   bool linear_only = false;                       // every operation moves one part (or one joined unit)

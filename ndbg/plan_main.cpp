@@ -20,7 +20,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
 #include <future>
+#include <thread>
 #include <map>
 #include <set>
 #include <iostream>
@@ -128,6 +130,19 @@ std::string stability_summary(const Plan& plan, const constraints::StabilityChec
          fmt("%.3f", search_s) + ", post-pass " + fmt("%.3f", post_s) + ") of " + fmt("%.3f", stage) +
          " s CPU so far in the stage (" + fmt("%.1f", stage > 0 ? 100 * all / stage : 0.0) + " %)";
 }
+
+// One thread of work ahead, stopped (its function reads `stop`) and joined by finish() or the destructor.
+struct Background {
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  template <class F>
+  void run(F f) { thread = std::thread(std::move(f)); }
+  void finish() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+  ~Background() { finish(); }
+};
 
 std::string path_in(const Options& o, const char* f) { return (std::filesystem::path(o.work_dir) / f).string(); }
 
@@ -298,6 +313,13 @@ int run(const Options& o) {
   check.sweeps = [&] { return index.pair_sweeps(); };
   NearSweep near(meshes, tol, &c);   // the weak rule (docs/blocking-rule.md), local to the weak contacts
   ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
+  // The second core computes ahead what the search asks first: the fasteners' placements, then the weak
+  // contacts' short sweeps (the same answers; stopped and joined when planning is over, or on an error).
+  Background ahead;
+  ahead.run([&hooks, &near, up = a.up, &stop = ahead.stop] {
+    if (hooks.warm) hooks.warm(stop);
+    if (!stop) near.warm(up, stop);
+  });
   // Stability under gravity (issue 14, docs/stability.md): memoised by part set, for accepted operations.
   constraints::StabilitySettings stab_settings;
   stab_settings.friction = a.friction;
@@ -342,6 +364,7 @@ int run(const Options& o) {
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
   if (o.verbose) say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps, " + fmt("%.3f", near.seconds()) +
                      " s CPU (" + since() + ")");
+  ahead.finish();
   progress.set("stability of the steps");
   double stab_search_s = stability.seconds(), stab_post0 = thread_cpu_seconds();
   constraints::annotate_stability(plan, names, stab_model, check.hold);

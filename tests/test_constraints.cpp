@@ -12,6 +12,8 @@
 #include "core/io.h"
 
 #include <gtest/gtest.h>
+#include <thread>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -572,6 +574,28 @@ TEST(ConstraintsHooks, PrecomputedShapesGiveTheSameHooks) {
   ConstraintOptions opt;
   opt.shapes = &wrong;
   EXPECT_THROW(make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), nullptr, opt), std::logic_error);
+}
+
+// Hooks::warm computes the fasteners' first placements on another thread while this one asks (the plan
+// stage's second core): the same placements and reasons as hooks never warmed.
+TEST(ConstraintsHooks, WarmingOnAnotherThreadGivesTheSameAnswers) {
+  Scene s = screw_scene("screw-1");
+  int lid = s.add("lid", box({-10, -10, 19}, {10, 10, 24}));
+  s.touch(2, lid);
+  for (const ndbg::PartSet& S : {all_parts(s), ndbg::PartSet{0, 1, 2}}) {
+    ndbg::Hooks cold = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+    ndbg::Hooks warm = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library());
+    ASSERT_TRUE(static_cast<bool>(warm.warm));
+    std::atomic<bool> stop{false};
+    std::thread ahead([&] { warm.warm(stop); });
+    auto w = warm.place_fastener(0, S);
+    ahead.join();
+    auto c = cold.place_fastener(0, S);
+    EXPECT_EQ(w.ok, c.ok);
+    EXPECT_EQ(w.tools, c.tools);
+    EXPECT_EQ(w.why_not, c.why_not);
+    EXPECT_EQ(warm.place_fastener(0, S).why_not, c.why_not);   // memoised
+  }
 }
 
 TEST(ConstraintsHooks, RequiredSubassemblyBindings) {

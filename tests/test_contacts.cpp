@@ -14,6 +14,8 @@
 
 #include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
+#include <thread>
+#include <atomic>
 
 #include <cmath>
 #include <cstdlib>
@@ -659,6 +661,13 @@ TEST(NearSweep, ConfirmsEdgeContactsOnlyWhereTheyBlock) {
     EXPECT_EQ(weak, line) << c.label;
     NearSweep near(c.m, kTol, &cs);
     for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(near.blocked(1, 0, d), blocked) << c.label << " (local)";
+    // Set up ahead on another thread (warm) while this one asks: the same answers.
+    NearSweep ahead(c.m, kTol, &cs);
+    std::atomic<bool> stop{false};
+    std::thread worker([&] { ahead.warm(Vec3::UnitZ(), stop); });
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(ahead.blocked(1, 0, d), blocked) << c.label << " (warmed)";
+    worker.join();
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(ahead.blocked(0, 1, -d), blocked) << c.label << " (warmed, cached)";
   }
   EXPECT_THROW(near_blocked(cases[0].m[0], build_tri_tree(cases[0].m[0]), cases[0].m[1], build_tri_tree(cases[0].m[1]),
                             Vec3::UnitX(), kTol, 0.5 * kTol),

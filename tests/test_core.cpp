@@ -432,6 +432,47 @@ TEST(MeshStore, EmptyPartsAndImpossibleCountsFromTheFuzzer) {
   for (std::size_t n = 0; n < bytes.size(); ++n) EXPECT_THROW(parse_mesh_store(bytes.substr(0, n), "m.bin"), InputError) << n;
 }
 
+// Large documents are parsed in two halves on two threads (io.cpp): the same value as one json::parse,
+// with brackets, commas, quotes and keys inside strings, other arrays and objects beside the largest one;
+// a defect anywhere gives the message of the parse in one piece; a repeated key keeps the last value.
+TEST(Json, LargeDocumentsParseInHalvesToTheSameValue) {
+  std::string big = "{\"small\": [1, [2, 3], {\"k\": \"a,]\"}], \"obj\": {\"x\": [4, 5], \"y\": \"}\"},\n \"pairs\": [";
+  int n = 0;
+  while (big.size() < kParallelJsonBytes + 1000) {
+    big += (n ? ",\n" : "") + std::string("{\"a\": \"p") + std::to_string(n) + "\\\", [,]\", \"v\": [" + std::to_string(n * 0.5) +
+           ", -1.25e-3, [true, null]]}";
+    ++n;
+  }
+  big += "], \"version\": 1}";
+  json expect = json::parse(big);
+  json got = parse_json_text(big, "big.json");
+  EXPECT_EQ(got, expect);
+  ASSERT_EQ(got["pairs"].size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(got["pairs"][n - 1]["a"], "p" + std::to_string(n - 1) + "\", [,]");
+  // A defect in either half, or after the array: the one-piece parser's message.
+  for (std::size_t at : {big.size() / 4, 3 * big.size() / 4, big.size() - 3}) {
+    std::string bad = big;
+    bad.insert(at, "#");
+    std::string one;
+    try {
+      json ignored = json::parse(bad);
+      (void)ignored;
+    } catch (const json::exception& e) {
+      one = e.what();
+    }
+    ASSERT_FALSE(one.empty());
+    try {
+      parse_json_text(bad, "bad.json");
+      FAIL() << "accepted a defect at byte " << at;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), "bad.json: not valid JSON: " + one);
+    }
+  }
+  std::string twice = big;
+  twice.insert(twice.size() - 1, ", \"pairs\": [7]");
+  EXPECT_EQ(parse_json_text(twice, "twice.json"), json::parse(twice));
+}
+
 TEST(Json, NestingAndSizeLimitsAreCheckedBeforeParsing) {
   EXPECT_EQ(json_nesting_depth(R"({"a": [1, {"b": "[[[[\"]]"}]})"), 3u);   // brackets in strings do not count
   const std::string deep = std::string(20000, '[') + std::string(20000, ']');
