@@ -1,5 +1,6 @@
-// assimp reader: one body per mesh-bearing node (per mesh for multi-solid STL), node transforms applied,
-// instanced meshes expanded, triangles only. Units are left to the caller (assimp carries none).
+// assimp reader: one body per mesh-bearing node (per mesh for multi-solid STL; per `o` object for OBJ),
+// node transforms applied, instanced meshes expanded, triangles only. Units are left to the caller
+// (assimp carries none).
 #include "importers/readers.h"
 #include "core/error.h"
 
@@ -11,6 +12,8 @@
 #include <cctype>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
 
 namespace asmplan {
@@ -157,6 +160,98 @@ struct Walker {
   }
 };
 
+// OBJ names. assimp 5.2 maps every `g` group to an object of its own (a node under the root, in creation
+// order) and keeps the `o` object it came under only as an empty node before it, so `o lid` / `g cube`
+// gives a body "cube". The file's `o` and `g` statements are read again here, in order, and each node is
+// matched to the next statement that names it: its owner is that `o` object, or the `o` in effect at
+// that `g` (none before the first `o`). A node no statement names keeps its own name.
+struct ObjStatement {
+  bool object;        // `o` (else `g`)
+  std::string name;   // the rest of the line, trimmed
+  std::string first;  // its first word (assimp names an object by it)
+};
+
+// The statement on one line of an OBJ file, if it is an `o` or a `g` with a name.
+void add_statement(const std::string& line, std::vector<ObjStatement>& out) {
+  // assimp reads a statement only at the very start of a line ("  o a" is no object).
+  if (line.size() < 3 || (line[0] != 'o' && line[0] != 'g') || (line[1] != ' ' && line[1] != '\t')) return;
+  std::size_t b = line.find_first_not_of(" \t", 1), e = line.find_last_not_of(" \t\r");
+  if (b == std::string::npos || e < b) return;
+  ObjStatement st{line[0] == 'o', line.substr(b, e - b + 1), ""};
+  st.first = st.name.substr(0, st.name.find_first_of(" \t"));
+  out.push_back(std::move(st));
+}
+
+// The `o` and `g` statements of an OBJ file, in order. Lines are cut at 4 KiB (no name is longer), so
+// a hostile file without line breaks costs no memory.
+std::vector<ObjStatement> obj_statements(const std::string& path) {
+  std::vector<ObjStatement> out;
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> buf(1 << 16);
+  std::string line;
+  bool cut = false;
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    for (std::size_t k = 0; k < n; ++k) {
+      if (buf[k] == '\n') {
+        if (!cut) add_statement(line, out);
+        line.clear();
+        cut = false;
+      } else if (line.size() < 4096) {
+        line.push_back(buf[k]);
+      } else {
+        cut = true;
+      }
+    }
+  }
+  if (!cut) add_statement(line, out);
+  return out;
+}
+
+// For each child of the root: the name of the `o` object it belongs to, "" when none (see above).
+std::vector<std::string> obj_owners(const std::string& path, const aiNode* root) {
+  const std::vector<ObjStatement> st = obj_statements(path);
+  std::vector<std::string> o_at(st.size());  // the `o` in effect at statement k
+  for (std::size_t k = 0; k < st.size(); ++k) o_at[k] = st[k].object ? st[k].name : k ? o_at[k - 1] : "";
+  std::vector<std::string> owner(root->mNumChildren);
+  std::size_t next = 0;
+  for (unsigned c = 0; c < root->mNumChildren; ++c) {
+    const std::string n = root->mChildren[c]->mName.C_Str();
+    for (std::size_t k = next; k < st.size(); ++k)
+      if (st[k].object ? n == st[k].first || n == st[k].name : n == st[k].name) {
+        owner[c] = o_at[k];
+        next = k + 1;
+        break;
+      }
+  }
+  return owner;
+}
+
+// OBJ: one body per `o` object (its groups merged), or per group where no `o` is in effect; bodies with
+// the same name are one body, in order of first appearance.
+void obj_bodies(const aiScene* scene, const std::string& path, std::vector<Body>& out) {
+  const aiNode* root = scene->mRootNode;
+  Walker w{scene, false, out};
+  bool flat = root->mNumMeshes == 0;   // what assimp's OBJ loader makes: objects under the root
+  for (unsigned c = 0; c < root->mNumChildren && flat; ++c) flat = root->mChildren[c]->mNumChildren == 0;
+  if (!flat) return w.walk(root, aiMatrix4x4(), "");
+  const std::vector<std::string> owner = obj_owners(path, root);
+  std::map<std::string, std::size_t> index;
+  for (unsigned c = 0; c < root->mNumChildren; ++c) {
+    const aiNode* node = root->mChildren[c];
+    if (node->mNumMeshes == 0) continue;
+    std::string name = owner[c].empty() ? node->mName.C_Str() : owner[c];
+    auto [it, fresh] = index.emplace(name, out.size());
+    if (fresh) {
+      out.emplace_back();
+      out.back().name = out.back().selector = name;
+    }
+    const aiMatrix4x4 xf = root->mTransformation * node->mTransformation;
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) append_mesh(w.mesh(node, k), xf, out[it->second].mesh);
+  }
+}
+
 }  // namespace
 
 FileBodies read_mesh_file(const std::string& path, const std::string& display, std::size_t max_triangles) {
@@ -208,8 +303,12 @@ FileBodies read_mesh_file(const std::string& path, const std::string& display, s
   FileBodies fb;
   std::string ext = extension_of(path);
   if (ext == "gltf" || ext == "glb") fb.file_units = "m";  // glTF 2.0: metres by specification
-  Walker w{scene, ext == "stl", fb.bodies};
-  w.walk(scene->mRootNode, aiMatrix4x4(), "");
+  if (ext == "obj") {
+    obj_bodies(scene, path, fb.bodies);
+  } else {
+    Walker w{scene, ext == "stl", fb.bodies};
+    w.walk(scene->mRootNode, aiMatrix4x4(), "");
+  }
   imp.FreeScene();
   return fb;
 }

@@ -1215,3 +1215,80 @@ TEST(Precheck, TextFormatsOverTheTriangleLimitAreRefusedBeforeReading) {
   EXPECT_NE(r.err.find(t.str() + "/a.stl: part \"a\": ASCII STL holds at least 30 triangles"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out.path / "out" / "assembly.json"));
 }
+
+// ---------------------------------------------------------------- OBJ objects and groups
+
+namespace {
+
+// The 8 vertices and 12 faces of cube(s, o) as OBJ lines; `first` is the OBJ index of its first vertex.
+std::string obj_cube(int first, double s, Vec3 o) {
+  Mesh m = cube(s, o);
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  for (const auto& v : m.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (auto t : m.triangles) out << "f " << first + t[0] << " " << first + t[1] << " " << first + t[2] << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+TEST(Readers, ObjPartsAreNamedAfterTheirObjectsElseTheirGroups) {
+  // Cubes of 10 mm at x = 0, 20, 40 (8 vertices each). assimp 5.2 turns every `g` into an object of its
+  // own, so "o lid / g lidgroup" used to give a part "lidgroup" (and "o left / g cube / o right / g cube"
+  // the parts "cube" and "right").
+  const std::string a = obj_cube(1, 10, Vec3(0, 0, 0)), b = obj_cube(9, 10, Vec3(20, 0, 0)),
+                    c = obj_cube(17, 10, Vec3(40, 0, 0));
+  struct Case {
+    const char* label;
+    std::string text;
+    std::vector<std::string> names;   // parts in file order
+    std::vector<std::size_t> triangles;
+  };
+  const std::vector<Case> cases = {
+      {"two objects, each with its group", "o lid\ng lidgroup\n" + a + "o base\ng basegroup\n" + b,
+       {"lid", "base"}, {12, 12}},
+      {"the same group name in both objects", "o left\ng cube\n" + a + "o right\ng cube\n" + b,
+       {"left", "right"}, {12, 12}},
+      {"groups only", "g lid\n" + a + "g base\n" + b, {"lid", "base"}, {12, 12}},
+      {"objects only", "o lid\n" + a + "o base\n" + b, {"lid", "base"}, {12, 12}},
+      {"an object of two groups is one part", "o lid\ng top\n" + a + "g side\n" + b + "o base\ng top\n" + c,
+       {"lid", "base"}, {24, 12}},
+      {"a group before the first object", "g loose\n" + a + "o lid\ng top\n" + b, {"loose", "lid"}, {12, 12}},
+      {"an object name with a space, CRLF line ends",
+       replace_all_text("o my lid\ng g1\n" + a + "o the base\ng g2\n" + b, "\n", "\r\n"),
+       {"my lid", "the base"}, {12, 12}},
+  };
+  for (const auto& k : cases) {
+    SCOPED_TRACE(k.label);
+    TempDir t;
+    t.write("pair.obj", k.text);
+    ImportResult r = import_dir(t.str());
+    std::vector<std::string> names;
+    std::vector<std::size_t> tris;
+    for (const auto& p : r.assembly.parts) {
+      names.push_back(p.name);
+      tris.push_back(p.triangles);
+      EXPECT_EQ(p.source, "pair.obj#" + p.name);
+    }
+    EXPECT_EQ(names, k.names);
+    EXPECT_EQ(tris, k.triangles);
+  }
+  // The placement follows the name: "base" is the cube at x = 20 in the first case.
+  TempDir t;
+  t.write("pair.obj", cases[0].text);
+  ImportResult r = import_dir(t.str());
+  EXPECT_NEAR(part(r.assembly, "lid").box.min.x(), 0, 1e-9);
+  EXPECT_NEAR(part(r.assembly, "base").box.min.x(), 20, 1e-9);
+  EXPECT_NEAR(part(r.assembly, "base").volume, 1000, 1e-6);
+  // A manifest selects the object by its `o` name.
+  t.write("product.json", R"({"parts": [{"name": "b", "file": "pair.obj", "node": "base"}]})");
+  r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 1u);
+  EXPECT_NEAR(r.assembly.parts[0].box.min.x(), 20, 1e-9);
+  EXPECT_EQ(r.assembly.parts[0].source, "pair.obj#base");
+  // The shipped fixture (exported with "o left / g cube", "o right / g cube").
+  FileBodies fb = read_mesh_file(kData + "/importers/formats/cubes.obj", "cubes.obj");
+  ASSERT_EQ(fb.bodies.size(), 2u);
+  EXPECT_EQ(fb.bodies[0].name, "left");
+  EXPECT_EQ(fb.bodies[1].name, "right");
+}
