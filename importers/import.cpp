@@ -127,6 +127,26 @@ std::string sanitize(std::string n) {
   return n;
 }
 
+// `s` with control characters written as \xNN, for messages.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (unsigned char ch : s) {
+    if (ch >= 32 && ch != 127) { out.push_back(static_cast<char>(ch)); continue; }
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "\\x%02X", ch);
+    out += hex;
+  }
+  return out;
+}
+
+// The part warning of a discovered part whose name sanitize() changed: `raw` (the file's stem, or the
+// body's name when `body`) of `file` became the part name `name` (after de-duplication).
+std::string renamed_warning(const std::string& file, bool body, const std::string& raw, const std::string& name) {
+  return "renamed: " + std::string(body ? "body" : "file name") + " \"" + printable(raw) + "\" of \"" + printable(file) + "\"" +
+         " became part name \"" + name + "\" (part names replace '#', '/', '\\' and control characters by '_' and "
+         "drop surrounding spaces; name the part in product.json to choose its name)";
+}
+
 // glibc's default heap policy returns freed memory to the kernel at once (trim threshold) and serves
 // blocks above a sliding threshold with fresh mmap pages: every file's read buffer and scene then
 // page-faults anew (about a third of an import's page faults, each costly on a virtual machine).
@@ -378,6 +398,7 @@ ImportResult import_product(const ImportOptions& opt) {
   std::vector<Mesh> meshes;
   std::vector<MeshReport> reports;
   double weld_min = 1e300, weld_max = 0;
+  std::size_t warned = 0;   // parts with mesh-check warnings
   auto take = [&](Job& job, std::size_t k, const std::string& name, const std::string& source) {
     Part p;
     p.id = static_cast<int>(a.parts.size());
@@ -389,6 +410,7 @@ ImportResult import_product(const ImportOptions& opt) {
     p.box = job.reports[k].box;
     p.volume = job.reports[k].volume;
     p.warnings = warnings_of(job.reports[k]);
+    warned += !p.warnings.empty();
     weld_min = std::min(weld_min, job.welds[k]);
     weld_max = std::max(weld_max, job.welds[k]);
     a.parts.push_back(p);
@@ -412,23 +434,31 @@ ImportResult import_product(const ImportOptions& opt) {
       }
     }
   } else {
-    std::vector<std::string> names, sources;
+    std::vector<std::string> names, sources, raws;   // raws: what the name was made from
+    std::vector<char> from_body;
     for (const auto& job : jobs) {
       std::string stem = fs::path(job.file).stem().string();
       std::size_t nb = job.body_names.size();
       for (std::size_t b = 0; b < nb; ++b) {
-        std::string n = sanitize(job.body_names[b]);
-        if (nb == 1) n = sanitize(stem);
-        else if (n.empty()) n = sanitize(stem) + "_" + std::to_string(b + 1);
+        bool body = nb > 1 && !sanitize(job.body_names[b]).empty();
+        std::string raw = body ? job.body_names[b] : stem;
+        std::string n = sanitize(raw);
+        if (nb > 1 && !body) n += "_" + std::to_string(b + 1);
         if (n.empty()) n = "part";
         names.push_back(n);
+        raws.push_back(raw);
+        from_body.push_back(body);
         sources.push_back(nb > 1 ? job.file + "#" + job.body_selectors[b] : job.file);
       }
     }
     uniquify(names);
     std::size_t i = 0;
     for (auto& job : jobs)
-      for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) take(job, b, names[i], sources[i]);
+      for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) {
+        take(job, b, names[i], sources[i]);
+        if (sanitize(raws[i]) != raws[i])
+          a.parts.back().warnings.push_back(renamed_warning(job.file, from_body[i], raws[i], names[i]));
+      }
   }
   a.units = units_seen.size() == 1 ? *units_seen.begin() : "mixed";
 
@@ -472,8 +502,8 @@ ImportResult import_product(const ImportOptions& opt) {
   if (opt.tessellation_tolerance) a.settings.tessellation_tolerance = *opt.tessellation_tolerance;
 
   // 7. What was understood.
-  std::size_t tris = 0, warned = 0;
-  for (const auto& p : a.parts) { tris += p.triangles; warned += !p.warnings.empty(); }
+  std::size_t tris = 0;
+  for (const auto& p : a.parts) tris += p.triangles;
   res.summary.push_back("product \"" + a.name + "\": " + std::to_string(a.parts.size()) + " parts from " +
                         std::to_string(files.size()) + " file" + (files.size() == 1 ? "" : "s") +
                         (man.present ? " (product.json)" : " (no product.json: every supported file is a part)") +

@@ -1292,3 +1292,44 @@ TEST(Readers, ObjPartsAreNamedAfterTheirObjectsElseTheirGroups) {
   EXPECT_EQ(fb.bodies[0].name, "left");
   EXPECT_EQ(fb.bodies[1].name, "right");
 }
+
+TEST(Readers, ReplacedCharactersInDiscoveredNamesAreWarnedAbout) {
+  // '#' in a file name, surrounding spaces, a control character, and '#' in an OBJ object's name: each
+  // part is renamed and says so in assembly.json's part warnings and on stderr, naming the file, the
+  // name as found and the part name. An unchanged name gets no such warning.
+  TempDir t;
+  t.write("m4#2.stl", stl_binary(cube()));
+  t.write(" spaced .stl", stl_binary(cube(10, Vec3(20, 0, 0))));
+  t.write("tab\tbed.stl", stl_binary(cube(10, Vec3(40, 0, 0))));
+  t.write("plain.stl", stl_binary(cube(10, Vec3(60, 0, 0))));
+  t.write("pair.obj", "o lid#1\n" + obj_cube(1, 10, Vec3(80, 0, 0)) + "o base\n" + obj_cube(9, 10, Vec3(100, 0, 0)));
+  struct Expect {
+    std::string part, file, raw;   // raw as printed
+    bool body;
+  };
+  const std::vector<Expect> renamed = {{"m4_2", "m4#2.stl", "m4#2", false},
+                                       {"spaced", " spaced .stl", " spaced ", false},
+                                       {"tab_bed", "tab\tbed.stl", "tab\\x09bed", false},
+                                       {"lid_1", "pair.obj", "lid#1", true}};
+  const std::string out = t.str() + "/out";
+  RunResult run = run_import(t.str(), out);
+  ASSERT_EQ(run.status, 0) << run.err;
+  Assembly a = assembly_from_json(read_json_file(out + "/assembly.json"), "assembly.json");
+  ASSERT_EQ(a.parts.size(), 6u);
+  for (const auto& e : renamed) {
+    SCOPED_TRACE(e.part);
+    int i = a.find(e.part);
+    ASSERT_GE(i, 0);
+    const std::string printed_file = e.file == "tab\tbed.stl" ? "tab\\x09bed.stl" : e.file;
+    const std::string w = std::string("renamed: ") + (e.body ? "body" : "file name") + " \"" + e.raw + "\" of \"" +
+                          printed_file + "\" became part name \"" + e.part + "\"";
+    ASSERT_EQ(a.parts[i].warnings.size(), 1u);
+    EXPECT_EQ(a.parts[i].warnings[0].rfind(w, 0), 0u) << a.parts[i].warnings[0];
+    EXPECT_NE(run.err.find("warning: part \"" + e.part + "\""), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find(w), std::string::npos) << run.err;
+  }
+  EXPECT_TRUE(part(a, "plain").warnings.empty());
+  EXPECT_TRUE(part(a, "base").warnings.empty());
+  // The mesh checks still say every part is sound: a rename is not a mesh problem.
+  EXPECT_NE(run.err.find("mesh checks: every part closed"), std::string::npos) << run.err;
+}
