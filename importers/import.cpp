@@ -181,6 +181,7 @@ ImportResult import_product(const ImportOptions& opt) {
 
   Manifest man;
   if (fs::exists(dir / kManifestFile, ec)) man = parse_manifest(read_json_file(manifest_path, kMaxManifestBytes), manifest_path);
+  check_tool_names(man, opt.tools, manifest_path);   // before any part file is read
 
   std::string dirname = fs::absolute(dir, ec).lexically_normal().filename().string();
   if (dirname.empty()) dirname = fs::absolute(dir, ec).lexically_normal().parent_path().filename().string();

@@ -3,6 +3,7 @@
 #pragma once
 #include "core/assembly.h"
 #include "core/mesh.h"
+#include "importers/manifest.h"   // ToolNames
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@ struct ImportOptions {
   std::optional<std::size_t> max_triangles;      // per part file; overrides settings.max_triangles (kDefaultMaxTriangles)
   int threads = 0;                                // worker threads reading mesh files; 0: up to 4 (cores)
   Progress* progress = nullptr;                   // the stage's ticker (core/progress.h); null: import_product makes one
+  ToolNames tools;                                // checks product.json's tool names before any file is read
 };
 
 struct ImportResult {

@@ -1,5 +1,6 @@
 // asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
 #include "importers/import.h"
+#include "constraints/tool_library.h"
 #include "core/progress.h"
 #include "core/error.h"
 
@@ -8,6 +9,24 @@
 #include <cstdio>
 #include <exception>
 #include <locale>
+
+namespace {
+
+// The constraints stage's built-in tool library, which product.json's tool names must name: checked
+// by the importer before any part file is read (importers/manifest.h, ToolNames).
+asmplan::ToolNames builtin_tool_names() {
+  const asmplan::constraints::ToolLibrary& lib = asmplan::constraints::builtin_tool_library();
+  asmplan::ToolNames t;
+  t.known = [&lib](const std::string& name) { return lib.find(name) != nullptr; };
+  for (const auto& tool : lib.tools) {
+    t.names.push_back(tool.name);
+    t.family.push_back(tool.family);
+  }
+  t.source = lib.source;
+  return t;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::setlocale(LC_ALL, "C");
@@ -52,6 +71,7 @@ int main(int argc, char** argv) {
   if (max_tris > 0) opt.max_triangles = max_tris;
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
+    opt.tools = builtin_tool_names();
     asmplan::ImportResult r;
     {
       // One ticker for reading and writing, so that no fresh quiet second falls between them.

@@ -4,6 +4,8 @@
 #include "importers/schema.h"
 #include "core/error.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -150,6 +152,50 @@ Manifest parse_manifest(const json& j, const std::string& file) {
     if (s.contains("max_triangles")) m.max_triangles = static_cast<std::size_t>(s["max_triangles"].get<double>());
   }
   return m;
+}
+
+namespace {
+
+std::size_t common_prefix(const std::string& a, const std::string& b) {
+  std::size_t k = 0;
+  while (k < a.size() && k < b.size() &&
+         std::tolower(static_cast<unsigned char>(a[k])) == std::tolower(static_cast<unsigned char>(b[k])))
+    ++k;
+  return k;
+}
+
+// What to say about an unknown tool `name`: the known tools most like it (the longest common prefix,
+// letter case ignored, at least 3 characters), else the first tool of every family; and the library.
+std::string known_tools_hint(const std::string& name, const ToolNames& tools) {
+  std::vector<std::pair<std::size_t, std::size_t>> like;   // (-prefix, index) sorted: longest first
+  for (std::size_t i = 0; i < tools.names.size(); ++i) {
+    std::size_t p = common_prefix(name, tools.names[i]);
+    if (p >= 3) like.emplace_back(~p, i);
+  }
+  std::sort(like.begin(), like.end());
+  std::string list;
+  for (std::size_t k = 0; k < like.size() && k < 4; ++k) list += (k ? ", " : "") + tools.names[like[k].second];
+  std::string families;
+  for (std::size_t i = 0; i < tools.names.size(); ++i)
+    if (i == 0 || tools.family[i] != tools.family[i - 1]) {
+      families += (families.empty() ? "" : ", ") + tools.family[i];
+      if (like.empty()) list += (list.empty() ? "" : ", ") + tools.names[i];
+    }
+  return (like.empty() ? "the first tool of each family: " : "known tools like it: ") + list + "; the " +
+         tools.source + " has " + std::to_string(tools.names.size()) + " tools in the families " + families +
+         ": see docs/tool-library.md";
+}
+
+}  // namespace
+
+void check_tool_names(const Manifest& m, const ToolNames& tools, const std::string& file) {
+  if (!tools.known) return;
+  auto check = [&](const std::string& name, const std::string& where) {
+    if (!name.empty() && !tools.known(name))
+      bad(file, where, "unknown tool \"" + name + "\" (" + known_tools_hint(name, tools) + ")");
+  };
+  for (std::size_t k = 0; k < m.fasteners.size(); ++k) check(m.fasteners[k].tool, "$.fasteners[" + std::to_string(k) + "].tool");
+  for (std::size_t k = 0; k < m.tools.size(); ++k) check(m.tools[k].tool, "$.tools[" + std::to_string(k) + "].tool");
 }
 
 double part_density(const Manifest& m, const ManifestPart& mp, const std::string& /*file*/) {

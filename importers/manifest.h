@@ -3,6 +3,7 @@
 #pragma once
 #include "core/assembly.h"
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -40,6 +41,22 @@ struct Manifest {
   Settings settings;
   std::optional<std::size_t> max_triangles;   // settings.max_triangles: per part file (import.h)
 };
+
+// The tool library that product.json's fasteners[].tool and tools[].tool must name. The library belongs
+// to the constraints stage (constraints/tool_library.h), which this library does not link (it would bring
+// FCL and GLPK into the importer): asmplan-import wires it in, as asmplan-plan wires the contacts stage
+// into ndbg/. Empty `known`: tool names are not checked here (the plan stage still refuses them).
+struct ToolNames {
+  std::function<bool(const std::string&)> known;   // the library's lookup: find(name) != nullptr
+  std::vector<std::string> names;                   // every tool in library order (to suggest some)
+  std::vector<std::string> family;                  // family[i]: the family of names[i]
+  std::string source;                               // e.g. "built-in tool library (constraints/tool-library.json)"
+};
+
+// Refuses a fastener or tool use of `m` naming a tool that `tools` does not know: InputError
+// "FILE: $.fasteners[K].tool: unknown tool "NAME" (...the library, the known tools most like it...)".
+// Does nothing when tools.known is empty.
+void check_tool_names(const Manifest& m, const ToolNames& tools, const std::string& file);
 
 // The JSON Schema of the manifest (docs/product.schema.json, embedded at build time).
 const nlohmann::json& manifest_schema();

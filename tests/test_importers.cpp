@@ -1333,3 +1333,68 @@ TEST(Readers, ReplacedCharactersInDiscoveredNamesAreWarnedAbout) {
   // The mesh checks still say every part is sound: a rename is not a mesh problem.
   EXPECT_NE(run.err.find("mesh checks: every part closed"), std::string::npos) << run.err;
 }
+
+// ---------------------------------------------------------------- tool names in product.json
+
+TEST(Schema, UnknownToolNamesAreRefusedNamingThePathAndSimilarTools) {
+  // A library of five tools in two families (what asmplan-import wires in from constraints/).
+  ToolNames lib;
+  lib.names = {"hex-key-2", "hex-key-3", "hex-key-4", "socket-8", "socket-10"};
+  lib.family = {"hex_key", "hex_key", "hex_key", "socket_wrench", "socket_wrench"};
+  lib.known = [&](const std::string& n) { return std::find(lib.names.begin(), lib.names.end(), n) != lib.names.end(); };
+  lib.source = "test library";
+  const std::string head = R"({"parts": [{"name": "s", "file": "s.stl"}, {"name": "b", "file": "b.stl"}], )";
+  struct Case {
+    const char* label;
+    std::string annotations;
+    std::string message;   // "" when accepted
+  };
+  const std::vector<Case> cases = {
+      {"known tools", R"("fasteners": [{"part": "s", "tool": "hex-key-3"}], "tools": [{"tool": "socket-8", "targets": ["b"]}])", ""},
+      {"no tool named", R"("fasteners": [{"part": "s", "head": "hex"}])", ""},
+      {"a fastener's tool, one like it",
+       R"("fasteners": [{"part": "s", "tool": "hex-key-3"}, {"part": "b", "tool": "hex-key-30"}])",
+       "product.json: $.fasteners[1].tool: unknown tool \"hex-key-30\" (known tools like it: hex-key-3, hex-key-2, "
+       "hex-key-4; the test library has 5 tools in the families hex_key, socket_wrench: see docs/tool-library.md)"},
+      {"a tool use's tool, letter case",
+       R"("tools": [{"tool": "socket-8", "targets": ["b"]}, {"tool": "Socket-10", "targets": ["s"]}])",
+       "product.json: $.tools[1].tool: unknown tool \"Socket-10\" (known tools like it: socket-10, socket-8;"},
+      {"nothing like it: one tool of each family", R"("tools": [{"tool": "wrench", "targets": ["b"]}])",
+       "product.json: $.tools[0].tool: unknown tool \"wrench\" (the first tool of each family: hex-key-2, socket-8;"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    Manifest m = parse_manifest(json::parse(head + c.annotations + "}"), "product.json");
+    check_tool_names(m, ToolNames{}, "product.json");   // no library wired in: nothing is checked
+    try {
+      check_tool_names(m, lib, "product.json");
+      EXPECT_EQ(c.message, "") << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(c.message, "") << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind(c.message, 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(BadInput, UnknownToolExitsTwoAtImportNamingProductJson) {
+  // Through asmplan-import, which wires in the built-in tool library: samples/bolted with its second
+  // screw's tool misspelt. Refused before any part file is read; nothing is written.
+  TempDir t;
+  fs::copy(kSamples + "/bolted", t.path / "p");
+  json m = read_json_file((t.path / "p" / "product.json").string());
+  ASSERT_EQ(m["fasteners"][1]["tool"], "hex-key-3");
+  m["fasteners"][1]["tool"] = "hex-key-30";
+  t.write("p/product.json", m.dump(1));
+  RunResult r = run_import(t.str() + "/p", t.str() + "/out");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("p/product.json: $.fasteners[1].tool: unknown tool \"hex-key-30\" (known tools like it: hex-key-3,"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("built-in tool library"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(t.path / "out" / "assembly.json"));
+  // A tool use with a tool the library has is accepted.
+  m["fasteners"][1]["tool"] = "hex-key-3";
+  m["tools"] = json::array({json{{"tool", "socket-10"}, {"targets", json::array({"cover"})}}});
+  t.write("p/product.json", m.dump(1));
+  r = run_import(t.str() + "/p", t.str() + "/out");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
