@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
       "Writes OUT/assembly.json (docs/assembly-json.md) and OUT/meshes.bin (the mesh store of core/io.h),\n"
       "atomically: a failed import leaves an earlier OUT untouched.\n\n"
       "Exit status: 0 ok, 2 bad input (the message names the file, part and field), 64 usage, 70 internal.\n\n"
-      "Example:\n  asmplan-import samples/bolted -o out/bolted"};
+      "Example:\n  asmplan-import samples/bolted -o out/bolted",
+      "asmplan-import"};  // the app name: the usage line shows it, not argv[0] (a full path)
   app.add_option("PRODUCT_DIR", opt.product_dir, "product directory")->required();
   app.add_option("-o,--out", out, "output work directory (created if missing)")->required();
   app.add_option("--tolerance", tol, "contact tolerance in mm (default: settings.contact_tolerance, else 5e-4 of the bounding-box diagonal)")

@@ -387,7 +387,8 @@ int main(int argc, char** argv) {
       "  asmplan-plan out/pen --objective reorientations=10,tools=3,parallel=-1\n"
       "  asmplan-plan out/pen --blocking 1,0,0      # extended DBG along +X as {nodes, links}\n"
       "  asmplan-plan out/pen --blocking 0,0,1 --infinitesimal\n"
-      "  asmplan-plan out/pen --verify              # replay plan.json, report collisions"};
+      "  asmplan-plan out/pen --verify              # replay plan.json, report collisions",
+      "asmplan-plan"};  // the app name: the usage line shows it, not argv[0] (a full path)
   app.add_option("OUT", o.work_dir, "work directory of the pipeline")->required();
   app.add_option("--blocking", o.blocking,
                  "print the extended DBG along X,Y,Z (a link A->B: translating A alone along it hits B) and exit");

@@ -1563,3 +1563,32 @@ TEST(EndToEnd, DuplicatesAndSunkPartsAreJoinedAndVerified) {
                 v.find("block_2 overlaps block_2 (copy) where they stand") != std::string::npos) << v;
   }
 }
+
+TEST(Usage, EveryExecutableNamesItselfPlainlyInItsUsageLine) {
+  // Run by full path, as a user in another directory would: the usage line shows the program's name
+  // (CLI11's app name), not argv[0]'s "/long/path/build/bin/asmplan-plan".
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path d = temp_dir("usage");
+  struct Case {
+    std::string exe, args, usage;
+  };
+  const std::vector<Case> cases = {
+      {"asmplan-import", "--help", "Usage: asmplan-import [OPTIONS] PRODUCT_DIR"},
+      {"asmplan-contacts", "--help", "Usage: asmplan-contacts [OPTIONS] OUT"},
+      {"asmplan-plan", "--help", "Usage: asmplan-plan [OPTIONS] OUT"},
+      {"asmplan-render", "--help", "Usage: asmplan-render [OPTIONS] OUT"},
+      {"asmplan", "run --help", "Usage: asmplan run [OPTIONS] PRODUCT_DIR"},
+      {"asmplan", "verify --help", "Usage: asmplan verify [OPTIONS] OUT"},
+      {"asmplan", "--help", "Usage:\n  asmplan run PRODUCT_DIR"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.exe + " " + c.args);
+    const fs::path out = d / "stdout";
+    RunOut r = sh("'" + (kBin / c.exe).string() + "' " + c.args + " > '" + out.string() + "'", d / "stderr");
+    EXPECT_EQ(r.code, 0) << r.err;
+    const std::string text = read_file(out.string());
+    EXPECT_NE(text.find(c.usage), std::string::npos) << text;
+    EXPECT_EQ(text.find(kBin.string()), std::string::npos) << "the full path is printed:\n" << text;
+  }
+}
