@@ -167,18 +167,19 @@ std::size_t common_prefix(const std::string& a, const std::string& b) {
 // What to say about an unknown tool `name`: the known tools most like it (the longest common prefix,
 // letter case ignored, at least 3 characters), else the first tool of every family; and the library.
 std::string known_tools_hint(const std::string& name, const ToolNames& tools) {
-  std::vector<std::pair<std::size_t, std::size_t>> like;   // (-prefix, index) sorted: longest first
+  std::vector<std::pair<std::size_t, std::size_t>> like;   // (common prefix, index): longest first, then library order
   for (std::size_t i = 0; i < tools.names.size(); ++i) {
     std::size_t p = common_prefix(name, tools.names[i]);
-    if (p >= 3) like.emplace_back(~p, i);
+    if (p >= 3) like.emplace_back(p, i);
   }
-  std::sort(like.begin(), like.end());
+  std::stable_sort(like.begin(), like.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   std::string list;
   for (std::size_t k = 0; k < like.size() && k < 4; ++k) list += (k ? ", " : "") + tools.names[like[k].second];
   std::string families;
+  auto family = [&](std::size_t i) { return i < tools.family.size() ? tools.family[i] : std::string(); };
   for (std::size_t i = 0; i < tools.names.size(); ++i)
-    if (i == 0 || tools.family[i] != tools.family[i - 1]) {
-      families += (families.empty() ? "" : ", ") + tools.family[i];
+    if (i == 0 || family(i) != family(i - 1)) {
+      families += (families.empty() ? "" : ", ") + family(i);
       if (like.empty()) list += (list.empty() ? "" : ", ") + tools.names[i];
     }
   return (like.empty() ? "the first tool of each family: " : "known tools like it: ") + list + "; the " +
