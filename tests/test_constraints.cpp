@@ -1218,8 +1218,8 @@ TEST(ConstraintsEndToEnd, BadRulesExitWith2NamingTheRule) {
       {"disconnected", "stack", [](json& m) {
          m["subassemblies"] = json::array({{{"name", "ends"}, {"parts", {"block_1", "block_4"}}}});
        }, "subassemblies[0] \"ends\": the required subassembly is not connected"},
-      {"unknown-tool", "bolted", [](json& m) { m["fasteners"][0]["tool"] = "hex-key-42"; },
-       "fasteners (screw_1).tool: unknown tool \"hex-key-42\""},
+      // An unknown tool in product.json is refused by asmplan-import now (tests/test_importers.cpp); the plan
+      // stage's own check of assembly.json is tested in tests/test_pipeline.cpp (PlanStage.UnknownTool...).
   };
   for (const auto& c : cases) {
     std::string src = edited_sample(c.sample, c.label, c.edit);

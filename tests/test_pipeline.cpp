@@ -1592,3 +1592,25 @@ TEST(Usage, EveryExecutableNamesItselfPlainlyInItsUsageLine) {
     EXPECT_EQ(text.find(kBin.string()), std::string::npos) << "the full path is printed:\n" << text;
   }
 }
+
+TEST(PlanStage, UnknownToolInAnAssemblyJsonWrittenByOtherMeansExitsTwo) {
+  // asmplan-import refuses an unknown tool in product.json (tests/test_importers.cpp); the plan stage
+  // still refuses one in an assembly.json that did not come from it: samples/bolted imported, its
+  // first fastener's tool then changed in assembly.json.
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path d = temp_dir("unknown_tool");
+  const std::string out = (d / "out").string();
+  auto exe = [&](const char* e) { return "'" + (kBin / e).string() + "' "; };
+  ASSERT_EQ(sh(exe("asmplan-import") + "-q '" + std::string(ASMPLAN_SAMPLES) + "/bolted' -o '" + out + "'", d / "err").code, 0);
+  json a = read_json_file(out + "/assembly.json");
+  ASSERT_EQ(a["fasteners"][0]["tool"], "hex-key-3");
+  a["fasteners"][0]["tool"] = "hex-key-42";
+  write(out + "/assembly.json", a.dump(1));
+  ASSERT_EQ(sh(exe("asmplan-contacts") + "-q '" + out + "'", d / "err").code, 0);
+  RunOut r = sh(exe("asmplan-plan") + "-q '" + out + "'", d / "err");
+  EXPECT_EQ(r.code, kExitInput) << r.err;
+  EXPECT_NE(r.err.find("assembly.json: manifest rule fasteners (screw_1).tool: unknown tool \"hex-key-42\""),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/plan.json"));
+}
