@@ -182,30 +182,39 @@ void add_statement(const std::string& line, std::vector<ObjStatement>& out) {
   out.push_back(std::move(st));
 }
 
-// The `o` and `g` statements of an OBJ file, in order. Lines are cut at 4 KiB (no name is longer), so
-// a hostile file without line breaks costs no memory.
+// The `o` and `g` statements of an OBJ file, in order. Other lines are skipped with memchr; a statement
+// line longer than 4 KiB is no name assimp would make a node of, and is dropped (no memory for a
+// hostile file without line breaks).
 std::vector<ObjStatement> obj_statements(const std::string& path) {
+  constexpr std::size_t kMaxLine = 4096;
   std::vector<ObjStatement> out;
   std::ifstream in(path, std::ios::binary);
   std::vector<char> buf(1 << 16);
-  std::string line;
-  bool cut = false;
+  std::string line;                                  // the current `o` or `g` line
+  bool at_start = true, keep = false, cut = false;   // keep: the line starts with 'o' or 'g'
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    const std::size_t n = static_cast<std::size_t>(in.gcount());
-    for (std::size_t k = 0; k < n; ++k) {
-      if (buf[k] == '\n') {
-        if (!cut) add_statement(line, out);
-        line.clear();
-        cut = false;
-      } else if (line.size() < 4096) {
-        line.push_back(buf[k]);
-      } else {
-        cut = true;
+    const char* p = buf.data();
+    const char* end = p + in.gcount();
+    while (p < end) {
+      if (at_start) keep = *p == 'o' || *p == 'g';
+      at_start = false;
+      const char* nl = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      const char* stop = nl ? nl : end;
+      if (keep && !cut) {
+        const std::size_t n = static_cast<std::size_t>(stop - p);
+        if (line.size() + n > kMaxLine) cut = true;
+        else line.append(p, n);
       }
+      if (!nl) break;
+      if (keep && !cut) add_statement(line, out);
+      line.clear();
+      at_start = true;
+      keep = cut = false;
+      p = nl + 1;
     }
   }
-  if (!cut) add_statement(line, out);
+  if (keep && !cut) add_statement(line, out);
   return out;
 }
 
