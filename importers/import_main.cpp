@@ -1,5 +1,6 @@
 // asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
 #include "importers/import.h"
+#include "constraints/tool_library.h"
 #include "core/progress.h"
 #include "core/error.h"
 
@@ -8,6 +9,24 @@
 #include <cstdio>
 #include <exception>
 #include <locale>
+
+namespace {
+
+// The constraints stage's built-in tool library, which product.json's tool names must name: checked
+// by the importer before any part file is read (importers/manifest.h, ToolNames).
+asmplan::ToolNames builtin_tool_names() {
+  const asmplan::constraints::ToolLibrary& lib = asmplan::constraints::builtin_tool_library();
+  asmplan::ToolNames t;
+  t.known = [&lib](const std::string& name) { return lib.find(name) != nullptr; };
+  for (const auto& tool : lib.tools) {
+    t.names.push_back(tool.name);
+    t.family.push_back(tool.family);
+  }
+  t.source = lib.source;
+  return t;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::setlocale(LC_ALL, "C");
@@ -27,7 +46,8 @@ int main(int argc, char** argv) {
       "Writes OUT/assembly.json (docs/assembly-json.md) and OUT/meshes.bin (the mesh store of core/io.h),\n"
       "atomically: a failed import leaves an earlier OUT untouched.\n\n"
       "Exit status: 0 ok, 2 bad input (the message names the file, part and field), 64 usage, 70 internal.\n\n"
-      "Example:\n  asmplan-import samples/bolted -o out/bolted"};
+      "Example:\n  asmplan-import samples/bolted -o out/bolted",
+      "asmplan-import"};  // the app name: the usage line shows it, not argv[0] (a full path)
   app.add_option("PRODUCT_DIR", opt.product_dir, "product directory")->required();
   app.add_option("-o,--out", out, "output work directory (created if missing)")->required();
   app.add_option("--tolerance", tol, "contact tolerance in mm (default: settings.contact_tolerance, else 5e-4 of the bounding-box diagonal)")
@@ -52,6 +72,7 @@ int main(int argc, char** argv) {
   if (max_tris > 0) opt.max_triangles = max_tris;
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
+    opt.tools = builtin_tool_names();
     asmplan::ImportResult r;
     {
       // One ticker for reading and writing, so that no fresh quiet second falls between them.

@@ -1215,3 +1215,186 @@ TEST(Precheck, TextFormatsOverTheTriangleLimitAreRefusedBeforeReading) {
   EXPECT_NE(r.err.find(t.str() + "/a.stl: part \"a\": ASCII STL holds at least 30 triangles"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out.path / "out" / "assembly.json"));
 }
+
+// ---------------------------------------------------------------- OBJ objects and groups
+
+namespace {
+
+// The 8 vertices and 12 faces of cube(s, o) as OBJ lines; `first` is the OBJ index of its first vertex.
+std::string obj_cube(int first, double s, Vec3 o) {
+  Mesh m = cube(s, o);
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  for (const auto& v : m.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (auto t : m.triangles) out << "f " << first + t[0] << " " << first + t[1] << " " << first + t[2] << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+TEST(Readers, ObjPartsAreNamedAfterTheirObjectsElseTheirGroups) {
+  // Cubes of 10 mm at x = 0, 20, 40 (8 vertices each). assimp 5.2 turns every `g` into an object of its
+  // own, so "o lid / g lidgroup" used to give a part "lidgroup" (and "o left / g cube / o right / g cube"
+  // the parts "cube" and "right").
+  const std::string a = obj_cube(1, 10, Vec3(0, 0, 0)), b = obj_cube(9, 10, Vec3(20, 0, 0)),
+                    c = obj_cube(17, 10, Vec3(40, 0, 0));
+  struct Case {
+    const char* label;
+    std::string text;
+    std::vector<std::string> names;   // parts in file order
+    std::vector<std::size_t> triangles;
+  };
+  const std::vector<Case> cases = {
+      {"two objects, each with its group", "o lid\ng lidgroup\n" + a + "o base\ng basegroup\n" + b,
+       {"lid", "base"}, {12, 12}},
+      {"the same group name in both objects", "o left\ng cube\n" + a + "o right\ng cube\n" + b,
+       {"left", "right"}, {12, 12}},
+      {"groups only", "g lid\n" + a + "g base\n" + b, {"lid", "base"}, {12, 12}},
+      {"objects only", "o lid\n" + a + "o base\n" + b, {"lid", "base"}, {12, 12}},
+      {"an object of two groups is one part", "o lid\ng top\n" + a + "g side\n" + b + "o base\ng top\n" + c,
+       {"lid", "base"}, {24, 12}},
+      {"a group before the first object", "g loose\n" + a + "o lid\ng top\n" + b, {"loose", "lid"}, {12, 12}},
+      {"an object name with a space, CRLF line ends",
+       replace_all_text("o my lid\ng g1\n" + a + "o the base\ng g2\n" + b, "\n", "\r\n"),
+       {"my lid", "the base"}, {12, 12}},
+  };
+  for (const auto& k : cases) {
+    SCOPED_TRACE(k.label);
+    TempDir t;
+    t.write("pair.obj", k.text);
+    ImportResult r = import_dir(t.str());
+    std::vector<std::string> names;
+    std::vector<std::size_t> tris;
+    for (const auto& p : r.assembly.parts) {
+      names.push_back(p.name);
+      tris.push_back(p.triangles);
+      EXPECT_EQ(p.source, "pair.obj#" + p.name);
+    }
+    EXPECT_EQ(names, k.names);
+    EXPECT_EQ(tris, k.triangles);
+  }
+  // The placement follows the name: "base" is the cube at x = 20 in the first case.
+  TempDir t;
+  t.write("pair.obj", cases[0].text);
+  ImportResult r = import_dir(t.str());
+  EXPECT_NEAR(part(r.assembly, "lid").box.min.x(), 0, 1e-9);
+  EXPECT_NEAR(part(r.assembly, "base").box.min.x(), 20, 1e-9);
+  EXPECT_NEAR(part(r.assembly, "base").volume, 1000, 1e-6);
+  // A manifest selects the object by its `o` name.
+  t.write("product.json", R"({"parts": [{"name": "b", "file": "pair.obj", "node": "base"}]})");
+  r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 1u);
+  EXPECT_NEAR(r.assembly.parts[0].box.min.x(), 20, 1e-9);
+  EXPECT_EQ(r.assembly.parts[0].source, "pair.obj#base");
+  // The shipped fixture (exported with "o left / g cube", "o right / g cube").
+  FileBodies fb = read_mesh_file(kData + "/importers/formats/cubes.obj", "cubes.obj");
+  ASSERT_EQ(fb.bodies.size(), 2u);
+  EXPECT_EQ(fb.bodies[0].name, "left");
+  EXPECT_EQ(fb.bodies[1].name, "right");
+}
+
+TEST(Readers, ReplacedCharactersInDiscoveredNamesAreWarnedAbout) {
+  // '#' in a file name, surrounding spaces, a control character, and '#' in an OBJ object's name: each
+  // part is renamed and says so in assembly.json's part warnings and on stderr, naming the file, the
+  // name as found and the part name. An unchanged name gets no such warning.
+  TempDir t;
+  t.write("m4#2.stl", stl_binary(cube()));
+  t.write(" spaced .stl", stl_binary(cube(10, Vec3(20, 0, 0))));
+  t.write("tab\tbed.stl", stl_binary(cube(10, Vec3(40, 0, 0))));
+  t.write("plain.stl", stl_binary(cube(10, Vec3(60, 0, 0))));
+  t.write("pair.obj", "o lid#1\n" + obj_cube(1, 10, Vec3(80, 0, 0)) + "o base\n" + obj_cube(9, 10, Vec3(100, 0, 0)));
+  struct Expect {
+    std::string part, file, raw;   // raw as printed
+    bool body;
+  };
+  const std::vector<Expect> renamed = {{"m4_2", "m4#2.stl", "m4#2", false},
+                                       {"spaced", " spaced .stl", " spaced ", false},
+                                       {"tab_bed", "tab\tbed.stl", "tab\\x09bed", false},
+                                       {"lid_1", "pair.obj", "lid#1", true}};
+  const std::string out = t.str() + "/out";
+  RunResult run = run_import(t.str(), out);
+  ASSERT_EQ(run.status, 0) << run.err;
+  Assembly a = assembly_from_json(read_json_file(out + "/assembly.json"), "assembly.json");
+  ASSERT_EQ(a.parts.size(), 6u);
+  for (const auto& e : renamed) {
+    SCOPED_TRACE(e.part);
+    int i = a.find(e.part);
+    ASSERT_GE(i, 0);
+    const std::string printed_file = e.file == "tab\tbed.stl" ? "tab\\x09bed.stl" : e.file;
+    const std::string w = std::string("renamed: ") + (e.body ? "body" : "file name") + " \"" + e.raw + "\" of \"" +
+                          printed_file + "\" became part name \"" + e.part + "\"";
+    ASSERT_EQ(a.parts[i].warnings.size(), 1u);
+    EXPECT_EQ(a.parts[i].warnings[0].rfind(w, 0), 0u) << a.parts[i].warnings[0];
+    EXPECT_NE(run.err.find("warning: part \"" + e.part + "\""), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find(w), std::string::npos) << run.err;
+  }
+  EXPECT_TRUE(part(a, "plain").warnings.empty());
+  EXPECT_TRUE(part(a, "base").warnings.empty());
+  // The mesh checks still say every part is sound: a rename is not a mesh problem.
+  EXPECT_NE(run.err.find("mesh checks: every part closed"), std::string::npos) << run.err;
+}
+
+// ---------------------------------------------------------------- tool names in product.json
+
+TEST(Schema, UnknownToolNamesAreRefusedNamingThePathAndSimilarTools) {
+  // A library of five tools in two families (what asmplan-import wires in from constraints/).
+  ToolNames lib;
+  lib.names = {"hex-key-2", "hex-key-3", "hex-key-4", "socket-8", "socket-10"};
+  lib.family = {"hex_key", "hex_key", "hex_key", "socket_wrench", "socket_wrench"};
+  lib.known = [&](const std::string& n) { return std::find(lib.names.begin(), lib.names.end(), n) != lib.names.end(); };
+  lib.source = "test library";
+  const std::string head = R"({"parts": [{"name": "s", "file": "s.stl"}, {"name": "b", "file": "b.stl"}], )";
+  struct Case {
+    const char* label;
+    std::string annotations;
+    std::string message;   // "" when accepted
+  };
+  const std::vector<Case> cases = {
+      {"known tools", R"("fasteners": [{"part": "s", "tool": "hex-key-3"}], "tools": [{"tool": "socket-8", "targets": ["b"]}])", ""},
+      {"no tool named", R"("fasteners": [{"part": "s", "head": "hex"}])", ""},
+      {"a fastener's tool, one like it",
+       R"("fasteners": [{"part": "s", "tool": "hex-key-3"}, {"part": "b", "tool": "hex-key-30"}])",
+       "product.json: $.fasteners[1].tool: unknown tool \"hex-key-30\" (known tools like it: hex-key-3, hex-key-2, "
+       "hex-key-4; the test library has 5 tools in the families hex_key, socket_wrench: see docs/tool-library.md)"},
+      {"a tool use's tool, letter case",
+       R"("tools": [{"tool": "socket-8", "targets": ["b"]}, {"tool": "Socket-10", "targets": ["s"]}])",
+       "product.json: $.tools[1].tool: unknown tool \"Socket-10\" (known tools like it: socket-10, socket-8;"},
+      {"nothing like it: one tool of each family", R"("tools": [{"tool": "wrench", "targets": ["b"]}])",
+       "product.json: $.tools[0].tool: unknown tool \"wrench\" (the first tool of each family: hex-key-2, socket-8;"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    Manifest m = parse_manifest(json::parse(head + c.annotations + "}"), "product.json");
+    check_tool_names(m, ToolNames{}, "product.json");   // no library wired in: nothing is checked
+    try {
+      check_tool_names(m, lib, "product.json");
+      EXPECT_EQ(c.message, "") << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(c.message, "") << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind(c.message, 0), 0u) << e.what();
+    }
+  }
+}
+
+TEST(BadInput, UnknownToolExitsTwoAtImportNamingProductJson) {
+  // Through asmplan-import, which wires in the built-in tool library: samples/bolted with its second
+  // screw's tool misspelt. Refused before any part file is read; nothing is written.
+  TempDir t;
+  fs::copy(kSamples + "/bolted", t.path / "p");
+  json m = read_json_file((t.path / "p" / "product.json").string());
+  ASSERT_EQ(m["fasteners"][1]["tool"], "hex-key-3");
+  m["fasteners"][1]["tool"] = "hex-key-30";
+  t.write("p/product.json", m.dump(1));
+  RunResult r = run_import(t.str() + "/p", t.str() + "/out");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("p/product.json: $.fasteners[1].tool: unknown tool \"hex-key-30\" (known tools like it: hex-key-3,"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("built-in tool library"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(t.path / "out" / "assembly.json"));
+  // A tool use with a tool the library has is accepted.
+  m["fasteners"][1]["tool"] = "hex-key-3";
+  m["tools"] = json::array({json{{"tool", "socket-10"}, {"targets", json::array({"cover"})}}});
+  t.write("p/product.json", m.dump(1));
+  r = run_import(t.str() + "/p", t.str() + "/out");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
