@@ -181,14 +181,14 @@ bool NearSweep::claim(std::size_t slot) {
 }
 
 void NearSweep::warm(const Vec3& up, const std::atomic<bool>& stop) {
-  std::vector<std::pair<double, std::size_t>> order;   // highest pair first (the top of its parts)
-  for (std::size_t k = 0; k < weak_pairs_.size(); ++k) {
-    auto [i, j] = weak_pairs_[k];
-    double h = -std::numeric_limits<double>::infinity();
+  std::vector<double> top(meshes_.size(), -std::numeric_limits<double>::infinity());   // per part, along up
+  for (const auto& [i, j] : weak_pairs_)
     for (int p : {i, j})
-      for (const auto& v : meshes_[p].vertices) h = std::max(h, v.dot(up));
-    order.push_back({-h, k});
-  }
+      if (top[p] == -std::numeric_limits<double>::infinity())
+        for (const auto& v : meshes_[p].vertices) top[p] = std::max(top[p], v.dot(up));
+  std::vector<std::pair<double, std::size_t>> order;   // highest pair first (the top of its parts)
+  for (std::size_t k = 0; k < weak_pairs_.size(); ++k)
+    order.push_back({-std::max(top[weak_pairs_[k].first], top[weak_pairs_[k].second]), k});
   std::sort(order.begin(), order.end());
   for (const auto& [h, k] : order) {
     if (stop) return;
