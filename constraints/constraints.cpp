@@ -1283,9 +1283,11 @@ ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg
 // for while it is on them.
 void take_from_worker(const Context& ctx, int k) {
   if (!ctx.warm) return;
-  int none = 0;
-  if (ctx.warm[k].compare_exchange_strong(none, 2)) return;
-  while (ctx.warm[k].load(std::memory_order_acquire) != 2) std::this_thread::yield();
+  while (true) {
+    int none = 0;
+    if (ctx.warm[k].compare_exchange_strong(none, 2) || ctx.warm[k].load(std::memory_order_acquire) == 2) return;
+    std::this_thread::yield();   // the warming thread is on it (or gives it back, on an error)
+  }
 }
 
 // What the first placement of fastener k into the whole product computes, done ahead: along its
@@ -1312,7 +1314,12 @@ void warm_placements(const Context& ctx, const std::atomic<bool>& stop) {
   for (std::size_t k = 0; k < ctx.fasteners.size() && !stop; ++k) {
     int none = 0;
     if (!ctx.warm[k].compare_exchange_strong(none, 1)) continue;
-    warm_fastener(ctx, static_cast<int>(k), stop);
+    try {
+      warm_fastener(ctx, static_cast<int>(k), stop);
+    } catch (...) {
+      ctx.warm[k].store(0, std::memory_order_release);   // the planning thread computes it (and reports)
+      throw;
+    }
     ctx.warm[k].store(2, std::memory_order_release);
   }
 }

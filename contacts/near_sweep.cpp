@@ -175,7 +175,12 @@ std::unique_ptr<NearSweep::Local> NearSweep::make_local(int i, int j) const {
 bool NearSweep::claim(std::size_t slot) {
   int none = 0;
   if (!weak_state_[slot].compare_exchange_strong(none, 1)) return false;
-  weak_locals_[slot] = make_local(weak_pairs_[slot].first, weak_pairs_[slot].second);
+  try {
+    weak_locals_[slot] = make_local(weak_pairs_[slot].first, weak_pairs_[slot].second);
+  } catch (...) {
+    weak_state_[slot].store(0, std::memory_order_release);   // unclaimed again: the other thread may try
+    throw;
+  }
   weak_state_[slot].store(2, std::memory_order_release);
   return true;
 }
@@ -200,8 +205,8 @@ const NearSweep::Local& NearSweep::local(int i, int j) {
   auto w = std::lower_bound(weak_pairs_.begin(), weak_pairs_.end(), std::make_pair(i, j));
   if (w != weak_pairs_.end() && *w == std::make_pair(i, j)) {
     std::size_t slot = static_cast<std::size_t>(w - weak_pairs_.begin());
-    if (weak_state_[slot].load(std::memory_order_acquire) != 2 && !claim(slot))
-      while (weak_state_[slot].load(std::memory_order_acquire) != 2) std::this_thread::yield();
+    while (weak_state_[slot].load(std::memory_order_acquire) != 2 && !claim(slot))
+      std::this_thread::yield();   // the warming thread is on it (or gives it back, on an error)
     return *weak_locals_[slot];
   }
   auto& slot = locals_[{i, j}];

@@ -317,8 +317,11 @@ int run(const Options& o) {
   // contacts' short sweeps (the same answers; stopped and joined when planning is over, or on an error).
   Background ahead;
   ahead.run([&hooks, &near, up = a.up, &stop = ahead.stop] {
-    if (hooks.warm) hooks.warm(stop);
-    if (!stop) near.warm(up, stop);
+    try {   // work ahead only: what fails here the planning thread computes again, and reports
+      if (hooks.warm) hooks.warm(stop);
+      if (!stop) near.warm(up, stop);
+    } catch (...) {
+    }
   });
   // Stability under gravity (issue 14, docs/stability.md): memoised by part set, for accepted operations.
   constraints::StabilitySettings stab_settings;
