@@ -3,6 +3,7 @@
 // tolerance) pieces become planar face patches, clustered by normal; other touching features become edge
 // or point contacts with the normal of the touched face; crossings measure the penetration depth.
 #include "contacts/contacts.h"
+#include "core/parallel.h"
 
 #include "contacts/hull.h"
 #include "contacts/overlap.h"
@@ -707,31 +708,6 @@ std::vector<std::pair<int, int>> broadphase_near_pairs(const std::vector<Aabb>& 
 namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-template <class F>
-void parallel_for(std::size_t n, int threads, F f) {
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < n;) f(k);
-  };
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(n)));
-  if (threads == 1) return work();
-  std::vector<std::thread> pool;
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      try {
-        work();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = n;
-      }
-    });
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
 
 // Containment: one part entirely inside another has no triangles near the other's, but overlaps.
 bool box_inside(const Aabb& inner, const Aabb& outer) {

@@ -3,6 +3,7 @@
 // pairs (paper, 3; DESIGN.md "Infinitesimal is necessary, not sufficient"). A uniform grid over the
 // obstacle's projected triangles prunes triangle pairs; bounding boxes prune part pairs.
 #include "contacts/sweep.h"
+#include "core/parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -397,39 +398,6 @@ SweepHit SweepIndex::hit(int i, int j, const Vec3& dir) {
   return sweep_projected(*A, *B, tol_, true, triangle_tests_);
 }
 
-namespace {
-// Runs body(k) for k in [0, n) on up to `threads` threads (dynamic schedule); the first exception thrown
-// by a body is rethrown here after all threads join. Results must be written per k by the body.
-void parallel_for(int n, int threads, const std::function<void(int)>& body) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    for (int k = 0; k < n; ++k) body(k);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    while (!failed) {
-      int k = next++;
-      if (k >= n) return;
-      try {
-        body(k);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-}
-}  // namespace
 
 std::vector<std::vector<int>> SweepIndex::hits_many(const std::vector<std::pair<int, Vec3>>& queries, int threads) {
   const int q = static_cast<int>(queries.size());
