@@ -151,6 +151,18 @@ Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_
   return img;
 }
 
+Image labelled_picture(Renderer& r, const Geometry& g, const Shot& shot, int width, int height, int caption_lines,
+                       const Font* caption_font, const Font& label_font, LabelLayout* layout) {
+  Rect vp = viewport_for(width, height, caption_font ? caption_lines : 0);
+  LabelLayout l = layout_part_labels(g, shot, r.render_slots(shot, width, height, vp), vp, label_font);
+  Shot with_note = shot;
+  if (!with_note.caption.empty()) with_note.caption[0] += label_caption_note(l);
+  Image img = picture(r, with_note, width, height, caption_lines, caption_font);
+  draw_part_labels(img, l, label_font);
+  if (layout) *layout = std::move(l);
+  return img;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -251,6 +263,15 @@ RenderReport render_work_dir(const RenderSettings& st) {
       font = std::make_unique<Font>(rep.font, caption_pixel_size(st.height));
       say(st, progress, 2, "caption font " + rep.font);
     }
+    std::unique_ptr<Font> label_font;   // part names on exploded.png
+    if (st.labels) {
+      try {
+        std::string f = st.captions ? rep.font : find_caption_font();
+        label_font = std::make_unique<Font>(f, label_pixel_size(st.height));
+      } catch (const InputError& e) {   // --no-captions promises that no font is needed
+        say(st, progress, 1, std::string("exploded.png without part labels: ") + e.what());
+      }
+    }
 
     // Staging folders left by a render that died (its process is gone) are removed.
     for (const auto& e : fs::directory_iterator(work, ec)) {
@@ -282,11 +303,12 @@ RenderReport render_work_dir(const RenderSettings& st) {
     int images = 0;
     double rest = 0;
     double rest_cpu = 0;
-    auto emit = [&](const Shot& shot, int lines, const fs::path& rel) {
+    auto emit = [&](const Shot& shot, int lines, const fs::path& rel, const Font* labels = nullptr) {
       progress.set("drawing images", images, total_images);
       auto t0 = Clock::now();
       double c0 = cpu_seconds();
-      Image img = picture(renderer, shot, st.width, st.height, lines, font.get());
+      Image img = labels ? labelled_picture(renderer, g, shot, st.width, st.height, lines, font.get(), *labels)
+                         : picture(renderer, shot, st.width, st.height, lines, font.get());
       write_file_atomic((staging.dir / rel).string(), encode_png(img));
       double dt = since(t0), dc = cpu_seconds() - c0;
       if (images == 0) {
@@ -299,7 +321,7 @@ RenderReport render_work_dir(const RenderSettings& st) {
       say(st, progress, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
     };
     for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
-    emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png");
+    emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png", label_font.get());
     emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
     if (st.glb) write_steps_glb(st, progress, g, plan, pics, renderer.palette(), staging.dir);
     rep.step_images = static_cast<int>(pics.steps.size());

@@ -3,6 +3,7 @@
 // (assembled.png). See docs/render.md.
 #pragma once
 #include "render/image.h"
+#include "render/labels.h"
 #include "render/renderer.h"
 #include "render/scene.h"
 #include "render/text.h"
@@ -19,6 +20,9 @@ struct RenderSettings {
   bool captions = true;          // false: no caption band, no font needed
   bool best_view = false;        // per step, the candidate view that shows the moving part best
   bool glb = true;               // also OUT/steps.glb, the 3D viewer's geometry and steps (render/glb.h)
+  // Part names on exploded.png (render/labels.h; needs a font). asmplan-render turns this on unless
+  // --no-labels; off here so that library callers (the tests) keep the unlabelled picture by default.
+  bool labels = false;
   int verbosity = 1;             // 0 quiet, 1 progress, 2 verbose (per-image times)
 };
 
@@ -62,6 +66,11 @@ Pictures plan_pictures(const Geometry& g, const Plan& plan, int width, int heigh
 // side's faces looking along d, the built faces looking back at it inside the moving part's final box)
 // cover the most pixels of an ID buffer; frames it. Returns the index of the chosen candidate.
 int choose_best_view(Renderer& r, const Geometry& g, Shot& shot, double aspect);
+
+// The exploded picture with part labels: lays them out on the shot's ID buffer, adds the caption note
+// (labels.h) to the first caption line, draws the picture and then the labels with `label_font`.
+Image labelled_picture(Renderer& r, const Geometry& g, const Shot& shot, int width, int height, int caption_lines,
+                       const Font* caption_font, const Font& label_font, LabelLayout* layout = nullptr);
 
 // The final picture: the shot in its viewport and its caption (when `font` is given) in the band below.
 Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font);

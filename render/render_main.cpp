@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
       "                          subassembly in blue, drawn back along its insertion path, a red arrow\n"
       "                          for the insertion direction, an amber glyph along the tool axis when the\n"
       "                          step uses a tool, and a caption (step, parts, direction, fastener, tool);\n"
-      "  OUT/exploded.png        the hierarchical exploded view of the assembly tree;\n"
+      "  OUT/exploded.png        the hierarchical exploded view of the assembly tree, its parts named\n"
+      "                          (the 40 largest; not with --no-labels);\n"
       "  OUT/assembled.png       the assembled product;\n"
       "  OUT/steps.glb           every part and step for the report's 3D viewer (glTF, metres: mm x 0.001).\n"
       "All step pictures share one three-quarter camera from the up side unless --best-view is given.\n"
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
   app.add_flag("--best-view", s.best_view,
                "per step, choose the view (of 8 candidates) in which the moving part and its mating faces\n"
                "cover the most pixels, measured with an ID buffer");
+  bool no_labels = false;
+  app.add_flag("--no-labels", no_labels,
+               "no part names on OUT/exploded.png (by default the 40 largest parts are labelled)");
   bool no_glb = false;
   app.add_flag("--no-glb", no_glb, "no OUT/steps.glb (the 3D viewer's parts and steps, glTF in metres)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
@@ -61,6 +65,7 @@ int main(int argc, char** argv) {
   std::sscanf(size.c_str(), "%dx%d", &s.width, &s.height);
   s.captions = !no_captions;
   s.glb = !no_glb;
+  s.labels = !no_labels;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   try {
     render::render_work_dir(s);
