@@ -1004,3 +1004,173 @@ TEST(Glb, RenderStageWritesStepsGlbUnlessToldNot) {
   render_work_dir(s);
   EXPECT_FALSE(fs::exists(d / kViewerGlb)) << "--no-glb removes an earlier steps.glb (it would not match the plan)";
 }
+
+// ---- part labels on the exploded view (render/labels.h)
+
+namespace {
+
+// The bolted fixture's exploded view rendered with and without labels at 640x480.
+struct LabelledBolted {
+  fs::path d;
+  Product p;
+  Image with, without;
+  std::string with_png, without_png;
+};
+LabelledBolted labelled_bolted() {
+  LabelledBolted b;
+  b.d = copy_fixture("bolted");
+  b.p = load(b.d);
+  RenderSettings s = small(b.d);
+  s.width = 640;
+  s.height = 480;
+  s.glb = false;
+  render_work_dir(s);
+  b.without_png = read_file((b.d / "exploded.png").string());
+  s.labels = true;
+  render_work_dir(s);
+  b.with_png = read_file((b.d / "exploded.png").string());
+  b.with = decode_png(b.with_png, "labelled");
+  b.without = decode_png(b.without_png, "unlabelled");
+  return b;
+}
+
+bool differs(const Image& a, const Image& b, int x, int y) {
+  const std::uint8_t *p = a.at(x, y), *q = b.at(x, y);
+  return p[0] != q[0] || p[1] != q[1] || p[2] != q[2];
+}
+
+}  // namespace
+
+TEST(RenderLabels, EachPartIsNamedNearItsProjectedExplodedCentre) {
+  LabelledBolted b = labelled_bolted();
+  const int W = 640, H = 480;
+  Geometry g(b.p.a, b.p.meshes);
+  Pictures pics = plan_pictures(g, b.p.plan, W, H, true);
+  Rect vp = viewport_for(W, H, static_cast<int>(pics.exploded.caption.size()));
+  const int r = label_pixel_size(H);   // "near": within one label height of the projected centre
+  for (const Item& it : pics.exploded.items) {
+    SCOPED_TRACE(b.p.a.parts[it.part].name);
+    auto [cx, cy] = project(pics.exploded, vp, g.part_box(it.part).center() + it.offset);
+    int changed = 0;
+    for (int y = std::max(0, int(cy) - r); y <= std::min(H - 1, int(cy) + r); ++y)
+      for (int x = std::max(0, int(cx) - r); x <= std::min(W - 1, int(cx) + r); ++x) changed += differs(b.with, b.without, x, y);
+    EXPECT_GT(changed, 0) << "no label mark near (" << cx << ", " << cy << ")";
+  }
+  // The layout the stage used: every part named once, boxes apart and inside the viewport, and the
+  // picture changed only in the boxes and along the leaders.
+  Renderer renderer(g);
+  Font font(find_caption_font(), label_pixel_size(H));
+  LabelLayout l = layout_part_labels(g, pics.exploded, renderer.render_slots(pics.exploded, W, H, vp), vp, font);
+  ASSERT_EQ(l.labels.size(), b.p.a.parts.size());
+  EXPECT_EQ(l.unlabelled(), 0);
+  EXPECT_EQ(label_caption_note(l), "");
+  std::set<std::string> names;
+  for (const auto& x : l.labels) names.insert(x.text);
+  for (const auto& part : b.p.a.parts) EXPECT_TRUE(names.count(part.name)) << part.name;
+  std::vector<char> allowed(std::size_t(W) * H, 0);
+  for (std::size_t i = 0; i < l.labels.size(); ++i) {
+    const Rect& a = l.labels[i].box;
+    EXPECT_GE(a.x, vp.x);
+    EXPECT_GE(a.y, vp.y);
+    EXPECT_LE(a.x + a.w, vp.x + vp.w);
+    EXPECT_LE(a.y + a.h, vp.y + vp.h);
+    for (std::size_t j = 0; j < i; ++j) {
+      const Rect& c = l.labels[j].box;
+      EXPECT_FALSE(a.x < c.x + c.w && c.x < a.x + a.w && a.y < c.y + c.h && c.y < a.y + a.h)
+          << l.labels[i].text << " overlaps " << l.labels[j].text;
+    }
+    int ink = 0;   // the name is drawn: dark pixels inside the box
+    for (int y = a.y; y < a.y + a.h; ++y)
+      for (int x = a.x; x < a.x + a.w; ++x) ink += b.with.at(x, y)[0] < 120;
+    EXPECT_GT(ink, 10) << l.labels[i].text;
+    // The box and the leader's bounding box (anchor to box, the anchor dot) may change.
+    int x0 = std::min(a.x, l.labels[i].ax - 1), x1 = std::max(a.x + a.w - 1, l.labels[i].ax + 1);
+    int y0 = std::min(a.y, l.labels[i].ay - 1), y1 = std::max(a.y + a.h - 1, l.labels[i].ay + 1);
+    for (int y = std::max(0, y0); y <= std::min(H - 1, y1); ++y)
+      for (int x = std::max(0, x0); x <= std::min(W - 1, x1); ++x) allowed[std::size_t(y) * W + x] = 1;
+  }
+  int stray = 0, in_caption = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (differs(b.with, b.without, x, y) && !allowed[std::size_t(y) * W + x]) (y >= vp.y + vp.h ? in_caption : stray)++;
+  EXPECT_EQ(stray, 0) << "pixels changed away from the labels";
+  EXPECT_EQ(in_caption, 0) << "every part is labelled: the caption stays as it was";
+}
+
+TEST(RenderLabels, TwoRunsGiveTheSameBytes) {
+  LabelledBolted a = labelled_bolted();
+  RenderSettings s = small(a.d);
+  s.width = 640;
+  s.height = 480;
+  s.glb = false;
+  s.labels = true;
+  render_work_dir(s);
+  EXPECT_EQ(read_file((a.d / "exploded.png").string()), a.with_png);
+  EXPECT_NE(a.with_png, a.without_png);
+}
+
+TEST(RenderLabels, NoLabelsGivesTheOldPicture) {
+  LabelledBolted b = labelled_bolted();
+  const int W = 640, H = 480;
+  Geometry g(b.p.a, b.p.meshes);
+  Pictures pics = plan_pictures(g, b.p.plan, W, H, true);
+  Renderer renderer(g);
+  Font caption(find_caption_font(), caption_pixel_size(H));
+  // picture() is the unlabelled path the stage always had.
+  EXPECT_EQ(b.without_png, encode_png(picture(renderer, pics.exploded, W, H, 1, &caption)));
+  std::string exe = std::string(ASMPLAN_BIN) + "/asmplan-render";
+  if (!fs::exists(exe)) GTEST_SKIP() << exe << " is not built";
+  auto run = [&](const std::string& args) {
+    int rc = std::system((exe + " " + b.d.string() + " --size 640x480 --no-glb -q " + args).c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  ASSERT_EQ(run("--no-labels"), 0);
+  EXPECT_EQ(read_file((b.d / "exploded.png").string()), b.without_png);
+  ASSERT_EQ(run(""), 0);   // on by default
+  EXPECT_EQ(read_file((b.d / "exploded.png").string()), b.with_png);
+}
+
+TEST(RenderLabels, ManyPartsAreCappedToTheLargestAndTheCaptionSaysSo) {
+  // 60 cubes in a row of growing size: the 40 largest on screen are the candidates.
+  Product p;
+  p.a.name = "row";
+  p.a.tolerance = 0.01;
+  double x = 0;
+  for (int k = 0; k < 60; ++k) {
+    double s = 2 + 0.25 * k;
+    add_part(p, "cube_" + std::to_string(k), box({x, 0, 0}, {x + s, s, s}));
+    x += s + 3;
+  }
+  const int W = 1280, H = 480;
+  Geometry g(p.a, p.meshes);
+  Shot shot = assembled_shot(g, default_view(p.a.up));
+  Rect vp = viewport_for(W, H, 1);
+  frame(shot.camera, screen_bounds(g, shot, shot.camera), double(vp.w) / vp.h);
+  Renderer renderer(g);
+  SlotImage ids = renderer.render_slots(shot, W, H, vp);
+  Font font(find_caption_font(), label_pixel_size(H));
+  LabelLayout l = layout_part_labels(g, shot, ids, vp, font);
+  EXPECT_TRUE(l.capped);
+  EXPECT_EQ(l.considered, kMaxPartLabels);
+  ASSERT_GT(l.labels.size(), 0u);
+  EXPECT_LE(l.labels.size(), std::size_t(kMaxPartLabels));
+  std::map<int, long> px;
+  for (int y = 0; y < H; ++y)
+    for (int x2 = 0; x2 < W; ++x2)
+      if (ids.at(x2, y)) ++px[shot.items[ids.at(x2, y) - 1].part];
+  std::vector<long> counts;
+  for (auto& [part, n] : px) counts.push_back(n);
+  std::sort(counts.rbegin(), counts.rend());
+  for (const auto& lab : l.labels) EXPECT_GE(px[lab.part], counts[kMaxPartLabels - 1]) << lab.text << " is not among the 40 largest";
+  std::string note = label_caption_note(l);
+  EXPECT_NE(note.find("labels on the 40 largest parts"), std::string::npos) << note;
+  EXPECT_NE(note.find("+" + std::to_string(60 - l.labels.size()) + " unlabelled"), std::string::npos) << note;
+  // Placement is deterministic.
+  LabelLayout again = layout_part_labels(g, shot, ids, vp, font);
+  ASSERT_EQ(again.labels.size(), l.labels.size());
+  for (std::size_t i = 0; i < l.labels.size(); ++i) {
+    EXPECT_EQ(again.labels[i].part, l.labels[i].part);
+    EXPECT_EQ(again.labels[i].box.x, l.labels[i].box.x);
+    EXPECT_EQ(again.labels[i].box.y, l.labels[i].box.y);
+  }
+}
