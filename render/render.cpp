@@ -127,11 +127,11 @@ Pictures plan_pictures(const Geometry& g, const Plan& plan, int width, int heigh
   return out;
 }
 
-Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font) {
-  int lines = font ? caption_lines : 0;
-  Rect vp = viewport_for(width, height, lines);
-  Image img = r.render(shot, width, height, vp);
-  if (!font || lines == 0) return img;
+namespace {
+
+// The caption band of a picture: a light rule, then the lines.
+void draw_caption(Image& img, const Shot& shot, int width, int height, int lines, const Font* font) {
+  if (!font || lines == 0) return;
   int band = caption_band_height(height, lines);
   int px = caption_pixel_size(height);
   int top = height - band;
@@ -148,16 +148,27 @@ Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_
                                                                      k == 0 ? std::uint8_t(20) : std::uint8_t(55),
                                                                      k == 0 ? std::uint8_t(24) : std::uint8_t(60)});
   }
+}
+
+}  // namespace
+
+Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font) {
+  int lines = font ? caption_lines : 0;
+  Image img = r.render(shot, width, height, viewport_for(width, height, lines));
+  draw_caption(img, shot, width, height, lines, font);
   return img;
 }
 
 Image labelled_picture(Renderer& r, const Geometry& g, const Shot& shot, int width, int height, int caption_lines,
                        const Font* caption_font, const Font& label_font, LabelLayout* layout) {
-  Rect vp = viewport_for(width, height, caption_font ? caption_lines : 0);
-  LabelLayout l = layout_part_labels(g, shot, r.render_slots(shot, width, height, vp), vp, label_font);
+  int lines = caption_font ? caption_lines : 0;
+  Rect vp = viewport_for(width, height, lines);
+  SlotImage ids;   // from the picture's own geometry pass: no second drawing of the parts
+  Image img = r.render(shot, width, height, vp, &ids);
+  LabelLayout l = layout_part_labels(g, shot, ids, vp, label_font);
   Shot with_note = shot;
   if (!with_note.caption.empty()) with_note.caption[0] += label_caption_note(l);
-  Image img = picture(r, with_note, width, height, caption_lines, caption_font);
+  draw_caption(img, with_note, width, height, lines, caption_font);
   draw_part_labels(img, l, label_font);
   if (layout) *layout = std::move(l);
   return img;

@@ -335,6 +335,19 @@ struct Renderer::Impl {
     return false;
   }
 
+  // Geometry-target slots (1 + part id, then glyphs) to the shot's slots (1 + item index, then glyphs).
+  std::vector<std::uint32_t> shot_slots(const Shot& shot) const {
+    std::vector<std::uint32_t> remap(65536, 0);
+    for (std::size_t i = 0; i < shot.items.size(); ++i)
+      if (shot.items[i].role != Role::Ghost && !remap[1 + static_cast<std::size_t>(shot.items[i].part)])
+        remap[1 + static_cast<std::size_t>(shot.items[i].part)] = static_cast<std::uint32_t>(1 + i);
+    for (std::size_t k = 0; k < shot.glyphs.size(); ++k)
+      remap[glyph_slot(k)] = static_cast<std::uint32_t>(1 + shot.items.size() + k);
+    for (std::size_t i = 0; i < shot.items.size(); ++i)
+      if (shot.items[i].role == Role::Ghost) remap[ghost_slot(shot, i)] = static_cast<std::uint32_t>(1 + i);
+    return remap;
+  }
+
   void check_slots(const Shot& shot) const {
     std::size_t slots = 1 + parts.size() + shot.glyphs.size() + (has_ghosts(shot) ? shot.items.size() : 0);
     if (slots > 65536)
@@ -580,11 +593,27 @@ void Renderer::set_back_face_culling(bool on) {
   impl_->layer.valid = false;
 }
 
-Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp) {
+Image Renderer::render(const Shot& shot, int width, int height, const Rect& vp, SlotImage* ids_out) {
   Impl& m = *impl_;
   const gl::Api& gl = m.api();
   Target& geo = m.target(m.geom_targets, 2 * width, 2 * height, true);
   m.layered_pass(shot, geo, width, height, vp);
+  if (ids_out) {   // the ID buffer of this very pass: the top-left sample of each pixel's 2x2
+    std::vector<std::uint32_t> raw(std::size_t(2) * geo.w * geo.h);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, geo.fbo);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    gl.ReadPixels(0, 0, geo.w, geo.h, GL_RG_INTEGER, GL_UNSIGNED_INT, raw.data());
+    m.ctx.check("reading the ID buffer");
+    const std::vector<std::uint32_t> remap = m.shot_slots(shot);
+    *ids_out = SlotImage{};
+    ids_out->width = width;
+    ids_out->height = height;
+    ids_out->slot.resize(std::size_t(width) * height);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x)
+        ids_out->slot[std::size_t(width) * y + x] = remap[raw[2 * (std::size_t(geo.w) * (geo.h - 1 - 2 * y) + 2 * x)] & 0xFFFFu];
+  }
   // Slot colours.
   std::size_t slots = 1 + m.parts.size() + shot.glyphs.size() + (Impl::has_ghosts(shot) ? shot.items.size() : 0);
   std::size_t rows = (slots + 255) / 256;
@@ -668,15 +697,7 @@ SlotImage Renderer::render_slots(const Shot& shot, int width, int height, const 
   gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
   gl.ReadPixels(0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_INT, raw.data());
   m.ctx.check("reading the ID buffer");
-  // Geometry-target slots (1 + part id, then glyphs) to the shot's slots (1 + item index, then glyphs).
-  std::vector<std::uint32_t> remap(65536, 0);
-  for (std::size_t i = 0; i < shot.items.size(); ++i)
-    if (shot.items[i].role != Role::Ghost && !remap[1 + static_cast<std::size_t>(shot.items[i].part)])
-      remap[1 + static_cast<std::size_t>(shot.items[i].part)] = static_cast<std::uint32_t>(1 + i);
-  for (std::size_t k = 0; k < shot.glyphs.size(); ++k)
-    remap[m.glyph_slot(k)] = static_cast<std::uint32_t>(1 + shot.items.size() + k);
-  for (std::size_t i = 0; i < shot.items.size(); ++i)
-    if (shot.items[i].role == Role::Ghost) remap[m.ghost_slot(shot, i)] = static_cast<std::uint32_t>(1 + i);
+  const std::vector<std::uint32_t> remap = m.shot_slots(shot);
   SlotImage out;
   out.width = width;
   out.height = height;

@@ -52,8 +52,9 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // The shot drawn into `viewport` of a width x height white image (no caption).
-  Image render(const Shot& shot, int width, int height, const Rect& viewport);
+  // The shot drawn into `viewport` of a width x height white image (no caption). With `slots`, also the
+  // ID buffer of the same pass (one of each pixel's 2x2 samples; slots only, no depth or normals).
+  Image render(const Shot& shot, int width, int height, const Rect& viewport, SlotImage* slots = nullptr);
   // The ID buffer of the same view, at the same size (one sample per pixel).
   SlotImage render_slots(const Shot& shot, int width, int height, const Rect& viewport, bool with_geometry = false);
 

@@ -1059,8 +1059,9 @@ TEST(RenderLabels, EachPartIsNamedNearItsProjectedExplodedCentre) {
   // The layout the stage used: every part named once, boxes apart and inside the viewport, and the
   // picture changed only in the boxes and along the leaders.
   Renderer renderer(g);
-  Font font(find_caption_font(), label_pixel_size(H));
-  LabelLayout l = layout_part_labels(g, pics.exploded, renderer.render_slots(pics.exploded, W, H, vp), vp, font);
+  Font font(find_caption_font(), label_pixel_size(H)), caption(find_caption_font(), caption_pixel_size(H));
+  LabelLayout l;
+  EXPECT_EQ(encode_png(labelled_picture(renderer, g, pics.exploded, W, H, 1, &caption, font, &l)), b.with_png);
   ASSERT_EQ(l.labels.size(), b.p.a.parts.size());
   EXPECT_EQ(l.unlabelled(), 0);
   EXPECT_EQ(label_caption_note(l), "");
