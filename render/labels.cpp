@@ -65,12 +65,14 @@ struct Seen {
   int x0 = std::numeric_limits<int>::max(), y0 = std::numeric_limits<int>::max(), x1 = -1, y1 = -1;
 };
 
-// The visible pixel of item `slot` nearest (sx, sy), within its pixel bounds; ties: the first in row order.
-void anchor_of(const SlotImage& ids, std::uint32_t slot, const Seen& s, double sx, double sy, int& ax, int& ay) {
+// The visible pixel of item `slot` nearest (sx, sy) that no placed label covers, within its pixel bounds;
+// ties: the first in row order. False if every pixel of the item is under a label.
+bool anchor_of(const SlotImage& ids, const std::vector<char>& covered, std::uint32_t slot, const Seen& s, double sx,
+               double sy, int& ax, int& ay) {
   double best = std::numeric_limits<double>::infinity();
   for (int y = s.y0; y <= s.y1; ++y)
     for (int x = s.x0; x <= s.x1; ++x) {
-      if (ids.at(x, y) != slot) continue;
+      if (ids.at(x, y) != slot || covered[std::size_t(y) * ids.width + x]) continue;
       double d = (x + 0.5 - sx) * (x + 0.5 - sx) + (y + 0.5 - sy) * (y + 0.5 - sy);
       if (d < best) {
         best = d;
@@ -78,6 +80,7 @@ void anchor_of(const SlotImage& ids, std::uint32_t slot, const Seen& s, double s
         ay = y;
       }
     }
+  return best < std::numeric_limits<double>::infinity();
 }
 
 // Summed-area table of the foreground (any slot but the background) for the cost of covering parts.
@@ -148,6 +151,7 @@ LabelLayout layout_part_labels(const Geometry& g, const Shot& shot, const SlotIm
   out.baseline_offset = pad + font.ascender();
   const int h = font.line_height() + 2 * pad;
   std::vector<Seg> leaders;
+  std::vector<char> covered(std::size_t(ids.width) * ids.height, 0);   // under a placed box
   for (int i : order) {
     const Item& it = shot.items[static_cast<std::size_t>(i)];
     const Part& part = g.assembly().parts[static_cast<std::size_t>(it.part)];
@@ -156,12 +160,13 @@ LabelLayout layout_part_labels(const Geometry& g, const Shot& shot, const SlotIm
     double sy = vp.y + (1 - (p - c.center).dot(c.up) / c.half_height) * 0.5 * vp.h;
     PartLabel l;
     l.part = it.part;
-    anchor_of(ids, static_cast<std::uint32_t>(i + 1), seen[static_cast<std::size_t>(i)], sx, sy, l.ax, l.ay);
+    if (!anchor_of(ids, covered, static_cast<std::uint32_t>(i + 1), seen[static_cast<std::size_t>(i)], sx, sy, l.ax, l.ay))
+      continue;   // hidden under the labels of larger parts
     l.text = font.fit(part.name.empty() ? "part " + std::to_string(part.id) : part.name, std::max(4 * px, vp.w / 3));
     const int w = font.text_width(l.text) + 2 * pad;
     long best = std::numeric_limits<long>::max();
     for (const auto& [b, r] : candidates(l.ax, l.ay, w, h, gap)) {
-      if (b.x < vp.x || b.y < vp.y || b.x + b.w > x_end || b.y + b.h > y_end) continue;
+      if (b.x < std::max(0, vp.x) || b.y < std::max(0, vp.y) || b.x + b.w > x_end || b.y + b.h > y_end) continue;
       Seg s = leader(l.ax, l.ay, b);
       bool free = true;
       for (std::size_t k = 0; k < out.labels.size() && free; ++k) {
@@ -178,6 +183,8 @@ LabelLayout layout_part_labels(const Geometry& g, const Shot& shot, const SlotIm
       }
     }
     if (best == std::numeric_limits<long>::max()) continue;
+    for (int y = l.box.y; y < l.box.y + l.box.h; ++y)
+      std::fill_n(covered.begin() + std::ptrdiff_t(y) * ids.width + l.box.x, l.box.w, char(1));
     leaders.push_back(leader(l.ax, l.ay, l.box));
     out.labels.push_back(std::move(l));
   }
