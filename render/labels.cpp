@@ -103,7 +103,7 @@ struct Coverage {
 // three distances, then centred on the anchor. Fixed order.
 std::vector<std::pair<Rect, int>> candidates(int ax, int ay, int w, int h, int gap) {
   std::vector<std::pair<Rect, int>> out;
-  for (int step : {1, 2, 4}) {
+  for (int step : {1, 2, 4, 8}) {
     int r = gap * step, d = static_cast<int>(std::lround(0.7071 * r));
     const Rect around[8] = {{ax + r, ay - h / 2, w, h},     {ax - r - w, ay - h / 2, w, h}, {ax + d, ay - d - h, w, h},
                             {ax - d - w, ay - d - h, w, h}, {ax + d, ay + d, w, h},         {ax - d - w, ay + d, w, h},
