@@ -916,8 +916,12 @@ TEST(Glb, MeshesDecodeToThePartsWithinTheQuantisationStep) {
       }
       EXPECT_EQ(got, want) << p.a.parts[i].name;
       tris += m.triangles.size();
-      if (big && i == 3) EXPECT_EQ(f.doc["accessors"][f.doc["meshes"][3]["primitives"][0]["indices"].get<int>()]["componentType"], 5125);
-      if (i == 0) EXPECT_EQ(f.doc["accessors"][f.doc["meshes"][0]["primitives"][0]["indices"].get<int>()]["componentType"], 5123);
+      if (big && i == 3) {
+        EXPECT_EQ(f.doc["accessors"][f.doc["meshes"][3]["primitives"][0]["indices"].get<int>()]["componentType"], 5125);
+      }
+      if (i == 0) {
+        EXPECT_EQ(f.doc["accessors"][f.doc["meshes"][0]["primitives"][0]["indices"].get<int>()]["componentType"], 5123);
+      }
     }
     EXPECT_EQ(st.triangles, tris);
     EXPECT_EQ(st.bytes, viewer_glb(g, p.plan, pics, Palette{}).size());
