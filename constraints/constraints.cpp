@@ -8,6 +8,7 @@
 #include "constraints/access.h"
 #include "constraints/fastener_shape.h"
 #include "contacts/sweep.h"
+#include "core/claims.h"
 #include "core/error.h"
 #include "core/io.h"
 
@@ -257,10 +258,10 @@ struct Context {
   mutable std::vector<std::vector<int>> placement_parts;   // per fastener, sorted; made on first use
   mutable std::vector<char> placement_parts_made;
   mutable std::map<std::pair<int, std::vector<int>>, ndbg::FastenerPlacement> placements;
-  // The fasteners' first placements, warmed on another thread (Hooks::warm): per fastener 0 (not yet),
-  // 1 (the warming thread is on it), 2 (done, or taken by the planning thread); a fastener's tool options
-  // are touched by one thread at a time.
-  mutable std::unique_ptr<std::atomic<int>[]> warm;
+  // The fasteners' first placements, warmed on another thread (Hooks::warm): a fastener's slot is claimed
+  // by the warming thread, or taken by the planning thread before it needs the fastener's tool options, so
+  // that one thread at a time touches them.
+  mutable ClaimSlots warm;
 };
 
 std::vector<char> membership(std::size_t n, const std::vector<int>& s) {
@@ -705,6 +706,12 @@ void required_subassemblies(Builder& B) {
   }
 }
 
+// Detection by shape considers only parts small beside the product: the box diagonal and the volume within
+// ConstraintOptions' small_fraction and small_volume of the product's (find_fasteners, precompute_shapes).
+bool small_enough(const ConstraintOptions& opt, const Aabb& box, const Aabb& product, double volume, double total) {
+  return box.diagonal() <= opt.small_fraction * product.diagonal() && volume <= opt.small_volume * total;
+}
+
 // Fastener candidates: declared in the manifest, by name, by shape (small, axisymmetric or slender,
 // touching >= 2 parts); shape candidates become fasteners when removable along their own axis once the
 // fasteners found so far are out (a bolt held by a nut is found after the nut), ignoring the parts they
@@ -730,8 +737,7 @@ void find_fasteners(Builder& B) {
     if (part.kind == "fastener") B.kind[p] = 1;
     else if (B.opt.detect_by_name && !fastener_word(part.name).empty()) B.kind[p] = 2;
     else if (B.opt.detect_by_shape && B.touches[p].size() >= 2 &&
-             B.ctx->cache->box(p).diagonal() <= B.opt.small_fraction * product.diagonal() &&
-             B.volume_of(p) <= B.opt.small_volume * total_volume) {
+             small_enough(B.opt, B.ctx->cache->box(p), product, B.volume_of(p), total_volume)) {
       const FastenerShape& s = B.shape_of(p);
       if (s.valid && (s.axisymmetric || s.slender)) B.kind[p] = 3;
     }
@@ -1282,12 +1288,7 @@ ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg
 // Fastener k's tool options become the calling thread's: taken before the worker starts on them, or waited
 // for while it is on them.
 void take_from_worker(const Context& ctx, int k) {
-  if (!ctx.warm) return;
-  while (true) {
-    int none = 0;
-    if (ctx.warm[k].compare_exchange_strong(none, 2) || ctx.warm[k].load(std::memory_order_acquire) == 2) return;
-    std::this_thread::yield();   // the warming thread is on it (or gives it back, on an error)
-  }
+  if (static_cast<std::size_t>(k) < ctx.warm.size()) ctx.warm.ensure(k, [] {});
 }
 
 // What the first placement of fastener k into the whole product computes, done ahead: along its
@@ -1311,17 +1312,8 @@ void warm_fastener(const Context& ctx, int k, const std::atomic<bool>& stop) {
 // Hooks::warm: every fastener's first placement (warm_fastener), in fastener order, on the calling thread;
 // the planning thread takes over a fastener it needs first.
 void warm_placements(const Context& ctx, const std::atomic<bool>& stop) {
-  for (std::size_t k = 0; k < ctx.fasteners.size() && !stop; ++k) {
-    int none = 0;
-    if (!ctx.warm[k].compare_exchange_strong(none, 1)) continue;
-    try {
-      warm_fastener(ctx, static_cast<int>(k), stop);
-    } catch (...) {
-      ctx.warm[k].store(0, std::memory_order_release);   // the planning thread computes it (and reports)
-      throw;
-    }
-    ctx.warm[k].store(2, std::memory_order_release);
-  }
+  for (std::size_t k = 0; k < ctx.fasteners.size() && !stop; ++k)
+    ctx.warm.claim_and_run(k, [&] { warm_fastener(ctx, static_cast<int>(k), stop); });
 }
 
 // Hooks::place_fastener (docs/constraints.md, "Placement"), memoised by the parts of S near the fastener.
@@ -1525,8 +1517,7 @@ ShapeCache precompute_shapes(const Assembly& a, const std::vector<Mesh>& meshes,
     bool ask = declared.count(part.name) || part.kind == "fastener" ||
                (!(part.kind_declared && part.kind == "part") &&
                 ((opt.detect_by_name && !fastener_word(part.name).empty()) ||
-                 (opt.detect_by_shape && boxes[p].diagonal() <= opt.small_fraction * product.diagonal() &&
-                  c.volume[p] <= opt.small_volume * total)));
+                 (opt.detect_by_shape && small_enough(opt, boxes[p], product, c.volume[p], total))));
     if (!ask) continue;
     c.shapes[p] = analyse_fastener_shape(meshes[p]);
     c.analysed[p] = 1;
@@ -1567,8 +1558,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   hooks.place_fastener_early = [ctx](int k, const ndbg::PartSet& S) { return place_fastener_early(*ctx, k, S); };
   B.ctx->final = true;
   if (!ctx->fasteners.empty()) {
-    B.ctx->warm.reset(new std::atomic<int>[ctx->fasteners.size()]);
-    for (std::size_t k = 0; k < ctx->fasteners.size(); ++k) B.ctx->warm[k].store(0);
+    B.ctx->warm = ClaimSlots(ctx->fasteners.size());
     hooks.warm = [ctx](const std::atomic<bool>& stop) { warm_placements(*ctx, stop); };
   }
   return hooks;

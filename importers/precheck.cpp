@@ -84,6 +84,13 @@ std::vector<std::string_view> tokens_of(const std::string& line) {
   throw InputError(display + ": " + what + ", " + limit_hint(max));
 }
 
+// A file that holds (or declares) `what` `verts` vertices, more than three per allowed triangle.
+[[noreturn]] void refuse_vertices(const std::string& display, const std::string& what, std::uint64_t verts, std::size_t max) {
+  throw InputError(display + ": " + what + " " + std::to_string(verts) + " vertices, more than 3 times the limit of " +
+                   std::to_string(max) + " triangles per part file (raise it with settings.max_triangles in product.json or "
+                   "asmplan-import --max-triangles)");
+}
+
 // An ASCII STL holds at least as many triangles as it has "vertex" tokens (three per facet counted, as
 // assimp counts them) over three; each takes at least 7 bytes ("vertex "), so a file of fewer than
 // 21 * max bytes is under the limit without being read. Larger ones are scanned (no allocation).
@@ -121,9 +128,7 @@ void check_obj(std::ifstream& in, std::uint64_t size, const std::string& display
   });
   if (tris > max) refuse_count(display, "OBJ file holds at least " + std::to_string(tris) + " triangles", max);
   if (verts > 3ull * max)
-    throw InputError(display + ": OBJ file holds at least " + std::to_string(verts) + " vertices, more than 3 times the limit of " +
-                     std::to_string(max) + " triangles per part file (raise it with settings.max_triangles in product.json or "
-                     "asmplan-import --max-triangles)");
+    refuse_vertices(display, "OBJ file holds at least", verts, max);
 }
 
 // An OFF header: "OFF" (or COFF, NOFF, ...) then the vertex, face and edge counts, which assimp
@@ -149,9 +154,7 @@ void check_off(std::ifstream& in, std::uint64_t size, const std::string& display
   }
   if (max > 0 && nf > max) refuse_count(display, "OFF header declares " + std::to_string(nf) + " faces (at least as many triangles)", max);
   if (max > 0 && nv > 3ull * max)
-    throw InputError(display + ": OFF header declares " + std::to_string(nv) + " vertices, more than 3 times the limit of " +
-                     std::to_string(max) + " triangles per part file (raise it with settings.max_triangles in product.json or "
-                     "asmplan-import --max-triangles)");
+    refuse_vertices(display, "OFF header declares", nv, max);
   if (nv > size || nf > size || 2 * (nv + nf) > size)
     throw InputError(display + ": OFF header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
                      " faces but the file has only " + std::to_string(size) + " bytes (truncated?)");
@@ -208,9 +211,7 @@ void check_gltf(std::ifstream& in, std::uint64_t size, const std::string& displa
     }
   if (tris > max) refuse_count(display, "glTF accessors declare " + std::to_string(tris) + " triangles", max);
   if (verts > 3ull * max)
-    throw InputError(display + ": glTF accessors declare " + std::to_string(verts) + " vertices, more than 3 times the limit of " +
-                     std::to_string(max) + " triangles per part file (raise it with settings.max_triangles in product.json or "
-                     "asmplan-import --max-triangles)");
+    refuse_vertices(display, "glTF accessors declare", verts, max);
 }
 
 // COLLADA: <triangles count="N">, <polylist count="N">, <polygons count="N"> and <tristrips ...> each
