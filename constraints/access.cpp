@@ -4,6 +4,7 @@
 #include "constraints/access.h"
 
 #include "contacts/tri_tree.h"
+#include "core/claims.h"
 
 #include <fcl/fcl.h>
 #include <algorithm>
@@ -23,33 +24,19 @@ namespace asmplan::constraints {
 // culling is conservative and the leaf test is FCL's.
 //
 // Trees are built on first use by any thread (the tool checks run on the planner's thread and on the
-// worker that warms them, constraints.cpp): each part's slot goes from 0 (none) to 1 (being built, by
-// whichever thread claimed it) to 2 (ready), so a tree is built once and a thread waits only for a tree the
+// worker that warms them, constraints.cpp), each once (core/claims.h): a thread waits only for a tree the
 // other one is building at that moment.
 struct GeometryCacheImpl {
   const std::vector<Mesh>& meshes;
   std::vector<Aabb> boxes;
   std::vector<TriTree> trees;
-  std::unique_ptr<std::atomic<int>[]> state;
-  explicit GeometryCacheImpl(const std::vector<Mesh>& m)
-      : meshes(m), boxes(m.size()), trees(m.size()), state(new std::atomic<int>[m.size()]) {
-    for (std::size_t k = 0; k < m.size(); ++k) {
-      boxes[k] = bounds(m[k]);
-      state[k].store(0);
-    }
-  }
-  // Builds part k's tree if no thread has claimed it yet; true if this call built it.
-  bool claim(int k) {
-    int none = 0;
-    if (!state[k].compare_exchange_strong(none, 1)) return false;
-    trees[k] = build_tri_tree(meshes[k]);
-    state[k].store(2, std::memory_order_release);
-    return true;
+  ClaimSlots built;
+  explicit GeometryCacheImpl(const std::vector<Mesh>& m) : meshes(m), boxes(m.size()), trees(m.size()), built(m.size()) {
+    for (std::size_t k = 0; k < m.size(); ++k) boxes[k] = bounds(m[k]);
   }
   // The part's tree (empty for a part without triangles).
   const TriTree& tree(int k) {
-    if (state[k].load(std::memory_order_acquire) != 2 && !claim(k))
-      while (state[k].load(std::memory_order_acquire) != 2) std::this_thread::yield();
+    built.ensure(k, [&] { trees[k] = build_tri_tree(meshes[k]); });
     return trees[k];
   }
 };

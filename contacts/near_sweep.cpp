@@ -127,8 +127,7 @@ NearSweep::NearSweep(const std::vector<Mesh>& meshes, double tol, const ContactS
     }
   for (const auto& r : regions_) weak_pairs_.push_back(r.first);
   weak_locals_.resize(weak_pairs_.size());
-  weak_state_.reset(new std::atomic<int>[weak_pairs_.size()]);
-  for (std::size_t k = 0; k < weak_pairs_.size(); ++k) weak_state_[k].store(0);
+  weak_ready_ = ClaimSlots(weak_pairs_.size());
 }
 
 namespace {
@@ -172,19 +171,6 @@ std::unique_ptr<NearSweep::Local> NearSweep::make_local(int i, int j) const {
   return out;
 }
 
-bool NearSweep::claim(std::size_t slot) {
-  int none = 0;
-  if (!weak_state_[slot].compare_exchange_strong(none, 1)) return false;
-  try {
-    weak_locals_[slot] = make_local(weak_pairs_[slot].first, weak_pairs_[slot].second);
-  } catch (...) {
-    weak_state_[slot].store(0, std::memory_order_release);   // unclaimed again: the other thread may try
-    throw;
-  }
-  weak_state_[slot].store(2, std::memory_order_release);
-  return true;
-}
-
 void NearSweep::warm(const Vec3& up, const std::atomic<bool>& stop) {
   std::vector<double> top(meshes_.size(), -std::numeric_limits<double>::infinity());   // per part, along up
   for (const auto& [i, j] : weak_pairs_)
@@ -197,7 +183,7 @@ void NearSweep::warm(const Vec3& up, const std::atomic<bool>& stop) {
   std::sort(order.begin(), order.end());
   for (const auto& [h, k] : order) {
     if (stop) return;
-    claim(k);
+    weak_ready_.claim_and_run(k, [&, k = k] { weak_locals_[k] = make_local(weak_pairs_[k].first, weak_pairs_[k].second); });
   }
 }
 
@@ -205,8 +191,7 @@ const NearSweep::Local& NearSweep::local(int i, int j) {
   auto w = std::lower_bound(weak_pairs_.begin(), weak_pairs_.end(), std::make_pair(i, j));
   if (w != weak_pairs_.end() && *w == std::make_pair(i, j)) {
     std::size_t slot = static_cast<std::size_t>(w - weak_pairs_.begin());
-    while (weak_state_[slot].load(std::memory_order_acquire) != 2 && !claim(slot))
-      std::this_thread::yield();   // the warming thread is on it (or gives it back, on an error)
+    weak_ready_.ensure(slot, [&] { weak_locals_[slot] = make_local(i, j); });
     return *weak_locals_[slot];
   }
   auto& slot = locals_[{i, j}];

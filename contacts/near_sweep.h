@@ -12,6 +12,7 @@
 // point contacts of chamfers and fillets that A moves away from.
 #pragma once
 #include "contacts/tri_tree.h"
+#include "core/claims.h"
 #include "core/contact_set.h"
 #include "core/geometry.h"
 #include "core/mesh.h"
@@ -65,9 +66,8 @@ class NearSweep {
   // slot first (0 none, 1 being set up, 2 ready).
   std::vector<std::pair<int, int>> weak_pairs_;
   std::vector<std::unique_ptr<Local>> weak_locals_;
-  std::unique_ptr<std::atomic<int>[]> weak_state_;
+  ClaimSlots weak_ready_;
   std::unique_ptr<Local> make_local(int i, int j) const;
-  bool claim(std::size_t slot);
   std::map<std::tuple<int, int, long long, long long, long long>, bool> cache_;
   long pair_tests_ = 0;
   double seconds_ = 0;

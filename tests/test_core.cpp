@@ -1,10 +1,12 @@
 // Tests of core/: mesh measures, JSON round trips of the work files, the mesh store, atomic writes and the
 // progress ticker.
 #include "core/error.h"
+#include "core/claims.h"
 #include "core/io.h"
 #include "core/progress.h"
 
 #include <gtest/gtest.h>
+#include <stdexcept>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -471,6 +473,26 @@ TEST(Json, LargeDocumentsParseInHalvesToTheSameValue) {
   std::string twice = big;
   twice.insert(twice.size() - 1, ", \"pairs\": [7]");
   EXPECT_EQ(parse_json_text(twice, "twice.json"), json::parse(twice));
+}
+
+// ClaimSlots: each slot's work runs once, on whichever of two threads claims it first; the other waits
+// or skips; work that throws gives its slot back, so the next ensure() computes it.
+TEST(Claims, EachSlotIsComputedOnceAndAFailureGivesItBack) {
+  const std::size_t n = 2000;
+  ClaimSlots slots(n);
+  std::vector<int> runs(n, 0);
+  std::thread ahead([&] {
+    for (std::size_t k = n; k-- > 0;) slots.claim_and_run(k, [&] { ++runs[k]; });
+  });
+  for (std::size_t k = 0; k < n; ++k) slots.ensure(k, [&] { ++runs[k]; });
+  ahead.join();
+  for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(runs[k], 1) << k;
+  EXPECT_FALSE(slots.claim_and_run(0, [] {}));   // ready: nothing to claim
+  ClaimSlots once(1);
+  EXPECT_THROW(once.claim_and_run(0, [] { throw std::runtime_error("no"); }), std::runtime_error);
+  int ran = 0;
+  once.ensure(0, [&] { ++ran; });
+  EXPECT_EQ(ran, 1);
 }
 
 TEST(Json, NestingAndSizeLimitsAreCheckedBeforeParsing) {
