@@ -1085,10 +1085,14 @@ bool is_temporary(const std::string& rel) {
          rel.rfind(".render.tmp.", 0) == 0;
 }
 
-// `asmplan run SAMPLE -o OUT -q` as a child process (stderr to err_file), optionally with a file-size
-// limit (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG).
-pid_t start_run(const fs::path& sample, const fs::path& out, const fs::path& err_file, rlim_t fsize = RLIM_INFINITY) {
+// `asmplan run SAMPLE -o OUT ARGS...` as a child process (stderr to err_file, stdout to /dev/null),
+// optionally with a file-size limit (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG) and
+// with progress as plain lines (ASMPLAN_PROGRESS=lines).
+pid_t start_run(const fs::path& sample, const fs::path& out, const fs::path& err_file,
+                const std::vector<std::string>& args = {"-q"}, rlim_t fsize = RLIM_INFINITY, bool progress_lines = false) {
   std::string exe = (kBin / "asmplan").string();
+  std::vector<std::string> all = {exe, "run", sample.string(), "-o", out.string()};
+  all.insert(all.end(), args.begin(), args.end());
   pid_t pid = ::fork();
   if (pid == 0) {
     int fd = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -1100,7 +1104,11 @@ pid_t start_run(const fs::path& sample, const fs::path& out, const fs::path& err
       ::setrlimit(RLIMIT_FSIZE, &r);
       ::signal(SIGXFSZ, SIG_IGN);
     }
-    ::execl(exe.c_str(), exe.c_str(), "run", sample.c_str(), "-o", out.c_str(), "-q", static_cast<char*>(nullptr));
+    if (progress_lines) ::setenv("ASMPLAN_PROGRESS", "lines", 1);
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
     ::_exit(127);
   }
   return pid;
@@ -1239,28 +1247,6 @@ TEST(Faults, SecondRunOnTheSameOutRefusesWhileTheLockIsHeld) {
 
 namespace {
 
-// `asmplan run SAMPLE -o OUT ARGS...` as a child process (stderr to err_file, progress on).
-pid_t start_run_args(const fs::path& sample, const fs::path& out, const fs::path& err_file,
-                     const std::vector<std::string>& args) {
-  std::string exe = (kBin / "asmplan").string();
-  std::vector<std::string> all = {exe, "run", sample.string(), "-o", out.string()};
-  all.insert(all.end(), args.begin(), args.end());
-  pid_t pid = ::fork();
-  if (pid == 0) {
-    int fd = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) ::dup2(fd, 2);
-    int null = ::open("/dev/null", O_WRONLY);
-    if (null >= 0) ::dup2(null, 1);
-    ::setenv("ASMPLAN_PROGRESS", "lines", 1);
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
@@ -1282,7 +1268,7 @@ TEST(Faults, SecondRunWithWaitWaitsForTheLockThenRunsOrRefuses) {
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
   // Held for longer than --wait 3: a line every 2 s while waiting (at 0 and 2 s), then the refusal.
   auto t0 = std::chrono::steady_clock::now();
-  int code = wait_status(start_run_args(sample, out, tmp / "wait.err", {"--wait", "3"}));
+  int code = wait_status(start_run(sample, out, tmp / "wait.err", {"--wait", "3"}, RLIM_INFINITY, true));
   double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string err = read_file((tmp / "wait.err").string());
   EXPECT_EQ(code, 2) << err;
@@ -1293,7 +1279,7 @@ TEST(Faults, SecondRunWithWaitWaitsForTheLockThenRunsOrRefuses) {
   EXPECT_TRUE(outputs_of(out).empty()) << "the refused run wrote " << outputs_of(out).begin()->first;
   // Released after 2.5 s: a run waiting up to 60 s (bare --wait would wait 600) takes the lock and completes.
   t0 = std::chrono::steady_clock::now();
-  pid_t second = start_run_args(sample, out, tmp / "wait2.err", {"--wait", "60"});
+  pid_t second = start_run(sample, out, tmp / "wait2.err", {"--wait", "60"}, RLIM_INFINITY, true);
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ::close(fd);
   code = wait_status(second);
@@ -1346,7 +1332,7 @@ TEST(Faults, FullDiskGivesAClearErrorAndNoCorruptOutput) {
     }
     ++tried;
     SCOPED_TRACE(variant == 0 ? "tmpfs of 96 KB" : "RLIMIT_FSIZE 40 KB");
-    int code = wait_status(start_run(sample, out, tmp / "full.err", variant == 0 ? RLIM_INFINITY : 40 * 1024));
+    int code = wait_status(start_run(sample, out, tmp / "full.err", {"-q"}, variant == 0 ? RLIM_INFINITY : 40 * 1024));
     std::string err = read_file((tmp / "full.err").string());
     EXPECT_EQ(code, 2) << err;
     EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
