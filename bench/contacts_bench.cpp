@@ -3,7 +3,7 @@
 // distance to tol) + fcl::distance on every visited pair; stage = find_contacts (broadphase, triangle
 // trees, patches, interference). Prints wall and CPU seconds and the ratio. Built by bench/contacts-run.
 #include "contacts/contacts.h"
-#include "contacts/fcl_models.h"
+#include "geom/fcl_models.h"
 #include "core/io.h"
 
 #include <fcl/narrowphase/distance.h>

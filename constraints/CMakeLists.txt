@@ -1,7 +1,7 @@
 # Constraints (paper, 8): connectivity, fasteners, tool access with the tool library, user rules.
 # Links FCL directly for the tool and fastener-path checks; hooks.h of ndbg/ is header-only.
 find_package(fcl REQUIRED)
-asmplan_stage(constraints DEPS fcl $<TARGET_NAME_IF_EXISTS:asmplan_contacts> $<TARGET_NAME_IF_EXISTS:asmplan_ndbg>)
+asmplan_stage(constraints DEPS fcl $<TARGET_NAME_IF_EXISTS:asmplan_geom> $<TARGET_NAME_IF_EXISTS:asmplan_ndbg>)
 
 # The tool library is data (tool-library.json), embedded at build time so that the installed executables
 # need no source tree: the JSON becomes a raw string literal in a generated header.

@@ -3,7 +3,7 @@
 // tolerance makes "collide" mean "closer than the tolerance".
 #include "constraints/access.h"
 
-#include "contacts/tri_tree.h"
+#include "geom/tri_tree.h"
 #include "core/claims.h"
 
 #include <fcl/fcl.h>

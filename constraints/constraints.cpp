@@ -7,7 +7,8 @@
 
 #include "constraints/access.h"
 #include "constraints/fastener_shape.h"
-#include "contacts/sweep.h"
+#include "geom/inside.h"
+#include "geom/sweep.h"
 #include "core/claims.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -520,27 +521,6 @@ std::vector<int> Builder::blockers(int p, const Vec3& d, const std::vector<int>&
   return sorted_unique(out);
 }
 
-// Whether point q lies inside the closed mesh m: the parity of the crossings of a ray from q (along u,
-// slightly tilted off the mesh's axes so it misses edges and vertices).
-bool inside(const Mesh& m, const Vec3& q, const Vec3& u) {
-  Vec3 r = (u + Vec3(1.3e-4, 2.9e-4, 0.7e-4)).normalized();
-  int crossings = 0;
-  for (const auto& t : m.triangles) {
-    const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
-    Vec3 e1 = b - a, e2 = c - a, pv = r.cross(e2);
-    double det = e1.dot(pv);
-    if (std::abs(det) < 1e-15) continue;
-    Vec3 tv = q - a;
-    double x = tv.dot(pv) / det;
-    if (x < 0 || x > 1) continue;
-    Vec3 qv = tv.cross(e1);
-    double y = r.dot(qv) / det;
-    if (y < 0 || x + y > 1) continue;
-    if (e2.dot(qv) / det > 0) ++crossings;
-  }
-  return crossings % 2 == 1;
-}
-
 // Whether part p, threaded or pressed into j (they interfere), can leave j along its axis direction d:
 // j covers nothing of p's exit end. Probe points just beyond p's end along d (on the axis; for a ring, four
 // in its wall) must lie outside j: a wood screw's head end is open, a dowel in blind holes of both parts is
@@ -563,7 +543,9 @@ bool Builder::exit_clear(int p, const Vec3& d, int j) {
       probes.push_back(end);
     }
     clear = true;
-    for (const auto& q : probes) clear = clear && !inside(meshes[j], q, d);
+    // Rays from the probes along d, slightly tilted off the mesh's axes so that they miss edges and vertices.
+    const Vec3 ray = (d + Vec3(1.3e-4, 2.9e-4, 0.7e-4)).normalized();
+    for (const auto& q : probes) clear = clear && !point_inside(meshes[j], q, ray);
   }
   return exits[key] = clear;
 }

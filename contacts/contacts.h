@@ -2,7 +2,7 @@
 // (facing surface pieces merged into planar patches; edge and point contacts) and interferences deeper
 // than the tolerance. The result is the ContactSet of core/contact_set.h, written as contacts.json.
 #pragma once
-#include "contacts/tri_tree.h"
+#include "geom/tri_tree.h"
 #include "core/assembly.h"
 #include "core/contact_set.h"
 #include "core/mesh.h"
@@ -50,9 +50,7 @@ struct PairAnalysis {
 PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
                           double angle_tolerance_deg = 5.0);
 
-// Pairs (i < j, sorted) whose bounding boxes are within tol: FCL's dynamic AABB tree broadphase, distance
-// query, with the callback pinning the running distance to tol so that every such pair is visited.
-std::vector<std::pair<int, int>> broadphase_near_pairs(const std::vector<Aabb>& boxes, double tol);
+// The near pairs by bounding boxes: broadphase_near_pairs of geom/broadphase.h.
 
 // The whole stage on meshes in memory (part k of `a` is meshes[k]). Deterministic: the same input gives
 // the same ContactSet whatever `threads`. Throws InputError for a bad tolerance or angle.

@@ -1,7 +1,7 @@
 // The contacts stage on a work directory (paper, 4.3): reads assembly.json and meshes.bin, finds the
 // contact patches and interferences, applies the interference policy, writes contacts.json atomically.
 #include "contacts/contacts.h"
-#include "contacts/overlap.h"
+#include "geom/overlap.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "core/progress.h"

@@ -5,6 +5,7 @@
 #include "ndbg/planner_internal.h"
 #include "ndbg/twist.h"
 #include "core/io.h"
+#include "core/pose.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -34,30 +35,16 @@ Aabb box_of(const Problem& p, const PartSet& s) {
   return b;
 }
 
-// How far along the unit u the moving set (box `mb`, at pose `at`) travels until its bounding sphere is
-// clear of the staying parts' box `sb`, plus a margin; 1000 mm when the boxes are unknown.
-double escape(const Aabb& mb, const Pose& at, const Aabb& sb, const Vec3& u) {
-  if (mb.empty() || sb.empty()) return 1000.0;
-  Vec3 c = at.rotation * mb.center() + at.translation;
-  double rho = 0.5 * mb.diagonal();
-  double best = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 3; ++i) {
-    if (std::fabs(u[i]) < 1e-9) continue;
-    double di = u[i] > 0 ? (sb.max[i] + rho - c[i]) / u[i] : (sb.min[i] - rho - c[i]) / u[i];
-    best = std::min(best, di);
-  }
-  return std::max(0.0, best) + 0.05 * rho + 1e-3;
+// How far along the unit u the moving set (at pose `at`) travels until its bounding sphere is clear of the
+// staying parts' box (core/pose.h), plus a margin; 1000 mm when the boxes are unknown.
+double escape(const MotionSet& ms, const Pose& at, const Vec3& u) {
+  return asmplan::escape(ms.box, at, ms.stay_box, u, 0.05, 1e-3, 1000.0);
 }
 
 Pose rotation_pose(const Vec3& axis, const Vec3& point, double angle) {
   Pose p;
   p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()));
   p.translation = point - p.rotation * point;
-  return p;
-}
-
-Pose shifted(Pose p, const Vec3& t) {
-  p.translation += t;
   return p;
 }
 
@@ -69,12 +56,6 @@ void add_unique(std::vector<Vec3>& v, const Vec3& d) {
   for (const auto& x : v)
     if (x.dot(e) > 1 - 1e-9) return;
   v.push_back(e);
-}
-
-double path_length(const std::vector<Pose>& path) {
-  double len = 0;
-  for (std::size_t k = 1; k < path.size(); ++k) len += (path[k].translation - path[k - 1].translation).norm();
-  return len;
 }
 
 }  // namespace
@@ -286,7 +267,7 @@ bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Ca
         if (!ok) continue;
         Pose turned = rotation_pose(a, point, k * M_PI / 12);
         for (const Vec3& u : exit_directions(P, ms, {a, -a})) {
-          Pose out = shifted(turned, escape(ms.box, turned, ms.stay_box, u) * u);
+          Pose out = shifted(turned, escape(ms, turned, u) * u);
           if (!check(ms, {out, turned})) {
             if (check.cut) return false;
             continue;
@@ -332,7 +313,7 @@ bool two_legs(Planner& P, Checker& check, Local& L, const MotionSet& ms, Candida
       }
       for (const Vec3& u : exit_directions(P, ms, {}, false)) {
         if (std::fabs(u.dot(d1)) > 1 - 1e-9) continue;
-        Pose out = shifted(mid, escape(ms.box, mid, ms.stay_box, u) * u);
+        Pose out = shifted(mid, escape(ms, mid, u) * u);
         if (!check(ms, {out, mid})) {
           if (check.cut) return false;
           continue;

@@ -1,10 +1,10 @@
 // asmplan-plan: the plan stage. Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json, plans by
 // disassembly over the NDBG with the extended translational sweep (contacts/sweep.h) as the geometric
 // check, writes OUT/plan.json. Also prints extended or infinitesimal DBGs, and verifies a plan.
-#include "contacts/motion.h"
-#include "contacts/near_sweep.h"
-#include "contacts/overlap.h"
-#include "contacts/sweep.h"
+#include "motion/motion.h"
+#include "geom/near_sweep.h"
+#include "geom/overlap.h"
+#include "geom/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "constraints/constraints.h"

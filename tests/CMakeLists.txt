@@ -22,9 +22,11 @@ endfunction()
 
 asmplan_test(test_core asmplan_core)
 asmplan_test(test_importers asmplan_importers)
+asmplan_test(test_geom asmplan_geom asmplan_contacts)
+asmplan_test(test_motion asmplan_motion asmplan_contacts)
 asmplan_test(test_contacts asmplan_contacts)
 asmplan_test(test_ndbg asmplan_ndbg asmplan_contacts)
-asmplan_test(test_constraints asmplan_constraints)
+asmplan_test(test_constraints asmplan_constraints asmplan_contacts)
 asmplan_test(test_render asmplan_render)
 asmplan_test(test_pipeline asmplan_pipeline)
 

@@ -1,8 +1,8 @@
 // Tests of the plan stage: strong components, the infinitesimal DBG and its candidate directions, the exact
-// translational sweep (contacts/sweep.h), the partition search with hand-made blocking relations and hooks,
+// translational sweep (geom/sweep.h), the partition search with hand-made blocking relations and hooks,
 // the replay (--verify), a dense-sampling reference on S^2, and the samples and the STEP pen end to end
 // through the executables (asmplan-import, asmplan-contacts, asmplan-plan).
-#include "contacts/sweep.h"
+#include "geom/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "ndbg/ndbg.h"
@@ -1127,7 +1127,7 @@ TEST(NdbgSamples, PlansOfTheSmallSamples) {
       }
     } else if (s == "enclosed") {
       // Translations prove it locked, and so does the path query: content is sealed in the closed void of
-      // box (contacts/cavity.h), so no budget is spent and the plan is infeasible, saying why.
+      // box (geom/cavity.h), so no budget is spent and the plan is infeasible, saying why.
       EXPECT_EQ(plan.status, "infeasible");
       EXPECT_TRUE(plan.limits.empty());
       ASSERT_FALSE(plan.locked.empty());

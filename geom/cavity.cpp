@@ -1,7 +1,8 @@
 // Sealed cavities (see cavity.h; paper, 5): the closed shells of a part, and the proof that a part is shut
 // in another's closed shell (an interior point of it from overlap.h's probe).
-#include "contacts/cavity.h"
-#include "contacts/overlap.h"
+#include "geom/cavity.h"
+#include "geom/inside.h"
+#include "geom/overlap.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,7 @@
-// FCL collision models of the parts, built once and shared by every geometric query of a run: the
-// contacts stage's near-pair pass, the plan stage's extended translational sweep, the tool checks.
+// FCL collision models of the parts (OBBRSS hierarchies, paper 4.3), for the reference FCL near-pair pass:
+// only the tests (which check the contacts stage's near pairs against fcl::distance) and the contacts
+// benchmark (bench/contacts_bench.cpp) use them: no stage builds FCL models of parts (their triangle
+// queries run on the box trees of geom/tri_tree.h).
 // Meshes are already in the product frame U (paper, 3), so every object has the identity pose.
 #pragma once
 #include "core/mesh.h"

@@ -1,6 +1,6 @@
 // Building FCL OBBRSS models from core meshes (see fcl_models.h). Building dominates the cost of the
 // near-pair pass on large products (~4 us per triangle), so the parts are built on worker threads.
-#include "contacts/fcl_models.h"
+#include "geom/fcl_models.h"
 
 #include <algorithm>
 #include <atomic>

@@ -3,7 +3,9 @@
 // tolerance of another triangle's face (the "facing surface pieces" whose union is a contact patch).
 #pragma once
 #include "core/geometry.h"
+#include "core/mesh.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace asmplan::contacts_detail {
@@ -14,6 +16,16 @@ struct Tri {
   double area;   // 0 when degenerate
 };
 Tri make_tri(const Vec3& a, const Vec3& b, const Vec3& c);
+// Triangle t of mesh m, and its bounding box.
+inline Tri tri_of(const Mesh& m, std::uint32_t t) {
+  const auto& f = m.triangles[t];
+  return make_tri(m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]);
+}
+inline Aabb tri_box(const Mesh& m, std::uint32_t t) {
+  Aabb b;
+  for (auto i : m.triangles[t]) b.extend(m.vertices[i]);
+  return b;
+}
 
 // The point of triangle (a, b, c) closest to p (Voronoi regions of the vertices, edges and face).
 Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);

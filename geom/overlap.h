@@ -3,7 +3,7 @@
 // twice) have coincident surfaces that never cross by more than tol: a point well inside one closed solid
 // that lies inside the other's material (odd ray parity against its whole mesh) proves the overlap.
 #pragma once
-#include "contacts/tri_tree.h"
+#include "geom/tri_tree.h"
 #include "core/contact_set.h"
 #include "core/mesh.h"
 

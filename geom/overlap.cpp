@@ -1,7 +1,8 @@
 // Overlap of solids by containment (see overlap.h; paper, 4.3): interior points of closed solids, tested
 // by ray parity against the other part's whole mesh; used by the contacts stage for pairs whose boxes
 // overlap and whose surfaces show no interference, and by the plan replay (asmplan verify).
-#include "contacts/overlap.h"
+#include "geom/overlap.h"
+#include "geom/inside.h"
 
 #include <algorithm>
 #include <array>
@@ -11,42 +12,6 @@
 #include <numeric>
 
 namespace asmplan {
-
-namespace {
-
-// Every edge in exactly two triangles, by vertex index (the importer welds), else by exact position.
-bool closed_mesh(const Mesh& m) {
-  if (m.triangles.empty()) return false;
-  auto check = [&](const std::vector<std::uint32_t>& id) {
-    std::vector<std::uint64_t> edges;
-    edges.reserve(3 * m.triangles.size());
-    for (const auto& t : m.triangles)
-      for (int k = 0; k < 3; ++k) {
-        std::uint64_t a = id[t[k]], b = id[t[(k + 1) % 3]];
-        if (a == b) return false;
-        edges.push_back((std::min(a, b) << 32) | std::max(a, b));
-      }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i;
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      if (j - i != 2) return false;
-      i = j;
-    }
-    return true;
-  };
-  std::vector<std::uint32_t> id(m.vertices.size());
-  std::iota(id.begin(), id.end(), 0u);
-  if (check(id)) return true;
-  std::map<std::array<double, 3>, std::uint32_t> pos;
-  for (std::size_t k = 0; k < m.vertices.size(); ++k) {
-    const Vec3& v = m.vertices[k];
-    id[k] = pos.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<std::uint32_t>(pos.size())).first->second;
-  }
-  return check(id);
-}
-
-}  // namespace
 
 SolidProbe solid_probe(const Mesh& m, const TriTree& tree, double tol, std::size_t max_points) {
   SolidProbe pr;

@@ -2,7 +2,7 @@
 // projecting both meshes onto the plane orthogonal to d and comparing depths over overlapping triangle
 // pairs (paper, 3; DESIGN.md "Infinitesimal is necessary, not sufficient"). A uniform grid over the
 // obstacle's projected triangles prunes triangle pairs; bounding boxes prune part pairs.
-#include "contacts/sweep.h"
+#include "geom/sweep.h"
 #include "core/parallel.h"
 
 #include <algorithm>

@@ -1,20 +1,14 @@
 // Triangle AABB tree (see tri_tree.h): a flat array of nodes, children adjacent, built top-down by
-// median splits; dual-tree descent for close triangle pairs; ray parity for inside tests.
-#include "contacts/tri_tree.h"
-#include "contacts/tri_geom.h"
+// median splits; dual-tree descent for close triangle pairs; nearest triangle to a point.
+#include "geom/tri_tree.h"
+#include "geom/tri_geom.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace asmplan {
 
-namespace {
-Aabb tri_box(const Mesh& m, std::uint32_t t) {
-  Aabb b;
-  for (auto i : m.triangles[t]) b.extend(m.vertices[i]);
-  return b;
-}
-}  // namespace
+using contacts_detail::tri_box;
 
 TriTree build_tri_tree(const Mesh& m) {
   TriTree tree;
@@ -69,86 +63,19 @@ TriTree build_tri_tree(const Mesh& m) {
 
 void for_each_close_triangle_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb,
                                   double margin, const std::function<void(std::uint32_t, std::uint32_t)>& f) {
-  if (ta.nodes.empty() || tb.nodes.empty()) return;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> stack{{0, 0}};
-  while (!stack.empty()) {
-    auto [i, j] = stack.back();
-    stack.pop_back();
-    const auto& na = ta.nodes[i];
-    const auto& nb = tb.nodes[j];
-    if (!na.box.overlaps(nb.box, margin)) continue;
-    if (na.count > 0 && nb.count > 0) {
-      for (std::uint32_t x = na.first; x < na.first + na.count; ++x) {
-        std::uint32_t s = ta.order[x];
-        Aabb bs = tri_box(ma, s);
-        if (!bs.overlaps(nb.box, margin)) continue;
-        for (std::uint32_t y = nb.first; y < nb.first + nb.count; ++y) {
-          std::uint32_t t = tb.order[y];
-          if (bs.overlaps(tri_box(mb, t), margin)) f(s, t);
-        }
+  auto same = [](const Aabb& x) -> const Aabb& { return x; };
+  descend_tree_pairs(ta, tb, margin, same, [&](const TriTree::Node& na, const TriTree::Node& nb) {
+    for (std::uint32_t x = na.first; x < na.first + na.count; ++x) {
+      std::uint32_t s = ta.order[x];
+      Aabb bs = tri_box(ma, s);
+      if (!bs.overlaps(nb.box, margin)) continue;
+      for (std::uint32_t y = nb.first; y < nb.first + nb.count; ++y) {
+        std::uint32_t t = tb.order[y];
+        if (bs.overlaps(tri_box(mb, t), margin)) f(s, t);
       }
-      continue;
     }
-    // Descend the larger inner node (or the only inner one); right child pushed first: left first out.
-    bool split_a = nb.count > 0 || (na.count == 0 && na.box.diagonal() >= nb.box.diagonal());
-    if (split_a) {
-      stack.push_back({na.first + 1, j});
-      stack.push_back({na.first, j});
-    } else {
-      stack.push_back({i, nb.first + 1});
-      stack.push_back({i, nb.first});
-    }
-  }
-}
-
-namespace {
-bool ray_box(const Vec3& o, const Vec3& inv, const Aabb& b) {
-  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 3; ++k) {
-    double a = (b.min[k] - o[k]) * inv[k], c = (b.max[k] - o[k]) * inv[k];
-    if (a > c) std::swap(a, c);
-    t0 = std::max(t0, a);
-    t1 = std::min(t1, c);
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-}  // namespace
-
-bool point_inside(const Mesh& m, const TriTree& tree, const Vec3& p) {
-  if (tree.nodes.empty()) return false;
-  // A direction unlikely to run along an edge or a face of CAD geometry.
-  const Vec3 d = Vec3(0.5773502691896258, 0.5773502691896257 * 1.0000371, 0.5773502691896256 * 0.99997713).normalized();
-  const Vec3 inv(1 / d.x(), 1 / d.y(), 1 / d.z());
-  int crossings = 0;
-  std::vector<std::uint32_t> stack{0};
-  while (!stack.empty()) {
-    const auto& nd = tree.nodes[stack.back()];
-    stack.pop_back();
-    if (!ray_box(p, inv, nd.box)) continue;
-    if (nd.count == 0) {
-      stack.push_back(nd.first);
-      stack.push_back(nd.first + 1);
-      continue;
-    }
-    for (std::uint32_t x = nd.first; x < nd.first + nd.count; ++x) {
-      const auto& tr = m.triangles[tree.order[x]];
-      const Vec3& a = m.vertices[tr[0]];
-      Vec3 e1 = m.vertices[tr[1]] - a, e2 = m.vertices[tr[2]] - a;
-      Vec3 h = d.cross(e2);
-      double det = e1.dot(h);
-      if (det == 0) continue;
-      double f = 1 / det;
-      Vec3 s = p - a;
-      double u = f * s.dot(h);
-      if (u < 0 || u > 1) continue;
-      Vec3 q = s.cross(e1);
-      double v = f * d.dot(q);
-      if (v < 0 || u + v > 1) continue;
-      if (f * e2.dot(q) > 0) ++crossings;
-    }
-  }
-  return crossings % 2 == 1;
+    return false;
+  });
 }
 
 namespace {

@@ -12,6 +12,7 @@
 #include "core/geometry.h"
 #include "core/mesh.h"
 #include "core/plan.h"
+#include "core/pose.h"
 
 #include <chrono>
 #include <memory>
@@ -21,7 +22,7 @@
 
 namespace asmplan {
 
-struct MotionSceneData;   // FCL models and per-part bounds (motion.cpp)
+struct MotionSceneData;   // FCL models and per-part bounds (scene.h)
 
 // One path query's answer (MotionScene::find_path).
 struct PathResult {
@@ -47,7 +48,7 @@ class MotionScene {
 
   // The pairs (moving part, staying part) that collide deeper than tol anywhere along `path` (any order of
   // poses; a single pose is checked alone), sorted. A leg that only translates is swept exactly
-  // (contacts/sweep.h, no sampling); a leg that turns is sampled so that no point of a moving part moves
+  // (geom/sweep.h, no sampling); a leg that turns is sampled so that no point of a moving part moves
   // more than tol/2 between two checks of a pair (FCL collide of the offset parts), and farther only
   // while the mover's bounding sphere is clear of the other's box: a wall thicker than tol is never jumped.
   std::vector<std::pair<int, int>> path_collisions(const std::vector<int>& moving, const std::vector<int>& staying,
@@ -72,8 +73,6 @@ class MotionScene {
 // "rotation" (a turn, then straight legs), or "path".
 std::string motion_shape(const std::vector<Pose>& path);
 
-// Length of the path's translation (mm, sum over legs) and its total turn (radians, sum over legs).
-double path_length(const std::vector<Pose>& path);
-double path_turn(const std::vector<Pose>& path);
+// path_length and path_turn of a path: core/pose.h.
 
 }  // namespace asmplan

@@ -1,6 +1,6 @@
 // Convex hull of contact points in the patch plane with CGAL's 2D hull (Akl-Toussaint / Graham-Andrew),
 // the one translation unit of this stage that includes CGAL; plus width, area and distance on the hull.
-#include "contacts/hull.h"
+#include "geom/hull.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/convex_hull_2.h>

@@ -1,7 +1,7 @@
 // The weak rule's geometric confirmation (docs/blocking-rule.md; paper, 4.3 and 6.2): does part A, starting
 // to translate along d, really run into part B? A short exact sweep: A moved along d by `reach` (a few
 // tolerances) penetrates B deeper than `tol`, measured along d over a region wider than `tol` (the
-// criterion of the extended sweep, contacts/sweep.h, restricted to a short travel).
+// criterion of the extended sweep, geom/sweep.h, restricted to a short travel).
 //
 // Criterion. For a triangle s of A facing forward (n_s . d > 0, an exit face) and a triangle t of B facing
 // back (n_t . d < 0, an entry face) whose projections along d overlap in the polygon P, the travel g(x)
@@ -11,7 +11,7 @@
 // is wider than tol. That ignores faces parallel to d (sliding), tessellation slivers, and the edge and
 // point contacts of chamfers and fillets that A moves away from.
 #pragma once
-#include "contacts/tri_tree.h"
+#include "geom/tri_tree.h"
 #include "core/claims.h"
 #include "core/contact_set.h"
 #include "core/geometry.h"

@@ -1,9 +1,9 @@
 // The weak rule's confirmation (near_sweep.h, docs/blocking-rule.md; paper, 4.3): a short exact sweep of
 // one part against another along d, on the triangle pairs within the travel of each other, clipping each
 // exit-face/entry-face overlap to where the travel to contact lies in [-tol, reach - tol].
-#include "contacts/near_sweep.h"
+#include "geom/near_sweep.h"
 
-#include "contacts/tri_geom.h"
+#include "geom/tri_geom.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,11 +18,6 @@ namespace asmplan {
 using namespace contacts_detail;
 
 namespace {
-
-Tri tri_of(const Mesh& m, std::uint32_t t) {
-  const auto& f = m.triangles[t];
-  return make_tri(m.vertices[f[0]], m.vertices[f[1]], m.vertices[f[2]]);
-}
 
 // Minimum width of the convex polygon `q` projected onto the plane orthogonal to unit d (attained with
 // one side flush with an edge of the projection).

@@ -4,7 +4,7 @@
 // planner can only spend its budget (a cube in the closed void of a box; a ball in a sealed housing).
 #pragma once
 #include "core/mesh.h"
-#include "contacts/tri_tree.h"
+#include "geom/tri_tree.h"
 
 #include <vector>
 

@@ -1,6 +1,6 @@
 // Triangle-triangle closest points (Ericson, Real-Time Collision Detection, 5.1.5 and 5.1.9), crossing
 // tests and Sutherland-Hodgman clipping against planes, for the contact patches of section 4.3.
-#include "contacts/tri_geom.h"
+#include "geom/tri_geom.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,165 @@
+// Tests of the geometry kernel (paper, 4.3 and 5): the weak rule's short sweep (near_blocked, NearSweep),
+// the extended translational sweep on thin parts and line-to-line fits, and the closed shells of cavities.
+#include "geom/cavity.h"
+#include "geom/near_sweep.h"
+#include "geom/sweep.h"
+#include "geom/tri_tree.h"
+#include "tests/contacts_fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace asmplan;
+using namespace asmplan::test;
+
+// ================================================================== the weak rule's short sweep
+// near_blocked confirms an edge or point contact along d only where moving along d really drives one part
+// into the other (deeper than tol within the reach): exact boxes meeting along an edge, and tessellated
+// cylinders lying on a plate (24, 44 and 87 facets; touching and sunk 0.5 tol), each against hand-derived
+// answers; and the cache answers (i, j, d) and (j, i, -d) alike.
+TEST(NearSweep, ConfirmsEdgeContactsOnlyWhereTheyBlock) {
+  struct Case {
+    std::string label;
+    std::vector<Mesh> m;   // part 1 moves against part 0
+    std::vector<std::pair<Vec3, bool>> dirs;
+  };
+  std::vector<Case> cases;
+  // Part 1 = [0,1]^3 below-left of part 0 = [1,2]x[0,1]x[1,2]: they share only the edge x = 1, z = 1.
+  cases.push_back({"boxes along an edge",
+                   {box({1, 0, 1}, {2, 1, 2}), box({0, 0, 0}, {1, 1, 1})},
+                   {{Vec3(1, 0, 1), true}, {Vec3(1, 0, 0.2), true}, {Vec3::UnitX(), false}, {Vec3::UnitZ(), false},
+                    {Vec3(1, 0, -1), false}, {Vec3(-1, 0, 1), false}, {-Vec3::UnitZ(), false}, {Vec3::UnitY(), false}}});
+  for (int n : {24, 44, 87})
+    for (double sink : {0.0, 0.5}) {
+      Rigid tf = Rigid::Identity();
+      tf.translate(Vec3(0, 0, 3 - sink * kTol));
+      tf.rotate(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
+      // The cylinder's axis along X, a facet edge (or, for odd n, a vertex) lowest; the plate below.
+      Mesh cyl = transformed(cylinder(3, n, -4, 4, M_PI), tf);
+      cases.push_back({"cylinder of " + std::to_string(n) + " facets sunk " + std::to_string(sink) + " tol",
+                       {box({-5, -5, -1}, {5, 5, 0}), cyl},
+                       {{-Vec3::UnitZ(), true}, {Vec3(1, 0, -0.3), true}, {Vec3(0, 1, -1), true}, {Vec3::UnitZ(), false},
+                        {Vec3::UnitX(), false}, {Vec3::UnitY(), false}, {Vec3(1, 1, 0.5), false}}});
+    }
+  for (const auto& c : cases) {
+    TriTree t0 = build_tri_tree(c.m[0]), t1 = build_tri_tree(c.m[1]);
+    NearSweep near(c.m, kTol);
+    EXPECT_DOUBLE_EQ(near.reach(), kNearReachTol * kTol);
+    for (const auto& [d, blocked] : c.dirs) {
+      std::string what = c.label + " along (" + std::to_string(d.x()) + ", " + std::to_string(d.y()) + ", " +
+                         std::to_string(d.z()) + ")";
+      EXPECT_EQ(near_blocked(c.m[1], t1, c.m[0], t0, d, kTol, kNearReachTol * kTol), blocked) << what;
+      EXPECT_EQ(near_blocked(c.m[0], t0, c.m[1], t1, -d, kTol, kNearReachTol * kTol), blocked) << what << " (reversed)";
+      EXPECT_EQ(near.blocked(1, 0, d), blocked) << what;
+      EXPECT_EQ(near.blocked(0, 1, -d), blocked) << what << " (cached)";
+    }
+  }
+  // Local to the weak contacts found by the contacts stage: the same answers.
+  for (const auto& c : cases) {
+    ContactSet cs = run(c.m, kTol);
+    bool weak = false;
+    for (const auto& pr : cs.pairs)
+      for (const auto& p : pr.patches) weak = weak || p.type != "face";
+    // The boxes and the 24-gon touch along a line; the 44- and 87-gon facets next to the lowest vertex
+    // lie within the angle tolerance of the plate (4.1 and 2.1 degrees), so they give narrow face patches.
+    bool line = c.label.find("boxes") != std::string::npos || c.label.find(" 24 ") != std::string::npos;
+    EXPECT_EQ(weak, line) << c.label;
+    NearSweep near(c.m, kTol, &cs);
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(near.blocked(1, 0, d), blocked) << c.label << " (local)";
+    // Set up ahead on another thread (warm) while this one asks: the same answers.
+    NearSweep ahead(c.m, kTol, &cs);
+    std::atomic<bool> stop{false};
+    std::thread worker([&] { ahead.warm(Vec3::UnitZ(), stop); });
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(ahead.blocked(1, 0, d), blocked) << c.label << " (warmed)";
+    worker.join();
+    for (const auto& [d, blocked] : c.dirs) EXPECT_EQ(ahead.blocked(0, 1, -d), blocked) << c.label << " (warmed, cached)";
+  }
+  EXPECT_THROW(near_blocked(cases[0].m[0], build_tri_tree(cases[0].m[0]), cases[0].m[1], build_tri_tree(cases[0].m[1]),
+                            Vec3::UnitX(), kTol, 0.5 * kTol),
+               std::invalid_argument);
+}
+
+// Line to line on a tessellated pin: a pin of 87 facets in a hole of 44 (radius 9.5, overlapping by up to
+// the hole's sagitta, 0.024 mm) is confirmed blocked radially and free along its axis, for tol above and
+// below the sagitta.
+TEST(NearSweep, LineToLinePinIsFreeAlongItsAxisOnly) {
+  for (double tol : {0.05, 0.01}) {
+    std::vector<Mesh> m{tube(9.5, 20, 44, 0, 25), cylinder(9.5, 87, 0, 25, 0.01)};
+    NearSweep near(m, tol);
+    EXPECT_FALSE(near.blocked(1, 0, Vec3::UnitZ())) << tol;
+    EXPECT_FALSE(near.blocked(1, 0, -Vec3::UnitZ())) << tol;
+    for (double a : {0.0, 0.3, 1.0, 2.0, 4.0}) EXPECT_TRUE(near.blocked(1, 0, Vec3(std::cos(a), std::sin(a), 0))) << tol << " " << a;
+    EXPECT_TRUE(near.blocked(1, 0, Vec3(1, 0, 1))) << tol;
+  }
+}
+
+// A part thinner than the tolerance (a 0.02 mm speck some models carry, here a 24-gon pin of 0.01 mm
+// radius, exact box and fan-tessellated cylinder alike) is never swept through a wall: the sliver width
+// scales down to a twentieth of the mover's own projected extent. Along the wall it is free.
+TEST(SweepThinParts, SpeckBelowAPlateHitsItGoingUp) {
+  const double tol = 0.045;
+  Mesh plate = box({-5, -5, 0.1}, {5, 5, 2});
+  Mesh speck_box = box({-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01});
+  Mesh speck_pin = cylinder(0.01, 24, -0.01, 0.01);
+  for (const Mesh* s : {&speck_box, &speck_pin}) {
+    EXPECT_TRUE(sweep_translation(*s, plate, Vec3::UnitZ(), tol).hit);
+    EXPECT_FALSE(sweep_translation(*s, plate, -Vec3::UnitZ(), tol).hit);
+    EXPECT_FALSE(sweep_translation(*s, plate, Vec3::UnitX(), tol).hit);
+  }
+  // A normal part in the same place behaves as before.
+  Mesh block = box({-1, -1, -1}, {1, 1, 0.1});
+  EXPECT_TRUE(sweep_translation(block, plate, Vec3::UnitZ(), tol).hit);
+  EXPECT_FALSE(sweep_translation(block, plate, Vec3::UnitX(), tol).hit);
+}
+
+// The extended sweep's criterion (geom/sweep.h): a line-to-line pin (87 facets in a 44-facet hole,
+// crossing it by 0.024 mm) leaves along its axis at tol 0.05 and 0.01 and hits radially; a dowel sealed
+// inside a block (a 2 mm deep interference at each end) hits it both ways along its axis; a box resting on
+// another hits it going down only.
+TEST(Sweep, OnlyTheMoversFrontCollides) {
+  for (double tol : {0.05, 0.01}) {
+    Mesh hole = tube(9.5, 20, 44, 0, 25), pin = cylinder(9.5, 87, -1, 26, 0.01);
+    EXPECT_FALSE(sweep_translation(pin, hole, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(pin, hole, -Vec3::UnitZ(), tol).hit) << tol;
+    // Not tested: the block moving along the axis past a pin that sticks out of it at both ends, with tol
+    // below the sagitta, hits (its front lies inside the pin's facets): the criterion is not symmetric
+    // for overlaps deeper than tol (docs/blocking-rule.md, "What is still weak").
+    EXPECT_TRUE(sweep_translation(pin, hole, Vec3::UnitX(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(pin, hole, Vec3(0.05, 0, 1), tol).hit) << tol;
+    Mesh block = box({-10, -10, 0}, {10, 10, 10}), dowel = cylinder(2, 16, 2, 8);
+    EXPECT_TRUE(sweep_translation(dowel, block, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(dowel, block, -Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_TRUE(sweep_translation(dowel, block, Vec3::UnitX(), tol).hit) << tol;
+    Mesh top = box({-5, -5, 10}, {5, 5, 15});
+    EXPECT_TRUE(sweep_translation(top, block, -Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(top, block, Vec3::UnitZ(), tol).hit) << tol;
+    EXPECT_FALSE(sweep_translation(top, block, Vec3::UnitX(), tol).hit) << tol;
+  }
+}
+
+// What is not sealed: a pin flush in a through bore (line to line, both ends at the tube's faces: its
+// vertices lie on the tube's surface, its inside is outside the tube's material), a block resting on a
+// plate (sunk 0.2 mm), a part in a void whose holder has an open shell (not proved: no closed shell around
+// it but the holder's outside, which it is not in), a cube sealed by six wall parts (no one part seals it).
+TEST(Cavity, OpenBoresPlatesAndSeveralWallsAreNotSealed) {
+  const double tol = 0.3;
+  for (int n : {24, 56}) {
+    SCOPED_TRACE(n);
+    Mesh bore = tube(5, 15, n, 0, 20), pin = cylinder(5, n == 24 ? 24 : 40, 0, 20, 0.03);
+    Shells t = closed_shells(bore);
+    EXPECT_TRUE(t.all_closed);
+    EXPECT_FALSE(sealed_in(closed_shells(pin), t, tol));
+  }
+  Mesh plate = box({-20, -20, -5}, {20, 20, 0}), block = box({-5, -5, -0.2}, {5, 5, 8});
+  EXPECT_FALSE(sealed_in(closed_shells(block), closed_shells(plate), tol));
+  Mesh open = with_void(box({0, 0, 0}, {50, 50, 50}), box({10, 10, 10}, {40, 40, 40}));
+  open.triangles.pop_back();   // a hole in the void's shell: the outer shell alone is closed
+  Shells o = closed_shells(open);
+  EXPECT_FALSE(o.all_closed);
+  ASSERT_EQ(o.closed.size(), 1u);
+  Mesh inside = box({10, 10, 10}, {30, 30, 30}), cube = box({12, 12, 10}, {28, 28, 26});
+  EXPECT_TRUE(sealed_in(closed_shells(inside), o, 0.05));   // still inside the outer shell
+  for (const Mesh& w : closed_box()) EXPECT_FALSE(sealed_in(closed_shells(cube), closed_shells(w), 0.05));
+}
+
