@@ -1,2 +1,2 @@
-find_package(fcl REQUIRED)
-asmplan_stage(contacts DEPS asmplan_geom fcl)
+# The contacts stage (paper, 4.3) on the geometry kernel of geom/.
+asmplan_stage(contacts DEPS asmplan_geom)
