@@ -1,6 +1,7 @@
 // asmplan-contacts: the contacts stage (paper, 4.3) as a command. Thin: parse, validate, run, map errors.
 #include "contacts/contacts.h"
 #include "core/error.h"
+#include "core/stage_main.h"
 
 #include <CLI/CLI.hpp>
 
@@ -42,13 +43,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_flag("-q,--quiet", quiet, "no progress or warnings on stderr");
   app.add_flag("-v,--verbose", verbose, "timings and counts on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;   // --help prints and exits 0
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;   // --help: 0
   o.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  return stage_main("asmplan-contacts", [&] {
     if (!tolerance.empty()) {
       std::istringstream in(tolerance);
       in.imbue(std::locale::classic());
@@ -62,11 +59,5 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "asmplan-contacts: %zu contact pairs, %zu interferences -> %s (%.2f s)\n",
                    r.contacts.pairs.size(), r.contacts.interferences.size(), r.path.c_str(), r.seconds);
     return kExitOk;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "asmplan-contacts: error: %s\n", e.what());
-    return kExitInput;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-contacts: internal error: %s\n", e.what());
-    return kExitInternal;
-  }
+  });
 }

@@ -3,6 +3,7 @@
 #include "constraints/tool_library.h"
 #include "core/progress.h"
 #include "core/error.h"
+#include "core/stage_main.h"
 
 #include <CLI/CLI.hpp>
 #include <clocale>
@@ -62,16 +63,12 @@ int main(int argc, char** argv) {
                "vertices under a root node scaled 0.001, so viewers show metres)");
   app.add_flag("-q,--quiet", quiet, "print only errors");
   app.add_flag("-v,--verbose", verbose, "print every file and part");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? asmplan::kExitOk : asmplan::kExitUsage;  // --help prints and exits 0
-  }
+  if (std::optional<int> done = asmplan::parse_command_line(app, argc, argv)) return *done;   // --help: 0
   if (tol > 0) opt.contact_tolerance = tol;
   if (chord > 0) opt.tessellation_tolerance = chord;
   if (max_tris > 0) opt.max_triangles = max_tris;
   opt.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  return asmplan::stage_main("asmplan-import", [&] {
     opt.tools = builtin_tool_names();
     asmplan::ImportResult r;
     {
@@ -88,11 +85,5 @@ int main(int argc, char** argv) {
                    glb ? (" and " + out + "/assembly.glb").c_str() : "");
     }
     return asmplan::kExitOk;
-  } catch (const asmplan::InputError& e) {
-    std::fprintf(stderr, "asmplan-import: error: %s\n", e.what());
-    return asmplan::kExitInput;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-import: internal error: %s\n", e.what());
-    return asmplan::kExitInternal;
-  }
+  });
 }

@@ -3,6 +3,7 @@
 // subcommands hand over to the stage executables next to this one. Thin: parse, validate, call, map errors.
 #include "core/error.h"
 #include "core/io.h"
+#include "core/stage_main.h"
 #include "pipeline/batch.h"
 #include "pipeline/process.h"
 #include "pipeline/report.h"
@@ -50,6 +51,73 @@ Exit status: 0 complete, 1 verify violations, 2 bad input, 3 plan not complete (
 Example:
   asmplan run samples/bolted -o out/bolted && xdg-open out/bolted/report.html
 )";
+
+// The subcommands' --help texts.
+const char* const kRunHelp =
+    "asmplan run: the whole pipeline import -> contacts -> plan -> render -> report on one product.\n\n"
+    "Reads PRODUCT_DIR (part files, optionally product.json; never written) and writes into OUT:\n"
+    "assembly.json, meshes.bin, contacts.json, plan.json, steps/step-NNN.png, exploded.png,\n"
+    "assembled.png, report.html, report.json, timings.json (wall time and peak memory per stage)\n"
+    "and .asmplan-cache.json. A stage is skipped when its inputs, its arguments and its executable\n"
+    "are unchanged and its outputs are still there. Each stage is an ordinary executable next to\n"
+    "asmplan and can be rerun alone. An infeasible product still gets its partial plan rendered and\n"
+    "a report naming the locked groups; so does a plan the time limit or a search budget cut short\n"
+    "(status partial, the report names the limits); the run then exits 3.\n\n"
+    "Progress goes to stderr at least every 2 s during long work: plain lines, or one bar per stage\n"
+    "on a terminal (ASMPLAN_PROGRESS=lines or =bar overrides); -q silences it.\n\n"
+    "One run per OUT at a time (a lock on OUT/.asmplan-lock): a second run on the same OUT refuses at\n"
+    "once (exit 2), or with --wait [SECONDS] waits for the first to finish.\n\n"
+    "Options of a single stage go through -X STAGE:ARG (e.g. -X plan:--tolerance=0.05,\n"
+    "-X render:--size=640x480; see asmplan-plan --help and the other stages' --help).\n\n"
+    "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --strategy balanced\n"
+    "  asmplan run out/pump-parts -o out/pump --time-limit 60\n";
+
+const char* const kBatchHelp =
+    "asmplan batch: plans many products, one independent `asmplan run` each.\n\n"
+    "Each product DIR gets its work directory OUT/<name> (the directory's name, -2, -3... on clashes)\n"
+    "and a log OUT/<name>/run.log; at most N runs at a time. Then writes OUT/summary.csv and\n"
+    "OUT/summary.json: product, status, exit code, time, parts, steps and the DFA metrics.\n"
+    "Any job scheduler can run the `asmplan run` commands instead.\n"
+    "Exit status: 0 all complete, 3 some partial or infeasible and none failed, else the status of\n"
+    "the first product that failed.\n\nExample:\n  asmplan batch samples/*/ -o out/batch -j 2 --time-limit 120\n";
+
+const char* const kWorkflowHelp =
+    "asmplan workflow: writes a Snakemake workflow that plans many products (docs/workflow.md).\n\n"
+    "Writes OUT/Snakefile, OUT/config.yaml (the products, their directories, parts and triangles, the\n"
+    "stage arguments and per-stage resources), OUT/profiles/slurm/config.yaml (Slurm through Snakemake's\n"
+    "cluster submission) and OUT/sources/<key> (links to the product directories). Its rules are the\n"
+    "stages of `asmplan run` for each product (work directory OUT/work/<key>) and the summary\n"
+    "(OUT/summary.csv and summary.json, as asmplan batch writes them). Then, in OUT:\n"
+    "  snakemake --cores 2                   (this machine)\n"
+    "  snakemake --profile profiles/slurm    (a Slurm cluster)\n\n"
+    "Example:\n  asmplan workflow samples/*/ -o out/wf && cd out/wf && snakemake --cores 2\n";
+
+const char* const kSummaryHelp =
+    "asmplan summary: OUT/summary.csv and OUT/summary.json (as asmplan batch writes them) for work\n"
+    "directories already planned (by the workflow's stages or asmplan run). A product without\n"
+    "report.json is failed, at the stage whose log says so or whose outputs are missing.\n"
+    "Exit status as asmplan batch: 0 all complete, 3 some partial or infeasible, else the first failure's.\n";
+
+const char* const kReportHelp =
+    "asmplan report: the DFA report of a work directory.\n\n"
+    "Reads OUT/assembly.json, contacts.json, plan.json and the images of the render stage; writes\n"
+    "OUT/report.json (schema: docs/report-json.md) and OUT/report.html (images linked relatively, the\n"
+    "rest inline). Runs asmplan-plan OUT --blocking to find what blocks odd-direction parts.\n\n"
+    "Example:\n  asmplan report out/bolted\n";
+
+const char* const kTimingsHelp =
+    "asmplan timings: OUT/timings.json as a Markdown table (stage, ran, exit, wall, user, sys, peak memory).";
+
+const char* const kVerifyHelp =
+    "asmplan verify: replays a plan and reports every collision (runs asmplan-plan OUT --verify).\n\n"
+    "Reads OUT/plan.json, OUT/assembly.json and OUT/meshes.bin (and OUT/contacts.json for the contact\n"
+    "tolerance, when it is there); writes nothing. Starting from the assembled product, it replays\n"
+    "the steps in reverse order, removing each step's moving parts from its base along the removal\n"
+    "direction to infinity, pair by pair, with no planner state: a collision deeper than the\n"
+    "tolerance, or a step that does not match the plan's subassemblies, is a violation. Prints one\n"
+    "line per violation and a summary line (steps replayed, pair sweeps, violations) on stdout.\n\n"
+    "Exit status: 0 clean, 1 violations, 2 bad input (a missing or invalid work file), 64 usage.\n\n"
+    "Example:\n  asmplan run samples/bolted -o out/bolted && asmplan verify out/bolted\n";
 
 int internal(const std::exception& e) {
   std::cerr << "asmplan: internal error: " << e.what() << " (please report it with the input)" << std::endl;
@@ -158,24 +226,7 @@ std::vector<std::string> wait_args(int argc, char** argv) {
 }
 
 int cmd_run(int argc, char** argv) {
-  CLI::App app{"asmplan run: the whole pipeline import -> contacts -> plan -> render -> report on one product.\n\n"
-               "Reads PRODUCT_DIR (part files, optionally product.json; never written) and writes into OUT:\n"
-               "assembly.json, meshes.bin, contacts.json, plan.json, steps/step-NNN.png, exploded.png,\n"
-               "assembled.png, report.html, report.json, timings.json (wall time and peak memory per stage)\n"
-               "and .asmplan-cache.json. A stage is skipped when its inputs, its arguments and its executable\n"
-               "are unchanged and its outputs are still there. Each stage is an ordinary executable next to\n"
-               "asmplan and can be rerun alone. An infeasible product still gets its partial plan rendered and\n"
-               "a report naming the locked groups; so does a plan the time limit or a search budget cut short\n"
-               "(status partial, the report names the limits); the run then exits 3.\n\n"
-               "Progress goes to stderr at least every 2 s during long work: plain lines, or one bar per stage\n"
-               "on a terminal (ASMPLAN_PROGRESS=lines or =bar overrides); -q silences it.\n\n"
-               "One run per OUT at a time (a lock on OUT/.asmplan-lock): a second run on the same OUT refuses at\n"
-               "once (exit 2), or with --wait [SECONDS] waits for the first to finish.\n\n"
-               "Options of a single stage go through -X STAGE:ARG (e.g. -X plan:--tolerance=0.05,\n"
-               "-X render:--size=640x480; see asmplan-plan --help and the other stages' --help).\n\n"
-               "Example:\n  asmplan run samples/bolted -o out/bolted\n  asmplan run samples/bolted -o out/bolted --strategy balanced\n"
-               "  asmplan run out/pump-parts -o out/pump --time-limit 60\n",
-               "asmplan run"};
+  CLI::App app{kRunHelp, "asmplan run"};
   RunSettings s;
   bool quiet = false, verbose = false;
   std::vector<std::string> xs;
@@ -205,14 +256,10 @@ int cmd_run(int argc, char** argv) {
                  "line every 2 s, then refuse (exit 2); without --wait a second run refuses at once")
       ->type_name("[SECONDS]");
   app.allow_extras();
-  try {
-    std::vector<std::string> args = wait_args(argc, argv);
-    std::vector<char*> av;
-    for (auto& a : args) av.push_back(a.data());
-    app.parse(static_cast<int>(av.size()), av.data());
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  std::vector<std::string> args = wait_args(argc, argv);
+  std::vector<char*> av;
+  for (auto& a : args) av.push_back(a.data());
+  if (std::optional<int> done = parse_command_line(app, static_cast<int>(av.size()), av.data())) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   int usage = guarded("asmplan run", [&] {
     check_no_extras(app, "asmplan run");
@@ -230,14 +277,7 @@ int cmd_run(int argc, char** argv) {
 }
 
 int cmd_batch(int argc, char** argv) {
-  CLI::App app{"asmplan batch: plans many products, one independent `asmplan run` each.\n\n"
-               "Each product DIR gets its work directory OUT/<name> (the directory's name, -2, -3... on clashes)\n"
-               "and a log OUT/<name>/run.log; at most N runs at a time. Then writes OUT/summary.csv and\n"
-               "OUT/summary.json: product, status, exit code, time, parts, steps and the DFA metrics.\n"
-               "Any job scheduler can run the `asmplan run` commands instead.\n"
-               "Exit status: 0 all complete, 3 some partial or infeasible and none failed, else the status of\n"
-               "the first product that failed.\n\nExample:\n  asmplan batch samples/*/ -o out/batch -j 2 --time-limit 120\n",
-               "asmplan batch"};
+  CLI::App app{kBatchHelp, "asmplan batch"};
   BatchSettings s;
   bool quiet = false, verbose = false;
   std::vector<std::string> xs;
@@ -252,11 +292,7 @@ int cmd_batch(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.add_flag("-v,--verbose", verbose, "more detail");
   app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every run, STAGE:ARG")->allow_extra_args(false);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   return guarded("asmplan batch", [&] {
     if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
@@ -271,16 +307,7 @@ int cmd_batch(int argc, char** argv) {
 }
 
 int cmd_workflow(int argc, char** argv) {
-  CLI::App app{"asmplan workflow: writes a Snakemake workflow that plans many products (docs/workflow.md).\n\n"
-               "Writes OUT/Snakefile, OUT/config.yaml (the products, their directories, parts and triangles, the\n"
-               "stage arguments and per-stage resources), OUT/profiles/slurm/config.yaml (Slurm through Snakemake's\n"
-               "cluster submission) and OUT/sources/<key> (links to the product directories). Its rules are the\n"
-               "stages of `asmplan run` for each product (work directory OUT/work/<key>) and the summary\n"
-               "(OUT/summary.csv and summary.json, as asmplan batch writes them). Then, in OUT:\n"
-               "  snakemake --cores 2                   (this machine)\n"
-               "  snakemake --profile profiles/slurm    (a Slurm cluster)\n\n"
-               "Example:\n  asmplan workflow samples/*/ -o out/wf && cd out/wf && snakemake --cores 2\n",
-               "asmplan workflow"};
+  CLI::App app{kWorkflowHelp, "asmplan workflow"};
   WorkflowSettings s;
   std::vector<std::string> xs;
   std::string strategy, time_limit;
@@ -290,11 +317,7 @@ int cmd_workflow(int argc, char** argv) {
   app.add_option("--time-limit", time_limit, "seconds the plan stage of every product may search");
   app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every product, STAGE:ARG")->allow_extra_args(false);
   app.add_option("--bin", s.bin_dir, "directory of asmplan and the stage executables (default: next to asmplan)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   return guarded("asmplan workflow", [&] {
     check_strategy(strategy, xs);
     check_time_limit_option(time_limit, xs);
@@ -310,11 +333,7 @@ int cmd_workflow(int argc, char** argv) {
 }
 
 int cmd_summary(int argc, char** argv) {
-  CLI::App app{"asmplan summary: OUT/summary.csv and OUT/summary.json (as asmplan batch writes them) for work\n"
-               "directories already planned (by the workflow's stages or asmplan run). A product without\n"
-               "report.json is failed, at the stage whose log says so or whose outputs are missing.\n"
-               "Exit status as asmplan batch: 0 all complete, 3 some partial or infeasible, else the first failure's.\n",
-               "asmplan summary"};
+  CLI::App app{kSummaryHelp, "asmplan summary"};
   std::string out;
   int jobs = 1;
   bool quiet = false;
@@ -324,11 +343,7 @@ int cmd_summary(int argc, char** argv) {
       ->expected(3)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
   app.add_option("--jobs", jobs, "jobs the run had, recorded in summary.json (default 1)");
   app.add_flag("-q,--quiet", quiet, "no message");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   if (triples.size() % 3 != 0) {
     std::cerr << "asmplan summary: --product takes three values, NAME DIR WORK_DIR; got " << triples.size()
               << " value(s) in all" << std::endl;
@@ -348,12 +363,7 @@ int cmd_summary(int argc, char** argv) {
 }
 
 int cmd_report(int argc, char** argv) {
-  CLI::App app{"asmplan report: the DFA report of a work directory.\n\n"
-               "Reads OUT/assembly.json, contacts.json, plan.json and the images of the render stage; writes\n"
-               "OUT/report.json (schema: docs/report-json.md) and OUT/report.html (images linked relatively, the\n"
-               "rest inline). Runs asmplan-plan OUT --blocking to find what blocks odd-direction parts.\n\n"
-               "Example:\n  asmplan report out/bolted\n",
-               "asmplan report"};
+  CLI::App app{kReportHelp, "asmplan report"};
   ReportSettings s;
   bool quiet = false, verbose = false;
   app.add_option("OUT", s.out_dir, "work directory")->required();
@@ -362,11 +372,7 @@ int cmd_report(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "no progress");
   app.add_flag("-v,--verbose", verbose, "more detail");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   return guarded("asmplan report", [&] {
     std::string status = write_report(s);
@@ -377,15 +383,10 @@ int cmd_report(int argc, char** argv) {
 }
 
 int cmd_timings(int argc, char** argv) {
-  CLI::App app{"asmplan timings: OUT/timings.json as a Markdown table (stage, ran, exit, wall, user, sys, peak memory).",
-               "asmplan timings"};
+  CLI::App app{kTimingsHelp, "asmplan timings"};
   std::string out;
   app.add_option("OUT", out, "work directory")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   try {
     json j = read_json_file((fs::path(out) / "timings.json").string());
     std::printf("| stage | ran | exit | wall (s) | user (s) | sys (s) | peak memory (MB) |\n|---|---|---|---:|---:|---:|---:|\n");
@@ -408,27 +409,14 @@ int cmd_timings(int argc, char** argv) {
 int exec_stage(const std::string& exe, std::vector<std::string> args);
 
 int cmd_verify(int argc, char** argv) {
-  CLI::App app{"asmplan verify: replays a plan and reports every collision (runs asmplan-plan OUT --verify).\n\n"
-               "Reads OUT/plan.json, OUT/assembly.json and OUT/meshes.bin (and OUT/contacts.json for the contact\n"
-               "tolerance, when it is there); writes nothing. Starting from the assembled product, it replays\n"
-               "the steps in reverse order, removing each step's moving parts from its base along the removal\n"
-               "direction to infinity, pair by pair, with no planner state: a collision deeper than the\n"
-               "tolerance, or a step that does not match the plan's subassemblies, is a violation. Prints one\n"
-               "line per violation and a summary line (steps replayed, pair sweeps, violations) on stdout.\n\n"
-               "Exit status: 0 clean, 1 violations, 2 bad input (a missing or invalid work file), 64 usage.\n\n"
-               "Example:\n  asmplan run samples/bolted -o out/bolted && asmplan verify out/bolted\n",
-               "asmplan verify"};
+  CLI::App app{kVerifyHelp, "asmplan verify"};
   std::string out, tolerance;
   bool quiet = false, verbose = false;
   app.add_option("OUT", out, "work directory holding plan.json (from asmplan run or asmplan-plan)")->required();
   app.add_option("--tolerance", tolerance, "contact tolerance in mm (default: contacts.json, then assembly.json)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", verbose, "more progress");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : kExitUsage;
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   std::vector<std::string> args = {out, "--verify"};
   if (!tolerance.empty()) args.insert(args.end(), {"--tolerance", tolerance});
   if (quiet) args.push_back("-q");

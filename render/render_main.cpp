@@ -1,5 +1,6 @@
 // asmplan-render: the render stage as a command. Thin: parse, validate, run, map errors to exit codes.
 #include "core/error.h"
+#include "core/stage_main.h"
 #include "render/render.h"
 
 #include <CLI/CLI.hpp>
@@ -57,24 +58,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-glb", no_glb, "no OUT/steps.glb (the 3D viewer's parts and steps, glTF in metres)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   app.add_flag("-v,--verbose", verbose, "per-image times, the OpenGL renderer and the font on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;  // --help prints and exits 0
-  }
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;   // --help: 0
   std::sscanf(size.c_str(), "%dx%d", &s.width, &s.height);
   s.captions = !no_captions;
   s.glb = !no_glb;
   s.labels = !no_labels;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
-  try {
+  return stage_main("asmplan-render", [&] {
     render::render_work_dir(s);
     return kExitOk;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "asmplan-render: error: %s\n", e.what());
-    return kExitInput;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-render: internal error: %s\n", e.what());
-    return kExitInternal;
-  }
+  });
 }
