@@ -1,5 +1,6 @@
-# ndbg/ is pure combinatorics and geometry of directions; only the plan executable links the geometry.
-asmplan_stage(ndbg EXE_DEPS $<TARGET_NAME_IF_EXISTS:asmplan_contacts> $<TARGET_NAME_IF_EXISTS:asmplan_constraints>)
+# ndbg/ is pure combinatorics and geometry of directions, without a geometry library; the plan stage
+# (pipeline/plan_stage.cpp, executable asmplan-plan) wires the contacts and constraints geometry into it.
+asmplan_stage(ndbg)
 # The twist linear programs (ndbg/twist.cpp, issue 12) use GLPK (Debian libglpk-dev).
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)

@@ -1,8 +1,11 @@
-# The pipeline driver: library asmplan_pipeline (stage cache, metrics, report, run, batch) and the
-# executable `asmplan` (asmplan.cc, deliberately not *_main.cpp so that it is not named asmplan-*).
+# The pipeline driver: library asmplan_pipeline (stage cache, metrics, report, run, batch, and the plan
+# stage: plan_stage.cpp wires the NDBG planner to the contacts and constraints geometry), the executable
+# asmplan-plan (plan_main.cpp) and the executable `asmplan` (asmplan.cc, deliberately not *_main.cpp so
+# that it is not named asmplan-*).
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
-asmplan_stage(pipeline)
+asmplan_stage(pipeline DEPS $<TARGET_NAME_IF_EXISTS:asmplan_ndbg> $<TARGET_NAME_IF_EXISTS:asmplan_contacts>
+              $<TARGET_NAME_IF_EXISTS:asmplan_constraints>)
 target_include_directories(asmplan_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(asmplan_pipeline PUBLIC ${XXHASH_LIBRARY})
 
