@@ -162,216 +162,234 @@ void keep_freed_memory() {
 #endif
 }
 
-}  // namespace
+// The product directory and its manifest (product.json, when there is one).
+struct Product {
+  fs::path dir;
+  std::string manifest_path;
+  Manifest man;
+};
 
-ImportResult import_product(const ImportOptions& opt) {
-  keep_freed_memory();
-  // Progress at least every 2 s, also while one large STEP file is being read (the ticker repeats it).
-  std::unique_ptr<Progress> own;
-  if (!opt.progress) own = std::make_unique<Progress>("import", opt.verbosity >= 1);
-  Progress& ticker = opt.progress ? *opt.progress : *own;
-  ticker.set("reading the product directory " + opt.product_dir);
-  ImportResult res;
-  Assembly& a = res.assembly;
+// The files to read, distinct, in first-use order, and with a manifest the parts to build from them.
+struct PartFiles {
+  std::vector<PartSpec> specs;
+  std::vector<std::string> files;
+  void use_file(const std::string& f) {
+    if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+  }
+};
+
+// One file to read and the parts it gives.
+struct Job {
+  std::string file;
+  std::vector<int> specs;              // manifest parts that use this file
+  // Outputs.
+  std::vector<std::string> body_names;  // discovered: one part per body
+  std::vector<std::string> body_selectors;
+  std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
+  std::vector<MeshReport> reports;
+  std::vector<double> welds;
+  std::string units;
+  std::string error;                    // InputError message, if the job failed
+};
+
+// What reading a file needs: the product, its parts, the STEP chord tolerance and the triangle limit.
+struct ReadSettings {
+  const Product& product;
+  const PartFiles& parts;
+  double chord;
+  std::size_t max_tris;
+};
+
+// The product directory, its manifest (its tool names checked before any part file is read), and the
+// assembly's name, up direction and friction.
+Product open_product(const ImportOptions& opt, Assembly& a) {
+  Product p;
   std::error_code ec;
-  fs::path dir(opt.product_dir);
+  p.dir = fs::path(opt.product_dir);
+  const fs::path& dir = p.dir;
   if (!fs::exists(dir, ec)) throw InputError(opt.product_dir + ": no such product directory");
   if (!fs::is_directory(dir, ec)) throw InputError(opt.product_dir + ": not a directory (expected a product directory)");
-  std::string manifest_path = (dir / kManifestFile).string();
+  p.manifest_path = (dir / kManifestFile).string();
 
-  Manifest man;
-  if (fs::exists(dir / kManifestFile, ec)) man = parse_manifest(read_json_file(manifest_path, kMaxManifestBytes), manifest_path);
-  check_tool_names(man, opt.tools, manifest_path);   // before any part file is read
+  if (fs::exists(dir / kManifestFile, ec)) p.man = parse_manifest(read_json_file(p.manifest_path, kMaxManifestBytes), p.manifest_path);
+  check_tool_names(p.man, opt.tools, p.manifest_path);   // before any part file is read
 
   std::string dirname = fs::absolute(dir, ec).lexically_normal().filename().string();
   if (dirname.empty()) dirname = fs::absolute(dir, ec).lexically_normal().parent_path().filename().string();
-  a.name = !man.name.empty() ? man.name : dirname;
-  a.up = man.up;
-  a.friction = man.friction;
+  a.name = !p.man.name.empty() ? p.man.name : dirname;
+  a.up = p.man.up;
+  a.friction = p.man.friction;
+  return p;
+}
 
-  // 1. Which files, which parts.
-  std::vector<PartSpec> specs;
-  std::vector<std::string> files;  // distinct, in first-use order
-  auto use_file = [&](const std::string& f) {
-    if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
-  };
-  if (man.has_parts) {
-    std::set<std::string> names;
-    std::map<std::string, std::string> normalised;   // name_key -> first name
-    for (const auto& mp : man.parts) {
-      if (!names.insert(mp.name).second)
-        throw InputError(manifest_path + ": " + mp.where + ".name: duplicate part name \"" + mp.name + "\"");
-      auto [it, fresh] = normalised.emplace(name_key(mp.name), mp.name);
-      if (!fresh)
-        throw InputError(manifest_path + ": " + mp.where + ".name: part name \"" + mp.name + "\" is the same as \"" +
-                         it->second + "\" after normalisation (surrounding spaces and letter case are ignored)");
-      std::string ext = extension_of(mp.file);
-      resolve_inside(dir, mp.file, manifest_path, mp.where, mp.name);
-      if (!is_supported_extension(ext))
-        throw InputError(manifest_path + ": " + mp.where + ".file: part \"" + mp.name + "\": \"" + mp.file + "\": unknown file extension \"." +
-                         ext + "\" (supported: STEP .step/.stp and the mesh formats of assimp: stl, obj, ply, off, gltf, glb, 3mf, dae, ...)");
-      PartSpec s;
-      s.name = mp.name;
-      s.file = fs::path(mp.file).lexically_normal().generic_string();
-      s.node = mp.node;
-      s.transform = mp.transform;
-      s.where = mp.where;
-      use_file(s.file);
-      specs.push_back(std::move(s));
-    }
-  } else {
-    std::vector<std::string> found;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      std::string fn = e.path().filename().string();
-      if (fn == kManifestFile || fn[0] == '.') continue;
-      if (e.is_symlink(ec) && is_supported_extension(extension_of(fn)))
-        throw InputError((dir / fn).string() + ": part file is a symbolic link; part files must be regular files "
-                         "inside the product directory (copy the file in)");
-      if (!e.is_regular_file()) continue;
-      if (is_supported_extension(extension_of(fn))) found.push_back(fn);
-    }
-    std::sort(found.begin(), found.end());
-    for (const auto& f : found) use_file(f);
+// The manifest's parts, their names unique (also after normalisation), their files inside the directory.
+void add_manifest_parts(const Product& p, PartFiles& out) {
+  std::set<std::string> names;
+  std::map<std::string, std::string> normalised;   // name_key -> first name
+  for (const auto& mp : p.man.parts) {
+    if (!names.insert(mp.name).second)
+      throw InputError(p.manifest_path + ": " + mp.where + ".name: duplicate part name \"" + mp.name + "\"");
+    auto [it, fresh] = normalised.emplace(name_key(mp.name), mp.name);
+    if (!fresh)
+      throw InputError(p.manifest_path + ": " + mp.where + ".name: part name \"" + mp.name + "\" is the same as \"" +
+                       it->second + "\" after normalisation (surrounding spaces and letter case are ignored)");
+    std::string ext = extension_of(mp.file);
+    resolve_inside(p.dir, mp.file, p.manifest_path, mp.where, mp.name);
+    if (!is_supported_extension(ext))
+      throw InputError(p.manifest_path + ": " + mp.where + ".file: part \"" + mp.name + "\": \"" + mp.file + "\": unknown file extension \"." +
+                       ext + "\" (supported: STEP .step/.stp and the mesh formats of assimp: stl, obj, ply, off, gltf, glb, 3mf, dae, ...)");
+    PartSpec s;
+    s.name = mp.name;
+    s.file = fs::path(mp.file).lexically_normal().generic_string();
+    s.node = mp.node;
+    s.transform = mp.transform;
+    s.where = mp.where;
+    out.use_file(s.file);
+    out.specs.push_back(std::move(s));
   }
-  if (files.empty())
-    throw InputError(opt.product_dir + ": the product has no parts (no supported mesh or STEP file" +
-                     std::string(man.present ? " and no \"parts\" in product.json" : "") + ")");
+}
 
-  // 2. Read every file once and build its parts: one job per file. Mesh files run on worker threads
-  // (each with its own assimp importer); STEP files run first, one at a time (OCCT's reader keeps
-  // global state). Every part is normalised independently, so the result does not depend on threads.
-  double chord = opt.tessellation_tolerance ? *opt.tessellation_tolerance : man.settings.tessellation_tolerance;
-  const std::size_t max_tris = opt.max_triangles ? *opt.max_triangles
-                               : man.max_triangles ? *man.max_triangles : kDefaultMaxTriangles;
-  struct Job {
-    std::string file;
-    std::vector<int> specs;              // manifest parts that use this file
-    // Outputs.
-    std::vector<std::string> body_names;  // discovered: one part per body
-    std::vector<std::string> body_selectors;
-    std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
-    std::vector<MeshReport> reports;
-    std::vector<double> welds;
-    std::string units;
-    std::string error;                    // InputError message, if the job failed
-  };
-  std::vector<Job> jobs(files.size());
-  for (std::size_t f = 0; f < files.size(); ++f) jobs[f].file = files[f];
-  for (std::size_t k = 0; k < specs.size(); ++k)
-    for (auto& j : jobs)
-      if (j.file == specs[k].file) j.specs.push_back(static_cast<int>(k));
+// Without a manifest's parts: every supported file of the directory, in name order.
+void discover_part_files(const Product& p, PartFiles& out) {
+  std::error_code ec;
+  const fs::path& dir = p.dir;
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::string fn = e.path().filename().string();
+    if (fn == kManifestFile || fn[0] == '.') continue;
+    if (e.is_symlink(ec) && is_supported_extension(extension_of(fn)))
+      throw InputError((dir / fn).string() + ": part file is a symbolic link; part files must be regular files "
+                       "inside the product directory (copy the file in)");
+    if (!e.is_regular_file()) continue;
+    if (is_supported_extension(extension_of(fn))) found.push_back(fn);
+  }
+  std::sort(found.begin(), found.end());
+  for (const auto& f : found) out.use_file(f);
+}
 
-  auto finish_mesh = [&](Job& job, Mesh&& m, const std::string& part_name, const std::optional<Rigid>& xf,
-                         double scale) {
-    std::string display = (dir / job.file).string();
-    if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": empty mesh (no triangles)");
-    check_finite(m, display, part_name);
-    if (max_tris > 0 && m.triangles.size() > max_tris)
-      throw InputError(display + ": part \"" + part_name + "\": " + std::to_string(m.triangles.size()) +
-                       " triangles, more than the limit of " + std::to_string(max_tris) +
-                       " (raise it with settings.max_triangles in product.json or asmplan-import --max-triangles)");
-    if (xf || scale != 1.0) {
-      Rigid x = xf ? *xf : Rigid::Identity();
-      for (auto& v : m.vertices) v = scale * (x * v);
-      for (std::size_t v = 0; v < m.vertices.size(); ++v)   // a finite 1e308 in metres is not in mm
-        if (!m.vertices[v].allFinite())
-          throw InputError(display + ": part \"" + part_name + "\": vertex " + std::to_string(v) +
-                           " has a NaN or infinite coordinate once placed in mm (a coordinate too large for its units)");
-    }
-    // Weld tolerance: relative to the part's size and to its coordinates' magnitude (the precision of
-    // a float coordinate in a mesh file is relative to the coordinate).
-    Aabb b = bounds(m);
-    double mag = std::max(b.min.cwiseAbs().maxCoeff(), b.max.cwiseAbs().maxCoeff());
-    double weld = kWeldToleranceFraction * std::max(b.diagonal(), mag);
-    MeshReport r = normalise_mesh(m, weld);
-    if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": every triangle is degenerate");
-    job.meshes.push_back(std::move(m));
-    job.reports.push_back(r);
-    job.welds.push_back(weld);
-  };
+// A body of `job` becomes a part's mesh: checked, placed in the product frame in mm, normalised.
+void finish_mesh(const ReadSettings& rs, Job& job, Mesh&& m, const std::string& part_name, const std::optional<Rigid>& xf,
+                 double scale) {
+  const std::size_t max_tris = rs.max_tris;
+  std::string display = (rs.product.dir / job.file).string();
+  if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": empty mesh (no triangles)");
+  check_finite(m, display, part_name);
+  if (max_tris > 0 && m.triangles.size() > max_tris)
+    throw InputError(display + ": part \"" + part_name + "\": " + std::to_string(m.triangles.size()) +
+                     " triangles, more than the limit of " + std::to_string(max_tris) +
+                     " (raise it with settings.max_triangles in product.json or asmplan-import --max-triangles)");
+  if (xf || scale != 1.0) {
+    Rigid x = xf ? *xf : Rigid::Identity();
+    for (auto& v : m.vertices) v = scale * (x * v);
+    for (std::size_t v = 0; v < m.vertices.size(); ++v)   // a finite 1e308 in metres is not in mm
+      if (!m.vertices[v].allFinite())
+        throw InputError(display + ": part \"" + part_name + "\": vertex " + std::to_string(v) +
+                         " has a NaN or infinite coordinate once placed in mm (a coordinate too large for its units)");
+  }
+  // Weld tolerance: relative to the part's size and to its coordinates' magnitude (the precision of
+  // a float coordinate in a mesh file is relative to the coordinate).
+  Aabb b = bounds(m);
+  double mag = std::max(b.min.cwiseAbs().maxCoeff(), b.max.cwiseAbs().maxCoeff());
+  double weld = kWeldToleranceFraction * std::max(b.diagonal(), mag);
+  MeshReport r = normalise_mesh(m, weld);
+  if (m.triangles.empty()) throw InputError(display + ": part \"" + part_name + "\": every triangle is degenerate");
+  job.meshes.push_back(std::move(m));
+  job.reports.push_back(r);
+  job.welds.push_back(weld);
+}
 
-  auto run_job = [&](Job& job) {
-    std::string full = (dir / job.file).string();
-    std::string ext = extension_of(job.file);
-    // Errors of the readers name the file; add which part(s) it is meant to be.
-    std::string label;
-    if (job.specs.empty()) {
-      label = "part \"" + sanitize(fs::path(job.file).stem().string()) + "\"";
+// The manifest parts of one file: each its selected bodies (`node`) or all of them, merged into one mesh.
+void build_manifest_parts(const ReadSettings& rs, Job& job, FileBodies& fb, double scale) {
+  const std::vector<PartSpec>& specs = rs.parts.specs;
+  for (std::size_t q = 0; q < job.specs.size(); ++q) {
+    const PartSpec& s = specs[job.specs[q]];
+    bool last_use = q + 1 == job.specs.size();
+    Mesh m;
+    auto add = [&](Body& b) {
+      if (m.vertices.empty() && last_use) { m = std::move(b.mesh); return; }
+      std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
+      m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
+      for (auto t : b.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    };
+    if (!s.node.empty()) {
+      bool hit = false;
+      for (auto& b : fb.bodies)
+        if (b.name == s.node || b.selector == s.node) { add(b); hit = true; }
+      if (!hit) {
+        std::string avail;
+        for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
+          avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
+        if (fb.bodies.size() > 12) avail += ", ...";
+        if (fb.bodies.size() == 1 && fb.bodies[0].selector.empty()) avail = "one unnamed body";
+        throw InputError(rs.product.manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
+                         "\" in " + s.file + " (bodies: " + avail + ")");
+      }
     } else {
-      for (int k : job.specs) label += (label.empty() ? "" : ", ") + std::string("\"") + specs[k].name + "\"";
-      label = (job.specs.size() == 1 ? "part " : "parts ") + label + " (" + specs[job.specs[0]].where + ".file)";
+      for (auto& b : fb.bodies) add(b);
     }
-    FileBodies fb;
-    try {
-      precheck_part_file(full, full, ext, max_tris);
-      fb = is_step_extension(ext) ? read_step_file(full, full, chord, man.settings.angle_tolerance_deg * 4)
-                                  : read_mesh_file(full, full, max_tris);
-    } catch (const InputError& e) {
-      std::string m = e.what();
-      if (m.rfind(full + ": ", 0) == 0) m = m.substr(full.size() + 2);
-      throw InputError(full + ": " + label + ": " + m);
-    }
-    if (fb.bodies.empty()) throw InputError(full + ": " + label + ": the file holds no mesh or solid (empty file?)");
-    // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
-    job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
-                : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
-    double scale = fb.units.empty() ? unit_scale(job.units) : 1.0;
-    if (!man.has_parts) {
-      for (auto& b : fb.bodies) {
-        job.body_names.push_back(b.name);
-        job.body_selectors.push_back(b.selector);
-        std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
-        finish_mesh(job, std::move(b.mesh), pn, std::nullopt, scale);
-      }
-      return;
-    }
-    for (std::size_t q = 0; q < job.specs.size(); ++q) {
-      const PartSpec& s = specs[job.specs[q]];
-      bool last_use = q + 1 == job.specs.size();
-      Mesh m;
-      auto add = [&](Body& b) {
-        if (m.vertices.empty() && last_use) { m = std::move(b.mesh); return; }
-        std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
-        m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
-        for (auto t : b.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
-      };
-      if (!s.node.empty()) {
-        bool hit = false;
-        for (auto& b : fb.bodies)
-          if (b.name == s.node || b.selector == s.node) { add(b); hit = true; }
-        if (!hit) {
-          std::string avail;
-          for (std::size_t k = 0; k < fb.bodies.size() && k < 12; ++k)
-            avail += (k ? ", " : "") + std::string("\"") + fb.bodies[k].selector + "\"";
-          if (fb.bodies.size() > 12) avail += ", ...";
-          if (fb.bodies.size() == 1 && fb.bodies[0].selector.empty()) avail = "one unnamed body";
-          throw InputError(manifest_path + ": " + s.where + ".node: part \"" + s.name + "\": no body \"" + s.node +
-                           "\" in " + s.file + " (bodies: " + avail + ")");
-        }
-      } else {
-        for (auto& b : fb.bodies) add(b);
-      }
-      finish_mesh(job, std::move(m), s.name, s.transform, scale);
-    }
-  };
+    finish_mesh(rs, job, std::move(m), s.name, s.transform, scale);
+  }
+}
 
+// Reads one file and builds its parts (the manifest's) or one part per body (discovered).
+void run_job(const ReadSettings& rs, Job& job) {
+  const Manifest& man = rs.product.man;
+  const std::vector<PartSpec>& specs = rs.parts.specs;
+  std::string full = (rs.product.dir / job.file).string();
+  std::string ext = extension_of(job.file);
+  // Errors of the readers name the file; add which part(s) it is meant to be.
+  std::string label;
+  if (job.specs.empty()) {
+    label = "part \"" + sanitize(fs::path(job.file).stem().string()) + "\"";
+  } else {
+    for (int k : job.specs) label += (label.empty() ? "" : ", ") + std::string("\"") + specs[k].name + "\"";
+    label = (job.specs.size() == 1 ? "part " : "parts ") + label + " (" + specs[job.specs[0]].where + ".file)";
+  }
+  FileBodies fb;
+  try {
+    precheck_part_file(full, full, ext, rs.max_tris);
+    fb = is_step_extension(ext) ? read_step_file(full, full, rs.chord, man.settings.angle_tolerance_deg * 4)
+                                : read_mesh_file(full, full, rs.max_tris);
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    if (m.rfind(full + ": ", 0) == 0) m = m.substr(full.size() + 2);
+    throw InputError(full + ": " + label + ": " + m);
+  }
+  if (fb.bodies.empty()) throw InputError(full + ": " + label + ": the file holds no mesh or solid (empty file?)");
+  // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
+  job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
+              : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
+  double scale = fb.units.empty() ? unit_scale(job.units) : 1.0;
+  if (!man.has_parts) {
+    for (auto& b : fb.bodies) {
+      job.body_names.push_back(b.name);
+      job.body_selectors.push_back(b.selector);
+      std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
+      finish_mesh(rs, job, std::move(b.mesh), pn, std::nullopt, scale);
+    }
+    return;
+  }
+  build_manifest_parts(rs, job, fb, scale);
+}
+
+// Runs every job: STEP files first, one at a time (OCCT's reader keeps global state), then the mesh files
+// on worker threads (each with its own assimp importer). Throws the first failing file's error, in file order.
+void read_files(const ImportOptions& opt, const ReadSettings& rs, std::vector<Job>& jobs, Progress& ticker) {
+  const fs::path& dir = rs.product.dir;
   std::atomic<std::size_t> next{0}, done{0};
-  auto progress = [&]() {
-    std::size_t d = ++done;
-    ticker.set("reading files", static_cast<long>(d), static_cast<long>(jobs.size()));
-  };
   auto guarded = [&](Job& job) {
     if (opt.verbosity >= 2) ticker.line("reading " + (dir / job.file).string());
     if (is_step_extension(extension_of(job.file)))
       ticker.set("reading " + job.file + " (STEP: tessellating)", static_cast<long>(done.load()), static_cast<long>(jobs.size()));
     try {
-      run_job(job);
+      run_job(rs, job);
     } catch (const InputError& e) {
       job.error = e.what();
     } catch (const std::bad_alloc&) {
       job.error = (dir / job.file).string() + ": out of memory while reading the file";
     }
-    progress();
+    std::size_t d = ++done;
+    ticker.set("reading files", static_cast<long>(d), static_cast<long>(jobs.size()));
   };
   for (auto& job : jobs)
     if (is_step_extension(extension_of(job.file))) guarded(job);
@@ -392,15 +410,16 @@ ImportResult import_product(const ImportOptions& opt) {
   }
   for (const auto& job : jobs)
     if (!job.error.empty()) throw InputError(job.error);  // the first failing file, in file order
+}
 
-  ticker.set("ordering and checking " + std::to_string(jobs.size()) + " files' parts");
-  // 3. Parts in order: manifest order, or files in name order and their bodies in file order.
+// The parts in their final order, with their meshes, units and weld tolerances.
+struct OrderedParts {
   std::set<std::string> units_seen;
   std::vector<Mesh> meshes;
-  std::vector<MeshReport> reports;
   double weld_min = 1e300, weld_max = 0;
   std::size_t warned = 0;   // parts with mesh-check warnings
-  auto take = [&](Job& job, std::size_t k, const std::string& name, const std::string& source) {
+
+  void take(Assembly& a, Job& job, std::size_t k, const std::string& name, const std::string& source) {
     Part p;
     p.id = static_cast<int>(a.parts.size());
     p.name = name;
@@ -417,53 +436,62 @@ ImportResult import_product(const ImportOptions& opt) {
     a.parts.push_back(p);
     meshes.push_back(std::move(job.meshes[k]));
     units_seen.insert(job.units);
-  };
-  if (man.has_parts) {
-    std::vector<std::pair<int, int>> where(specs.size());  // spec -> (job, index in job)
-    for (std::size_t j = 0; j < jobs.size(); ++j)
-      for (std::size_t q = 0; q < jobs[j].specs.size(); ++q) where[jobs[j].specs[q]] = {int(j), int(q)};
-    for (std::size_t k = 0; k < specs.size(); ++k) {
-      const PartSpec& s = specs[k];
-      take(jobs[where[k].first], where[k].second, s.name, s.node.empty() ? s.file : s.file + "#" + s.node);
-      a.parts.back().moves = man.parts[k].moves;
-      a.parts.back().material = man.parts[k].material;
-      a.parts.back().service = man.parts[k].service;
-      a.parts.back().density = part_density(man, man.parts[k], manifest_path);
-      if (!man.parts[k].kind.empty()) {
-        a.parts.back().kind = man.parts[k].kind;
-        a.parts.back().kind_declared = true;
-      }
-    }
-  } else {
-    std::vector<std::string> names, sources, raws;   // raws: what the name was made from
-    std::vector<char> from_body;
-    for (const auto& job : jobs) {
-      std::string stem = fs::path(job.file).stem().string();
-      std::size_t nb = job.body_names.size();
-      for (std::size_t b = 0; b < nb; ++b) {
-        bool body = nb > 1 && !sanitize(job.body_names[b]).empty();
-        std::string raw = body ? job.body_names[b] : stem;
-        std::string n = sanitize(raw);
-        if (nb > 1 && !body) n += "_" + std::to_string(b + 1);
-        if (n.empty()) n = "part";
-        names.push_back(n);
-        raws.push_back(raw);
-        from_body.push_back(body);
-        sources.push_back(nb > 1 ? job.file + "#" + job.body_selectors[b] : job.file);
-      }
-    }
-    uniquify(names);
-    std::size_t i = 0;
-    for (auto& job : jobs)
-      for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) {
-        take(job, b, names[i], sources[i]);
-        if (sanitize(raws[i]) != raws[i])
-          a.parts.back().warnings.push_back(renamed_warning(job.file, from_body[i], raws[i], names[i]));
-      }
   }
-  a.units = units_seen.size() == 1 ? *units_seen.begin() : "mixed";
+};
 
-  // 5. Annotations, checked against the parts.
+// Manifest order, with the manifest's per-part annotations.
+void order_manifest_parts(const Product& product, const PartFiles& pf, std::vector<Job>& jobs, Assembly& a,
+                          OrderedParts& out) {
+  const Manifest& man = product.man;
+  const std::vector<PartSpec>& specs = pf.specs;
+  std::vector<std::pair<int, int>> where(specs.size());  // spec -> (job, index in job)
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+    for (std::size_t q = 0; q < jobs[j].specs.size(); ++q) where[jobs[j].specs[q]] = {int(j), int(q)};
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const PartSpec& s = specs[k];
+    out.take(a, jobs[where[k].first], where[k].second, s.name, s.node.empty() ? s.file : s.file + "#" + s.node);
+    a.parts.back().moves = man.parts[k].moves;
+    a.parts.back().material = man.parts[k].material;
+    a.parts.back().service = man.parts[k].service;
+    a.parts.back().density = part_density(man, man.parts[k], product.manifest_path);
+    if (!man.parts[k].kind.empty()) {
+      a.parts.back().kind = man.parts[k].kind;
+      a.parts.back().kind_declared = true;
+    }
+  }
+}
+
+// Files in name order and their bodies in file order, named after the file or the body, made unique.
+void order_discovered_parts(std::vector<Job>& jobs, Assembly& a, OrderedParts& out) {
+  std::vector<std::string> names, sources, raws;   // raws: what the name was made from
+  std::vector<char> from_body;
+  for (const auto& job : jobs) {
+    std::string stem = fs::path(job.file).stem().string();
+    std::size_t nb = job.body_names.size();
+    for (std::size_t b = 0; b < nb; ++b) {
+      bool body = nb > 1 && !sanitize(job.body_names[b]).empty();
+      std::string raw = body ? job.body_names[b] : stem;
+      std::string n = sanitize(raw);
+      if (nb > 1 && !body) n += "_" + std::to_string(b + 1);
+      if (n.empty()) n = "part";
+      names.push_back(n);
+      raws.push_back(raw);
+      from_body.push_back(body);
+      sources.push_back(nb > 1 ? job.file + "#" + job.body_selectors[b] : job.file);
+    }
+  }
+  uniquify(names);
+  std::size_t i = 0;
+  for (auto& job : jobs)
+    for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) {
+      out.take(a, job, b, names[i], sources[i]);
+      if (sanitize(raws[i]) != raws[i])
+        a.parts.back().warnings.push_back(renamed_warning(job.file, from_body[i], raws[i], names[i]));
+    }
+}
+
+// The manifest's annotations (fasteners, tools, subassemblies, rules, settings), checked against the parts.
+void add_annotations(const Manifest& man, const std::string& manifest_path, Assembly& a) {
   a.fasteners = man.fasteners;
   a.tools = man.tools;
   a.subassemblies = man.subassemblies;
@@ -495,6 +523,84 @@ ImportResult import_product(const ImportOptions& opt) {
     need_part(a.rules.precedence[k].first, "$.rules.precedence[" + std::to_string(k) + "].before");
     need_part(a.rules.precedence[k].second, "$.rules.precedence[" + std::to_string(k) + "].after");
   }
+}
+
+// What was understood: the lines asmplan-import prints.
+std::vector<std::string> import_summary(const ImportOptions& opt, const Assembly& a, const Manifest& man, std::size_t nfiles,
+                                        const OrderedParts& parts, const Aabb& box) {
+  std::vector<std::string> summary;
+  const double weld_min = parts.weld_min, weld_max = parts.weld_max;
+  std::size_t tris = 0;
+  for (const auto& p : a.parts) tris += p.triangles;
+  summary.push_back("product \"" + a.name + "\": " + std::to_string(a.parts.size()) + " parts from " +
+                    std::to_string(nfiles) + " file" + (nfiles == 1 ? "" : "s") +
+                    (man.present ? " (product.json)" : " (no product.json: every supported file is a part)") +
+                    ", " + std::to_string(tris) + " triangles");
+  summary.push_back("units " + a.units + " (model in mm), up [" + num(a.up.x()) + ", " + num(a.up.y()) + ", " +
+                    num(a.up.z()) + "], size " + num(box.size().x()) + " x " + num(box.size().y()) + " x " +
+                    num(box.size().z()) + " mm");
+  summary.push_back("contact tolerance " + num(a.tolerance) + " mm (" +
+                    (a.settings.contact_tolerance ? std::string("from settings") : "5e-4 of the diagonal " + num(box.diagonal())) +
+                    "), weld tolerance " + num(weld_min) +
+                    (weld_max > weld_min * 1.0001 ? ".." + num(weld_max) : std::string()) + " mm (1e-6 of each part's size)");
+  if (!a.fasteners.empty() || !a.tools.empty() || !a.subassemblies.empty() || !a.rules.base_part.empty())
+    summary.push_back(std::to_string(a.fasteners.size()) + " fasteners, " + std::to_string(a.tools.size()) +
+                      " tool uses, " + std::to_string(a.subassemblies.size()) + " required subassemblies" +
+                      (a.rules.base_part.empty() ? "" : ", base part " + a.rules.base_part));
+  for (const auto& p : a.parts) {
+    if (opt.verbosity >= 2)
+      summary.push_back("  " + p.name + " <- " + p.source + ": " + std::to_string(p.triangles) + " triangles, volume " +
+                        num(p.volume) + " mm^3");
+    for (const auto& w : p.warnings) summary.push_back("warning: part \"" + p.name + "\" (" + p.source + "): " + w);
+  }
+  if (parts.warned == 0) summary.push_back("mesh checks: every part closed, manifold and outward oriented");
+  return summary;
+}
+
+}  // namespace
+
+ImportResult import_product(const ImportOptions& opt) {
+  keep_freed_memory();
+  // Progress at least every 2 s, also while one large STEP file is being read (the ticker repeats it).
+  std::unique_ptr<Progress> own;
+  if (!opt.progress) own = std::make_unique<Progress>("import", opt.verbosity >= 1);
+  Progress& ticker = opt.progress ? *opt.progress : *own;
+  ticker.set("reading the product directory " + opt.product_dir);
+  ImportResult res;
+  Assembly& a = res.assembly;
+  Product product = open_product(opt, a);
+  const Manifest& man = product.man;
+
+  // 1. Which files, which parts.
+  PartFiles parts;
+  if (man.has_parts) add_manifest_parts(product, parts);
+  else discover_part_files(product, parts);
+  if (parts.files.empty())
+    throw InputError(opt.product_dir + ": the product has no parts (no supported mesh or STEP file" +
+                     std::string(man.present ? " and no \"parts\" in product.json" : "") + ")");
+
+  // 2. Read every file once and build its parts: one job per file. Mesh files run on worker threads
+  // (each with its own assimp importer); STEP files run first, one at a time (OCCT's reader keeps
+  // global state). Every part is normalised independently, so the result does not depend on threads.
+  double chord = opt.tessellation_tolerance ? *opt.tessellation_tolerance : man.settings.tessellation_tolerance;
+  const std::size_t max_tris = opt.max_triangles ? *opt.max_triangles
+                               : man.max_triangles ? *man.max_triangles : kDefaultMaxTriangles;
+  std::vector<Job> jobs(parts.files.size());
+  for (std::size_t f = 0; f < parts.files.size(); ++f) jobs[f].file = parts.files[f];
+  for (std::size_t k = 0; k < parts.specs.size(); ++k)
+    for (auto& j : jobs)
+      if (j.file == parts.specs[k].file) j.specs.push_back(static_cast<int>(k));
+  read_files(opt, ReadSettings{product, parts, chord, max_tris}, jobs, ticker);
+
+  ticker.set("ordering and checking " + std::to_string(jobs.size()) + " files' parts");
+  // 3. Parts in order: manifest order, or files in name order and their bodies in file order.
+  OrderedParts ordered;
+  if (man.has_parts) order_manifest_parts(product, parts, jobs, a, ordered);
+  else order_discovered_parts(jobs, a, ordered);
+  a.units = ordered.units_seen.size() == 1 ? *ordered.units_seen.begin() : "mixed";
+
+  // 5. Annotations, checked against the parts.
+  add_annotations(man, product.manifest_path, a);
 
   // 6. The contact tolerance.
   Aabb box = a.box();
@@ -503,31 +609,8 @@ ImportResult import_product(const ImportOptions& opt) {
   if (opt.tessellation_tolerance) a.settings.tessellation_tolerance = *opt.tessellation_tolerance;
 
   // 7. What was understood.
-  std::size_t tris = 0;
-  for (const auto& p : a.parts) tris += p.triangles;
-  res.summary.push_back("product \"" + a.name + "\": " + std::to_string(a.parts.size()) + " parts from " +
-                        std::to_string(files.size()) + " file" + (files.size() == 1 ? "" : "s") +
-                        (man.present ? " (product.json)" : " (no product.json: every supported file is a part)") +
-                        ", " + std::to_string(tris) + " triangles");
-  res.summary.push_back("units " + a.units + " (model in mm), up [" + num(a.up.x()) + ", " + num(a.up.y()) + ", " +
-                        num(a.up.z()) + "], size " + num(box.size().x()) + " x " + num(box.size().y()) + " x " +
-                        num(box.size().z()) + " mm");
-  res.summary.push_back("contact tolerance " + num(a.tolerance) + " mm (" +
-                        (a.settings.contact_tolerance ? std::string("from settings") : "5e-4 of the diagonal " + num(box.diagonal())) +
-                        "), weld tolerance " + num(weld_min) +
-                        (weld_max > weld_min * 1.0001 ? ".." + num(weld_max) : std::string()) + " mm (1e-6 of each part's size)");
-  if (!a.fasteners.empty() || !a.tools.empty() || !a.subassemblies.empty() || !a.rules.base_part.empty())
-    res.summary.push_back(std::to_string(a.fasteners.size()) + " fasteners, " + std::to_string(a.tools.size()) +
-                          " tool uses, " + std::to_string(a.subassemblies.size()) + " required subassemblies" +
-                          (a.rules.base_part.empty() ? "" : ", base part " + a.rules.base_part));
-  for (const auto& p : a.parts) {
-    if (opt.verbosity >= 2)
-      res.summary.push_back("  " + p.name + " <- " + p.source + ": " + std::to_string(p.triangles) + " triangles, volume " +
-                            num(p.volume) + " mm^3");
-    for (const auto& w : p.warnings) res.summary.push_back("warning: part \"" + p.name + "\" (" + p.source + "): " + w);
-  }
-  if (warned == 0) res.summary.push_back("mesh checks: every part closed, manifold and outward oriented");
-  res.meshes = std::move(meshes);
+  res.summary = import_summary(opt, a, man, parts.files.size(), ordered, box);
+  res.meshes = std::move(ordered.meshes);
   return res;
 }
 

@@ -3,11 +3,11 @@
 #include "importers/manifest.h"
 #include "importers/schema.h"
 #include "core/error.h"
+#include "core/io.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <sstream>
 
 namespace asmplan {
 
@@ -30,14 +30,6 @@ std::vector<std::string> strings(const json& j) {
   std::vector<std::string> out;
   for (const auto& x : j) out.push_back(x.get<std::string>());
   return out;
-}
-
-std::string fmt(double x) {
-  std::ostringstream ss;
-  ss.imbue(std::locale::classic());
-  ss.precision(9);
-  ss << x;
-  return ss.str();
 }
 
 Rigid read_transform(const json& t, const std::string& file, const std::string& where, const std::string& part) {
@@ -68,7 +60,7 @@ Rigid read_transform(const json& t, const std::string& file, const std::string& 
   double det = R.determinant();
   if (orth > 1e-6 || std::fabs(det - 1) > 1e-6) {
     std::string why = std::fabs(det + 1) < 1e-6 ? "it is a reflection (determinant -1)"
-                                                 : "R^T R differs from I by " + fmt(orth) + ", determinant " + fmt(det);
+                                                 : "R^T R differs from I by " + fmt("%.9g", orth) + ", determinant " + fmt("%.9g", det);
     bad(file, where, who + "transform is not rigid: " + why);
   }
   Rigid x = Rigid::Identity();
