@@ -80,16 +80,11 @@ std::vector<std::string> error_lines(const std::vector<std::string>& lines, cons
   return v;
 }
 
-ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt) {
-  ChildResult r;
-  int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1}, exec_pipe[2] = {-1, -1};
-  if (opt.capture_stdout && ::pipe(out_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  if (opt.tee_stderr && ::pipe(err_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  if (::pipe2(exec_pipe, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  // The child's environment, built before fork (only exec is called between fork and exec).
+namespace {
+
+// The child's environment: ours, with the variables of opt.env replaced or added (built before fork:
+// only exec is called between fork and exec).
+std::vector<std::string> child_environment(const ChildOptions& opt) {
   std::vector<std::string> env_strings;
   for (char** e = environ; *e; ++e) {
     std::string kv = *e;
@@ -99,6 +94,131 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
     if (!overridden) env_strings.push_back(kv);
   }
   env_strings.insert(env_strings.end(), opt.env.begin(), opt.env.end());
+  return env_strings;
+}
+
+// A started child: its pid, the read ends of its pipes (-1: none), its start and deadline.
+struct ChildWatch {
+  pid_t pid;
+  int out_fd, err_fd, exec_fd;
+  std::chrono::steady_clock::time_point t0, deadline;
+};
+
+void kill_if_late(const ChildOptions& opt, const ChildWatch& w, ChildResult& r) {
+  if (opt.timeout_s > 0 && !r.timed_out && std::chrono::steady_clock::now() >= w.deadline) {
+    ::kill(w.pid, SIGKILL);
+    r.timed_out = true;
+  }
+}
+
+// One line of the child's stderr into r: the first error line, and the last opt.keep_lines lines.
+void keep_line(const ChildOptions& opt, ChildResult& r, std::string line) {
+  // A progress bar redraws its line after "\r" and clears it with ESC [K: keep what was left standing.
+  std::size_t cr = line.rfind('\r');
+  if (cr != std::string::npos) line.erase(0, cr + 1);
+  for (std::size_t k; (k = line.find("\033[K")) != std::string::npos;) line.erase(k, 3);
+  if (cr != std::string::npos && line.empty()) return;   // only a bar, cleared
+  if (r.first_error_line.empty() && contains_error(line)) r.first_error_line = line;
+  r.last_err_lines.push_back(line);
+  if (r.last_err_lines.size() > opt.keep_lines) r.last_err_lines.erase(r.last_err_lines.begin());
+}
+
+// Reads the child's stdout (into r.out) and stderr (passed on, its lines kept) until both close,
+// killing the child at its deadline.
+void read_child_pipes(const ChildOptions& opt, const ChildWatch& w, ChildResult& r) {
+  std::string err_partial;
+  std::vector<pollfd> fds;
+  if (opt.capture_stdout) fds.push_back({w.out_fd, POLLIN, 0});
+  if (opt.tee_stderr) fds.push_back({w.err_fd, POLLIN, 0});
+  char buf[65536];
+  while (!fds.empty()) {
+    int wait_ms = -1;
+    if (opt.timeout_s > 0 && !r.timed_out) {
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(w.deadline - std::chrono::steady_clock::now());
+      wait_ms = static_cast<int>(std::max<long long>(0, left.count()));
+    }
+    int n_ready = ::poll(fds.data(), fds.size(), wait_ms);
+    if (n_ready < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    if (n_ready == 0) {
+      kill_if_late(opt, w, r);
+      continue;
+    }
+    for (std::size_t k = 0; k < fds.size();) {
+      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) { ++k; continue; }
+      ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) { ++k; continue; }
+      if (n <= 0) { ::close(fds[k].fd); fds.erase(fds.begin() + k); continue; }
+      if (opt.capture_stdout && fds[k].fd == w.out_fd) {
+        r.out.append(buf, n);
+      } else {
+        if (!opt.silence_stderr) {
+          if (opt.on_stderr) opt.on_stderr(std::string(buf, static_cast<std::size_t>(n)));
+          else (void)!::write(2, buf, n);
+        }
+        err_partial.append(buf, n);
+        std::size_t nl;
+        while ((nl = err_partial.find('\n')) != std::string::npos) {
+          keep_line(opt, r, err_partial.substr(0, nl));
+          err_partial.erase(0, nl + 1);
+        }
+        std::size_t cr = err_partial.rfind('\r');   // bar redraws: only the last one matters
+        if (cr != std::string::npos && cr > 0) err_partial.erase(0, cr);
+      }
+      ++k;
+    }
+  }
+  if (!err_partial.empty()) keep_line(opt, r, err_partial);
+}
+
+// Waits for the child (killing it at its deadline): its times, peak memory and exit status into r; a
+// failed exec (its errno on the exec pipe) is exit 127.
+void wait_child(const std::vector<std::string>& argv, const ChildOptions& opt, const ChildWatch& w, ChildResult& r) {
+  int e = 0;
+  ssize_t got;
+  do got = ::read(w.exec_fd, &e, sizeof e); while (got < 0 && errno == EINTR);
+  ::close(w.exec_fd);
+  int status = 0;
+  rusage ru{};
+  for (;;) {
+    pid_t pid = ::wait4(w.pid, &status, opt.timeout_s > 0 && !r.timed_out ? WNOHANG : 0, &ru);
+    if (pid == w.pid) break;
+    if (pid < 0 && errno != EINTR) throw std::runtime_error(std::string("wait4: ") + std::strerror(errno));
+    if (pid == 0) {
+      kill_if_late(opt, w, r);
+      ::usleep(10000);
+    }
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w.t0).count();
+  r.user_s = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec;
+  r.sys_s = ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
+  r.max_rss_kb = ru.ru_maxrss;
+  if (got == sizeof e) {
+    r.launched = false;
+    r.exit_code = 127;
+    r.last_err_lines = {"cannot execute " + argv[0] + ": " + std::strerror(e)};
+  } else if (WIFEXITED(status)) {
+    r.exit_code = WEXITSTATUS(status);
+  } else if (WIFSIGNALED(status)) {
+    r.signal = WTERMSIG(status);
+    r.exit_code = 128 + r.signal;
+  }
+}
+
+}  // namespace
+
+ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt) {
+  ChildResult r;
+  int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1}, exec_pipe[2] = {-1, -1};
+  if (opt.capture_stdout && ::pipe(out_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (opt.tee_stderr && ::pipe(err_pipe) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(exec_pipe, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  std::vector<std::string> env_strings = child_environment(opt);
   std::vector<char*> envp;
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
@@ -122,99 +242,11 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   if (opt.capture_stdout) ::close(out_pipe[1]);
   if (opt.tee_stderr) ::close(err_pipe[1]);
 
-  std::string err_partial;
-  auto keep = [&](std::string line) {
-    // A progress bar redraws its line after "\r" and clears it with ESC [K: keep what was left standing.
-    std::size_t cr = line.rfind('\r');
-    if (cr != std::string::npos) line.erase(0, cr + 1);
-    for (std::size_t k; (k = line.find("\033[K")) != std::string::npos;) line.erase(k, 3);
-    if (cr != std::string::npos && line.empty()) return;   // only a bar, cleared
-    if (r.first_error_line.empty() && contains_error(line)) r.first_error_line = line;
-    r.last_err_lines.push_back(line);
-    if (r.last_err_lines.size() > opt.keep_lines) r.last_err_lines.erase(r.last_err_lines.begin());
-  };
-  std::vector<pollfd> fds;
-  if (opt.capture_stdout) fds.push_back({out_pipe[0], POLLIN, 0});
-  if (opt.tee_stderr) fds.push_back({err_pipe[0], POLLIN, 0});
-  char buf[65536];
   auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                           std::chrono::duration<double>(opt.timeout_s > 0 ? opt.timeout_s : 0));
-  auto kill_if_late = [&] {
-    if (opt.timeout_s > 0 && !r.timed_out && std::chrono::steady_clock::now() >= deadline) {
-      ::kill(pid, SIGKILL);
-      r.timed_out = true;
-    }
-  };
-  while (!fds.empty()) {
-    int wait_ms = -1;
-    if (opt.timeout_s > 0 && !r.timed_out) {
-      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      wait_ms = static_cast<int>(std::max<long long>(0, left.count()));
-    }
-    int n_ready = ::poll(fds.data(), fds.size(), wait_ms);
-    if (n_ready < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    if (n_ready == 0) {
-      kill_if_late();
-      continue;
-    }
-    for (std::size_t k = 0; k < fds.size();) {
-      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) { ++k; continue; }
-      ssize_t n = ::read(fds[k].fd, buf, sizeof buf);
-      if (n < 0 && errno == EINTR) { ++k; continue; }
-      if (n <= 0) { ::close(fds[k].fd); fds.erase(fds.begin() + k); continue; }
-      if (opt.capture_stdout && fds[k].fd == out_pipe[0]) {
-        r.out.append(buf, n);
-      } else {
-        if (!opt.silence_stderr) {
-          if (opt.on_stderr) opt.on_stderr(std::string(buf, static_cast<std::size_t>(n)));
-          else (void)!::write(2, buf, n);
-        }
-        err_partial.append(buf, n);
-        std::size_t nl;
-        while ((nl = err_partial.find('\n')) != std::string::npos) {
-          keep(err_partial.substr(0, nl));
-          err_partial.erase(0, nl + 1);
-        }
-        std::size_t cr = err_partial.rfind('\r');   // bar redraws: only the last one matters
-        if (cr != std::string::npos && cr > 0) err_partial.erase(0, cr);
-      }
-      ++k;
-    }
-  }
-  if (!err_partial.empty()) keep(err_partial);
-
-  int e = 0;
-  ssize_t got;
-  do got = ::read(exec_pipe[0], &e, sizeof e); while (got < 0 && errno == EINTR);
-  ::close(exec_pipe[0]);
-  int status = 0;
-  rusage ru{};
-  for (;;) {
-    pid_t w = ::wait4(pid, &status, opt.timeout_s > 0 && !r.timed_out ? WNOHANG : 0, &ru);
-    if (w == pid) break;
-    if (w < 0 && errno != EINTR) throw std::runtime_error(std::string("wait4: ") + std::strerror(errno));
-    if (w == 0) {
-      kill_if_late();
-      ::usleep(10000);
-    }
-  }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.user_s = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec;
-  r.sys_s = ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
-  r.max_rss_kb = ru.ru_maxrss;
-  if (got == sizeof e) {
-    r.launched = false;
-    r.exit_code = 127;
-    r.last_err_lines = {"cannot execute " + argv[0] + ": " + std::strerror(e)};
-  } else if (WIFEXITED(status)) {
-    r.exit_code = WEXITSTATUS(status);
-  } else if (WIFSIGNALED(status)) {
-    r.signal = WTERMSIG(status);
-    r.exit_code = 128 + r.signal;
-  }
+  ChildWatch w{pid, out_pipe[0], err_pipe[0], exec_pipe[0], t0, deadline};
+  read_child_pipes(opt, w, r);
+  wait_child(argv, opt, w, r);
   return r;
 }
 

@@ -262,6 +262,263 @@ int lock_out_dir(const std::string& out, double wait_s, const std::function<void
   }
 }
 
+// One run of the pipeline: its settings, its result so far, its messages and progress.
+struct Run {
+  const RunSettings& s;
+  RunResult& r;
+  const std::string out, product_name, bin;
+  const std::chrono::steady_clock::time_point t_start;
+  // Progress: a ticker line (or bar) whenever stderr has been quiet for 1.5 s, e.g. between stages; the
+  // stages' own output passes through it. On a terminal the stages draw bars too (ASMPLAN_PROGRESS=bar:
+  // their stderr is our pipe, not the terminal).
+  Progress progress;
+  const bool bars;
+
+  Run(const RunSettings& settings, RunResult& result, std::string product, std::string bin_dir,
+      std::chrono::steady_clock::time_point start)
+      : s(settings), r(result), out(result.out_dir), product_name(std::move(product)), bin(std::move(bin_dir)),
+        t_start(start), progress("", settings.verbosity >= 1), bars(progress_bar_wanted()) {}
+
+  void emit(const std::string& text) {
+    if (s.verbosity >= 1) progress.echo(text);
+    else std::cerr << text << std::flush;
+  }
+  void say(int level, const std::string& line) {
+    if (s.verbosity >= level) emit("asmplan: " + line + "\n");
+  }
+  // The run's end: its exit code and status, its wall time, OUT/timings.json.
+  void finish(int code, const std::string& status) {
+    r.exit_code = code;
+    r.status = status;
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    try {
+      write_json_file((fs::path(out) / "timings.json").string(), timings_json(r, product_name));
+    } catch (const std::exception& e) {
+      say(0, std::string("cannot write timings.json: ") + e.what());
+    }
+  }
+  // A failed stage: the message, a report marked failed, then finish.
+  void fail(const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines) {
+    r.failed_stage = stage;
+    r.message = message;
+    emit("asmplan: " + message + "\n");
+    try {
+      write_failure_report(out, product_name, stage, code, message, lines);
+      say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (FAILED at stage " + stage + ")");
+    } catch (const std::exception& e) {
+      emit(std::string("asmplan: cannot write the failure report: ") + e.what() + "\n");
+    }
+    finish(code, "failed");
+  }
+};
+
+// The first stage --force or --from reruns (the number of stages: none).
+int first_forced_stage(const RunSettings& s) {
+  int forced_from = static_cast<int>(stage_names().size());
+  if (s.force) forced_from = 0;
+  if (!s.from.empty()) {
+    int k = stage_index(s.from);
+    if (k < 0) throw InputError("--from " + s.from + ": not a stage (import, contacts, plan, render, report)");
+    forced_from = std::min(forced_from, k);
+  }
+  return forced_from;
+}
+
+// The stage's extra arguments: the plan options of `asmplan run`, then -X STAGE:ARG.
+std::vector<std::string> stage_extra_args(const RunSettings& s, const Stage& st) {
+  std::vector<std::string> extra;
+  if (st.name == "plan" && !s.strategy.empty()) extra.push_back("--strategy=" + s.strategy);
+  if (st.name == "plan" && !s.time_limit.empty()) extra.push_back("--time-limit=" + s.time_limit);
+  if (st.name == "plan" && !s.objective.empty()) extra.push_back("--objective=" + s.objective);
+  if (st.name == "plan" && !s.search_budget.empty()) extra.push_back("--search-budget=" + s.search_budget);
+  if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra.insert(extra.end(), it->second.begin(), it->second.end());
+  return extra;
+}
+
+// The cache key: the stage's executable, its extra arguments, and the content of every input.
+std::string stage_key(const Run& run, const Stage& st, const std::string& exe_path, const std::vector<std::string>& extra) {
+  const std::string& out = run.out;
+  KeyBuilder kb;
+  kb.add("stage", st.name).add_file("exe", exe_path);
+  for (const auto& a : extra) kb.add("arg", a);
+  if (st.name == "import") kb.add_tree("product", run.s.product_dir);
+  for (const auto& in : st.inputs) kb.add_file(in, (fs::path(out) / in).string());
+  if (st.name == "report") {
+    kb.add_file("asmplan-plan", (fs::path(run.bin) / "asmplan-plan").string());   // --blocking
+    for (const auto& o : render_outputs(out)) kb.add_file(o, (fs::path(out) / o).string());
+  }
+  return kb.key();
+}
+
+// How a stage that ran ended: its exit code, its last stderr lines, and on failure its meaningful words
+// (error_summary).
+struct StageRun {
+  int code = 0;
+  std::vector<std::string> lines;
+  std::string what;
+};
+
+// The report stage, in process; its CPU time and the driver's peak memory into t.
+StageRun run_report_stage(Run& run, const std::string& tag, StageTiming& t) {
+  StageRun sr;
+  run.say(2, tag + ": writing " + (fs::path(run.out) / kReportHtml).string());
+  rusage before{};
+  ::getrusage(RUSAGE_SELF, &before);
+  try {
+    ReportSettings rs{run.out, run.bin, run.s.verbosity};
+    write_report(rs);
+  } catch (const InputError& e) {
+    sr.code = kExitInput;
+    sr.lines = {e.what()};
+    run.emit(std::string("asmplan-report: ") + e.what() + "\n");
+  } catch (const std::exception& e) {
+    sr.code = kExitInternal;
+    sr.lines = {e.what()};
+    run.emit(std::string("asmplan-report: internal error: ") + e.what() + "\n");
+  }
+  rusage after{};
+  ::getrusage(RUSAGE_SELF, &after);
+  t.user_s = (after.ru_utime.tv_sec - before.ru_utime.tv_sec) + 1e-6 * (after.ru_utime.tv_usec - before.ru_utime.tv_usec);
+  t.sys_s = (after.ru_stime.tv_sec - before.ru_stime.tv_sec) + 1e-6 * (after.ru_stime.tv_usec - before.ru_stime.tv_usec);
+  t.max_rss_kb = after.ru_maxrss;   // the driver's own peak (it includes nothing of the children)
+  return sr;
+}
+
+// A stage executable as a child process, its stderr passed through; its CPU time and peak memory into t.
+StageRun run_stage_child(Run& run, const Stage& st, const std::string& exe_path, const std::vector<std::string>& extra,
+                         const std::string& tag, StageTiming& t) {
+  const RunSettings& s = run.s;
+  StageRun sr;
+  std::vector<std::string> argv = {exe_path};
+  if (st.name == "import") argv.insert(argv.end(), {s.product_dir, "-o", run.out});
+  else argv.push_back(run.out);
+  if (s.verbosity == 0) argv.push_back("-q");
+  if (s.verbosity >= 2) argv.push_back("-v");
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  run.say(2, tag + ": " + shell_quote(argv));
+  ChildOptions co;
+  co.tee_stderr = true;
+  if (s.verbosity >= 1) co.on_stderr = [&run](const std::string& text) { run.progress.echo(text); };
+  if (run.bars) co.env.push_back("ASMPLAN_PROGRESS=bar");
+  ChildResult cr = run_child(argv, co);
+  sr.code = cr.exit_code;
+  sr.lines = error_lines(cr.last_err_lines, cr.first_error_line);
+  sr.what = error_summary(cr.last_err_lines, cr.first_error_line);
+  t.user_s = cr.user_s;
+  t.sys_s = cr.sys_s;
+  t.max_rss_kb = cr.max_rss_kb;
+  if (cr.signal) {
+    std::string killed = "killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")";
+    sr.lines.push_back(killed);
+    sr.what = killed + (sr.what.empty() ? "" : "; before that: " + sr.what);
+  }
+  return sr;
+}
+
+// What the stage loop carries from stage to stage.
+struct StageLoop {
+  Cache cache;
+  int forced_from = 0;
+  bool report_invalidated = false;
+  int plan_exit = 0;
+  std::string plan_status = "complete";
+};
+
+// A stage that ran and exited with an accepted code: its outputs hashed into the cache, and checked.
+bool record_stage(Run& run, StageLoop& loop, const Stage& st, const std::string& key, int code,
+                  const std::vector<std::string>& lines) {
+  const std::string& out = run.out;
+  std::error_code ec;
+  CacheEntry ce;
+  ce.key = key;
+  ce.exit_code = code;
+  ce.outputs = hash_outputs(out, st.name == "render" ? render_outputs(out) : st.outputs);
+  for (const auto& p : st.outputs)
+    if (ce.outputs.count(p) ? ce.outputs[p] == "missing" : !fs::is_regular_file(fs::path(out) / p, ec)) {
+      run.fail(st.name, kExitInternal, "stage " + st.name + " exited " + std::to_string(code) + " but did not write " + p, lines);
+      return false;
+    }
+  loop.cache.stages[st.name] = ce;
+  write_cache(out, loop.cache);
+  return true;
+}
+
+// Stage i: skipped when its cache key and outputs are unchanged, else run and recorded. False when it
+// failed (run.fail has finished the run).
+bool run_stage(Run& run, StageLoop& loop, const std::vector<Stage>& all, int i) {
+  const std::string& out = run.out;
+  const int total = static_cast<int>(all.size());
+  std::error_code ec;
+  const Stage& st = all[i];
+  std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name;
+  StageTiming t;
+  t.stage = st.name;
+  auto t0 = std::chrono::steady_clock::now();
+  std::string exe_path = st.exe.empty() ? self_exe() : (fs::path(run.bin) / st.exe).string();
+  if (!st.exe.empty() && !fs::is_regular_file(exe_path, ec)) {
+    run.fail(st.name, kExitInternal,
+             "stage " + st.name + ": the executable " + exe_path + " is missing (build it: cmake --build BUILD --target " +
+                 st.exe + ")",
+             {});
+    return false;
+  }
+  run.progress.set("[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name);
+  std::vector<std::string> extra = stage_extra_args(run.s, st);
+  std::string key;
+  try {
+    key = stage_key(run, st, exe_path, extra);
+  } catch (const InputError& e) {
+    run.fail(st.name, kExitInput, "stage " + st.name + ": cannot read its inputs: " + e.what(), {});
+    return false;
+  }
+  auto cached = loop.cache.stages.find(st.name);
+  const CacheEntry* entry = cached == loop.cache.stages.end() ? nullptr : &cached->second;
+  if (i < loop.forced_from && cache_hit(entry, key, out)) {
+    t.ran = false;
+    t.exit_code = entry->exit_code;
+    t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (st.name == "plan") {
+      loop.plan_exit = entry->exit_code;
+      loop.plan_status = read_plan_status(out, loop.plan_exit);
+    }
+    run.say(1, tag + ": unchanged, skipped" + (entry->exit_code ? " (exit " + std::to_string(entry->exit_code) + ")" : ""));
+    run.r.timings.push_back(t);
+    return true;
+  }
+
+  // This stage runs: a report from an earlier run no longer describes what is in OUT.
+  if (!loop.report_invalidated) {
+    fs::remove(fs::path(out) / kReportHtml, ec);
+    fs::remove(fs::path(out) / kReportJson, ec);
+    loop.cache.stages.erase("report");
+    loop.report_invalidated = true;
+  }
+  loop.cache.stages.erase(st.name);
+  write_cache(out, loop.cache);
+
+  StageRun sr = st.exe.empty() ? run_report_stage(run, tag, t) : run_stage_child(run, st, exe_path, extra, tag, t);
+  const int code = sr.code;
+  t.ran = true;
+  t.exit_code = code;
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.r.timings.push_back(t);
+  if (!st.ok_codes.count(code)) {
+    if (sr.what.empty()) sr.what = error_summary(sr.lines);
+    run.fail(st.name, code == 0 ? kExitInternal : code,
+             "stage " + st.name + " failed with exit status " + std::to_string(code) + (sr.what.empty() ? "" : ": " + sr.what),
+             sr.lines);
+    return false;
+  }
+  if (st.name == "plan") {
+    loop.plan_exit = code;
+    loop.plan_status = read_plan_status(out, code);
+  }
+  if (!record_stage(run, loop, st, key, code, sr.lines)) return false;
+  std::string extra_note = st.name == "plan" && loop.plan_status != "complete" ? ", " + loop.plan_status : "";
+  run.say(1, tag + ": done in " + fmt("%.2f s", t.wall_s) + ", peak " + fmt_mb(t.max_rss_kb) + extra_note);
+  return true;
+}
+
 }  // namespace
 
 RunResult run_pipeline(const RunSettings& s) {
@@ -273,50 +530,10 @@ RunResult run_pipeline(const RunSettings& s) {
   if (product_path.filename().empty()) product_path = product_path.parent_path();
   std::string product_name = product_path.filename().string();
   std::string bin = s.bin_dir.empty() ? self_dir() : s.bin_dir;
-  // Progress: a ticker line (or bar) whenever stderr has been quiet for 1.5 s, e.g. between stages; the
-  // stages' own output passes through it. On a terminal the stages draw bars too (ASMPLAN_PROGRESS=bar:
-  // their stderr is our pipe, not the terminal).
-  Progress progress("", s.verbosity >= 1);
-  const bool bars = progress_bar_wanted();
-  auto emit = [&](const std::string& text) {
-    if (s.verbosity >= 1) progress.echo(text);
-    else std::cerr << text << std::flush;
-  };
-  auto say = [&](int level, const std::string& line) {
-    if (s.verbosity >= level) emit("asmplan: " + line + "\n");
-  };
+  Run run(s, r, product_name, bin, t_start);
 
-  auto finish = [&](int code, const std::string& status) {
-    r.exit_code = code;
-    r.status = status;
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    try {
-      write_json_file((fs::path(out) / "timings.json").string(), timings_json(r, product_name));
-    } catch (const std::exception& e) {
-      say(0, std::string("cannot write timings.json: ") + e.what());
-    }
-    return r;
-  };
-  auto fail = [&](const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines) {
-    r.failed_stage = stage;
-    r.message = message;
-    emit("asmplan: " + message + "\n");
-    try {
-      write_failure_report(out, product_name, stage, code, message, lines);
-      say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (FAILED at stage " + stage + ")");
-    } catch (const std::exception& e) {
-      emit(std::string("asmplan: cannot write the failure report: ") + e.what() + "\n");
-    }
-    return finish(code, "failed");
-  };
-
-  int forced_from = static_cast<int>(stage_names().size());
-  if (s.force) forced_from = 0;
-  if (!s.from.empty()) {
-    int k = stage_index(s.from);
-    if (k < 0) throw InputError("--from " + s.from + ": not a stage (import, contacts, plan, render, report)");
-    forced_from = std::min(forced_from, k);
-  }
+  StageLoop loop;
+  loop.forced_from = first_forced_stage(s);
   if (!s.strategy.empty() && s.strategy != "linear" && s.strategy != "balanced")
     throw InputError("--strategy " + s.strategy + ": expected linear or balanced");
   check_time_limit(s.time_limit);
@@ -326,160 +543,21 @@ RunResult run_pipeline(const RunSettings& s) {
   if (ec) throw InputError(out + ": cannot create the output directory: " + ec.message());
 
   // One run per work directory at a time: a second one would race on the same files.
-  int lock_fd = lock_out_dir(out, s.wait_s, [&](const std::string& line) { if (s.verbosity >= 1) emit(line); });
+  int lock_fd = lock_out_dir(out, s.wait_s, [&](const std::string& line) { if (s.verbosity >= 1) run.emit(line); });
   struct Unlock {
     int fd;
     ~Unlock() { ::close(fd); }   // closing releases the lock
   } unlock{lock_fd};
 
   sweep_leftovers(out);
-  Cache cache = read_cache(out);
+  loop.cache = read_cache(out);
   auto all = stages();
-  const int total = static_cast<int>(all.size());
-  bool report_invalidated = false;
-  int plan_exit = 0;
-  std::string plan_status = "complete";
-  for (int i = 0; i < total; ++i) {
-    const Stage& st = all[i];
-    std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name;
-    StageTiming t;
-    t.stage = st.name;
-    auto t0 = std::chrono::steady_clock::now();
-    std::string exe_path = st.exe.empty() ? self_exe() : (fs::path(bin) / st.exe).string();
-    if (!st.exe.empty() && !fs::is_regular_file(exe_path, ec))
-      return fail(st.name, kExitInternal,
-                  "stage " + st.name + ": the executable " + exe_path + " is missing (build it: cmake --build BUILD --target " +
-                      st.exe + ")",
-                  {});
-    progress.set("[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name);
-    std::vector<std::string> extra;
-    if (st.name == "plan" && !s.strategy.empty()) extra.push_back("--strategy=" + s.strategy);
-    if (st.name == "plan" && !s.time_limit.empty()) extra.push_back("--time-limit=" + s.time_limit);
-    if (st.name == "plan" && !s.objective.empty()) extra.push_back("--objective=" + s.objective);
-    if (st.name == "plan" && !s.search_budget.empty()) extra.push_back("--search-budget=" + s.search_budget);
-    if (auto it = s.stage_args.find(st.name); it != s.stage_args.end()) extra.insert(extra.end(), it->second.begin(), it->second.end());
-
-    // The cache key: the stage's executable, its extra arguments, and the content of every input.
-    KeyBuilder kb;
-    std::string key;
-    try {
-      kb.add("stage", st.name).add_file("exe", exe_path);
-      for (const auto& a : extra) kb.add("arg", a);
-      if (st.name == "import") kb.add_tree("product", s.product_dir);
-      for (const auto& in : st.inputs) kb.add_file(in, (fs::path(out) / in).string());
-      if (st.name == "report") {
-        kb.add_file("asmplan-plan", (fs::path(bin) / "asmplan-plan").string());   // --blocking
-        for (const auto& o : render_outputs(out)) kb.add_file(o, (fs::path(out) / o).string());
-      }
-      key = kb.key();
-    } catch (const InputError& e) {
-      return fail(st.name, kExitInput, "stage " + st.name + ": cannot read its inputs: " + e.what(), {});
-    }
-    auto cached = cache.stages.find(st.name);
-    const CacheEntry* entry = cached == cache.stages.end() ? nullptr : &cached->second;
-    if (i < forced_from && cache_hit(entry, key, out)) {
-      t.ran = false;
-      t.exit_code = entry->exit_code;
-      t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (st.name == "plan") {
-        plan_exit = entry->exit_code;
-        plan_status = read_plan_status(out, plan_exit);
-      }
-      say(1, tag + ": unchanged, skipped" + (entry->exit_code ? " (exit " + std::to_string(entry->exit_code) + ")" : ""));
-      r.timings.push_back(t);
-      continue;
-    }
-
-    // This stage runs: a report from an earlier run no longer describes what is in OUT.
-    if (!report_invalidated) {
-      fs::remove(fs::path(out) / kReportHtml, ec);
-      fs::remove(fs::path(out) / kReportJson, ec);
-      cache.stages.erase("report");
-      report_invalidated = true;
-    }
-    cache.stages.erase(st.name);
-    write_cache(out, cache);
-
-    int code = 0;
-    std::vector<std::string> lines;
-    std::string what;   // on failure: the stage's meaningful words (error_summary)
-    if (st.exe.empty()) {   // the report, in process
-      say(2, tag + ": writing " + (fs::path(out) / kReportHtml).string());
-      rusage before{};
-      ::getrusage(RUSAGE_SELF, &before);
-      try {
-        ReportSettings rs{out, bin, s.verbosity};
-        write_report(rs);
-      } catch (const InputError& e) {
-        code = kExitInput;
-        lines = {e.what()};
-        emit(std::string("asmplan-report: ") + e.what() + "\n");
-      } catch (const std::exception& e) {
-        code = kExitInternal;
-        lines = {e.what()};
-        emit(std::string("asmplan-report: internal error: ") + e.what() + "\n");
-      }
-      rusage after{};
-      ::getrusage(RUSAGE_SELF, &after);
-      t.user_s = (after.ru_utime.tv_sec - before.ru_utime.tv_sec) + 1e-6 * (after.ru_utime.tv_usec - before.ru_utime.tv_usec);
-      t.sys_s = (after.ru_stime.tv_sec - before.ru_stime.tv_sec) + 1e-6 * (after.ru_stime.tv_usec - before.ru_stime.tv_usec);
-      t.max_rss_kb = after.ru_maxrss;   // the driver's own peak (it includes nothing of the children)
-    } else {
-      std::vector<std::string> argv = {exe_path};
-      if (st.name == "import") argv.insert(argv.end(), {s.product_dir, "-o", out});
-      else argv.push_back(out);
-      if (s.verbosity == 0) argv.push_back("-q");
-      if (s.verbosity >= 2) argv.push_back("-v");
-      argv.insert(argv.end(), extra.begin(), extra.end());
-      say(2, tag + ": " + shell_quote(argv));
-      ChildOptions co;
-      co.tee_stderr = true;
-      if (s.verbosity >= 1) co.on_stderr = [&](const std::string& text) { progress.echo(text); };
-      if (bars) co.env.push_back("ASMPLAN_PROGRESS=bar");
-      ChildResult cr = run_child(argv, co);
-      code = cr.exit_code;
-      lines = error_lines(cr.last_err_lines, cr.first_error_line);
-      what = error_summary(cr.last_err_lines, cr.first_error_line);
-      t.user_s = cr.user_s;
-      t.sys_s = cr.sys_s;
-      t.max_rss_kb = cr.max_rss_kb;
-      if (cr.signal) {
-        std::string killed = "killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")";
-        lines.push_back(killed);
-        what = killed + (what.empty() ? "" : "; before that: " + what);
-      }
-    }
-    t.ran = true;
-    t.exit_code = code;
-    t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.timings.push_back(t);
-    if (!st.ok_codes.count(code)) {
-      if (what.empty()) what = error_summary(lines);
-      return fail(st.name, code == 0 ? kExitInternal : code,
-                  "stage " + st.name + " failed with exit status " + std::to_string(code) + (what.empty() ? "" : ": " + what),
-                  lines);
-    }
-    if (st.name == "plan") {
-      plan_exit = code;
-      plan_status = read_plan_status(out, code);
-    }
-    CacheEntry ce;
-    ce.key = key;
-    ce.exit_code = code;
-    ce.outputs = hash_outputs(out, st.name == "render" ? render_outputs(out) : st.outputs);
-    for (const auto& p : st.outputs)
-      if (ce.outputs.count(p) ? ce.outputs[p] == "missing" : !fs::is_regular_file(fs::path(out) / p, ec))
-        return fail(st.name, kExitInternal, "stage " + st.name + " exited " + std::to_string(code) + " but did not write " + p, lines);
-    cache.stages[st.name] = ce;
-    write_cache(out, cache);
-    std::string extra_note = st.name == "plan" && plan_status != "complete" ? ", " + plan_status : "";
-    say(1, tag + ": done in " + fmt("%.2f s", t.wall_s) + ", peak " + fmt_mb(t.max_rss_kb) + extra_note);
-  }
+  for (int i = 0; i < static_cast<int>(all.size()); ++i)
+    if (!run_stage(run, loop, all, i)) return r;
   // The plan's own status decides: complete 0; partial or infeasible 3 (the plan is not complete).
-  const std::string status = plan_status;
-  (void)plan_exit;
-  finish(status == "complete" ? kExitOk : kExitInfeasible, status);
-  say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + ", " + fmt("%.2f s", r.wall_s) + ")");
+  const std::string status = loop.plan_status;
+  run.finish(status == "complete" ? kExitOk : kExitInfeasible, status);
+  run.say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + ", " + fmt("%.2f s", r.wall_s) + ")");
   return r;
 }
 
