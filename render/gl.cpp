@@ -126,19 +126,28 @@ void Context::check(const char* what) const {
 }
 
 namespace {
+// Whether shader or program `id` failed to compile or link (`status` through get_iv); if so its info
+// log goes into `log` and it is deleted.
+template <class GetIv, class GetLog, class Delete>
+bool failed(GLuint id, GLenum status, GetIv get_iv, GetLog get_log, Delete del, std::string& log) {
+  GLint ok = 0;
+  get_iv(id, status, &ok);
+  if (ok) return false;
+  char text[4096] = {0};
+  get_log(id, sizeof text, nullptr, text);
+  del(id);
+  log = text;
+  return true;
+}
+
 GLuint compile(const Api& gl, const char* name, GLenum type, const char* src) {
   GLuint s = gl.CreateShader(type);
   gl.ShaderSource(s, 1, &src, nullptr);
   gl.CompileShader(s);
-  GLint ok = 0;
-  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096] = {0};
-    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
-    gl.DeleteShader(s);
+  std::string log;
+  if (failed(s, GL_COMPILE_STATUS, gl.GetShaderiv, gl.GetShaderInfoLog, gl.DeleteShader, log))
     throw std::runtime_error(std::string("shader ") + name + (type == GL_VERTEX_SHADER ? " (vertex)" : " (fragment)") +
                              " does not compile: " + log);
-  }
   return s;
 }
 }  // namespace
@@ -152,14 +161,9 @@ GLuint build_program(const Api& gl, const char* name, const char* vertex_src, co
   gl.LinkProgram(p);
   gl.DeleteShader(vs);
   gl.DeleteShader(fs);
-  GLint ok = 0;
-  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096] = {0};
-    gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
-    gl.DeleteProgram(p);
+  std::string log;
+  if (failed(p, GL_LINK_STATUS, gl.GetProgramiv, gl.GetProgramInfoLog, gl.DeleteProgram, log))
     throw std::runtime_error(std::string("shader program ") + name + " does not link: " + log);
-  }
   return p;
 }
 

@@ -241,6 +241,110 @@ void write_steps_glb(const RenderSettings& st, Progress& progress, const Geometr
                            " animations, " + seconds(since(t0)));
 }
 
+// The fonts of the pictures: the captions' (none with --no-captions) and the part labels' on exploded.png
+// (none with --no-labels, or when no font is found with --no-captions).
+struct Fonts {
+  std::unique_ptr<Font> caption, labels;
+};
+
+Fonts load_fonts(const RenderSettings& st, Progress& progress, RenderReport& rep) {
+  Fonts fonts;
+  if (st.captions) {
+    rep.font = find_caption_font();
+    fonts.caption = std::make_unique<Font>(rep.font, caption_pixel_size(st.height));
+    say(st, progress, 2, "caption font " + rep.font);
+  }
+  if (st.labels) {
+    try {
+      std::string f = st.captions ? rep.font : find_caption_font();
+      fonts.labels = std::make_unique<Font>(f, label_pixel_size(st.height));
+    } catch (const InputError& e) {   // --no-captions promises that no font is needed
+      say(st, progress, 1, std::string("exploded.png without part labels: ") + e.what());
+    }
+  }
+  return fonts;
+}
+
+// Staging folders left by a render that died (its process is gone) are removed; then this render's
+// staging folder inside OUT (same file system: the renames are atomic), with its steps/.
+void make_staging(const RenderSettings& st, const fs::path& work, Staging& staging) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(work, ec)) {
+    std::string n = e.path().filename().string();
+    const std::string prefix = ".render.tmp.";
+    if (n.rfind(prefix, 0) != 0) continue;
+    long pid = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ec2;
+      fs::remove_all(e.path(), ec2);
+    }
+  }
+  staging.dir = work / (".render.tmp." + std::to_string(::getpid()));
+  fs::remove_all(staging.dir, ec);
+  if (!fs::create_directories(staging.dir / "steps", ec))
+    throw InputError(st.work_dir + ": cannot write here: " + (ec ? ec.message() : std::string("cannot create a folder")));
+}
+
+// Draws every picture into the staging folder: the steps, exploded.png, assembled.png; their times into rep.
+void draw_images(const RenderSettings& st, Progress& progress, Renderer& renderer, const Geometry& g, const Pictures& pics,
+                 const Fonts& fonts, const fs::path& staging, RenderReport& rep) {
+  const long total_images = static_cast<long>(pics.steps.size()) + 2;
+  int images = 0;
+  double rest = 0;
+  double rest_cpu = 0;
+  auto emit = [&](const Shot& shot, int lines, const fs::path& rel, const Font* labels = nullptr) {
+    progress.set("drawing images", images, total_images);
+    auto t0 = Clock::now();
+    double c0 = cpu_seconds();
+    Image img = labels ? labelled_picture(renderer, g, shot, st.width, st.height, lines, fonts.caption.get(), *labels)
+                       : picture(renderer, shot, st.width, st.height, lines, fonts.caption.get());
+    write_file_atomic((staging / rel).string(), encode_png(img));
+    double dt = since(t0), dc = cpu_seconds() - c0;
+    if (images == 0) {
+      rep.seconds_first_image = dt;
+    } else {
+      rest += dt;
+      rest_cpu += dc;
+    }
+    ++images;
+    say(st, progress, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
+  };
+  for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
+  emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png", fonts.labels.get());
+  emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
+  rep.step_images = static_cast<int>(pics.steps.size());
+  rep.seconds_per_image_after_first = images > 1 ? rest / (images - 1) : 0;
+  rep.cpu_seconds_per_image_after_first = images > 1 ? rest_cpu / (images - 1) : 0;
+}
+
+// Swaps the new images in: steps/ as a whole, then the two product views (and steps.glb); lists them in rep.
+void swap_images_in(const RenderSettings& st, const fs::path& work, const fs::path& staging, const Pictures& pics,
+                    RenderReport& rep) {
+  std::error_code ec;
+  fs::path steps = work / "steps", new_steps = staging / "steps";
+  if (fs::exists(fs::symlink_status(steps, ec))) {
+    if (!exchange(new_steps, steps)) {
+      fs::path old = staging / "steps.old";
+      fs::rename(steps, old, ec);
+      if (ec) throw InputError((work / "steps").string() + ": cannot replace: " + ec.message());
+      fs::rename(new_steps, steps, ec);
+    }
+  } else {
+    fs::rename(new_steps, steps, ec);
+  }
+  if (ec) throw InputError(steps.string() + ": cannot move the new images in: " + ec.message());
+  if (!st.glb) fs::remove(work / kViewerGlb, ec);   // an earlier one would not match this plan
+  for (const char* f : {"exploded.png", "assembled.png", kViewerGlb}) {
+    if (std::string(f) == kViewerGlb && !st.glb) continue;
+    fs::rename(staging / f, work / f, ec);
+    if (ec) throw InputError((work / f).string() + ": cannot move the new image in: " + ec.message());
+  }
+  for (const auto& s : pics.steps) rep.files.push_back("steps/" + s.name + ".png");
+  rep.files.push_back("exploded.png");
+  rep.files.push_back("assembled.png");
+  if (st.glb) rep.files.push_back(kViewerGlb);
+}
+
 }  // namespace
 
 RenderReport render_work_dir(const RenderSettings& st) {
@@ -267,40 +371,9 @@ RenderReport render_work_dir(const RenderSettings& st) {
     say(st, progress, 1, (a.name.empty() ? std::string("product") : a.name) + ": " + std::to_string(a.parts.size()) + " parts, " +
                    std::to_string(tris) + " triangles, " + std::to_string(plan.steps.size()) + " steps, " +
                    std::to_string(st.width) + "x" + std::to_string(st.height));
-
-    std::unique_ptr<Font> font;
-    if (st.captions) {
-      rep.font = find_caption_font();
-      font = std::make_unique<Font>(rep.font, caption_pixel_size(st.height));
-      say(st, progress, 2, "caption font " + rep.font);
-    }
-    std::unique_ptr<Font> label_font;   // part names on exploded.png
-    if (st.labels) {
-      try {
-        std::string f = st.captions ? rep.font : find_caption_font();
-        label_font = std::make_unique<Font>(f, label_pixel_size(st.height));
-      } catch (const InputError& e) {   // --no-captions promises that no font is needed
-        say(st, progress, 1, std::string("exploded.png without part labels: ") + e.what());
-      }
-    }
-
-    // Staging folders left by a render that died (its process is gone) are removed.
-    for (const auto& e : fs::directory_iterator(work, ec)) {
-      std::string n = e.path().filename().string();
-      const std::string prefix = ".render.tmp.";
-      if (n.rfind(prefix, 0) != 0) continue;
-      long pid = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
-      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
-        std::error_code ec2;
-        fs::remove_all(e.path(), ec2);
-      }
-    }
-    // Staging folder inside OUT (same file system: the renames are atomic).
+    Fonts fonts = load_fonts(st, progress, rep);
     Staging staging;
-    staging.dir = work / (".render.tmp." + std::to_string(::getpid()));
-    fs::remove_all(staging.dir, ec);
-    if (!fs::create_directories(staging.dir / "steps", ec))
-      throw InputError(st.work_dir + ": cannot write here: " + (ec ? ec.message() : std::string("cannot create a folder")));
+    make_staging(st, work, staging);
 
     Geometry g(a, meshes);
     Renderer renderer(g);
@@ -309,59 +382,9 @@ RenderReport render_work_dir(const RenderSettings& st) {
 
     progress.set(st.best_view ? "composing the pictures (choosing the best view per step)" : "composing the pictures");
     Pictures pics = plan_pictures(g, plan, st.width, st.height, st.captions, st.best_view ? &renderer : nullptr);
-    const long total_images = static_cast<long>(pics.steps.size()) + 2;
-
-    int images = 0;
-    double rest = 0;
-    double rest_cpu = 0;
-    auto emit = [&](const Shot& shot, int lines, const fs::path& rel, const Font* labels = nullptr) {
-      progress.set("drawing images", images, total_images);
-      auto t0 = Clock::now();
-      double c0 = cpu_seconds();
-      Image img = labels ? labelled_picture(renderer, g, shot, st.width, st.height, lines, font.get(), *labels)
-                         : picture(renderer, shot, st.width, st.height, lines, font.get());
-      write_file_atomic((staging.dir / rel).string(), encode_png(img));
-      double dt = since(t0), dc = cpu_seconds() - c0;
-      if (images == 0) {
-        rep.seconds_first_image = dt;
-      } else {
-        rest += dt;
-        rest_cpu += dc;
-      }
-      ++images;
-      say(st, progress, 2, rel.string() + " " + seconds(dt) + ", " + seconds(dc) + " CPU");
-    };
-    for (const auto& s : pics.steps) emit(s, pics.step_caption_lines, fs::path("steps") / (s.name + ".png"));
-    emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png", label_font.get());
-    emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
+    draw_images(st, progress, renderer, g, pics, fonts, staging.dir, rep);
     if (st.glb) write_steps_glb(st, progress, g, plan, pics, renderer.palette(), staging.dir);
-    rep.step_images = static_cast<int>(pics.steps.size());
-    rep.seconds_per_image_after_first = images > 1 ? rest / (images - 1) : 0;
-    rep.cpu_seconds_per_image_after_first = images > 1 ? rest_cpu / (images - 1) : 0;
-
-    // Swap the new images in: steps/ as a whole, then the two product views.
-    fs::path steps = work / "steps", new_steps = staging.dir / "steps";
-    if (fs::exists(fs::symlink_status(steps, ec))) {
-      if (!exchange(new_steps, steps)) {
-        fs::path old = staging.dir / "steps.old";
-        fs::rename(steps, old, ec);
-        if (ec) throw InputError((work / "steps").string() + ": cannot replace: " + ec.message());
-        fs::rename(new_steps, steps, ec);
-      }
-    } else {
-      fs::rename(new_steps, steps, ec);
-    }
-    if (ec) throw InputError(steps.string() + ": cannot move the new images in: " + ec.message());
-    if (!st.glb) fs::remove(work / kViewerGlb, ec);   // an earlier one would not match this plan
-    for (const char* f : {"exploded.png", "assembled.png", kViewerGlb}) {
-      if (std::string(f) == kViewerGlb && !st.glb) continue;
-      fs::rename(staging.dir / f, work / f, ec);
-      if (ec) throw InputError((work / f).string() + ": cannot move the new image in: " + ec.message());
-    }
-    for (const auto& s : pics.steps) rep.files.push_back("steps/" + s.name + ".png");
-    rep.files.push_back("exploded.png");
-    rep.files.push_back("assembled.png");
-    if (st.glb) rep.files.push_back(kViewerGlb);
+    swap_images_in(st, work, staging.dir, pics, rep);
   } catch (...) {
     cleaned = remove_outputs(work);
     if (cleaned) say(st, progress, 1, "removed the images of an earlier run from " + st.work_dir + " (so that none looks current)");

@@ -117,9 +117,12 @@ Font::~Font() {
 int Font::line_height() const { return static_cast<int>((impl_->face->size->metrics.height + 63) >> 6); }
 int Font::ascender() const { return static_cast<int>((impl_->face->size->metrics.ascender + 63) >> 6); }
 
-int Font::text_width(const std::string& utf8) const {
-  FT_Face face = impl_->face;
-  long pen = 0;
+namespace {
+
+// Walks the glyphs of `utf8` from `pen` (26.6 fixed point), kerned: each glyph is loaded with `load_flags`
+// and, when it loaded, on(glyph slot, pen at its origin) is called and the pen advanced. Returns the pen.
+template <class On>
+long walk_glyphs(FT_Face face, const std::string& utf8, long pen, FT_Int32 load_flags, On on) {
   FT_UInt prev = 0;
   bool kerning = FT_HAS_KERNING(face);
   for (char32_t cp : decode_utf8(utf8)) {
@@ -129,9 +132,18 @@ int Font::text_width(const std::string& utf8) const {
       FT_Get_Kerning(face, prev, gi, FT_KERNING_DEFAULT, &k);
       pen += k.x;
     }
-    if (FT_Load_Glyph(face, gi, FT_LOAD_DEFAULT) == 0) pen += face->glyph->advance.x;
     prev = gi;
+    if (FT_Load_Glyph(face, gi, load_flags) != 0) continue;
+    on(face->glyph, pen);
+    pen += face->glyph->advance.x;
   }
+  return pen;
+}
+
+}  // namespace
+
+int Font::text_width(const std::string& utf8) const {
+  long pen = walk_glyphs(impl_->face, utf8, 0, FT_LOAD_DEFAULT, [](FT_GlyphSlot, long) {});
   return static_cast<int>((pen + 63) >> 6);
 }
 
@@ -151,20 +163,7 @@ std::string Font::fit(const std::string& utf8, int max_width) const {
 }
 
 void Font::draw(Image& img, int x, int baseline, const std::string& utf8, std::array<std::uint8_t, 3> rgb) const {
-  FT_Face face = impl_->face;
-  long pen = static_cast<long>(x) << 6;
-  FT_UInt prev = 0;
-  bool kerning = FT_HAS_KERNING(face);
-  for (char32_t cp : decode_utf8(utf8)) {
-    FT_UInt gi = FT_Get_Char_Index(face, cp);
-    if (kerning && prev && gi) {
-      FT_Vector k;
-      FT_Get_Kerning(face, prev, gi, FT_KERNING_DEFAULT, &k);
-      pen += k.x;
-    }
-    prev = gi;
-    if (FT_Load_Glyph(face, gi, FT_LOAD_RENDER) != 0) continue;
-    const FT_GlyphSlot g = face->glyph;
+  walk_glyphs(impl_->face, utf8, static_cast<long>(x) << 6, FT_LOAD_RENDER, [&](const FT_GlyphSlot g, long pen) {
     const FT_Bitmap& bm = g->bitmap;
     int gx = static_cast<int>((pen + 32) >> 6) + g->bitmap_left;
     int gy = baseline - g->bitmap_top;
@@ -181,8 +180,7 @@ void Font::draw(Image& img, int x, int baseline, const std::string& utf8, std::a
           for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>((p[k] * (255 - a) + rgb[k] * a + 127) / 255);
         }
       }
-    pen += g->advance.x;
-  }
+  });
 }
 
 }  // namespace asmplan
