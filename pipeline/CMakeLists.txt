@@ -11,8 +11,9 @@ target_link_libraries(asmplan_pipeline PUBLIC ${XXHASH_LIBRARY})
 
 add_executable(asmplan asmplan.cc)
 target_link_libraries(asmplan PRIVATE asmplan_pipeline asmplan_core CLI11::CLI11)
-# No build dependency on the stage executables: the driver builds even while a stage does not, and says
-# which executable is missing when it is run (`make build` builds them all).
+# No build dependency on the stage executables (only on the libraries asmplan_pipeline links): the driver
+# builds even while a stage's executable does not, and says which executable is missing when it is run
+# (`make build` builds them all).
 
 # The DFA table (handling and insertion codes and times) is data, embedded like the tool library: the JSON
 # becomes a raw string literal in a generated header (pipeline/dfa_table_data.h, kBuiltinDfaTable).
