@@ -50,7 +50,7 @@ function(asmplan_stage name)
 endfunction()
 
 add_subdirectory(core)
-foreach(stage importers contacts ndbg constraints render pipeline)
+foreach(stage geom tools importers contacts ndbg constraints render pipeline)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})
   endif()

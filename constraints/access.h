@@ -3,7 +3,7 @@
 // subassembly S is set arithmetic over them (the amortisation of section 8.2). Fastener paths use the plan stage's exact sweep
 // (contacts/sweep.h). FCL stays inside access.cpp.
 #pragma once
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/mesh.h"
 #include <memory>
 #include <vector>

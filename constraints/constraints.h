@@ -4,7 +4,7 @@
 // docs/constraints.md describes every rule, the detection of fasteners and the tool predicates.
 #pragma once
 #include "constraints/fastener_shape.h"
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/assembly.h"
 #include "core/contact_set.h"
 #include "core/mesh.h"

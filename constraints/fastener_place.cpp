@@ -155,7 +155,6 @@ ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg
   const FastenerInfo* fk = fastener_k(ctx, k, res);
   if (!fk) return res;
   const FastenerInfo& f = *fk;
-  const std::string& name = ctx.names[f.part];
   std::vector<char> in_s = membership(ctx.names.size(), S);
   // Fasteners that go in after this one (its nut) are not there yet, whatever S says; the ones it goes
   // in after (its bolt) must be.
@@ -163,7 +162,7 @@ ndbg::FastenerPlacement place_fastener_now(const Context& ctx, int k, const ndbg
     if (in_s[g.part] && contains(g.depends, f.part)) in_s[g.part] = 0;
   for (int g : f.depends)
     if (!in_s[g]) {
-      res.why_not = name + " goes in after " + ctx.names[g] + ", which is not in place";
+      res.why_not = ctx.names[f.part] + " goes in after " + ctx.names[g] + ", which is not in place";
       return res;
     }
   return first_direction(ctx, f, in_s, false);
@@ -195,9 +194,8 @@ ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const nd
   const FastenerInfo* fk = fastener_k(ctx, k, res);
   if (!fk) return res;
   const FastenerInfo& f = *fk;
-  const std::string& name = ctx.names[f.part];
   if (f.shape.has_head && !pressed_head(f.head)) {
-    res.why_not = name + " has a head: it is driven, so it goes in after all it fastens";
+    res.why_not = ctx.names[f.part] + " has a head: it is driven, so it goes in after all it fastens";
     return res;
   }
   std::vector<char> in_s = membership(ctx.names.size(), S);

@@ -2,10 +2,12 @@
 // (origin, triangle), its principal axes, and the radial profile of the vertices about the symmetry axis.
 #include "constraints/fastener_shape.h"
 
+#include "core/io.h"
+#include "geom/mesh_props.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 
 namespace asmplan::constraints {
@@ -29,31 +31,16 @@ bool line_hits_triangle(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3&
   return v >= 0 && u + v <= 1;
 }
 
-std::string fmt(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
 }  // namespace
 
 PrincipalAxes principal_axes(const Mesh& m) {
   PrincipalAxes out;
   if (m.vertices.empty()) return out;
-  Vec3 ref = Vec3::Zero();
-  for (const auto& v : m.vertices) ref += v;
-  ref /= static_cast<double>(m.vertices.size());
-  double vol = 0;
-  Vec3 first = Vec3::Zero();
-  Mat3 second = Mat3::Zero();
-  for (const auto& t : m.triangles) {
-    Vec3 a = m.vertices[t[0]] - ref, b = m.vertices[t[1]] - ref, c = m.vertices[t[2]] - ref;
-    double det = a.dot(b.cross(c));
-    Vec3 s = a + b + c;
-    vol += det / 6;
-    first += det / 24 * s;
-    second += det / 120 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
-  }
+  const Vec3 ref = vertex_mean(m);
+  VolumeIntegrals vi = volume_integrals(m, ref, TetraScaling::by_determinant);
+  double vol = vi.volume;
+  Vec3 first = vi.first;
+  Mat3 second = vi.second;
   Mat3 cov;
   if (std::abs(vol) > 1e-12 * std::pow(bounds(m).diagonal(), 3)) {
     if (vol < 0) { vol = -vol; first = -first; second = -second; }   // inward-oriented mesh
@@ -66,10 +53,9 @@ PrincipalAxes principal_axes(const Mesh& m) {
     for (const auto& v : m.vertices) cov += (v - ref) * (v - ref).transpose();
     out.centroid = ref;
   }
-  Mat3 inertia = cov.trace() * Mat3::Identity() - cov;
-  Eigen::SelfAdjointEigenSolver<Mat3> es(inertia);
-  out.moments = es.eigenvalues();
-  out.axes = es.eigenvectors();
+  PrincipalMoments p = principal_moments(cov);
+  out.moments = p.moments;
+  out.axes = p.axes;
   return out;
 }
 
@@ -197,13 +183,13 @@ std::string FastenerShape::describe() const {
   if (!valid) return "degenerate mesh";
   std::string s;
   s += axisymmetric ? "axisymmetric" : "not axisymmetric";
-  s += " (principal moments " + fmt(inertia.moments[0]) + ", " + fmt(inertia.moments[1]) + ", " +
-       fmt(inertia.moments[2]) + " mm^5)";
+  s += " (principal moments " + fmt("%.3g", inertia.moments[0]) + ", " + fmt("%.3g", inertia.moments[1]) + ", " +
+       fmt("%.3g", inertia.moments[2]) + " mm^5)";
   if (slender) s += ", slender";
-  s += ", length " + fmt(length()) + " mm";
-  if (ring) s += ", ring with a " + fmt(2 * inner_radius) + " mm hole";
-  else s += ", shank diameter " + fmt(2 * shank_radius) + " mm";
-  if (has_head) s += ", head " + fmt(2 * max_radius) + " mm wide";
+  s += ", length " + fmt("%.3g", length()) + " mm";
+  if (ring) s += ", ring with a " + fmt("%.3g", 2 * inner_radius) + " mm hole";
+  else s += ", shank diameter " + fmt("%.3g", 2 * shank_radius) + " mm";
+  if (has_head) s += ", head " + fmt("%.3g", 2 * max_radius) + " mm wide";
   if (!head.empty()) s += ", looks like head type " + head;
   return s;
 }

@@ -5,7 +5,7 @@
 #include "core/contact_set.h"
 #include "core/mesh.h"
 #include "core/plan.h"
-#include "ndbg/hooks.h"
+#include "core/part_set.h"
 #include <array>
 #include <functional>
 #include <cstdint>
@@ -14,6 +14,10 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+namespace asmplan::ndbg {
+struct FastenerSpec;   // ndbg/hooks.h: what make_stability_model reads of the constraints' fasteners
+}
 
 namespace asmplan::constraints {
 
@@ -82,7 +86,7 @@ StabilityModel make_stability_model(const Assembly& a, const std::vector<Mesh>& 
 
 // The base part of subassembly S: the product's base part when it is in S, else the largest-volume part
 // of S that is no fastener (the first on ties), as the planner keeps it in the base side (ndbg/local_view).
-int stability_base(const StabilityModel& m, const ndbg::PartSet& S);
+int stability_base(const StabilityModel& m, const PartSet& S);
 
 // The parts of S (sorted ids) that must be held for S to stay put with `base` fixed; empty: stable.
 // How the set is found and in which sense it is smallest: docs/stability.md.
@@ -105,7 +109,7 @@ struct StabilityMemo {
   std::unordered_map<std::uint64_t, bool> local;   // by a 64-bit hash of those parts
   std::array<std::vector<CascadeEntry>, 4> cascade;   // by the body's named part (part id)
 };
-HoldResult find_hold(const StabilityModel& m, const ndbg::PartSet& S, int base, StabilityMemo* memo = nullptr);
+HoldResult find_hold(const StabilityModel& m, const PartSet& S, int base, StabilityMemo* memo = nullptr);
 
 // The last subassembly certified stable in which every body is one part (no joins, no fastener), with
 // its certificate (parallel forces, docs/stability.md) per tilted gravity: the load on each free part,
@@ -117,7 +121,7 @@ struct StabilityChain {
     double beta = 0;
   };
   bool valid = false;
-  ndbg::PartSet S;
+  PartSet S;
   int base = -1;
   std::vector<char> in, fixed;   // per part of the product
   std::vector<int> rank;         // per free part: its place in the cascade (loads go to higher ranks)
@@ -128,18 +132,18 @@ struct StabilityChain {
 };
 // Certifies S (with `base` fixed) part by part and keeps the certificate in `ch`; false (and `ch`
 // invalid) when S has a join or a fastener or the certificate fails.
-bool chain_build(const StabilityModel& m, const ndbg::PartSet& S, int base, StabilityChain& ch);
+bool chain_build(const StabilityModel& m, const PartSet& S, int base, StabilityChain& ch);
 // True when S is ch.S plus or minus one part p (no join, no fastener, not the base; a leaving p carries
 // nothing) and the certificate follows: p's weight added or taken away, the changed loads below it pass
 // the support test; then `ch` holds S. True proves S stable (hold empty); false proves nothing and
 // leaves `ch` as it was.
-bool chain_extend(const StabilityModel& m, const ndbg::PartSet& S, int base, StabilityChain& ch);
+bool chain_extend(const StabilityModel& m, const PartSet& S, int base, StabilityChain& ch);
 
 // The memoised check by part set, as ndbg::HoldCheck wants it (ExtendedCheck::hold), with counters.
 class StabilityCheck {
  public:
   explicit StabilityCheck(const StabilityModel* m) : m_(m) {}
-  std::vector<int> operator()(const ndbg::PartSet& S, int base);
+  std::vector<int> operator()(const PartSet& S, int base);
   long calls() const { return calls_; }
   long computed() const { return computed_; }
   long lps() const { return lps_; }
@@ -150,7 +154,7 @@ class StabilityCheck {
  private:
   const StabilityModel* m_;
   struct Entry {
-    ndbg::PartSet S;
+    PartSet S;
     int base;
     std::vector<int> hold;
   };
@@ -158,7 +162,7 @@ class StabilityCheck {
   long computed_ = 0;
   StabilityMemo memo_local_;
   StabilityChain chain_;
-  ndbg::PartSet last_stable_;   // the last subassembly found stable, and its base
+  PartSet last_stable_;   // the last subassembly found stable, and its base
   int last_base_ = -1;
   long calls_ = 0, lps_ = 0, chained_ = 0, builds_ = 0;
   double seconds_ = 0;
@@ -167,6 +171,6 @@ class StabilityCheck {
 // Fills Step::stable and Step::hold of every step of `plan` (the subassembly after the step: base and
 // moving side) with `hold`, the base of each chosen by stability_base. `names` are the part names by id.
 void annotate_stability(Plan& plan, const std::vector<std::string>& names, const StabilityModel& m,
-                        const std::function<std::vector<int>(const ndbg::PartSet&, int)>& hold);
+                        const std::function<std::vector<int>(const PartSet&, int)>& hold);
 
 }  // namespace asmplan::constraints

@@ -1,6 +1,6 @@
 // asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
 #include "importers/import.h"
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/progress.h"
 #include "core/error.h"
 

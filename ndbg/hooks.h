@@ -3,6 +3,7 @@
 // The constraints stage fills a Hooks; ndbg/ honours it. Part sets are sorted vectors of part ids.
 #pragma once
 #include "core/geometry.h"
+#include "core/part_set.h"
 #include <atomic>
 #include <functional>
 #include <string>
@@ -11,7 +12,7 @@
 
 namespace asmplan::ndbg {
 
-using PartSet = std::vector<int>;
+using PartSet = asmplan::PartSet;   // core/part_set.h
 
 // Bind `parts` with arcs both ways in every DBG of S, so no partition of S splits them (8.2, 8.4).
 struct Binding {

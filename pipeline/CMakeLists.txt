@@ -2,7 +2,7 @@
 # executable `asmplan` (asmplan.cc, deliberately not *_main.cpp so that it is not named asmplan-*).
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
-asmplan_stage(pipeline)
+asmplan_stage(pipeline DEPS asmplan_geom)
 target_include_directories(asmplan_pipeline PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(asmplan_pipeline PUBLIC ${XXHASH_LIBRARY})
 

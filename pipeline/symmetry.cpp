@@ -128,28 +128,6 @@ void candidate_axes(SymmetryModel& sm) {
 
 }  // namespace
 
-MassProperties mass_properties(const Mesh& m) {
-  MassProperties mp;
-  Mat3 cov = Mat3::Zero();   // integral of x x^T over the solid, about the origin
-  Vec3 first = Vec3::Zero();
-  for (const auto& t : m.triangles) {
-    const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
-    double v = a.dot(b.cross(c)) / 6.0;
-    Vec3 s = a + b + c;
-    mp.volume += v;
-    first += v * s / 4.0;
-    cov += v / 20.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
-  }
-  if (std::abs(mp.volume) < 1e-300) return mp;
-  mp.centroid = first / mp.volume;
-  cov -= mp.volume * mp.centroid * mp.centroid.transpose();
-  mp.inertia = cov.trace() * Mat3::Identity() - cov;
-  Eigen::SelfAdjointEigenSolver<Mat3> es(mp.inertia);
-  mp.moments = es.eigenvalues();
-  mp.axes = es.eigenvectors();
-  return mp;
-}
-
 SymmetryModel symmetry_model(const Mesh& m, const SymmetrySettings& s) {
   SymmetryModel sm;
   sm.mesh = m;

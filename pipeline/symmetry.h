@@ -3,22 +3,14 @@
 // axis, beta about the insertion axis; plus the charts' size and thickness. Plain mesh geometry, no stage data.
 #pragma once
 #include "core/mesh.h"
+#include "geom/mesh_props.h"
 
 #include <string>
 #include <vector>
 
 namespace asmplan {
 
-// Mass properties of a closed, outward-oriented mesh (divergence theorem over tetrahedra from the origin).
-// `moments` ascending; `axes` holds the matching unit principal axes as columns.
-struct MassProperties {
-  double volume = 0;          // mm^3
-  Vec3 centroid = Vec3::Zero();
-  Mat3 inertia = Mat3::Zero();// about the centroid, unit density
-  Vec3 moments = Vec3::Zero();
-  Mat3 axes = Mat3::Identity();
-};
-MassProperties mass_properties(const Mesh& m);
+// MassProperties and mass_properties: geom/mesh_props.h.
 
 // A mesh prepared for rotation tests: area-weighted surface samples plus (a subsample of) its vertices, a
 // grid of its triangles, and the tolerance `tol` within which a rotated sample must lie on the surface.

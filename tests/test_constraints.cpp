@@ -7,7 +7,7 @@
 #include "constraints/fastener_shape.h"
 #include "constraints/stability.h"
 #include "contacts/contacts.h"
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/error.h"
 #include "core/io.h"
 

@@ -64,7 +64,7 @@ const std::vector<std::string>& known_head_types();
 // expression, unknown parameter, duplicate tool name, a family without sizes or geometry.
 ToolLibrary parse_tool_library(const std::string& text, const std::string& source);
 ToolLibrary load_tool_library(const std::string& path);
-// The library shipped in the repository (constraints/tool-library.json), embedded at build time.
+// The library shipped in the repository (tools/tool-library.json), embedded at build time.
 const ToolLibrary& builtin_tool_library();
 
 // Evaluates an arithmetic expression (+ - * /, parentheses, unary minus, numbers, parameter names) over

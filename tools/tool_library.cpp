@@ -1,8 +1,8 @@
 // Loading the tool library (paper, section 8.2): families x size rows are expanded into concrete tools by
 // evaluating each family's geometry expressions over the row's parameters; matching fasteners to tools.
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 
-#include "constraints/tool_library_data.h"   // generated: kBuiltinToolLibrary (tool-library.json)
+#include "tools/tool_library_data.h"   // generated: kBuiltinToolLibrary (tool-library.json)
 #include "core/error.h"
 #include "core/io.h"
 
