@@ -3,7 +3,7 @@
 find_package(fcl REQUIRED)
 asmplan_stage(constraints DEPS fcl asmplan_geom asmplan_tools $<TARGET_NAME_IF_EXISTS:asmplan_contacts> $<TARGET_NAME_IF_EXISTS:asmplan_ndbg>)
 
-# GLPK for the stability LPs (constraints/stability.cpp, issue 14); Debian libglpk-dev has no CMake package.
+# GLPK for the stability LPs (constraints/stability_lp.cpp, issue 14); Debian libglpk-dev has no CMake package.
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 target_include_directories(asmplan_constraints PRIVATE ${GLPK_INCLUDE_DIR})

@@ -31,6 +31,25 @@ bool line_hits_triangle(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3&
   return v >= 0 && u + v <= 1;
 }
 
+// Largest / smallest width of the vertices across `axis`, over 24 directions (1: a circle).
+double outline_roundness(const Mesh& m, const Vec3& axis) {
+  Vec3 u = axis.unitOrthogonal(), w = axis.cross(u);
+  double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
+  for (int k = 0; k < 24; ++k) {
+    double a = M_PI * k / 24;
+    Vec3 e = std::cos(a) * u + std::sin(a) * w;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& v : m.vertices) {
+      double x = v.dot(e);
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    wmin = std::min(wmin, hi - lo);
+    wmax = std::max(wmax, hi - lo);
+  }
+  return wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
 PrincipalAxes principal_axes(const Mesh& m) {
@@ -82,21 +101,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   // Inertia alone calls a square bar axisymmetric: also require a round outline, the vertices' width
   // across the axis in 24 directions varying by at most 20 % (a hexagon: 15.5 %, a square: 41 %).
   if (f.axisymmetric) {
-    Vec3 u = f.axis.unitOrthogonal(), w = f.axis.cross(u);
-    double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
-    for (int k = 0; k < 24; ++k) {
-      double a = M_PI * k / 24;
-      Vec3 e = std::cos(a) * u + std::sin(a) * w;
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const auto& v : m.vertices) {
-        double x = v.dot(e);
-        lo = std::min(lo, x);
-        hi = std::max(hi, x);
-      }
-      wmin = std::min(wmin, hi - lo);
-      wmax = std::max(wmax, hi - lo);
-    }
-    f.roundness = wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
+    f.roundness = outline_roundness(m, f.axis);
     if (f.roundness > 1.2) f.axisymmetric = false;
   }
 
