@@ -15,7 +15,7 @@
 
 namespace asmplan::constraints {
 
-// The tool checks' own BVH of a part: our axis-aligned box tree over its triangles (contacts/tri_tree.h),
+// The tool checks' own BVH of a part: our axis-aligned box tree over its triangles (geom/tri_tree.h),
 // with FCL's narrow phase (libccd GJK, the same shape-triangle test FCL's own mesh traversal runs at its
 // leaves) on the triangles near the tool. FCL's OBB trees cost more to build than the tool checks
 // themselves: on the 500-part, 2M-triangle curved product the approach envelopes (as long as the product)

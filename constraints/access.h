@@ -1,9 +1,9 @@
 // The tool-access predicate of the constraints stage (paper, 8.2), on FCL: the parts that a tool placed on
 // its target collides with. Answers per pose and part are memoised (ToolProbe), so a query for a
 // subassembly S is set arithmetic over them (the amortisation of section 8.2). Fastener paths use the plan stage's exact sweep
-// (contacts/sweep.h). FCL stays inside access.cpp.
+// (geom/sweep.h). FCL stays inside access.cpp.
 #pragma once
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/mesh.h"
 #include <memory>
 #include <vector>
@@ -12,7 +12,7 @@ namespace asmplan::constraints {
 
 struct GeometryCacheImpl;
 
-// One box tree per part over its triangles (contacts/tri_tree.h), built on first use by whichever thread
+// One box tree per part over its triangles (geom/tri_tree.h), built on first use by whichever thread
 // asks first (constraints.cpp warms the tool checks on a second thread); the meshes must outlive the cache.
 class GeometryCache {
  public:

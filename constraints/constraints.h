@@ -4,7 +4,7 @@
 // docs/constraints.md describes every rule, the detection of fasteners and the tool predicates.
 #pragma once
 #include "constraints/fastener_shape.h"
-#include "constraints/tool_library.h"
+#include "tools/tool_library.h"
 #include "core/assembly.h"
 #include "core/contact_set.h"
 #include "core/mesh.h"
@@ -35,7 +35,7 @@ struct ConstraintOptions {
   double small_volume = 0.10;     // ... and volume <= this x the product's total volume
   double allowed_angle_deg = 5;   // an insertion direction within this angle of a listed one is allowed
   int max_tools_per_fastener = 3; // matched tools tried per fastener (one per family, preference order)
-  // The plan stage's extended sweeps (contacts/sweep.h), used for the fasteners' paths when its tolerance
+  // The plan stage's extended sweeps (geom/sweep.h), used for the fasteners' paths when its tolerance
   // is the product's (product_tolerance): the planner then reuses those sweeps and projections. Null: an
   // index of its own. Must outlive the hooks' construction only.
   SweepIndex* sweeps = nullptr;
