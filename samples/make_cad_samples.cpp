@@ -5,6 +5,7 @@
 // and extrusions of simple polygons. The generated files are checked in; rerun after edits:
 //   build/bin/asmplan-make-cad-samples samples
 #include "samples/cellmesh.h"
+#include "samples/sample_product.h"
 
 #include <nlohmann/json.hpp>
 
@@ -228,32 +229,9 @@ void arc(std::vector<V2>& poly, double cx, double cy, double r, double a0, doubl
 }
 
 // ------------------------------------------------------------------ products
-struct Part {
-  std::string name;
-  std::vector<Tri> tris;
-};
-struct Product {
-  std::string name;
-  std::vector<Part> parts;
-  json extra = json::object();
-};
-
-void write_product(const fs::path& root, const Product& p) {
-  fs::path dir = root / p.name;
-  fs::create_directories(dir);
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".stl") fs::remove(e.path());
-  json parts = json::array();
-  for (const auto& part : p.parts) {
-    cellmesh::write_stl((dir / (part.name + ".stl")).string(), part.tris, part.name);
-    parts.push_back({{"name", part.name}, {"file", part.name + ".stl"}});
-    std::printf("  %-14s %6zu triangles\n", part.name.c_str(), part.tris.size());
-  }
-  json m = {{"name", p.name}, {"units", "mm"}, {"up", "+Z"}, {"parts", parts}};
-  for (auto it = p.extra.begin(); it != p.extra.end(); ++it) m[it.key()] = it.value();
-  std::ofstream(dir / "product.json") << m.dump(2) << "\n";
-  std::printf("%s: %zu parts\n", p.name.c_str(), p.parts.size());
-}
+using Part = samples::MeshPart;
+using Product = samples::MeshProduct;
+using samples::write_product;
 
 // Rings of a rounded rectangle (half-sizes hx, hy, corner radius rc, m segments) along a fillet of radius
 // r between its walls and a flat end at height z_end (a pocket's floor, or a tenon's tip): from the end
@@ -323,19 +301,11 @@ Product lap() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::fprintf(stderr,
-                 "usage: asmplan-make-cad-samples SAMPLES_DIR\n"
-                 "Writes the samples tessellated like CAD exports (tenon, pin, lap) as\n"
-                 "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
-    return argc == 2 ? 0 : 64;
-  }
-  try {
-    fs::path root(argv[1]);
-    for (const auto& p : {tenon(), pin(), lap()}) write_product(root, p);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-make-cad-samples: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+  return samples::sample_main(argc, argv, "asmplan-make-cad-samples",
+                              "usage: asmplan-make-cad-samples SAMPLES_DIR\n"
+                              "Writes the samples tessellated like CAD exports (tenon, pin, lap) as\n"
+                              "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
+                              [](const fs::path& root) {
+                                for (const auto& p : {tenon(), pin(), lap()}) write_product(root, p);
+                              });
 }

@@ -28,6 +28,7 @@ namespace {
 const double kPi = 3.14159265358979323846;
 
 using samples::Product;
+using samples::stepped;
 using samples::write_product;
 
 Polygon round(int facets, double r) { return {facets, r, 0}; }
@@ -37,26 +38,6 @@ Polygon hex(double circumradius) { return {6, circumradius, kPi / 6}; }   // a v
 // clearance holes of 28 facets, radius 3.3; hex head and nut 10 mm across flats.
 const Polygon kShank = round(20, 3), kNutHole = round(24, 3), kClear = round(28, 3.3);
 const Polygon kHex = hex(10 / std::sqrt(3.0));
-
-// A round stepped part on the axis (cx, cy): `steps` are (z_top, polygon) from z0 up, one cell of
-// half-width `half` around the axis.
-Part stepped(const std::string& name, double cx, double cy, double z0, const std::vector<std::pair<double, Polygon>>& steps,
-             double half) {
-  std::vector<Polygon> rings;
-  for (const auto& s : steps) rings.push_back(s.second);
-  std::sort(rings.begin(), rings.end(), [](const Polygon& a, const Polygon& b) { return a.r < b.r; });
-  std::vector<double> zs = {z0};
-  for (const auto& s : steps) zs.push_back(s.first);
-  Part p;
-  p.name = name;
-  p.init({cx - half, cx + half}, {cy - half, cy + half}, zs, rings);
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    std::size_t b = 0;
-    while (!(rings[b].n == steps[k].second.n && rings[b].r == steps[k].second.r)) ++b;
-    p.at(0, 0, int(k)) = (1u << (b + 1)) - 1;   // regions 0..b
-  }
-  return p;
-}
 
 // A hex nut (hole kNutHole) on the axis (cx, cy) from z0 to z1.
 Part nut(const std::string& name, double cx, double cy, double z0, double z1) {
@@ -71,6 +52,27 @@ Part nut(const std::string& name, double cx, double cy, double z0, double z1) {
 // so that a socket, 0.4 x 10 mm deep over the head, stays off the part under it).
 Part bolt(const std::string& name, double cx, double cy, double z_tip, double z_head) {
   return stepped(name, cx, cy, z_tip, {{z_head, kShank}, {z_head + 5, kHex}}, 7);
+}
+
+// A plate on the grid (xs, ys) from z0 to z1 with clearance holes in the cells (1, 1) and (3, 1).
+Part holed_plate(const std::vector<double>& xs, const std::vector<double>& ys, double z0, double z1) {
+  Part plate;
+  plate.name = "plate";
+  plate.init(xs, ys, {z0, z1}, {kClear});
+  plate.fill(3);
+  plate.at(1, 1, 0) = 2;
+  plate.at(3, 1, 0) = 2;
+  return plate;
+}
+
+// bolt_1, nut_1, bolt_2, nut_2 on the axes (ax[k], 0): shanks from z_tip with the head on z_head, nuts
+// from nut_z0 to nut_z1.
+void add_bolts_and_nuts(Product& p, const double (&ax)[2], double z_tip, double z_head, double nut_z0, double nut_z1) {
+  for (int k = 0; k < 2; ++k) {
+    std::string n = std::to_string(k + 1);
+    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, z_tip, z_head));
+    p.parts.push_back(nut("nut_" + n, ax[k], 0, nut_z0, nut_z1));
+  }
 }
 
 // ---------------------------------------------------------------- captive nuts
@@ -94,19 +96,8 @@ Product captive_nuts() {
     block.at(i, 1, 3) = 2;   // hole above the slot
   }
   p.parts.push_back(block);
-  Part plate;
-  plate.name = "plate";
-  plate.init(xs, ys, {30, 36}, {kClear});
-  plate.fill(3);
-  plate.at(1, 1, 0) = 2;
-  plate.at(3, 1, 0) = 2;
-  p.parts.push_back(plate);
-  const double ax[2] = {-20, 20};
-  for (int k = 0; k < 2; ++k) {
-    std::string n = std::to_string(k + 1);
-    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 8, 36));
-    p.parts.push_back(nut("nut_" + n, ax[k], 0, 15, 20));
-  }
+  p.parts.push_back(holed_plate(xs, ys, 30, 36));
+  add_bolts_and_nuts(p, {-20, 20}, 8, 36, 15, 20);
   return p;
 }
 
@@ -134,19 +125,8 @@ Product nut_seats() {
     bracket.at(i, 1, 1) = 6;   // the clearance hole
   }
   p.parts.push_back(bracket);
-  Part plate;
-  plate.name = "plate";
-  plate.init(xs, ys, {32, 38}, {kClear});
-  plate.fill(3);
-  plate.at(1, 1, 0) = 2;
-  plate.at(3, 1, 0) = 2;
-  p.parts.push_back(plate);
-  const double ax[2] = {-15, 15};
-  for (int k = 0; k < 2; ++k) {
-    std::string n = std::to_string(k + 1);
-    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 11.2, 38));
-    p.parts.push_back(nut("nut_" + n, ax[k], 0, 11, 16));
-  }
+  p.parts.push_back(holed_plate(xs, ys, 32, 38));
+  add_bolts_and_nuts(p, {-15, 15}, 11.2, 38, 11, 16);
   return p;
 }
 
@@ -194,12 +174,7 @@ Product slide_in_bracket() {
       plate.at(i, j, 2) = ((i == 3 || i == 5) && j == 1) ? 2 : 3;
     }
   p.parts.push_back(plate);
-  const double ax[2] = {-15, 15};
-  for (int k = 0; k < 2; ++k) {
-    std::string n = std::to_string(k + 1);
-    p.parts.push_back(bolt("bolt_" + n, ax[k], 0, 11.2, 40));
-    p.parts.push_back(nut("nut_" + n, ax[k], 0, 11, 16));
-  }
+  add_bolts_and_nuts(p, {-15, 15}, 11.2, 40, 11, 16);
   return p;
 }
 
@@ -263,20 +238,13 @@ Product bolts_and_nuts() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::fprintf(stderr,
-                 "usage: asmplan-make-fastener-samples SAMPLES_DIR\n"
-                 "Writes the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
-                 "bolts-and-nuts) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
-    return argc == 2 ? 0 : 64;
-  }
-  try {
-    fs::path root(argv[1]);
-    for (const auto& p : {captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts()})
-      write_product(root, p);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-make-fastener-samples: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+  return samples::sample_main(
+      argc, argv, "asmplan-make-fastener-samples",
+      "usage: asmplan-make-fastener-samples SAMPLES_DIR\n"
+      "Writes the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
+      "bolts-and-nuts) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
+      [](const fs::path& root) {
+        for (const auto& p : {captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts()})
+          write_product(root, p);
+      });
 }

@@ -23,17 +23,10 @@ using json = nlohmann::json;
 
 namespace {
 
+using samples::box;
 using samples::Product;
+using samples::stepped;
 using samples::write_product;
-
-// A solid box [x0,x1] x [y0,y1] x [z0,z1].
-Part box(const std::string& name, double x0, double x1, double y0, double y1, double z0, double z1) {
-  Part p;
-  p.name = name;
-  p.init({x0, x1}, {y0, y1}, {z0, z1});
-  p.fill(p.full());
-  return p;
-}
 
 // A voxel part on a uniform grid of pitch h starting at (ox, oy, oz): `solid(i, j, k)` says which cells.
 Part voxels(const std::string& name, int nx, int ny, int nz, double h, double ox, double oy, double oz,
@@ -48,31 +41,6 @@ Part voxels(const std::string& name, int nx, int ny, int nz, double h, double ox
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) p.at(i, j, k) = solid(i, j, k) ? 1u : 0u;
-  return p;
-}
-
-// A stepped round (polygonal) part on the axis (cx, cy): `steps` are (z_top, polygon) from the bottom
-// z0 up; every step's polygon must be at least as large as the one below... or smaller: any order works.
-Part stepped(const std::string& name, double cx, double cy, double z0,
-             const std::vector<std::pair<double, Polygon>>& steps, double half_cell) {
-  // Rings sorted by radius; each step is solid in the regions inside its polygon.
-  std::vector<Polygon> rings;
-  for (const auto& s : steps) {
-    bool have = false;
-    for (const auto& r : rings) have = have || (r.n == s.second.n && r.r == s.second.r && r.phase == s.second.phase);
-    if (!have) rings.push_back(s.second);
-  }
-  std::sort(rings.begin(), rings.end(), [](const Polygon& a, const Polygon& b) { return a.r < b.r; });
-  std::vector<double> zs = {z0};
-  for (const auto& s : steps) zs.push_back(s.first);
-  Part p;
-  p.name = name;
-  p.init({cx - half_cell, cx + half_cell}, {cy - half_cell, cy + half_cell}, zs, rings);
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    std::size_t b = 0;
-    while (!(rings[b].n == steps[k].second.n && rings[b].r == steps[k].second.r)) ++b;
-    p.at(0, 0, int(k)) = (1u << (b + 1)) - 1;  // regions 0..b
-  }
   return p;
 }
 
@@ -174,13 +142,20 @@ json fastener_json(const std::string& head, const std::string& tool, int n = 4) 
           {"rules", {{"base_part", "base"}}}};
 }
 
-Product bolted() {
-  Product p{"bolted", {}};
+// The base, the 6 mm cover with clearance holes (r 2.5) and four screws: shaft r 2 from z 10 to 26, the
+// polygon `head` on the cover up to z `head_top`.
+Product base_cover_screws(const std::string& name, double head_top, const Polygon& head) {
+  Product p{name, {}};
   p.parts.push_back(bolted_base());
   p.parts.push_back(plate_with_holes("cover", 20, 26, {round16(2.5)}, 2));
   for (int k = 0; k < 4; ++k)
     p.parts.push_back(stepped("screw_" + std::to_string(k + 1), kHoleX[k], kHoleY[k], 10,
-                              {{26, round16(2)}, {30, round16(3.5)}}, 5));
+                              {{26, round16(2)}, {head_top, head}}, 5));
+  return p;
+}
+
+Product bolted() {
+  Product p = base_cover_screws("bolted", 30, round16(3.5));
   p.extra = fastener_json("hex_socket", "hex-key-3");
   return p;
 }
@@ -193,12 +168,7 @@ const double kPocketR = (kHexR + 0.4) / std::cos(kPi / 16);
 const double kHexH = 5;  // taller than ISO 4017 (2.8), so a socket of depth 0.6 s = 4.2 stays off the cover
 
 Product bolted_covered() {
-  Product p{"bolted-covered", {}};
-  p.parts.push_back(bolted_base());
-  p.parts.push_back(plate_with_holes("cover", 20, 26, {round16(2.5)}, 2));
-  for (int k = 0; k < 4; ++k)
-    p.parts.push_back(stepped("screw_" + std::to_string(k + 1), kHoleX[k], kHoleY[k], 10,
-                              {{26, round16(2)}, {26 + kHexH, hex(kHexR)}}, 5));
+  Product p = base_cover_screws("bolted-covered", 26 + kHexH, hex(kHexR));
   Part lid;
   lid.name = "lid";
   lid.init({-40, -20}, {-30, -10}, {26, 26 + kHexH}, {round16(kPocketR)});
@@ -273,20 +243,13 @@ Product bracket() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::fprintf(stderr,
-                 "usage: asmplan-make-samples SAMPLES_DIR\n"
-                 "Writes the sample products (stack, peg, interlock, enclosed, bolted, bolted-covered,\n"
-                 "bolted-blocked, bracket) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
-    return argc == 2 ? 0 : 64;
-  }
-  try {
-    fs::path root(argv[1]);
-    for (const auto& p : {stack(), peg(), interlock(), enclosed(), bolted(), bolted_covered(), bolted_blocked(), bracket()})
-      write_product(root, p);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-make-samples: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+  return samples::sample_main(
+      argc, argv, "asmplan-make-samples",
+      "usage: asmplan-make-samples SAMPLES_DIR\n"
+      "Writes the sample products (stack, peg, interlock, enclosed, bolted, bolted-covered,\n"
+      "bolted-blocked, bracket) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
+      [](const fs::path& root) {
+        for (const auto& p : {stack(), peg(), interlock(), enclosed(), bolted(), bolted_covered(), bolted_blocked(), bracket()})
+          write_product(root, p);
+      });
 }

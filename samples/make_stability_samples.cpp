@@ -20,16 +20,9 @@ namespace {
 
 const double kPi = 3.14159265358979323846;
 
+using samples::box;
 using samples::Product;
 using samples::write_product;
-
-Part box(const std::string& name, double x0, double x1, double y0, double y1, double z0, double z1) {
-  Part p;
-  p.name = name;
-  p.init({x0, x1}, {y0, y1}, {z0, z1});
-  p.fill(p.full());
-  return p;
-}
 
 // Slab 240 x 60 x 12 (z -12..0), posts 20 x 40 x 50 at x -90..-70 and 70..90, beam 200 x 40 x 12
 // (z 50..62) across them. The slab is the largest part (172800 mm^3 > beam 96000 > post 40000): the base.
