@@ -49,6 +49,33 @@ function(asmplan_stage name)
   endforeach()
 endfunction()
 
+# asmplan_embed_json(TARGET JSON HEADER_IN): data embedded at build time, so that the installed executables
+# need no source tree. HEADER_IN (a *.h.in in the calling folder) holds one raw string literal
+# R"DELIM(@VAR@)DELIM"; the JSON file's text becomes @VAR@ in <build>/generated/<folder>/<HEADER_IN
+# without .in>, which TARGET can include as "<folder>/<header>". JSON must not contain ")DELIM".
+function(asmplan_embed_json target json header_in)
+  get_filename_component(json ${json} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+  get_filename_component(header_in ${header_in} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+  file(READ ${header_in} template)
+  if(NOT template MATCHES "R\"([A-Za-z0-9_]+)\\(@([A-Za-z0-9_]+)@\\)")
+    message(FATAL_ERROR "${header_in} must hold one raw string literal R\"DELIM(@VAR@)DELIM\"")
+  endif()
+  set(delimiter ${CMAKE_MATCH_1})
+  set(var ${CMAKE_MATCH_2})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${json})
+  file(READ ${json} ${var})
+  string(FIND "${${var}}" ")${delimiter}" delimiter_at)
+  if(NOT delimiter_at EQUAL -1)
+    get_filename_component(json_name ${json} NAME)
+    message(FATAL_ERROR "${json_name} must not contain the raw-string delimiter )${delimiter}")
+  endif()
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  get_filename_component(header ${header_in} NAME)
+  string(REGEX REPLACE "\\.in$" "" header ${header})
+  configure_file(${header_in} ${CMAKE_CURRENT_BINARY_DIR}/generated/${folder}/${header} @ONLY)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+endfunction()
+
 add_subdirectory(core)
 foreach(stage importers contacts ndbg constraints render pipeline)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${stage}/CMakeLists.txt)
