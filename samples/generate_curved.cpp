@@ -26,7 +26,7 @@
 // pins, each inserted along -Z. No pair interferes; no part is locked. A planner may also move a unit
 // (or several) as one subassembly, always along +Z, or slide a tile of the border off sideways once its
 // tube is out; every such plan replays without collision.
-#include "samples/expected_plan.h"
+#include "samples/generated_product.h"
 #include "samples/loftmesh.h"
 
 #include <CLI/CLI.hpp>
@@ -142,16 +142,12 @@ int main(int argc, char** argv) {
       "chamfered and filleted edges, the axial subdivision chosen to reach the triangle budget. The\n"
       "right answer (samples/README.md): it comes apart completely along +Z, pins, tubes, then tiles.\n\n"
       "Example:\n  asmplan-generate-curved /tmp/curved --parts 500 --triangles 2000000"};
-  app.add_option("OUTDIR", out, "output product directory")->required();
-  app.add_option("--parts", parts, "number of parts (at least 2)")->check(CLI::Range(2, 1000000));
-  app.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
-  app.add_option("--expected", expected, "also write the hand-derived plan (plan.json format) to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 64;
-  }
-  try {
+  auto options = [&](CLI::App& a) {
+    a.add_option("--parts", parts, "number of parts (at least 2)")->check(CLI::Range(2, 1000000));
+    a.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
+  };
+  return generated::generator_main(argc, argv, app, "asmplan-generate-curved", out, expected,
+                                   "also write the hand-derived plan (plan.json format) to this file", options, [&] {
     const int rest = parts - 1, nunits = (rest + 2) / 3;
     const int g = static_cast<int>(std::ceil(std::sqrt(double(nunits))));
     std::vector<Unit> units;
@@ -162,14 +158,8 @@ int main(int argc, char** argv) {
     long t1 = count_all(units, 1, arc), t2 = count_all(units, 2, arc);
     long fixed = 12L * g * g + 4L * g;  // the base plate, about
     int layers = std::max(1, static_cast<int>(std::lround(double(triangles - fixed - t1) / std::max(1L, t2 - t1))) + 1);
-    fs::create_directories(out);
-    nlohmann::json jparts = nlohmann::json::array();
-    long total = 0;
-    auto emit = [&](const std::string& name, const std::vector<Tri>& tris) {
-      cellmesh::write_stl((fs::path(out) / (name + ".stl")).string(), tris, name);
-      jparts.push_back({{"name", name}, {"file", name + ".stl"}});
-      total += static_cast<long>(tris.size());
-    };
+    generated::ProductDir dir(out);
+    auto emit = [&](const std::string& name, const std::vector<Tri>& tris) { dir.add(name, tris); };
     emit("base", base(g));
     char name[32];
     for (const Unit& u : units) {
@@ -185,19 +175,10 @@ int main(int argc, char** argv) {
         emit(name, pin(u.cx, u.cy, f, layers, arc));
       }
     }
-    nlohmann::json m = {{"name", "curved units " + std::to_string(jparts.size()) + " parts"},
-                        {"units", "mm"}, {"parts", jparts}};
-    std::ofstream(fs::path(out) / "product.json") << m.dump(1) << "\n";
-    if (!expected.empty()) {
-      std::vector<std::string> order;  // the generation order is an assembly order: base, then unit by unit
-      for (const auto& jp : jparts) order.push_back(jp["name"]);
-      expected_plan::write(expected, order, {0, 0, -1});
-    }
+    // The generation order is an assembly order: base, then unit by unit.
+    dir.finish("curved units " + std::to_string(dir.parts.size()) + " parts", expected);
     std::fprintf(stderr, "asmplan-generate-curved: %zu parts (%d units, %d axial layers), %ld triangles in %s\n",
-                 jparts.size(), nunits, layers, total, out.c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-generate-curved: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+                 dir.parts.size(), nunits, layers, dir.triangles, out.c_str());
+    return 0;
+  });
 }

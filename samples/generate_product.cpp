@@ -7,7 +7,7 @@
 // the bricks come off one by one along +Z from the top layer down (and any brick whose +Z neighbour is
 // gone is free along +Z), so every brick but one is removed along an axis.
 #include "samples/cellmesh.h"
-#include "samples/expected_plan.h"
+#include "samples/generated_product.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -65,9 +65,7 @@ int write_wall(const std::string& out, int n, long triangles, const std::string&
   const double bx = 40, b = 20;
   // A brick has 4 (2 k k + k k + 2 k k) = 20 k^2 triangles.
   int k = std::max(1, static_cast<int>(std::lround(std::sqrt(double(triangles) / (20.0 * n)))));
-  fs::create_directories(out);
-  nlohmann::json jparts = nlohmann::json::array();
-  long total = 0;
+  generated::ProductDir dir(out);
   int made = 0;
   for (int z = 0; z < nz && made < n; ++z)
     for (int y = 0; y < ny && made < n; ++y)
@@ -78,20 +76,11 @@ int write_wall(const std::string& out, int n, long triangles, const std::string&
         p.name = name;
         p.init(lines(x * bx, (x + 1) * bx, 2 * k), lines(y * b, (y + 1) * b, k), lines(z * b, (z + 1) * b, k));
         p.fill(1);
-        auto tris = cellmesh::mesh(p);
-        cellmesh::write_stl((fs::path(out) / (p.name + ".stl")).string(), tris, p.name);
-        jparts.push_back({{"name", p.name}, {"file", p.name + ".stl"}});
-        total += static_cast<long>(tris.size());
+        dir.add(p.name, cellmesh::mesh(p));
       }
-  nlohmann::json m = {{"name", "brick wall " + std::to_string(n) + " parts"}, {"units", "mm"}, {"parts", jparts}};
-  std::ofstream(fs::path(out) / "product.json") << m.dump(1) << "\n";
-  if (!expected.empty()) {  // bottom layer first, every brick along -Z
-    std::vector<std::string> order;
-    for (const auto& jp : jparts) order.push_back(jp["name"]);
-    expected_plan::write(expected, order, {0, 0, -1});
-  }
+  dir.finish("brick wall " + std::to_string(n) + " parts", expected);   // expected: bottom layer first, along -Z
   std::fprintf(stderr, "asmplan-generate-product: wall of %d bricks (%d x %d x %d), %ld triangles in %s\n", n, nx, ny, nz,
-               total, out.c_str());
+               dir.triangles, out.c_str());
   return 0;
 }
 
@@ -111,18 +100,14 @@ int main(int argc, char** argv) {
       "--layout wall: a wall of N bricks 40 x 20 x 20 mm stacked without a bond (512: 8 x 8 x 8).\n\n"
       "Example:\n  asmplan-generate-product /tmp/big --parts 500 --triangles 2000000\n"
       "  asmplan-generate-product /tmp/wall --layout wall --parts 512 --triangles 2000000"};
-  app.add_option("OUTDIR", out, "output product directory")->required();
-  app.add_option("--parts", parts, "number of parts (at least 3)")->check(CLI::Range(3, 1000000));
-  app.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
-  app.add_option("--layout", layout, "grid (blocks and pegs on a plate, the default) or wall (stacked bricks)")
-      ->check(CLI::IsMember({"grid", "wall"}));
-  app.add_option("--expected", expected, "wall: also write the hand-derived plan (plan.json format) to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 64;
-  }
-  try {
+  auto options = [&](CLI::App& a) {
+    a.add_option("--parts", parts, "number of parts (at least 3)")->check(CLI::Range(3, 1000000));
+    a.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
+    a.add_option("--layout", layout, "grid (blocks and pegs on a plate, the default) or wall (stacked bricks)")
+        ->check(CLI::IsMember({"grid", "wall"}));
+  };
+  return generated::generator_main(argc, argv, app, "asmplan-generate-product", out, expected,
+                                   "wall: also write the hand-derived plan (plan.json format) to this file", options, [&] {
     if (layout == "wall") return write_wall(out, parts, triangles, expected);
     // parts = 1 plate + blocks + pegs, pegs = ceil(blocks / 4).
     int blocks = std::max(1, static_cast<int>(std::floor((parts - 1) * 4.0 / 5.0)));
@@ -136,15 +121,8 @@ int main(int argc, char** argv) {
     // About 12 k^2 triangles per block and 4 (g k)^2 for the plate (top and bottom subdivided).
     double budget = std::max(1000.0, double(triangles - peg_tris));
     int k = std::max(1, static_cast<int>(std::lround(std::sqrt(budget / (12.0 * blocks + 4.0 * g * g)))));
-    fs::create_directories(out);
-    nlohmann::json jparts = nlohmann::json::array();
-    long total = 0;
-    auto emit = [&](const Part& p) {
-      auto tris = cellmesh::mesh(p);
-      cellmesh::write_stl((fs::path(out) / (p.name + ".stl")).string(), tris, p.name);
-      jparts.push_back({{"name", p.name}, {"file", p.name + ".stl"}});
-      total += static_cast<long>(tris.size());
-    };
+    generated::ProductDir dir(out);
+    auto emit = [&](const Part& p) { dir.add(p.name, cellmesh::mesh(p)); };
     // The base plate under the whole grid, subdivided like the blocks' bottoms so contacts are clean.
     {
       Part plate;
@@ -173,14 +151,9 @@ int main(int argc, char** argv) {
         ++placed_pegs;
       }
     }
-    nlohmann::json m = {{"name", "synthetic grid " + std::to_string(jparts.size()) + " parts"},
-                        {"units", "mm"}, {"parts", jparts}};
-    std::ofstream(fs::path(out) / "product.json") << m.dump(1) << "\n";
+    dir.finish("synthetic grid " + std::to_string(dir.parts.size()) + " parts", "");   // no expected plan
     std::fprintf(stderr, "asmplan-generate-product: %zu parts (%d blocks, %d pegs, plate), %ld triangles in %s\n",
-                 jparts.size(), blocks, placed_pegs, total, out.c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-generate-product: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+                 dir.parts.size(), blocks, placed_pegs, dir.triangles, out.c_str());
+    return 0;
+  });
 }

@@ -39,7 +39,7 @@
 // bolts; casing_front; impeller_nut; impeller_washer; impeller; spacer; shaft; bearing_rear (each part is
 // free along +Z once those above it are out; a part's contacts are all faces it rests on, facing +Z, and
 // fits sliding along Z). Assembly is the reverse, every part inserted along -Z. No pair interferes.
-#include "samples/expected_plan.h"
+#include "samples/generated_product.h"
 #include "samples/loftmesh.h"
 
 #include <CLI/CLI.hpp>
@@ -260,40 +260,21 @@ int main(int argc, char** argv) {
       "line fits, chamfers, fillets, overlapping shells). Right answer (header of generate_pump.cpp,\n"
       "samples/README.md): it comes apart in 21 single-part steps along +Z, casing_rear remaining.\n\n"
       "Example:\n  asmplan-generate-pump /tmp/pump"};
-  app.add_option("OUTDIR", out, "output product directory")->required();
-  app.add_option("--triangles", triangles, "approximate total number of triangles (axial subdivision)")
-      ->check(CLI::Range(20000L, 100000000L));
-  app.add_option("--expected", expected, "also write the hand-derived plan (plan.json format) to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 64;
-  }
-  try {
+  auto options = [&](CLI::App& a) {
+    a.add_option("--triangles", triangles, "approximate total number of triangles (axial subdivision)")
+        ->check(CLI::Range(20000L, 100000000L));
+  };
+  return generated::generator_main(argc, argv, app, "asmplan-generate-pump", out, expected,
+                                   "also write the hand-derived plan (plan.json format) to this file", options, [&] {
     // The count is about linear in the axial density: solve from two trial densities.
     long t1 = count(pump(0.5)), t2 = count(pump(1.0));
     double d = std::max(0.05, 0.5 + 0.5 * double(triangles - t1) / std::max(1L, t2 - t1));
     std::vector<Named> parts = pump(d);
-    fs::create_directories(out);
-    nlohmann::json jparts = nlohmann::json::array();
-    long total = 0;
-    for (const auto& p : parts) {
-      cellmesh::write_stl((fs::path(out) / (p.name + ".stl")).string(), p.tris, p.name);
-      jparts.push_back({{"name", p.name}, {"file", p.name + ".stl"}});
-      total += long(p.tris.size());
-    }
-    nlohmann::json m = {{"name", "pump-like product"}, {"units", "mm"}, {"parts", jparts}};
-    std::ofstream(fs::path(out) / "product.json") << m.dump(1) << "\n";
-    if (!expected.empty()) {
-      std::vector<std::string> order;  // the generation order is an assembly order, every part along -Z
-      for (const auto& p : parts) order.push_back(p.name);
-      expected_plan::write(expected, order, {0, 0, -1});
-    }
+    generated::ProductDir dir(out);
+    for (const auto& p : parts) dir.add(p.name, p.tris);
+    dir.finish("pump-like product", expected);   // the generation order is an assembly order, every part along -Z
     std::fprintf(stderr, "asmplan-generate-pump: %zu parts, %ld triangles (axial density %.3f per mm) in %s\n",
-                 parts.size(), total, d, out.c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "asmplan-generate-pump: %s\n", e.what());
-    return 70;
-  }
-  return 0;
+                 parts.size(), dir.triangles, d, out.c_str());
+    return 0;
+  });
 }
