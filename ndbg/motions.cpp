@@ -272,6 +272,19 @@ struct Reach {
   }
 };
 
+// The last leg of a two-move path: from the pose `at` straight out along u past the staying parts. Found:
+// c holds the path (motion, poses in insertion order, removal direction d); cut: the checker gave up.
+enum class Leg { found, blocked, cut };
+Leg leave_along(Checker& check, const MotionSet& ms, const Pose& at, const Vec3& u, const char* motion, const Vec3& d,
+                Candidate& c) {
+  Pose out = shifted(at, escape(ms.box, at, ms.stay_box, u) * u);
+  if (!check(ms, {out, at})) return check.cut ? Leg::cut : Leg::blocked;
+  c.motion = motion;
+  c.path = {out, at, Pose{}};
+  c.d = d;
+  return Leg::found;
+}
+
 // (a) A turn about a candidate axis, then a straight leg out (insertion: in along -u, then the turn back).
 bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Candidate& c) {
   static const int kSteps[] = {6, 12, 3, 9, 1, 2, 4, 5, 7, 8, 10, 11};   // 90, 180, 45, 135, then 15-degree steps
@@ -286,15 +299,8 @@ bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Ca
         if (!ok) continue;
         Pose turned = rotation_pose(a, point, k * M_PI / 12);
         for (const Vec3& u : exit_directions(P, ms, {a, -a})) {
-          Pose out = shifted(turned, escape(ms.box, turned, ms.stay_box, u) * u);
-          if (!check(ms, {out, turned})) {
-            if (check.cut) return false;
-            continue;
-          }
-          c.motion = "rotation";
-          c.path = {out, turned, Pose{}};
-          c.d = u;
-          return true;
+          Leg leg = leave_along(check, ms, turned, u, "rotation", u, c);
+          if (leg != Leg::blocked) return leg == Leg::found;
         }
       }
     }
@@ -332,15 +338,8 @@ bool two_legs(Planner& P, Checker& check, Local& L, const MotionSet& ms, Candida
       }
       for (const Vec3& u : exit_directions(P, ms, {}, false)) {
         if (std::fabs(u.dot(d1)) > 1 - 1e-9) continue;
-        Pose out = shifted(mid, escape(ms.box, mid, ms.stay_box, u) * u);
-        if (!check(ms, {out, mid})) {
-          if (check.cut) return false;
-          continue;
-        }
-        c.motion = "path";
-        c.path = {out, mid, Pose{}};
-        c.d = d1;
-        return true;
+        Leg leg = leave_along(check, ms, mid, u, "path", d1, c);
+        if (leg != Leg::blocked) return leg == Leg::found;
       }
     }
   }
