@@ -71,35 +71,28 @@ inline std::vector<P3> ring(const Part& p, int i, int j, std::size_t b, double z
   return v;
 }
 
-// Triangulation of region `reg` of cell (i, j) at height z, counter-clockwise seen from +Z.
-inline std::vector<Tri> region_face(const Part& p, int i, int j, int reg, double z) {
+// Triangles joining the ring `in` (inside) and the ring `ou` (outside), both at one height and star-shaped
+// about (cx, cy), counter-clockwise seen from +Z; `ai` are in's angles about (cx, cy), increasing from
+// in[0]'s (n + 1 of them, the last one turn on). The outer ring starts at its vertex nearest in angle to
+// in[0]. A triangle that folds over (area not positive) throws `fold_message` (shared with loftmesh.h).
+inline std::vector<Tri> zip(const std::vector<P3>& in, const std::vector<P3>& ou, const std::vector<double>& ai,
+                            double cx, double cy, const char* fold_message) {
   std::vector<Tri> out;
-  if (reg == 0) {
-    std::vector<P3> v = ring(p, i, j, 0, z);
-    for (std::size_t k = 1; k + 1 < v.size(); ++k) out.push_back({v[0], v[k], v[k + 1]});
-    return out;
-  }
-  // Zipper between the inner ring and the outer ring by angle about the cell centre.
-  std::vector<P3> in = ring(p, i, j, reg - 1, z), ou = ring(p, i, j, reg, z);
-  double cx = 0.5 * (p.xs[i] + p.xs[i + 1]), cy = 0.5 * (p.ys[j] + p.ys[j + 1]);
   auto ang = [&](const P3& q) { return std::atan2(q.y - cy, q.x - cx); };
-  double a0 = ang(in[0]);
-  auto unwrap = [&](double a) { while (a < a0) a += 2 * M_PI; while (a >= a0 + 2 * M_PI) a -= 2 * M_PI; return a; };
-  std::size_t n = in.size(), m = ou.size();
-  // Start at the outer vertex nearest in angle to in[0]; unwrap both rings to increasing angles.
   auto sdiff = [](double d) { while (d > M_PI) d -= 2 * M_PI; while (d <= -M_PI) d += 2 * M_PI; return d; };
+  const std::size_t n = in.size(), m = ou.size();
+  const double a0 = ang(in[0]);
   std::size_t j0 = 0;
   double best = 1e9;
   for (std::size_t q = 0; q < m; ++q) {
     double d = std::fabs(sdiff(ang(ou[q]) - a0));
     if (d < best - 1e-12) { best = d; j0 = q; }
   }
-  std::vector<double> ai(n + 1), bj(m + 1);
-  for (std::size_t k = 0; k <= n; ++k) ai[k] = k == n ? a0 + 2 * M_PI : unwrap(ang(in[k]));
+  std::vector<double> bj(m + 1);
   bj[0] = a0 + sdiff(ang(ou[j0]) - a0);
   for (std::size_t k = 1; k <= m; ++k) bj[k] = bj[k - 1] + std::fmod(ang(ou[(j0 + k) % m]) - ang(ou[(j0 + k - 1) % m]) + 4 * M_PI, 2 * M_PI);
-  // Zipper: the next inner vertex joins the current outer vertex while it is nearer to it in angle
-  // than to the next outer vertex; a folded choice falls back to the other triangle.
+  // The next inner vertex joins the current outer vertex while it is nearer to it in angle than to the
+  // next outer vertex; a folded choice falls back to the other triangle.
   std::size_t a = 0, b = 0;
   while (a < n || b < m) {
     const P3& pa = in[a % n];
@@ -114,9 +107,29 @@ inline std::vector<Tri> region_face(const Part& p, int i, int j, int reg, double
     else { out.push_back({pa, pb, ou[(j0 + b + 1) % m]}); ++b; }
   }
   for (const auto& t : out)
-    if (!(area2(t[0], t[1], t[2]) > 1e-12))
-      throw std::runtime_error("cellmesh: ring triangulation folds over (polygon too large for its cell?)");
+    if (!(area2(t[0], t[1], t[2]) > 1e-12)) throw std::runtime_error(fold_message);
   return out;
+}
+
+// Triangulation of region `reg` of cell (i, j) at height z, counter-clockwise seen from +Z.
+inline std::vector<Tri> region_face(const Part& p, int i, int j, int reg, double z) {
+  std::vector<Tri> out;
+  if (reg == 0) {
+    std::vector<P3> v = ring(p, i, j, 0, z);
+    for (std::size_t k = 1; k + 1 < v.size(); ++k) out.push_back({v[0], v[k], v[k + 1]});
+    return out;
+  }
+  // Zipper between the inner ring and the outer ring by angle about the cell centre: the inner ring's
+  // angles unwrapped to increasing from in[0]'s.
+  std::vector<P3> in = ring(p, i, j, reg - 1, z), ou = ring(p, i, j, reg, z);
+  double cx = 0.5 * (p.xs[i] + p.xs[i + 1]), cy = 0.5 * (p.ys[j] + p.ys[j + 1]);
+  auto ang = [&](const P3& q) { return std::atan2(q.y - cy, q.x - cx); };
+  double a0 = ang(in[0]);
+  auto unwrap = [&](double a) { while (a < a0) a += 2 * M_PI; while (a >= a0 + 2 * M_PI) a -= 2 * M_PI; return a; };
+  std::size_t n = in.size();
+  std::vector<double> ai(n + 1);
+  for (std::size_t k = 0; k <= n; ++k) ai[k] = k == n ? a0 + 2 * M_PI : unwrap(ang(in[k]));
+  return zip(in, ou, ai, cx, cy, "cellmesh: ring triangulation folds over (polygon too large for its cell?)");
 }
 
 inline void quad(std::vector<Tri>& out, P3 a, P3 b, P3 c, P3 d) {  // a b c d counter-clockwise seen from outside

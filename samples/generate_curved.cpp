@@ -37,7 +37,6 @@
 #include <filesystem>
 #include <fstream>
 
-namespace fs = std::filesystem;
 using loftmesh::Loop;
 using loftmesh::RZ;
 using loftmesh::Tri;

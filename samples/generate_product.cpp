@@ -17,7 +17,6 @@
 #include <filesystem>
 #include <fstream>
 
-namespace fs = std::filesystem;
 using cellmesh::Part;
 using cellmesh::Polygon;
 

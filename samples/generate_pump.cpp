@@ -51,7 +51,6 @@
 #include <fstream>
 #include <functional>
 
-namespace fs = std::filesystem;
 using loftmesh::RZ;
 using loftmesh::Tri;
 using Tris = std::vector<Tri>;

@@ -72,44 +72,15 @@ inline void arc_to(std::vector<RZ>& prof, RZ c, double rad, double a0, double a1
 // Triangles joining loop `in` (inside) and loop `ou` (outside), both at the same height and star-shaped
 // about (cx, cy), counter-clockwise seen from +Z (the cap faces up; flip it for a bottom cap).
 inline std::vector<Tri> zipper(const Loop& in, const Loop& ou, double cx, double cy) {
-  std::vector<Tri> out;
   auto ang = [&](const P3& q) { return std::atan2(q.y - cy, q.x - cx); };
-  auto sdiff = [](double d) { while (d > M_PI) d -= 2 * M_PI; while (d <= -M_PI) d += 2 * M_PI; return d; };
-  const std::size_t n = in.size(), m = ou.size();
-  const double a0 = ang(in[0]);
-  std::size_t j0 = 0;
-  double best = 1e9;
-  for (std::size_t q = 0; q < m; ++q) {
-    double d = std::fabs(sdiff(ang(ou[q]) - a0));
-    if (d < best - 1e-12) { best = d; j0 = q; }
-  }
-  std::vector<double> ai(n + 1), bj(m + 1);
-  ai[0] = a0;
+  const std::size_t n = in.size();
+  std::vector<double> ai(n + 1);
+  ai[0] = ang(in[0]);
   for (std::size_t k = 1; k <= n; ++k) {
     double step = std::fmod(ang(in[k % n]) - ang(in[k - 1]) + 4 * M_PI, 2 * M_PI);
     ai[k] = ai[k - 1] + step;
   }
-  bj[0] = a0 + sdiff(ang(ou[j0]) - a0);
-  for (std::size_t k = 1; k <= m; ++k)
-    bj[k] = bj[k - 1] + std::fmod(ang(ou[(j0 + k) % m]) - ang(ou[(j0 + k - 1) % m]) + 4 * M_PI, 2 * M_PI);
-  std::size_t a = 0, b = 0;
-  while (a < n || b < m) {
-    const P3& pa = in[a % n];
-    const P3& pb = ou[(j0 + b) % m];
-    bool adv_in = b == m || (a < n && ai[a + 1] <= 0.5 * (bj[b] + bj[b + 1]));
-    if (a < n && b < m) {
-      bool in_ok = cellmesh::area2(pa, pb, in[(a + 1) % n]) > 0;
-      bool out_ok = cellmesh::area2(pa, pb, ou[(j0 + b + 1) % m]) > 0;
-      if (adv_in && !in_ok && out_ok) adv_in = false;
-      else if (!adv_in && !out_ok && in_ok) adv_in = true;
-    }
-    if (adv_in) { out.push_back({pa, pb, in[(a + 1) % n]}); ++a; }
-    else { out.push_back({pa, pb, ou[(j0 + b + 1) % m]}); ++b; }
-  }
-  for (const auto& t : out)
-    if (!(cellmesh::area2(t[0], t[1], t[2]) > 1e-12))
-      throw std::runtime_error("loftmesh: cap triangulation folds over (bore too close to the outline?)");
-  return out;
+  return cellmesh::zip(in, ou, ai, cx, cy, "loftmesh: cap triangulation folds over (bore too close to the outline?)");
 }
 
 // The closed solid between the outer loops and the inner loops (empty: no bore), both bottom to top

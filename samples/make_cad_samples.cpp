@@ -19,10 +19,8 @@
 #include <string>
 #include <vector>
 
-namespace fs = std::filesystem;
 using cellmesh::P3;
 using cellmesh::Tri;
-using json = nlohmann::json;
 
 namespace {
 
@@ -301,11 +299,6 @@ Product lap() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return samples::sample_main(argc, argv, "asmplan-make-cad-samples",
-                              "usage: asmplan-make-cad-samples SAMPLES_DIR\n"
-                              "Writes the samples tessellated like CAD exports (tenon, pin, lap) as\n"
-                              "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
-                              [](const fs::path& root) {
-                                for (const auto& p : {tenon(), pin(), lap()}) write_product(root, p);
-                              });
+  const char* what = "the samples tessellated like CAD exports (tenon, pin, lap) as\n";
+  return samples::sample_main(argc, argv, "asmplan-make-cad-samples", what, [] { return std::vector<Product>{tenon(), pin(), lap()}; });
 }

@@ -18,10 +18,8 @@
 #include <string>
 #include <vector>
 
-namespace fs = std::filesystem;
 using cellmesh::Part;
 using cellmesh::Polygon;
-using json = nlohmann::json;
 
 namespace {
 
@@ -54,17 +52,6 @@ Part bolt(const std::string& name, double cx, double cy, double z_tip, double z_
   return stepped(name, cx, cy, z_tip, {{z_head, kShank}, {z_head + 5, kHex}}, 7);
 }
 
-// A plate on the grid (xs, ys) from z0 to z1 with clearance holes in the cells (1, 1) and (3, 1).
-Part holed_plate(const std::vector<double>& xs, const std::vector<double>& ys, double z0, double z1) {
-  Part plate;
-  plate.name = "plate";
-  plate.init(xs, ys, {z0, z1}, {kClear});
-  plate.fill(3);
-  plate.at(1, 1, 0) = 2;
-  plate.at(3, 1, 0) = 2;
-  return plate;
-}
-
 // bolt_1, nut_1, bolt_2, nut_2 on the axes (ax[k], 0): shanks from z_tip with the head on z_head, nuts
 // from nut_z0 to nut_z1.
 void add_bolts_and_nuts(Product& p, const double (&ax)[2], double z_tip, double z_head, double nut_z0, double nut_z1) {
@@ -73,6 +60,20 @@ void add_bolts_and_nuts(Product& p, const double (&ax)[2], double z_tip, double 
     p.parts.push_back(bolt("bolt_" + n, ax[k], 0, z_tip, z_head));
     p.parts.push_back(nut("nut_" + n, ax[k], 0, nut_z0, nut_z1));
   }
+}
+
+// The plate on the grid (xs, ys) from z0 to z1 with clearance holes in the cells (1, 1) and (3, 1), then
+// the bolts (heads on the plate) and nuts of add_bolts_and_nuts.
+void add_plate_bolts_nuts(Product& p, const std::vector<double>& xs, const std::vector<double>& ys, double z0, double z1,
+                          const double (&ax)[2], double z_tip, double nut_z0, double nut_z1) {
+  Part plate;
+  plate.name = "plate";
+  plate.init(xs, ys, {z0, z1}, {kClear});
+  plate.fill(3);
+  plate.at(1, 1, 0) = 2;
+  plate.at(3, 1, 0) = 2;
+  p.parts.push_back(plate);
+  add_bolts_and_nuts(p, ax, z_tip, z1, nut_z0, nut_z1);
 }
 
 // ---------------------------------------------------------------- captive nuts
@@ -96,8 +97,7 @@ Product captive_nuts() {
     block.at(i, 1, 3) = 2;   // hole above the slot
   }
   p.parts.push_back(block);
-  p.parts.push_back(holed_plate(xs, ys, 30, 36));
-  add_bolts_and_nuts(p, {-20, 20}, 8, 36, 15, 20);
+  add_plate_bolts_nuts(p, xs, ys, 30, 36, {-20, 20}, 8, 15, 20);
   return p;
 }
 
@@ -109,11 +109,7 @@ Product captive_nuts() {
 // seats (z 11-16: 1 mm above the base), bolts from the top (head z 38-43, tip z 11.2).
 Product nut_seats() {
   Product p{"nut-seats", {}};
-  Part base;
-  base.name = "base";
-  base.init({-60, 60}, {-40, 40}, {0, 10});
-  base.fill(1);
-  p.parts.push_back(base);
+  p.parts.push_back(samples::box("base", -60, 60, -40, 40, 0, 10));
   const std::vector<double> xs = {-30, -22, -8, 8, 22, 30}, ys = {-20, -7, 7, 20};
   const Polygon seat = hex((10 + 0.3) / std::sqrt(3.0));
   Part bracket;
@@ -125,8 +121,7 @@ Product nut_seats() {
     bracket.at(i, 1, 1) = 6;   // the clearance hole
   }
   p.parts.push_back(bracket);
-  p.parts.push_back(holed_plate(xs, ys, 32, 38));
-  add_bolts_and_nuts(p, {-15, 15}, 11.2, 38, 11, 16);
+  add_plate_bolts_nuts(p, xs, ys, 32, 38, {-15, 15}, 11.2, 11, 16);
   return p;
 }
 
@@ -238,13 +233,8 @@ Product bolts_and_nuts() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return samples::sample_main(
-      argc, argv, "asmplan-make-fastener-samples",
-      "usage: asmplan-make-fastener-samples SAMPLES_DIR\n"
-      "Writes the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
-      "bolts-and-nuts) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
-      [](const fs::path& root) {
-        for (const auto& p : {captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts()})
-          write_product(root, p);
-      });
+  auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts()}; };
+  return samples::sample_main(argc, argv, "asmplan-make-fastener-samples",
+                              "the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
+                              "bolts-and-nuts) as ", make);
 }

@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-namespace fs = std::filesystem;
 using cellmesh::Part;
 using cellmesh::Polygon;
 using json = nlohmann::json;
@@ -116,17 +115,12 @@ Product hinge_latch(const std::string& name, Polygon pin, Polygon hole) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return samples::sample_main(
-      argc, argv, "asmplan-make-motion-samples",
-      "usage: asmplan-make-motion-samples SAMPLES_DIR\n"
-      "Writes the motion samples (l-channel, slotted-lid, hinge-latch, hinge-latch-cad) as\n"
-      "SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
-      [](const fs::path& root) {
-        const double kPi = 3.14159265358979323846;
-        // Exact: one 24-gon pin of circumradius 4 in a 24-gon hole of 4.3 (inradius 4.263), in phase.
-        // CAD-like: a 20-facet pin in a 36-facet hole, half a facet out of phase.
-        for (const auto& p : {l_channel(), slotted_lid(), hinge_latch("hinge-latch", {24, 4, 0}, {24, 4.3, 0}),
-                              hinge_latch("hinge-latch-cad", {20, 4, 0}, {36, 4.3, kPi / 36})})
-          write_product(root, p);
-      });
+  const char* what = "the motion samples (l-channel, slotted-lid, hinge-latch, hinge-latch-cad) as\n";
+  return samples::sample_main(argc, argv, "asmplan-make-motion-samples", what, [] {
+    const double kPi = 3.14159265358979323846;
+    // Exact: one 24-gon pin of circumradius 4 in a 24-gon hole of 4.3 (inradius 4.263), in phase.
+    // CAD-like: a 20-facet pin in a 36-facet hole, half a facet out of phase.
+    return std::vector<Product>{l_channel(), slotted_lid(), hinge_latch("hinge-latch", {24, 4, 0}, {24, 4.3, 0}),
+                                hinge_latch("hinge-latch-cad", {20, 4, 0}, {36, 4.3, kPi / 36})};
+  });
 }

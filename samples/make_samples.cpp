@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-namespace fs = std::filesystem;
 using cellmesh::Part;
 using cellmesh::Polygon;
 using json = nlohmann::json;
@@ -243,13 +242,10 @@ Product bracket() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return samples::sample_main(
-      argc, argv, "asmplan-make-samples",
-      "usage: asmplan-make-samples SAMPLES_DIR\n"
-      "Writes the sample products (stack, peg, interlock, enclosed, bolted, bolted-covered,\n"
-      "bolted-blocked, bracket) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
-      [](const fs::path& root) {
-        for (const auto& p : {stack(), peg(), interlock(), enclosed(), bolted(), bolted_covered(), bolted_blocked(), bracket()})
-          write_product(root, p);
-      });
+  return samples::sample_main(argc, argv, "asmplan-make-samples",
+                              "the sample products (stack, peg, interlock, enclosed, bolted, bolted-covered,\n"
+                              "bolted-blocked, bracket) as ", [] {
+    return std::vector<Product>{stack(),  peg(),           interlock(),      enclosed(),
+                                bolted(), bolted_covered(), bolted_blocked(), bracket()};
+  });
 }

@@ -115,17 +115,19 @@ inline cellmesh::Part stepped(const std::string& name, double cx, double cy, dou
   return p;
 }
 
-// The main() of a sample generator: one argument, SAMPLES_DIR, given to `write`. With none, or --help/-h,
-// `usage` goes to stderr (exit 64, or 0 for a help request); an exception is reported as "TOOL: what"
-// (exit 70).
-template <class Write>
-int sample_main(int argc, char** argv, const char* tool, const char* usage, Write write) {
+// The main() of a sample generator: one argument, SAMPLES_DIR, where every product of `make()` is written.
+// With none, or --help/-h, the usage ("Writes " `what` "SAMPLES_DIR/<name>/product.json ...") goes to
+// stderr (exit 64, or 0 for a help request); an exception is reported as "TOOL: what" (exit 70).
+template <class Make>
+int sample_main(int argc, char** argv, const char* tool, const char* what, Make make) {
   if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
-    std::fputs(usage, stderr);
+    std::fprintf(stderr, "usage: %s SAMPLES_DIR\nWrites %sSAMPLES_DIR/<name>/product.json plus one binary STL per part.\n",
+                 tool, what);
     return argc == 2 ? 0 : 64;
   }
   try {
-    write(std::filesystem::path(argv[1]));
+    std::filesystem::path root(argv[1]);
+    for (const auto& p : make()) write_product(root, p);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", tool, e.what());
     return 70;
