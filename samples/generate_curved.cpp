@@ -141,10 +141,7 @@ int main(int argc, char** argv) {
       "chamfered and filleted edges, the axial subdivision chosen to reach the triangle budget. The\n"
       "right answer (samples/README.md): it comes apart completely along +Z, pins, tubes, then tiles.\n\n"
       "Example:\n  asmplan-generate-curved /tmp/curved --parts 500 --triangles 2000000"};
-  auto options = [&](CLI::App& a) {
-    a.add_option("--parts", parts, "number of parts (at least 2)")->check(CLI::Range(2, 1000000));
-    a.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
-  };
+  auto options = [&](CLI::App& a) { generated::add_size_options(a, parts, 2, triangles); };
   return generated::generator_main(argc, argv, app, "asmplan-generate-curved", out, expected,
                                    "also write the hand-derived plan (plan.json format) to this file", options, [&] {
     const int rest = parts - 1, nunits = (rest + 2) / 3;

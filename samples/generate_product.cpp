@@ -100,8 +100,7 @@ int main(int argc, char** argv) {
       "Example:\n  asmplan-generate-product /tmp/big --parts 500 --triangles 2000000\n"
       "  asmplan-generate-product /tmp/wall --layout wall --parts 512 --triangles 2000000"};
   auto options = [&](CLI::App& a) {
-    a.add_option("--parts", parts, "number of parts (at least 3)")->check(CLI::Range(3, 1000000));
-    a.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
+    generated::add_size_options(a, parts, 3, triangles);
     a.add_option("--layout", layout, "grid (blocks and pegs on a plate, the default) or wall (stacked bricks)")
         ->check(CLI::IsMember({"grid", "wall"}));
   };

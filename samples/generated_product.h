@@ -42,6 +42,13 @@ struct ProductDir {
   }
 };
 
+// --parts N (at least min_parts) and --triangles T, the sizes of generate_product and generate_curved.
+inline void add_size_options(CLI::App& app, int& parts, int min_parts, long& triangles) {
+  app.add_option("--parts", parts, "number of parts (at least " + std::to_string(min_parts) + ")")
+      ->check(CLI::Range(min_parts, 1000000));
+  app.add_option("--triangles", triangles, "approximate total number of triangles")->check(CLI::Range(1000L, 1000000000L));
+}
+
 // A generator's main(): the positional OUTDIR, the generator's own options (`options(app)`), then
 // --expected FILE (help text `expected_help`); parse errors exit 64 (a help request 0); `run()` gives the
 // exit code, an exception is reported as "TOOL: what" (exit 70).
