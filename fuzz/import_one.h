@@ -6,26 +6,15 @@
 #include "fuzz/fuzz_common.h"
 #include "importers/import.h"
 
-#include <unistd.h>
-
 #include <filesystem>
-#include <fstream>
+#include <string>
 
 namespace fuzz {
 
 inline int import_one(const std::uint8_t* data, std::size_t size, const char* ext) {
-  namespace fs = std::filesystem;
-  static const fs::path dir = [] {
-    fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
-    fs::path d = base / ("asmplan-fuzz-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  fs::path file = dir / (std::string("part.") + ext);
-  {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
+  static const std::filesystem::path dir = scratch_dir("asmplan-fuzz-");
+  std::filesystem::path file = dir / (std::string("part.") + ext);
+  write_input(file, data, size);
   asmplan::Progress quiet("import", false);
   asmplan::ImportOptions opt;
   opt.product_dir = dir.string();

@@ -5,24 +5,12 @@
 #include "fuzz/fuzz_common.h"
 #include "importers/precheck.h"
 
-#include <unistd.h>
-
 #include <filesystem>
-#include <fstream>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  namespace fs = std::filesystem;
-  static const fs::path dir = [] {
-    fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
-    fs::path d = base / ("asmplan-fuzz-precheck-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  const fs::path file = dir / "part";
-  {
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
+  static const std::filesystem::path dir = fuzz::scratch_dir("asmplan-fuzz-precheck-");
+  const std::filesystem::path file = dir / "part";
+  fuzz::write_input(file, data, size);
   for (const char* ext : {"stl", "obj", "off", "ply", "gltf", "glb", "dae", "step"})
     fuzz::run_reader(file.string(), [&] { asmplan::precheck_part_file(file.string(), file.string(), ext, 16); });
   return 0;
