@@ -106,4 +106,38 @@ bool closed_mesh(const Mesh& m) {
   return check(id);
 }
 
+namespace {
+// Every directed edge a->b once, and its reverse b->a once: the triangles agree on their orientation.
+bool consistently_oriented(const Mesh& m, const std::vector<std::uint32_t>& id) {
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * m.triangles.size());
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      std::uint64_t a = id[t[k]], b = id[t[(k + 1) % 3]];
+      if (a == b) return false;
+      edges.push_back((a << 32) | b);
+    }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+  for (std::uint64_t e : edges) {
+    std::uint64_t r = (e << 32) | (e >> 32);
+    if (!std::binary_search(edges.begin(), edges.end(), r)) return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool closed_and_outward(const Mesh& m) {
+  if (m.triangles.empty() || !(signed_volume(m) > 0)) return false;
+  std::vector<std::uint32_t> id(m.vertices.size());
+  std::iota(id.begin(), id.end(), 0u);
+  if (consistently_oriented(m, id)) return true;
+  std::map<std::array<double, 3>, std::uint32_t> pos;
+  for (std::size_t k = 0; k < m.vertices.size(); ++k) {
+    const Vec3& v = m.vertices[k];
+    id[k] = pos.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<std::uint32_t>(pos.size())).first->second;
+  }
+  return consistently_oriented(m, id);
+}
+
 }  // namespace asmplan

@@ -17,4 +17,10 @@ bool point_inside(const Mesh& m, const Vec3& p, const Vec3& dir);
 // Every edge of m in exactly two triangles, by vertex index (the importer welds), else by exact position.
 bool closed_mesh(const Mesh& m);
 
+// Closed, every edge's two triangles agreeing on their orientation, and a positive volume: the mesh bounds a
+// solid and its normals point out of it. Only on such meshes may a test rely on which side of a face is
+// outside (entry and exit faces, inward offsets, containment); on any other (open, non-manifold, inverted) it
+// falls back to one that does not (docs/blocking-rule.md).
+bool closed_and_outward(const Mesh& m);
+
 }  // namespace asmplan

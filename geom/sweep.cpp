@@ -4,6 +4,7 @@
 // obstacle's projected triangles prunes triangle pairs; bounding boxes prune part pairs.
 #include "geom/sweep.h"
 #include "core/parallel.h"
+#include "geom/inside.h"
 
 #include <algorithm>
 #include <atomic>
@@ -85,6 +86,9 @@ double width(const Poly& q) {
 
 struct SweepIndex::Projected {
   Vec3 d, e1, e2;
+  // The mesh is closed and outward (geom/inside.h): only then do its faces' sides mean entry and exit. On any
+  // other mesh every face of a mover counts as a front face and every face of an obstacle as an entry face.
+  bool oriented = true;
   std::vector<Tri2> tris;   // only triangles whose projection is wider than wtol
   // The width below which an overlap is a sliver: tol, or a twentieth of the mesh's own projected extent
   // when that is smaller, so a part thinner than tol (a speck, a foil) is never swept through a wall.
@@ -98,9 +102,10 @@ struct SweepIndex::Projected {
 
 namespace {
 
-std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, double tol) {
+std::shared_ptr<SweepIndex::Projected> project(const Mesh& m, const Vec3& d, double tol, bool oriented) {
   auto P = std::make_shared<SweepIndex::Projected>();
   P->d = d;
+  P->oriented = oriented;
   basis(d, P->e1, P->e2);
   P->umin = P->vmin = P->wmin = std::numeric_limits<double>::infinity();
   P->umax = P->vmax = P->wmax = -std::numeric_limits<double>::infinity();
@@ -260,7 +265,8 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
             gmax = std::max(gmax, g);
           }
           // First contact: A's exit faces meeting B's entry faces (closed, outward-oriented meshes).
-          if (detail && TA.front && !TB.front && gmax >= -tol) {
+          const bool a_front = TA.front || !A.oriented, b_exit = TB.front && B.oriented;
+          if (detail && a_front && !b_exit && gmax >= -tol) {
             double gap = std::max(0.0, gmin);
             if (gap < best) {
               best = gap;
@@ -273,8 +279,10 @@ SweepHit sweep_projected(const SweepIndex::Projected& A, const SweepIndex::Proje
           // ahead (A's front is in B's material and goes deeper). An entry face of A never counts, so
           // surfaces that already overlap at rest and that the motion takes apart (a faceted pin line to
           // line in a faceted hole, crossing it by the chord error) do not block it.
-          if (!TA.front) continue;
-          const double lo = TB.front ? tol : -tol;
+          // On a mesh that is not closed and outward, sides mean nothing: every face of A is a front face and
+          // every face of B an entry face (a surface blocks what crosses it and contains nothing).
+          if (!a_front) continue;
+          const double lo = b_exit ? tol : -tol;
           if (gmax <= lo) continue;
           Poly deep;
           clip(*in, fu, fv, fc - lo, deep);
@@ -305,8 +313,8 @@ std::array<long long, 3> key_of(const Vec3& d) {
 SweepHit sweep_translation(const Mesh& mover, const Mesh& obstacle, const Vec3& d, double tol, bool detail) {
   Vec3 u = d.normalized();
   if (!swept_boxes_overlap(bounds(mover), bounds(obstacle), u, tol)) return {};
-  auto A = project(mover, u, tol);
-  auto B = project(obstacle, u, tol);
+  auto A = project(mover, u, tol, closed_and_outward(mover));
+  auto B = project(obstacle, u, tol, closed_and_outward(obstacle));
   long tests = 0;
   return sweep_projected(*A, *B, tol, detail, tests);
 }
@@ -315,6 +323,10 @@ SweepIndex::SweepIndex(const std::vector<Mesh>& meshes, double tol, std::size_t 
     : meshes_(meshes), tol_(tol), cache_budget_(cache_bytes) {
   boxes_.reserve(meshes.size());
   for (const auto& m : meshes) boxes_.push_back(bounds(m));
+  oriented_.assign(meshes.size(), 0);
+  int threads = static_cast<int>(std::min(2u, std::max(1u, std::thread::hardware_concurrency())));
+  parallel_for(static_cast<int>(meshes.size()), threads,
+               [&](int k) { oriented_[static_cast<std::size_t>(k)] = closed_and_outward(meshes[static_cast<std::size_t>(k)]); });
 }
 
 namespace {
@@ -330,7 +342,7 @@ std::shared_ptr<const SweepIndex::Projected> SweepIndex::projected(int i, const 
     lru_.splice(lru_.begin(), lru_, it->second.pos);   // most recently used
     return it->second.p;
   }
-  auto p = project(meshes_[i], d, tol_);
+  auto p = project(meshes_[i], d, tol_, oriented_[static_cast<std::size_t>(i)]);
   ++projections_;
   std::size_t b = bytes_of(*p);
   // Bounded memory: the least recently used projections go first (holders keep theirs alive).
@@ -432,7 +444,10 @@ std::vector<std::vector<int>> SweepIndex::hits_many(const std::vector<std::pair<
   todo.erase(std::unique(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.first == b.first; }), todo.end());
   std::vector<std::shared_ptr<Projected>> made(todo.size());
   parallel_for(static_cast<int>(todo.size()), threads,
-               [&](int t) { made[t] = project(meshes_[todo[t].first.second], todo[t].second, tol_); });
+               [&](int t) {
+                 int part = todo[t].first.second;
+                 made[t] = project(meshes_[part], todo[t].second, tol_, oriented_[static_cast<std::size_t>(part)]);
+               });
   for (std::size_t t = 0; t < todo.size(); ++t) {
     need[todo[t].first] = made[t];
     ++projections_;
@@ -520,7 +535,7 @@ std::vector<std::pair<int, int>> SweepIndex::extended_dbg(const Vec3& dir) {
   int threads = static_cast<int>(std::min(2u, std::max(1u, std::thread::hardware_concurrency())));
   std::vector<std::shared_ptr<Projected>> proj(n);
   parallel_for(n, threads, [&](int k) {
-    if (needed[k]) proj[k] = project(meshes_[k], d, tol_);
+    if (needed[k]) proj[k] = project(meshes_[k], d, tol_, oriented_[static_cast<std::size_t>(k)]);
   });
   std::vector<std::vector<int>> out(n);
   std::vector<long> tests(n, 0);

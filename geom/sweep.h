@@ -15,7 +15,9 @@
 //     never count): a faceted pin line to line in a faceted hole crosses it by the hole's chord error
 //     (0.024 mm for a 9.5 mm hole of 44 facets) and still leaves along its axis, whatever tol
 //     (docs/blocking-rule.md); a dowel sealed inside a block hits it both ways.
-// Meshes must be outward oriented (the importer checks it); open meshes are fine.
+// Entry and exit faces mean something only on a closed, outward mesh (geom/inside.h closed_and_outward); on any
+// other mesh (open, non-manifold, inverted) every face of the mover is a front face and every face of the
+// obstacle an entry face: a surface blocks whatever crosses it, from either side (docs/blocking-rule.md).
 #pragma once
 #include "core/geometry.h"
 #include "core/mesh.h"
@@ -85,6 +87,7 @@ class SweepIndex {
   const std::vector<Mesh>& meshes_;
   double tol_;
   std::vector<Aabb> boxes_;
+  std::vector<char> oriented_;   // per part: closed_and_outward (geom/inside.h), the sides of its faces mean something
   // Cache: (direction key, part) -> projection, with its place in the LRU list (front: most recent).
   using CacheKey = std::pair<std::array<long long, 3>, int>;
   struct CacheEntry {

@@ -141,7 +141,11 @@ VerifyReport verify_plan(const Plan& plan, const std::vector<std::string>& part_
   VerifyReport r;
   std::map<std::string, int> id;
   for (std::size_t k = 0; k < part_names.size(); ++k) id[part_names[k]] = static_cast<int>(k);
-  auto bad = [&](const std::string& s) { r.violations.push_back(s); };
+  int replaying = 0;   // the step whose motion is being replayed, if any
+  auto bad = [&](const std::string& s) {
+    r.violations.push_back(s);
+    if (replaying > 0) r.colliding.emplace(replaying, s);
+  };
 
   // Subassemblies before the first step: the tree's leaves (joined units), else single parts.
   std::vector<std::vector<std::string>> lv;
@@ -201,6 +205,7 @@ VerifyReport verify_plan(const Plan& plan, const std::vector<std::string>& part_
   for (auto it = plan.steps.rbegin(); it != plan.steps.rend(); ++it) {
     const Step& st = *it;
     std::string where = "step " + std::to_string(st.index);
+    replaying = st.index;
     double len = st.insert_direction.norm();
     if (!(len > 1e-9) || !std::isfinite(len)) { bad(where + ": insert_direction is not a direction"); continue; }
     if (overlapping(where, st.moving, st.base, id, motion, bad)) {

@@ -7,6 +7,7 @@
 #include "core/geometry.h"
 #include "core/plan.h"
 #include <functional>
+#include <map>
 #include <utility>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ struct VerifyReport {
   std::vector<std::string> violations;   // one line each, naming the step, the parts and where
   long path_poses = 0;                   // poses of the densified rotation and path steps replayed
   std::vector<std::string> notes;        // replays coarser than the tolerance (kMaxReplayPoses)
+  // The steps whose motion collides (their moving parts hit their base, or overlap it where they stand),
+  // by step index (1-based), each with its first violation: the plan stage unplans them (issue 21).
+  std::map<int, std::string> colliding;
 };
 
 // The replay of "rotation" and "path" steps (issue 12): `collisions` is MotionCheck::collisions (ndbg.h),

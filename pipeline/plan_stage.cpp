@@ -8,6 +8,8 @@
 #include "geom/overlap.h"
 #include "geom/sweep.h"
 #include "core/error.h"
+#include "core/plan_check.h"
+#include "pipeline/plan_replay.h"
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "constraints/stability.h"
@@ -208,45 +210,15 @@ struct WorkFiles {
   }
 };
 
-// --verify: replays plan.json from the assembled product, pair by pair, with no cache and no planner state.
+// --verify: replays plan.json from the assembled product with the replay that every written plan passed.
 int verify_plan_file(const PlanStageOptions& o, WorkFiles& files) {
   const std::vector<Mesh>& meshes = files.meshes;
   Plan plan = files.before_meshes([&] { return plan_from_json(read_json_file(path_in(o, kPlanFile)), path_in(o, kPlanFile)); });
   bool have_c = false;
   ContactSet c = files.contacts_then_meshes(true, &have_c);
   double tol = resolve_tol(o, files.a, have_c ? &c : nullptr);
-  // The replay sweeps pair by pair with no cache and no planner state.
-  std::vector<Aabb> boxes;
-  for (const auto& m : meshes) boxes.push_back(bounds(m));
-  // A fastener of the plan is threaded or pressed into what it interferes with: the parts it fastens and
-  // its threaded bolt or nut (docs/constraints.md, "Insertion").
-  std::map<std::string, std::set<std::string>> into;
-  for (const auto& f : plan.fasteners) into[f.name].insert(f.fastens.begin(), f.fastens.end());
-  for (const auto& f : plan.fasteners)
-    for (const auto& g : plan.fasteners) into[f.name].insert(g.name);
-  std::set<std::pair<int, int>> insertion;
-  for (const auto& x : c.interferences)
-    if ((into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
-      insertion.insert({std::min(x.a, x.b), std::max(x.a, x.b)});
-  ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
-    if (insertion.count({std::min(i, j), std::max(i, j)})) return false;
-    if (!swept_boxes_overlap(boxes[i], boxes[j], d, tol)) return false;
-    SweepHit h = sweep_translation(meshes[i], meshes[j], d, tol, true);
-    dist = h.distance;
-    at = h.at;
-    return h.hit;
-  };
-  // Rotation and path steps (issue 12) are replayed with the motion scene's exact path check.
-  MotionScene scene(meshes, tol);
-  ndbg::MotionReplay replay;
-  replay.collisions = [&](const std::vector<int>& mv, const std::vector<int>& st, const std::vector<Pose>& path) {
-    return scene.path_collisions(mv, st, path);
-  };
-  replay.boxes = boxes;
-  replay.tolerance = tol;
-  OverlapCache overlaps(meshes, tol);   // duplicates: coincident solids that no sweep sees cross
-  replay.overlap = [&](int i, int j, Vec3& at) { return !insertion.count({std::min(i, j), std::max(i, j)}) && overlaps.overlap(i, j, at); };
-  ndbg::VerifyReport r = ndbg::verify_plan(plan, files.names, sweep, replay);
+  // The replay of geom/replay.h: no planner state, no sweep shortcut of the search (docs/blocking-rule.md).
+  ndbg::VerifyReport r = replay_plan(plan, files.names, meshes, tol, insertion_pairs(plan, c));
   for (const auto& v : r.violations) std::printf("violation: %s\n", v.c_str());
   std::printf("verify: %d steps replayed, %ld pair sweeps, %zu violations\n", r.steps_checked, r.pair_sweeps,
               r.violations.size());
@@ -381,6 +353,23 @@ void say_plan_result(const PlanStageOptions& o, StageClock& clock, const Plan& p
 }
 
 // Plans (paper, 5-7) under the constraints' hooks (8) and the stability model (issue 14), writes plan.json.
+// The last act before plan.json (issue 21): the replay of every step (geom/replay.h); a step it rejects is
+// unplanned (its parts locked, the collision named). Then the plan must pass the checks that render and
+// report apply when they read it (core/plan_check.h): a failure there is a bug of this stage (exit 70).
+void replay_before_writing(StageClock& clock, const WorkFiles& files, const ContactSet& c, double tol, Plan& plan) {
+  clock.progress.set("replaying the plan (" + std::to_string(plan.steps.size()) + " steps)");
+  ndbg::VerifyReport r = replay_plan(plan, files.names, files.meshes, tol, insertion_pairs(plan, c));
+  for (const auto& [step, why] : r.colliding) clock.say("replay: rejected " + why);
+  int removed = unplan_steps(plan, r.colliding);
+  if (removed) clock.say("replay: " + std::to_string(removed) + " step(s) unplanned; the plan is " + plan.status);
+  try {
+    validate_plan(files.a, plan, "the plan about to be written");
+  } catch (const InputError& e) {
+    throw std::logic_error(std::string("asmplan-plan made a plan that its readers would reject (a bug; please report "
+                                       "it with the work directory): ") + e.what());
+  }
+}
+
 int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Objective& objective, WorkFiles& files) {
   const Assembly& a = files.a;
   const std::vector<Mesh>& meshes = files.meshes;
@@ -432,9 +421,10 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   double stab_search_s = stability.seconds(), stab_post0 = thread_cpu_seconds();
   constraints::annotate_stability(plan, files.names, stab_model, check.hold);
   clock.say(stability_summary(plan, stability, stab_model_s, stab_search_s, thread_cpu_seconds() - stab_post0));
-  clock.progress.set("writing plan.json");
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
+  replay_before_writing(clock, files, c, tol, plan);
+  clock.progress.set("writing plan.json");
   if (o.verbose) clock.say("planned (" + clock.since() + ")");
   std::string text;
   pretty(to_json(plan), 0, text);

@@ -3,6 +3,7 @@
 // pictures follow the plan's linear order of operations, the exploded view its assembly tree (paper,
 // section 2: each inner node is the union of a base and a moving subassembly built by one step).
 #pragma once
+#include "core/plan_check.h"
 #include "core/assembly.h"
 #include "core/mesh.h"
 #include "core/plan.h"
@@ -97,26 +98,6 @@ class Geometry {
 // around each held part's box (at its offset in `shot`), across the up axis, and a caption line naming them.
 void add_clamp_glyphs(const Geometry& g, const Step& s, Shot& shot);
 
-// Checks that `plan` names only parts of `a`, that each step is well formed (indices 1..n in order,
-// moving and base non-empty and disjoint, a finite non-zero direction), that the tree's leaves hold each
-// part at most once and its inner nodes name existing steps that move exactly their moving child, and
-// that a complete plan assembles every part (a complete plan that leaves one out contradicts itself).
-// A partial or infeasible plan need not cover the product: what it has is drawn. Throws InputError
-// naming the plan file, the step or tree node ($.tree.nodes[k], preorder as in plan.json) and the part.
-void validate_plan(const Assembly& a, const Plan& plan, const std::string& plan_file);
-void validate_tree(const Assembly& a, const Plan& plan, const std::string& plan_file);
-
-// The tree in preorder (the order of plan.json's nodes), for walks without recursion: node k's subtree
-// is nodes [k, end); children are the indices of its children (base, moving).
-struct FlatNode {
-  const TreeNode* node = nullptr;
-  std::vector<int> children;
-  int end = 0;
-};
-struct FlatTree {
-  std::vector<FlatNode> nodes;   // empty for an empty tree
-};
-FlatTree flatten_tree(const TreeNode& root);
 
 // The items of `fixed` that lie across the path of `moving` along d: their boxes' extents across d overlap.
 std::vector<Item> in_path(const Geometry& g, const std::vector<Item>& moving, const std::vector<Item>& fixed,

@@ -1,7 +1,9 @@
 // Tests of the geometry kernel (paper, 4.3 and 5): the weak rule's short sweep (near_blocked, NearSweep),
 // the extended translational sweep on thin parts and line-to-line fits, and the closed shells of cavities.
 #include "geom/cavity.h"
+#include "geom/inside.h"
 #include "geom/near_sweep.h"
+#include "geom/replay.h"
 #include "geom/sweep.h"
 #include "geom/tri_tree.h"
 #include "tests/contacts_fixtures.h"
@@ -163,3 +165,131 @@ TEST(Cavity, OpenBoresPlatesAndSeveralWallsAreNotSealed) {
   for (const Mesh& w : closed_box()) EXPECT_FALSE(sealed_in(closed_shells(cube), closed_shells(w), 0.05));
 }
 
+
+// ================================================================== open surfaces and the replay (issue 21)
+namespace {
+// A cover modelled as a surface: the five faces of the box [-10, 10]^2 x [0, 20] without its bottom, single
+// sided, normals out (or in, `inverted`), each face split into `n` x `n` quads (a tessellated sheet).
+Mesh open_cover(int n, bool inverted) {
+  Mesh m;
+  auto face = [&](Vec3 o, Vec3 u, Vec3 v) {   // the quad o + [0,1] u + [0,1] v, normal u x v
+    std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) m.vertices.push_back(o + (double(i) / n) * u + (double(j) / n) * v);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        std::uint32_t a = base + j * (n + 1) + i, b = a + 1, c = a + (n + 1), d = c + 1;
+        if (inverted) {
+          m.triangles.push_back({a, c, b});
+          m.triangles.push_back({b, c, d});
+        } else {
+          m.triangles.push_back({a, b, d});
+          m.triangles.push_back({a, d, c});
+        }
+      }
+  };
+  face({-10, -10, 20}, {20, 0, 0}, {0, 20, 0});    // top, +Z
+  face({-10, -10, 0}, {0, 20, 0}, {0, 0, 20});     // -X wall
+  face({10, -10, 0}, {0, 0, 20}, {0, 20, 0});      // +X wall
+  face({-10, -10, 0}, {0, 0, 20}, {20, 0, 0});     // -Y wall
+  face({-10, 10, 0}, {20, 0, 0}, {0, 0, 20});      // +Y wall
+  return m;
+}
+Mesh inverted(Mesh m) {
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  return m;
+}
+}  // namespace
+
+// Which meshes may a rule rely on the sides of: closed and outward only (exact and tessellated).
+TEST(Inside, ClosedAndOutwardOnlyForSolids) {
+  EXPECT_TRUE(closed_and_outward(box({0, 0, 0}, {1, 2, 3})));
+  EXPECT_TRUE(closed_and_outward(cylinder(9.5, 87, 0, 25)));
+  EXPECT_TRUE(closed_and_outward(tube(9.5, 20, 44, 0, 25)));
+  EXPECT_FALSE(closed_and_outward(inverted(box({0, 0, 0}, {1, 2, 3}))));
+  EXPECT_FALSE(closed_and_outward(open_cover(1, false)));
+  EXPECT_FALSE(closed_and_outward(open_cover(4, true)));
+  Mesh one_face_missing = box({0, 0, 0}, {1, 1, 1});
+  one_face_missing.triangles.resize(10);
+  EXPECT_FALSE(closed_and_outward(one_face_missing));
+}
+
+// The search's sweep on a surface (geom/sweep.h): a cover over a peg, moved sideways, hits the peg with its
+// far wall, whose face points away from the motion: on a surface every face blocks. From above it is free.
+TEST(Sweep, ASurfaceBlocksFromEitherSide) {
+  const double tol = 0.05;
+  for (int n : {1, 3})
+    for (bool inv : {false, true}) {
+      Mesh base = box({-30, -30, -5}, {30, 30, 0}), peg = box({-2, -2, 0}, {2, 2, 15});
+      std::vector<Mesh> m{base, peg, open_cover(n, inv)};
+      SweepIndex index(m, tol);
+      auto along = [&](const Vec3& d) { return index.hits(2, d); };
+      EXPECT_EQ(along(Vec3::UnitZ()), std::vector<int>{}) << n << inv;
+      for (const Vec3& d : {Vec3(Vec3::UnitX()), Vec3(-Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(0.6, 0.8, 0)}) {
+        auto h = along(d);
+        EXPECT_TRUE(std::find(h.begin(), h.end(), 1) != h.end()) << n << inv << " " << d.transpose();
+      }
+      EXPECT_TRUE(sweep_translation(m[2], peg, Vec3::UnitX(), tol).hit) << n << inv;
+      EXPECT_FALSE(sweep_translation(m[2], peg, Vec3::UnitZ(), tol).hit) << n << inv;
+    }
+}
+
+// The replay (geom/replay.h), exact and tessellated: a line-to-line pin (87 facets in a 44-facet hole)
+// goes in along its axis and not radially; a box resting on a plate slides along it and cannot go down
+// through it; a surface cover (either orientation) goes over a peg from above, not sideways; a block that
+// passes over a small cube swallows it (its surfaces cross the cube's on the way).
+TEST(Replay, TranslationsExactAndTessellated) {
+  for (double tol : {0.05, 0.03}) {
+    std::vector<Mesh> pin{tube(9.5, 20, 44, 0, 25), cylinder(9.5, 87, 0, 25, 0.01)};
+    Replayer r(pin, tol);
+    EXPECT_FALSE(r.translation({1}, {0}, -Vec3::UnitZ()).hit) << tol;
+    EXPECT_FALSE(r.translation({1}, {0}, Vec3::UnitZ()).hit) << tol;
+    EXPECT_TRUE(r.translation({1}, {0}, Vec3::UnitX()).hit) << tol;
+    EXPECT_TRUE(r.removal(1, 0, Vec3(0.05, 0, 1).normalized()).hit) << tol;
+
+    std::vector<Mesh> plate{box({-10, -10, -2}, {10, 10, 0}), box({-1, -1, 0}, {1, 1, 2})};
+    Replayer p(plate, tol);
+    EXPECT_FALSE(p.translation({1}, {0}, Vec3::UnitX()).hit) << tol;    // slides in along the plate
+    EXPECT_FALSE(p.translation({1}, {0}, -Vec3::UnitZ()).hit) << tol;   // lowered onto it
+    EXPECT_TRUE(p.translation({1}, {0}, Vec3::UnitZ()).hit) << tol;     // up through it
+
+    for (int n : {1, 4})
+      for (bool inv : {false, true}) {
+        std::vector<Mesh> m{box({-30, -30, -5}, {30, 30, 0}), box({-2, -2, 0}, {2, 2, 15}), open_cover(n, inv)};
+        Replayer c(m, tol);
+        EXPECT_FALSE(c.translation({2}, {0, 1}, -Vec3::UnitZ()).hit) << tol << n << inv;
+        ReplayHit h = c.translation({2}, {1}, Vec3::UnitX());
+        EXPECT_TRUE(h.hit) << tol << n << inv;
+        EXPECT_EQ(h.staying, 1);
+        EXPECT_TRUE(c.translation({1}, {2}, Vec3::UnitX()).hit) << tol << n << inv;   // the peg through the cover
+      }
+
+    std::vector<Mesh> swallow{box({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}), box({-20, -5, -5}, {-10, 5, 5})};
+    Replayer s(swallow, tol);
+    EXPECT_TRUE(s.translation({1}, {0}, -Vec3::UnitX()).hit) << tol;
+  }
+}
+
+// Rotations and paths at sampled poses: a bar turning a quarter about its axis in a box with room to turn
+// is free; the same turn with a wall in its way hits it. A straight leg of a path is swept exactly.
+TEST(Replay, PathsTurnAndLegs) {
+  const double tol = 0.05;
+  Mesh bar = box({-4, -0.5, -0.5}, {4, 0.5, 0.5});
+  Mesh far_wall = box({-20, -20, 6}, {20, 20, 8});
+  Mesh close_wall = box({2, 1, -3}, {3, 2, 3});   // in the sweep of the bar's +X end turning about +Z
+  auto turn = [](double a) {
+    Pose p;
+    p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(a, Vec3::UnitZ()));
+    return p;
+  };
+  std::vector<Pose> path = {turn(M_PI / 2), turn(M_PI / 4), Pose{}};
+  std::vector<Mesh> free_scene{bar, far_wall}, blocked_scene{bar, close_wall};
+  Replayer f(free_scene, tol), b(blocked_scene, tol);
+  EXPECT_FALSE(f.path({0}, {1}, path).hit);
+  EXPECT_TRUE(b.path({0}, {1}, path).hit);
+  Pose above, aside;
+  above.translation = Vec3(0, 0, 10);
+  aside.translation = Vec3(0, 10, 0);
+  EXPECT_TRUE(f.path({0}, {1}, {above, Pose{}}).hit);    // from above: down through the plate
+  EXPECT_FALSE(f.path({0}, {1}, {aside, Pose{}}).hit);   // in from the side, under the plate
+}

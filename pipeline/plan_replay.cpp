@@ -1,0 +1,104 @@
+// Replaying a plan before it is written, and unplanning what collides (see plan_replay.h; issue 21).
+#include "pipeline/plan_replay.h"
+
+#include "geom/overlap.h"
+
+#include <algorithm>
+#include <map>
+
+namespace asmplan {
+
+std::set<std::pair<int, int>> insertion_pairs(const Plan& plan, const ContactSet& c) {
+  std::map<std::string, std::set<std::string>> into;
+  for (const auto& f : plan.fasteners) into[f.name].insert(f.fastens.begin(), f.fastens.end());
+  for (const auto& f : plan.fasteners)
+    for (const auto& g : plan.fasteners) into[f.name].insert(g.name);
+  std::set<std::pair<int, int>> out;
+  for (const auto& x : c.interferences)
+    if ((into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
+      out.insert({std::min(x.a, x.b), std::max(x.a, x.b)});
+  return out;
+}
+
+ndbg::VerifyReport replay_plan(const Plan& plan, const std::vector<std::string>& names, const std::vector<Mesh>& meshes,
+                               double tolerance, const std::set<std::pair<int, int>>& skip) {
+  Replayer replayer(meshes, tolerance);
+  for (const auto& [a, b] : skip) replayer.allow(a, b);
+  auto key = [](int i, int j) { return std::make_pair(std::min(i, j), std::max(i, j)); };
+  ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+    if (skip.count(key(i, j))) return false;
+    ReplayHit h = replayer.removal(i, j, d);
+    dist = h.travel;
+    at = h.at;
+    return h.hit;
+  };
+  ndbg::MotionReplay motion;
+  motion.collisions = [&](const std::vector<int>& mv, const std::vector<int>& st, const std::vector<Pose>& path) {
+    std::vector<std::pair<int, int>> out;
+    ReplayHit h = replayer.path(mv, st, path);
+    if (h.hit) out.push_back({h.moving, h.staying});
+    return out;
+  };
+  for (const auto& m : meshes) motion.boxes.push_back(bounds(m));
+  motion.tolerance = tolerance;
+  OverlapCache overlaps(meshes, tolerance);   // duplicates: coincident solids that no sweep sees cross
+  motion.overlap = [&](int i, int j, Vec3& at) { return !skip.count(key(i, j)) && overlaps.overlap(i, j, at); };
+  return ndbg::verify_plan(plan, names, sweep, motion);
+}
+
+namespace {
+
+// Renumbers the steps that stay (1..n in order) and the tree's step numbers with them.
+void renumber(Plan& plan, const std::set<int>& removed) {
+  std::map<int, int> new_index;
+  std::vector<Step> kept;
+  for (const auto& s : plan.steps) {
+    if (removed.count(s.index)) continue;
+    kept.push_back(s);
+    kept.back().index = static_cast<int>(kept.size());
+    new_index[s.index] = kept.back().index;
+  }
+  plan.steps = std::move(kept);
+  std::vector<TreeNode*> stack = {&plan.tree};
+  while (!stack.empty()) {
+    TreeNode* n = stack.back();
+    stack.pop_back();
+    if (n->step > 0) n->step = new_index.count(n->step) ? new_index[n->step] : 0;
+    for (auto& c : n->children) stack.push_back(&c);
+  }
+}
+
+}  // namespace
+
+int unplan_steps(Plan& plan, const std::map<int, std::string>& colliding) {
+  if (colliding.empty()) return 0;
+  std::set<int> removed;
+  std::vector<TreeNode*> stack = {&plan.tree};   // preorder: a node before the nodes below it
+  while (!stack.empty()) {
+    TreeNode* n = stack.back();
+    stack.pop_back();
+    auto it = colliding.find(n->step);
+    if (n->step > 0 && it != colliding.end()) {
+      visit_preorder(*n, [&](const TreeNode& t, int) {
+        if (t.step > 0) removed.insert(t.step);
+      });
+      Locked l;
+      l.parts = tree_parts(*n);
+      l.reason = "the replay of the plan (docs/blocking-rule.md) rejected the step that joins these parts: " + it->second;
+      plan.locked.push_back(l);
+      n->parts = l.parts;
+      n->children.clear();
+      n->step = 0;
+      continue;
+    }
+    for (auto& c : n->children) stack.push_back(&c);
+  }
+  renumber(plan, removed);
+  if (!removed.empty() && plan.status == "complete") plan.status = "partial";
+  if (!removed.empty())
+    plan.limits.push_back({"replay", std::to_string(removed.size()) + " step(s) that the replay rejected were unplanned; "
+                                         "their parts are in `locked`"});
+  return static_cast<int>(removed.size());
+}
+
+}  // namespace asmplan
