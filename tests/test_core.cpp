@@ -2,7 +2,13 @@
 // progress ticker.
 #include "core/error.h"
 #include "core/claims.h"
-#include "core/io.h"
+#include "core/assembly_io.h"
+#include "core/contacts_io.h"
+#include "core/files.h"
+#include "core/format.h"
+#include "core/json_read.h"
+#include "core/mesh_store.h"
+#include "core/plan_io.h"
 #include "core/progress.h"
 
 #include <gtest/gtest.h>
@@ -434,7 +440,7 @@ TEST(MeshStore, EmptyPartsAndImpossibleCountsFromTheFuzzer) {
   for (std::size_t n = 0; n < bytes.size(); ++n) EXPECT_THROW(parse_mesh_store(bytes.substr(0, n), "m.bin"), InputError) << n;
 }
 
-// Large documents are parsed in two halves on two threads (io.cpp): the same value as one json::parse,
+// Large documents are parsed in two halves on two threads (json_read.cpp): the same value as one json::parse,
 // with brackets, commas, quotes and keys inside strings, other arrays and objects beside the largest one;
 // a defect anywhere gives the message of the parse in one piece; a repeated key keeps the last value.
 TEST(Json, LargeDocumentsParseInHalvesToTheSameValue) {
