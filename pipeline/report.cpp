@@ -2,7 +2,12 @@
 // files of OUT and the metrics of pipeline/metrics.h. Both are written atomically, JSON first.
 #include "pipeline/report.h"
 #include "core/error.h"
-#include "core/io.h"
+#include "core/assembly_io.h"
+#include "core/contacts_io.h"
+#include "core/files.h"
+#include "core/format.h"
+#include "core/mesh_store.h"
+#include "core/plan_io.h"
 #include "pipeline/dfa.h"
 #include "pipeline/metrics.h"
 #include "pipeline/process.h"
@@ -119,36 +124,11 @@ json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, co
   return dfa_to_json(compute_dfa(a, c, p, meshes));
 }
 
-}  // namespace
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&#39;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-
-json build_report(const ReportSettings& s) {
-  fs::path out(s.out_dir);
-  std::string af = (out / kAssemblyFile).string(), cf = (out / kContactsFile).string(), pf = (out / kPlanFile).string();
-  Assembly a = assembly_from_json(read_json_file(af), af);
-  ContactSet c = contacts_from_json(read_json_file(cf), cf, a);
-  Plan p = plan_from_json(read_json_file(pf), pf);
-
-  json warnings = json::array();
-  for (const auto& part : a.parts)
-    for (const auto& w : part.warnings) warnings.push_back(warning("import", part.name, w));
-  for (const auto& w : p.warnings) warnings.push_back(warning("plan", "", w));
-
+// report.json "steps": plan.json's step records (core/plan_io.h) as the report shows them: the direction
+// rounded and labelled, the tools step_tools() lists, the fastener always, the path's summary instead of
+// its poses, and the step's image (a warning when it is missing). Refuses steps naming unknown parts.
+json report_steps(const fs::path& out, const Assembly& a, const Plan& p, const std::string& af, const std::string& pf,
+                  json& warnings) {
   std::set<std::string> names;
   for (const auto& part : a.parts) names.insert(part.name);
   std::error_code ec;
@@ -159,10 +139,11 @@ json build_report(const ReportSettings& s) {
         if (!names.count(n))
           throw InputError(pf + ": step " + std::to_string(st.index) + " names part \"" + n + "\", which is not in " + af);
     std::string img = step_image(st.index);
-    json js = {{"index", st.index},       {"moving", st.moving},   {"base", st.base},
-               {"insert_direction", vec_json(st.insert_direction)}, {"direction", direction_label(st.insert_direction)},
-               {"motion", st.motion},     {"tools", step_tools(st, p)}, {"fastener", st.fastener},
-               {"stable", st.stable},     {"hold", st.hold}};
+    json js = step_to_json(st);
+    js["insert_direction"] = vec_json(st.insert_direction);
+    js["direction"] = direction_label(st.insert_direction);
+    js["tools"] = step_tools(st, p);
+    js["fastener"] = st.fastener;
     if (!st.path.empty()) js["path"] = path_summary(st.path);   // issue 12
     if (fs::is_regular_file(out / img, ec)) js["image"] = img;
     else {
@@ -171,8 +152,27 @@ json build_report(const ReportSettings& s) {
     }
     steps.push_back(js);
   }
+  return steps;
+}
 
-  DfaMetrics m = compute_metrics(a, c, p);
+json metrics_json(const DfaMetrics& m) {
+  json dirs = json::array();
+  for (const auto& d : m.directions) dirs.push_back(dir_json(d));
+  return {{"parts", m.parts}, {"fasteners", m.fasteners}, {"fastener_ratio", round_to(m.fastener_ratio, 6)},
+          {"operations", m.operations}, {"distinct_directions", m.distinct_directions}, {"directions", dirs},
+          {"main_direction", m.main_direction >= 0 ? dir_json(m.directions[m.main_direction]) : json(nullptr)},
+          {"reorientations", m.reorientations}, {"top_down_steps", m.top_down_steps},
+          {"top_down_share", round_to(m.top_down_share, 6)}, {"tools", m.tools}, {"tool_changes", m.tool_changes},
+          {"nonlinear_steps", m.nonlinear_steps}, {"motion_steps", m.motion_steps},
+          {"rotation_steps", m.rotation_steps}, {"path_steps", m.path_steps}, {"tree_depth", m.tree_depth},
+          {"stack_assembly", m.stack_assembly}, {"locked_groups", m.locked_groups},
+          {"interferences", m.interferences}, {"held_steps", m.held_steps}, {"held_parts", m.held_parts}};
+}
+
+// The suggestions of pipeline/metrics.h; the extended blocking relation along the main removal direction
+// names the blockers of odd directions when asmplan-plan can give it (else a warning: the contacts do).
+json suggestions_json(const ReportSettings& s, const Assembly& a, const ContactSet& c, const Plan& p,
+                      const DfaMetrics& m, json& warnings) {
   std::optional<BlockingLinks> blocking;
   if (m.main_direction >= 0 && m.distinct_directions > 1) {
     std::string why;
@@ -182,31 +182,6 @@ json build_report(const ReportSettings& s) {
                                                    "); odd-direction blockers come from the contacts (infinitesimal)"));
   }
   std::vector<Suggestion> sug = compute_suggestions(a, c, p, m, blocking);
-
-  json dirs = json::array();
-  for (const auto& d : m.directions) dirs.push_back(dir_json(d));
-  json metrics = {{"parts", m.parts},
-                  {"fasteners", m.fasteners},
-                  {"fastener_ratio", round_to(m.fastener_ratio, 6)},
-                  {"operations", m.operations},
-                  {"distinct_directions", m.distinct_directions},
-                  {"directions", dirs},
-                  {"main_direction", m.main_direction >= 0 ? dir_json(m.directions[m.main_direction]) : json(nullptr)},
-                  {"reorientations", m.reorientations},
-                  {"top_down_steps", m.top_down_steps},
-                  {"top_down_share", round_to(m.top_down_share, 6)},
-                  {"tools", m.tools},
-                  {"tool_changes", m.tool_changes},
-                  {"nonlinear_steps", m.nonlinear_steps},
-                  {"motion_steps", m.motion_steps},
-                  {"rotation_steps", m.rotation_steps},
-                  {"path_steps", m.path_steps},
-                  {"tree_depth", m.tree_depth},
-                  {"stack_assembly", m.stack_assembly},
-                  {"locked_groups", m.locked_groups},
-                  {"interferences", m.interferences},
-                  {"held_steps", m.held_steps},
-                  {"held_parts", m.held_parts}};
   json suggestions = json::array();
   for (const auto& g : sug) {
     json j = {{"kind", g.kind}, {"parts", g.parts}, {"message", g.message}};
@@ -218,18 +193,11 @@ json build_report(const ReportSettings& s) {
     if (g.kind == "locked_group") j["contacts"] = g.contacts;
     suggestions.push_back(j);
   }
-  json locked = json::array();
-  for (const auto& l : p.locked) locked.push_back({{"parts", l.parts}, {"reason", l.reason}});
-  json limits = json::array();
-  for (const auto& l : p.limits) limits.push_back({{"search", l.search}, {"detail", l.detail}});
-  json inter = json::array();
-  for (const auto& i : c.interferences)
-    inter.push_back({{"a", i.a_name}, {"b", i.b_name}, {"depth", tidy(i.depth)}, {"at", to_json(i.at)}});
-  json fasteners = json::array();
-  for (const auto& f : p.fasteners)
-    fasteners.push_back({{"name", f.name}, {"fastens", f.fastens}, {"found_by", f.found_by}, {"tool", f.tool}, {"why", f.why}});
-  std::size_t tris = 0;
-  for (const auto& part : a.parts) tris += part.triangles;
+  return suggestions;
+}
+
+// report.json "parts": a part detected or declared as a fastener is of kind "fastener".
+json parts_json(const Assembly& a, const Plan& p) {
   json parts = json::array();
   std::set<std::string> fset;
   for (const auto& f : a.fasteners) fset.insert(f.part);
@@ -238,6 +206,11 @@ json build_report(const ReportSettings& s) {
     parts.push_back({{"name", part.name}, {"source", part.source},
                      {"kind", fset.count(part.name) ? std::string("fastener") : part.kind},
                      {"triangles", part.triangles}, {"volume", tidy(part.volume)}});
+  return parts;
+}
+
+json images_json(const fs::path& out, json& warnings) {
+  std::error_code ec;
   json images = json::object();
   for (const char* n : {"exploded", "assembled"}) {
     std::string f = std::string(n) + ".png";
@@ -247,7 +220,11 @@ json build_report(const ReportSettings& s) {
       warnings.push_back(warning("render", "", "no " + f));
     }
   }
+  return images;
+}
 
+// The first sentence of the summary: the product, its operations and directions, the plan's status.
+std::string plan_summary(const Assembly& a, const Plan& p, const DfaMetrics& m) {
   std::string summary = a.name + ": " + std::to_string(m.parts) + " parts (" + std::to_string(m.fasteners) +
                         " fasteners), " + std::to_string(m.operations) + " operations from " +
                         std::to_string(m.distinct_directions) + (m.distinct_directions == 1 ? " direction" : " directions");
@@ -268,38 +245,95 @@ json build_report(const ReportSettings& s) {
     summary += "; the plan is complete";
     if (m.stack_assembly) summary += " (a stack assembly)";
   }
+  return summary;
+}
+
+json product_json(const Assembly& a) {
+  std::size_t tris = 0;
+  for (const auto& part : a.parts) tris += part.triangles;
+  return {{"name", a.name}, {"units", a.units}, {"up", vec_json(a.up)}, {"tolerance", tidy(a.tolerance)},
+          {"parts", a.parts.size()}, {"triangles", tris}, {"box", box_to_json(a.box())}};
+}
+
+// report.json "plan": the plan's status and counts, and its search statistics as plan.json writes them
+// (core/plan_io.h), the costs rounded.
+json plan_overview(const Plan& p) {
+  json search = search_to_json(p.search);   // issue 13
+  search["cost"] = tidy(p.search.cost);
+  search["first_cost"] = tidy(p.search.first_cost);
+  return {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()}, {"limits", p.limits.size()},
+          {"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}, {"search", search}};
+}
+
+// The plan's locked groups, limits and fasteners, as plan.json writes them (core/plan_io.h; a fastener's
+// "why" always, empty or not), and the interferences as contacts.json does (core/contacts_io.h).
+void plan_records(const Plan& p, const ContactSet& c, json& r) {
+  r["locked"] = array_of(p.locked, locked_to_json);
+  r["limits"] = array_of(p.limits, limit_to_json);
+  r["interferences"] = array_of(c.interferences, interference_to_json);
+  r["fasteners"] = array_of(p.fasteners, [](const FastenerUse& f) {
+    json jf = fastener_use_to_json(f);
+    jf["why"] = f.why;
+    return jf;
+  });
+}
+
+}  // namespace
+
+json build_report(const ReportSettings& s) {
+  fs::path out(s.out_dir);
+  std::string af = (out / kAssemblyFile).string(), cf = (out / kContactsFile).string(), pf = (out / kPlanFile).string();
+  Assembly a = assembly_from_json(read_json_file(af), af);
+  ContactSet c = contacts_from_json(read_json_file(cf), cf, a);
+  Plan p = plan_from_json(read_json_file(pf), pf);
+
+  json warnings = json::array();
+  for (const auto& part : a.parts)
+    for (const auto& w : part.warnings) warnings.push_back(warning("import", part.name, w));
+  for (const auto& w : p.warnings) warnings.push_back(warning("plan", "", w));
+  json steps = report_steps(out, a, p, af, pf, warnings);
+  DfaMetrics m = compute_metrics(a, c, p);
+  json suggestions = suggestions_json(s, a, c, p, m, warnings);
+  json images = images_json(out, warnings);
+  std::string summary = plan_summary(a, p, m);
   json dfa = dfa_section(out, a, c, p, warnings);
   summary += "; DFA efficiency " + fmt("%.1f", 100 * dfa["efficiency"].get<double>()) + "% (N_min " +
              std::to_string(dfa["n_min"].get<int>()) + ", " + fmt("%.1f", dfa["total_time"].get<double>()) + " s" +
              dfa_estimate_note(dfa) + ").";
 
-  return {{"format", "asmplan-report"},
-          {"version", 1},
-          {"status", p.status},
-          {"summary", summary},
-          {"product", {{"name", a.name}, {"units", a.units}, {"up", vec_json(a.up)}, {"tolerance", tidy(a.tolerance)},
-                       {"parts", a.parts.size()}, {"triangles", tris},
-                       {"box", {{"min", to_json(a.box().min)}, {"max", to_json(a.box().max)}}}}},
-          {"plan", {{"status", p.status}, {"strategy", p.strategy}, {"steps", p.steps.size()}, {"limits", p.limits.size()},
-                    {"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps},
-                    {"search", {{"searched", p.search.searched}, {"objective", p.search.objective},   // issue 13
-                                {"subassemblies", p.search.subassemblies}, {"splits", p.search.splits},
-                                {"cost", tidy(p.search.cost)}, {"first_cost", tidy(p.search.first_cost)},
-                                {"terms", p.search.terms}, {"first_terms", p.search.first_terms},
-                                {"budget_out", p.search.budget_out}}}}},
-          {"parts", parts},
-          {"steps", steps},
-          {"tree", tree_to_json(p.tree)},
-          {"metrics", metrics},
-          {"suggestions", suggestions},
-          {"dfa", dfa},
-          {"locked", locked},
-          {"limits", limits},
-          {"interferences", inter},
-          {"fasteners", fasteners},
-          {"warnings", warnings},
-          {"images", images},
-          {"viewer", viewer_json(s.out_dir)}};
+  json r = {{"format", "asmplan-report"},
+            {"version", 1},
+            {"status", p.status},
+            {"summary", summary},
+            {"product", product_json(a)},
+            {"plan", plan_overview(p)},
+            {"parts", parts_json(a, p)},
+            {"steps", steps},
+            {"tree", tree_to_json(p.tree)},
+            {"metrics", metrics_json(m)},
+            {"suggestions", suggestions},
+            {"dfa", dfa}};
+  plan_records(p, c, r);
+  r["warnings"] = warnings;
+  r["images"] = images;
+  r["viewer"] = viewer_json(s.out_dir);
+  return r;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      case '\'': o += "&#39;"; break;
+      default: o += c;
+    }
+  }
+  return o;
 }
 
 namespace {
@@ -422,25 +456,24 @@ void dfa_html(std::ostringstream& h, const json& d) {
   h << "</ul></details>\n";
 }
 
-}  // namespace
-
-std::string report_html(const json& r) {
-  std::ostringstream h;
-  const std::string status = r.value("status", "failed");
-  const std::string name = r.contains("product") ? r["product"].value("name", "") : "";
+// The page's head, title and status line.
+void head_html(std::ostringstream& h, const json& r, const std::string& name, const std::string& status) {
   h << "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>asmplan report: " << html_escape(name)
     << "</title><style>" << kStyle << "</style></head><body>\n";
   h << "<h1>" << html_escape(name) << "</h1>\n<p class=summary><span class='status " << html_escape(status) << "'>"
     << html_escape(status) << "</span> " << html_escape(r.value("summary", "")) << "</p>\n";
-  if (status == "failed") {
-    h << "<h2>Run failed</h2><p>Stage <b>" << html_escape(r.value("failed_stage", "")) << "</b> exited with status "
-      << r.value("exit", 0) << ". This directory holds no valid report for the product.</p><pre>";
-    for (const auto& l : r.value("stage_messages", json::array())) h << html_escape(l.get<std::string>()) << "\n";
-    h << "</pre></body></html>\n";
-    return h.str();
-  }
+}
+
+// The page of a failed run: the stage, its exit status and its last messages.
+void failed_html(std::ostringstream& h, const json& r) {
+  h << "<h2>Run failed</h2><p>Stage <b>" << html_escape(r.value("failed_stage", "")) << "</b> exited with status "
+    << r.value("exit", 0) << ". This directory holds no valid report for the product.</p><pre>";
+  for (const auto& l : r.value("stage_messages", json::array())) h << html_escape(l.get<std::string>()) << "\n";
+  h << "</pre></body></html>\n";
+}
+
+void summary_html(std::ostringstream& h, const json& r) {
   const json& pr = r["product"];
-  const json& m = r["metrics"];
   h << "<h2>Summary</h2><table>"
     << "<tr><th>parts</th><td>" << pr["parts"] << "</td></tr>"
     << "<tr><th>triangles</th><td>" << pr["triangles"] << "</td></tr>"
@@ -453,23 +486,47 @@ std::string report_html(const json& r) {
       << fmt("%g", se["first_cost"].get<double>()) << "), " << se["subassemblies"] << " subassemblies and " << se["splits"]
       << " splits explored; " << html_escape(se["objective"].get<std::string>()) << "</td></tr>";
   h << "</table>\n";
+}
 
-  if (r.contains("limits") && !r["limits"].empty()) {
-    h << "<h2>Search limits</h2><p>The planner stopped these searches at their budget or time limit; the plan "
-         "is what it had found by then.</p><table><tr><th>search</th><th>how far it got</th></tr>";
-    for (const auto& l : r["limits"])
-      h << "<tr><td>" << html_escape(l["search"].get<std::string>()) << "</td><td>" << html_escape(l["detail"].get<std::string>())
-        << "</td></tr>";
-    h << "</table>\n";
+void limits_html(std::ostringstream& h, const json& r) {
+  if (!r.contains("limits") || r["limits"].empty()) return;
+  h << "<h2>Search limits</h2><p>The planner stopped these searches at their budget or time limit; the plan "
+       "is what it had found by then.</p><table><tr><th>search</th><th>how far it got</th></tr>";
+  for (const auto& l : r["limits"])
+    h << "<tr><td>" << html_escape(l["search"].get<std::string>()) << "</td><td>" << html_escape(l["detail"].get<std::string>())
+      << "</td></tr>";
+  h << "</table>\n";
+}
+
+void locked_html(std::ostringstream& h, const json& r) {
+  if (r["locked"].empty()) return;
+  h << "<h2>Locked groups</h2><table><tr><th>parts</th><th>why</th></tr>";
+  for (const auto& l : r["locked"])
+    h << "<tr><td>" << names_html(l["parts"]) << "</td><td>" << html_escape(l["reason"].get<std::string>()) << "</td></tr>";
+  h << "</table>\n";
+}
+
+void suggestions_html(std::ostringstream& h, const json& r) {
+  h << "<h2>Suggestions</h2>";
+  if (r["suggestions"].empty()) h << "<p class=muted>None: nothing in the data calls for a design change.</p>";
+  else {
+    h << "<ul>";
+    for (const auto& g : r["suggestions"]) {
+      h << "<li class=sug><code>" << html_escape(g["kind"].get<std::string>()) << "</code> "
+        << html_escape(g["message"].get<std::string>());
+      if (g.contains("contacts") && !g["contacts"].empty()) {
+        h << "<ul>";
+        for (const auto& ct : g["contacts"]) h << "<li>" << html_escape(ct.get<std::string>()) << "</li>";
+        h << "</ul>";
+      }
+      h << "</li>";
+    }
+    h << "</ul>\n";
   }
+}
 
-  if (!r["locked"].empty()) {
-    h << "<h2>Locked groups</h2><table><tr><th>parts</th><th>why</th></tr>";
-    for (const auto& l : r["locked"])
-      h << "<tr><td>" << names_html(l["parts"]) << "</td><td>" << html_escape(l["reason"].get<std::string>()) << "</td></tr>";
-    h << "</table>\n";
-  }
-
+void metrics_html(std::ostringstream& h, const json& r) {
+  const json& m = r["metrics"];
   h << "<h2>Metrics</h2><table>";
   auto row = [&](const char* label, const std::string& value) { h << "<tr><th>" << label << "</th><td>" << value << "</td></tr>"; };
   row("parts", m["parts"].dump());
@@ -494,29 +551,11 @@ std::string report_html(const json& r) {
   if (m.contains("held_steps"))
     row("steps needing holding", m["held_steps"].dump() + (m["held_parts"].empty() ? "" : ": " + names_html(m["held_parts"])));
   h << "</table>\n";
+}
 
-  h << "<h2>Suggestions</h2>";
-  if (r["suggestions"].empty()) h << "<p class=muted>None: nothing in the data calls for a design change.</p>";
-  else {
-    h << "<ul>";
-    for (const auto& g : r["suggestions"]) {
-      h << "<li class=sug><code>" << html_escape(g["kind"].get<std::string>()) << "</code> "
-        << html_escape(g["message"].get<std::string>());
-      if (g.contains("contacts") && !g["contacts"].empty()) {
-        h << "<ul>";
-        for (const auto& ct : g["contacts"]) h << "<li>" << html_escape(ct.get<std::string>()) << "</li>";
-        h << "</ul>";
-      }
-      h << "</li>";
-    }
-    h << "</ul>\n";
-  }
-
-  if (r.contains("dfa")) dfa_html(h, r["dfa"]);
-  h << viewer_html(r);   // the 3D view (pipeline/viewer.cpp)
-
-  // Each step's image on its own row spanning the table, as wide as the page allows (its caption is baked
-  // in), and a link to the full-size PNG.
+// Each step's image on its own row spanning the table, as wide as the page allows (its caption is baked
+// in), and a link to the full-size PNG.
+void steps_html(std::ostringstream& h, const json& r) {
   h << "<h2>Steps</h2><p class=muted>Click an image for the full-size picture.</p><table class=steps><tr><th>step</th>"
        "<th>parts added</th><th>onto</th><th>direction</th><th>tools</th><th>fastener</th></tr>";
   for (const auto& st : r["steps"]) {
@@ -534,12 +573,17 @@ std::string report_html(const json& r) {
     h << "</td></tr>\n";
   }
   h << "</table>\n";
+}
 
+void tree_html(std::ostringstream& h, const json& r) {
   h << "<h2>Assembly tree</h2><p class=muted>In assembly order; a nested list is a subassembly built on its "
        "own and then added as one.</p><ul class=tree>";
   if (!r["tree"]["nodes"].empty()) tree_items(h, r["tree"]["nodes"], r["tree"]["root"].get<int>());
   h << "</ul>\n";
+}
 
+// The exploded and the assembled view.
+void views_html(std::ostringstream& h, const json& r) {
   h << "<h2>Exploded view</h2>";
   for (const char* n : {"exploded", "assembled"}) {
     if (r["images"][n].is_string())
@@ -547,15 +591,9 @@ std::string report_html(const json& r) {
         << html_escape(r["images"][n].get<std::string>()) << "' alt='" << n << " view'></a></p>";
     else h << "<p class=muted>no " << n << " image</p>";
   }
+}
 
-  if (!r["interferences"].empty()) {
-    h << "<h2>Interferences</h2><table><tr><th>parts</th><th>depth (mm)</th><th>near</th></tr>";
-    for (const auto& i : r["interferences"])
-      h << "<tr><td>" << html_escape(i["a"].get<std::string>()) << ", " << html_escape(i["b"].get<std::string>())
-        << "</td><td>" << i["depth"] << "</td><td>" << i["at"].dump() << "</td></tr>";
-    h << "</table>\n";
-  }
-
+void warnings_html(std::ostringstream& h, const json& r) {
   h << "<h2>Warnings</h2>";
   if (r["warnings"].empty()) h << "<p class=muted>None.</p>";
   else {
@@ -566,13 +604,50 @@ std::string report_html(const json& r) {
         << html_escape(w["message"].get<std::string>()) << "</li>";
     h << "</ul>\n";
   }
+}
 
+void interferences_html(std::ostringstream& h, const json& r) {
+  if (r["interferences"].empty()) return;
+  h << "<h2>Interferences</h2><table><tr><th>parts</th><th>depth (mm)</th><th>near</th></tr>";
+  for (const auto& i : r["interferences"])
+    h << "<tr><td>" << html_escape(i["a"].get<std::string>()) << ", " << html_escape(i["b"].get<std::string>())
+      << "</td><td>" << i["depth"] << "</td><td>" << i["at"].dump() << "</td></tr>";
+  h << "</table>\n";
+}
+
+void parts_html(std::ostringstream& h, const json& r) {
   h << "<h2>Parts</h2><table><tr><th>name</th><th>kind</th><th>source</th><th>triangles</th></tr>";
   for (const auto& p : r["parts"])
     h << "<tr><td>" << html_escape(p["name"].get<std::string>()) << "</td><td>" << html_escape(p["kind"].get<std::string>())
       << "</td><td>" << html_escape(p["source"].get<std::string>()) << "</td><td>" << p["triangles"] << "</td></tr>";
   h << "</table>\n<p class=muted>Written by asmplan. Data: <a href='report.json'>report.json</a>, "
        "<a href='timings.json'>timings.json</a>.</p>\n</body></html>\n";
+}
+
+}  // namespace
+
+std::string report_html(const json& r) {
+  std::ostringstream h;
+  const std::string status = r.value("status", "failed");
+  const std::string name = r.contains("product") ? r["product"].value("name", "") : "";
+  head_html(h, r, name, status);
+  if (status == "failed") {
+    failed_html(h, r);
+    return h.str();
+  }
+  summary_html(h, r);
+  limits_html(h, r);
+  locked_html(h, r);
+  metrics_html(h, r);
+  suggestions_html(h, r);
+  if (r.contains("dfa")) dfa_html(h, r["dfa"]);
+  h << viewer_html(r);   // the 3D view (pipeline/viewer.cpp)
+  steps_html(h, r);
+  tree_html(h, r);
+  views_html(h, r);
+  interferences_html(h, r);
+  warnings_html(h, r);
+  parts_html(h, r);
   return h.str();
 }
 
