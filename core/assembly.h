@@ -60,18 +60,23 @@ struct Settings {
   std::string interference = "join";           // "join" | "warn" | "error"
 };
 
-struct Assembly {
+// The manifest's annotations for the later stages, as product.json gives them (importers/manifest.h) and
+// as the import stage copies them into the Assembly.
+struct Annotations {
+  std::vector<FastenerDecl> fasteners;
+  std::vector<ToolDecl> tools;
+  std::vector<RequiredSubassembly> subassemblies;
+  Rules rules;
+  Settings settings;
+};
+
+struct Assembly : Annotations {   // fasteners, tools, subassemblies, rules, settings
   std::string name;
   std::string units = "mm";                    // units of the source; the model itself is in mm
   Vec3 up = Vec3::UnitZ();
   double friction = 0.3;                       // Coulomb coefficient of every contact (manifest `friction`)
   double tolerance = 0;                        // contact tolerance in mm (resolved by the importer)
   std::vector<Part> parts;
-  std::vector<FastenerDecl> fasteners;
-  std::vector<ToolDecl> tools;
-  std::vector<RequiredSubassembly> subassemblies;
-  Rules rules;
-  Settings settings;
 
   Aabb box() const;
   // Index of the part called `name`, or -1.

@@ -24,7 +24,9 @@ struct ManifestPart {
   std::string where;                // key path, e.g. "$.parts[3]", for messages
 };
 
-struct Manifest {
+// product.json as read. Its Annotations (fasteners, tools, subassemblies, rules, settings) are copied into
+// the Assembly; their names are checked against the parts after import.
+struct Manifest : Annotations {
   bool present = false;
   std::string name;
   std::string units;                // "" when not given
@@ -33,12 +35,6 @@ struct Manifest {
   double friction = 0.3;                      // `friction`: Coulomb coefficient of every contact
   bool has_parts = false;
   std::vector<ManifestPart> parts;
-  // Annotations copied into the Assembly (names are checked against the parts after import).
-  std::vector<FastenerDecl> fasteners;
-  std::vector<ToolDecl> tools;
-  std::vector<RequiredSubassembly> subassemblies;
-  Rules rules;
-  Settings settings;
   std::optional<std::size_t> max_triangles;   // settings.max_triangles: per part file (import.h)
 };
 
