@@ -11,3 +11,7 @@ add_executable(asmplan-occ2step EXCLUDE_FROM_ALL occ2step.cpp)
 target_include_directories(asmplan-occ2step SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_compile_options(asmplan-occ2step PRIVATE -Wno-deprecated-declarations)
 target_link_libraries(asmplan-occ2step PRIVATE TKXDESTEP TKSTEP TKIGES TKXCAF TKLCAF TKCAF TKBRep TKTopAlgo TKShHealing TKernel TKMath TKG3d TKGeomBase TKXSBase)
+# The reference of bench/import-run's STEP row: OpenCASCADE's own read + mesh of a STEP file, one thread.
+add_executable(asmplan-occ-readmesh EXCLUDE_FROM_ALL occ_readmesh.cpp)
+target_include_directories(asmplan-occ-readmesh SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(asmplan-occ-readmesh PRIVATE TKSTEP TKMesh TKBRep TKTopAlgo TKernel TKMath TKG3d TKGeomBase TKXSBase)

@@ -249,6 +249,8 @@ ImportResult import_product(const ImportOptions& opt) {
     // Outputs.
     std::vector<std::string> body_names;  // discovered: one part per body
     std::vector<std::string> body_selectors;
+    std::vector<std::vector<std::string>> body_warnings;  // discovered: the reader's, per body
+    std::vector<std::string> file_warnings;               // the reader's, about the whole file
     std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
     std::vector<MeshReport> reports;
     std::vector<double> welds;
@@ -304,14 +306,21 @@ ImportResult import_product(const ImportOptions& opt) {
     FileBodies fb;
     try {
       precheck_part_file(full, full, ext, max_tris);
-      fb = is_step_extension(ext) ? read_step_file(full, full, chord, man.settings.angle_tolerance_deg * 4)
-                                  : read_mesh_file(full, full, max_tris);
+      StepReadOptions so;   // STEP: chord, damaged files, meshing progress (importers/readers.h)
+      so.chord_tol = chord;
+      so.angle_deg = man.settings.angle_tolerance_deg * 4;
+      so.keep_damaged = man.damaged_step == "warn";
+      so.progress = [&](const std::string& w, long d, long n) { ticker.set(job.file + ": " + w, d, n); };
+      fb = is_step_extension(ext) ? read_step_file(full, full, so) : read_mesh_file(full, full, max_tris);
     } catch (const InputError& e) {
       std::string m = e.what();
       if (m.rfind(full + ": ", 0) == 0) m = m.substr(full.size() + 2);
       throw InputError(full + ": " + label + ": " + m);
     }
     if (fb.bodies.empty()) throw InputError(full + ": " + label + ": the file holds no mesh or solid (empty file?)");
+    job.file_warnings = fb.warnings;
+    if (opt.verbosity >= 2)
+      for (const auto& t : fb.timings) ticker.line(job.file + ": " + t);
     // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
     job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
                 : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
@@ -320,6 +329,7 @@ ImportResult import_product(const ImportOptions& opt) {
       for (auto& b : fb.bodies) {
         job.body_names.push_back(b.name);
         job.body_selectors.push_back(b.selector);
+        job.body_warnings.push_back(b.warnings);
         std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
         finish_mesh(job, std::move(b.mesh), pn, std::nullopt, scale);
       }
@@ -417,6 +427,8 @@ ImportResult import_product(const ImportOptions& opt) {
     a.parts.push_back(p);
     meshes.push_back(std::move(job.meshes[k]));
     units_seen.insert(job.units);
+    if (k == 0)   // the file's own warnings (a damaged STEP file kept): on its first part
+      for (const auto& w : job.file_warnings) a.parts.back().warnings.push_back(w);
   };
   if (man.has_parts) {
     std::vector<std::pair<int, int>> where(specs.size());  // spec -> (job, index in job)
@@ -457,6 +469,7 @@ ImportResult import_product(const ImportOptions& opt) {
     for (auto& job : jobs)
       for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) {
         take(job, b, names[i], sources[i]);
+        for (const auto& w : job.body_warnings[b]) a.parts.back().warnings.push_back(w);
         if (sanitize(raws[i]) != raws[i])
           a.parts.back().warnings.push_back(renamed_warning(job.file, from_body[i], raws[i], names[i]));
       }

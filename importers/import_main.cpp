@@ -5,6 +5,7 @@
 #include "core/error.h"
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <clocale>
 #include <cstdio>
 #include <exception>
@@ -78,9 +79,18 @@ int main(int argc, char** argv) {
       // One ticker for reading and writing, so that no fresh quiet second falls between them.
       asmplan::Progress progress("import", opt.verbosity >= 1);
       opt.progress = &progress;
+      auto t0 = std::chrono::steady_clock::now();
       r = asmplan::import_product(opt);
+      auto t1 = std::chrono::steady_clock::now();
       progress.set("writing " + out + "/meshes.bin and assembly.json");
       asmplan::write_import(out, r, glb);
+      auto t2 = std::chrono::steady_clock::now();
+      if (opt.verbosity >= 2) {   // per-phase times (the STEP reader's phases are printed above)
+        char line[160];
+        std::snprintf(line, sizeof line, "time: reading, cleaning and checking %.2f s, writing %.2f s",
+                      std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
+        progress.line(line);
+      }
     }
     if (opt.verbosity > 0) {
       for (const auto& line : r.summary) std::fprintf(stderr, "asmplan-import: %s\n", line.c_str());

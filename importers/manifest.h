@@ -40,6 +40,7 @@ struct Manifest {
   Rules rules;
   Settings settings;
   std::optional<std::size_t> max_triangles;   // settings.max_triangles: per part file (import.h)
+  std::string damaged_step = "error";          // settings.damaged_step: "error" | "warn" (importers/readers.h)
 };
 
 // The tool library that product.json's fasteners[].tool and tools[].tool must name. The library belongs

@@ -3,6 +3,7 @@
 // their placement in the file applied (node transforms, assembly instance locations).
 #pragma once
 #include "core/mesh.h"
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,12 +14,15 @@ struct Body {
   std::string name;      // from the file: node / instance name; may be empty or clash with others
   std::string selector;  // what the manifest's "node" matches: the body name, or its path "a/b/c"
   Mesh mesh;             // vertices placed by the file's transforms, in the file's units (see FileBodies)
+  std::vector<std::string> warnings;  // about this body's name (STEP: de-duplicated, taken from its product)
 };
 
 struct FileBodies {
   std::vector<Body> bodies;
   std::string units;     // units the vertices are in: "mm" for STEP (converted by OCCT), else ""
   std::string file_units;  // units declared by the file itself ("" when the format has none)
+  std::vector<std::string> warnings;  // about the file as a whole (STEP: damaged data kept, parts lost)
+  std::vector<std::string> timings;   // "parse 1.2 s", ... per phase of the reader (printed with -v)
 };
 
 // Lower-case extension without the dot: "stl".
@@ -43,5 +47,24 @@ FileBodies read_ply_file(const std::string& path, const std::string& display, st
 // (mm; 0: 1.25e-4 of the file's bounding-box diagonal) and angular tolerance `angle_deg`. Millimetres.
 FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol,
                           double angle_deg);
+
+// The options of the STEP reader in full (importers/step_reader.cpp).
+struct StepReadOptions {
+  double chord_tol = 0;       // mm; 0: 1.25e-4 of the file's bounding-box diagonal
+  double angle_deg = 20;      // angular deflection of BRepMesh
+  // A damaged file (references to instances it does not define, products or shapes that come out
+  // empty) is an InputError naming the file and the first bad entity; with keep_damaged
+  // (settings.damaged_step = "warn") it is read as far as it goes and FileBodies::warnings names what
+  // was lost.
+  bool keep_damaged = false;
+  int threads = 0;            // meshing threads (one solid definition per task); 0: the cores, at most 8
+  // Called from the meshing threads with "meshing <solid>", done and total solids (thread-safe callee).
+  std::function<void(const std::string&, long, long)> progress;
+};
+// Bodies are named after their instance; an instance without a name of its own (or with one of
+// OpenCASCADE's label entries "=>[0:1:1:3]") takes its product's name; the solids of a multi-solid
+// product take "<name>_<n>" in file order; clashing names are kept apart by "_2", "_3" in file order
+// with a warning on the body (docs/product-manifest.md, "Names of STEP parts").
+FileBodies read_step_file(const std::string& path, const std::string& display, const StepReadOptions& opt);
 
 }  // namespace asmplan

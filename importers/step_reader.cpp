@@ -1,8 +1,11 @@
 // STEP reader through OpenCASCADE XCAF: walks the assembly tree of the document (free shapes,
 // components, referred shapes) composing instance locations, and tessellates every leaf solid with
-// BRepMesh_IncrementalMesh. OCCT converts lengths to millimetres (xstep.cascade.unit = MM).
+// BRepMesh_IncrementalMesh, one task per solid definition on a few threads (the instances of a
+// definition share its triangulation). OCCT converts lengths to millimetres (xstep.cascade.unit = MM).
+// Before the transfer the file's references are checked (step_check.h): a damaged file is an error.
 // This is the only translation unit that includes OpenCASCADE headers.
 #include "importers/readers.h"
+#include "importers/step_check.h"
 #include "core/error.h"
 
 #include <BRepBndLib.hxx>
@@ -10,6 +13,9 @@
 #include <BRep_Tool.hxx>
 #include <Bnd_Box.hxx>
 #include <IFSelect_ReturnStatus.hxx>
+#include <Interface_Check.hxx>
+#include <Interface_CheckIterator.hxx>
+#include <Interface_InterfaceModel.hxx>
 #include <Interface_Static.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
@@ -20,6 +26,7 @@
 #include <TColStd_SequenceOfAsciiString.hxx>
 #include <TDF_Label.hxx>
 #include <TDF_LabelSequence.hxx>
+#include <TDF_Tool.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
 #include <TopExp_Explorer.hxx>
@@ -27,15 +34,24 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
+#include <Transfer_TransientProcess.hxx>
 #include <XCAFApp_Application.hxx>
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
+#include <XSControl_TransferReader.hxx>
+#include <XSControl_WorkSession.hxx>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cmath>
-#include <filesystem>
+#include <cstdio>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <set>
+#include <thread>
 
 namespace asmplan {
 namespace {
@@ -45,6 +61,34 @@ std::string label_name(const TDF_Label& l) {
   if (!l.FindAttribute(TDataStd_Name::GetID(), n)) return "";
   TCollection_AsciiString s(n->Get());
   return s.ToCString();
+}
+
+// OpenCASCADE names an unnamed component after its referred label's entry, "=>[0:1:1:3]" (some
+// writers store bare entries, "0:1:1:3"). Such a name means "no name".
+bool internal_name(const std::string& n) {
+  std::size_t k = 0;
+  if (n.compare(0, 2, "=>") == 0) k = 2;
+  bool bracket = k < n.size() && n[k] == '[';
+  if (bracket) ++k;
+  std::size_t digits = 0, colons = 0;
+  for (; k < n.size() && (std::isdigit(static_cast<unsigned char>(n[k])) || n[k] == ':'); ++k)
+    ++(n[k] == ':' ? colons : digits);
+  if (bracket) {
+    if (k >= n.size() || n[k] != ']') return false;
+    ++k;
+  }
+  return k == n.size() && digits > 0 && colons > 0;
+}
+
+std::string trimmed(const std::string& n) {
+  std::size_t b = n.find_first_not_of(" \t"), e = n.find_last_not_of(" \t");
+  return b == std::string::npos ? std::string() : n.substr(b, e - b + 1);
+}
+
+// A user-visible name of the label, or "" for none (no name, blank, or an internal label entry).
+std::string own_name(const TDF_Label& l) {
+  std::string n = trimmed(label_name(l));
+  return internal_name(n) ? std::string() : n;
 }
 
 std::string unit_name(std::string u) {
@@ -60,30 +104,81 @@ std::string unit_name(std::string u) {
 
 struct Leaf {
   std::string name, path;
-  TopoDS_Shape shape;  // located in the product frame
+  std::string product;        // when the instance has no name of its own: the product it is named after
+  TopoDS_Shape shape;         // located in the product frame
+  int def = -1;               // its solid definition (index into TreeWalker::defs)
+};
+
+// Something of the file that gave no body: a product or instance whose shape is missing or empty.
+struct Lost {
+  std::string what, why;
 };
 
 struct TreeWalker {
-  Handle(XCAFDoc_ShapeTool) tool;
+  // From the file's text (step_check.h): the names and ids of its PRODUCTs; the ids of its unnamed
+  // instances (NAUOs with an empty name, which OCCT names after their id) and the instance names.
+  std::set<std::string> products, unnamed_ids, instance_names;
   std::vector<Leaf> leaves;
+  std::vector<Lost> lost;
+  std::map<std::string, int> def_of;  // shape label entry -> index into defs
+  std::vector<int> defs;              // the first leaf of each definition, in file order
+  std::set<std::string> names_seen;   // every shape label name met (the products reached)
 
-  // `label` is a shape definition; `loc` places it; `name` is the instance name seen by the user.
-  void walk(const TDF_Label& label, const TopLoc_Location& loc, const std::string& name, const std::string& path) {
+  static std::string entry(const TDF_Label& l) {
+    TCollection_AsciiString e;
+    TDF_Tool::Entry(l, e);
+    return e.ToCString();
+  }
+
+  // `label` is a shape definition; `loc` places it; `name` is the instance name seen by the user, ""
+  // when the instance has none (then the label's own product name is taken).
+  void walk(const TDF_Label& label, const TopLoc_Location& loc, std::string name, std::string from_product,
+            const std::string& path) {
+    std::string product = own_name(label);
+    if (!product.empty()) names_seen.insert(product);
+    if (name.empty() && !product.empty()) {
+      name = product;
+      from_product = product;
+    }
     if (XCAFDoc_ShapeTool::IsAssembly(label)) {
+      int items = 0;
       TDF_LabelSequence comps;
       XCAFDoc_ShapeTool::GetComponents(label, comps, false);
+      if (comps.Length() == 0) lost.push_back({"assembly \"" + name + "\"", "it has no components"});
       for (Standard_Integer k = 1; k <= comps.Length(); ++k) {
         const TDF_Label& c = comps.Value(k);
+        std::string cn = own_name(c);
+        if (unnamed_ids.count(cn) && !instance_names.count(cn)) cn.clear();   // OCCT's NAUO id, not a name
         TDF_Label ref;
-        if (!XCAFDoc_ShapeTool::GetReferredShape(c, ref)) continue;
-        std::string cn = label_name(c);
-        if (cn.empty()) cn = label_name(ref);
-        walk(ref, loc * XCAFDoc_ShapeTool::GetLocation(c), cn, path.empty() ? cn : path + "/" + cn);
+        if (!XCAFDoc_ShapeTool::GetReferredShape(c, ref)) {
+          lost.push_back({"component " + std::to_string(k) + (cn.empty() ? "" : " \"" + cn + "\"") + " of \"" + name + "\"",
+                          "it refers to no shape"});
+          continue;
+        }
+        std::string cfrom;
+        if (cn.empty()) {
+          std::string rn = own_name(ref);
+          if (!rn.empty() && (products.empty() || products.count(rn))) {   // the product it refers to
+            cn = rn;
+            cfrom = rn;
+          } else if (!name.empty()) {
+            // Not a product: one of several solids of this product's shape, which OCCT made a
+            // component (AP203 files): "<product>_<n>" in file order.
+            cn = name + "_" + std::to_string(++items);
+            cfrom = from_product;
+          }
+        }
+        std::string seg = cn.empty() ? "?" : cn;
+        walk(ref, loc * XCAFDoc_ShapeTool::GetLocation(c), cn, cfrom, path.empty() ? seg : path + "/" + seg);
       }
       return;
     }
+    std::string who = name.empty() ? "an unnamed product" : "\"" + name + "\"";
     TopoDS_Shape s = XCAFDoc_ShapeTool::GetShape(label);
-    if (s.IsNull()) return;
+    if (s.IsNull()) {
+      lost.push_back({who, "its shape is missing (not transferred)"});
+      return;
+    }
     s = s.Moved(loc);
     std::vector<TopoDS_Shape> solids;
     for (TopExp_Explorer e(s, TopAbs_SOLID); e.More(); e.Next()) solids.push_back(e.Current());
@@ -92,11 +187,20 @@ struct TreeWalker {
       bool has_face = TopExp_Explorer(s, TopAbs_FACE).More();
       if (has_face) solids.push_back(s);
     }
+    if (solids.empty()) {
+      lost.push_back({who, "its shape is empty (no solid, no face)"});
+      return;
+    }
+    auto it = def_of.emplace(entry(label), static_cast<int>(defs.size())).first;
+    if (it->second == static_cast<int>(defs.size())) defs.push_back(static_cast<int>(leaves.size()));
     for (std::size_t k = 0; k < solids.size(); ++k) {
       Leaf l;
-      l.name = solids.size() == 1 ? name : name + "_" + std::to_string(k + 1);
-      l.path = solids.size() == 1 ? path : path + "#" + std::to_string(k + 1);
+      bool many = solids.size() > 1;
+      l.name = !many || name.empty() ? name : name + "_" + std::to_string(k + 1);
+      l.product = from_product;
+      l.path = many ? path + "#" + std::to_string(k + 1) : path;
       l.shape = solids[k];
+      l.def = it->second;
       leaves.push_back(std::move(l));
     }
   }
@@ -126,12 +230,105 @@ Mesh mesh_of(const TopoDS_Shape& shape) {
   return m;
 }
 
+// The part name the import stage makes of a body name (its sanitize) and the key it compares names by
+// (its name_key): used to predict the de-duplication suffix that the body's warning announces.
+std::string part_name_of(std::string n) {
+  for (auto& ch : n)
+    if (ch == '#' || ch == '/' || ch == '\\' || static_cast<unsigned char>(ch) < 32) ch = '_';
+  return trimmed(n);
+}
+std::string key_of(const std::string& n) {
+  std::string k = trimmed(n);
+  for (auto& ch : k) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return k;
+}
+
+// Warnings on the bodies whose names clash with an earlier body's: the second "a" becomes "a_2",
+// skipping names taken (the import stage's de-duplication, which applies it). A name taken from the
+// product says so.
+void name_warnings(std::vector<Body>& bodies, const std::vector<Leaf>& leaves) {
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(part_name_of(b.name));
+  std::set<std::string> taken;
+  std::map<std::string, int> count, seen;
+  for (const auto& n : names) {
+    taken.insert(key_of(n));
+    ++count[key_of(n)];
+  }
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    if (names[i].empty()) continue;
+    const std::string k = key_of(names[i]);
+    const int c = count[k], nth = ++seen[k];
+    if (c < 2 || nth == 1) continue;
+    std::string n;
+    int q = nth;
+    do n = names[i] + "_" + std::to_string(q++); while (taken.count(key_of(n)));
+    taken.insert(key_of(n));
+    const std::string& from = leaves[i].product;
+    bodies[i].warnings.push_back("name \"" + names[i] + "\"" +
+                                 (from.empty() ? std::string() : " (its product's: the STEP instance has no name of its own)") +
+                                 " is shared by " + std::to_string(c) +
+                                 " bodies of the file: this one, number " + std::to_string(nth) +
+                                 " in file order, becomes \"" + n + "\" (name the part in product.json to choose)");
+  }
+}
+
+std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f s", s);
+  return b;
+}
+
+// "a, b, c" of at most `most` items, then "and N more".
+std::string list_of(const std::vector<std::string>& v, std::size_t most = 20) {
+  std::string s;
+  for (std::size_t k = 0; k < v.size() && k < most; ++k) s += (k ? "; " : "") + v[k];
+  if (v.size() > most) s += "; and " + std::to_string(v.size() - most) + " more";
+  return s;
+}
+
+// Entities whose transfer OCCT marked as failed: "#812 (StepShape_ClosedShell): <its first fail>".
+std::vector<std::string> transfer_fails(STEPCAFControl_Reader& reader) {
+  std::vector<std::string> out;
+  Handle(XSControl_WorkSession) ws = reader.ChangeReader().WS();
+  if (ws.IsNull() || ws->TransferReader().IsNull()) return out;
+  Handle(Interface_InterfaceModel) model = ws->Model();
+  Handle(Transfer_TransientProcess) tp = ws->TransferReader()->TransientProcess();
+  if (tp.IsNull()) return out;
+  Interface_CheckIterator checks = tp->CheckList(false);
+  for (checks.Start(); checks.More(); checks.Next()) {
+    const Handle(Interface_Check)& c = checks.Value();
+    if (!c->HasFailed()) continue;
+    std::string what = "#" + std::to_string(checks.Number());
+    if (!model.IsNull() && checks.Number() > 0 && checks.Number() <= model->NbEntities()) {
+      Handle(TCollection_HAsciiString) label = model->StringLabel(model->Value(checks.Number()));
+      if (!label.IsNull()) what = label->ToCString();
+      what += " (" + std::string(model->TypeName(model->Value(checks.Number()), false)) + ")";
+    }
+    if (c->NbFails() > 0) what += ": " + std::string(c->CFail(1, false));
+    out.push_back(what);
+  }
+  return out;
+}
+
 }  // namespace
 
-FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol,
-                          double angle_deg) {
+FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol, double angle_deg) {
+  StepReadOptions o;
+  o.chord_tol = chord_tol;
+  o.angle_deg = angle_deg;
+  return read_step_file(path, display, o);
+}
+
+FileBodies read_step_file(const std::string& path, const std::string& display, const StepReadOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   FileBodies fb;
   fb.units = "mm";
+  double chord_tol = opt.chord_tol;
+  const std::string damaged = display + ": damaged STEP file: ";
+  const std::string allow = " (cut short or edited? \"settings\": {\"damaged_step\": \"warn\"} in product.json imports "
+                            "what is left, with a warning naming the parts lost)";
   try {
     // OCCT prints its own progress and warnings on stdout; keep the stage's output clean.
     Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_Printer));
@@ -143,28 +340,130 @@ FileBodies read_step_file(const std::string& path, const std::string& display, d
     reader.SetNameMode(true);
     reader.SetColorMode(false);
     reader.SetLayerMode(false);
-    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone)
-      throw InputError(display + ": not a readable STEP file (OpenCASCADE could not parse it)");
+    auto t = Clock::now();
+    const bool parsed = reader.ReadFile(path.c_str()) == IFSelect_RetDone;
+    fb.timings.push_back("parse " + seconds(since(t)));
+    // 1. References: every #N an instance uses must be defined (OCCT nulls the others silently).
+    t = Clock::now();
+    StepScan scan = scan_step_file(path, display);
+    fb.timings.push_back("reference check " + seconds(since(t)) + " (" + std::to_string(scan.instances) + " instances)");
+    std::string first_bad;
+    if (scan.dangling_count > 0) {
+      first_bad = describe(scan.dangling[0]);
+      std::string more = scan.dangling_count > 1
+                             ? " (and " + std::to_string(scan.dangling_count - 1) + " more references to undefined instances)"
+                             : "";
+      if (!opt.keep_damaged || !parsed) throw InputError(damaged + "instance " + first_bad + more + allow);
+    }
+    if (!parsed) throw InputError(display + ": not a readable STEP file (OpenCASCADE could not parse it)");
     TColStd_SequenceOfAsciiString lengths, angles, solid_angles;
     reader.ChangeReader().FileUnits(lengths, angles, solid_angles);
     if (lengths.Length() > 0) fb.file_units = unit_name(lengths.Value(1).ToCString());
+    t = Clock::now();
     if (!reader.Transfer(doc)) throw InputError(display + ": STEP transfer failed (no shapes could be translated)");
+    fb.timings.push_back("transfer " + seconds(since(t)));
+    // 2. Entities that failed to transfer; the tree and what gave no body.
+    const std::vector<std::string> failed = transfer_fails(reader);
+    t = Clock::now();
     TreeWalker w;
-    w.tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
-    TDF_LabelSequence roots;
-    w.tool->GetFreeShapes(roots);
-    for (Standard_Integer k = 1; k <= roots.Length(); ++k) {
-      std::string n = label_name(roots.Value(k));
-      w.walk(roots.Value(k), TopLoc_Location(), n, n);
+    for (const auto& p : scan.products) {
+      w.products.insert(trimmed(p.name));
+      w.products.insert(trimmed(p.id));
     }
+    for (const auto& o : scan.occurrences) {
+      if (trimmed(o.name).empty()) w.unnamed_ids.insert(trimmed(o.id));
+      else w.instance_names.insert(trimmed(o.name));
+    }
+    Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+    TDF_LabelSequence roots;
+    tool->GetFreeShapes(roots);
+    for (Standard_Integer k = 1; k <= roots.Length(); ++k)
+      w.walk(roots.Value(k), TopLoc_Location(), "", "", own_name(roots.Value(k)));
+    fb.timings.push_back("assembly tree " + seconds(since(t)) + " (" + std::to_string(w.leaves.size()) + " solids of " +
+                         std::to_string(w.defs.size()) + " definitions)");
+    if (!opt.keep_damaged && !w.lost.empty())
+      throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
+                       (failed.empty() ? std::string() : " (first entity that failed to transfer: " + failed[0] + ")") + allow);
+    if (opt.keep_damaged && (!first_bad.empty() || !w.lost.empty())) {
+      // What was lost: instances and products without a body, and products the tree never reached
+      // (a cut file loses the products whose instances are gone).
+      std::vector<std::string> lost;
+      for (const auto& l : w.lost) lost.push_back(l.what + " (" + l.why + ")");
+      for (const auto& p : scan.products) {
+        std::string n = trimmed(p.name.empty() ? p.id : p.name);
+        if (!n.empty() && !w.names_seen.count(n) && !w.names_seen.count(trimmed(p.id)))
+          lost.push_back("product \"" + n + "\" (#" + std::to_string(p.entity) + ", not reached from the assembly tree)");
+      }
+      fb.warnings.push_back(
+          "damaged STEP file read as far as it goes (settings.damaged_step \"warn\"): " +
+          (first_bad.empty() ? std::string()
+                             : std::to_string(scan.dangling_count) + " references to undefined instances, the first: " + first_bad + "; ") +
+          (lost.empty() ? std::string("no part is known to be lost") : "parts lost: " + list_of(lost)) +
+          (failed.empty() ? std::string() : "; entities that failed to transfer: " + list_of(failed, 5)) +
+          "; the parts kept may be incomplete (see their mesh warnings)");
+    }
+    if (w.leaves.empty()) return fb;
     if (chord_tol <= 0) {
       Bnd_Box box;
       for (const auto& l : w.leaves) BRepBndLib::Add(l.shape, box);
       double diag = box.IsVoid() ? 1.0 : std::sqrt(box.SquareExtent());
       chord_tol = 1.25e-4 * diag;
     }
-    double angle = angle_deg * M_PI / 180.0;
+    // 3. Meshing: one task per solid definition, meshing its first instance as located in the file
+    // (the triangulation a sequential pass would make); the other instances share it. Largest first.
+    t = Clock::now();
+    const double angle = opt.angle_deg * M_PI / 180.0;
+    std::vector<int> order(w.defs.begin(), w.defs.end());
+    std::vector<std::size_t> faces(w.leaves.size(), 0);
+    for (int d : order)
+      for (std::size_t q = d; q < w.leaves.size() && w.leaves[q].def == w.leaves[d].def; ++q)
+        for (TopExp_Explorer e(w.leaves[q].shape, TopAbs_FACE); e.More(); e.Next()) ++faces[d];
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return faces[a] > faces[b]; });
+    int threads = opt.threads > 0 ? opt.threads
+                                  : static_cast<int>(std::min(8u, std::max(1u, std::thread::hardware_concurrency())));
+    threads = std::max(1, std::min<int>(threads, static_cast<int>(order.size())));
+    std::atomic<std::size_t> next{0}, done{0};
+    std::mutex err_mu;
+    std::string err;
+    auto worker = [&]() {
+      for (;;) {
+        std::size_t k = next++;
+        if (k >= order.size()) return;
+        {
+          std::lock_guard<std::mutex> lk(err_mu);
+          if (!err.empty()) return;
+        }
+        const int first = order[k];
+        const Leaf& l = w.leaves[first];
+        const std::string who = l.name.empty() ? "solid " + std::to_string(first + 1) : "\"" + l.name + "\"";
+        if (opt.progress) opt.progress("meshing " + who, static_cast<long>(done.load()), static_cast<long>(order.size()));
+        try {
+          for (std::size_t q = first; q < w.leaves.size() && w.leaves[q].def == l.def; ++q)
+            BRepMesh_IncrementalMesh mesher(w.leaves[q].shape, chord_tol, false, angle, false);
+        } catch (const Standard_Failure& e) {
+          std::lock_guard<std::mutex> lk(err_mu);
+          if (err.empty()) err = display + ": OpenCASCADE failed meshing " + who + ": " + e.GetMessageString();
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lk(err_mu);
+          if (err.empty()) err = display + ": meshing " + who + " failed: " + e.what();
+        }
+        ++done;
+      }
+    };
+    {
+      std::vector<std::thread> pool;
+      for (int q = 1; q < threads; ++q) pool.emplace_back(worker);
+      worker();
+      for (auto& th : pool) th.join();
+    }
+    if (!err.empty()) throw InputError(err);
+    char chord_text[32];
+    std::snprintf(chord_text, sizeof chord_text, "%.4g", chord_tol);
+    fb.timings.push_back("mesh " + seconds(since(t)) + " (" + std::to_string(order.size()) + " definitions on " +
+                         std::to_string(threads) + " threads, chord " + chord_text + " mm)");
+    t = Clock::now();
     for (auto& l : w.leaves) {
+      // Instances after the first of their definition are triangulated already: this only fills gaps.
       BRepMesh_IncrementalMesh mesher(l.shape, chord_tol, false, angle, false);
       Body b;
       b.name = l.name;
@@ -172,6 +471,8 @@ FileBodies read_step_file(const std::string& path, const std::string& display, d
       b.mesh = mesh_of(l.shape);
       fb.bodies.push_back(std::move(b));
     }
+    name_warnings(fb.bodies, w.leaves);
+    fb.timings.push_back("copy triangles " + seconds(since(t)));
     app->Close(doc);
   } catch (const Standard_Failure& e) {
     throw InputError(display + ": OpenCASCADE failed reading the STEP file: " + e.GetMessageString());

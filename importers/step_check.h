@@ -1,0 +1,43 @@
+// Integrity scan of a STEP Part 21 file's text, independent of OpenCASCADE: which entity instances
+// (#N = ...) the DATA sections define, which references (#M inside an instance) point nowhere, and
+// the PRODUCT entities' names. OCCT's reader silently nulls an unresolved reference, so a file cut and
+// re-terminated would import with parts missing; this scan names the first bad entity instead.
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace asmplan {
+
+struct StepDangling {
+  long entity = 0;       // the instance holding the reference: #entity
+  std::string type;      // its entity type ("CLOSED_SHELL"; "complex" for a (A()B()) instance)
+  long line = 0;         // 1-based line of the file where the instance starts
+  long missing = 0;      // the reference #missing, defined nowhere in the file
+};
+
+struct StepProduct {
+  long entity = 0;
+  std::string id, name;  // PRODUCT('id', 'name', ...)
+};
+
+struct StepOccurrence {
+  long entity = 0;
+  std::string id, name;  // NEXT_ASSEMBLY_USAGE_OCCURRENCE('id', 'name', ...): an instance in an assembly
+};
+
+struct StepScan {
+  std::size_t instances = 0;              // #N = ... instances in DATA sections
+  std::size_t dangling_count = 0;         // references to undefined instances, in all
+  std::vector<StepDangling> dangling;     // the first few of them, in file order
+  std::vector<StepProduct> products;      // PRODUCT instances, in file order
+  std::vector<StepOccurrence> occurrences;  // NEXT_ASSEMBLY_USAGE_OCCURRENCE instances, in file order
+};
+
+// Scans `path` (read whole). Throws InputError naming `display` when the file cannot be read.
+StepScan scan_step_file(const std::string& path, const std::string& display);
+
+// "#812 (CLOSED_SHELL, line 604) refers to #1133, which the file does not define".
+std::string describe(const StepDangling& d);
+
+}  // namespace asmplan
