@@ -8,12 +8,14 @@
 #include <cctype>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace asmplan {
 namespace {
 
-constexpr std::size_t kKeepDangling = 16;
+constexpr std::size_t kKeepDangling = 10000;   // kept (and attributed to products) in file order
 
 // Calls on_instance(id, type, line, begin, end) for every "#N = ..." instance of the DATA sections;
 // [begin, end) is the instance's parameter text after the '=' up to its ';' (strings and comments
@@ -132,6 +134,94 @@ void product_strings(const std::string& s, std::size_t b, std::size_t e, std::st
   }
 }
 
+// Which product's shape holds each dangling reference (only for damaged files: a third pass keeps the
+// whole reference graph). From the holder up the reverse references to the representations that hold
+// it; from a representation to the SHAPE_DEFINITION_REPRESENTATIONs using it (directly, or through a
+// plain SHAPE_REPRESENTATION_RELATIONSHIP to another representation); then forward PDS -> PD -> PDF
+// -> PRODUCT.
+void attribute(const std::string& s, StepScan& r) {
+  std::map<long, std::size_t> at;     // id -> index
+  std::vector<std::string> type;
+  std::vector<std::vector<long>> refs;
+  for_each_instance(s, [&](long id, const std::string& t, long, std::size_t b, std::size_t e) {
+    at[id] = type.size();
+    type.push_back(t);
+    refs.emplace_back();
+    for_each_reference(s, b, e, [&](long ref) { refs.back().push_back(ref); });
+  });
+  std::vector<std::vector<std::size_t>> up(type.size());
+  for (std::size_t i = 0; i < refs.size(); ++i)
+    for (long ref : refs[i]) {
+      auto it = at.find(ref);
+      if (it != at.end()) up[it->second].push_back(i);
+    }
+  std::map<long, std::string> product_name;   // PRODUCT id -> name
+  for (const auto& p : r.products) product_name[p.entity] = p.name.empty() ? p.id : p.name;
+  std::map<std::size_t, long> index_to_id;
+  for (const auto& [id, i] : at) index_to_id[i] = id;
+  auto ends_with = [](const std::string& t, const char* suffix) {
+    std::string x(suffix);
+    return t.size() >= x.size() && t.compare(t.size() - x.size(), x.size(), x) == 0;
+  };
+  auto is_rep = [&](const std::string& t) {
+    return ends_with(t, "REPRESENTATION") && t != "SHAPE_DEFINITION_REPRESENTATION" &&
+           t != "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION" && t != "PROPERTY_DEFINITION_REPRESENTATION";
+  };
+  // Forward along refs of the given type chain; the PRODUCT ids reached.
+  auto follow = [&](std::size_t sdr, std::set<long>& products) {
+    const char* chain[] = {"PRODUCT_DEFINITION_SHAPE", "PRODUCT_DEFINITION", "PRODUCT_DEFINITION_FORMATION", "PRODUCT"};
+    std::vector<std::size_t> cur = {sdr};
+    for (const char* want : chain) {
+      std::vector<std::size_t> nxt;
+      for (std::size_t c : cur)
+        for (long ref : refs[c]) {
+          auto it = at.find(ref);
+          if (it == at.end()) continue;
+          const std::string& t = type[it->second];
+          if (t.rfind(want, 0) == 0 && (std::string(want) != "PRODUCT" || t == "PRODUCT")) nxt.push_back(it->second);
+        }
+      cur = nxt;
+    }
+    for (std::size_t c : cur) products.insert(index_to_id[c]);
+  };
+  std::set<long> all;
+  for (auto& d : r.dangling) {
+    auto h = at.find(d.entity);
+    if (h == at.end()) continue;
+    std::set<std::size_t> seen = {h->second}, reps;
+    std::vector<std::size_t> stack = {h->second};
+    while (!stack.empty()) {
+      std::size_t c = stack.back();
+      stack.pop_back();
+      if (is_rep(type[c])) { reps.insert(c); continue; }
+      for (std::size_t u : up[c])
+        if (seen.insert(u).second) stack.push_back(u);
+    }
+    std::set<long> products;
+    for (std::size_t rep : std::set<std::size_t>(reps)) {
+      for (std::size_t u : up[rep]) {
+        if (type[u] == "SHAPE_DEFINITION_REPRESENTATION") follow(u, products);
+        if (type[u] == "SHAPE_REPRESENTATION_RELATIONSHIP")
+          for (long ref : refs[u]) {
+            auto it = at.find(ref);
+            if (it == at.end() || it->second == rep) continue;
+            for (std::size_t v : up[it->second])
+              if (type[v] == "SHAPE_DEFINITION_REPRESENTATION") follow(v, products);
+          }
+      }
+    }
+    if (products.empty())   // the links are cut away too: the product written last before it
+      for (const auto& p : r.products)
+        if (p.line <= d.line) products = {p.entity};
+    for (long p : products) {
+      if (d.product.empty()) d.product = product_name[p];
+      all.insert(p);
+    }
+  }
+  for (const auto& p : r.products)
+    if (all.count(p.entity)) r.damaged_products.push_back(product_name[p.entity]);
+}
+
 }  // namespace
 
 StepScan scan_step_file(const std::string& path, const std::string& display) {
@@ -147,11 +237,19 @@ StepScan scan_step_file(const std::string& path, const std::string& display) {
     for_each_reference(s, b, e, [&](long ref) {
       if (std::binary_search(defined.begin(), defined.end(), ref)) return;
       ++r.dangling_count;
-      if (r.dangling.size() < kKeepDangling) r.dangling.push_back({id, type, line, ref});
+      if (r.dangling.size() < kKeepDangling) {
+        StepDangling d;
+        d.entity = id;
+        d.type = type;
+        d.line = line;
+        d.missing = ref;
+        r.dangling.push_back(d);
+      }
     });
     if (type == "PRODUCT") {
       StepProduct p;
       p.entity = id;
+      p.line = line;
       product_strings(s, b, e, p.id, p.name);
       r.products.push_back(std::move(p));
     } else if (type == "NEXT_ASSEMBLY_USAGE_OCCURRENCE") {
@@ -161,12 +259,14 @@ StepScan scan_step_file(const std::string& path, const std::string& display) {
       r.occurrences.push_back(std::move(o));
     }
   });
+  if (r.dangling_count > 0) attribute(s, r);
   return r;
 }
 
 std::string describe(const StepDangling& d) {
   std::ostringstream ss;
-  ss << "#" << d.entity << " (" << (d.type.empty() ? "?" : d.type) << ", line " << d.line << ") refers to #" << d.missing
+  ss << "#" << d.entity << " (" << (d.type.empty() ? "?" : d.type) << ", line " << d.line
+     << (d.product.empty() ? "" : ", in the shape of product \"" + d.product + "\"") << ") refers to #" << d.missing
      << ", which the file does not define";
   return ss.str();
 }

@@ -14,11 +14,14 @@ struct StepDangling {
   std::string type;      // its entity type ("CLOSED_SHELL"; "complex" for a (A()B()) instance)
   long line = 0;         // 1-based line of the file where the instance starts
   long missing = 0;      // the reference #missing, defined nowhere in the file
+  std::string product;   // the product whose shape holds the instance ("" when none is found); when the
+                         // links to it are cut away too: the last PRODUCT before it in the file
 };
 
 struct StepProduct {
   long entity = 0;
   std::string id, name;  // PRODUCT('id', 'name', ...)
+  long line = 0;
 };
 
 struct StepOccurrence {
@@ -32,12 +35,17 @@ struct StepScan {
   std::vector<StepDangling> dangling;     // the first few of them, in file order
   std::vector<StepProduct> products;      // PRODUCT instances, in file order
   std::vector<StepOccurrence> occurrences;  // NEXT_ASSEMBLY_USAGE_OCCURRENCE instances, in file order
+  // With dangling references: the names of the products whose shapes hold one (the shape's
+  // representation up to its SHAPE_DEFINITION_REPRESENTATION, PRODUCT_DEFINITION_SHAPE,
+  // PRODUCT_DEFINITION, its formation and PRODUCT), in file order of the products.
+  std::vector<std::string> damaged_products;
 };
 
 // Scans `path` (read whole). Throws InputError naming `display` when the file cannot be read.
 StepScan scan_step_file(const std::string& path, const std::string& display);
 
-// "#812 (CLOSED_SHELL, line 604) refers to #1133, which the file does not define".
+// "#812 (CLOSED_SHELL, line 604, in the shape of product "pin") refers to #1133, which the file does
+// not define".
 std::string describe(const StepDangling& d);
 
 }  // namespace asmplan

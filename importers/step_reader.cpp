@@ -389,6 +389,8 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       // (a cut file loses the products whose instances are gone).
       std::vector<std::string> lost;
       for (const auto& l : w.lost) lost.push_back(l.what + " (" + l.why + ")");
+      for (const auto& p : scan.damaged_products)
+        lost.push_back("product \"" + p + "\" (its shape refers to undefined instances: what is left of it is kept)");
       for (const auto& p : scan.products) {
         std::string n = trimmed(p.name.empty() ? p.id : p.name);
         if (!n.empty() && !w.names_seen.count(n) && !w.names_seen.count(trimmed(p.id)))
@@ -398,7 +400,8 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
           "damaged STEP file read as far as it goes (settings.damaged_step \"warn\"): " +
           (first_bad.empty() ? std::string()
                              : std::to_string(scan.dangling_count) + " references to undefined instances, the first: " + first_bad + "; ") +
-          (lost.empty() ? std::string("no part is known to be lost") : "parts lost: " + list_of(lost)) +
+          (lost.empty() ? std::string("no part is known to be lost") : "parts lost or damaged: " + list_of(lost)) +
+          "; products defined only in the missing part of a file leave no trace and cannot be named" +
           (failed.empty() ? std::string() : "; entities that failed to transfer: " + list_of(failed, 5)) +
           "; the parts kept may be incomplete (see their mesh warnings)");
     }
@@ -463,8 +466,14 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
                          std::to_string(threads) + " threads, chord " + chord_text + " mm)");
     t = Clock::now();
     for (auto& l : w.leaves) {
-      // Instances after the first of their definition are triangulated already: this only fills gaps.
-      BRepMesh_IncrementalMesh mesher(l.shape, chord_tol, false, angle, false);
+      // Every face is triangulated by now (instances share their definition's faces); a face that is
+      // not (a definition sharing faces with another) is meshed here, as a sequential pass would.
+      bool all = true;
+      for (TopExp_Explorer e(l.shape, TopAbs_FACE); e.More() && all; e.Next()) {
+        TopLoc_Location floc;
+        all = !BRep_Tool::Triangulation(TopoDS::Face(e.Current()), floc).IsNull();
+      }
+      if (!all) BRepMesh_IncrementalMesh mesher(l.shape, chord_tol, false, angle, false);
       Body b;
       b.name = l.name;
       b.selector = l.path;
