@@ -136,6 +136,7 @@ struct TreeWalker {
             const std::string& path) {
     std::string product = own_name(label);
     if (!product.empty()) names_seen.insert(product);
+    if (!products.empty() && !products.count(product)) product.clear();   // a representation item's name ("SOLID")
     if (name.empty() && !product.empty()) {
       name = product;
       from_product = product;

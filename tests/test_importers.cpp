@@ -1398,3 +1398,128 @@ TEST(BadInput, UnknownToolExitsTwoAtImportNamingProductJson) {
   r = run_import(t.str() + "/p", t.str() + "/out");
   EXPECT_EQ(r.status, 0) << r.err;
 }
+
+// ---- Issue 23 (names of STEP parts) and issue 29 item 1 (damaged STEP files) ----
+
+namespace {
+
+std::vector<std::string> lower_names(const Assembly& a) {
+  std::vector<std::string> v;
+  for (const auto& p : a.parts) {
+    std::string n = p.name;
+    for (auto& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    v.push_back(n);
+  }
+  return v;
+}
+
+// The pen's STEP file cut at half its lines, re-terminated (issue 29's damaged file).
+std::string cut_pen() {
+  std::string s = read_file(kData + "/aplan-pen/asm_bourjault_ballpoint.stp");
+  std::size_t lines = std::count(s.begin(), s.end(), '\n'), pos = 0;
+  for (std::size_t k = 0; k < lines / 2; ++k) pos = s.find('\n', pos) + 1;
+  return s.substr(0, pos) + "ENDSEC;\nEND-ISO-10303-21;\n";
+}
+
+}  // namespace
+
+TEST(StepNames, Ap203WithoutInstanceNamesAndAp214NamedGiveTheSameNames) {
+  // tests/data/importers/step-names (make_step_fixtures.cpp, written by STEPCAFControl_Writer): one
+  // bracket, once with every instance named in lower case (AP214), once with none (AP203: OCCT then
+  // reads the NAUO ids "7", "8", ... and label entries "=>[0:1:1:6]").
+  struct Case {
+    const char* label;
+    const char* file;
+    std::vector<std::string> names;
+  };
+  const std::vector<Case> cases = {
+      {"AP214, named", "bracket_ap214.step", {"plate", "bolt", "bolt_2", "nut", "nut_2", "pins_1", "pins_2"}},
+      {"AP203, unnamed: products' names", "bracket_ap203.step", {"PLATE", "BOLT", "BOLT_2", "NUT", "NUT_2", "PINS_1", "PINS_2"}},
+  };
+  std::vector<std::vector<std::string>> lowered;
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    TempDir t;
+    t.copy(kData + "/importers/step-names/" + c.file, c.file);
+    ImportResult r = import_dir(t.str());
+    std::vector<std::string> got;
+    for (const auto& p : r.assembly.parts) {
+      got.push_back(p.name);
+      EXPECT_EQ(p.name.find("=>"), std::string::npos) << p.name;
+      EXPECT_EQ(p.source.find("=>"), std::string::npos) << p.source;
+    }
+    EXPECT_EQ(got, c.names);
+    lowered.push_back(lower_names(r.assembly));
+    // De-duplication says so: the second bolt's warning names the name it got.
+    const Part& second = r.assembly.parts[2];
+    ASSERT_FALSE(second.warnings.empty());
+    EXPECT_NE(second.warnings.back().find("is shared by 2 bodies of the file: this one, number 2 in file order, becomes \"" +
+                                          second.name + "\""), std::string::npos) << second.warnings.back();
+    EXPECT_TRUE(r.assembly.parts[1].warnings.empty());
+  }
+  EXPECT_EQ(lowered[0], lowered[1]);
+}
+
+TEST(StepNames, InternalLabelEntriesNeverBecomeNames) {
+  // The AP203 file with the products' names removed too: nothing is left to name the parts by but the
+  // file, so they are named after it (never "=>[0:1:1:3]" nor a NAUO id).
+  TempDir t;
+  std::string s = read_file(kData + "/importers/step-names/bracket_ap203.step");
+  for (const char* p : {"PLATE", "BOLT", "NUT", "PINS", "BRACKET"}) s = replace_all(s, "'" + std::string(p) + "'", "''");
+  t.write("bracket.step", s);
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 7u);
+  for (const auto& p : r.assembly.parts) {
+    EXPECT_EQ(p.name.find("=>"), std::string::npos) << p.name;
+    EXPECT_EQ(p.name.find("[0:"), std::string::npos) << p.name;
+    EXPECT_FALSE(std::isdigit(static_cast<unsigned char>(p.name[0]))) << p.name;
+    EXPECT_EQ(p.name.rfind("bracket_", 0), 0u) << p.name;   // not "SOLID", a representation item's name
+  }
+}
+
+TEST(DamagedStep, CutPenExitsTwoNamingTheFileAndTheFirstBadEntity) {
+  TempDir t;
+  t.write("pen/pen.stp", cut_pen());
+  RunResult r = run_import(t.str() + "/pen", t.str() + "/out");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("pen/pen.stp: part \"pen\": damaged STEP file: instance #512 (ADVANCED_BREP_SHAPE_REPRESENTATION, "
+                       "line 601, in the shape of product \"cartridge_001\") refers to #695, which the file does not define"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("damaged_step"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(t.path / "out" / "assembly.json"));
+  EXPECT_FALSE(fs::exists(t.path / "out" / "meshes.bin"));
+  // asmplan run stops at the import stage with its status.
+  std::string cmd = kBin + "/asmplan run '" + t.str() + "/pen' -o '" + t.str() + "/run' -q >/dev/null 2>&1";
+  int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, 2);
+  EXPECT_FALSE(fs::exists(t.path / "run" / "assembly.json"));
+}
+
+TEST(DamagedStep, WarnSettingKeepsWhatIsLeftAndNamesWhatIsLost) {
+  TempDir t;
+  t.write("pen.stp", cut_pen());
+  t.write("product.json", R"({"settings": {"damaged_step": "warn"}})");
+  ImportResult r = import_dir(t.str());
+  ASSERT_FALSE(r.assembly.parts.empty());
+  std::string all;
+  for (const auto& p : r.assembly.parts)
+    for (const auto& w : p.warnings) all += w + "\n";
+  EXPECT_NE(all.find("damaged STEP file read as far as it goes (settings.damaged_step \"warn\"): 7 references to undefined "
+                     "instances, the first: #512"), std::string::npos) << all;
+  EXPECT_NE(all.find("product \"cartridge_001\""), std::string::npos) << all;
+  // A bad value of the setting is refused by the schema.
+  t.write("product.json", R"({"settings": {"damaged_step": "ignore"}})");
+  EXPECT_THROW(import_dir(t.str()), InputError);
+}
+
+TEST(DamagedStep, IntactFilesPassTheCheck) {
+  // The reference scan accepts every STEP file of the test data (no false alarm on good files).
+  for (const char* f : {"/aplan-pen/asm_bourjault_ballpoint.stp", "/importers/step-names/bracket_ap203.step",
+                        "/importers/step-names/bracket_ap214.step", "/kicad-relay-g6s/Relay_DPDT_Omron_G6S-2.step",
+                        "/kicad-usb-c-16p/USB_C_Receptacle_GCT_USB4105-xx-A_16P_TopMnt_Horizontal.step", "/occt-motor/motor-c.step"}) {
+    SCOPED_TRACE(f);
+    TempDir t;
+    t.copy(kData + f, fs::path(f).filename().string());
+    EXPECT_NO_THROW(import_dir(t.str()));
+  }
+}
