@@ -185,6 +185,8 @@ struct Job {
   // Outputs.
   std::vector<std::string> body_names;  // discovered: one part per body
   std::vector<std::string> body_selectors;
+  std::vector<std::vector<std::string>> body_warnings;  // discovered: the reader's, per body
+  std::vector<std::string> file_warnings;               // the reader's, about the whole file
   std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
   std::vector<MeshReport> reports;
   std::vector<double> welds;
@@ -198,6 +200,8 @@ struct ReadSettings {
   const PartFiles& parts;
   double chord;
   std::size_t max_tris;
+  Progress* ticker = nullptr;   // STEP meshing progress names the solid being meshed
+  int verbosity = 1;
 };
 
 // The product directory, its manifest (its tool names checked before any part file is read), and the
@@ -348,14 +352,21 @@ void run_job(const ReadSettings& rs, Job& job) {
   FileBodies fb;
   try {
     precheck_part_file(full, full, ext, rs.max_tris);
-    fb = is_step_extension(ext) ? read_step_file(full, full, rs.chord, man.settings.angle_tolerance_deg * 4)
-                                : read_mesh_file(full, full, rs.max_tris);
+    StepReadOptions so;   // STEP: chord, damaged files, meshing progress (importers/readers.h)
+    so.chord_tol = rs.chord;
+    so.angle_deg = man.settings.angle_tolerance_deg * 4;
+    so.keep_damaged = man.damaged_step == "warn";
+    if (rs.ticker) so.progress = [&](const std::string& w, long d, long n) { rs.ticker->set(job.file + ": " + w, d, n); };
+    fb = is_step_extension(ext) ? read_step_file(full, full, so) : read_mesh_file(full, full, rs.max_tris);
   } catch (const InputError& e) {
     std::string m = e.what();
     if (m.rfind(full + ": ", 0) == 0) m = m.substr(full.size() + 2);
     throw InputError(full + ": " + label + ": " + m);
   }
   if (fb.bodies.empty()) throw InputError(full + ": " + label + ": the file holds no mesh or solid (empty file?)");
+  job.file_warnings = fb.warnings;
+  if (rs.ticker && rs.verbosity >= 2)
+    for (const auto& t : fb.timings) rs.ticker->line(job.file + ": " + t);
   // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
   job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
               : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
@@ -364,6 +375,7 @@ void run_job(const ReadSettings& rs, Job& job) {
     for (auto& b : fb.bodies) {
       job.body_names.push_back(b.name);
       job.body_selectors.push_back(b.selector);
+      job.body_warnings.push_back(b.warnings);
       std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
       finish_mesh(rs, job, std::move(b.mesh), pn, std::nullopt, scale);
     }
@@ -436,6 +448,8 @@ struct OrderedParts {
     a.parts.push_back(p);
     meshes.push_back(std::move(job.meshes[k]));
     units_seen.insert(job.units);
+    if (k == 0)   // the file's own warnings (a damaged STEP file kept): on its first part
+      for (const auto& w : job.file_warnings) a.parts.back().warnings.push_back(w);
   }
 };
 
@@ -485,6 +499,7 @@ void order_discovered_parts(std::vector<Job>& jobs, Assembly& a, OrderedParts& o
   for (auto& job : jobs)
     for (std::size_t b = 0; b < job.body_names.size(); ++b, ++i) {
       out.take(a, job, b, names[i], sources[i]);
+      for (const auto& w : job.body_warnings[b]) a.parts.back().warnings.push_back(w);
       if (sanitize(raws[i]) != raws[i])
         a.parts.back().warnings.push_back(renamed_warning(job.file, from_body[i], raws[i], names[i]));
     }
@@ -590,7 +605,7 @@ ImportResult import_product(const ImportOptions& opt) {
   for (std::size_t k = 0; k < parts.specs.size(); ++k)
     for (auto& j : jobs)
       if (j.file == parts.specs[k].file) j.specs.push_back(static_cast<int>(k));
-  read_files(opt, ReadSettings{product, parts, chord, max_tris}, jobs, ticker);
+  read_files(opt, ReadSettings{product, parts, chord, max_tris, &ticker, opt.verbosity}, jobs, ticker);
 
   ticker.set("ordering and checking " + std::to_string(jobs.size()) + " files' parts");
   // 3. Parts in order: manifest order, or files in name order and their bodies in file order.
