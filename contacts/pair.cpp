@@ -14,7 +14,7 @@
 
 namespace asmplan {
 
-using namespace contacts_detail;
+using namespace geom::detail;
 using namespace contacts::detail;
 
 namespace {

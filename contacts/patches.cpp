@@ -10,7 +10,7 @@
 
 namespace asmplan::contacts::detail {
 
-using namespace contacts_detail;
+using namespace geom::detail;
 
 namespace {
 

@@ -12,8 +12,8 @@
 
 namespace asmplan::contacts::detail {
 
-using contacts_detail::Poly;
-using contacts_detail::Tri;
+using geom::detail::Poly;
+using geom::detail::Tri;
 
 // Distance from p to the edges of triangle t (p in t's plane), for the "strictly inside the face" test.
 bool strictly_inside(const Tri& t, const Vec3& p, double margin);

@@ -75,69 +75,64 @@ bool point_inside(const Mesh& m, const Vec3& p, const Vec3& dir) {
   return crossings % 2 == 1;
 }
 
-bool closed_mesh(const Mesh& m) {
-  if (m.triangles.empty()) return false;
-  auto check = [&](const std::vector<std::uint32_t>& id) {
-    std::vector<std::uint64_t> edges;
-    edges.reserve(3 * m.triangles.size());
-    for (const auto& t : m.triangles)
-      for (int k = 0; k < 3; ++k) {
-        std::uint64_t a = id[t[k]], b = id[t[(k + 1) % 3]];
-        if (a == b) return false;
-        edges.push_back((std::min(a, b) << 32) | std::max(a, b));
-      }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i;
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      if (j - i != 2) return false;
-      i = j;
-    }
-    return true;
-  };
-  std::vector<std::uint32_t> id(m.vertices.size());
-  std::iota(id.begin(), id.end(), 0u);
-  if (check(id)) return true;
-  std::map<std::array<double, 3>, std::uint32_t> pos;
-  for (std::size_t k = 0; k < m.vertices.size(); ++k) {
-    const Vec3& v = m.vertices[k];
-    id[k] = pos.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<std::uint32_t>(pos.size())).first->second;
-  }
-  return check(id);
-}
-
 namespace {
-// Every directed edge a->b once, and its reverse b->a once: the triangles agree on their orientation.
-bool consistently_oriented(const Mesh& m, const std::vector<std::uint32_t>& id) {
+
+// The edges of m's triangles over vertex ids `id`, as (a << 32 | b), sorted: undirected (lower id first) or
+// directed (as the triangle runs). Empty when a triangle has two equal ids (degenerate).
+std::vector<std::uint64_t> edge_keys(const Mesh& m, const std::vector<std::uint32_t>& id, bool directed) {
   std::vector<std::uint64_t> edges;
   edges.reserve(3 * m.triangles.size());
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
       std::uint64_t a = id[t[k]], b = id[t[(k + 1) % 3]];
-      if (a == b) return false;
-      edges.push_back((a << 32) | b);
+      if (a == b) return {};
+      edges.push_back(directed ? (a << 32) | b : (std::min(a, b) << 32) | std::max(a, b));
     }
   std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
-  for (std::uint64_t e : edges) {
-    std::uint64_t r = (e << 32) | (e >> 32);
-    if (!std::binary_search(edges.begin(), edges.end(), r)) return false;
+  return edges;
+}
+
+// Every undirected edge in exactly two triangles.
+bool two_per_edge(const Mesh& m, const std::vector<std::uint32_t>& id) {
+  std::vector<std::uint64_t> edges = edge_keys(m, id, false);
+  if (edges.empty()) return false;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i != 2) return false;
+    i = j;
   }
   return true;
 }
-}  // namespace
 
-bool closed_and_outward(const Mesh& m) {
-  if (m.triangles.empty() || !(signed_volume(m) > 0)) return false;
+// Every directed edge a->b once, and its reverse b->a once: the triangles agree on their orientation.
+bool consistently_oriented(const Mesh& m, const std::vector<std::uint32_t>& id) {
+  std::vector<std::uint64_t> edges = edge_keys(m, id, true);
+  if (edges.empty() || std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
+  for (std::uint64_t e : edges)
+    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return false;
+  return true;
+}
+
+// Holds for m by vertex index (the importer welds), else by exact position.
+bool by_index_or_position(const Mesh& m, bool (*test)(const Mesh&, const std::vector<std::uint32_t>&)) {
   std::vector<std::uint32_t> id(m.vertices.size());
   std::iota(id.begin(), id.end(), 0u);
-  if (consistently_oriented(m, id)) return true;
+  if (test(m, id)) return true;
   std::map<std::array<double, 3>, std::uint32_t> pos;
   for (std::size_t k = 0; k < m.vertices.size(); ++k) {
     const Vec3& v = m.vertices[k];
     id[k] = pos.emplace(std::array<double, 3>{v.x(), v.y(), v.z()}, static_cast<std::uint32_t>(pos.size())).first->second;
   }
-  return consistently_oriented(m, id);
+  return test(m, id);
+}
+
+}  // namespace
+
+bool closed_mesh(const Mesh& m) { return !m.triangles.empty() && by_index_or_position(m, two_per_edge); }
+
+bool closed_and_outward(const Mesh& m) {
+  return !m.triangles.empty() && signed_volume(m) > 0 && by_index_or_position(m, consistently_oriented);
 }
 
 }  // namespace asmplan

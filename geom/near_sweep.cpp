@@ -15,7 +15,7 @@
 
 namespace asmplan {
 
-using namespace contacts_detail;
+using namespace geom::detail;
 
 namespace {
 

@@ -293,6 +293,92 @@ static void with_models(ReplayData::Part& r, const Mesh& m) {
   r.outer = build_model(r.out, m);
 }
 
+namespace {
+
+// The rule of replay.h at one sampled pose: every moving part against every staying one; also a lower bound
+// on their distance, so that free stretches can be skipped.
+struct PoseTester {
+  const std::vector<Mesh>& meshes;
+  ReplayData& d;
+  const std::set<std::pair<int, int>>& allowed;
+  const std::vector<int>& mv;
+  const std::vector<int>& st;
+  double h;
+  long& collides;
+  int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
+  fcl::CollisionRequestd creq;
+  fcl::DistanceRequestd dreq;
+
+  bool collide(const std::shared_ptr<Model>& model, const fcl::Transform3d& tf, const fcl::CollisionObjectd& so) {
+    fcl::CollisionObjectd mo(model, tf);
+    mo.computeAABB();
+    fcl::CollisionResultd r;
+    ++collides;
+    return fcl::collide(&mo, &so, creq, r) > 0;
+  }
+  // One closed part holding the other whole (no surface crosses): a point of one inside the other.
+  bool enclosed(int m, int s, const Aabb& bm, const Pose& pose) {
+    ReplayData::Part& pm = d.parts[static_cast<std::size_t>(m)];
+    ReplayData::Part& ps = d.parts[static_cast<std::size_t>(s)];
+    if (!encloses(bm, ps.box) && !encloses(ps.box, bm)) return false;
+    const Mesh& ms = meshes[static_cast<std::size_t>(s)];
+    const Mesh& mm = meshes[static_cast<std::size_t>(m)];
+    if (pm.closed < 0) pm.closed = closed_mesh(mm);
+    if (ps.closed < 0) ps.closed = closed_mesh(ms);
+    if (pm.closed && encloses(bm, ps.box) && !ms.vertices.empty()) {
+      if (!pm.tree) pm.tree = std::make_unique<TriTree>(build_tri_tree(mm));
+      if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (ms.vertices.front() - pose.translation)))) return true;
+    }
+    if (ps.closed && encloses(ps.box, bm) && !mm.vertices.empty()) {
+      if (!ps.tree) ps.tree = std::make_unique<TriTree>(build_tri_tree(ms));
+      return point_inside(ms, *ps.tree, Vec3(pose.rotation * mm.vertices.front() + pose.translation));
+    }
+    return false;
+  }
+  // The moving parts at `pose` (and `back`: delta earlier along the motion) against the staying parts.
+  PoseTest operator()(const Pose& pose, const Pose& back) {
+    PoseTest t;
+    fcl::Transform3d at = to_fcl(pose), at_back = to_fcl(back);
+    bool want_distance = skip_distance == 0;
+    for (int m : mv) {
+      ReplayData::Part& pm = d.parts[static_cast<std::size_t>(m)];
+      Aabb bm = posed_box(pm.box, pose);
+      for (int s : st) {
+        if (allowed.count({std::min(m, s), std::max(m, s)})) continue;
+        ReplayData::Part& ps = d.parts[static_cast<std::size_t>(s)];
+        double g = box_gap(bm, ps.box);
+        if (g > h) { t.gap = std::min(t.gap, g); continue; }
+        fcl::CollisionObjectd so(ps.plain);
+        so.computeAABB();
+        if (collide(pm.inner, at, so)) {
+          t.gap = 0;
+          if (collide(pm.outer, at, so) && collide(pm.plain, at_back, so)) {
+            t.hit = true; t.moving = m; t.staying = s; t.why = "surfaces cross";
+            return t;
+          }
+          continue;
+        }
+        if (enclosed(m, s, bm, pose)) {
+          t.hit = true; t.moving = m; t.staying = s; t.why = "encloses";
+          return t;
+        }
+        if (!want_distance) { t.gap = 0; continue; }
+        fcl::CollisionObjectd mo(pm.inner, at);
+        mo.computeAABB();
+        fcl::DistanceResultd dr;
+        fcl::distance(&mo, &so, dreq, dr);
+        t.gap = std::min(t.gap, std::max(0.0, dr.min_distance));
+      }
+    }
+    if (!want_distance) --skip_distance;
+    else if (t.gap < 4 * h) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
+    else skip_next = 1;
+    return t;
+  }
+};
+
+}  // namespace
+
 ReplayHit Replayer::run(const std::vector<int>& moving, const std::vector<int>& staying, const std::vector<Pose>& path) {
   ReplayHit result;
   std::vector<int> mv, st;
@@ -318,72 +404,7 @@ ReplayHit Replayer::run(const std::vector<int>& moving, const std::vector<int>& 
     if (size.maxCoeff() > 0) h = std::min(h, 0.5 * size.maxCoeff());
   }
   h = std::max(h, 1e-9);
-  fcl::CollisionRequestd creq;
-  fcl::DistanceRequestd dreq;
-  int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
-  // Tests the moving parts at `pose` (and `back`: delta earlier along the motion) against the staying parts.
-  auto test = [&](const Pose& pose, const Pose& back) {
-    PoseTest t;
-    fcl::Transform3d at = to_fcl(pose), at_back = to_fcl(back);
-    bool want_distance = skip_distance == 0;
-    for (int m : mv) {
-      ReplayData::Part& pm = d_->parts[static_cast<std::size_t>(m)];
-      Aabb bm = posed_box(pm.box, pose);
-      for (int s : st) {
-        if (allowed_.count({std::min(m, s), std::max(m, s)})) continue;
-        ReplayData::Part& ps = d_->parts[static_cast<std::size_t>(s)];
-        double g = box_gap(bm, ps.box);
-        if (g > h) { t.gap = std::min(t.gap, g); continue; }
-        fcl::CollisionObjectd so(ps.plain);
-        so.computeAABB();
-        auto collides = [&](const std::shared_ptr<Model>& model, const fcl::Transform3d& tf) {
-          fcl::CollisionObjectd mo(model, tf);
-          mo.computeAABB();
-          fcl::CollisionResultd r;
-          ++collides_;
-          return fcl::collide(&mo, &so, creq, r) > 0;
-        };
-        if (collides(pm.inner, at)) {
-          t.gap = 0;
-          if (collides(pm.outer, at) && collides(pm.plain, at_back)) {
-            t.hit = true; t.moving = m; t.staying = s; t.why = "surfaces cross";
-            return t;
-          }
-          continue;
-        }
-        if (encloses(bm, ps.box) || encloses(ps.box, bm)) {   // one closed part may hold the other whole
-          const Mesh& ms = meshes_[static_cast<std::size_t>(s)];
-          const Mesh& mm = meshes_[static_cast<std::size_t>(m)];
-          bool inside = false;
-          if (pm.closed < 0) pm.closed = closed_mesh(mm);
-          if (ps.closed < 0) ps.closed = closed_mesh(ms);
-          if (pm.closed && encloses(bm, ps.box) && !ms.vertices.empty()) {
-            if (!pm.tree) pm.tree = std::make_unique<TriTree>(build_tri_tree(mm));
-            Vec3 q = pose.rotation.conjugate() * (ms.vertices.front() - pose.translation);
-            inside = point_inside(mm, *pm.tree, q);
-          }
-          if (!inside && ps.closed && encloses(ps.box, bm) && !mm.vertices.empty()) {
-            if (!ps.tree) ps.tree = std::make_unique<TriTree>(build_tri_tree(ms));
-            inside = point_inside(ms, *ps.tree, Vec3(pose.rotation * mm.vertices.front() + pose.translation));
-          }
-          if (inside) {
-            t.hit = true; t.moving = m; t.staying = s; t.why = "encloses";
-            return t;
-          }
-        }
-        if (!want_distance) { t.gap = 0; continue; }
-        fcl::CollisionObjectd mo(pm.inner, at);
-        mo.computeAABB();
-        fcl::DistanceResultd dr;
-        fcl::distance(&mo, &so, dreq, dr);
-        t.gap = std::min(t.gap, std::max(0.0, dr.min_distance));
-      }
-    }
-    if (!want_distance) --skip_distance;
-    else if (t.gap < 4 * h) { skip_distance = skip_next; skip_next = std::min(2 * skip_next, 64); }
-    else skip_next = 1;
-    return t;
-  };
+  PoseTester test{meshes_, *d_, allowed_, mv, st, h, collides_};
   // Remaining travel (mm of the path's translation, plus the turn times the radius) from pose k on.
   std::vector<double> speed(path.size(), 0.0), ahead(path.size() + 1, 0.0);
   for (std::size_t k = 0; k + 1 < path.size(); ++k)

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace asmplan::contacts_detail {
+namespace asmplan::geom::detail {
 
 Tri make_tri(const Vec3& a, const Vec3& b, const Vec3& c) {
   Tri t;
@@ -188,4 +188,4 @@ bool on_boundary(const Tri& t, const Vec3& p, double eps) {
   return false;
 }
 
-}  // namespace asmplan::contacts_detail
+}  // namespace asmplan::geom::detail

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace asmplan::contacts_detail {
+namespace asmplan::geom::detail {
 
 struct Tri {
   Vec3 p[3];
@@ -55,4 +55,4 @@ double depth_below(const Tri& s, const Tri& t, Vec3& deepest, double shrink);
 // True when p (a point of triangle t) lies within `eps` of t's boundary.
 bool on_boundary(const Tri& t, const Vec3& p, double eps);
 
-}  // namespace asmplan::contacts_detail
+}  // namespace asmplan::geom::detail

@@ -8,7 +8,7 @@
 
 namespace asmplan {
 
-using contacts_detail::tri_box;
+using geom::detail::tri_box;
 
 TriTree build_tri_tree(const Mesh& m) {
   TriTree tree;
@@ -107,7 +107,7 @@ double distance_to_mesh(const Mesh& m, const TriTree& tree, const Vec3& p, Vec3*
     }
     for (std::uint32_t x = nd.first; x < nd.first + nd.count; ++x) {
       const auto& tr = m.triangles[tree.order[x]];
-      Vec3 q = contacts_detail::closest_on_triangle(p, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
+      Vec3 q = geom::detail::closest_on_triangle(p, m.vertices[tr[0]], m.vertices[tr[1]], m.vertices[tr[2]]);
       double d = (q - p).squaredNorm();
       if (d < best) {
         best = d;

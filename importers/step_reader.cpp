@@ -312,6 +312,80 @@ std::vector<std::string> transfer_fails(STEPCAFControl_Reader& reader) {
   return out;
 }
 
+// The warning of a damaged file read as far as it goes: instances and products without a body, products the
+// tree never reached (a cut file loses the products whose instances are gone), entities that failed.
+std::string lost_parts_warning(const TreeWalker& w, const StepScan& scan, const std::string& first_bad,
+                               const std::vector<std::string>& failed) {
+  std::vector<std::string> lost;
+  for (const auto& l : w.lost) lost.push_back(l.what + " (" + l.why + ")");
+  for (const auto& p : scan.damaged_products)
+    lost.push_back("product \"" + p + "\" (its shape refers to undefined instances: what is left of it is kept)");
+  for (const auto& p : scan.products) {
+    std::string n = trimmed(p.name.empty() ? p.id : p.name);
+    if (!n.empty() && !w.names_seen.count(n) && !w.names_seen.count(trimmed(p.id)))
+      lost.push_back("product \"" + n + "\" (#" + std::to_string(p.entity) + ", not reached from the assembly tree)");
+  }
+  return "damaged STEP file read as far as it goes (settings.damaged_step \"warn\"): " +
+         (first_bad.empty() ? std::string()
+                            : std::to_string(scan.dangling_count) + " references to undefined instances, the first: " + first_bad + "; ") +
+         (lost.empty() ? std::string("no part is known to be lost") : "parts lost or damaged: " + list_of(lost)) +
+         "; products defined only in the missing part of a file leave no trace and cannot be named" +
+         (failed.empty() ? std::string() : "; entities that failed to transfer: " + list_of(failed, 5)) +
+         "; the parts kept may be incomplete (see their mesh warnings)";
+}
+
+// Meshing: one task per solid definition, meshing its first instance as located in the file (the
+// triangulation a sequential pass would make); the other instances share it. Largest first. Returns the
+// number of definitions; `threads` gets the threads used.
+std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle, const StepReadOptions& opt,
+                             const std::string& display, int& threads) {
+  std::vector<int> order(w.defs.begin(), w.defs.end());
+  std::vector<std::size_t> faces(w.leaves.size(), 0);
+  for (int d : order)
+    for (std::size_t q = d; q < w.leaves.size() && w.leaves[q].def == w.leaves[d].def; ++q)
+      for (TopExp_Explorer e(w.leaves[q].shape, TopAbs_FACE); e.More(); e.Next()) ++faces[d];
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return faces[a] > faces[b]; });
+  threads = opt.threads > 0 ? opt.threads
+                          : static_cast<int>(std::min(8u, std::max(1u, std::thread::hardware_concurrency())));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(order.size())));
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex err_mu;
+  std::string err;
+  auto worker = [&]() {
+    for (;;) {
+      std::size_t k = next++;
+      if (k >= order.size()) return;
+      {
+        std::lock_guard<std::mutex> lk(err_mu);
+        if (!err.empty()) return;
+      }
+      const int first = order[k];
+      const Leaf& l = w.leaves[first];
+      const std::string who = l.name.empty() ? "solid " + std::to_string(first + 1) : "\"" + l.name + "\"";
+      if (opt.progress) opt.progress("meshing " + who, static_cast<long>(done.load()), static_cast<long>(order.size()));
+      try {
+        for (std::size_t q = first; q < w.leaves.size() && w.leaves[q].def == l.def; ++q)
+          BRepMesh_IncrementalMesh mesher(w.leaves[q].shape, chord_tol, false, angle, false);
+      } catch (const Standard_Failure& e) {
+        std::lock_guard<std::mutex> lk(err_mu);
+        if (err.empty()) err = display + ": OpenCASCADE failed meshing " + who + ": " + e.GetMessageString();
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lk(err_mu);
+        if (err.empty()) err = display + ": meshing " + who + " failed: " + e.what();
+      }
+      ++done;
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int q = 1; q < threads; ++q) pool.emplace_back(worker);
+    worker();
+    for (auto& th : pool) th.join();
+  }
+  if (!err.empty()) throw InputError(err);
+  return order.size();
+}
+
 }  // namespace
 
 FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol, double angle_deg) {
@@ -385,27 +459,8 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
     if (!opt.keep_damaged && !w.lost.empty())
       throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
                        (failed.empty() ? std::string() : " (first entity that failed to transfer: " + failed[0] + ")") + allow);
-    if (opt.keep_damaged && (!first_bad.empty() || !w.lost.empty())) {
-      // What was lost: instances and products without a body, and products the tree never reached
-      // (a cut file loses the products whose instances are gone).
-      std::vector<std::string> lost;
-      for (const auto& l : w.lost) lost.push_back(l.what + " (" + l.why + ")");
-      for (const auto& p : scan.damaged_products)
-        lost.push_back("product \"" + p + "\" (its shape refers to undefined instances: what is left of it is kept)");
-      for (const auto& p : scan.products) {
-        std::string n = trimmed(p.name.empty() ? p.id : p.name);
-        if (!n.empty() && !w.names_seen.count(n) && !w.names_seen.count(trimmed(p.id)))
-          lost.push_back("product \"" + n + "\" (#" + std::to_string(p.entity) + ", not reached from the assembly tree)");
-      }
-      fb.warnings.push_back(
-          "damaged STEP file read as far as it goes (settings.damaged_step \"warn\"): " +
-          (first_bad.empty() ? std::string()
-                             : std::to_string(scan.dangling_count) + " references to undefined instances, the first: " + first_bad + "; ") +
-          (lost.empty() ? std::string("no part is known to be lost") : "parts lost or damaged: " + list_of(lost)) +
-          "; products defined only in the missing part of a file leave no trace and cannot be named" +
-          (failed.empty() ? std::string() : "; entities that failed to transfer: " + list_of(failed, 5)) +
-          "; the parts kept may be incomplete (see their mesh warnings)");
-    }
+    if (opt.keep_damaged && (!first_bad.empty() || !w.lost.empty()))
+      fb.warnings.push_back(lost_parts_warning(w, scan, first_bad, failed));
     if (w.leaves.empty()) return fb;
     if (chord_tol <= 0) {
       Bnd_Box box;
@@ -413,57 +468,14 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       double diag = box.IsVoid() ? 1.0 : std::sqrt(box.SquareExtent());
       chord_tol = 1.25e-4 * diag;
     }
-    // 3. Meshing: one task per solid definition, meshing its first instance as located in the file
-    // (the triangulation a sequential pass would make); the other instances share it. Largest first.
+    // 3. Meshing (mesh_definitions).
     t = Clock::now();
     const double angle = opt.angle_deg * M_PI / 180.0;
-    std::vector<int> order(w.defs.begin(), w.defs.end());
-    std::vector<std::size_t> faces(w.leaves.size(), 0);
-    for (int d : order)
-      for (std::size_t q = d; q < w.leaves.size() && w.leaves[q].def == w.leaves[d].def; ++q)
-        for (TopExp_Explorer e(w.leaves[q].shape, TopAbs_FACE); e.More(); e.Next()) ++faces[d];
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return faces[a] > faces[b]; });
-    int threads = opt.threads > 0 ? opt.threads
-                                  : static_cast<int>(std::min(8u, std::max(1u, std::thread::hardware_concurrency())));
-    threads = std::max(1, std::min<int>(threads, static_cast<int>(order.size())));
-    std::atomic<std::size_t> next{0}, done{0};
-    std::mutex err_mu;
-    std::string err;
-    auto worker = [&]() {
-      for (;;) {
-        std::size_t k = next++;
-        if (k >= order.size()) return;
-        {
-          std::lock_guard<std::mutex> lk(err_mu);
-          if (!err.empty()) return;
-        }
-        const int first = order[k];
-        const Leaf& l = w.leaves[first];
-        const std::string who = l.name.empty() ? "solid " + std::to_string(first + 1) : "\"" + l.name + "\"";
-        if (opt.progress) opt.progress("meshing " + who, static_cast<long>(done.load()), static_cast<long>(order.size()));
-        try {
-          for (std::size_t q = first; q < w.leaves.size() && w.leaves[q].def == l.def; ++q)
-            BRepMesh_IncrementalMesh mesher(w.leaves[q].shape, chord_tol, false, angle, false);
-        } catch (const Standard_Failure& e) {
-          std::lock_guard<std::mutex> lk(err_mu);
-          if (err.empty()) err = display + ": OpenCASCADE failed meshing " + who + ": " + e.GetMessageString();
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lk(err_mu);
-          if (err.empty()) err = display + ": meshing " + who + " failed: " + e.what();
-        }
-        ++done;
-      }
-    };
-    {
-      std::vector<std::thread> pool;
-      for (int q = 1; q < threads; ++q) pool.emplace_back(worker);
-      worker();
-      for (auto& th : pool) th.join();
-    }
-    if (!err.empty()) throw InputError(err);
+    int threads = 0;
+    const std::size_t definitions = mesh_definitions(w, chord_tol, angle, opt, display, threads);
     char chord_text[32];
     std::snprintf(chord_text, sizeof chord_text, "%.4g", chord_tol);
-    fb.timings.push_back("mesh " + seconds(since(t)) + " (" + std::to_string(order.size()) + " definitions on " +
+    fb.timings.push_back("mesh " + seconds(since(t)) + " (" + std::to_string(definitions) + " definitions on " +
                          std::to_string(threads) + " threads, chord " + chord_text + " mm)");
     t = Clock::now();
     for (auto& l : w.leaves) {

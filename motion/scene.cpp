@@ -89,7 +89,7 @@ namespace motion::detail {
 // descended with each node's box carried to the pose (the box of its turned corners: centre R c + t,
 // half-extents |R| h), and a's triangles are moved only at the leaves that meet b's.
 bool placed_surfaces_cross(const Mesh& a, const TriTree& ta, const Pose& pose, const Mesh& b, const TriTree& tb) {
-  using namespace contacts_detail;
+  using namespace geom::detail;
   const Eigen::Matrix3d R = pose.rotation.toRotationMatrix(), Ra = R.cwiseAbs();
   auto moved = [&](const Aabb& x) {
     Vec3 c = R * x.center() + pose.translation, h = Ra * (0.5 * (x.max - x.min));
