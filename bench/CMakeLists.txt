@@ -3,7 +3,7 @@ add_executable(asmplan-contacts-bench EXCLUDE_FROM_ALL contacts_bench.cpp)
 target_link_libraries(asmplan-contacts-bench PRIVATE asmplan_contacts asmplan_geom)
 # Independent collision replay of a plan (inward-offset sweeps, FCL collide); see replay_check.cpp.
 find_package(fcl REQUIRED)
-add_executable(asmplan-replay-check EXCLUDE_FROM_ALL replay_check.cpp)
+add_executable(asmplan-replay-check replay_check.cpp)   # built by default: the property test runs it
 target_link_libraries(asmplan-replay-check PRIVATE asmplan_core fcl)
 # Data preparation: BREP/IGES/STEP -> STEP assembly with one component per solid (tests/data/occt-*).
 find_package(OpenCASCADE REQUIRED)
