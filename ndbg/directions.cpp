@@ -4,14 +4,18 @@
 // (a lone great circle, no contacts) add points of the circle or the principal axes. Cell interiors around a
 // vertex are the fallback when the extended check rejects the vertex itself. When weak constraints are
 // confirmed by geometry (Problem::weak_confirmed), only hard normals span the arrangement: the edge and
-// point contacts of tessellated chamfers would flood it (docs/blocking-rule.md).
+// point contacts of tessellated chamfers would flood it (docs/blocking-rule.md). Only vertices on the
+// boundary of the free region of a pair of parts are kept (Regions below): a coaxial stack's hundreds of
+// radial normals collapse to its axis (docs/search.md, "Candidate directions").
 #include "ndbg/ndbg.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <set>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace asmplan::ndbg {
@@ -26,18 +30,69 @@ struct KeyHash {
   }
 };
 
-// Directions in the order first added, without repeats (equal after rounding the unit vector to 1e-6).
+using Key = std::array<long long, 3>;
+
+// Directions in the order first added, without repeats (equal after rounding the unit vector to 1e-6) and,
+// when `normals` is set, without the directions dominated by one already there: u dominates v when every
+// normal m is sliding at u (|m . u| <= eps) or blocks the same way at both; then G(u) has a subset of the
+// arcs of G(v) (every operation along v is one along u). Only u within the chord `reach` of v are compared,
+// so only the normals with eps < |m . u| <= eps + reach can tell them apart ("sensitive"). This collapses
+// the near-copies of one axis that noisy crossings of its many great circles give.
 struct DirectionSet {
   std::vector<Vec3> dirs;
-  std::unordered_set<std::array<long long, 3>, KeyHash> keys;
-  void add(Vec3 d) {
+  std::unordered_set<Key, KeyHash> keys;
+  const std::vector<Vec3>* normals = nullptr;   // the node's cluster normals (every constraint's)
+  double eps = 0, reach = 0;
+  std::unordered_map<Key, std::vector<int>, KeyHash> grid;   // cells of side `reach` -> dirs
+  std::vector<std::vector<int>> sensitive;
+  std::vector<char> have_sensitive;
+
+  Key cell(const Vec3& d) const {
+    return {static_cast<long long>(std::floor(d.x() / reach)), static_cast<long long>(std::floor(d.y() / reach)),
+            static_cast<long long>(std::floor(d.z() / reach))};
+  }
+  bool dominates(int u, const Vec3& v) {
+    const Vec3& du = dirs[u];
+    if (!have_sensitive[u]) {
+      have_sensitive[u] = 1;
+      for (std::size_t k = 0; k < normals->size(); ++k) {
+        double s = std::fabs((*normals)[k].dot(du));
+        if (s > eps && s <= eps + reach) sensitive[u].push_back(static_cast<int>(k));
+      }
+    }
+    for (int k : sensitive[u]) {
+      double su = (*normals)[k].dot(du), sv = (*normals)[k].dot(v);
+      if (su > eps ? !(sv > eps) : !(sv < -eps)) return false;
+    }
+    return true;
+  }
+  bool dominated(const Vec3& v) {
+    Key c = cell(v);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (int u : it->second)
+            if ((dirs[u] - v).norm() <= reach && dominates(u, v)) return true;
+        }
+    return false;
+  }
+  void add(Vec3 d, bool prune = true) {
     double len = d.norm();
     if (!(len > 1e-12)) return;
     d /= len;
     for (int k = 0; k < 3; ++k)
       if (std::fabs(d[k]) < 1e-12) d[k] = 0;
-    std::array<long long, 3> key = {std::llround(d.x() * 1e6), std::llround(d.y() * 1e6), std::llround(d.z() * 1e6)};
-    if (keys.insert(key).second) dirs.push_back(d);
+    Key key = {std::llround(d.x() * 1e6), std::llround(d.y() * 1e6), std::llround(d.z() * 1e6)};
+    if (keys.count(key) || (prune && normals && dominated(d))) return;
+    keys.insert(key);
+    if (normals) {
+      grid[cell(d)].push_back(static_cast<int>(dirs.size()));
+      sensitive.emplace_back();
+      have_sensitive.push_back(0);
+    }
+    dirs.push_back(d);
   }
 };
 
@@ -54,54 +109,127 @@ std::vector<int> clusters_of(const Problem& p, const std::vector<int>& cs) {
   return cl;
 }
 
-}  // namespace
-
-std::vector<Vec3> candidate_directions(const Problem& p, const std::vector<int>& cs) {
-  DirectionSet out;
-  // Principal axes first: the preferred directions of the choice rules.
-  for (const auto& a : p.axes) {
-    out.add(a);
-    out.add(-a);
+// The free regions of the node's pairs of parts: F_P = {d : m . d >= -tol for every normal m of P}, the
+// directions along which the lower part of the pair P leaves the higher one (the spanning normals of its
+// constraints, oriented from the higher part into the lower). A vertex v on the great circle of cluster k
+// bounds something only when v or -v lies in F_P for a pair P of k: otherwise P blocks both ways around v
+// and the circle of k is no boundary there, so the DBG at v is that of the points of the other circle next
+// to it, which reach a kept vertex (or, when none is left on that circle, the one representative kept).
+struct Regions {
+  std::vector<std::vector<Vec3>> normals;     // per pair of parts
+  std::vector<std::vector<int>> of_cluster;   // pairs whose normals hold the cluster
+  double tol = 0;
+  Regions(const Problem& p, const std::vector<int>& cs) : of_cluster(p.normals.size()), tol(2 * p.eps + 1e-9) {
+    std::map<std::pair<int, int>, int> index;
+    for (int c : cs) {
+      if (!spans(p, c)) continue;
+      const Constraint& con = p.constraints[c];
+      auto key = std::minmax(con.a, con.b);
+      auto [it, fresh] = index.emplace(key, static_cast<int>(normals.size()));
+      if (fresh) normals.emplace_back();
+      normals[it->second].push_back(con.a == key.first ? con.n : Vec3(-con.n));
+      auto& cl = of_cluster[con.cluster];
+      if (cl.empty() || cl.back() != it->second) cl.push_back(it->second);
+    }
   }
-  for (const auto& e : p.extra_directions) out.add(e);
-  std::vector<int> cl = clusters_of(p, cs);
-  // Arrangement vertices. A flood of clusters (a finely tessellated curved contact) would give K^2 vertices:
-  // above the cap, only pairs of clusters that constrain a common part are crossed.
+  bool inside(int r, const Vec3& v) const {
+    for (const Vec3& m : normals[r])
+      if (m.dot(v) < -tol) return false;
+    return true;
+  }
+  // v (unit) bounds a free region of some pair holding cluster k: v or -v lies in it.
+  bool bounds(int k, const Vec3& v) const {
+    for (int r : of_cluster[k])
+      if (inside(r, v) || inside(r, -v)) return true;
+    return false;
+  }
+};
+
+// The pairs of clusters whose great circles are crossed. A flood of clusters (a finely tessellated curved
+// contact) would give K^2 vertices: above kAllPairs clusters, only pairs of clusters that constrain a
+// common part.
+std::vector<std::pair<int, int>> crossed_pairs(const Problem& p, const std::vector<int>& cs, const std::vector<int>& cl) {
   const std::size_t kAllPairs = 160;
   std::vector<std::pair<int, int>> pairs;
   if (cl.size() <= kAllPairs) {
     for (std::size_t i = 0; i < cl.size(); ++i)
       for (std::size_t j = i + 1; j < cl.size(); ++j) pairs.push_back({cl[i], cl[j]});
-  } else {
-    std::vector<std::vector<int>> by_part(p.size());
-    for (int c : cs) {
-      if (!spans(p, c)) continue;
-      by_part[p.constraints[c].a].push_back(p.constraints[c].cluster);
-      by_part[p.constraints[c].b].push_back(p.constraints[c].cluster);
-    }
-    std::set<std::pair<int, int>> ps;
-    for (auto& v : by_part) {
-      std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end()), v.end());
-      for (std::size_t i = 0; i < v.size(); ++i)
-        for (std::size_t j = i + 1; j < v.size(); ++j) ps.insert({v[i], v[j]});
-    }
-    pairs.assign(ps.begin(), ps.end());
+    return pairs;
   }
-  out.keys.reserve(2 * pairs.size() + 2 * cl.size() + 32);
+  std::vector<std::vector<int>> by_part(p.size());
+  for (int c : cs) {
+    if (!spans(p, c)) continue;
+    by_part[p.constraints[c].a].push_back(p.constraints[c].cluster);
+    by_part[p.constraints[c].b].push_back(p.constraints[c].cluster);
+  }
+  std::set<std::pair<int, int>> ps;
+  for (auto& v : by_part) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    for (std::size_t i = 0; i < v.size(); ++i)
+      for (std::size_t j = i + 1; j < v.size(); ++j) ps.insert({v[i], v[j]});
+  }
+  pairs.assign(ps.begin(), ps.end());
+  return pairs;
+}
+
+}  // namespace
+
+std::vector<Vec3> candidate_directions(const Problem& p, const std::vector<int>& cs) {
+  DirectionSet out;
+  std::vector<Vec3> node_normals;   // every cluster of the node's constraints: they decide G(d)
+  {
+    std::vector<int> all;
+    for (int c : cs) all.push_back(p.constraints[c].cluster);
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    for (int k : all) node_normals.push_back(p.normals[k]);
+  }
+  out.normals = &node_normals;
+  out.eps = p.eps;
+  out.reach = std::max(5 * p.eps, 1e-3);
+  // Principal axes first: the preferred directions of the choice rules (never pruned).
+  for (const auto& a : p.axes) {
+    out.add(a, false);
+    out.add(-a, false);
+  }
+  for (const auto& e : p.extra_directions) out.add(e, false);
+  std::vector<int> cl = clusters_of(p, cs);
+  Regions reg(p, cs);
+  std::vector<std::pair<int, int>> pairs = crossed_pairs(p, cs, cl);
+  out.keys.reserve(2 * cl.size() + 64);
+  // Arrangement vertices on the boundaries of free regions; per circle whose every vertex is dropped only
+  // for its partner's sake, one representative (the DBG is the same all along such a circle).
   std::size_t vertices = 0;
+  std::vector<char> kept(p.normals.size(), 0);
+  std::vector<Vec3> spare(p.normals.size(), Vec3::Zero());
   for (auto [i, j] : pairs) {
     Vec3 x = p.normals[i].cross(p.normals[j]);
-    if (x.norm() < 1e-6) continue;   // parallel normals: the same great circle
-    out.add(x);
-    out.add(-x);
+    double len = x.norm();
+    if (len < 1e-6) continue;   // parallel normals: the same great circle
+    x /= len;
     ++vertices;
+    bool bi = reg.bounds(i, x), bj = reg.bounds(j, x);
+    if (bi && bj) {
+      out.add(x);
+      out.add(-x);
+      kept[i] = kept[j] = 1;
+    } else {
+      if (bi && spare[i].isZero()) spare[i] = x;
+      if (bj && spare[j].isZero()) spare[j] = x;
+    }
   }
-  // The normals themselves (pulling straight away from a contact).
-  for (int k : cl) {
-    out.add(p.normals[k]);
-    out.add(-p.normals[k]);
-  }
+  for (int k : cl)
+    if (!kept[k] && !spare[k].isZero()) {
+      out.add(spare[k]);
+      out.add(-spare[k]);
+    }
+  // The normals themselves (pulling straight away from a contact), where that frees the pair.
+  for (int k : cl)
+    if (reg.bounds(k, p.normals[k])) {
+      out.add(p.normals[k]);
+      out.add(-p.normals[k]);
+    }
   // A lone great circle: no vertex, but its points are the maximally free directions.
   if (vertices == 0 && !cl.empty()) {
     const Vec3& n = p.normals[cl[0]];

@@ -300,17 +300,21 @@ TEST(NdbgWeakRule, WeakArcsOnlyWhereConfirmed) {
   ASSERT_EQ(pr1.constraints.size(), 2u);
   EXPECT_FALSE(pr1.constraints[1].weak);
   EXPECT_EQ(arcs(pr1, Vec3::UnitZ(), never), (Arcs{{lo, hi}, {hi, lo}}));
-  // The arrangement: the weak normal is a candidate only while weak counts as hard.
+  // The arrangement: the weak normal spans it only while weak counts as hard. Its great circle and the
+  // face's cross at +-Y: four cells around +Y with both circles, two with the face's alone. The chamfer's
+  // normal itself is no candidate either way: pulling along it runs into the face (c . z < 0).
   auto has = [&](const std::vector<Vec3>& dirs, const Vec3& v) {
     for (const auto& d : dirs)
       if ((d - v).norm() < 1e-6) return true;
     return false;
   };
   std::vector<int> all = {0, 1};
-  EXPECT_TRUE(has(candidate_directions(pr0, all), chamfer));
+  EXPECT_EQ(cell_directions(pr0, all, Vec3::UnitY()).size(), 4u);
+  EXPECT_FALSE(has(candidate_directions(pr0, all), chamfer));
   ExtendedCheck check;
   use_weak_rule(pr0, check, never);
   EXPECT_TRUE(pr0.weak_confirmed);
+  EXPECT_EQ(cell_directions(pr0, all, Vec3::UnitY()).size(), 2u);
   EXPECT_FALSE(has(candidate_directions(pr0, all), chamfer));
   EXPECT_TRUE(has(candidate_directions(pr0, all), Vec3::UnitZ()));
   // single_step_partitions honours check.confirm: the beam lifts off along +Z.
