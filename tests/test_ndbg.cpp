@@ -2609,3 +2609,82 @@ TEST(NdbgVerify, PathStepsAreReplayedAtTheToleranceResolution) {
   EXPECT_TRUE(vb.violations.empty()) << vb.violations.front();
   EXPECT_EQ(vb.steps_checked, 1);
 }
+
+// ================================================================== coaxial stacks (issue 22, item 4)
+// Thirteen rings stacked on a hub along Z: ring k rests on ring k-1 (ring 1 on the hub's shoulder, normal +Z
+// from the lower part into the upper), and each ring's bore fits the hub: one radial normal per facet,
+// pointing from the hub into the ring. By hand: a ring's bore frees it only along +-Z (every direction with
+// a component across Z runs into some facet), the shoulder and the ring below leave +Z; so the arrangement's
+// only useful vertex is +Z (and -Z): the crossings of Z with the facets' circles are tangents ⟂ Z, blocked
+// by the other facets, and the facets' normals themselves point into the hub's other side. The candidate
+// directions are the six axes and, at most, one tangent pair (the representative of the shoulder's circle,
+// whose every vertex is such a tangent): 8 at most, not the 2 x 13 x K tangents and normals of the raw
+// arrangement. The plan: the rings come off the top one by one along +Z, i.e. go on in order along -Z.
+// "exact": 360 facets per ring, normals exactly ⟂ Z; "tessellated": 24, 31, ... facets (a different count
+// and phase per ring, as rotated copies of one part), axial noise of 2.5e-4 on the radial normals (the
+// clutch's STEP tessellation) and weak edge contacts of a 45-degree chamfer at the bore.
+namespace {
+struct StackCase {
+  const char* label;
+  bool tessellated;
+};
+
+Product coaxial_stack(const StackCase& c, int rings) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  int hub = p.add("hub", prism(5, 64, -10, 40));
+  for (int k = 1; k <= rings; ++k) {
+    int r = p.add("ring_" + std::to_string(k), prism(8, 48, 2.0 * (k - 1), 2.0 * k));
+    p.touch(r, k == 1 ? hub : r - 1, Vec3::UnitZ());   // rests on the shoulder or the ring below
+    int facets = c.tessellated ? 24 + 7 * (k - 1) : 360;
+    double phase = c.tessellated ? 0.37 * k : 0;
+    for (int f = 0; f < facets; ++f) {
+      double a = phase + 2 * M_PI * (f + 0.5) / facets;
+      double tilt = c.tessellated ? ((f * 7 + k) % 5 - 2) * 1.25e-4 : 0;   // within +-2.5e-4
+      p.touch(r, hub, Vec3(std::cos(a), std::sin(a), tilt));
+    }
+    if (c.tessellated)
+      for (int f = 0; f < 16; ++f) {   // chamfer at the bore's lower edge: edge contacts
+        double a = phase + 2 * M_PI * f / 16;
+        Vec3 n = Vec3(std::cos(a), std::sin(a), 1).normalized();
+        for (auto& q : p.c.pairs)
+          if (q.a == std::min(r, hub) && q.b == std::max(r, hub))
+            q.patches.push_back({q.a == r ? n : Vec3(-n), {}, 0.0, "edge"});
+      }
+  }
+  return p;
+}
+}  // namespace
+
+TEST(NdbgCoaxialStack, CollapsesToTheAxisAndPlansAlongIt) {
+  for (const StackCase& c : {StackCase{"exact", false}, StackCase{"tessellated", true}}) {
+    SCOPED_TRACE(c.label);
+    const int rings = 13;
+    Product p = coaxial_stack(c, rings);
+    Problem pr = make_problem(p.a, p.c);
+    ASSERT_GT(pr.normals.size(), static_cast<std::size_t>(rings * 24)) << "the stack floods the clusters";
+    std::vector<int> all(pr.constraints.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+    auto dirs = candidate_directions(pr, all);
+    EXPECT_LE(dirs.size(), 8u);
+    int up = 0, down = 0, off_plane = 0;
+    for (const auto& d : dirs) {
+      if (parallel(d, Vec3::UnitZ())) ++up;
+      if (parallel(d, -Vec3::UnitZ())) ++down;
+      bool axis = std::fabs(std::fabs(d.x()) + std::fabs(d.y()) + std::fabs(d.z()) - 1) < 1e-9;
+      if (!axis && std::fabs(d.z()) > 1e-3) ++off_plane;   // anything else is a tangent, ⟂ Z
+    }
+    EXPECT_EQ(up, 1);
+    EXPECT_EQ(down, 1);
+    EXPECT_EQ(off_plane, 0);
+    // The plan: ring 1 first, ring 13 last, each along -Z; the search builds few DBGs.
+    Plan plan = plan_assembly(pr, Hooks{}, relation({}), quiet());
+    ASSERT_EQ(plan.status, "complete");
+    ASSERT_EQ(plan.steps.size(), static_cast<std::size_t>(rings));
+    for (int k = 0; k < rings; ++k) {
+      EXPECT_EQ(plan.steps[k].moving, std::vector<std::string>{"ring_" + std::to_string(k + 1)});
+      EXPECT_TRUE(parallel(plan.steps[k].insert_direction, -Vec3::UnitZ())) << "step " << k + 1;
+    }
+    EXPECT_LE(plan.directions_evaluated, 8L * (rings + 1));
+  }
+}
