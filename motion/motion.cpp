@@ -55,6 +55,12 @@ PathResult MotionScene::find_path(const std::vector<int>& moving, const std::vec
           r.why = "no path: part " + std::to_string(x) + " is sealed in a closed shell of part " + std::to_string(y);
           return done(r);
         }
+  if (sealed_among(P, tol_, r.sealed, r.sealer)) {
+    r.why = "no path: part " + std::to_string(r.sealed) + " is sealed in the space left by the staying parts (most by part " +
+            std::to_string(r.sealer) + ")";
+    return done(r);
+  }
+  if (!(budget_s > 0)) return r.why = "budget of 0 s: the proofs only, no search", done(r);
   auto at = [&](double f) {
     return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f * std::max(0.0, budget_s)));
   };

@@ -32,7 +32,9 @@ struct PathResult {
   std::string why;           // when not found: "budget of 2 s spent (...)" or "no path: ..."
   double seconds = 0;
   long states = 0;           // states of the planner's trees (0 when a preferred shape was found first)
-  int sealed = -1, sealer = -1;   // "no path" proved: part `sealed` is shut in a closed shell of `sealer` (cavity.h)
+  // "no path" proved: part `sealed` is shut in a closed shell of `sealer` (cavity.h), or in the bounded
+  // region the staying parts leave it, `sealer` the one that blocks most of its border (seal.cpp)
+  int sealed = -1, sealer = -1;
 };
 
 class MotionScene {
@@ -58,7 +60,9 @@ class MotionScene {
   // (then free to infinity), searched within `budget_s` seconds: first the preferred shapes (one straight
   // translation, a turn about an axis through the moving parts' centre then a translation, two translation
   // legs along the axes), then OMPL's RRT-Connect in SE(3) with a fixed seed, shortened by OMPL's
-  // PathSimplifier and reduced to a preferred shape where one of its waypoints allows it.
+  // PathSimplifier and reduced to a preferred shape where one of its waypoints allows it. The proofs of "no
+  // path" come first (penetration where assembled, sealed parts); a budget of 0 s or less asks for them
+  // only (why: "budget of 0 s: the proofs only, no search" when none holds).
   PathResult find_path(const std::vector<int>& moving, const std::vector<int>& staying, double budget_s) const;
 
   double tolerance() const { return tol_; }

@@ -25,6 +25,8 @@ struct MotionSet {
   TwistResult rot;               // a rotation or screw that frees it, if any
   std::vector<Vec3> free_dirs;   // translations free infinitesimally but rejected by the extended check
   std::vector<Vec3> pivots;      // midpoints of the first hits along opposite free directions (a pin's axis)
+  std::vector<Vec3> normals;     // the hard contact normals between moving and staying parts (distinct lines)
+  std::vector<Vec3> patches;     // the centres of those contacts' points
   Aabb box, stay_box;            // boxes of the moving and the staying parts
 };
 
@@ -102,6 +104,23 @@ static std::vector<Vec3> pivots(Planner& P, Local& L, const MotionSet& ms) {
   return out;
 }
 
+// The hard contacts' normals (each line once) and point centres between the moving and the staying parts:
+// a turn that slides on a face turns about its normal, through some point of the patch.
+static void contact_axes(const Problem& p, const std::vector<char>& mv, const std::vector<char>& st, MotionSet& ms) {
+  auto flag = [](const std::vector<char>& f, int k) { return k >= 0 && k < static_cast<int>(f.size()) && f[k]; };
+  for (const auto& con : p.constraints) {
+    bool across = (flag(mv, con.a) && flag(st, con.b)) || (flag(mv, con.b) && flag(st, con.a));
+    if (!across || con.weak) continue;
+    bool have = false;
+    for (const Vec3& n : ms.normals) have = have || std::fabs(n.dot(con.n)) > 1 - 1e-9;
+    if (!have && ms.normals.size() < 8) ms.normals.push_back(con.n.normalized());
+    if (con.points.empty() || ms.patches.size() >= 8) continue;
+    Vec3 c = Vec3::Zero();
+    for (const Vec3& q : con.points) c += q;
+    ms.patches.push_back(c / static_cast<double>(con.points.size()));
+  }
+}
+
 // The moving sets worth a motion query, best first: the sets the translation search rejected (in the
 // order it checked them), then each single unit; sets keeping the heaviest part in the base first. A set
 // must keep the rule arcs and the connectivity rule, and be free for some infinitesimal twist.
@@ -148,6 +167,7 @@ static std::vector<MotionSet> motion_sets(Planner& P, Search& s) {
       else if (st[k]) ms.staying.push_back(k);
     }
     ms.tp = twist_problem(P.P_, mv, st, P.S_.twist_slack_deg);
+    contact_axes(P.P_, mv, st, ms);
     if (!find_twist(ms.tp, TwistKind::any).free) continue;   // infinitesimally locked: no motion frees it
     ms.rot = find_twist(ms.tp, TwistKind::rotation);
     for (const auto& c : s.rejected)
@@ -205,8 +225,9 @@ std::vector<Vec3> exit_directions(const Planner& P, const MotionSet& ms, const s
 }
 
 // Candidate rotation axes (direction, point): through the centre of the moving parts' box, then the twist
-// LP's axis, then through the pivots and the contacts' centroid; each point along the LP's axis direction,
-// the principal axes of the contact points and the product's axes; distinct lines only.
+// LP's axis, then through the contact patches' centres along their normals, then through the pivots and
+// the contacts' centroid; each point along the contact normals, the LP's axis direction, the principal
+// axes of the contact points, the product's axes and the coordinate axes; distinct lines only.
 std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionSet& ms) {
   std::vector<std::pair<Vec3, Vec3>> out;
   auto add = [&](const Vec3& a, const Vec3& c) {
@@ -216,7 +237,7 @@ std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionS
       if (std::fabs(b.dot(e)) > 1 - 1e-9 && ((c - q) - (c - q).dot(b) * b).norm() < 1e-6 * ms.tp.radius) return;
     out.push_back({e, c});
   };
-  std::vector<Vec3> dirs;
+  std::vector<Vec3> dirs = ms.normals;   // turns that slide on a contact face first (any orientation of the product)
   if (ms.rot.free) dirs.push_back(ms.rot.screw.axis);
   if (ms.tp.contacts.size() >= 3) {
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -225,9 +246,12 @@ std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionS
     for (int i = 0; i < 3; ++i) dirs.push_back(es.eigenvectors().col(i));
   }
   dirs.insert(dirs.end(), P.P_.axes.begin(), P.P_.axes.end());
+  for (int i = 0; i < 3; ++i) dirs.push_back(Vec3::Unit(i));
   if (!ms.box.empty())
     for (const Vec3& a : dirs) add(a, ms.box.center());
   if (ms.rot.free) add(ms.rot.screw.axis, ms.rot.screw.point);
+  for (const Vec3& q : ms.patches)
+    for (const Vec3& a : ms.normals) add(a, q);
   for (const Vec3& q : ms.pivots)
     for (const Vec3& a : dirs) add(a, q);
   for (const Vec3& a : dirs) add(a, ms.tp.centre);
@@ -259,7 +283,12 @@ enum class Leg { found, blocked, cut };
 Leg leave_along(Checker& check, const MotionSet& ms, const Pose& at, const Vec3& u, const char* motion, const Vec3& d,
                 Candidate& c) {
   Pose out = shifted(at, escape(ms, at, u) * u);
-  if (!check(ms, {out, at})) return check.cut ? Leg::cut : Leg::blocked;
+  if (!check(ms, {out, at})) {
+    if (check.P.S_.verbose >= 3)
+      std::fprintf(stderr, "asmplan-plan:   then along %s for %.4g mm: blocked\n", direction_name(u).c_str(),
+                   (out.translation - at.translation).norm());
+    return check.cut ? Leg::cut : Leg::blocked;
+  }
   c.motion = motion;
   c.path = {out, at, Pose{}};
   c.d = d;
@@ -272,7 +301,12 @@ bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Ca
   for (const auto& [axis, point] : rotation_axes(P, ms)) {
     for (double sign : {1.0, -1.0}) {
       Vec3 a = sign * axis;
-      if (!twist_admits(ms.tp, rotation_twist(a, point))) continue;
+      if (!twist_admits(ms.tp, rotation_twist(a, point))) {
+        if (P.S_.verbose >= 3)
+          std::fprintf(stderr, "asmplan-plan: turn about %s through %s: not admitted by the contacts\n",
+                       direction_name(a).c_str(), point_name(point).c_str());
+        continue;
+      }
       Reach reach{check, ms, a, point};
       for (int k : kSteps) {
         bool ok = reach.free_to(k);
@@ -342,6 +376,28 @@ bool is_identity(const Pose& p) {
 
 }  // namespace
 
+// Proofs first (issue 24): a set that no motion frees (MotionCheck::find_path with a budget of 0 s answers
+// "no path: ... is sealed in ...") costs no candidates and is dropped; the first proof goes into the node's
+// reason. When it was the node's only split (two units), the node is proven locked whatever budgets the
+// translations spent (Search::proven). True then.
+static bool prove_sealed(Planner& P, Search& s, std::vector<MotionSet>& sets) {
+  if (!P.X_.motion.find_path || sets.empty()) return false;
+  std::size_t before = sets.size();
+  for (auto it = sets.begin(); it != sets.end();) {
+    std::vector<Pose> path;
+    std::string why;
+    P.X_.motion.find_path(it->moving, it->staying, 0.0, path, why);
+    if (why.find(" is sealed in ") == std::string::npos) {
+      ++it;
+      continue;
+    }
+    if (s.motion_proof.empty()) s.motion_proof = why.substr(why.find(':') + 2);
+    it = sets.erase(it);
+  }
+  s.proven = s.m == 2 && before > 0 && sets.empty();
+  return s.proven;
+}
+
 bool Planner::motion_search(Search& s, Candidate& best) {
   Local& L = *s.L;
   std::vector<MotionSet> sets = motion_sets(*this, s);
@@ -361,6 +417,7 @@ bool Planner::motion_search(Search& s, Candidate& best) {
   };
   auto t0 = Clock::now();
   auto since = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  if (prove_sealed(*this, s, sets)) return false;
   bool cut = false;
   for (std::size_t k = 0; k < sets.size() && !check.cut; ++k) {
     Candidate c;

@@ -571,12 +571,12 @@ bool Planner::best_first(Search& s, Candidate& best) {
 Decision Planner::locked_leaf(Search& s) {
   Local& L = *s.L;
   bool timed = timed_out_;
-  bool cut = timed || s.directions_cut || s.checks_cut || s.subassemblies_cut || s.confirms_cut || s.motions_cut;
+  bool cut = !s.proven && (timed || s.directions_cut || s.checks_cut || s.subassemblies_cut || s.confirms_cut || s.motions_cut);
   (cut ? stopped_ : infeasible_) = true;
   std::vector<Vec3> all_dirs = s.dirs;
   all_dirs.insert(all_dirs.end(), s.cell_dirs.begin(), s.cell_dirs.end());
   std::string why;
-  if (timed) {
+  if (timed && cut) {
     why = time_limit_text() + " reached while searching a split of this subassembly (" + search_state(s) + ")";
     note_limit("time limit", why + " {" + join_names(names(L.S), 6) + "}");
   } else if (cut) {

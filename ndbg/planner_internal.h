@@ -176,6 +176,7 @@ struct Search {
   std::vector<Candidate> rejected;                // candidates that failed the extended check, in order
   bool motions_cut = false;                       // the motion search (motions.cpp) stopped at a budget
   std::string motion_proof;                       // why no motion exists, when a path query proved it (cavity)
+  bool proven = false;                            // the node's only split is proven impossible (motions.cpp)
 };
 
 class Planner {
