@@ -79,8 +79,8 @@ TEST(Motion, PegInBlindHoleFindsTheAxialExit) {
   }
 }
 
-// A cube inside a closed hollow box: no path; the query spends its budget and says so. Exact cube and a
-// 20-gon drum (tessellated).
+// A cube inside a box of six wall parts: no path, proved at once (issue 24: the space the walls leave a
+// ball deep in the cube is bounded; seal.cpp), no budget spent. Exact cube and a 20-gon drum (tessellated).
 TEST(Motion, PartInAClosedBoxHasNoPath) {
   const double tol = 0.05, budget = 0.5;
   for (int tess = 0; tess < 2; ++tess) {
@@ -91,9 +91,15 @@ TEST(Motion, PartInAClosedBoxHasNoPath) {
     MotionScene scene(m, tol);
     PathResult r = scene.find_path({6}, {0, 1, 2, 3, 4, 5}, budget);
     EXPECT_FALSE(r.found);
-    EXPECT_NE(r.why.find("budget of 0.5 s spent"), std::string::npos) << r.why;
-    EXPECT_GT(r.states, 0);
-    EXPECT_LT(r.seconds, budget + 1.5);   // the budget bounds the query (generously: a shared machine)
+    EXPECT_NE(r.why.find("is sealed in the space left by the staying parts"), std::string::npos) << r.why;
+    EXPECT_EQ(r.sealed, 6);
+    EXPECT_GE(r.sealer, 0);
+    EXPECT_LE(r.sealer, 5);
+    EXPECT_EQ(r.states, 0);
+    EXPECT_LT(r.seconds, 0.5 * budget);
+    // Without one wall (part 5) the flood leaves through the opening: nothing is proved.
+    PathResult open = scene.find_path({6}, {0, 1, 2, 3, 4}, budget);
+    EXPECT_LT(open.sealed, 0) << open.why;
   }
 }
 // A part in the closed void of one other part is sealed in it: the path query proves "no path" at once
