@@ -21,7 +21,7 @@ Pose lerp(const Pose& a, const Pose& b, double s) {
 
 // A leg that only translates, p0 -> p1: the exact translational sweep (geom/sweep.h, no sampling; its
 // criterion of "deeper than tol" and of sliding) of every moving part placed at p0 against every staying
-// part, a hit counting when it comes before the leg's end. Far cheaper than sampling a part that slides
+// part, a hit counting when the first touch comes more than tol/2 before the leg's end. Far cheaper than sampling a part that slides
 // along its whole length in contact (a peg in its hole: ~1 ms per FCL query, no pruning).
 double sweep_translation_leg(const Pairs& P, const Pose& p0, const Pose& p1, double tol, bool all,
                              std::vector<char>* hits) {
@@ -38,7 +38,10 @@ double sweep_translation_leg(const Pairs& P, const Pose& p0, const Pose& p1, dou
       if (!swept_boxes_overlap(ma, P.d.box[P.st[b]], u, 2 * tol)) continue;
       ++P.d.checks;
       SweepHit h = sweep_translation(m, o, u, tol, true);
-      if (!h.hit || !(h.distance < L)) continue;
+      // h.distance is where A first touches B (the least gap over the faces' overlap), so a first touch in
+      // the leg's last tol/2 ends in contact (at most tol/2 deep), not in a collision: an insertion leg that
+      // lands on a face, its distance rounded a hair short of L when the product is not axis-aligned.
+      if (!h.hit || !(h.distance < L - 0.5 * tol)) continue;
       first = std::min(first, h.distance / L);
       if (hits) (*hits)[a * P.st.size() + b] = 1;
       if (!all) return first;
