@@ -22,9 +22,44 @@ Item at_pose(Item it, const Pose& p, Role role) {
   return it;
 }
 
+// The glyphs of a path (insertion order): an arrow along each leg that translates (the moving box's centre
+// from pose k-1 to pose k, a tenth cut at each end), and for each leg that turns an arc arrow: a point at
+// 0.6 rho off the turn's axis, carried along the leg's slerp in 12 pieces, the last with the head.
+std::vector<Glyph> leg_glyphs(const Geometry& g, const std::vector<Pose>& path, const Vec3& c, double rho) {
+  std::vector<Glyph> out;
+  const double r = 0.012 * g.diagonal();
+  auto lerp = [&](std::size_t k, double f) {
+    Pose p;
+    p.translation = (1 - f) * path[k - 1].translation + f * path[k].translation;
+    p.rotation = path[k - 1].rotation.slerp(f, path[k].rotation).normalized();
+    return p;
+  };
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    Vec3 a = path[k - 1].rotation * c + path[k - 1].translation, b = path[k].rotation * c + path[k].translation;
+    if (turn(path[k - 1].rotation, path[k].rotation) < 1e-9) {
+      if ((b - a).norm() > 1e-9) out.push_back({Role::Arrow, a + 0.1 * (b - a), b - 0.1 * (b - a), r});
+      continue;
+    }
+    // The turn's axis in U at the leg's start: q = R_k R_{k-1}^-1; a point off it, in the moving box's frame.
+    Eigen::AngleAxisd aa(path[k].rotation * path[k - 1].rotation.inverse());
+    Vec3 e = aa.axis().unitOrthogonal();
+    Vec3 off = path[k - 1].rotation.inverse() * (0.6 * rho * e);   // body frame offset from the centre
+    const int n = 12;
+    Vec3 prev = lerp(k, 0).rotation * (c + off) + lerp(k, 0).translation;
+    for (int q = 1; q <= n; ++q) {
+      Pose p = lerp(k, static_cast<double>(q) / n);
+      Vec3 x = p.rotation * (c + off) + p.translation;
+      out.push_back({q == n ? Role::Arrow : Role::Path, prev, x, q == n ? 0.8 * r : 0.6 * r});
+      prev = x;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-Glyph path_poses(const Geometry& g, const Step& s, std::vector<Item>& mov, std::vector<Item>& out, int ghosts) {
+std::vector<Glyph> path_poses(const Geometry& g, const Step& s, std::vector<Item>& mov, std::vector<Item>& out,
+                              int ghosts) {
   const std::vector<Pose>& path = s.path;
   Aabb box;
   for (const auto& it : mov) box.extend(g.part_box(it.part));
@@ -64,20 +99,7 @@ Glyph path_poses(const Geometry& g, const Step& s, std::vector<Item>& mov, std::
   }
   if (!path.empty())
     for (auto& it : mov) it = at_pose(it, path.front(), Role::Moving);
-  // The arrow: along the last leg that only translates (the last leg, when every leg turns).
-  std::size_t leg = path.size() >= 2 ? path.size() - 1 : 0;
-  for (std::size_t k = path.size(); k-- > 1;)
-    if (turn(path[k - 1].rotation, path[k].rotation) < 1e-9 && (path[k].translation - path[k - 1].translation).norm() > 1e-9) {
-      leg = k;
-      break;
-    }
-  Glyph arrow{Role::Arrow, c, c, 0.012 * g.diagonal()};
-  if (leg > 0) {
-    Vec3 a = centre(path[leg - 1]), b = centre(path[leg]);
-    arrow.from = a + 0.1 * (b - a);
-    arrow.to = b - 0.1 * (b - a);
-  }
-  return arrow;
+  return leg_glyphs(g, path, c, rho);
 }
 
 }  // namespace asmplan::render

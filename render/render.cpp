@@ -152,9 +152,11 @@ void draw_caption(Image& img, const Shot& shot, int width, int height, int lines
 
 }  // namespace
 
-Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font) {
+Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font,
+              Visibility* visibility) {
   int lines = font ? caption_lines : 0;
-  Image img = r.render(shot, width, height, viewport_for(width, height, lines));
+  Rect vp = viewport_for(width, height, lines);
+  Image img = visibility ? ghosted_picture(r, shot, width, height, vp, visibility) : r.render(shot, width, height, vp);
   draw_caption(img, shot, width, height, lines, font);
   return img;
 }
@@ -284,6 +286,20 @@ void make_staging(const RenderSettings& st, const fs::path& work, Staging& stagi
   if (!fs::create_directories(staging.dir / "steps", ec))
     throw InputError(st.work_dir + ": cannot write here: " + (ec ? ec.message() : std::string("cannot create a folder")));
 }
+// OUT/steps/visibility.json: per step picture its visible fraction (after ghosts), the fraction before,
+// and the parts drawn as ghosts (docs/render.md); the report copies `visible_fraction` into report.json.
+void write_visibility(const Geometry& g, const Pictures& pics, const RenderReport& rep, const fs::path& file) {
+  json steps = json::array();
+  for (std::size_t k = 0; k < rep.visibility.size() && k < pics.steps.size(); ++k) {
+    const Visibility& v = rep.visibility[k];
+    json ghosts = json::array();
+    for (int i : v.ghosted) ghosts.push_back(g.assembly().parts[static_cast<std::size_t>(pics.steps[k].items[i].part)].name);
+    steps.push_back({{"step", pics.steps[k].step}, {"visible_fraction", v.after}, {"visible_without_ghosts", v.before},
+                     {"silhouette_pixels", v.silhouette}, {"ghosts", ghosts}});
+  }
+  write_file_atomic(file.string(), json{{"steps", steps}}.dump(2) + "\n");
+}
+
 
 // Draws every picture into the staging folder: the steps, exploded.png, assembled.png; their times into rep.
 void draw_images(const RenderSettings& st, Progress& progress, Renderer& renderer, const Geometry& g, const Pictures& pics,
@@ -296,8 +312,11 @@ void draw_images(const RenderSettings& st, Progress& progress, Renderer& rendere
     progress.set("drawing images", images, total_images);
     auto t0 = Clock::now();
     double c0 = cpu_seconds();
+    Visibility vis;
+    bool step = shot.step > 0;
     Image img = labels ? labelled_picture(renderer, g, shot, st.width, st.height, lines, fonts.caption.get(), *labels)
-                       : picture(renderer, shot, st.width, st.height, lines, fonts.caption.get());
+                       : picture(renderer, shot, st.width, st.height, lines, fonts.caption.get(), step ? &vis : nullptr);
+    if (step) rep.visibility.push_back(vis);
     write_file_atomic((staging / rel).string(), encode_png(img));
     double dt = since(t0), dc = cpu_seconds() - c0;
     if (images == 0) {
@@ -313,6 +332,7 @@ void draw_images(const RenderSettings& st, Progress& progress, Renderer& rendere
   emit(pics.exploded, st.captions ? static_cast<int>(pics.exploded.caption.size()) : 0, "exploded.png", fonts.labels.get());
   emit(pics.assembled, st.captions ? static_cast<int>(pics.assembled.caption.size()) : 0, "assembled.png");
   rep.step_images = static_cast<int>(pics.steps.size());
+  write_visibility(g, pics, rep, staging / "steps" / "visibility.json");
   rep.seconds_per_image_after_first = images > 1 ? rest / (images - 1) : 0;
   rep.cpu_seconds_per_image_after_first = images > 1 ? rest_cpu / (images - 1) : 0;
 }

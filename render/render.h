@@ -26,6 +26,18 @@ struct RenderSettings {
   int verbosity = 1;             // 0 quiet, 1 progress, 2 verbose (per-image times)
 };
 
+// How much of a step's moving parts the picture shows (issue 24), from ID buffers: of the pixels the moving
+// parts cover when drawn alone (`silhouette`), those where the full picture shows them or a glyph (`seen`).
+// `before`: that share with every part drawn solid; the parts in front that hide most are then drawn as
+// ghosts (`ghosted`, item indices of the shot) until kSeenTarget of it is seen; `after`: the share then.
+struct Visibility {
+  long silhouette = 0, seen = 0;
+  double before = 1, after = 1;
+  std::vector<int> ghosted;
+};
+constexpr double kSeenTarget = 0.9;
+constexpr int kGhostAlpha = 80;   // a ghost pixel: 80/255 of the part, the rest what lies behind it
+
 struct RenderReport {
   int step_images = 0;
   std::vector<std::string> files;        // written, relative to the work directory
@@ -35,6 +47,7 @@ struct RenderReport {
   double cpu_seconds_per_image_after_first = 0;  // CPU time of all threads (the machine may be shared)
   std::string gl_version;
   std::string font;                      // the caption font file, empty without captions
+  std::vector<Visibility> visibility;    // per step picture, in plan order (also OUT/steps/visibility.json)
 };
 
 // Renders the work directory. Throws InputError for bad input (plan.json naming unknown parts or not
@@ -72,7 +85,17 @@ int choose_best_view(Renderer& r, const Geometry& g, Shot& shot, double aspect);
 Image labelled_picture(Renderer& r, const Geometry& g, const Shot& shot, int width, int height, int caption_lines,
                        const Font* caption_font, const Font& label_font, LabelLayout* layout = nullptr);
 
+// Visibility of the shot's moving parts given the ID buffer `full` of the shot drawn in `vp`; chooses the
+// ghosts (ghosts.cpp).
+Visibility measure_visibility(Renderer& r, const Shot& shot, const SlotImage& full, int width, int height,
+                              const Rect& vp);
+// The shot drawn in `vp` with the parts that hide its moving parts as ghosts: their pixels blended with
+// the picture drawn without them (kGhostAlpha), their outlines kept; `out` gets the visibility.
+Image ghosted_picture(Renderer& r, const Shot& shot, int width, int height, const Rect& vp, Visibility* out);
+
 // The final picture: the shot in its viewport and its caption (when `font` is given) in the band below.
-Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font);
+// A step picture given `visibility` draws the parts hiding its moving parts as ghosts and records it.
+Image picture(Renderer& r, const Shot& shot, int width, int height, int caption_lines, const Font* font,
+              Visibility* visibility = nullptr);
 
 }  // namespace asmplan::render

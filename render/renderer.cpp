@@ -345,7 +345,7 @@ struct Renderer::Impl {
           Vec3 neck = gl_.to - head * d;
           add_frustum(lv, local, gl_.from, neck, gl_.radius, gl_.radius, origin);
           add_frustum(lv, local, neck, gl_.to, 2.6 * gl_.radius, 0.0, origin);
-        } else if (gl_.role == Role::Clamp) {
+        } else if (gl_.role == Role::Clamp || gl_.role == Role::Path) {
           add_frustum(lv, local, gl_.from, gl_.to, gl_.radius, gl_.radius, origin);
         } else {
           Vec3 grip = gl_.from + 0.4 * len * d;

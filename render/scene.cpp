@@ -371,7 +371,8 @@ std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& 
     double k = separation(g, mov, built, d, view);
     for (auto& it : mov) it.offset = -k * d;
     std::vector<Item> ghosts;   // rotations and paths (issue 12): render/path_scene.cpp
-    if (!s.path.empty()) shot.glyphs.push_back(path_poses(g, s, mov, ghosts));
+    if (!s.path.empty())
+      for (const Glyph& gl : path_poses(g, s, mov, ghosts)) shot.glyphs.push_back(gl);
     // The arrow runs along d through the moving side's centre, in the gap it has to travel across.
     Aabb mb = items_box(g, mov);
     Vec3 c = mb.empty() ? g.box().center() : mb.center();

@@ -43,6 +43,7 @@ enum class Role : std::uint8_t {
   Tool,      // tool glyph
   Clamp,     // a clamp holding a part that must be held (issue 14): a plain bar
   Ghost,     // the moving subassembly at an intermediate pose of its path (issue 12)
+  Path,      // a piece of a path's polyline or of a turn's arc arrow (a plain bar in the arrow colour)
 };
 
 struct Item {
@@ -132,8 +133,11 @@ double separation(const Geometry& g, const std::vector<Item>& moving, const std:
 // assembled placement on entry) is moved to the path's first pose, ghosts of it are added at up to
 // `ghosts` poses along the path (its inner poses if few enough, else evenly by the travel of its centre,
 // turns counted at its radius), and an
-// arrow runs along the last leg that translates. Returns the arrow; `out` gets the ghost items.
-Glyph path_poses(const Geometry& g, const Step& s, std::vector<Item>& mov, std::vector<Item>& out, int ghosts = 3);
+// arrow per leg that translates (the polyline of the moving box's centre, in insertion order), and an arc
+// arrow per turning leg (a point off the turn's axis carried along the leg's slerp). Returns the glyphs;
+// `out` gets the ghost items.
+std::vector<Glyph> path_poses(const Geometry& g, const Step& s, std::vector<Item>& mov, std::vector<Item>& out,
+                              int ghosts = 3);
 
 // The step pictures, in plan order, with one camera direction `view` (not yet framed).
 std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& view);
