@@ -137,6 +137,17 @@ std::string html_escape(const std::string& s) {
   return o;
 }
 
+// steps[].visible_fraction (issue 24): the share of the step's moving parts its picture shows, from the
+// render's OUT/steps/visibility.json (render/ghosts.cpp); null without it.
+static json visible_fraction(const fs::path& out, int step) {
+  std::string f = (out / "steps" / "visibility.json").string();
+  std::error_code ec;
+  json vis = fs::is_regular_file(f, ec) ? read_json_file(f) : json::object();
+  for (const auto& v : vis.value("steps", json::array()))
+    if (v.value("step", 0) == step) return v["visible_fraction"];
+  return nullptr;
+}
+
 json build_report(const ReportSettings& s) {
   fs::path out(s.out_dir);
   std::string af = (out / kAssemblyFile).string(), cf = (out / kContactsFile).string(), pf = (out / kPlanFile).string();
@@ -164,6 +175,7 @@ json build_report(const ReportSettings& s) {
                {"motion", st.motion},     {"tools", step_tools(st, p)}, {"fastener", st.fastener},
                {"stable", st.stable},     {"hold", st.hold}};
     if (!st.path.empty()) js["path"] = path_summary(st.path);   // issue 12
+    js["visible_fraction"] = visible_fraction(out, st.index);
     if (fs::is_regular_file(out / img, ec)) js["image"] = img;
     else {
       js["image"] = nullptr;
