@@ -225,7 +225,7 @@ TEST(Render, OneImagePerStepWithTheRequestedSizeNoneBlank) {
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(d / "steps")) files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"step-001.png", "step-002.png"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"step-001.png", "step-002.png", "visibility.json"}));
   for (const char* f : {"steps/step-001.png", "steps/step-002.png", "exploded.png", "assembled.png"}) {
     SCOPED_TRACE(f);
     Image img = read_png((d / f).string());
@@ -751,7 +751,11 @@ TEST(Render, RotationStepShowsGhostsAlongThePath) {
   EXPECT_NEAR(std::fabs(shot.items[2].rotation.dot(rz(67.5))), 1, 1e-12);
   EXPECT_NEAR(std::fabs(shot.items[3].rotation.dot(rz(45))), 1, 1e-12);
   EXPECT_LT(shot.items[1].offset.z(), 1);   // at rest (lifted by a hair against depth fighting)
-  ASSERT_EQ(shot.glyphs.size(), 1u);
+  // The lift's arrow first, then the turn's arc arrow: 11 pieces and a head per turning leg (issue 24).
+  ASSERT_EQ((shot.glyphs.size() - 1) % 12, 0u);
+  for (std::size_t k = 1; k < shot.glyphs.size(); ++k)
+    EXPECT_EQ(shot.glyphs[k].role, k % 12 == 0 ? Role::Arrow : Role::Path) << k;
+  ASSERT_EQ(shot.glyphs[0].role, Role::Arrow);
   Vec3 dir = (shot.glyphs[0].to - shot.glyphs[0].from).normalized();
   EXPECT_GT(dir.dot(Vec3(0, 0, -1)), 0.999);
   EXPECT_GT(shot.glyphs[0].from.z(), shot.glyphs[0].to.z() + 20);
@@ -1178,4 +1182,82 @@ TEST(RenderLabels, ManyPartsAreCappedToTheLargestAndTheCaptionSaysSo) {
     EXPECT_EQ(again.labels[i].box.x, l.labels[i].box.x);
     EXPECT_EQ(again.labels[i].box.y, l.labels[i].box.y);
   }
+}
+
+// Issue 24: a moving part inside a larger built part (a slider in a closed tunnel, the path's first pose
+// still inside): drawn solid, the shell hides all of it; the shell is then a ghost, most of the slider is
+// seen, and its pixels take the moving colour's hue. A step whose moving part is in the open gets no ghost.
+TEST(Render, HiddenMovingPartIsSeenThroughGhosts) {
+  Product p;
+  p.a.name = "tunnel";
+  p.a.tolerance = 0.01;
+  add_part(p, "shell", box({0, 0, 0}, {60, 40, 30}));
+  add_part(p, "slider", box({20, 15, 10}, {40, 25, 20}));
+  Step s = step(1, {"slider"}, {"shell"}, {-1, 0, 0});
+  s.motion = "path";
+  Pose inside;
+  inside.translation = Vec3(5, 0, 0);
+  s.path = {inside, Pose{}};
+  p.plan.status = "complete";
+  p.plan.steps = {s};
+  Geometry g(p.a, p.meshes);
+  Renderer r(g);
+  const int w = 320, h = 240;
+  Pictures pics = plan_pictures(g, p.plan, w, h, false);
+  ASSERT_EQ(pics.steps.size(), 1u);
+  Visibility v;
+  Image img = ghosted_picture(r, pics.steps[0], w, h, viewport_for(w, h, 0), &v);
+  EXPECT_GT(v.silhouette, 200);
+  EXPECT_LT(v.before, 0.05);
+  EXPECT_GE(v.after, kSeenTarget);
+  ASSERT_EQ(v.ghosted.size(), 1u);
+  EXPECT_EQ(pics.steps[0].items[static_cast<std::size_t>(v.ghosted[0])].part, 0);
+  long blue = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* q = img.at(x, y);
+      if (q[2] > q[0] + 40 && q[2] > q[1] + 15) ++blue;
+    }
+  EXPECT_GT(blue, v.silhouette / 2);
+  // The stack's blocks come down from above in the open: nothing hides them, no ghost.
+  Product st = stack();
+  Geometry gs(st.a, st.meshes);
+  Renderer rs(gs);
+  for (const Shot& shot : plan_pictures(gs, st.plan, w, h, false).steps) {
+    Visibility vs;
+    ghosted_picture(rs, shot, w, h, viewport_for(w, h, 0), &vs);
+    EXPECT_TRUE(vs.ghosted.empty()) << shot.name;
+    EXPECT_GT(vs.before, 0.9) << shot.name;
+  }
+}
+
+// A path's picture: one arrow per translating leg (here two legs), and an arc arrow (pieces, then a head)
+// for a turn.
+TEST(Render, PathLegsAndTurnsGetTheirOwnArrows) {
+  Product p;
+  p.a.name = "legs";
+  p.a.tolerance = 0.01;
+  add_part(p, "frame", box({0, 0, 0}, {60, 40, 10}));
+  add_part(p, "slider", box({0, 0, 10}, {10, 10, 20}));
+  Geometry g(p.a, p.meshes);
+  auto count = [&](const std::vector<Pose>& path, Role role) {
+    Step s = step(1, {"slider"}, {"frame"}, {-1, 0, 0});
+    s.motion = "path";
+    s.path = path;
+    p.plan.steps = {s};
+    int n = 0;
+    std::vector<Shot> shots = step_shots(g, p.plan, default_view(Vec3::UnitZ()));
+    for (const Glyph& gl : shots[0].glyphs) n += gl.role == role;
+    return n;
+  };
+  Pose corner, out, turned;
+  corner.translation = Vec3(30, 0, 0);
+  out.translation = Vec3(30, 50, 0);
+  EXPECT_EQ(count({out, corner, Pose{}}, Role::Arrow), 2);
+  EXPECT_EQ(count({out, corner, Pose{}}, Role::Path), 0);
+  turned.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()));
+  Pose up = turned;
+  up.translation = Vec3(0, 0, 40);
+  EXPECT_EQ(count({up, turned, Pose{}}, Role::Arrow), 2);   // the lift, and the head of the arc
+  EXPECT_EQ(count({up, turned, Pose{}}, Role::Path), 11);
 }
