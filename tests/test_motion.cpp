@@ -237,3 +237,50 @@ TEST(Motion, ChannelLegsAndAGeneralPath) {
   }
 }
 
+
+namespace {
+
+// The six slabs of closed_box() as one part of six closed shells, each slab grown by `grow` mm on every
+// side (0.3: neighbours overlap by 0.6 mm), turned 30 degrees about a skew axis with the content.
+std::vector<Mesh> six_shell_box(double grow, const Mesh& content, double shift_lid) {
+  Rigid tf(Eigen::AngleAxisd(M_PI / 6, Vec3(1, 2, 2).normalized()));
+  Mesh one;
+  std::vector<Mesh> slabs = closed_box();
+  for (std::size_t k = 0; k < slabs.size(); ++k) {
+    Aabb b = bounds(slabs[k]);
+    Vec3 lift = k == 1 ? Vec3(0, 0, shift_lid) : Vec3::Zero();
+    Mesh s = transformed(box(b.min - Vec3::Constant(grow) + lift, b.max + Vec3::Constant(grow) + lift), tf);
+    auto base = static_cast<std::uint32_t>(one.vertices.size());
+    one.vertices.insert(one.vertices.end(), s.vertices.begin(), s.vertices.end());
+    for (auto t : s.triangles) one.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  return {one, transformed(content, tf)};
+}
+
+}  // namespace
+
+// Issue 24: a part shut in one part made of six closed shells (slabs touching, or overlapping by 0.6 mm),
+// the product turned 30 degrees, exact cube and 20-gon drum: proved sealed at once. With the lid lifted
+// 12 mm (a gap wider than the ball's reach R - 2 tol, at most 8 mm here) the flood leaves through the gap
+// and nothing is proved.
+TEST(Motion, PartInABoxOfSixShellsIsSealed) {
+  const double tol = 0.05;
+  for (double grow : {0.0, 0.3})
+    for (int tess = 0; tess < 2; ++tess) {
+      SCOPED_TRACE((tess ? "tessellated, grow " : "exact, grow ") + std::to_string(grow));
+      Mesh content = tess ? transformed(cylinder(8, 20, 10, 26), Rigid(Eigen::Translation3d(25, 25, 0)))
+                          : box({12, 12, 10}, {28, 28, 26});
+      content = transformed(content, Rigid(Eigen::Translation3d(0, 0, grow)));   // on the grown floor
+      std::vector<Mesh> m = six_shell_box(grow, content, 0);
+      MotionScene scene(m, tol);
+      PathResult r = scene.find_path({1}, {0}, 0.0);
+      EXPECT_EQ(r.sealed, 1) << r.why;
+      EXPECT_EQ(r.sealer, 0);
+      EXPECT_NE(r.why.find("sealed"), std::string::npos);
+      std::vector<Mesh> open = six_shell_box(grow, content, 12);
+      MotionScene open_scene(open, tol);
+      PathResult o = open_scene.find_path({1}, {0}, 0.0);
+      EXPECT_LT(o.sealed, 0) << o.why;
+      EXPECT_NE(o.why.find("proofs only"), std::string::npos) << o.why;
+    }
+}
