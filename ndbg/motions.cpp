@@ -225,8 +225,8 @@ std::vector<Vec3> exit_directions(const Planner& P, const MotionSet& ms, const s
 }
 
 // Candidate rotation axes (direction, point): through the centre of the moving parts' box, then the twist
-// LP's axis, then through the contact patches' centres along their normals, then through the pivots and
-// the contacts' centroid; each point along the contact normals, the LP's axis direction, the principal
+// LP's axis, then through the pivots, the contact patches' centres (along their normals only) and the
+// contacts' centroid; each point along the contact normals, the LP's axis direction, the principal
 // axes of the contact points, the product's axes and the coordinate axes; distinct lines only.
 std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionSet& ms) {
   std::vector<std::pair<Vec3, Vec3>> out;
@@ -250,10 +250,10 @@ std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionS
   if (!ms.box.empty())
     for (const Vec3& a : dirs) add(a, ms.box.center());
   if (ms.rot.free) add(ms.rot.screw.axis, ms.rot.screw.point);
-  for (const Vec3& q : ms.patches)
-    for (const Vec3& a : ms.normals) add(a, q);
   for (const Vec3& q : ms.pivots)
     for (const Vec3& a : dirs) add(a, q);
+  for (const Vec3& q : ms.patches)
+    for (const Vec3& a : ms.normals) add(a, q);
   for (const Vec3& a : dirs) add(a, ms.tp.centre);
   return out;
 }
