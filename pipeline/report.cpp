@@ -124,6 +124,17 @@ json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, co
   return dfa_to_json(compute_dfa(a, c, p, meshes));
 }
 
+// steps[].visible_fraction (issue 24): the share of the step's moving parts its picture shows, from the
+// render's OUT/steps/visibility.json (render/ghosts.cpp); null without it.
+json visible_fraction(const fs::path& out, int step) {
+  std::string f = (out / "steps" / "visibility.json").string();
+  std::error_code ec;
+  json vis = fs::is_regular_file(f, ec) ? read_json_file(f) : json::object();
+  for (const auto& v : vis.value("steps", json::array()))
+    if (v.value("step", 0) == step) return v["visible_fraction"];
+  return nullptr;
+}
+
 // report.json "steps": plan.json's step records (core/plan_io.h) as the report shows them: the direction
 // rounded and labelled, the tools step_tools() lists, the fastener always, the path's summary instead of
 // its poses, and the step's image (a warning when it is missing). Refuses steps naming unknown parts.
@@ -145,6 +156,7 @@ json report_steps(const fs::path& out, const Assembly& a, const Plan& p, const s
     js["tools"] = step_tools(st, p);
     js["fastener"] = st.fastener;
     if (!st.path.empty()) js["path"] = path_summary(st.path);   // issue 12
+    js["visible_fraction"] = visible_fraction(out, st.index);
     if (fs::is_regular_file(out / img, ec)) js["image"] = img;
     else {
       js["image"] = nullptr;
