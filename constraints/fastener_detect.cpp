@@ -20,14 +20,32 @@ void size_check(Builder& B, int p, double declared, const FastenerShape& sh) {
                        "assembly units \"" + B.a.units + "\"; product.json `units`, or the STEP file's own)?");
 }
 
+// Coaxial: both axisymmetric or rings (a square nut has an axis too), axes parallel and close.
 bool coaxial(const FastenerShape& f, const FastenerShape& g, double tol) {
-  if (!f.valid || !g.valid || !f.axisymmetric || !g.axisymmetric || std::abs(f.axis.dot(g.axis)) < 0.996) return false;
+  if (!f.valid || !g.valid || !(f.axisymmetric || f.ring) || !(g.axisymmetric || g.ring) ||
+      std::abs(f.axis.dot(g.axis)) < 0.996)
+    return false;
   Vec3 d = f.center - g.center;
   return (d - d.dot(g.axis) * g.axis).norm() <= 0.25 * std::max({g.shank_radius, f.shank_radius, f.inner_radius}) + tol;
 }
 
 // Position of p along h's axis, 0 at mid-length.
 double along(const FastenerShape& h, const Vec3& p) { return (p - h.center).dot(h.axis) - 0.5 * (h.t_min + h.t_max); }
+
+// Geometry outranks names: a part named like a ring fastener (nut, washer) with no hole through it, or like
+// a rod fastener (screw, bolt, pin, ...) that is neither axisymmetric nor slender nor a ring, is a part
+// after all; the reason, or "".
+std::string name_contradicted(const std::string& word, const FastenerShape& s) {
+  if (!s.valid) return "";
+  const bool ring_word = word == "nut" || word == "locknut" || word == "hexnut" || word == "wingnut" || word == "washer";
+  const bool rod_word = word == "screw" || word == "setscrew" || word == "capscrew" || word == "woodscrew" || word == "bolt" ||
+                        word == "pin" || word == "dowel" || word == "stud" || word == "rivet" || word == "shcs" ||
+                        word == "bhcs" || word == "fhcs";
+  if (ring_word && !s.ring) return "is named like a " + word + " but has no hole through it (" + s.describe() + ")";
+  if (rod_word && !s.axisymmetric && !s.slender && !s.ring)
+    return "is named like a " + word + " but is neither round nor slender (" + s.describe() + ")";
+  return "";
+}
 
 }  // namespace
 
@@ -59,13 +77,26 @@ void find_fasteners(Builder& B) {
   for (int p = 0; p < B.n; ++p) {
     const Part& part = a.parts[p];
     if (B.kind[p] || (part.kind_declared && part.kind == "part")) continue;
+    const std::string word = B.opt.detect_by_name ? fastener_word(part.name) : "";
+    std::string contradicted = word.empty() ? "" : name_contradicted(word, B.shape_of(p));
+    if (!contradicted.empty())
+      B.warnings.push_back("part \"" + part.name + "\" " + contradicted + ": planned as an ordinary part");
     if (part.kind == "fastener") B.kind[p] = 1;
-    else if (B.opt.detect_by_name && !fastener_word(part.name).empty()) B.kind[p] = 2;
-    else if (B.opt.detect_by_shape && B.touches[p].size() >= 2 &&
+    else if (!word.empty() && contradicted.empty()) B.kind[p] = 2;
+    else if (B.opt.detect_by_shape && contradicted.empty() && B.touches[p].size() >= 2 &&
              small_enough(B.opt, B.ctx->cache->box(p), product, B.volume_of(p), total_volume)) {
       const FastenerShape& s = B.shape_of(p);
-      if (s.valid && (s.axisymmetric || s.slender)) B.kind[p] = 3;
+      if (s.valid && (s.axisymmetric || s.slender || s.head == "square")) B.kind[p] = 3;
     }
+  }
+  // A flat ring that is not round (a square nut) is a fastener candidate only on the axis of a round one
+  // it touches (its bolt): a plate with one hole is not a nut by its shape alone.
+  for (int p = 0; p < B.n; ++p) {
+    if (B.kind[p] != 3 || B.shape_of(p).axisymmetric || B.shape_of(p).slender) continue;
+    bool on_bolt = false;
+    for (int q : B.touches[p])
+      on_bolt = on_bolt || (B.kind[q] != 0 && B.shape_of(q).axisymmetric && coaxial(B.shape_of(p), B.shape_of(q), B.tol));
+    if (!on_bolt) B.kind[p] = 0;
   }
   for (int p = 0; p < B.n; ++p) B.is_fastener[p] = B.kind[p] == 1 || B.kind[p] == 2;
   sweep_paths(B);
@@ -111,7 +142,12 @@ void fastener_infos(Builder& B) {
       if (std::find(heads.begin(), heads.end(), f.head) == heads.end())
         throw InputError(where_rules() + "fasteners (" + a.parts[p].name + "): unknown head type \"" + d->head + "\"");
     }
-    if (f.head.empty()) f.head = head_hint(a.parts[p].name);
+    // Geometry outranks names: a nut's word says "hex", its flat-sided outline says "square"; only a
+    // name that says what the geometry cannot show (torx, phillips, socket, ...) is taken over the shape.
+    const std::string hint = head_hint(a.parts[p].name);
+    const bool word_only = hint == "hex" && head_hint("hex " + fastener_word(a.parts[p].name)) == "hex" &&
+                           head_hint(fastener_word(a.parts[p].name)) == "hex";   // "nut": a word, not a shape
+    if (f.head.empty()) f.head = f.shape.head == "square" || (word_only && !f.shape.head.empty()) ? f.shape.head : hint;
     if (f.head.empty()) f.head = f.shape.head;
     f.size = d && d->size > 0 ? d->size : f.shape.size;
     if (d && d->size > 0) size_check(B, p, d->size, f.shape);

@@ -226,6 +226,8 @@ void nuts_before_bolts(Builder& B) {
       f.depends.erase(std::find(f.depends.begin(), f.depends.end(), g));
       gf.depends = sorted_unique([&] { auto v = gf.depends; v.push_back(f.part); return v; }());
       f.before_bolt = true;
+      const std::vector<int> bolt_fastens = gf.fastens;   // the bolt then clamps what its nut holds too
+      gf.fastens = sorted_unique([&] { auto v = gf.fastens; v.insert(v.end(), f.fastens.begin(), f.fastens.end()); return v; }());
       set_targets(f);
       set_targets(gf);
       ndbg::FastenerPlacement before = place_fastener(ctx, static_cast<int>(k), joint);
@@ -238,6 +240,7 @@ void nuts_before_bolts(Builder& B) {
       }
       f.depends = sorted_unique([&] { auto v = f.depends; v.push_back(g); return v; }());
       gf.depends.erase(std::find(gf.depends.begin(), gf.depends.end(), f.part));
+      gf.fastens = bolt_fastens;
       f.before_bolt = false;
       set_targets(f);
       set_targets(gf);

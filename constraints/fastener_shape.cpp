@@ -31,8 +31,9 @@ bool line_hits_triangle(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3&
   return v >= 0 && u + v <= 1;
 }
 
-// Largest / smallest width of the vertices across `axis`, over 24 directions (1: a circle).
-double outline_roundness(const Mesh& m, const Vec3& axis) {
+// Largest / smallest width of the vertices across `axis`, over 24 directions (1: a circle); the smallest
+// width into `min_width` when given.
+double outline_roundness(const Mesh& m, const Vec3& axis, double* min_width = nullptr) {
   Vec3 u = axis.unitOrthogonal(), w = axis.cross(u);
   double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
   for (int k = 0; k < 24; ++k) {
@@ -47,6 +48,7 @@ double outline_roundness(const Mesh& m, const Vec3& axis) {
     wmin = std::min(wmin, hi - lo);
     wmax = std::max(wmax, hi - lo);
   }
+  if (min_width) *min_width = wmin;
   return wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
 }
 
@@ -105,6 +107,26 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
     if (f.roundness > 1.2) f.axisymmetric = false;
   }
 
+  // Not axisymmetric, flat, with a hole along its thinnest axis (a square or rectangular nut, a plate
+  // washer): a ring about that axis, gripped on its flats.
+  bool flat_ring = false;
+  if (!f.axisymmetric) {
+    Vec3 thin = f.inertia.axes.col(2).normalized();
+    bool through = true;
+    for (const auto& t : m.triangles)
+      if (line_hits_triangle(f.center, thin, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]])) { through = false; break; }
+    if (through) {
+      flat_ring = true;
+      f.axis = thin;
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(f.axis[c]) < 1e-6) f.axis[c] = 0;
+      f.axis.normalize();
+      f.axis.cwiseAbs().maxCoeff(&k);
+      if (f.axis[k] < 0) f.axis = -f.axis;
+    }
+  }
+  f.roundness = outline_roundness(m, f.axis, &f.across_flats);
+
   auto profile = [&](const Vec3& axis, double& tmin, double& tmax) {
     tmin = std::numeric_limits<double>::infinity();
     tmax = -tmin;
@@ -134,6 +156,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
       break;
     }
   f.ring = !crosses && r_min > 0.05 * f.max_radius;
+  if (flat_ring && f.ring && L < f.across_flats) f.head = "square";   // thinner than wide: a nut, not a tube
   if (f.axisymmetric && !f.ring && (r_top > 1.15 * r_bot || r_bot > 1.15 * r_top)) {
     f.has_head = true;
     if (r_bot > r_top) {   // head at the -axis end: flip so that the axis points to the head
@@ -149,7 +172,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   }
   if (f.ring) f.inner_radius = r_min;
   f.size = f.ring ? 2 * f.inner_radius : 2 * f.shank_radius;
-  f.slender = L >= 2.5 * 2 * f.shank_radius;
+  f.slender = L >= 2.5 * 2 * f.shank_radius && f.head != "square";
 
   // Head type from the outline: side faces of the head (or of the ring) whose normals are perpendicular
   // to the axis; six normal directions make a hexagon.
@@ -195,6 +218,7 @@ std::string FastenerShape::describe() const {
   if (ring) s += ", ring with a " + fmt("%.3g", 2 * inner_radius) + " mm hole";
   else s += ", shank diameter " + fmt("%.3g", 2 * shank_radius) + " mm";
   if (has_head) s += ", head " + fmt("%.3g", 2 * max_radius) + " mm wide";
+  if (head == "square") s += ", " + fmt("%.3g", across_flats) + " mm across flats";
   if (!head.empty()) s += ", looks like head type " + head;
   return s;
 }

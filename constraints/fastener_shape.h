@@ -21,7 +21,8 @@ struct FastenerShape {
   bool axisymmetric = false;     // two principal moments agree within 10 %, the third differs, and the
                                  // outline across the axis is round (roundness <= 1.2)
   bool slender = false;          // length >= 2.5 x the shank diameter along the symmetry (or longest) axis
-  bool ring = false;             // the axis passes through a hole (nut, washer)
+  bool ring = false;             // the axis passes through a hole (nut, washer); a flat part that is not
+                                 // axisymmetric (a square nut) is a ring about its thinnest axis
   bool has_head = false;         // one end is more than 15 % wider than the other
   Vec3 axis = Vec3::UnitZ();     // unit; with a head it points from the tip to the head
   Vec3 center = Vec3::Zero();    // the centroid, on the axis
@@ -30,9 +31,11 @@ struct FastenerShape {
   double shank_radius = 0;       // radius of the narrower end (headed) or max_radius
   double inner_radius = 0;       // ring: radius of the hole
   double size = 0;               // nominal size, mm: shank diameter; ring: hole diameter
+  double across_flats = 0;       // smallest width of the outline across the axis (a nut's wrench size)
   std::string head;              // estimated head type (see known_head_types): "hex" for a hexagonal
                                  // outline, "hex_socket" for a round head, "washer" for a thin round
-                                 // ring, "pin" for a headless rod; "" when not axisymmetric
+                                 // ring, "pin" for a headless rod, "square" for a flat-sided ring that is
+                                 // not axisymmetric (a square nut: a wrench on its flats); "" otherwise
   double roundness = 0;          // largest / smallest width across the axis (1: a circle)
   PrincipalAxes inertia;
 

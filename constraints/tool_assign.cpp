@@ -7,7 +7,9 @@
 namespace asmplan::constraints::detail {
 namespace {
 
-// Tool pose at the end of the fastener along `r`: on its axis, at its extreme vertex along r.
+// Tool pose at the end of the fastener along `r`: on its axis, at its extreme vertex along r. A square
+// nut's wrench lies along its longest side (the principal axis of least inertia), so that at angle 0 its
+// jaws straddle the narrow flats.
 ToolPose pose_at_end(const Mesh& m, const FastenerShape& s, const Vec3& r) {
   double t = -std::numeric_limits<double>::infinity();
   for (const auto& v : m.vertices) t = std::max(t, (v - s.center).dot(r));
@@ -15,6 +17,10 @@ ToolPose pose_at_end(const Mesh& m, const FastenerShape& s, const Vec3& r) {
   p.origin = s.center + t * r;
   p.z = r;
   p.x = r.unitOrthogonal();
+  if (s.head == "square") {
+    Vec3 lx = s.inertia.axes.col(0) - s.inertia.axes.col(0).dot(r) * r;
+    if (lx.norm() > 0.5) p.x = lx.normalized();
+  }
   return p;
 }
 
@@ -58,24 +64,27 @@ const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
 
 // How far the end of part p at `pose` (its engagement point, pose.z pointing away from it) stands proud of
 // what it touches: the engagement point's height above the highest point of p's contact patches with other
-// parts (a pin's head above the flange it sits on); infinity when p touches nothing.
+// parts (a pin's head above the flange it sits on); infinity when p touches nothing. Contacts with other
+// fasteners do not seat it (a nut's hole on its bolt's shank runs the nut's whole height).
 double standing_proud(const Builder& B, int p, const ToolPose& pose) {
   double seat = -std::numeric_limits<double>::infinity();
   for (const auto& pr : B.contacts.pairs)
-    if (pr.a == p || pr.b == p)
+    if ((pr.a == p || pr.b == p) && !B.is_fastener[pr.a == p ? pr.b : pr.a])
       for (const auto& patch : pr.patches)
         for (const auto& q : patch.points) seat = std::max(seat, (q - pose.origin).dot(pose.z));
   return -seat;
 }
 
-// A gripping tool (pliers, hand, gripper: engage.mode "grip") closes on what stands proud of the seat: its
-// jaws reach down no further than that, so it is raised along its axis until its lowest point is clear of
-// the seat (by the contact tolerance its primitives are grown by, and as much again). A target standing
-// less than a millimetre proud cannot be gripped: the pose stays, and the jaws collide with the seat.
+// A gripping tool (pliers, hand, gripper: engage.mode "grip") or a wrench's jaws ("jaw") close on what
+// stands proud of the seat: they reach down no further than that (a wrench on a 3 mm nut engages 3 mm), so
+// the tool is raised along its axis until its lowest point is clear of the seat (by the contact tolerance
+// its primitives are grown by, and as much again). A target standing less than a millimetre proud cannot
+// be gripped: the pose stays, and the jaws collide with the seat.
 ToolPose grip_pose(const Tool& t, ToolPose pose, double proud, double tol) {
   const double reach = -t.box.min.z();   // how far the tool reaches below its engagement point
   const double depth = proud - 2 * tol;  // how far it may reach
-  if (t.engage.mode == "grip" && depth >= 1.0 && depth < reach) pose.origin += (reach - depth) * pose.z;
+  if ((t.engage.mode == "grip" || t.engage.mode == "jaw") && depth >= 1.0 && depth < reach)
+    pose.origin += (reach - depth) * pose.z;
   return pose;
 }
 
@@ -134,7 +143,8 @@ void fastener_tools(Builder& B) {
     if (d && !d->tool.empty()) f.tools.push_back(B.tool_named(d->tool, "fasteners (" + part.name + ").tool"));
     else if (B.tool_for_fastener.count(f.part)) f.tools.push_back(B.tool_for_fastener[f.part]);
     else {
-      auto m = match_tools(B.library, f.head, f.size);
+      // A square nut's wrench is sized across its flats, not by its thread.
+      auto m = match_tools(B.library, f.head, f.head == "square" && f.shape.across_flats > 0 ? f.shape.across_flats : f.size);
       if (static_cast<int>(m.size()) > B.opt.max_tools_per_fastener) m.resize(B.opt.max_tools_per_fastener);
       f.tools = m;
       std::string head = f.head.empty() ? "an unrecognised head" : "head type \"" + f.head + "\"";

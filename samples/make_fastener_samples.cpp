@@ -230,10 +230,97 @@ Product bolts_and_nuts() {
   return p;
 }
 
+// ---------------------------------------------------------------- a cover screwed on a base
+
+// Base 100 x 80 x 20 (z 0-20) with four blind holes (24 facets, r 2) z 8-20 at (+-35, +-25); cover
+// 100 x 80 x 6 on it (z 20-26) with clearance holes (28 facets, r 2.4) and counterbores (r 3.9) z 23-26.
+// Four screws named body_1..body_4 (no fastener word), plain cylinders: shank r 2 (20 facets) from z 10,
+// a cheese head r 3.5 (28 facets), 3 mm high, flush in its counterbore; no recess is modelled, so the
+// head type is not recognised. `headless`: the screws are plain rods r 2 from z 10 to 26 in holes of the
+// cover of their own size (a test variant).
+Product cover_screws(bool headless = false, int mode = 0) {
+  Product p{(headless ? std::string("cover-rods") : std::string("cover-screws")) + (mode ? std::to_string(mode) : ""), {}};
+  const std::vector<double> xs = {-50, -42, -28, 28, 42, 50}, ys = {-40, -32, -18, 18, 32, 40};
+  Part base;
+  base.name = "base";
+  base.init(xs, ys, {0, 8, 20}, {round(24, mode >= 2 ? 1.6 : 2)});
+  base.fill(3);
+  Part cover;
+  cover.name = "cover";
+  cover.init(xs, ys, {20, 23, 26}, {headless ? round(24, 2) : round(28, 2.4), round(28, 3.9)});
+  const double top = mode == 1 || mode == 2 ? 29 : 26;
+  cover.fill(7);
+  for (int i : {1, 3})
+    for (int j : {1, 3}) {
+      base.at(i, j, 1) = 2;
+      cover.at(i, j, 0) = 6;
+      cover.at(i, j, 1) = headless || mode ? 6 : 4;
+    }
+  p.parts.push_back(base);
+  p.parts.push_back(cover);
+  const double sx[4] = {-35, 35, -35, 35}, sy[4] = {-25, -25, 25, 25};
+  for (int k = 0; k < 4; ++k) {
+    std::string name = "body_" + std::to_string(k + 1);
+    if (headless) p.parts.push_back(stepped(name, sx[k], sy[k], 10, {{26, round(20, 2)}}, 5));
+    else p.parts.push_back(stepped(name, sx[k], sy[k], 10, {{top - 3, round(20, 2)}, {top, round(28, 3.5)}}, 5));
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------- square nuts under a bracket
+
+// A plate 120 x 70 x 6 (z 0-6); two L-brackets on it: a foot 30 x 70 x 6 (z 6-12, x -50..-20 and
+// 20..50) and an upright 6 thick up to z 50 on the inner edge of the foot, with a notch 14 wide (y -7..7)
+// from z 30 up; a square bar 52 x 14 x 10 (the rod, z 30-40) lies in both notches. Each foot is bolted to
+// the plate by three M6 hex bolts at x = +-40, y = -25, 0, 25 (heads z 12-17, tips z -2.5), each held by
+// a square nut under the plate: a 20 x 15 x 3 mm plate (z -3..0) with a hole of 24 facets, the 15 mm
+// flats facing +-Y. `named`: the parts are named plate, bracket_1, ..., bolt_k, nut_k (a STEP AP214
+// export); else solid_1 .. solid_16 in the same order (an AP203 export, whose names are lost).
+Product square_nuts(bool named) {
+  Product p{named ? "square-nuts" : "square-nuts-unnamed", {}};
+  const std::vector<double> ys = {-35, -32, -18, -7, 7, 18, 32, 35};
+  Part plate;
+  plate.name = "plate";
+  plate.init({-60, -47, -33, 33, 47, 60}, ys, {0, 6}, {kClear});
+  plate.fill(3);
+  for (int i : {1, 3})
+    for (int j : {1, 3, 5}) plate.at(i, j, 0) = 2;
+  p.parts.push_back(plate);
+  for (int b = 0; b < 2; ++b) {
+    Part br;
+    br.name = "bracket_" + std::to_string(b + 1);
+    if (b == 0) br.init({-50, -47, -33, -26, -20}, ys, {6, 12, 30, 50}, {kClear});
+    else br.init({20, 26, 33, 47, 50}, ys, {6, 12, 30, 50}, {kClear});
+    const int hole = b == 0 ? 1 : 2, up = b == 0 ? 3 : 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 7; ++j) {
+        br.at(i, j, 0) = (i == hole && (j == 1 || j == 3 || j == 5)) ? 2 : 3;
+        br.at(i, j, 1) = i == up ? 3 : 0;
+        br.at(i, j, 2) = i == up && j != 3 ? 3 : 0;   // the notch
+      }
+    p.parts.push_back(br);
+  }
+  p.parts.push_back(samples::box("rod", -26, 26, -7, 7, 30, 40));
+  int k = 0;
+  for (double x : {-40.0, 40.0})
+    for (double y : {-25.0, 0.0, 25.0}) {
+      std::string n = std::to_string(++k);
+      p.parts.push_back(bolt("bolt_" + n, x, y, -2.5, 12));
+      Part nut;
+      nut.name = "nut_" + n;
+      nut.init({x - 10, x + 10}, {y - 7.5, y + 7.5}, {-3, 0}, {kNutHole});
+      nut.at(0, 0, 0) = 2;
+      p.parts.push_back(nut);
+    }
+  if (!named)
+    for (std::size_t q = 0; q < p.parts.size(); ++q) p.parts[q].name = "solid_" + std::to_string(q + 1);
+  return p;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts()}; };
+  auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts(), cover_screws(), cover_screws(true), cover_screws(false, 1), cover_screws(false, 2), cover_screws(true, 3), square_nuts(true), square_nuts(false)}; };
   return samples::sample_main(argc, argv, "asmplan-make-fastener-samples",
                               "the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
                               "bolts-and-nuts) as ", make);

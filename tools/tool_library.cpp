@@ -147,7 +147,7 @@ double eval_expression(const std::string& expr, const Params& params, const std:
 const std::vector<std::string>& known_head_types() {
   static const std::vector<std::string> heads = {"hex_socket", "hex", "phillips", "pozidriv", "torx", "slotted",
                                                  "rivet", "spot_weld", "clip", "pin", "dowel", "washer",
-                                                 "plain", "grip"};
+                                                 "plain", "grip", "square"};
   return heads;
 }
 
