@@ -318,6 +318,31 @@ bool insertions_and_demotions(Builder& B) {
   return any;
 }
 
+// Driven fasteners (FastenerInfo::driven): a headed one that is not pressed (pin, dowel, rivet), one named
+// like a screw or bolt, and a headless rod found by shape that is threaded into (interferes with) one of
+// its parts through another it only touches: a screw whose head or drive is not modelled. Its head is then
+// unknown (a generic screwdriver, no wider than the rod). Nuts, washers and pins are not driven.
+void driven_fasteners(Builder& B) {
+  auto& ctx = *B.ctx;
+  for (auto& f : ctx.fasteners) {
+    const std::string word = fastener_word(ctx.names[f.part]);
+    const bool screw_word = word == "screw" || word == "setscrew" || word == "capscrew" || word == "woodscrew" ||
+                            word == "bolt" || word == "shcs" || word == "bhcs" || word == "fhcs";
+    std::vector<int> through;
+    for (int j : f.fastens)
+      if (!contains(f.inserted, j) && contains(f.touches, j)) through.push_back(j);
+    const bool threaded_rod = f.found_by == "shape" && !f.shape.has_head && !f.shape.ring && !f.inserted.empty() &&
+                              !through.empty() && !B.declared(f.part);
+    f.driven = !pressed_head(f.head) && (f.shape.has_head || screw_word) && !f.shape.ring;
+    if (threaded_rod) {
+      f.driven = true;
+      f.head = "";
+      f.why += "; headless, threaded into " + join_names(f.inserted, ctx.names) + " through " + join_names(through, ctx.names) +
+               ": a screw whose drive is not modelled, driven after all it fastens";
+    }
+  }
+}
+
 }  // namespace asmplan::constraints::detail
 
 namespace asmplan::constraints {

@@ -186,7 +186,7 @@ ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::Pa
   return r;
 }
 
-// Hooks::place_fastener_early: a headless or pressed fastener (nut, washer, pin, dowel) into S before the
+// Hooks::place_fastener_early: a fastener that is not driven (nut, washer, pin, dowel) into S before the
 // rest of what it fastens and before the fasteners it goes in after: the direction is allowed and the path
 // is clear; no tool (it is held by its seat; its bolt is driven into it later).
 ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const ndbg::PartSet& S) {
@@ -194,8 +194,8 @@ ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const nd
   const FastenerInfo* fk = fastener_k(ctx, k, res);
   if (!fk) return res;
   const FastenerInfo& f = *fk;
-  if (f.shape.has_head && !pressed_head(f.head)) {
-    res.why_not = ctx.names[f.part] + " has a head: it is driven, so it goes in after all it fastens";
+  if (f.driven) {
+    res.why_not = ctx.names[f.part] + " is driven (a screw or bolt): it goes in after all it fastens";
     return res;
   }
   std::vector<char> in_s = membership(ctx.names.size(), S);

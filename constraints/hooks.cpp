@@ -48,10 +48,9 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
     info->warnings = B.warnings;
     info->insertions = insertions;
   }
-  // `early` (and the planner's last resort, ordinary part): headless fasteners and pressed ones (pins,
-  // dowels, rivets), which need no driving tool; a driven screw or bolt whose tool cannot reach stays a lock.
-  for (const auto& f : ctx.fasteners)
-    hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.shape.has_head || pressed_head(f.head)});
+  // `early` (and the planner's last resort, ordinary part): nuts, washers and pins, which need no driving
+  // tool; a driven screw or bolt (driven_fasteners) goes in after all it fastens or not at all.
+  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.driven});
   hooks.required = ctx.required;
 }
 
@@ -124,6 +123,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     drop_fastening_nothing(B);
     if (!insertions_and_demotions(B)) break;
   }
+  driven_fasteners(B);
   declared_tool_uses(B, hooks);
   fastener_tools(B);
   nuts_before_bolts(B);

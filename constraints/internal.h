@@ -92,6 +92,8 @@ struct FastenerInfo {
   bool before_bolt = false;        // a nut or washer that goes in before its bolt (no tool: held by its
                                    // seat, the bolt is driven into it)
   bool generic_tool = false;       // its head was not recognised: tools are generic envelopes
+  bool driven = false;             // a screw or bolt (driven_fasteners): it goes in only after all it
+                                   // fastens, never early into one of its parts
   std::vector<const Tool*> tools;  // declared (one) or matched
   std::vector<DirOption> dirs;
 };
@@ -233,6 +235,7 @@ void fastened_parts(Builder& B);
 void set_targets(FastenerInfo& f);
 void drop_fastening_nothing(Builder& B);
 bool insertions_and_demotions(Builder& B);
+void driven_fasteners(Builder& B);
 // tool_assign.cpp
 void declared_tool_uses(Builder& B, ndbg::Hooks& hooks);
 void fastener_tools(Builder& B);

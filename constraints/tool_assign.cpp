@@ -33,7 +33,7 @@ const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
   std::string family = "phillips", label = "screwdriver";
   if (word == "bolt" || word == "nut" || word == "locknut" || word == "hexnut" || word == "wingnut" ||
       (word.empty() && f.shape.ring)) { family = "socket_wrench"; label = "socket"; }
-  else if (!f.shape.has_head && !f.shape.ring && word != "screw" && word != "woodscrew") { family = "human_hand"; label = "hand"; }
+  else if (!f.driven && !f.shape.has_head && !f.shape.ring && word != "screw" && word != "woodscrew") { family = "human_hand"; label = "hand"; }
   const Tool* best = nullptr;
   double best_err = 0;
   for (const auto& t : B.library.tools) {
@@ -55,6 +55,13 @@ const Tool* generic_tool(Builder& B, const FastenerInfo& f) {
       pr.min.z() = std::max(pr.min.z(), floor_z);
     }
     g.box.min.z() = std::max(g.box.min.z(), floor_z);
+  }
+  // Never wider than the head (or the headless screw) it drives: a bit that fits the head fits the
+  // counterbore made for it, or the hole of a flush headless screw.
+  if (g.engage.mode == "recess" && f.shape.max_radius > 0) {
+    const double cap = 0.9 * f.shape.max_radius;
+    for (auto& pr : g.geometry)
+      if (pr.shape == "cylinder" && std::min(pr.from.z(), pr.to.z()) < 0) pr.radius = std::min(pr.radius, cap);   // the bit
   }
   g.name = "generic-" + label + "-M" + fmt("%.4g", snap(f.size));
   g.title = "generic " + label + " for size " + fmt("%.4g", snap(f.size)) + " mm (head not recognised; envelope of " + best->name + ")";

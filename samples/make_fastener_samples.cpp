@@ -2,7 +2,8 @@
 // part) whose answers samples/README.md derives by hand: captive nuts that slide sideways into slots under
 // a plate before their bolts, nuts pushed up into seats under a bracket before their bolts, and wood
 // screws modelled at full size into boards without pilot holes, and plates clamped by bolts from above
-// and nuts from below (the AND/OR search's sample). Round features are tessellated as real
+// and nuts from below (the AND/OR search's sample), a cover screwed on a base by screws of unrecognised
+// heads (headed, and headless rods threaded into the base), and a bracket of square nuts, named and not. Round features are tessellated as real
 // CAD exports them: a bolt of 20 facets in a nut of 24 and a clearance hole of 28, so mating cylinders
 // cross each other (line-to-line fits) instead of sharing one polygon. Meshes from cellmesh.h.
 //   build/bin/asmplan-make-fastener-samples samples
@@ -232,29 +233,28 @@ Product bolts_and_nuts() {
 
 // ---------------------------------------------------------------- a cover screwed on a base
 
-// Base 100 x 80 x 20 (z 0-20) with four blind holes (24 facets, r 2) z 8-20 at (+-35, +-25); cover
-// 100 x 80 x 6 on it (z 20-26) with clearance holes (28 facets, r 2.4) and counterbores (r 3.9) z 23-26.
-// Four screws named body_1..body_4 (no fastener word), plain cylinders: shank r 2 (20 facets) from z 10,
-// a cheese head r 3.5 (28 facets), 3 mm high, flush in its counterbore; no recess is modelled, so the
-// head type is not recognised. `headless`: the screws are plain rods r 2 from z 10 to 26 in holes of the
-// cover of their own size (a test variant).
-Product cover_screws(bool headless = false, int mode = 0) {
-  Product p{(headless ? std::string("cover-rods") : std::string("cover-screws")) + (mode ? std::to_string(mode) : ""), {}};
+// Base 100 x 80 x 20 (z 0-20) with four blind holes (24 facets) z 8-20 at (+-35, +-25); cover 100 x 80 x 6
+// on it (z 20-26). Four screws named body_1..body_4 (no fastener word) from z 10. Headed (cover-screws):
+// holes r 2, a shank r 2 (20 facets) through a clearance hole (r 2.4) of the cover, a plain cylinder head
+// r 3.5 (28 facets, no recess modelled), 3 mm high, flush in a counterbore (r 3.9) z 23-26. Headless
+// (cover-screws-headless): plain rods r 2 up to z 26 in holes of the cover of their own size, modelled at
+// full size into tap-drill holes of the base (r 1.6: 0.4 mm of thread in the base).
+Product cover_screws(bool headless) {
+  Product p{headless ? "cover-screws-headless" : "cover-screws", {}};
   const std::vector<double> xs = {-50, -42, -28, 28, 42, 50}, ys = {-40, -32, -18, 18, 32, 40};
   Part base;
   base.name = "base";
-  base.init(xs, ys, {0, 8, 20}, {round(24, mode >= 2 ? 1.6 : 2)});
+  base.init(xs, ys, {0, 8, 20}, {round(24, headless ? 1.6 : 2)});
   base.fill(3);
   Part cover;
   cover.name = "cover";
   cover.init(xs, ys, {20, 23, 26}, {headless ? round(24, 2) : round(28, 2.4), round(28, 3.9)});
-  const double top = mode == 1 || mode == 2 ? 29 : 26;
   cover.fill(7);
   for (int i : {1, 3})
     for (int j : {1, 3}) {
       base.at(i, j, 1) = 2;
       cover.at(i, j, 0) = 6;
-      cover.at(i, j, 1) = headless || mode ? 6 : 4;
+      cover.at(i, j, 1) = headless ? 6 : 4;
     }
   p.parts.push_back(base);
   p.parts.push_back(cover);
@@ -262,7 +262,7 @@ Product cover_screws(bool headless = false, int mode = 0) {
   for (int k = 0; k < 4; ++k) {
     std::string name = "body_" + std::to_string(k + 1);
     if (headless) p.parts.push_back(stepped(name, sx[k], sy[k], 10, {{26, round(20, 2)}}, 5));
-    else p.parts.push_back(stepped(name, sx[k], sy[k], 10, {{top - 3, round(20, 2)}, {top, round(28, 3.5)}}, 5));
+    else p.parts.push_back(stepped(name, sx[k], sy[k], 10, {{23, round(20, 2)}, {26, round(28, 3.5)}}, 5));
   }
   return p;
 }
@@ -320,8 +320,9 @@ Product square_nuts(bool named) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts(), cover_screws(), cover_screws(true), cover_screws(false, 1), cover_screws(false, 2), cover_screws(true, 3), square_nuts(true), square_nuts(false)}; };
+  auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts(), cover_screws(false),
+                                     cover_screws(true), square_nuts(true), square_nuts(false)}; };
   return samples::sample_main(argc, argv, "asmplan-make-fastener-samples",
                               "the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
-                              "bolts-and-nuts) as ", make);
+                              "bolts-and-nuts, cover-screws, cover-screws-headless, square-nuts, square-nuts-unnamed) as ", make);
 }

@@ -1972,3 +1972,121 @@ TEST(ConstraintsStability3, AChainOfStepsUpdatesTheLastCertificateAsFindHoldDeci
     EXPECT_FALSE(chain_extend(m, {0, 2, 3}, 0, ch));   // two parts apart from the chain: no update
   }
 }
+
+// ------------------------------------------------------- geometry outranks names, driven last (issue 22)
+
+// A square or rectangular nut (a flat plate with a hole, not axisymmetric) is a ring about its thinnest
+// axis with head type "square", sized across its flats; a plain block of the same size is not a ring.
+// Exact (boxes around a square hole) and tessellated (a square outline round a hole of 24 and 40 facets,
+// stretched to 20 x 15).
+TEST(ConstraintsShape22, SquareNutsAreFlatRingsSizedAcrossFlats) {
+  auto stretched = [](Mesh m) {
+    for (auto& v : m.vertices) v = Vec3(v.x(), 0.75 * v.y(), v.z());
+    return m;
+  };
+  auto square_ring = [](int n_in) {
+    Mesh m;
+    add_ring(m, 3.2, 10 * std::sqrt(2.0), 0, 3, 4, n_in);
+    for (auto& v : m.vertices) v = Vec3((v.x() + v.y()) / std::sqrt(2.0), (v.y() - v.x()) / std::sqrt(2.0), v.z());   // flats on the axes
+    return m;
+  };
+  // size: twice the hole's nearest vertex from the axis (the square hole's corners 3 x 2.25; the round
+  // hole of radius 3.2 stretched to 2.4 across y)
+  struct Case { const char* label; Mesh mesh; bool ring; double across, size; };
+  std::vector<Case> cases;
+  cases.push_back({"exact 20 x 15 x 3, square hole", stretched(plate_with_hole(10, 3, 0, 3)), true, 15, 7.5});
+  cases.push_back({"20 x 15 x 3, hole of 24 facets", stretched(square_ring(24)), true, 15, 4.8});
+  cases.push_back({"20 x 20 x 3, hole of 40 facets", square_ring(40), true, 20, 6.4});
+  cases.push_back({"plain block 20 x 15 x 3", box({-10, -7.5, 0}, {10, 7.5, 3}), false, 15, 0});
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.label);
+    FastenerShape s = analyse_fastener_shape(c.mesh);
+    ASSERT_TRUE(s.valid);
+    EXPECT_FALSE(s.axisymmetric && c.across == 15);
+    EXPECT_EQ(s.ring, c.ring);
+    EXPECT_FALSE(s.slender);
+    if (!c.ring) { EXPECT_EQ(s.head, ""); continue; }
+    EXPECT_GT(std::abs(s.axis.z()), 0.999);
+    EXPECT_NEAR(s.across_flats, c.across, 0.05);
+    if (c.across == 15) EXPECT_EQ(s.head, "square");
+    EXPECT_NEAR(s.size, c.size, 0.05);
+  }
+}
+
+namespace {
+
+// The steps of a plan as (moving parts by index into the manifest, tools), for comparing two copies of
+// one product whose parts are named differently.
+std::vector<std::pair<std::vector<int>, std::vector<std::string>>> steps_by_index(const Planned& p) {
+  std::vector<std::pair<std::vector<int>, std::vector<std::string>>> out;
+  for (const auto& s : p.plan.steps) {
+    std::vector<int> moving;
+    for (const auto& m : s.moving) moving.push_back(p.a.find(m));
+    out.push_back({moving, s.tools});
+  }
+  return out;
+}
+
+}  // namespace
+
+// The bracket with six square nuts (samples/square-nuts, README) named like a STEP AP214 export and
+// unnamed like an AP203 one: both complete in the same 15 single-part steps, each nut after its bolt with
+// a flats wrench of 15 mm (its flats) while its bolt's head is held by a socket, never a socket on the nut.
+TEST(ConstraintsEndToEnd22, NamedAndUnnamedSquareNutsPlanTheSame) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned named = plan_sample("square-nuts"), unnamed = plan_sample("square-nuts-unnamed");
+  for (const Planned* p : {&named, &unnamed}) {
+    ASSERT_EQ(p->rc, 0) << p->err;
+    EXPECT_EQ(p->plan.status, "complete");
+    ASSERT_EQ(p->plan.steps.size(), 15u);
+    for (const auto& s : p->plan.steps) EXPECT_EQ(s.moving.size(), 1u);
+  }
+  EXPECT_EQ(steps_by_index(named), steps_by_index(unnamed));
+  for (int k = 1; k <= 6; ++k) {
+    std::string nut = "nut_" + std::to_string(k), bolt = "bolt_" + std::to_string(k);
+    EXPECT_LT(step_of(named.plan, bolt), step_of(named.plan, nut)) << nut;
+    for (const auto& s : named.plan.steps)
+      if (s.fastener == nut) EXPECT_EQ(s.tools, (std::vector<std::string>{"flats-wrench-15", "socket-10"})) << nut;
+  }
+  EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + named.dir), 0);
+  // A part named "nut" that is a plain block (the rod renamed) is an ordinary part, with a warning.
+  std::string src = edited_sample("square-nuts-unnamed", "nut-block", [](json& m) {
+    for (auto& p : m["parts"])
+      if (p["name"] == "solid_4") p["name"] = "nut_bar";
+  });
+  Planned block = plan_product(src, "nut-block");
+  ASSERT_EQ(block.rc, 0) << block.err;
+  EXPECT_EQ(steps_by_index(block), steps_by_index(unnamed));
+  int warned = 0;
+  for (const auto& w : block.plan.warnings) warned += has(w, "nut_bar") && has(w, "no hole through it");
+  EXPECT_EQ(warned, 1);
+  for (const auto& f : block.plan.fasteners) EXPECT_NE(f.name, "nut_bar");
+}
+
+// A cover on a base with four screws of unrecognised heads and no name hint (samples/cover-screws: plain
+// cylinder heads in counterbores; cover-screws-headless: plain rods threaded into the base): the cover
+// goes on first, then every screw is driven with a tool named on its step; none goes in early.
+TEST(ConstraintsEndToEnd22, UnrecognisedScrewsAreDrivenAfterTheCover) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  for (const char* sample : {"cover-screws", "cover-screws-headless"}) {
+    SCOPED_TRACE(sample);
+    Planned p = plan_sample(sample);
+    ASSERT_EQ(p.rc, 0) << p.err;
+    EXPECT_EQ(p.plan.status, "complete");
+    ASSERT_EQ(p.plan.steps.size(), 5u);
+    const int cover = step_moving(p.plan, "cover");
+    ASSERT_GT(cover, 0);
+    for (int k = 1; k <= 4; ++k) {
+      std::string s = "body_" + std::to_string(k);
+      EXPECT_GT(step_of(p.plan, s), cover) << s;
+      for (const auto& st : p.plan.steps)
+        if (st.fastener == s) {
+          EXPECT_EQ(st.moving, std::vector<std::string>{s});
+          EXPECT_EQ(st.tools.size(), 1u) << s;
+          EXPECT_GT(st.insert_direction.dot(-Vec3::UnitZ()), 0.999) << s;
+        }
+    }
+    for (const auto& w : p.plan.warnings) EXPECT_FALSE(has(w, "goes in early")) << w;
+    EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + p.dir), 0);
+  }
+}
