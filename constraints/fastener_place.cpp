@@ -34,7 +34,7 @@ bool hold_heads(const Context& ctx, const FastenerInfo& f, const std::vector<cha
     int gi = ctx.fastener_of[g];
     if (gi < 0) continue;
     const FastenerInfo& gf = ctx.fasteners[gi];
-    if (!gf.shape.has_head || f.shape.has_head || gf.dirs.empty() || gf.dirs.front().tools.empty()) continue;
+    if (!gf.shape.has_head || f.shape.has_head || gf.by_hand || gf.dirs.empty() || gf.dirs.front().tools.empty()) continue;
     std::vector<int> t = gf.targets;
     t.push_back(f.part);
     std::vector<int> obstructing;
@@ -69,7 +69,7 @@ bool try_direction(const Context& ctx, const FastenerInfo& f, const DirOption& d
     return false;
   }
   std::vector<std::string> tools;
-  if (!d.tools.empty() && !f.before_bolt && !path_only) {
+  if (!d.tools.empty() && !f.before_bolt && !f.by_hand && !path_only) {
     std::vector<int> obstructing;
     const ToolOption* chosen =
         first_feasible(d.tools, in_s, membership(ctx.names.size(), f.targets), explain ? &obstructing : nullptr);
@@ -245,6 +245,34 @@ void nuts_before_bolts(Builder& B) {
       set_targets(f);
       set_targets(gf);
     }
+  }
+}
+
+// A driven fastener whose matched (not declared) tools reach it at no end even when only the parts of its
+// joint are there (what it fastens, what it goes in after, itself) cannot be reached in any order: rather
+// than lock the product, it is driven by hand (FastenerInfo::by_hand), with a warning naming the tools
+// and what obstructs them. Its path must still be clear in the joint; a declared tool is never waived.
+void hand_driven(Builder& B) {
+  auto& ctx = *B.ctx;
+  for (std::size_t k = 0; k < ctx.fasteners.size(); ++k) {
+    FastenerInfo& f = ctx.fasteners[k];
+    const FastenerDecl* d = B.declared(f.part);
+    if (!f.driven || f.tools.empty() || (d && !d->tool.empty()) || B.tool_for_fastener.count(f.part)) continue;
+    std::vector<int> joint = f.fastens;
+    joint.insert(joint.end(), f.depends.begin(), f.depends.end());
+    joint.push_back(f.part);
+    joint = sorted_unique(joint);
+    const ndbg::FastenerPlacement with_tool = place_fastener(ctx, static_cast<int>(k), joint);
+    if (with_tool.ok) continue;
+    std::vector<char> in_s = membership(ctx.names.size(), joint);
+    for (const auto& g : ctx.fasteners)
+      if (contains(g.depends, f.part)) in_s[g.part] = 0;
+    if (!first_direction(ctx, f, in_s, true).ok) continue;   // its path is blocked: a real lock
+    f.by_hand = true;
+    std::string w = "no tool of the library reaches " + ctx.names[f.part] + " even with only " + join_names(joint, ctx.names) +
+                    " in place (" + with_tool.why_not + "): driven by hand";
+    B.warnings.push_back("fastener \"" + ctx.names[f.part] + "\": " + w);
+    f.why += "; " + w;
   }
 }
 

@@ -156,7 +156,9 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
       break;
     }
   f.ring = !crosses && r_min > 0.05 * f.max_radius;
-  if (flat_ring && f.ring && L < f.across_flats) f.head = "square";   // thinner than wide: a nut, not a tube
+  // Thinner than wide (not a tube) and a nut's proportions, at most 4 hole diameters across its flats
+  // (ISO square nuts: 1.5 to 1.8 hole diameters; a plate with one hole is wider).
+  if (flat_ring && f.ring && L < f.across_flats && f.across_flats <= 8 * r_min) f.head = "square";
   if (f.axisymmetric && !f.ring && (r_top > 1.15 * r_bot || r_bot > 1.15 * r_top)) {
     f.has_head = true;
     if (r_bot > r_top) {   // head at the -axis end: flip so that the axis points to the head

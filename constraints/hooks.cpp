@@ -41,7 +41,7 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
       u.name = ctx.names[f.part];
       for (int p : f.fastens) u.fastens.push_back(ctx.names[p]);
       u.found_by = f.found_by;
-      u.tool = f.tools.empty() || f.before_bolt ? "" : f.tools.front()->name + (f.generic_tool ? " (head not recognised)" : "");
+      u.tool = f.tools.empty() || f.before_bolt || f.by_hand ? "" : f.tools.front()->name + (f.generic_tool ? " (head not recognised)" : "");
       u.why = f.why;
       info->fasteners.push_back(u);
     }
@@ -127,6 +127,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   declared_tool_uses(B, hooks);
   fastener_tools(B);
   nuts_before_bolts(B);
+  hand_driven(B);
   record(B, hooks, info);
   install_hooks(B.ctx, hooks);
   return hooks;

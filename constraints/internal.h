@@ -94,6 +94,8 @@ struct FastenerInfo {
   bool generic_tool = false;       // its head was not recognised: tools are generic envelopes
   bool driven = false;             // a screw or bolt (driven_fasteners): it goes in only after all it
                                    // fastens, never early into one of its parts
+  bool by_hand = false;            // driven, but no matched tool reaches it even among only the parts of
+                                   // its joint (hand_driven): placed without a tool check, with a warning
   std::vector<const Tool*> tools;  // declared (one) or matched
   std::vector<DirOption> dirs;
 };
@@ -243,6 +245,7 @@ void fastener_tools(Builder& B);
 ndbg::FastenerPlacement place_fastener(const Context& ctx, int k, const ndbg::PartSet& S);
 ndbg::FastenerPlacement place_fastener_early(const Context& ctx, int k, const ndbg::PartSet& S);
 void nuts_before_bolts(Builder& B);
+void hand_driven(Builder& B);
 // fastener_warm.cpp
 void take_from_worker(const Context& ctx, int k);
 void warm_placements(const Context& ctx, const std::atomic<bool>& stop);

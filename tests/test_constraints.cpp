@@ -701,7 +701,7 @@ TEST(ConstraintsRules, BadManifestInputNamesTheRule) {
       {"unknown fastener", [](Assembly& a) { a.fasteners.push_back({"bolt-9", {}, "", "", 0}); }, "unknown part \"bolt-9\""},
       {"unknown fastener tool", [](Assembly& a) { a.fasteners.push_back({"screw-1", {}, "wrench", "", 0}); }, "unknown tool \"wrench\""},
       {"unknown fastened part", [](Assembly& a) { a.fasteners.push_back({"screw-1", {"plate"}, "", "", 0}); }, "unknown part \"plate\""},
-      {"unknown head", [](Assembly& a) { a.fasteners.push_back({"screw-1", {}, "", "square", 0}); }, "unknown head type"},
+      {"unknown head", [](Assembly& a) { a.fasteners.push_back({"screw-1", {}, "", "octagon", 0}); }, "unknown head type"},
       {"fastens nothing", [](Assembly& a) { a.fasteners.push_back({"loose", {}, "", "", 0}); }, "fastens nothing"},
       {"zero direction", [](Assembly& a) { a.rules.allowed_directions = {Vec3::Zero()}; }, "allowed_directions[0]"},
   };
@@ -1998,6 +1998,7 @@ TEST(ConstraintsShape22, SquareNutsAreFlatRingsSizedAcrossFlats) {
   cases.push_back({"20 x 15 x 3, hole of 24 facets", stretched(square_ring(24)), true, 15, 4.8});
   cases.push_back({"20 x 20 x 3, hole of 40 facets", square_ring(40), true, 20, 6.4});
   cases.push_back({"plain block 20 x 15 x 3", box({-10, -7.5, 0}, {10, 7.5, 3}), false, 15, 0});
+  cases.push_back({"plate 40 x 40 x 5 with a hole of 4 (a ring, not a nut)", plate_with_hole(20, 2, 0, 5), true, 40, 5.657});
   for (const auto& c : cases) {
     SCOPED_TRACE(c.label);
     FastenerShape s = analyse_fastener_shape(c.mesh);
@@ -2008,7 +2009,7 @@ TEST(ConstraintsShape22, SquareNutsAreFlatRingsSizedAcrossFlats) {
     if (!c.ring) { EXPECT_EQ(s.head, ""); continue; }
     EXPECT_GT(std::abs(s.axis.z()), 0.999);
     EXPECT_NEAR(s.across_flats, c.across, 0.05);
-    if (c.across == 15) EXPECT_EQ(s.head, "square");
+    EXPECT_EQ(s.head, c.across <= 20 ? "square" : "");
     EXPECT_NEAR(s.size, c.size, 0.05);
   }
 }
@@ -2089,4 +2090,50 @@ TEST(ConstraintsEndToEnd22, UnrecognisedScrewsAreDrivenAfterTheCover) {
     for (const auto& w : p.plan.warnings) EXPECT_FALSE(has(w, "goes in early")) << w;
     EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + p.dir), 0);
   }
+}
+
+// A screw whose own cover rises round its head as a chimney to z 200 (one part: what it fastens): no
+// matched tool reaches the head in any order, so rather than lock the product the screw is driven by hand,
+// with a warning; its path must still be clear. Without the chimney the key reaches it as before; a
+// declared tool is never waived. Exact boxes, and a chimney of 32-facet rings.
+TEST(ConstraintsHooks22, ADrivenScrewNoToolReachesIsDrivenByHand) {
+  for (bool round : {false, true}) {
+    SCOPED_TRACE(round ? "ring chimney" : "box chimney");
+    Scene s = screw_scene("screw-1");
+    Mesh& cover = s.meshes[1];
+    if (round) add_ring(cover, 6, 12, 15, 200, 32);
+    else {
+      add_box(cover, {-12, -12, 15}, {-6, 12, 200});
+      add_box(cover, {6, -12, 15}, {12, 12, 200});
+      add_box(cover, {-6, -12, 15}, {6, -6, 200});
+      add_box(cover, {-6, 6, 15}, {6, 12, 200});
+    }
+    s.a.parts[1].box = bounds(cover);
+    ConstraintsInfo info;
+    ndbg::Hooks h = make_hooks(s.a, s.meshes, s.contacts, builtin_tool_library(), &info);
+    ASSERT_EQ(h.fasteners.size(), 1u);
+    EXPECT_FALSE(h.fasteners[0].early);
+    auto p = h.place_fastener(0, {0, 1, 2});
+    ASSERT_TRUE(p.ok) << p.why_not;
+    EXPECT_TRUE(p.tools.empty());
+    int warned = 0;
+    for (const auto& w : info.warnings) warned += has(w, "screw-1") && has(w, "driven by hand") && has(w, "cover");
+    EXPECT_EQ(warned, 1);
+    ASSERT_EQ(info.fasteners.size(), 1u);
+    EXPECT_EQ(info.fasteners[0].tool, "");
+    Assembly declared = s.a;   // the manifest names the key: its access stays a constraint
+    FastenerDecl d;
+    d.part = "screw-1";
+    d.tool = "hex-key-3";
+    declared.fasteners.push_back(d);
+    ndbg::Hooks hd = make_hooks(declared, s.meshes, s.contacts, builtin_tool_library(), &info);
+    EXPECT_FALSE(hd.place_fastener(0, {0, 1, 2}).ok);
+    for (const auto& w : info.warnings) EXPECT_FALSE(has(w, "driven by hand")) << w;
+  }
+  Scene open = screw_scene("screw-1");
+  ConstraintsInfo info;
+  ndbg::Hooks h = make_hooks(open.a, open.meshes, open.contacts, builtin_tool_library(), &info);
+  auto p = h.place_fastener(0, {0, 1, 2});
+  ASSERT_TRUE(p.ok) << p.why_not;
+  EXPECT_EQ(p.tools, std::vector<std::string>{"hex-key-3"});
 }
