@@ -52,6 +52,28 @@ double outline_roundness(const Mesh& m, const Vec3& axis, double* min_width = nu
   return wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
 }
 
+// A principal axis, unit: eigenvectors of a nearly isotropic tensor carry round-off, so components below
+// 1e-6 are snapped to zero; a deterministic sign before a head decides it: the largest component positive.
+Vec3 snapped_axis(Vec3 a) {
+  a.normalize();
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(a[k]) < 1e-6) a[k] = 0;
+  a.normalize();
+  Eigen::Index k;
+  a.cwiseAbs().maxCoeff(&k);
+  return a[k] < 0 ? Vec3(-a) : a;
+}
+
+// Not axisymmetric, flat, with a hole along its thinnest axis (a square or rectangular nut, a plate
+// washer): a ring about that axis, gripped on its flats. Sets f.axis (snapped_axis) and returns true when the line through the centroid along that axis crosses no triangle.
+bool flat_ring_axis(const Mesh& m, FastenerShape& f) {
+  const Vec3 thin = f.inertia.axes.col(2).normalized();
+  for (const auto& t : m.triangles)
+    if (line_hits_triangle(f.center, thin, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]])) return false;
+  f.axis = snapped_axis(thin);
+  return true;
+}
+
 }  // namespace
 
 PrincipalAxes principal_axes(const Mesh& m) {
@@ -90,15 +112,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   bool rod = rel_diff(I[1], I[2]) <= 0.10 && I[0] < 0.9 * I[1];
   bool disc = rel_diff(I[0], I[1]) <= 0.10 && I[2] > 1.1 * I[1];
   f.axisymmetric = rod || disc;
-  f.axis = (disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0)).normalized();
-  // Eigenvectors of a nearly isotropic tensor carry round-off: snap components below 1e-6 to zero.
-  for (int k = 0; k < 3; ++k)
-    if (std::abs(f.axis[k]) < 1e-6) f.axis[k] = 0;
-  f.axis.normalize();
-  // Deterministic sign before the head decides it: the largest component positive.
-  Eigen::Index k;
-  f.axis.cwiseAbs().maxCoeff(&k);
-  if (f.axis[k] < 0) f.axis = -f.axis;
+  f.axis = snapped_axis(disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0));
   f.valid = true;
   // Inertia alone calls a square bar axisymmetric: also require a round outline, the vertices' width
   // across the axis in 24 directions varying by at most 20 % (a hexagon: 15.5 %, a square: 41 %).
@@ -107,24 +121,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
     if (f.roundness > 1.2) f.axisymmetric = false;
   }
 
-  // Not axisymmetric, flat, with a hole along its thinnest axis (a square or rectangular nut, a plate
-  // washer): a ring about that axis, gripped on its flats.
-  bool flat_ring = false;
-  if (!f.axisymmetric) {
-    Vec3 thin = f.inertia.axes.col(2).normalized();
-    bool through = true;
-    for (const auto& t : m.triangles)
-      if (line_hits_triangle(f.center, thin, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]])) { through = false; break; }
-    if (through) {
-      flat_ring = true;
-      f.axis = thin;
-      for (int c = 0; c < 3; ++c)
-        if (std::abs(f.axis[c]) < 1e-6) f.axis[c] = 0;
-      f.axis.normalize();
-      f.axis.cwiseAbs().maxCoeff(&k);
-      if (f.axis[k] < 0) f.axis = -f.axis;
-    }
-  }
+  const bool flat_ring = !f.axisymmetric && flat_ring_axis(m, f);
   f.roundness = outline_roundness(m, f.axis, &f.across_flats);
 
   auto profile = [&](const Vec3& axis, double& tmin, double& tmax) {
