@@ -31,8 +31,9 @@ bool line_hits_triangle(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3&
   return v >= 0 && u + v <= 1;
 }
 
-// Largest / smallest width of the vertices across `axis`, over 24 directions (1: a circle).
-double outline_roundness(const Mesh& m, const Vec3& axis) {
+// Largest / smallest width of the vertices across `axis`, over 24 directions (1: a circle); the smallest
+// width into `min_width` when given.
+double outline_roundness(const Mesh& m, const Vec3& axis, double* min_width = nullptr) {
   Vec3 u = axis.unitOrthogonal(), w = axis.cross(u);
   double wmin = std::numeric_limits<double>::infinity(), wmax = 0;
   for (int k = 0; k < 24; ++k) {
@@ -47,7 +48,30 @@ double outline_roundness(const Mesh& m, const Vec3& axis) {
     wmin = std::min(wmin, hi - lo);
     wmax = std::max(wmax, hi - lo);
   }
+  if (min_width) *min_width = wmin;
   return wmin > 0 ? wmax / wmin : std::numeric_limits<double>::infinity();
+}
+
+// A principal axis, unit: eigenvectors of a nearly isotropic tensor carry round-off, so components below
+// 1e-6 are snapped to zero; a deterministic sign before a head decides it: the largest component positive.
+Vec3 snapped_axis(Vec3 a) {
+  a.normalize();
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(a[k]) < 1e-6) a[k] = 0;
+  a.normalize();
+  Eigen::Index k;
+  a.cwiseAbs().maxCoeff(&k);
+  return a[k] < 0 ? Vec3(-a) : a;
+}
+
+// Not axisymmetric, flat, with a hole along its thinnest axis (a square or rectangular nut, a plate
+// washer): a ring about that axis, gripped on its flats. Sets f.axis (snapped_axis) and returns true when the line through the centroid along that axis crosses no triangle.
+bool flat_ring_axis(const Mesh& m, FastenerShape& f) {
+  const Vec3 thin = f.inertia.axes.col(2).normalized();
+  for (const auto& t : m.triangles)
+    if (line_hits_triangle(f.center, thin, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]])) return false;
+  f.axis = snapped_axis(thin);
+  return true;
 }
 
 }  // namespace
@@ -88,15 +112,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   bool rod = rel_diff(I[1], I[2]) <= 0.10 && I[0] < 0.9 * I[1];
   bool disc = rel_diff(I[0], I[1]) <= 0.10 && I[2] > 1.1 * I[1];
   f.axisymmetric = rod || disc;
-  f.axis = (disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0)).normalized();
-  // Eigenvectors of a nearly isotropic tensor carry round-off: snap components below 1e-6 to zero.
-  for (int k = 0; k < 3; ++k)
-    if (std::abs(f.axis[k]) < 1e-6) f.axis[k] = 0;
-  f.axis.normalize();
-  // Deterministic sign before the head decides it: the largest component positive.
-  Eigen::Index k;
-  f.axis.cwiseAbs().maxCoeff(&k);
-  if (f.axis[k] < 0) f.axis = -f.axis;
+  f.axis = snapped_axis(disc && !rod ? f.inertia.axes.col(2) : f.inertia.axes.col(0));
   f.valid = true;
   // Inertia alone calls a square bar axisymmetric: also require a round outline, the vertices' width
   // across the axis in 24 directions varying by at most 20 % (a hexagon: 15.5 %, a square: 41 %).
@@ -104,6 +120,9 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
     f.roundness = outline_roundness(m, f.axis);
     if (f.roundness > 1.2) f.axisymmetric = false;
   }
+
+  const bool flat_ring = !f.axisymmetric && flat_ring_axis(m, f);
+  f.roundness = outline_roundness(m, f.axis, &f.across_flats);
 
   auto profile = [&](const Vec3& axis, double& tmin, double& tmax) {
     tmin = std::numeric_limits<double>::infinity();
@@ -134,6 +153,9 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
       break;
     }
   f.ring = !crosses && r_min > 0.05 * f.max_radius;
+  // Thinner than wide (not a tube) and a nut's proportions, at most 4 hole diameters across its flats
+  // (ISO square nuts: 1.5 to 1.8 hole diameters; a plate with one hole is wider).
+  if (flat_ring && f.ring && L < f.across_flats && f.across_flats <= 8 * r_min) f.head = "square";
   if (f.axisymmetric && !f.ring && (r_top > 1.15 * r_bot || r_bot > 1.15 * r_top)) {
     f.has_head = true;
     if (r_bot > r_top) {   // head at the -axis end: flip so that the axis points to the head
@@ -149,7 +171,7 @@ FastenerShape analyse_fastener_shape(const Mesh& m) {
   }
   if (f.ring) f.inner_radius = r_min;
   f.size = f.ring ? 2 * f.inner_radius : 2 * f.shank_radius;
-  f.slender = L >= 2.5 * 2 * f.shank_radius;
+  f.slender = L >= 2.5 * 2 * f.shank_radius && f.head != "square";
 
   // Head type from the outline: side faces of the head (or of the ring) whose normals are perpendicular
   // to the axis; six normal directions make a hexagon.
@@ -195,6 +217,7 @@ std::string FastenerShape::describe() const {
   if (ring) s += ", ring with a " + fmt("%.3g", 2 * inner_radius) + " mm hole";
   else s += ", shank diameter " + fmt("%.3g", 2 * shank_radius) + " mm";
   if (has_head) s += ", head " + fmt("%.3g", 2 * max_radius) + " mm wide";
+  if (head == "square") s += ", " + fmt("%.3g", across_flats) + " mm across flats";
   if (!head.empty()) s += ", looks like head type " + head;
   return s;
 }

@@ -41,17 +41,16 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
       u.name = ctx.names[f.part];
       for (int p : f.fastens) u.fastens.push_back(ctx.names[p]);
       u.found_by = f.found_by;
-      u.tool = f.tools.empty() || f.before_bolt ? "" : f.tools.front()->name + (f.generic_tool ? " (head not recognised)" : "");
+      u.tool = f.tools.empty() || f.before_bolt || f.by_hand ? "" : f.tools.front()->name + (f.generic_tool ? " (head not recognised)" : "");
       u.why = f.why;
       info->fasteners.push_back(u);
     }
     info->warnings = B.warnings;
     info->insertions = insertions;
   }
-  // `early` (and the planner's last resort, ordinary part): headless fasteners and pressed ones (pins,
-  // dowels, rivets), which need no driving tool; a driven screw or bolt whose tool cannot reach stays a lock.
-  for (const auto& f : ctx.fasteners)
-    hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.shape.has_head || pressed_head(f.head)});
+  // `early` (and the planner's last resort, ordinary part): nuts, washers and pins, which need no driving
+  // tool; a driven screw or bolt (driven_fasteners) goes in after all it fastens or not at all.
+  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.driven});
   hooks.required = ctx.required;
 }
 
@@ -124,9 +123,11 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
     drop_fastening_nothing(B);
     if (!insertions_and_demotions(B)) break;
   }
+  driven_fasteners(B);
   declared_tool_uses(B, hooks);
   fastener_tools(B);
   nuts_before_bolts(B);
+  hand_driven(B);
   record(B, hooks, info);
   install_hooks(B.ctx, hooks);
   return hooks;
