@@ -52,6 +52,7 @@ struct PartData {
   std::vector<Aabb> boxes;
   std::vector<std::pair<int, int>> candidates;
   std::vector<TriTree> trees;
+  std::vector<char> closed;   // closed_mesh (geom/inside.h): only a closed part has an inside
   std::vector<char> probed;
   std::vector<SolidProbe> probes;
 };
@@ -70,7 +71,11 @@ void build_trees_and_probes(PartData& P, int threads) {
   for (auto [i, j] : P.candidates) used[i] = used[j] = 1;
   std::vector<std::size_t> to_build = flagged(used);
   P.trees.resize(meshes.size());
-  parallel_for(to_build.size(), threads, [&](std::size_t k) { P.trees[to_build[k]] = build_tri_tree(meshes[to_build[k]]); });
+  P.closed.assign(meshes.size(), 0);
+  parallel_for(to_build.size(), threads, [&](std::size_t k) {
+    P.trees[to_build[k]] = build_tri_tree(meshes[to_build[k]]);
+    P.closed[to_build[k]] = closed_mesh(meshes[to_build[k]]);
+  });
 
   // Containment probes (overlap.h) of the parts in pairs whose boxes overlap by more than 2 tol: solids
   // that coincide (a duplicate) have surfaces that never cross, only containment sees their overlap.
@@ -89,13 +94,14 @@ void drop_crossings(PairAnalysis& r) {
                   r.patches.end());
 }
 
-// No triangles within tol: one part may still lie wholly inside the other.
+// No triangles within tol: one part may still lie wholly inside the other, if that one is closed (nothing is
+// inside a surface: a peg under a cover of five faces is not in it).
 void whole_inside(const PartData& P, int i, int j, PairAnalysis& r) {
   const auto& meshes = P.meshes;
   int inner = -1, outer = -1;
   if (box_inside(P.boxes[i], P.boxes[j])) inner = i, outer = j;
   else if (box_inside(P.boxes[j], P.boxes[i])) inner = j, outer = i;
-  if (inner >= 0 && !meshes[inner].vertices.empty() &&
+  if (inner >= 0 && P.closed[outer] && !meshes[inner].vertices.empty() &&
       point_inside(meshes[outer], P.trees[outer], meshes[inner].vertices.front())) {
     r.interferes = true;
     r.depth = box_overlap_depth(P.boxes[i], P.boxes[j]);
@@ -129,7 +135,8 @@ void coplanar(const PartData& P, int i, int j, PairAnalysis& r) {
 
 // One candidate pair: its analysis, then the overlaps that no surface shows.
 PairAnalysis settle_pair(const PartData& P, int i, int j, double angle_tolerance_deg) {
-  PairAnalysis r = analyze_pair(P.meshes[i], P.trees[i], P.meshes[j], P.trees[j], P.tol, angle_tolerance_deg);
+  PairAnalysis r = analyze_pair(P.meshes[i], P.trees[i], P.meshes[j], P.trees[j], P.tol, angle_tolerance_deg,
+                                P.closed[i], P.closed[j]);
   if (!r.near && !r.interferes) whole_inside(P, i, j, r);
   if (!r.interferes && P.probed[i] && P.probed[j]) containment(P, i, j, r);
   if (!r.interferes) coplanar(P, i, j, r);
@@ -202,7 +209,7 @@ ContactSet find_contacts(const Assembly& a, const std::vector<Mesh>& meshes, con
                          ContactStats* stats_out) {
   check_settings(a, meshes, s);
   ContactStats stats;
-  PartData P{meshes, s.tolerance, std::vector<Aabb>(meshes.size()), {}, {}, {}, {}};
+  PartData P{meshes, s.tolerance, std::vector<Aabb>(meshes.size()), {}, {}, {}, {}, {}};
   auto t0 = Clock::now();
   for (std::size_t k = 0; k < meshes.size(); ++k) P.boxes[k] = bounds(meshes[k]);
   P.candidates = broadphase_near_pairs(P.boxes, P.tol);
@@ -218,6 +225,7 @@ ContactSet find_contacts(const Assembly& a, const std::vector<Mesh>& meshes, con
   stats.seconds_pairs = since(t0);
 
   ContactSet cs = contact_set(a, P, s, results, stats);
+  find_insertions(meshes, P.boxes, P.tol, s.threads, cs);
   if (stats_out) *stats_out = stats;
   return cs;
 }

@@ -47,10 +47,17 @@ struct PairAnalysis {
 };
 
 // Analyses one pair of parts whose triangle trees are given. Throws std::invalid_argument for tol <= 0.
+// closed_a, closed_b: whether each mesh is closed (geom/inside.h closed_mesh; -1: computed here). An open mesh
+// is a surface: nothing is inside it, and it interferes only where triangles cross it deeper than tol.
 PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
-                          double angle_tolerance_deg = 5.0);
+                          double angle_tolerance_deg = 5.0, int closed_a = -1, int closed_b = -1);
 
 // The near pairs by bounding boxes: broadphase_near_pairs of geom/broadphase.h.
+
+// Insertions (contacts/insertion.cpp; issue 22): each interference that a straight insertion of its smaller
+// part explains gets Interference::inserted and ::direction. `boxes` are the parts' bounding boxes.
+void find_insertions(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, double tol, int threads,
+                     ContactSet& cs);
 
 // The whole stage on meshes in memory (part k of `a` is meshes[k]). Deterministic: the same input gives
 // the same ContactSet whatever `threads`. Throws InputError for a bad tolerance or angle.

@@ -28,6 +28,9 @@ struct PairCtx {
   const Mesh& mb;
   const TriTree& tb;
   double tol, cos_tol, shrink, area_eps;
+  // Closed meshes (geom/inside.h closed_mesh) have an inside; an open one is a surface (issue 21): nothing is
+  // inside it, which side of its faces is behind means nothing, only crossing it interferes.
+  bool a_closed, b_closed;
 };
 
 // What the pass over close triangle pairs collects.
@@ -83,6 +86,7 @@ bool facing(const PairCtx& c, std::uint32_t si, std::uint32_t ti, const Tri& s, 
   if (q.empty()) return true;   // disjoint projections: nothing faces, and the faces are not near
   double k = t.n.dot(n), ct = t.n.dot(t.p[0]);
   for (const auto& v : q) {
+    if (!c.a_closed || !c.b_closed) break;   // behind a surface is not inside anything
     double g = (t.n.dot(v) - ct) / k;
     if (-g > tol) w.deep.push_back({-g, si, ti});
     if (-g > out.depth) {
@@ -194,6 +198,19 @@ std::vector<PlanarHull> face_patches(const PairCtx& c, PairScan& w, PairAnalysis
   return face_regions;
 }
 
+// How far triangle s pokes through t: below t's plane when t's mesh is closed (its normal points out), to
+// either side of it when t is a surface (open mesh: no side is inside).
+double poke_depth(const Tri& s, const Tri& t, bool t_closed, Vec3& deepest, double shrink) {
+  double below = depth_below(s, t, deepest, shrink);
+  if (t_closed) return below;
+  Tri flipped = t;
+  flipped.n = -t.n;
+  Vec3 other = deepest;
+  double above = depth_below(s, flipped, other, shrink);
+  if (above > below) deepest = other;
+  return std::max(below, above);
+}
+
 // A non-facing triangle pair: crossing, distance and depth; a feature when within tol.
 void examine(const PairCtx& c, std::uint32_t si, std::uint32_t ti, PairScan& w, PairAnalysis& out) {
   const double tol = c.tol, shrink = c.shrink;
@@ -205,8 +222,8 @@ void examine(const PairCtx& c, std::uint32_t si, std::uint32_t ti, PairScan& w, 
   if (cross) {
     ps = pt = x;
     Vec3 ds = x, dt = x;
-    hs = depth_below(s, t, ds, shrink);
-    ht = depth_below(t, s, dt, shrink);
+    hs = poke_depth(s, t, c.b_closed, ds, shrink);
+    ht = poke_depth(t, s, c.a_closed, dt, shrink);
     // The triangle that pokes less is the feature; its depth is the local penetration. Triangles that
     // meet only along their boundaries (depth 0 both ways) touch: they are not a crossing.
     double local = std::min(hs, ht);
@@ -261,7 +278,8 @@ void sample_overlap(const PairCtx& c, PairScan& w, PairAnalysis& out) {
   Aabb box_a = bounds(c.ma), box_b = bounds(c.mb), box;
   box.min = box_a.min.cwiseMax(box_b.min).array() - tol;
   box.max = box_a.max.cwiseMin(box_b.max).array() + tol;
-  auto sample = [&](const Mesh& m, const Mesh& other, const TriTree& other_tree) {
+  auto sample = [&](const Mesh& m, const Mesh& other, const TriTree& other_tree, bool other_closed) {
+    if (!other_closed) return;   // nothing is inside a surface
     auto test = [&](const Vec3& p) {
       if (!box.overlaps(Aabb{p, p})) return;
       double d = distance_to_mesh(other, other_tree, p);
@@ -274,8 +292,8 @@ void sample_overlap(const PairCtx& c, PairScan& w, PairAnalysis& out) {
     for (const auto& v : m.vertices) test(v);
     for (const auto& f : m.triangles) test((m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0);
   };
-  sample(c.ma, c.mb, c.tb);
-  sample(c.mb, c.ma, c.ta);
+  sample(c.ma, c.mb, c.tb, c.b_closed);
+  sample(c.mb, c.ma, c.ta, c.a_closed);
 }
 
 // Line-to-line fits of tessellated curved surfaces cross by the facets' chord error (a pin of 87
@@ -419,9 +437,10 @@ void edge_patches(const PairCtx& c, const PairScan& w, const std::vector<std::si
 }  // namespace
 
 PairAnalysis analyze_pair(const Mesh& ma, const TriTree& ta, const Mesh& mb, const TriTree& tb, double tol,
-                          double angle_tolerance_deg) {
+                          double angle_tolerance_deg, int closed_a, int closed_b) {
   if (!(tol > 0) || !std::isfinite(tol)) throw std::invalid_argument("analyze_pair: tolerance must be positive");
-  const PairCtx c{ma, ta, mb, tb, tol, std::cos(angle_tolerance_deg * M_PI / 180.0), 1e-3 * tol, 1e-6 * tol * tol};
+  const PairCtx c{ma, ta, mb, tb, tol, std::cos(angle_tolerance_deg * M_PI / 180.0), 1e-3 * tol, 1e-6 * tol * tol,
+                  closed_a < 0 ? closed_mesh(ma) : closed_a > 0, closed_b < 0 ? closed_mesh(mb) : closed_b > 0};
   PairAnalysis out;
   PairScan w;
   for_each_close_triangle_pair(ma, ta, mb, tb, tol, [&](std::uint32_t si, std::uint32_t ti) { scan_pair(c, si, ti, w, out); });

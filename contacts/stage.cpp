@@ -74,22 +74,31 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
                std::to_string(tris) + " triangles");
   r.contacts = find_contacts(a, meshes, s, &r.stats);
   progress.set("writing " + out_path);
+  std::vector<const Interference*> unexplained;
   for (const auto& x : r.contacts.interferences) {
+    std::string where = " at (" + num(x.at.x()) + ", " + num(x.at.y()) + ", " + num(x.at.z()) + ")";
+    if (x.inserted >= 0) {   // an insertion (contacts/insertion.cpp): planned as a step, never joined or refused
+      const std::string& in = x.inserted == x.a ? x.a_name : x.b_name;
+      const std::string& host = x.inserted == x.a ? x.b_name : x.a_name;
+      say(2, "\"" + in + "\" is inserted into \"" + host + "\" along (" + num(x.direction.x()) + ", " +
+                 num(x.direction.y()) + ", " + num(x.direction.z()) + "): modelled overlap ~" + num(x.depth) + " mm" + where);
+      continue;
+    }
+    unexplained.push_back(&x);
     std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(x.depth) +
-                      " mm at (" + num(x.at.x()) + ", " + num(x.at.y()) + ", " + num(x.at.z()) +
-                      ") exceeds the tolerance " + num(s.tolerance) + " mm";
+                      " mm" + where + " exceeds the tolerance " + num(s.tolerance) + " mm and no straight insertion explains it";
     if (x.coincident) say(1, "warning: " + coincident_warning(x));
     if (s.interference == "warn") say(1, "warning: " + msg);
     if (s.interference == "join") say(1, msg + "; the pair is planned as one rigid unit (policy join)");
   }
-  if (s.interference == "error" && !r.contacts.interferences.empty()) {
+  if (s.interference == "error" && !unexplained.empty()) {
     std::error_code ec;
     fs::remove(out_path, ec);   // a stale contacts.json must not be read by the next stage
-    const auto& x = r.contacts.interferences.front();
-    throw InputError(assembly_path + ": " + std::to_string(r.contacts.interferences.size()) +
-                     " interference(s) under policy \"error\"; first: \"" + x.a_name + "\" and \"" + x.b_name +
-                     "\" overlap by ~" + num(x.depth) + " mm (tolerance " + num(s.tolerance) +
-                     " mm); contacts.json not written");
+    const auto& x = *unexplained.front();
+    throw InputError(assembly_path + ": " + std::to_string(unexplained.size()) +
+                     " interference(s) that no straight insertion explains, under policy \"error\"; first: \"" +
+                     x.a_name + "\" and \"" + x.b_name + "\" overlap by ~" + num(x.depth) + " mm (tolerance " +
+                     num(s.tolerance) + " mm); contacts.json not written");
   }
   write_json_file(out_path, to_json(r.contacts));
   r.path = out_path;

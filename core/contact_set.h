@@ -26,6 +26,13 @@ struct Interference {
   double depth = 0;             // estimated penetration, mm
   Vec3 at = Vec3::Zero();       // a point inside the overlap
   bool coincident = false;      // the two solids coincide (boxes within 2 tol, volumes within 2 %): a duplicate?
+  // An insertion (docs/contacts-json.md, "Insertions"): the overlap is explained by the smaller part
+  // `inserted` (a or b) moving along the unit `direction` into the other (a pin pressed into a bore, a peg
+  // into a hole, a pin moulded into a housing): it leaves the other along -direction with nothing but the
+  // overlap in its way. -1: no straight insertion explains the overlap (the pair is joined or refused).
+  int inserted = -1;
+  Vec3 direction = Vec3::Zero();
+  int host() const { return inserted == a ? b : a; }   // the part it goes into
 };
 
 struct ContactSet {

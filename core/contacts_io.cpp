@@ -29,6 +29,10 @@ json to_json(const ContactSet& c) {
   for (const auto& i : c.interferences) {
     inter.push_back(interference_to_json(i));
     if (i.coincident) inter.back()["coincident"] = true;
+    if (i.inserted >= 0) {
+      inter.back()["inserted"] = i.inserted == i.a ? i.a_name : i.b_name;
+      inter.back()["direction"] = to_json(i.direction);
+    }
   }
   json graph = json::array();
   for (const auto& p : c.pairs) graph.push_back({p.a_name, p.b_name});
@@ -45,6 +49,18 @@ json to_json(const ContactSet& c) {
 }
 
 namespace {
+
+// An interference's insertion (written since the insertions of issue 22; older files have none): the inserted
+// part, one of the pair, and its insertion direction, a vector of positive length (normalised here).
+void insertion_from_json(const json& ji, const std::string& file, const std::string& w, Interference& i) {
+  std::string name = need_string(ji, "inserted", file, w);
+  if (name != i.a_name && name != i.b_name)
+    bad(file, w + ".inserted", "\"" + name + "\" is neither part of the pair (\"" + i.a_name + "\", \"" + i.b_name + "\")");
+  i.inserted = name == i.a_name ? i.a : i.b;
+  Vec3 d = vec3_from_json(need(ji, "direction", file, w), file + ": " + w + ".direction");
+  if (!(d.norm() > 1e-9) || !d.allFinite()) bad(file, w + ".direction", "must be a direction of positive length");
+  i.direction = d.normalized();
+}
 
 ContactSet contacts_from_json_(const json& j, const std::string& file, const Assembly& a) {
   ContactSet c;
@@ -89,6 +105,7 @@ ContactSet contacts_from_json_(const json& j, const std::string& file, const Ass
       i.depth = need_number(ji, "depth", file, w);
       i.at = vec3_from_json(need(ji, "at", file, w), file + ": " + w + ".at");
       i.coincident = ji.contains("coincident") && ji["coincident"].is_boolean() && ji["coincident"].get<bool>();
+      if (ji.contains("inserted")) insertion_from_json(ji, file, w, i);
       c.interferences.push_back(i);
     }
   return c;

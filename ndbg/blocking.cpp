@@ -48,6 +48,30 @@ void bound_points(std::vector<Vec3>& pts) {
   }
   pts = std::move(out);
 }
+
+// An insertion (contacts.json; issue 22): the inserted part A goes into its host B along d and leaves it along
+// -d only, as a peg in a blind hole: B blocks A along every direction but -d (the constraint of normal -d, the
+// hole's bottom, and four of normals orthogonal to d, its sides). The contact points are the corners of the
+// box where the two parts' boxes overlap, for the rigid-motion test.
+template <class Add>
+void insertion_constraints(const Interference& in, const std::vector<Aabb>& boxes, Add add) {
+  int A = in.inserted, B = in.host();
+  Vec3 out = -in.direction.normalized();
+  Vec3 e1 = out.unitOrthogonal(), e2 = out.cross(e1);
+  Aabb ov;
+  ov.min = boxes[A].min.cwiseMax(boxes[B].min);
+  ov.max = boxes[A].max.cwiseMin(boxes[B].max);
+  std::vector<Vec3> corners;
+  for (int k = 0; k < 8; ++k)
+    corners.push_back(Vec3(k & 1 ? ov.max.x() : ov.min.x(), k & 2 ? ov.max.y() : ov.min.y(),
+                           k & 4 ? ov.max.z() : ov.min.z()));
+  // The constraint's pair is (lower id, higher id) with the normal from b into a: from B into A when A < B.
+  auto block = [&](const Vec3& n_from_b_into_a) {
+    if (A < B) add(A, B, n_from_b_into_a, false, corners);
+    else add(B, A, -n_from_b_into_a, false, corners);
+  };
+  for (const Vec3& n : {out, e1, Vec3(-e1), e2, Vec3(-e2)}) block(n);
+}
 }  // namespace
 
 Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettings& s) {
@@ -72,6 +96,22 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
   p.unit_reason.assign(n, "");
+  auto cluster_of = [&](const Vec3& nn) {
+    for (std::size_t k = 0; k < p.normals.size(); ++k)
+      if (p.normals[k].dot(nn) >= cos_c) return static_cast<int>(k);
+    p.normals.push_back(nn);
+    return static_cast<int>(p.normals.size()) - 1;
+  };
+  // One constraint per pair and cluster: edge and point contacts are weak; a face patch of the same pair and
+  // cluster makes it hard.
+  auto add_constraint = [&](int ia, int ib, const Vec3& nn, bool weak, const std::vector<Vec3>& points) {
+    int cl = cluster_of(nn);
+    auto [it, fresh] = seen.emplace(std::make_tuple(ia, ib, cl), p.constraints.size());
+    if (fresh) p.constraints.push_back({ia, ib, p.normals[cl], cl, weak, {}});
+    else if (!weak) p.constraints[it->second].weak = false;
+    add_points(p.constraints[it->second].points, points);
+    if (p.constraints[it->second].points.size() > 8 * kMaxConstraintPoints) bound_points(p.constraints[it->second].points);
+  };
   for (const auto& pair : c.pairs) {
     check_id(pair.a, pair.a_name);
     check_id(pair.b, pair.b_name);
@@ -83,44 +123,31 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
     for (const auto& patch : pair.patches) {
       double len = patch.normal.norm();
       if (!(len > 1e-12) || !std::isfinite(len)) continue;
-      Vec3 nn = patch.normal / len;
-      int cl = -1;
-      for (std::size_t k = 0; k < p.normals.size(); ++k)
-        if (p.normals[k].dot(nn) >= cos_c) {
-          cl = static_cast<int>(k);
-          break;
-        }
-      if (cl < 0) {
-        cl = static_cast<int>(p.normals.size());
-        p.normals.push_back(nn);
-      }
-      // Edge and point contacts are weak; a face patch of the same pair and cluster makes it hard.
-      bool weak = patch.type == "edge" || patch.type == "point";
-      auto [it, fresh] = seen.emplace(std::make_tuple(pair.a, pair.b, cl), p.constraints.size());
-      if (fresh) p.constraints.push_back({pair.a, pair.b, p.normals[cl], cl, weak, {}});
-      else if (!weak) p.constraints[it->second].weak = false;
-      add_points(p.constraints[it->second].points, patch.points);
-      if (p.constraints[it->second].points.size() > 8 * kMaxConstraintPoints) bound_points(p.constraints[it->second].points);
+      add_constraint(pair.a, pair.b, patch.normal / len, patch.type == "edge" || patch.type == "point", patch.points);
+    }
+  }
+  for (const auto& in : c.interferences) {
+    check_id(in.a, in.a_name);
+    check_id(in.b, in.b_name);
+    if (in.a == in.b) continue;
+    p.contact_adj[in.a].push_back(in.b);   // overlapping parts touch, joined or inserted
+    p.contact_adj[in.b].push_back(in.a);
+    if (in.inserted >= 0) {
+      insertion_constraints(in, p.boxes, add_constraint);
+      continue;
+    }
+    if (c.interference_policy != "join") continue;
+    int ra = find_root(parent, in.a), rb = find_root(parent, in.b);
+    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s and %s interfere by %.3g mm at (%.4g, %.4g, %.4g)", in.a_name.c_str(),
+                  in.b_name.c_str(), in.depth, in.at.x(), in.at.y(), in.at.z());
+    for (int id : {in.a, in.b}) {
+      if (!p.unit_reason[id].empty()) p.unit_reason[id] += "; ";
+      p.unit_reason[id] += buf;
     }
   }
   for (auto& con : p.constraints) bound_points(con.points);
-  if (c.interference_policy == "join") {
-    for (const auto& in : c.interferences) {
-      check_id(in.a, in.a_name);
-      check_id(in.b, in.b_name);
-      int ra = find_root(parent, in.a), rb = find_root(parent, in.b);
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
-      p.contact_adj[in.a].push_back(in.b);
-      p.contact_adj[in.b].push_back(in.a);
-      char buf[256];
-      std::snprintf(buf, sizeof buf, "%s and %s interfere by %.3g mm at (%.4g, %.4g, %.4g)", in.a_name.c_str(),
-                    in.b_name.c_str(), in.depth, in.at.x(), in.at.y(), in.at.z());
-      for (int id : {in.a, in.b}) {
-        if (!p.unit_reason[id].empty()) p.unit_reason[id] += "; ";
-        p.unit_reason[id] += buf;
-      }
-    }
-  }
   p.unit.resize(n);
   for (int k = 0; k < n; ++k) p.unit[k] = find_root(parent, k);
   for (auto& adj : p.contact_adj) {

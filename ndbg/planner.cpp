@@ -78,6 +78,13 @@ void Planner::check_status() {
   for (const auto& name : P_.names)
     if (!covered.count(name)) missing.push_back(name);
   if (missing.empty()) return;
+  // One joined unit holding every part (interferences that no insertion explains, policy "join"): the
+  // product is one part, complete without a step (issue 22); plan.json's `locked` says why it is joined.
+  if (plan_.steps.empty() && std::all_of(P_.unit.begin(), P_.unit.end(), [&](int u) { return u == P_.unit.front(); })) {
+    plan_.warnings.push_back("the product is one rigid unit (its parts are joined by interferences that no insertion "
+                             "explains, see `locked`): one part, nothing to assemble");
+    return;
+  }
   plan_.status = "infeasible";
   plan_.locked.push_back({missing, join_names(missing) + (missing.size() == 1 ? " is" : " are") +
                                        " in no assembly step (the product is one rigid unit: nothing is "

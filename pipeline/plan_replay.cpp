@@ -15,7 +15,8 @@ std::set<std::pair<int, int>> insertion_pairs(const Plan& plan, const ContactSet
     for (const auto& g : plan.fasteners) into[f.name].insert(g.name);
   std::set<std::pair<int, int>> out;
   for (const auto& x : c.interferences)
-    if ((into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
+    if (x.inserted >= 0 ||   // a recorded insertion (contacts.json): its overlap is the fit, not a collision
+        (into.count(x.a_name) && into[x.a_name].count(x.b_name)) || (into.count(x.b_name) && into[x.b_name].count(x.a_name)))
       out.insert({std::min(x.a, x.b), std::max(x.a, x.b)});
   return out;
 }

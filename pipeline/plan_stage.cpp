@@ -259,17 +259,39 @@ ndbg::Hooks constraint_hooks(WorkFiles& files, const ContactSet& c, SweepIndex& 
   return constraints::make_hooks(files.a, files.meshes, c, constraints::builtin_tool_library(), &info, copt);
 }
 
+// Insertions that no fastener claims (contacts.json, issue 22): the host goes in before the part inserted into
+// it when that part has one host (a pin in a housing, a peg in a chassis); a part inserted into several hosts
+// (a dowel between two plates) is ordered by its blocking constraints alone (ndbg::make_problem).
+void insertion_order(const ContactSet& c, ndbg::Hooks& hooks) {
+  std::map<int, std::vector<int>> hosts;
+  for (const auto& x : c.interferences)
+    if (x.inserted >= 0) hosts[x.inserted].push_back(x.host());
+  for (const auto& [part, into] : hosts) {
+    if (into.size() != 1) continue;
+    std::pair<int, int> rule(into.front(), part), reverse(part, into.front());
+    if (std::find(hooks.precedence.begin(), hooks.precedence.end(), reverse) == hooks.precedence.end())
+      hooks.precedence.push_back(rule);
+  }
+}
+
 // The blocking constraints of the contacts (paper, 5) once the fasteners' insertions are taken out: a
-// fastener's interference with what it fastens is its insertion (threading, pressing), not a joint.
-ndbg::Problem blocking_problem(const Assembly& a, ContactSet& c, constraints::ConstraintsInfo& info) {
+// fastener's interference with what it fastens is its insertion (threading, pressing), not a joint. The other
+// insertions become constraints and an order (insertion_order); an overlap that no insertion explains is
+// joined under the policy "join", with one warning naming the pair and the depth.
+ndbg::Problem blocking_problem(const Assembly& a, ContactSet& c, constraints::ConstraintsInfo& info, ndbg::Hooks& hooks) {
   auto inserted = [&](const Interference& x) {
     for (const auto& y : info.insertions)
       if (y.a == x.a && y.b == x.b) return true;
     return false;
   };
   c.interferences.erase(std::remove_if(c.interferences.begin(), c.interferences.end(), inserted), c.interferences.end());
-  for (const auto& x : c.interferences)   // a duplicate (contacts/overlap.h): the plan and the report say so too
-    if (x.coincident) info.warnings.push_back(coincident_warning(x));
+  for (const auto& x : c.interferences) {
+    if (x.coincident) info.warnings.push_back(coincident_warning(x));   // a duplicate (geom/overlap.h): say so
+    else if (x.inserted < 0 && c.interference_policy == "join")
+      info.warnings.push_back(x.a_name + " and " + x.b_name + " overlap by " + fmt("%.3g", x.depth) +
+                              " mm and no straight insertion explains it: joined, planned as one rigid unit");
+  }
+  insertion_order(c, hooks);
   return ndbg::make_problem(a, c);
 }
 
@@ -381,7 +403,7 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   SweepIndex index(meshes, tol);   // the extended sweeps, shared with the fasteners' paths (make_hooks)
   ndbg::Hooks hooks = constraint_hooks(files, c, index, info);
   index.set_deadline(clock.deadline);   // after the hooks: their paths are never cut short
-  ndbg::Problem problem = blocking_problem(a, c, info);
+  ndbg::Problem problem = blocking_problem(a, c, info, hooks);
   for (const auto& w : info.warnings) clock.say("warning: " + w);
   if (o.verbose) clock.say("constraint hooks ready (" + clock.since() + ")");
   clock.say(problem_summary(a, problem, tol));

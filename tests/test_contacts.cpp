@@ -14,6 +14,7 @@
 #include <thread>
 #include <atomic>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -403,8 +404,8 @@ TEST(ContactsStage, BadInputThrowsAndWritesNothing) {
     EXPECT_FALSE(fs::exists(w.contacts()));
   }
   {
-    WorkDir w;  // interference under the error policy
-    w.write({box({0, 0, 0}, {2, 2, 1}), box({0.5, 0.5, 0.9}, {1.5, 1.5, 2})}, kTol);
+    WorkDir w;  // interference under the error policy: a box buried in a block, which no insertion explains
+    w.write({box({0, 0, 0}, {4, 4, 4}), box({1, 1, 1}, {2, 2, 2})}, kTol);
     ContactStageOptions o;
     o.work_dir = w.path.string();
     o.verbosity = 0;
@@ -419,8 +420,8 @@ TEST(ContactsStage, BadInputThrowsAndWritesNothing) {
 
 TEST(ContactsStage, ExecutableExitCodes) {
   ASSERT_TRUE(fs::exists(std::string(ASMPLAN_BIN) + "/asmplan-contacts")) << "build asmplan-contacts first";
-  WorkDir w;
-  w.write({box({0, 0, 0}, {2, 2, 1}), box({0.5, 0.5, 0.9}, {1.5, 1.5, 2})}, kTol);
+  WorkDir w;   // a box buried in a block: an interference that no insertion explains
+  w.write({box({0, 0, 0}, {4, 4, 4}), box({1, 1, 1}, {2, 2, 2})}, kTol);
   std::string dir = w.path.string();
   EXPECT_EQ(run_exe(dir + " -q"), 0);
   EXPECT_TRUE(fs::exists(w.contacts()));
@@ -643,3 +644,144 @@ TEST(Duplicates, ThinDuplicateIsSeenByItsCoincidentSurfaces) {
   EXPECT_EQ(beside.pairs.size(), 1u);
 }
 
+
+// Modelled overlap is insertion (issue 22, docs/contacts-json.md "Insertions"): a pin sunk 1 mm into a block
+// from above, exact (a square pin) and tessellated (8, 24 and 64 facets), upright and tilted by 30 degrees:
+// the interference records the pin inserted along its axis, downwards into the block.
+TEST(Insertions, PinSunkIntoABlockIsInsertedAlongItsAxis) {
+  const double tol = 0.01;
+  for (double tilt : {0.0, 30.0}) {
+    for (int facets : {0, 8, 24, 64}) {
+      SCOPED_TRACE("tilt " + std::to_string(tilt) + ", facets " + std::to_string(facets));
+      Mesh pin = facets ? cylinder(1.0, facets, 4, 12) : box({-1, -1, 4}, {1, 1, 12});
+      Rigid tf = Rigid::Identity();
+      tf.linear() = Eigen::AngleAxisd(tilt * M_PI / 180, Vec3::UnitX()).toRotationMatrix();
+      Vec3 axis = tf.linear() * Vec3::UnitZ();
+      std::vector<Mesh> m{transformed(box({-8, -8, -20}, {8, 8, 5}), tf), transformed(pin, tf)};
+      ContactSet c = run(m, tol);
+      ASSERT_EQ(c.interferences.size(), 1u);
+      const Interference& x = c.interferences[0];
+      EXPECT_NEAR(x.depth, 1.0, 0.1);
+      EXPECT_EQ(x.inserted, 1);   // the smaller part
+      EXPECT_EQ(x.host(), 0);
+      EXPECT_NEAR(x.direction.dot(-axis), 1.0, 1e-6) << x.direction.transpose();
+    }
+  }
+}
+
+// A pin pressed into a bore (radial interference 0.1 mm, through both ends): it goes in along the bore's
+// axis, either way; exact square pin in a square hole, and tessellated pins of 24 and 48 facets in bores of 32.
+TEST(Insertions, PinPressedIntoABoreIsInsertedAlongTheBore) {
+  const double tol = 0.01;
+  for (int facets : {0, 24, 48}) {
+    SCOPED_TRACE("facets " + std::to_string(facets));
+    // facets 0: a square pin (half side 1) in a square hole (half side 0.9), flat faces only.
+    std::vector<Mesh> m = facets ? std::vector<Mesh>{tube(0.9, 5, 32, 0, 5), cylinder(1.0, facets, -2, 7)}
+                                 : std::vector<Mesh>{tube(0.9 * M_SQRT2, 5, 4, 0, 5, M_PI / 4),
+                                                     cylinder(M_SQRT2, 4, -2, 7, M_PI / 4)};
+    ContactSet c = run(m, tol);
+    ASSERT_EQ(c.interferences.size(), 1u);
+    const Interference& x = c.interferences[0];
+    EXPECT_EQ(x.inserted, 1);
+    EXPECT_NEAR(std::fabs(x.direction.z()), 1.0, 1e-6) << x.direction.transpose();   // along the bore, either way
+  }
+}
+
+// Overlaps that no straight insertion explains: a box buried in a block, a box in the closed void of a
+// hollow block overlapping its floor by 1 mm (it cannot leave the void), two coincident solids. None
+// records an insertion (they are joined, warned about or refused as the policy says).
+TEST(Insertions, BuriedTrappedAndCoincidentOverlapsAreNotInsertions) {
+  const double tol = 0.01;
+  Mesh hollow = with_void(box({0, 0, 0}, {20, 20, 20}), box({5, 5, 5}, {15, 15, 15}));
+  std::vector<std::vector<Mesh>> cases{{box({0, 0, 0}, {10, 10, 10}), box({2, 2, 2}, {4, 4, 4})},
+                                       {hollow, box({8, 8, 4}, {12, 12, 8})},
+                                       {box({0, 0, 0}, {3, 3, 3}), box({0, 0, 0}, {3, 3, 3})}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    SCOPED_TRACE("case " + std::to_string(k));
+    ContactSet c = run(cases[k], tol);
+    ASSERT_EQ(c.interferences.size(), 1u);
+    EXPECT_EQ(c.interferences[0].inserted, -1);
+  }
+}
+
+namespace {
+// A box [lo, hi] as six faces, each with its own four vertices (not welded: a shell whose faces are not
+// sewn), leaving out the faces in `skip` (0..5: -X, +X, -Y, +Y, -Z, +Z).
+Mesh unsewn_box(Vec3 lo, Vec3 hi, std::vector<int> skip = {}) {
+  Mesh whole = box(lo, hi), m;
+  for (std::size_t t = 0; t < whole.triangles.size(); ++t) {
+    Vec3 p[3];
+    for (int k = 0; k < 3; ++k) p[k] = whole.vertices[whole.triangles[t][k]];
+    Vec3 n = (p[1] - p[0]).cross(p[2] - p[0]).normalized();
+    int face = 0;
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(n[k]) > 0.5) face = 2 * k + (n[k] > 0);
+    if (std::find(skip.begin(), skip.end(), face) != skip.end()) continue;
+    auto base = static_cast<std::uint32_t>(m.vertices.size());
+    for (int k = 0; k < 3; ++k) m.vertices.push_back(p[k]);
+    m.triangles.push_back({base, base + 1, base + 2});
+  }
+  return m;
+}
+}  // namespace
+
+// Surfaces contain nothing (issue 21): a peg standing on a base under a cover of five faces (open at the
+// bottom), and a small box inside a block whose top face is missing, do not interfere; the same block
+// with its faces unsewn (duplicate vertices, exact positions) is closed, so the box inside it does. A peg
+// poking 2 mm through the cover's top crosses its triangles: an interference, and no insertion (a surface
+// explains no overlap).
+TEST(Surfaces, OpenShellsContainNothing) {
+  const double tol = 0.01;
+  Mesh base = box({-20, -20, -5}, {20, 20, 0}), peg = box({-2, -2, 0}, {2, 2, 8});
+  Mesh cover = unsewn_box({-10, -10, 0}, {10, 10, 12}, {4});   // no bottom face
+  ASSERT_FALSE(closed_mesh(cover));
+  ContactSet c = run({base, peg, cover}, tol);
+  for (const auto& x : c.interferences) ADD_FAILURE() << x.a_name << " and " << x.b_name << " interfere by " << x.depth;
+  EXPECT_NE(find_pair(c, 0, 1), nullptr);   // the peg stands on the base
+  EXPECT_NE(find_pair(c, 0, 2), nullptr);   // so does the cover's rim (edge contacts)
+
+  Mesh small = box({4, 4, 4}, {6, 6, 6});
+  EXPECT_TRUE(run({unsewn_box({0, 0, 0}, {10, 10, 10}, {5}), small}, tol).interferences.empty());
+  Mesh sewn = unsewn_box({0, 0, 0}, {10, 10, 10});
+  ASSERT_TRUE(closed_mesh(sewn));
+  ContactSet inside = run({sewn, small}, tol);
+  ASSERT_EQ(inside.interferences.size(), 1u);
+  EXPECT_EQ(inside.interferences[0].inserted, -1);
+
+  Mesh tall = box({-2, -2, 0}, {2, 2, 14});   // through the cover's top (z = 12) by 2 mm
+  ContactSet through = run({base, tall, cover}, tol);
+  ASSERT_EQ(through.interferences.size(), 1u);
+  EXPECT_EQ(through.interferences[0].b, 2);
+  EXPECT_GT(through.interferences[0].depth, tol);
+  EXPECT_EQ(through.interferences[0].inserted, -1);
+}
+
+// contacts.json keeps an insertion (the inserted part's name and the direction), reads older files without
+// one, and names the key of a bad one.
+TEST(Insertions, ContactsJsonRoundTripAndOldFiles) {
+  std::vector<Mesh> m{box({-8, -8, -20}, {8, 8, 5}), box({-1, -1, 4}, {1, 1, 12})};
+  ContactSet c = run(m, 0.01);
+  ASSERT_EQ(c.interferences.size(), 1u);
+  Assembly a = assembly_of(m, 0.01);
+  json j = to_json(c);
+  EXPECT_EQ(j["interferences"][0]["inserted"], "p1");
+  ContactSet back = contacts_from_json(j, "contacts.json", a);
+  ASSERT_EQ(back.interferences.size(), 1u);
+  EXPECT_EQ(back.interferences[0].inserted, 1);
+  EXPECT_NEAR((back.interferences[0].direction - Vec3(0, 0, -1)).norm(), 0, 1e-9);
+  json old = j;
+  old["interferences"][0].erase("inserted");
+  old["interferences"][0].erase("direction");
+  EXPECT_EQ(contacts_from_json(old, "contacts.json", a).interferences[0].inserted, -1);
+  json bad = j;
+  bad["interferences"][0]["inserted"] = "p7";
+  try {
+    contacts_from_json(bad, "contacts.json", a);
+    ADD_FAILURE() << "an unknown inserted part was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.interferences[0].inserted"), std::string::npos) << e.what();
+  }
+  bad = j;
+  bad["interferences"][0]["direction"] = json::array({0, 0, 0});
+  EXPECT_THROW(contacts_from_json(bad, "contacts.json", a), InputError);
+}

@@ -2605,3 +2605,52 @@ TEST(NdbgVerify, PathStepsAreReplayedAtTheToleranceResolution) {
   EXPECT_TRUE(vb.violations.empty()) << vb.violations.front();
   EXPECT_EQ(vb.steps_checked, 1);
 }
+
+// ------------------------------------------------------------------ insertions (issue 22)
+// A pin sunk 1 mm into a block from above, recorded in contacts.json as inserted along -Z: it is not
+// joined; the block blocks it along every direction but its way out (+Z), and the plan puts it in as a
+// step along -Z. The same overlap with no insertion recorded joins the two into one part: a complete plan
+// of no steps, with the note.
+TEST(NdbgInsertions, RecordedInsertionIsAStepNotAJoint) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  p.add("block", box_mesh({0, 0, 0}, {10, 10, 5}));
+  p.add("pin", box_mesh({4, 4, 4}, {6, 6, 12}));
+  Interference in;
+  in.a = 0;
+  in.b = 1;
+  in.a_name = "block";
+  in.b_name = "pin";
+  in.depth = 1;
+  in.at = Vec3(5, 5, 4.5);
+  in.inserted = 1;
+  in.direction = -Vec3::UnitZ();
+  p.c.interferences.push_back(in);
+  Problem pr = make_problem(p.a, p.c);
+  EXPECT_EQ(pr.unit[1], 1);
+  EXPECT_EQ(pr.constraints.size(), 5u);
+  for (const Vec3& d : {Vec3::UnitX(), Vec3(-Vec3::UnitX()), Vec3::UnitY(), Vec3(-Vec3::UnitZ()), Vec3(1, 0, 1).normalized()})
+    EXPECT_EQ(infinitesimal_dbg(pr, d)[1], (std::vector<int>{0})) << d.transpose();
+  EXPECT_TRUE(infinitesimal_dbg(pr, Vec3::UnitZ())[1].empty());
+  Geometry g = geometry(p);
+  Hooks hooks;
+  hooks.precedence = {{0, 1}};   // the plan stage's order: the host first
+  Plan plan = plan_assembly(pr, hooks, g.check, quiet());
+  ASSERT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 1u);
+  EXPECT_EQ(plan.steps[0].moving, (std::vector<std::string>{"pin"}));
+  EXPECT_TRUE(parallel(plan.steps[0].insert_direction, -Vec3::UnitZ())) << plan.steps[0].insert_direction.transpose();
+  EXPECT_TRUE(plan.locked.empty());
+
+  p.c.interferences[0].inserted = -1;
+  Problem joined = make_problem(p.a, p.c);
+  EXPECT_EQ(joined.unit[1], 0);
+  Plan one = plan_assembly(joined, Hooks{}, g.check, quiet());
+  EXPECT_EQ(one.status, "complete");
+  EXPECT_TRUE(one.steps.empty());
+  ASSERT_EQ(one.locked.size(), 1u);
+  EXPECT_NE(one.locked[0].reason.find("block and pin interfere by 1 mm"), std::string::npos) << one.locked[0].reason;
+  bool noted = false;
+  for (const auto& w : one.warnings) noted |= w.find("one rigid unit") != std::string::npos;
+  EXPECT_TRUE(noted);
+}

@@ -1,0 +1,88 @@
+// Modelled overlap is insertion (paper, 4.3 and 5; issue 22): an interference between A (the smaller part) and
+// B is A inserted into B along d when A leaves B along -d with nothing but the overlap in its way.
+// "Nothing but the overlap" is the extended sweep's own criterion (geom/sweep.h): material of A that already
+// overlaps B and that the motion takes out of B never counts, anything of B ahead of A's front does. So a pin
+// pressed into a bore, a peg sunk into a chassis or a pin moulded into a housing leaves along its way in, and a
+// ball overlapping the wall of the housing it is sealed in leaves along no direction (it stays joined). On a
+// surface (a mesh that is not closed and outward) every face counts as a front: a surface never explains an
+// overlap, whatever crosses it stays an interference.
+#include "contacts/contacts.h"
+#include "core/parallel.h"
+#include "geom/inside.h"
+#include "geom/mesh_props.h"
+#include "geom/sweep.h"
+
+#include <cmath>
+
+namespace asmplan {
+
+namespace {
+
+// Removal directions to try for part m: its principal axes (the long axis of a pin first), both ways, then the
+// coordinate axes, without near-repeats.
+std::vector<Vec3> removal_candidates(const Mesh& m) {
+  std::vector<Vec3> out;
+  auto add = [&](const Vec3& v) {
+    if (!(v.norm() > 1e-9)) return;
+    Vec3 u = v.normalized();
+    for (const auto& w : out)
+      if (w.dot(u) > 1 - 1e-6) return;
+    out.push_back(u);
+  };
+  MassProperties mp = mass_properties(m);
+  add(mp.axes.col(0));
+  add(-mp.axes.col(0));
+  for (int k = 0; k < 3; ++k) {
+    add(Vec3::Unit(k));
+    add(-Vec3::Unit(k));
+  }
+  for (int k = 1; k < 3; ++k) {
+    add(mp.axes.col(k));
+    add(-mp.axes.col(k));
+  }
+  return out;
+}
+
+// The other parts (neither a nor b) that part a, leaving alone along u, runs into.
+int blockers(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, int a, int b, const Vec3& u,
+             double tol) {
+  int n = 0;
+  for (std::size_t j = 0; j < meshes.size(); ++j) {
+    int k = static_cast<int>(j);
+    if (k == a || k == b || !swept_boxes_overlap(boxes[a], boxes[j], u, tol)) continue;
+    n += sweep_translation(meshes[a], meshes[j], u, tol).hit;
+  }
+  return n;
+}
+
+// The insertion that explains one interference, if any: the smaller part's removal direction that the other
+// part does not block; among several, the one that the fewest other parts block (then the candidates' order).
+void explain(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, double tol, Interference& x) {
+  if (x.coincident) return;   // one solid twice: no motion explains it
+  double va = std::fabs(signed_volume(meshes[x.a])), vb = std::fabs(signed_volume(meshes[x.b]));
+  int a = vb < va ? x.b : x.a, b = a == x.a ? x.b : x.a;
+  if (!closed_and_outward(meshes[a]) || !closed_and_outward(meshes[b])) return;   // a surface explains nothing
+  std::vector<Vec3> free;
+  for (const Vec3& u : removal_candidates(meshes[a]))
+    if (!sweep_translation(meshes[a], meshes[b], u, tol).hit) free.push_back(u);
+  if (free.empty()) return;
+  std::size_t best = 0;
+  if (free.size() > 1) {
+    int least = -1;
+    for (std::size_t k = 0; k < free.size() && least != 0; ++k) {
+      int n = blockers(meshes, boxes, a, b, free[k], tol);
+      if (least < 0 || n < least) least = n, best = k;
+    }
+  }
+  x.inserted = a;
+  x.direction = -free[best];
+}
+
+}  // namespace
+
+void find_insertions(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, double tol, int threads,
+                     ContactSet& cs) {
+  parallel_for(cs.interferences.size(), threads, [&](std::size_t k) { explain(meshes, boxes, tol, cs.interferences[k]); });
+}
+
+}  // namespace asmplan
