@@ -3,16 +3,23 @@
 // "Nothing but the overlap" is the extended sweep's own criterion (geom/sweep.h): material of A that already
 // overlaps B and that the motion takes out of B never counts, anything of B ahead of A's front does. So a pin
 // pressed into a bore, a peg sunk into a chassis or a pin moulded into a housing leaves along its way in, and a
-// ball overlapping the wall of the housing it is sealed in leaves along no direction (it stays joined). On a
-// surface (a mesh that is not closed and outward) every face counts as a front: a surface never explains an
-// overlap, whatever crosses it stays an interference.
+// ball overlapping the wall of the housing it is sealed in leaves along no direction (it stays joined). That
+// criterion needs both meshes closed and outward; a host that is watertight but not so (non-manifold edges, a
+// panel of a real kit) is swept without the triangles that A already meets at rest, whose material is the
+// overlap: every line into B through one of them leaves B through another face, which still blocks. A surface
+// (a mesh with boundary edges) explains no overlap: whatever crosses it stays an interference.
 #include "contacts/contacts.h"
 #include "core/parallel.h"
 #include "geom/inside.h"
 #include "geom/mesh_props.h"
 #include "geom/sweep.h"
+#include "geom/tri_geom.h"
+#include "geom/tri_tree.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 
 namespace asmplan {
 
@@ -43,6 +50,44 @@ std::vector<Vec3> removal_candidates(const Mesh& m) {
   return out;
 }
 
+// Every edge in two triangles or more (vertices welded by exact position): a solid, perhaps non-manifold; a
+// mesh with a boundary edge is a surface.
+bool watertight(const Mesh& m) {
+  std::map<std::array<double, 3>, std::uint64_t> pos;
+  std::vector<std::uint64_t> id(m.vertices.size()), edges;
+  for (std::size_t k = 0; k < m.vertices.size(); ++k)
+    id[k] = pos.emplace(std::array<double, 3>{m.vertices[k].x(), m.vertices[k].y(), m.vertices[k].z()}, pos.size()).first->second;
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      std::uint64_t a = id[t[k]], b = id[t[(k + 1) % 3]];
+      edges.push_back((std::min(a, b) << 32) | std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i < 2) return false;
+    i = j;
+  }
+  return !edges.empty();
+}
+
+// The host b without the triangles within tol of a's (the surface that a's overlap already crosses).
+Mesh host_beyond_overlap(const Mesh& a, const Mesh& b, double tol) {
+  TriTree ta = build_tri_tree(a), tb = build_tri_tree(b);
+  std::vector<char> met(b.triangles.size(), 0);
+  for_each_close_triangle_pair(a, ta, b, tb, tol, [&](std::uint32_t s, std::uint32_t t) {
+    Vec3 ps, pt;
+    if (!met[t] && contacts_detail::tri_tri_distance(contacts_detail::tri_of(a, s), contacts_detail::tri_of(b, t), ps, pt) <= tol)
+      met[t] = 1;
+  });
+  Mesh out;
+  out.vertices = b.vertices;
+  for (std::size_t t = 0; t < b.triangles.size(); ++t)
+    if (!met[t]) out.triangles.push_back(b.triangles[t]);
+  return out;
+}
+
 // The other parts (neither a nor b) that part a, leaving alone along u, runs into.
 int blockers(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, int a, int b, const Vec3& u,
              double tol) {
@@ -61,10 +106,14 @@ void explain(const std::vector<Mesh>& meshes, const std::vector<Aabb>& boxes, do
   if (x.coincident) return;   // one solid twice: no motion explains it
   double va = std::fabs(signed_volume(meshes[x.a])), vb = std::fabs(signed_volume(meshes[x.b]));
   int a = vb < va ? x.b : x.a, b = a == x.a ? x.b : x.a;
-  if (!closed_and_outward(meshes[a]) || !closed_and_outward(meshes[b])) return;   // a surface explains nothing
+  const bool oriented = closed_and_outward(meshes[a]) && closed_and_outward(meshes[b]);
+  if (!oriented && (!watertight(meshes[a]) || !watertight(meshes[b]))) return;   // a surface explains nothing
+  Mesh beyond;
+  if (!oriented) beyond = host_beyond_overlap(meshes[a], meshes[b], tol);
+  const Mesh& host = oriented ? meshes[b] : beyond;
   std::vector<Vec3> free;
   for (const Vec3& u : removal_candidates(meshes[a]))
-    if (!sweep_translation(meshes[a], meshes[b], u, tol).hit) free.push_back(u);
+    if (!sweep_translation(meshes[a], host, u, tol).hit) free.push_back(u);
   if (free.empty()) return;
   std::size_t best = 0;
   if (free.size() > 1) {

@@ -403,6 +403,8 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   SweepIndex index(meshes, tol);   // the extended sweeps, shared with the fasteners' paths (make_hooks)
   ndbg::Hooks hooks = constraint_hooks(files, c, index, info);
   index.set_deadline(clock.deadline);   // after the hooks: their paths are never cut short
+  ContactSet recorded;   // the interferences as read: the replay skips every insertion among them, fasteners' too
+  recorded.interferences = c.interferences;
   ndbg::Problem problem = blocking_problem(a, c, info, hooks);
   for (const auto& w : info.warnings) clock.say("warning: " + w);
   if (o.verbose) clock.say("constraint hooks ready (" + clock.since() + ")");
@@ -445,7 +447,7 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   clock.say(stability_summary(plan, stability, stab_model_s, stab_search_s, thread_cpu_seconds() - stab_post0));
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
-  replay_before_writing(clock, files, c, tol, plan);
+  replay_before_writing(clock, files, recorded, tol, plan);
   clock.progress.set("writing plan.json");
   if (o.verbose) clock.say("planned (" + clock.since() + ")");
   std::string text;
