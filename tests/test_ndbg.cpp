@@ -2629,7 +2629,7 @@ TEST(NdbgInsertions, RecordedInsertionIsAStepNotAJoint) {
   Problem pr = make_problem(p.a, p.c);
   EXPECT_EQ(pr.unit[1], 1);
   EXPECT_EQ(pr.constraints.size(), 5u);
-  for (const Vec3& d : {Vec3::UnitX(), Vec3(-Vec3::UnitX()), Vec3::UnitY(), Vec3(-Vec3::UnitZ()), Vec3(1, 0, 1).normalized()})
+  for (const Vec3& d : std::vector<Vec3>{Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitZ(), Vec3(1, 0, 1).normalized()})
     EXPECT_EQ(infinitesimal_dbg(pr, d)[1], (std::vector<int>{0})) << d.transpose();
   EXPECT_TRUE(infinitesimal_dbg(pr, Vec3::UnitZ())[1].empty());
   Geometry g = geometry(p);
