@@ -39,6 +39,30 @@ int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
 
 }  // namespace
 
+bool cut_by_limit(const Plan& p, const Locked& l) {
+  if (p.status == "partial") return true;   // "infeasible" wins whenever one group was proven locked
+  return l.reason.rfind("time limit of ", 0) == 0 || l.reason.rfind("the search stopped at its budget", 0) == 0;
+}
+
+bool stopped_by_time_limit(const Plan& p) {
+  for (const auto& l : p.limits)
+    if (l.search == "time limit") return true;
+  return false;
+}
+
+Suggestion limit_suggestion(const Locked& l) {
+  Suggestion g;
+  g.kind = "search_limit";
+  g.parts = l.parts;
+  bool timed = l.reason.rfind("time limit of ", 0) == 0;
+  g.message = "Stopped at the " + std::string(timed ? "time limit" : "search budget") + " before " + join(l.parts) +
+              (l.parts.size() == 1 ? " was" : " were") + " taken apart (" + l.reason + "): " +
+              (timed ? "raise --time-limit (asmplan run --time-limit SECONDS; 0: none) and rerun"
+                     : "raise --time-limit or the budget named (docs/search.md) and rerun") +
+              ". This says nothing about the design.";
+  return g;
+}
+
 std::vector<std::string> step_tools(const Step& s, const Plan& p) {
   if (!s.tools.empty() || s.fastener.empty()) return s.tools;
   for (const auto& u : p.fasteners)
@@ -131,42 +155,48 @@ BlockingLinks infinitesimal_blocking(const ContactSet& c, const Vec3& d) {
   return BlockingLinks(links.begin(), links.end());
 }
 
-std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet& c, const Plan& p,
-                                            const DfaMetrics& m, const std::optional<BlockingLinks>& main_blocking) {
-  std::vector<Suggestion> out;
-  std::set<std::string> fasteners = fastener_names(a, p);
+namespace {
 
-  // 1. Parts inserted from an odd direction, and what blocks them along the main one.
-  if (m.main_direction >= 0 && m.distinct_directions > 1) {
-    Vec3 main = m.directions[m.main_direction];
-    std::string main_label = direction_label(main);
-    BlockingLinks links = main_blocking ? *main_blocking : infinitesimal_blocking(c, -main);
-    std::string source = main_blocking ? "extended" : "infinitesimal";
-    for (const auto& s : p.steps) {
-      if (same_direction(s.insert_direction, main)) continue;
-      Suggestion g;
-      g.kind = "odd_direction";
-      g.parts = s.moving;
-      g.step = s.index;
-      g.blockers_source = source;
-      std::set<std::string> moving(s.moving.begin(), s.moving.end()), base(s.base.begin(), s.base.end()), blk;
-      for (const auto& [x, y] : links)
-        if (moving.count(x) && base.count(y)) blk.insert(y);
-      g.blockers.assign(blk.begin(), blk.end());
-      g.message = "Step " + std::to_string(s.index) + " inserts " + join(s.moving) + " along " +
-                  direction_label(s.insert_direction) + ", not the main direction " + main_label + "; ";
-      if (!blk.empty())
-        g.message += "along " + main_label + " it would hit " + join(g.blockers) + " (" + source +
-                     " check): reshaping or reordering these would let it come from " + main_label + ".";
-      else
-        g.message += "nothing already built blocks it along " + main_label + " (" + source +
-                     " check), so the order or a rule chose this direction: check precedence, tool access and "
-                     "the base part.";
-      out.push_back(std::move(g));
-    }
+// 1. Parts inserted from an odd direction, and what blocks them along the main one. A fastener that comes
+// from the far side (a nut under its bolt) does so by nature: the advice is a threaded hole, not a reshape.
+void odd_direction_suggestions(const ContactSet& c, const Plan& p, const DfaMetrics& m, const std::set<std::string>& fasteners,
+                               const std::optional<BlockingLinks>& main_blocking, std::vector<Suggestion>& out) {
+  if (m.main_direction < 0 || m.distinct_directions <= 1) return;
+  Vec3 main = m.directions[m.main_direction];
+  std::string main_label = direction_label(main);
+  BlockingLinks links = main_blocking ? *main_blocking : infinitesimal_blocking(c, -main);
+  std::string source = main_blocking ? "extended" : "infinitesimal";
+  for (const auto& s : p.steps) {
+    if (same_direction(s.insert_direction, main)) continue;
+    Suggestion g;
+    g.kind = "odd_direction";
+    g.parts = s.moving;
+    g.step = s.index;
+    g.blockers_source = source;
+    std::set<std::string> moving(s.moving.begin(), s.moving.end()), base(s.base.begin(), s.base.end()), blk;
+    for (const auto& [x, y] : links)
+      if (moving.count(x) && base.count(y)) blk.insert(y);
+    g.blockers.assign(blk.begin(), blk.end());
+    g.message = "Step " + std::to_string(s.index) + " inserts " + join(s.moving) + " along " +
+                direction_label(s.insert_direction) + ", not the main direction " + main_label + "; ";
+    bool fastener = s.moving.size() == 1 && fasteners.count(s.moving[0]);
+    if (fastener && same_direction(s.insert_direction, -main))
+      g.message += "it fastens from the far side (a nut or clip under what it holds), so it comes from " +
+                   direction_label(s.insert_direction) + " by nature: a threaded hole or a captive nut would save "
+                   "the reorientation.";
+    else if (!blk.empty())
+      g.message += "along " + main_label + " it would hit " + join(g.blockers) + " (" + source +
+                   " check): reshaping or reordering these would let it come from " + main_label + ".";
+    else
+      g.message += "nothing already built blocks it along " + main_label + " (" + source +
+                   " check), so the order or a rule chose this direction: check precedence, tool access and "
+                   "the base part.";
+    out.push_back(std::move(g));
   }
+}
 
-  // 2. Fasteners that force a tool change.
+// 2. Fasteners that force a tool change.
+void tool_change_suggestions(const Plan& p, std::vector<Suggestion>& out) {
   std::string in_hand;
   for (const auto& s : p.steps) {
     for (const auto& t : step_tools(s, p)) {
@@ -183,63 +213,75 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
       in_hand = t;
     }
   }
+}
 
-  // 3. Candidates for elimination.
-  std::map<std::string, std::set<std::string>> touches;
-  for (const auto& pr : c.pairs) {
-    touches[pr.a_name].insert(pr.b_name);
-    touches[pr.b_name].insert(pr.a_name);
-  }
-  for (const auto& i : c.interferences) {
-    touches[i.a_name].insert(i.b_name);
-    touches[i.b_name].insert(i.a_name);
-  }
-  if (a.parts.size() > 2)
-    for (const auto& part : a.parts) {
-      const auto& nb = touches[part.name];
-      if (fasteners.count(part.name) || part.name == a.rules.base_part || nb.size() != 1) continue;
-      Suggestion g;
-      g.kind = "eliminate_part";
-      g.parts = {part.name};
-      g.message = part.name + " touches only " + *nb.begin() + " and is not a fastener: unless it must move "
-                  "relative to it, be of another material or come apart for service, it could be made one "
-                  "piece with " + *nb.begin() + ".";
-      out.push_back(std::move(g));
-    }
-
-  // 4. The contacts that lock each group.
+// 3. The contacts that lock each group, each listed once; a group a limit left unsplit is no design problem.
+void locked_suggestions(const ContactSet& c, const Plan& p, std::vector<Suggestion>& out) {
+  std::set<std::set<std::string>> seen;
   for (const auto& l : p.locked) {
+    if (!seen.insert(std::set<std::string>(l.parts.begin(), l.parts.end())).second) continue;
+    if (cut_by_limit(p, l)) {
+      out.push_back(limit_suggestion(l));
+      continue;
+    }
     Suggestion g;
     g.kind = "locked_group";
     g.parts = l.parts;
     std::set<std::string> in(l.parts.begin(), l.parts.end());
+    int interferences = 0;
     for (const auto& pr : c.pairs) {
       if (!in.count(pr.a_name) || !in.count(pr.b_name)) continue;
       for (const auto& q : pr.patches)
-        g.contacts.push_back(pr.a_name + "-" + pr.b_name + ": " + q.type + " contact, normal " +
-                             direction_label(q.normal));
+        g.contacts.push_back(pr.a_name + "-" + pr.b_name + ": " + q.type + " contact, normal " + direction_label(q.normal));
     }
     for (const auto& i : c.interferences)
-      if (in.count(i.a_name) && in.count(i.b_name))
+      if (in.count(i.a_name) && in.count(i.b_name)) {
         g.contacts.push_back(i.a_name + "-" + i.b_name + ": interference, depth " + fmt("%.4g", i.depth) + " mm");
+        ++interferences;
+      }
     g.message = "Parts " + join(l.parts) + " cannot be taken apart" + (l.reason.empty() ? "" : ": " + l.reason) +
                 ". The group has " + std::to_string(g.contacts.size()) +
                 (g.contacts.size() == 1 ? " contact" : " contacts") + " inside it (listed); changing the geometry that blocks (a split part, an opening, "
                 "a chamfer, another insertion path) unlocks it.";
+    if (interferences)
+      g.message += " " + std::to_string(interferences) + (interferences == 1 ? " of them is an interference" : " of them are interferences") +
+                   " (below): settings.interference in product.json (join, warn, error; docs/product-manifest.md) "
+                   "decides how the planner treats them.";
     out.push_back(std::move(g));
   }
+}
 
-  // 5. Interferences.
+// 4. Interferences, each pair once.
+void interference_suggestions(const ContactSet& c, std::vector<Suggestion>& out) {
+  std::set<std::pair<std::string, std::string>> seen;
   for (const auto& i : c.interferences) {
+    if (!seen.insert(std::minmax(i.a_name, i.b_name)).second) continue;
     Suggestion g;
     g.kind = "interference";
     g.parts = {i.a_name, i.b_name};
+    std::string policy = c.interference_policy == "join" ? "joined (one rigid unit)"
+                         : c.interference_policy == "warn" ? "warn: the plan ignores them, so it may not be buildable (asmplan verify replays it)"
+                                                           : c.interference_policy;
     g.message = i.a_name + " and " + i.b_name + " interpenetrate by " + fmt("%.4g", i.depth) + " mm near (" +
                 fmt("%.6g", i.at.x()) + ", " + fmt("%.6g", i.at.y()) + ", " + fmt("%.6g", i.at.z()) +
-                "): fix the model or its placement; the planner treats them as " +
-                (c.interference_policy == "join" ? "joined" : c.interference_policy) + ".";
+                "): fix the model or its placement; settings.interference is " + policy + ".";
     out.push_back(std::move(g));
   }
+}
+
+}  // namespace
+
+std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet& c, const Plan& p,
+                                            const DfaMetrics& m, const std::optional<BlockingLinks>& main_blocking) {
+  std::vector<Suggestion> out;
+  std::set<std::string> fasteners = fastener_names(a, p);
+  // A plan a limit stopped says nothing about the design: only what stopped it, and the model's own faults.
+  if (p.status != "partial") {
+    odd_direction_suggestions(c, p, m, fasteners, main_blocking, out);
+    tool_change_suggestions(p, out);
+  }
+  locked_suggestions(c, p, out);
+  interference_suggestions(c, out);
   return out;
 }
 

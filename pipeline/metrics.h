@@ -43,7 +43,7 @@ struct DfaMetrics {
 };
 
 // A finding an engineer can act on. `kind` is one of "odd_direction", "tool_change_fastener",
-// "eliminate_part", "locked_group", "interference".
+// "locked_group", "search_limit" (a group a limit left unsplit), "interference".
 struct Suggestion {
   std::string kind;
   std::vector<std::string> parts;    // the parts it is about
@@ -53,6 +53,14 @@ struct Suggestion {
   std::string blockers_source;       // "extended" (asmplan-plan --blocking) | "infinitesimal" (contacts)
   std::vector<std::string> contacts; // locked_group: "A-B: face n=(x,y,z)" for each contact inside the group
 };
+
+// A locked group that a budget or the time limit left unsplit (not proven locked): every group of a
+// "partial" plan, and those of an "infeasible" one whose reason says the search stopped.
+bool cut_by_limit(const Plan& p, const Locked& l);
+// The plan's search hit the stage's time limit (plan.json "limits" holds "time limit").
+bool stopped_by_time_limit(const Plan& p);
+// The "search_limit" suggestion of a group cut_by_limit(): raise --time-limit (or the budget), no redesign.
+Suggestion limit_suggestion(const Locked& l);
 
 // Blocking relation along one direction, as `asmplan-plan OUT --blocking` prints it: (A, B) means that
 // translating A alone along the direction hits B.
@@ -74,10 +82,8 @@ BlockingLinks infinitesimal_blocking(const ContactSet& c, const Vec3& d);
 
 // Suggestions. `main_blocking` is the blocking relation along the removal direction of the main insertion
 // direction (-directions[main_direction]); when absent, the infinitesimal relation is used and said so.
-// Elimination rule (Boothroyd's minimum-part test, restricted to what the data shows): a part that is not
-// a fastener, not the base part, touches exactly one other part (contacts or interferences), in a product
-// of more than two parts; the manifest carries no motion or material data, so the test assumes the part
-// needs no motion relative to its neighbour and could be made of the same material.
+// Part elimination is the DFA's minimum-part test (pipeline/dfa.h), which the report merges into the one
+// suggestions list. A plan stopped by a limit ("partial") gets only search_limit and interference items.
 std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet& c, const Plan& p,
                                             const DfaMetrics& m, const std::optional<BlockingLinks>& main_blocking);
 

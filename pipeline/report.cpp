@@ -11,6 +11,7 @@
 #include "pipeline/dfa.h"
 #include "pipeline/metrics.h"
 #include "pipeline/process.h"
+#include "pipeline/report_suggestions.h"
 #include "pipeline/viewer.h"
 
 #include <cmath>
@@ -71,42 +72,6 @@ std::string motion_html(const json& st) {
   return m;
 }
 
-// The extended blocking relation along d from `asmplan-plan OUT --blocking=X,Y,Z`.
-std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Vec3& d, std::string& why) {
-  std::string exe = (fs::path(s.bin_dir.empty() ? self_dir() : s.bin_dir) / "asmplan-plan").string();
-  std::error_code ec;
-  if (!fs::is_regular_file(exe, ec)) {
-    why = exe + " is missing";
-    return std::nullopt;
-  }
-  char arg[128];
-  std::snprintf(arg, sizeof arg, "--blocking=%.17g,%.17g,%.17g", d.x() + 0.0, d.y() + 0.0, d.z() + 0.0);
-  ChildOptions co;
-  co.capture_stdout = true;
-  co.tee_stderr = true;
-  co.silence_stderr = s.verbosity < 2;
-  co.timeout_s = s.blocking_timeout_s;
-  ChildResult r = run_child({exe, s.out_dir, arg, "-q"}, co);
-  if (r.timed_out) {
-    why = "asmplan-plan " + std::string(arg) + " took longer than " + fmt("%g", s.blocking_timeout_s) + " s";
-    return std::nullopt;
-  }
-  if (r.exit_code != 0) {
-    why = "asmplan-plan " + std::string(arg) + " exited " + std::to_string(r.exit_code) +
-          (r.last_err_lines.empty() ? "" : ": " + error_summary(r.last_err_lines, r.first_error_line));
-    return std::nullopt;
-  }
-  try {
-    json j = json::parse(r.out);
-    BlockingLinks links;
-    for (const auto& l : j.at("links")) links.emplace_back(l.at("source").get<std::string>(), l.at("target").get<std::string>());
-    return links;
-  } catch (const std::exception& e) {
-    why = "asmplan-plan " + std::string(arg) + " printed no blocking graph: " + e.what();
-    return std::nullopt;
-  }
-}
-
 json warning(const std::string& source, const std::string& part, const std::string& message) {
   json w = {{"source", source}, {"message", message}};
   if (!part.empty()) w["part"] = part;
@@ -131,6 +96,7 @@ json report_steps(const fs::path& out, const Assembly& a, const Plan& p, const s
                   json& warnings) {
   std::set<std::string> names;
   for (const auto& part : a.parts) names.insert(part.name);
+  const std::set<std::string> guessed = guessed_fasteners(p);
   std::error_code ec;
   json steps = json::array();
   for (const auto& st : p.steps) {
@@ -144,6 +110,7 @@ json report_steps(const fs::path& out, const Assembly& a, const Plan& p, const s
     js["direction"] = direction_label(st.insert_direction);
     js["tools"] = step_tools(st, p);
     js["fastener"] = st.fastener;
+    js["guess"] = !st.fastener.empty() && guessed.count(st.fastener) > 0;   // found by shape or name: so is its tool
     if (!st.path.empty()) js["path"] = path_summary(st.path);   // issue 12
     if (fs::is_regular_file(out / img, ec)) js["image"] = img;
     else {
@@ -169,42 +136,17 @@ json metrics_json(const DfaMetrics& m) {
           {"interferences", m.interferences}, {"held_steps", m.held_steps}, {"held_parts", m.held_parts}};
 }
 
-// The suggestions of pipeline/metrics.h; the extended blocking relation along the main removal direction
-// names the blockers of odd directions when asmplan-plan can give it (else a warning: the contacts do).
-json suggestions_json(const ReportSettings& s, const Assembly& a, const ContactSet& c, const Plan& p,
-                      const DfaMetrics& m, json& warnings) {
-  std::optional<BlockingLinks> blocking;
-  if (m.main_direction >= 0 && m.distinct_directions > 1) {
-    std::string why;
-    blocking = extended_blocking(s, -m.directions[m.main_direction], why);
-    if (!blocking)
-      warnings.push_back(warning("report", "", "extended blocking along the main removal direction unavailable (" + why +
-                                                   "); odd-direction blockers come from the contacts (infinitesimal)"));
-  }
-  std::vector<Suggestion> sug = compute_suggestions(a, c, p, m, blocking);
-  json suggestions = json::array();
-  for (const auto& g : sug) {
-    json j = {{"kind", g.kind}, {"parts", g.parts}, {"message", g.message}};
-    if (g.step) j["step"] = g.step;
-    if (g.kind == "odd_direction") {
-      j["blockers"] = g.blockers;
-      j["blockers_source"] = g.blockers_source;
-    }
-    if (g.kind == "locked_group") j["contacts"] = g.contacts;
-    suggestions.push_back(j);
-  }
-  return suggestions;
-}
-
 // report.json "parts": a part detected or declared as a fastener is of kind "fastener".
 json parts_json(const Assembly& a, const Plan& p) {
   json parts = json::array();
   std::set<std::string> fset;
   for (const auto& f : a.fasteners) fset.insert(f.part);
   for (const auto& f : p.fasteners) fset.insert(f.name);
+  const std::set<std::string> guessed = guessed_fasteners(p);
   for (const auto& part : a.parts)
     parts.push_back({{"name", part.name}, {"source", part.source},
                      {"kind", fset.count(part.name) ? std::string("fastener") : part.kind},
+                     {"guess", guessed.count(part.name) > 0 && part.kind != "fastener"},
                      {"triangles", part.triangles}, {"volume", tidy(part.volume)}});
   return parts;
 }
@@ -238,9 +180,12 @@ std::string plan_summary(const Assembly& a, const Plan& p, const DfaMetrics& m) 
       placed.insert(st.base.begin(), st.base.end());
     }
     summary += "; the plan is PARTIAL: it places " + std::to_string(placed.size()) + " of " +
-               std::to_string(a.parts.size()) + " parts, the search stopped at " +
-               (p.limits.empty() ? std::string("a limit") : p.limits.front().search +
-                                                                (p.limits.size() > 1 ? " (and " + std::to_string(p.limits.size() - 1) + " more limits)" : ""));
+               std::to_string(a.parts.size()) + " parts, " +
+               (stopped_by_time_limit(p) ? std::string("stopped at the time limit: raise --time-limit")
+                                         : "the search stopped at " +
+                                               (p.limits.empty() ? std::string("a limit") : "its budget of " + p.limits.front().search) +
+                                               ": raise it or --time-limit (docs/search.md)") +
+               (p.limits.size() > 1 ? " (" + std::to_string(p.limits.size()) + " limits, listed)" : "");
   } else {
     summary += "; the plan is complete";
     if (m.stack_assembly) summary += " (a stack assembly)";
@@ -293,13 +238,18 @@ json build_report(const ReportSettings& s) {
   for (const auto& w : p.warnings) warnings.push_back(warning("plan", "", w));
   json steps = report_steps(out, a, p, af, pf, warnings);
   DfaMetrics m = compute_metrics(a, c, p);
-  json suggestions = suggestions_json(s, a, c, p, m, warnings);
   json images = images_json(out, warnings);
   std::string summary = plan_summary(a, p, m);
   json dfa = dfa_section(out, a, c, p, warnings);
-  summary += "; DFA efficiency " + fmt("%.1f", 100 * dfa["efficiency"].get<double>()) + "% (N_min " +
-             std::to_string(dfa["n_min"].get<int>()) + ", " + fmt("%.1f", dfa["total_time"].get<double>()) + " s" +
-             dfa_estimate_note(dfa) + ").";
+  json suggestions = suggestions_json(s, a, c, p, m, dfa, warnings);
+  if (p.status == "partial") {   // issue 29: no efficiency for parts a stopped plan never placed
+    dfa["withheld"] = "the plan was stopped before it placed every part: no efficiency or DFA suggestions";
+    summary += "; no DFA efficiency (the plan is not complete).";
+  } else {
+    summary += "; DFA efficiency " + fmt("%.1f", 100 * dfa["efficiency"].get<double>()) + "% (N_min " +
+               std::to_string(dfa["n_min"].get<int>()) + ", " + fmt("%.1f", dfa["total_time"].get<double>()) + " s" +
+               dfa_estimate_note(dfa) + ").";
+  }
 
   json r = {{"format", "asmplan-report"},
             {"version", 1},
@@ -408,19 +358,21 @@ pre,p.summary{white-space:pre-wrap;overflow-wrap:anywhere}pre{background:#f6f6f6
 img.big{max-width:100%;border:1px solid #ddd}ul.tree,ul.tree ul{list-style:none;padding-left:1.2em;border-left:1px dotted #aaa}
 li.sug{margin:.4em 0}code{background:#f6f6f6;padding:0 .2em})";
 
-// The DFA section of the page: E, N_min and the times; the per-part worksheet; the suggestions by time saved.
+// The DFA section of the page: E, N_min and the times (none for a stopped plan); the per-part worksheet.
 void dfa_html(std::ostringstream& h, const json& d) {
   auto yn = [](const json& q) {
     std::string s = q["answer"].get<bool>() ? "yes" : "no";
     if (q["assumed"].get<bool>()) s += "<sup title='assumed'>*</sup>";
     return "<span title='" + html_escape(q["why"].get<std::string>()) + "'>" + s + "</span>";
   };
-  h << "<h2>Design for assembly (Boothroyd-Dewhurst)</h2><p><b>Design efficiency E = " << fmt("%.1f", 100 * d["efficiency"].get<double>())
+  h << "<h2>Design for assembly (Boothroyd-Dewhurst)</h2>";
+  if (d.contains("withheld")) h << "<p><b>No design efficiency</b>: " << html_escape(d["withheld"].get<std::string>()) << ".</p>";
+  else h << "<p><b>Design efficiency E = " << fmt("%.1f", 100 * d["efficiency"].get<double>())
     << "%</b>" << html_escape(dfa_estimate_note(d)) << " = " << fmt("%g", d["ideal_time"].get<double>()) << " s &times; N<sub>min</sub> " << d["n_min"] << " / "
     << fmt("%.2f", d["total_time"].get<double>()) << " s (handling " << fmt("%.2f", d["handling_time"].get<double>())
     << " s, insertion " << fmt("%.2f", d["insertion_time"].get<double>()) << " s, reorientations "
-    << fmt("%.2f", d["operation_time"].get<double>()) << " s).</p>"
-    << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
+    << fmt("%.2f", d["operation_time"].get<double>()) << " s).</p>";
+  h << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
        "<th>other material?</th><th>must be separate?</th><th>N<sub>min</sub></th><th>handling</th><th>insertion</th>"
        "<th>time (s)</th></tr>";
   for (const auto& p : d["parts"]) {
@@ -442,15 +394,7 @@ void dfa_html(std::ostringstream& h, const json& d) {
       << "</code> " << fmt("%.2f", o["time"].get<double>()) << "</td><td>" << fmt("%.2f", o["time"].get<double>()) << "</td></tr>";
   h << "</table><p class=muted>* assumed: the data does not say (hover an answer or a code for its reason). Table: "
     << html_escape(d["table"].get<std::string>()) << "</p>";
-  h << "<h3>DFA suggestions, by time saved</h3>";
-  if (d["suggestions"].empty()) h << "<p class=muted>None.</p>";
-  else {
-    h << "<ol>";
-    for (const auto& g : d["suggestions"])
-      h << "<li class=sug><b>" << fmt("%.2f", g["saves"].get<double>()) << " s</b> <code>" << html_escape(g["kind"].get<std::string>())
-        << "</code> " << html_escape(g["message"].get<std::string>()) << "</li>";
-    h << "</ol>";
-  }
+  h << "<p class=muted>The DFA suggestions, by time saved, are in the Suggestions list above.</p>";
   h << "<details><summary>What the DFA index assumes</summary><ul>";
   for (const auto& a : d["assumptions"]) h << "<li>" << html_escape(a.get<std::string>()) << "</li>";
   h << "</ul></details>\n";
@@ -506,25 +450,6 @@ void locked_html(std::ostringstream& h, const json& r) {
   h << "</table>\n";
 }
 
-void suggestions_html(std::ostringstream& h, const json& r) {
-  h << "<h2>Suggestions</h2>";
-  if (r["suggestions"].empty()) h << "<p class=muted>None: nothing in the data calls for a design change.</p>";
-  else {
-    h << "<ul>";
-    for (const auto& g : r["suggestions"]) {
-      h << "<li class=sug><code>" << html_escape(g["kind"].get<std::string>()) << "</code> "
-        << html_escape(g["message"].get<std::string>());
-      if (g.contains("contacts") && !g["contacts"].empty()) {
-        h << "<ul>";
-        for (const auto& ct : g["contacts"]) h << "<li>" << html_escape(ct.get<std::string>()) << "</li>";
-        h << "</ul>";
-      }
-      h << "</li>";
-    }
-    h << "</ul>\n";
-  }
-}
-
 void metrics_html(std::ostringstream& h, const json& r) {
   const json& m = r["metrics"];
   h << "<h2>Metrics</h2><table>";
@@ -562,8 +487,9 @@ void steps_html(std::ostringstream& h, const json& r) {
     h << "<tr><td>" << st["index"] << "</td><td>" << names_html_short(st["moving"], 12) << "</td><td>"
       << names_html_short(st["base"]) << "</td><td>" << html_escape(st["direction"].get<std::string>())
       << motion_html(st) << "</td><td>"
-      << names_html(st["tools"]) << "</td><td>"
+      << names_html(st["tools"]) << (st.value("guess", false) ? " <i>(a guess)</i>" : "") << "</td><td>"
       << (st["fastener"].get<std::string>().empty() ? "&mdash;" : html_escape(st["fastener"].get<std::string>()))
+      << (st.value("guess", false) ? " <i>(a guess: found by shape)</i>" : "")
       << hold_note(st) << "</td></tr>\n<tr class=stepimg><td colspan=6>";
     if (st["image"].is_string())
       h << "<a href='" << html_escape(st["image"].get<std::string>()) << "' title='step " << st["index"]
@@ -619,6 +545,7 @@ void parts_html(std::ostringstream& h, const json& r) {
   h << "<h2>Parts</h2><table><tr><th>name</th><th>kind</th><th>source</th><th>triangles</th></tr>";
   for (const auto& p : r["parts"])
     h << "<tr><td>" << html_escape(p["name"].get<std::string>()) << "</td><td>" << html_escape(p["kind"].get<std::string>())
+      << (p.value("guess", false) ? " <i>(a guess)</i>" : "")
       << "</td><td>" << html_escape(p["source"].get<std::string>()) << "</td><td>" << p["triangles"] << "</td></tr>";
   h << "</table>\n<p class=muted>Written by asmplan. Data: <a href='report.json'>report.json</a>, "
        "<a href='timings.json'>timings.json</a>.</p>\n</body></html>\n";

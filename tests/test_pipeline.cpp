@@ -172,7 +172,7 @@ TEST(Suggestions, Bracket) {
   // +X (the direction base may leave pin); moving the pin along +Z (removal for -Z insertion) meets the
   // normal (0,0,-1) of (base, pin) reversed, so the base blocks it.
   auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
-  EXPECT_EQ(kinds(s), (std::vector<std::string>{"odd_direction", "tool_change_fastener", "eliminate_part", "eliminate_part"}));
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"odd_direction", "tool_change_fastener"}));
   EXPECT_EQ(s[0].step, 2);
   EXPECT_EQ(s[0].parts, std::vector<std::string>{"pin"});
   EXPECT_EQ(s[0].blockers, std::vector<std::string>{"base"});
@@ -180,9 +180,6 @@ TEST(Suggestions, Bracket) {
   EXPECT_EQ(s[1].step, 4);
   EXPECT_EQ(s[1].parts, std::vector<std::string>{"screw_b"});
   EXPECT_NE(s[1].message.find("hex_key_4"), std::string::npos);
-  // pin touches only base, label only plate; screws are fasteners; plate and base touch several.
-  EXPECT_EQ(s[2].parts, std::vector<std::string>{"pin"});
-  EXPECT_EQ(s[3].parts, std::vector<std::string>{"label"});
   // With an extended relation: only links from the moving part into the step's base count.
   BlockingLinks ext = {{"pin", "plate"}, {"pin", "base"}, {"pin", "label"}, {"screw_a", "plate"}};
   s = compute_suggestions(f.a, f.c, f.p, m, ext);
@@ -194,12 +191,12 @@ TEST(Suggestions, LockedGroupAndInterference) {
   Fixture f = load("locked");
   DfaMetrics m = compute_metrics(f.a, f.c, f.p);
   auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
-  EXPECT_EQ(kinds(s), (std::vector<std::string>{"eliminate_part", "locked_group", "interference"}));
-  EXPECT_EQ(s[0].parts, std::vector<std::string>{"handle"});
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"locked_group", "interference"}));
   // Inside {ball, box, lid}: box-lid (2 patches), box-ball (1), the lid-ball interference; not lid-handle.
-  EXPECT_EQ(s[1].contacts.size(), 4u);
-  EXPECT_NE(s[1].message.find("box blocks ball"), std::string::npos);
-  EXPECT_EQ(s[2].parts, (std::vector<std::string>{"lid", "ball"}));
+  EXPECT_EQ(s[0].contacts.size(), 4u);
+  EXPECT_NE(s[0].message.find("box blocks ball"), std::string::npos);
+  EXPECT_NE(s[0].message.find("settings.interference"), std::string::npos);
+  EXPECT_EQ(s[1].parts, (std::vector<std::string>{"lid", "ball"}));
 }
 
 TEST(Suggestions, InfinitesimalBlocking) {
