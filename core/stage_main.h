@@ -12,12 +12,16 @@
 namespace asmplan {
 
 // Parses argv into app. Empty when the command line parsed; else the exit code to end with: 0 after
-// --help (printed by CLI11), kExitUsage after CLI11's message on a bad command line.
+// --help (printed by CLI11), kExitUsage after CLI11's message, prefixed with the app's name, on a bad
+// command line.
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    if (e.get_exit_code() == 0) return app.exit(e), kExitOk;   // --help, --version
+    // "PROGRAM: MESSAGE": under `asmplan run` the message names the stage it came from (issue 29).
+    std::fprintf(stderr, "%s: %s\nRun with --help for more information.\n", app.get_name().c_str(), e.what());
+    return kExitUsage;
   }
   return std::nullopt;
 }

@@ -143,6 +143,7 @@ Manifest parse_manifest(const json& j, const std::string& file) {
     m.settings.interference = s.value("interference", std::string("join"));
     if (s.contains("max_triangles")) m.max_triangles = static_cast<std::size_t>(s["max_triangles"].get<double>());
     m.damaged_step = s.value("damaged_step", std::string("error"));
+    m.specks = s.value("specks", std::string("drop"));
   }
   return m;
 }

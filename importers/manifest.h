@@ -37,6 +37,7 @@ struct Manifest : Annotations {
   std::vector<ManifestPart> parts;
   std::optional<std::size_t> max_triangles;   // settings.max_triangles: per part file (import.h)
   std::string damaged_step = "error";          // settings.damaged_step: "error" | "warn" (importers/readers.h)
+  std::string specks = "drop";                 // settings.specks: "drop" | "keep" (bodies below the tolerance, import.cpp)
 };
 
 // The tool library that product.json's fasteners[].tool and tools[].tool must name. The library belongs

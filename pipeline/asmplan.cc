@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/stage_main.h"
+#include "ndbg/ndbg.h"
 #include "pipeline/batch.h"
 #include "pipeline/process.h"
 #include "pipeline/report.h"
@@ -146,17 +147,49 @@ int guarded(const std::string& who, Body&& body) {
   }
 }
 
+// The report stage runs in the driver: the one option it takes through -X, --blocking-timeout=SECONDS.
+void check_report_arg(const std::string& x, const std::string& arg) {
+  const std::string key = "--blocking-timeout=";
+  if (arg.rfind(key, 0) == 0) {
+    std::size_t used = 0;
+    double v = -1;
+    try {
+      v = std::stod(arg.substr(key.size()), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used > 0 && used == arg.size() - key.size() && std::isfinite(v) && v > 0) return;
+    throw UsageError("-X " + x + ": expected --blocking-timeout=SECONDS, a positive number");
+  }
+  throw UsageError("-X " + x + ": the report stage takes only --blocking-timeout=SECONDS (asmplan report --help)");
+}
+
 // Adds -X STAGE:ARG parsing results into a stage-argument map; throws UsageError on a bad value.
 std::map<std::string, std::vector<std::string>> stage_args(const std::vector<std::string>& xs) {
   std::map<std::string, std::vector<std::string>> m;
   for (const auto& x : xs) {
     auto colon = x.find(':');
     std::string st = x.substr(0, colon);
-    if (colon == std::string::npos || stage_index(st) < 0 || st == "report")
-      throw UsageError("-X " + x + ": expected STAGE:ARG with STAGE one of import, contacts, plan, render");
-    m[st].push_back(x.substr(colon + 1));
+    if (colon == std::string::npos || stage_index(st) < 0)
+      throw UsageError("-X " + x + ": expected STAGE:ARG with STAGE one of import, contacts, plan, render, report");
+    std::string arg = x.substr(colon + 1);
+    if (arg.empty())
+      throw UsageError("-X " + x + ": the argument after \"" + st + ":\" is empty (e.g. -X " + st + ":--help lists the options of asmplan-" +
+                       st + ")");
+    if (st == "report") check_report_arg(x, arg);
+    m[st].push_back(arg);
   }
   return m;
+}
+
+// --objective: parsed as the plan stage will (ndbg/ndbg.h), before any stage runs.
+void check_objective_option(const std::string& weights) {
+  if (weights.empty()) return;
+  try {
+    parse_objective(weights);
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
 }
 
 // --strategy: linear or balanced (the plan stage's own choices), and not also given through -X plan:.
@@ -169,7 +202,7 @@ void check_strategy(const std::string& strategy, const std::vector<std::string>&
       throw UsageError("--strategy " + strategy + " and -X " + x + " both set the plan strategy: give only --strategy");
 }
 
-// --time-limit: a positive number of seconds, and not given twice (-X plan:--time-limit too).
+// --time-limit: a number of seconds >= 0 (0: none), and not given twice (-X plan:--time-limit too).
 void check_time_limit_option(const std::string& seconds, const std::vector<std::string>& xs) {
   if (seconds.empty()) return;
   try {
@@ -267,6 +300,7 @@ int cmd_run(int argc, char** argv) {
     check_strategy(s.strategy, xs);
     check_time_limit_option(s.time_limit, xs);
     check_search_budget_option(s.search_budget);
+    check_objective_option(s.objective);
     if (s.force && !s.from.empty())
       throw UsageError("--force and --from " + s.from + ": give one (--force reruns every stage, --from a stage and the later ones)");
     s.stage_args = stage_args(xs);

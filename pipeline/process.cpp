@@ -97,6 +97,17 @@ std::vector<std::string> child_environment(const ChildOptions& opt) {
   return env_strings;
 }
 
+// The interrupt caught and the child to pass it to (InterruptGuard); async-signal-safe.
+volatile std::sig_atomic_t g_interrupt = 0;
+volatile std::sig_atomic_t g_child = 0;
+struct sigaction g_old[3];
+constexpr int kInterrupts[3] = {SIGINT, SIGTERM, SIGHUP};
+
+extern "C" void on_interrupt(int sig) {
+  if (!g_interrupt) g_interrupt = sig;
+  if (g_child > 0) ::kill(static_cast<pid_t>(g_child), sig);
+}
+
 // A started child: its pid, the read ends of its pipes (-1: none), its start and deadline.
 struct ChildWatch {
   pid_t pid;
@@ -209,6 +220,20 @@ void wait_child(const std::vector<std::string>& argv, const ChildOptions& opt, c
 
 }  // namespace
 
+InterruptGuard::InterruptGuard() {
+  g_interrupt = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  for (int k = 0; k < 3; ++k) ::sigaction(kInterrupts[k], &sa, &g_old[k]);
+}
+
+InterruptGuard::~InterruptGuard() {
+  for (int k = 0; k < 3; ++k) ::sigaction(kInterrupts[k], &g_old[k], nullptr);
+}
+
+int interrupt_signal() { return g_interrupt; }
+
 ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt) {
   ChildResult r;
   int out_pipe[2] = {-1, -1}, err_pipe[2] = {-1, -1}, exec_pipe[2] = {-1, -1};
@@ -245,8 +270,16 @@ ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& 
   auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                           std::chrono::duration<double>(opt.timeout_s > 0 ? opt.timeout_s : 0));
   ChildWatch w{pid, out_pipe[0], err_pipe[0], exec_pipe[0], t0, deadline};
-  read_child_pipes(opt, w, r);
-  wait_child(argv, opt, w, r);
+  g_child = pid;
+  if (g_interrupt) ::kill(pid, g_interrupt);   // caught between the fork and now
+  try {
+    read_child_pipes(opt, w, r);
+    wait_child(argv, opt, w, r);
+  } catch (...) {
+    g_child = 0;
+    throw;
+  }
+  g_child = 0;
   return r;
 }
 

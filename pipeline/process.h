@@ -33,6 +33,18 @@ struct ChildOptions {
   std::vector<std::string> env;  // "NAME=VALUE" set for the child on top of our environment
 };
 
+// While an InterruptGuard lives, SIGINT, SIGTERM and SIGHUP do not end this process: the first one is
+// recorded (interrupt_signal()) and passed on to the child run_child is running, which then ends; the
+// caller cleans up and says so (issue 29). The destructor restores the previous handlers.
+struct InterruptGuard {
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+};
+// The signal an InterruptGuard caught (0: none since it was made).
+int interrupt_signal();
+
 // argv[0] is the path of the executable (no PATH search).
 ChildResult run_child(const std::vector<std::string>& argv, const ChildOptions& opt = {});
 

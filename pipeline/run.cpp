@@ -187,8 +187,8 @@ void check_time_limit(const std::string& v) {
   std::istringstream in(v);
   in.imbue(std::locale::classic());
   double x = 0;
-  if (!(in >> x) || !(in >> std::ws).eof() || !std::isfinite(x) || !(x > 0))
-    throw InputError("--time-limit " + v + ": expected a positive number of seconds");
+  if (!(in >> x) || !(in >> std::ws).eof() || !std::isfinite(x) || !(x >= 0))
+    throw InputError("--time-limit " + v + ": expected a number of seconds, 0 or more (0: none)");
 }
 
 bool progress_bar_wanted() {
@@ -200,7 +200,14 @@ bool progress_bar_wanted() {
 std::string default_out_dir(const std::string& product_dir) {
   fs::path p = fs::weakly_canonical(fs::absolute(product_dir));
   if (p.filename().empty()) p = p.parent_path();
-  return (fs::path("out") / p.filename()).string();
+  fs::path here = fs::path("out") / p.filename();
+  // Run from inside the product (`cd prod && asmplan run .`): ./out would become part of it, so the
+  // output goes next to the product instead, <parent>/out/<name>, written relative to here.
+  if (!is_inside(fs::weakly_canonical(fs::absolute(here)), p) || p == p.parent_path()) return here.string();
+  std::error_code ec;
+  fs::path beside = p.parent_path() / "out" / p.filename();
+  fs::path rel = fs::relative(beside, fs::current_path(ec), ec);
+  return (ec || rel.empty() ? beside : rel).string();
 }
 
 void check_run_dirs(const std::string& product_dir, const std::string& out_dir) {
@@ -224,7 +231,8 @@ void check_run_dirs(const std::string& product_dir, const std::string& out_dir) 
   fs::path out = fs::weakly_canonical(fs::absolute(out_dir));
   if (is_inside(out, prod))
     throw InputError(out_dir + ": the output directory is inside the product directory " + product_dir +
-                     " (its files would become parts of the product): choose one outside it");
+                     " (its files would become parts of the product): choose one outside it, e.g. asmplan run " +
+                     product_dir + " -o " + default_out_dir(product_dir));
   if (fs::exists(out, ec) && !fs::is_directory(out, ec)) throw InputError(out_dir + ": exists and is not a directory");
 }
 
@@ -236,6 +244,8 @@ namespace {
 int lock_out_dir(const std::string& out, double wait_s, const std::function<void(const std::string&)>& say) {
   std::string lock_path = (fs::path(out) / ".asmplan-lock").string();
   int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0 && (errno == EACCES || errno == EROFS || errno == EPERM))
+    throw InputError(out + ": the output directory is not writable (" + std::strerror(errno) + "): choose another with -o");
   if (fd < 0) throw InputError(lock_path + ": cannot create the lock file: " + std::strerror(errno));
   const auto t0 = std::chrono::steady_clock::now();
   double next_line = 0;
@@ -297,11 +307,13 @@ struct Run {
       say(0, std::string("cannot write timings.json: ") + e.what());
     }
   }
-  // A failed stage: the message, a report marked failed, then finish.
-  void fail(const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines) {
+  // A failed stage: the message (only its first words when the stage's own message is already on
+  // stderr, `shown`: an error is printed once), a report marked failed, then finish.
+  void fail(const std::string& stage, int code, const std::string& message, const std::vector<std::string>& lines,
+            const std::string& shown = "") {
     r.failed_stage = stage;
     r.message = message;
-    emit("asmplan: " + message + "\n");
+    emit("asmplan: " + (shown.empty() ? message : shown + " (its message is above)") + "\n");
     try {
       write_failure_report(out, product_name, stage, code, message, lines);
       say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (FAILED at stage " + stage + ")");
@@ -309,6 +321,20 @@ struct Run {
       emit(std::string("asmplan: cannot write the failure report: ") + e.what() + "\n");
     }
     finish(code, "failed");
+  }
+  // Interrupted (SIGINT, SIGTERM, SIGHUP) during or before `stage`: its temporaries and its outputs go
+  // (a rerun redoes it; nothing left looks current), timings.json says "interrupted", exit 128 + signal.
+  void interrupted(const std::string& stage, const std::vector<std::string>& outputs) {
+    const int sig = interrupt_signal();
+    sweep_leftovers(out);
+    std::error_code ec;
+    for (const auto& o : outputs) fs::remove(fs::path(out) / o, ec);
+    r.failed_stage = stage;
+    const char* abbrev = sigabbrev_np(sig);
+    r.message = "interrupted (" + (abbrev ? "SIG" + std::string(abbrev) : "signal " + std::to_string(sig)) + ") at stage " + stage +
+                ": rerun the same command to resume (the stages before it are kept)";
+    emit("asmplan: " + r.message + "\n");
+    finish(128 + sig, "interrupted");
   }
 };
 
@@ -354,6 +380,7 @@ std::string stage_key(const Run& run, const Stage& st, const std::string& exe_pa
 // (error_summary).
 struct StageRun {
   int code = 0;
+  bool signalled = false;   // the child was killed by a signal
   std::vector<std::string> lines;
   std::string what;
 };
@@ -366,6 +393,9 @@ StageRun run_report_stage(Run& run, const std::string& tag, StageTiming& t) {
   ::getrusage(RUSAGE_SELF, &before);
   try {
     ReportSettings rs{run.out, run.bin, run.s.verbosity};
+    if (auto it = run.s.stage_args.find("report"); it != run.s.stage_args.end())
+      for (const auto& a : it->second)   // -X report:--blocking-timeout=SECONDS (checked by the command line)
+        if (a.rfind("--blocking-timeout=", 0) == 0) rs.blocking_timeout_s = std::stod(a.substr(19));
     write_report(rs);
   } catch (const InputError& e) {
     sr.code = kExitInput;
@@ -408,6 +438,7 @@ StageRun run_stage_child(Run& run, const Stage& st, const std::string& exe_path,
   t.sys_s = cr.sys_s;
   t.max_rss_kb = cr.max_rss_kb;
   if (cr.signal) {
+    sr.signalled = true;
     std::string killed = "killed by signal " + std::to_string(cr.signal) + " (" + strsignal(cr.signal) + ")";
     sr.lines.push_back(killed);
     sr.what = killed + (sr.what.empty() ? "" : "; before that: " + sr.what);
@@ -450,6 +481,10 @@ bool run_stage(Run& run, StageLoop& loop, const std::vector<Stage>& all, int i) 
   const int total = static_cast<int>(all.size());
   std::error_code ec;
   const Stage& st = all[i];
+  if (interrupt_signal()) {   // between two stages: nothing of this one was written
+    run.interrupted(st.name, {});
+    return false;
+  }
   std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + st.name;
   StageTiming t;
   t.stage = st.name;
@@ -502,11 +537,17 @@ bool run_stage(Run& run, StageLoop& loop, const std::vector<Stage>& all, int i) 
   t.exit_code = code;
   t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.r.timings.push_back(t);
+  if (interrupt_signal()) {
+    run.interrupted(st.name, st.name == "render" ? render_outputs(out) : st.outputs);
+    return false;
+  }
   if (!st.ok_codes.count(code)) {
     if (sr.what.empty()) sr.what = error_summary(sr.lines);
-    run.fail(st.name, code == 0 ? kExitInternal : code,
-             "stage " + st.name + " failed with exit status " + std::to_string(code) + (sr.what.empty() ? "" : ": " + sr.what),
-             sr.lines);
+    std::string head = "stage " + st.name + " failed with exit status " + std::to_string(code);
+    // The stage's stderr passed through: its message is on the screen already (not a signal's).
+    bool shown = !sr.lines.empty() && !sr.signalled;
+    run.fail(st.name, code == 0 ? kExitInternal : code, head + (sr.what.empty() ? "" : ": " + sr.what), sr.lines,
+             shown ? head : "");
     return false;
   }
   if (st.name == "plan") {
@@ -550,6 +591,7 @@ RunResult run_pipeline(const RunSettings& s) {
   } unlock{lock_fd};
 
   sweep_leftovers(out);
+  InterruptGuard interrupts;   // Ctrl-C: the running stage ends, then interrupted() tidies up
   loop.cache = read_cache(out);
   auto all = stages();
   for (int i = 0; i < static_cast<int>(all.size()); ++i)
