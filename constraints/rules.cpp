@@ -1,7 +1,9 @@
 // The user rules (paper, 8.1 and 8.5): the contact graph and its components, allowed directions,
 // precedence and its cycles, the base part and the required subassemblies.
 #include "constraints/internal.h"
+#include "geom/tri_tree.h"
 
+#include <algorithm>
 #include <functional>
 
 namespace asmplan::constraints::detail {
@@ -26,6 +28,54 @@ void contact_graph(Builder& B) {
   for (auto& t : B.touches) t = sorted_unique(t);
   for (auto& t : B.interferes) t = sorted_unique(t);
 }
+
+namespace {
+
+// The gap between two parts: the least distance from a vertex of one to the surface of the other (an
+// upper bound on the true gap, exact where a vertex faces a face).
+double part_gap(const Mesh& a, const Mesh& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int side = 0; side < 2; ++side) {
+    const Mesh& from = side ? b : a;
+    const Mesh& to = side ? a : b;
+    TriTree t = build_tri_tree(to);
+    for (const auto& v : from.vertices) best = std::min(best, distance_to_mesh(to, t, v));
+  }
+  return best;
+}
+
+// The closest pair of parts in different pieces of the contact graph and their gap (issue 29): among
+// the 8 pairs whose boxes are closest, the least part_gap.
+std::string closest_pieces(const Builder& B, const std::vector<std::vector<int>>& comps) {
+  std::vector<int> piece(B.n, -1);
+  for (std::size_t c = 0; c < comps.size(); ++c)
+    for (int p : comps[c]) piece[p] = static_cast<int>(c);
+  std::vector<std::tuple<double, int, int>> near;
+  for (int i = 0; i < B.n; ++i)
+    for (int j = i + 1; j < B.n; ++j) {
+      if (piece[i] < 0 || piece[j] < 0 || piece[i] == piece[j]) continue;
+      const Aabb &a = B.ctx->cache->box(i), &b = B.ctx->cache->box(j);
+      Vec3 gap = (a.min - b.max).cwiseMax(b.min - a.max).cwiseMax(Vec3::Zero());
+      near.emplace_back(gap.norm(), i, j);
+    }
+  if (near.empty()) return "";
+  std::size_t keep = std::min<std::size_t>(8, near.size());
+  std::partial_sort(near.begin(), near.begin() + static_cast<long>(keep), near.end());
+  double best = std::numeric_limits<double>::infinity();
+  int bi = -1, bj = -1;
+  for (std::size_t k = 0; k < keep; ++k) {
+    auto [box_gap, i, j] = near[k];
+    if (box_gap >= best) break;
+    double g = part_gap(B.meshes[i], B.meshes[j]);
+    if (g < best) best = g, bi = i, bj = j;
+  }
+  if (bi < 0) return "";
+  return "; the closest pieces are " + B.a.parts[bi].name + " and " + B.a.parts[bj].name + ", " + fmt("%.3g", best) +
+         " mm apart (contact tolerance " + fmt("%.3g", B.tol) + " mm): if they touch in the real product, "
+         "\"settings\": {\"contact_tolerance\": " + fmt("%.3g", best * 1.25) + "} in product.json closes the gap";
+}
+
+}  // namespace
 
 // Base part, allowed directions, precedence (checked for cycles).
 void user_rules(Builder& B, ndbg::Hooks& hooks) {
@@ -78,7 +128,8 @@ void required_subassemblies(Builder& B) {
     std::vector<int> first(comps[0].begin(), comps[0].begin() + std::min<std::size_t>(comps[0].size(), 5));
     B.warnings.push_back("the product is not connected in the contact graph: " + std::to_string(comps.size()) +
                          " pieces (the first holds " + std::to_string(comps[0].size()) + " parts: " +
-                         join_names(first, names) + (comps[0].size() > 5 ? ", ..." : "") + ")");
+                         join_names(first, names) + (comps[0].size() > 5 ? ", ..." : "") +
+                         "), planned separately and then brought together" + closest_pieces(B, comps));
   }
 }
 

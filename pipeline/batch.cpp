@@ -63,7 +63,9 @@ json row_json(const BatchRow& r) {
             {"tool_changes", opt(r.tool_changes)}, {"nonlinear_steps", opt(r.nonlinear_steps)},
             {"tree_depth", opt(r.tree_depth)},
             {"stack_assembly", r.stack_assembly < 0 ? json(nullptr) : json(r.stack_assembly == 1)},
-            {"locked_groups", opt(r.locked_groups)}, {"interferences", opt(r.interferences)}};
+            {"locked_groups", opt(r.locked_groups)}, {"interferences", opt(r.interferences)},
+            {"dfa_efficiency", r.dfa_efficiency < 0 ? json(nullptr) : json(std::round(r.dfa_efficiency * 1e6) / 1e6)},
+            {"dfa_n_min", opt(r.dfa_n_min)}};
   json j = {{"product", r.product}, {"dir", r.dir}, {"work_dir", r.work_dir}, {"status", r.status},
             {"exit", r.exit_code}, {"time_s", std::round(r.wall_s * 1e3) / 1e3}, {"parts", opt(r.parts)}, {"steps", opt(r.steps)},
             {"metrics", m}};
@@ -96,6 +98,10 @@ void fill_batch_row(BatchRow& r) {
         r.interferences = m.value("interferences", -1);
         r.top_down_share = m.value("top_down_share", -1.0);
         r.stack_assembly = m.value("stack_assembly", false) ? 1 : 0;
+        if (j.contains("dfa") && !j["dfa"].contains("withheld")) {   // no efficiency for a stopped plan
+          r.dfa_efficiency = j["dfa"].value("efficiency", -1.0);
+          r.dfa_n_min = j["dfa"].value("n_min", -1);
+        }
       } else if (j.value("status", "") == "failed") {
         r.failed_stage = j.value("failed_stage", "");
         r.message = j.value("summary", "");
@@ -115,7 +121,8 @@ void fill_batch_row(BatchRow& r) {
 int write_summary(const std::string& out_dir, const std::vector<BatchRow>& rows, int jobs, double wall) {
   std::ostringstream csv;
   csv << "product,status,exit_code,time_s,parts,steps,fasteners,distinct_directions,reorientations,top_down_share,"
-         "tool_changes,nonlinear_steps,tree_depth,stack_assembly,locked_groups,interferences,failed_stage,work_dir\n";
+         "tool_changes,nonlinear_steps,tree_depth,stack_assembly,locked_groups,interferences,dfa_efficiency,dfa_n_min,"
+         "failed_stage,work_dir\n";
   auto opt = [](int v) { return v < 0 ? std::string() : std::to_string(v); };
   json jrows = json::array();
   int worst = 0;
@@ -126,7 +133,8 @@ int write_summary(const std::string& out_dir, const std::vector<BatchRow>& rows,
         << opt(r.reorientations) << "," << (r.top_down_share < 0 ? std::string() : num(r.top_down_share)) << ","
         << opt(r.tool_changes) << "," << opt(r.nonlinear_steps) << "," << opt(r.tree_depth) << ","
         << (r.stack_assembly < 0 ? std::string() : r.stack_assembly ? "true" : "false") << "," << opt(r.locked_groups)
-        << "," << opt(r.interferences) << "," << csv_field(r.failed_stage) << "," << csv_field(r.work_dir) << "\n";
+        << "," << opt(r.interferences) << "," << (r.dfa_efficiency < 0 ? std::string() : num(r.dfa_efficiency)) << ","
+        << opt(r.dfa_n_min) << "," << csv_field(r.failed_stage) << "," << csv_field(r.work_dir) << "\n";
     jrows.push_back(row_json(r));
     if (r.status == "failed" && worst == 0) worst = r.exit_code ? r.exit_code : kExitInternal;
     if (r.status == "infeasible" || r.status == "partial") infeasible = true;

@@ -25,6 +25,8 @@ struct BatchRow {
       nonlinear_steps = -1, tree_depth = -1, locked_groups = -1, interferences = -1;
   double top_down_share = -1;
   int stack_assembly = -1;
+  double dfa_efficiency = -1;   // report.json dfa.efficiency; -1: none (failed, or a plan a limit stopped)
+  int dfa_n_min = -1;
 };
 
 // Unique work-directory names for the products: the directory's name, with "-2", "-3"... on clashes.

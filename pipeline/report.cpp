@@ -240,6 +240,11 @@ json build_report(const ReportSettings& s) {
   DfaMetrics m = compute_metrics(a, c, p);
   json images = images_json(out, warnings);
   std::string summary = plan_summary(a, p, m);
+  // settings.interference "warn": the planner went through the interferences as if they were not there.
+  const std::size_t ignored = c.interference_policy == "warn" ? c.interferences.size() : 0;
+  if (ignored)
+    summary += "; it IGNORES " + std::to_string(ignored) + (ignored == 1 ? " interference" : " interferences") +
+               " (settings.interference \"warn\"), so it may not be buildable: asmplan verify replays it";
   json dfa = dfa_section(out, a, c, p, warnings);
   json suggestions = suggestions_json(s, a, c, p, m, dfa, warnings);
   if (p.status == "partial") {   // issue 29: no efficiency for parts a stopped plan never placed
@@ -264,6 +269,7 @@ json build_report(const ReportSettings& s) {
             {"suggestions", suggestions},
             {"dfa", dfa}};
   plan_records(p, c, r);
+  r["ignored_interferences"] = ignored;
   r["warnings"] = warnings;
   r["images"] = images;
   r["viewer"] = viewer_json(s.out_dir);
@@ -405,7 +411,8 @@ void head_html(std::ostringstream& h, const json& r, const std::string& name, co
   h << "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8><title>asmplan report: " << html_escape(name)
     << "</title><style>" << kStyle << "</style></head><body>\n";
   h << "<h1>" << html_escape(name) << "</h1>\n<p class=summary><span class='status " << html_escape(status) << "'>"
-    << html_escape(status) << "</span> " << html_escape(r.value("summary", "")) << "</p>\n";
+    << html_escape(status) << (r.value("ignored_interferences", 0) ? " (interferences ignored)" : "") << "</span> "
+    << html_escape(r.value("summary", "")) << "</p>\n";
 }
 
 // The page of a failed run: the stage, its exit status and its last messages.

@@ -599,7 +599,14 @@ RunResult run_pipeline(const RunSettings& s) {
   // The plan's own status decides: complete 0; partial or infeasible 3 (the plan is not complete).
   const std::string status = loop.plan_status;
   run.finish(status == "complete" ? kExitOk : kExitInfeasible, status);
-  run.say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + ", " + fmt("%.2f s", r.wall_s) + ")");
+  std::string caveat;   // settings.interference "warn": a complete plan that went through interferences
+  try {
+    json rep = read_json_file((fs::path(out) / kReportJson).string());
+    if (int n = rep.value("ignored_interferences", 0))
+      caveat = ", IGNORING " + std::to_string(n) + (n == 1 ? " interference" : " interferences") + " (settings.interference warn; asmplan verify " + out + ")";
+  } catch (const std::exception&) {
+  }
+  run.say(1, "report: " + (fs::path(out) / kReportHtml).string() + " (" + status + caveat + ", " + fmt("%.2f s", r.wall_s) + ")");
   return r;
 }
 

@@ -167,9 +167,9 @@ rule report:
            exe("asmplan-plan")   # plan: --blocking
     output: W + "report.json", W + "report.html", [directory(o) for o in glb_outputs("viewer")]
     log: W + "logs/report.log"
-    params: exe=lambda wc: ASMPLAN, work=W
+    params: exe=lambda wc: ASMPLAN, work=W, args=lambda wc: stage_args("report")   # -X report:--blocking-timeout=S
     resources: mem_mb=scaled("report", "mem_mb"), runtime=scaled("report", "runtime"), cpus=cpus("report")
-    shell: stage_shell("{params.exe:q} report {params.work:q}", ok="0 3")
+    shell: stage_shell("{params.exe:q} report {params.work:q} {params.args}", ok="0 3")
 
 rule summary:
     input: expand(W + "report.json", product=list(PRODUCTS))
