@@ -2,6 +2,7 @@
 // reads each file once, places bodies in the product frame U in millimetres, normalises and checks
 // every mesh, resolves the contact tolerance, and checks the manifest's annotations against the parts.
 #include "importers/import.h"
+#include "importers/specks.h"
 #include "importers/manifest.h"
 #include "importers/mesh_clean.h"
 #include "importers/precheck.h"
@@ -505,49 +506,6 @@ void order_discovered_parts(std::vector<Job>& jobs, Assembly& a, OrderedParts& o
     }
 }
 
-// Part names the manifest's annotations refer to (such a part is never dropped as a speck).
-std::set<std::string> annotated_names(const Manifest& man) {
-  std::set<std::string> n = {man.rules.base_part};
-  for (const auto& f : man.fasteners) n.insert(f.part), n.insert(f.fastens.begin(), f.fastens.end());
-  for (const auto& t : man.tools) n.insert(t.targets.begin(), t.targets.end());
-  for (const auto& r : man.subassemblies) n.insert(r.parts.begin(), r.parts.end());
-  for (const auto& [x, y] : man.rules.precedence) n.insert(x), n.insert(y);
-  return n;
-}
-
-// Specks (issue 29): a body of a multi-body file smaller than the contact tolerance `tol` along every
-// axis is modelling debris (a KiCad model's 0.02 mm cube): the planner cannot tell it from a point, so it
-// is dropped, with a warning on the first remaining part of its file naming it. settings.specks "keep"
-// keeps them; a part the manifest's annotations name is always kept.
-void drop_specks(const Manifest& man, double tol, Assembly& a, OrderedParts& parts) {
-  if (man.specks == "keep" || a.parts.size() < 2) return;
-  const std::set<std::string> named = annotated_names(man);
-  std::vector<std::pair<std::string, std::string>> dropped;   // (file, warning text)
-  std::vector<Part> kept;
-  std::vector<Mesh> meshes;
-  for (std::size_t k = 0; k < a.parts.size(); ++k) {
-    const Part& p = a.parts[k];
-    Vec3 e = p.box.size();
-    std::size_t hash = p.source.rfind('#');
-    if (hash != std::string::npos && e.maxCoeff() < tol && !named.count(p.name) && a.parts.size() - dropped.size() > 1) {
-      dropped.push_back({p.source.substr(0, hash), "dropped the speck \"" + p.name + "\" (" + p.source + ", " + num(e.x(), 3) + " x " +
-                         num(e.y(), 3) + " x " + num(e.z(), 3) + " mm, smaller than the contact tolerance " + num(tol, 3) +
-                         " mm along every axis: modelling debris); \"settings\": {\"specks\": \"keep\"} in product.json keeps it"});
-      continue;
-    }
-    kept.push_back(p);
-    kept.back().id = static_cast<int>(kept.size()) - 1;
-    meshes.push_back(std::move(parts.meshes[k]));
-  }
-  if (dropped.empty()) return;
-  for (const auto& [file, w] : dropped) {
-    auto same_file = std::find_if(kept.begin(), kept.end(), [&, &file = file](const Part& q) { return q.source.rfind(file, 0) == 0; });
-    (same_file == kept.end() ? kept.front() : *same_file).warnings.push_back(w);
-  }
-  a.parts = std::move(kept);
-  parts.meshes = std::move(meshes);
-}
-
 // The manifest's annotations (fasteners, tools, subassemblies, rules, settings), checked against the parts.
 void add_annotations(const Manifest& man, const std::string& manifest_path, Assembly& a) {
   a.fasteners = man.fasteners;
@@ -660,7 +618,7 @@ ImportResult import_product(const ImportOptions& opt) {
   // 4. Specks dropped, against the tolerance the product will have (they hardly change its box).
   drop_specks(man, opt.contact_tolerance ? *opt.contact_tolerance
                    : man.settings.contact_tolerance ? *man.settings.contact_tolerance : kContactToleranceFraction * a.box().diagonal(),
-              a, ordered);
+              a, ordered.meshes);
 
   // 5. Annotations, checked against the parts.
   add_annotations(man, product.manifest_path, a);

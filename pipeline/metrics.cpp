@@ -54,9 +54,11 @@ Suggestion limit_suggestion(const Locked& l) {
   Suggestion g;
   g.kind = "search_limit";
   g.parts = l.parts;
-  bool timed = l.reason.rfind("time limit of ", 0) == 0;
-  g.message = "Stopped at the " + std::string(timed ? "time limit" : "search budget") + " before " + join(l.parts) +
-              (l.parts.size() == 1 ? " was" : " were") + " taken apart (" + l.reason + "): " +
+  bool timed = l.reason.find("time limit") != std::string::npos;
+  std::string what = l.parts.empty() ? std::string("every part was placed")
+                                     : join(l.parts) + (l.parts.size() == 1 ? " was" : " were") + " taken apart";
+  g.message = "Stopped at the " + std::string(timed ? "time limit" : "search budget") + " before " + what + " (" +
+              l.reason + "): " +
               (timed ? "raise --time-limit (asmplan run --time-limit SECONDS; 0: none) and rerun"
                      : "raise --time-limit or the budget named (docs/search.md) and rerun") +
               ". This says nothing about the design.";
@@ -281,6 +283,10 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
     tool_change_suggestions(p, out);
   }
   locked_suggestions(c, p, out);
+  // A partial plan whose unsplit groups are not listed in `locked`: what stopped it, from its limits.
+  bool said = std::any_of(out.begin(), out.end(), [](const Suggestion& g) { return g.kind == "search_limit"; });
+  if (p.status == "partial" && !said && !p.limits.empty())
+    out.push_back(limit_suggestion({{}, p.limits.front().search + ": " + p.limits.front().detail}));
   interference_suggestions(c, out);
   return out;
 }

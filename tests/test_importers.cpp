@@ -1523,3 +1523,67 @@ TEST(DamagedStep, IntactFilesPassTheCheck) {
     EXPECT_NO_THROW(import_dir(t.str()));
   }
 }
+
+// ---------------------------------------------------------------- specks (issue 29)
+
+namespace {
+
+// A regular octahedron of radius r at o as OBJ lines (6 vertices, 8 faces): a speck tessellated otherwise.
+std::string obj_octahedron(int first, double r, Vec3 o) {
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  const Vec3 v[6] = {{r, 0, 0}, {-r, 0, 0}, {0, r, 0}, {0, -r, 0}, {0, 0, r}, {0, 0, -r}};
+  for (const auto& p : v) out << "v " << o.x() + p.x() << " " << o.y() + p.y() << " " << o.z() + p.z() << "\n";
+  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (const auto& t : f) out << "f " << first + t[0] << " " << first + t[1] << " " << first + t[2] << "\n";
+  return out.str();
+}
+
+}  // namespace
+
+TEST(Import, SpecksBelowTheContactToleranceAreDroppedWithAWarning) {
+  // Two 10 mm cubes 20 mm apart (box 30 x 10 x 10, contact tolerance 5e-4 of its diagonal: 0.0166 mm) and
+  // a third body: a speck, exact (a cube) or tessellated (an octahedron), below or above the tolerance.
+  const std::string two = "o holder\n" + obj_cube(1, 10, Vec3(0, 0, 0)) + "o clip\n" + obj_cube(9, 10, Vec3(20, 0, 0));
+  struct Case {
+    const char* label;
+    std::string body;
+    bool dropped;
+  };
+  const std::vector<Case> cases = {
+      {"a 0.002 mm cube", obj_cube(17, 0.002, Vec3(12, 5, 5)), true},
+      {"a 0.012 mm octahedron (8 facets)", obj_octahedron(17, 0.006, Vec3(12, 5, 5)), true},
+      {"a 0.015 mm cube touching the holder", obj_cube(17, 0.015, Vec3(10, 5, 5)), true},
+      {"a 0.05 mm cube: three times the tolerance", obj_cube(17, 0.05, Vec3(12, 5, 5)), false},
+      {"a 0.03 mm octahedron", obj_octahedron(17, 0.015, Vec3(12, 5, 5)), false},
+      {"a flat 5 x 5 x 0.01 mm plate", "v 12 0 0\nv 17 0 0\nv 17 5 0\nv 12 5 0\nv 12 0 0.01\nv 17 0 0.01\nv 17 5 0.01\n"
+                                       "v 12 5 0.01\nf 17 19 18\nf 17 20 19\nf 21 22 23\nf 21 23 24\nf 17 18 22\nf 17 22 21\n"
+                                       "f 18 19 23\nf 18 23 22\nf 19 20 24\nf 19 24 23\nf 20 17 21\nf 20 21 24\n", false},
+  };
+  for (const auto& k : cases) {
+    SCOPED_TRACE(k.label);
+    TempDir t;
+    t.write("holder.obj", two + "o speck\n" + k.body);
+    ImportResult r = import_dir(t.str());
+    EXPECT_NEAR(r.assembly.tolerance, 5e-4 * std::sqrt(30.0 * 30 + 100 + 100), 1e-3);
+    ASSERT_EQ(r.assembly.parts.size(), k.dropped ? 2u : 3u);
+    ASSERT_EQ(r.meshes.size(), r.assembly.parts.size());
+    for (std::size_t i = 0; i < r.assembly.parts.size(); ++i) EXPECT_EQ(r.assembly.parts[i].id, static_cast<int>(i));
+    std::string said;
+    for (const auto& w : part(r.assembly, "holder").warnings) said += w;
+    EXPECT_EQ(said.find("dropped the speck \"speck\" (holder.obj#speck"), k.dropped ? 0u : std::string::npos) << said;
+    if (k.dropped) EXPECT_NE(said.find("\"specks\": \"keep\""), std::string::npos) << said;
+    // settings.specks "keep" keeps every body.
+    t.write("product.json", R"({"settings": {"specks": "keep"}})");
+    EXPECT_EQ(import_dir(t.str()).assembly.parts.size(), 3u);
+  }
+  // A speck the manifest names (a fastener) is kept; so is a file's only body, however small.
+  TempDir t;
+  t.write("holder.obj", two + "o speck\n" + obj_cube(17, 0.002, Vec3(12, 5, 5)));
+  t.write("product.json", R"({"fasteners": [{"part": "speck"}]})");
+  EXPECT_EQ(import_dir(t.str()).assembly.parts.size(), 3u);
+  TempDir one;
+  one.write("a.obj", "o big\n" + obj_cube(1, 10, Vec3(0, 0, 0)));
+  one.write("b.obj", "o tiny\n" + obj_cube(1, 0.002, Vec3(12, 5, 5)));
+  EXPECT_EQ(import_dir(one.str()).assembly.parts.size(), 2u);
+}

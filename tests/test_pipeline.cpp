@@ -551,7 +551,7 @@ TEST(Driver, PartialPlanIsAResultWithExit3) {
   ASSERT_EQ(rep["limits"].size(), 1u);
   EXPECT_EQ(rep["limits"][0]["search"], "time limit");
   // 2 steps place screw_b and the label onto the unsplit group: all 6 parts are in a step.
-  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, the search stopped at time limit"),
+  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, stopped at the time limit: raise --time-limit"),
             std::string::npos) << rep["summary"];
   std::string html = read_file((out / "report.html").string());
   EXPECT_NE(html.find("<h2>Search limits</h2>"), std::string::npos);
@@ -980,7 +980,8 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
 
 // Real products nobody on the team modelled (tests/data/*/expect.json, from helper F's independent oracle
 // and replay, bench/replay_check.cpp): import, contacts and plan must give the expected status; a locked
-// product names its blocking pairs; the battery holder's 0.02 mm speck is not swept through the floor.
+// product names its blocking pairs; the battery holder's 0.02 mm speck is dropped at import (issue 29), and
+// where it is kept it is not swept through the floor.
 TEST(EndToEnd, RealProductsAsExpected) {
   std::string missing = missing_executables();
   ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
@@ -1006,9 +1007,12 @@ TEST(EndToEnd, RealProductsAsExpected) {
       placed.insert(st.base.begin(), st.base.end());
     }
     std::string status = want.value("status", "");
+    std::vector<std::string> specks = want.value("specks", std::vector<std::string>{});   // dropped at import
+    const std::string assembly = read_file((out / "assembly.json").string());
+    for (const auto& sp : specks) EXPECT_EQ(assembly.find("\"" + sp + "\""), std::string::npos) << sp;
     if (status == "complete") {
       EXPECT_EQ(plan.status, "complete");
-      EXPECT_EQ(placed.size(), want.value("parts", 0u));
+      EXPECT_EQ(placed.size(), want.value("parts", 0u) - specks.size());
     } else {
       EXPECT_TRUE(plan.status == "complete" || !plan.locked.empty()) << "a plan that is not complete names its locked groups";
     }
@@ -1596,4 +1600,238 @@ TEST(PlanStage, UnknownToolInAnAssemblyJsonWrittenByOtherMeansExitsTwo) {
   EXPECT_NE(r.err.find("assembly.json: manifest rule fasteners (screw_1).tool: unknown tool \"hex-key-42\""),
             std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out + "/plan.json"));
+}
+
+// ------------------------------------------------------------ issue 29: what a new user met
+
+TEST(Suggestions, ATimeLimitIsNoDesignProblem) {
+  // A plan the time limit stopped at once: one unsplit group of every part, listed twice by the planner.
+  Fixture f = load("bracket");
+  Plan p;
+  p.status = "partial";
+  std::vector<std::string> all;
+  for (const auto& part : f.a.parts) all.push_back(part.name);
+  p.locked = {{all, "time limit of 1e-09 s reached before this subassembly was split"},
+              {all, "time limit of 1e-09 s reached before this subassembly was split"}};
+  p.limits = {{"time limit", "time limit of 1e-09 s reached before this subassembly was split {...}"}};
+  DfaMetrics m = compute_metrics(f.a, f.c, p);
+  auto s = compute_suggestions(f.a, f.c, p, m, std::nullopt);
+  ASSERT_EQ(kinds(s), std::vector<std::string>{"search_limit"});   // once, and no redesign advice
+  EXPECT_NE(s[0].message.find("Stopped at the time limit"), std::string::npos) << s[0].message;
+  EXPECT_NE(s[0].message.find("raise --time-limit"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("changing the geometry"), std::string::npos) << s[0].message;
+
+  // An infeasible plan: the group the search proved locked keeps its advice, the one a budget cut does not.
+  p.status = "infeasible";
+  p.locked = {{{"base", "pin"}, "no direction frees either"},
+              {{"plate", "label"}, "the search stopped at its budget of candidate directions (64) without a split"}};
+  s = compute_suggestions(f.a, f.c, p, m, std::nullopt);
+  std::vector<std::string> k = kinds(s);
+  EXPECT_EQ(std::count(k.begin(), k.end(), "locked_group"), 1);
+  EXPECT_EQ(std::count(k.begin(), k.end(), "search_limit"), 1);
+  for (const auto& g : s)
+    if (g.kind == "search_limit") EXPECT_NE(g.message.find("search budget"), std::string::npos) << g.message;
+}
+
+TEST(Suggestions, AFastenerFromTheFarSideIsNotToldToComeFromTheMainDirection) {
+  // Three parts down -Z, then a nut up +Z under them: the nut comes from below by nature.
+  Assembly a;
+  for (const char* n : {"base", "plate", "bolt", "nut"}) {
+    Part part;
+    part.name = n;
+    a.parts.push_back(part);
+  }
+  a.fasteners.push_back({"nut", {"base", "plate"}, "", "hex", 4});
+  Plan p;
+  const char* moving[3] = {"plate", "bolt", "nut"};
+  const Vec3 dirs[3] = {Vec3(0, 0, -1), Vec3(0, 0, -1), Vec3(0, 0, 1)};
+  for (int k = 0; k < 3; ++k) {
+    Step st;
+    st.index = k + 1;
+    st.moving = {moving[k]};
+    st.base = {"base"};
+    st.insert_direction = dirs[k];
+    p.steps.push_back(st);
+  }
+  ContactSet c;
+  ContactPair pr;
+  pr.a_name = "nut";
+  pr.b_name = "base";
+  pr.patches.push_back({Vec3(0, 0, -1), {}, 1, "face"});   // the nut may leave the base downwards only
+  c.pairs.push_back(pr);
+  DfaMetrics m = compute_metrics(a, c, p);
+  auto s = compute_suggestions(a, c, p, m, std::nullopt);
+  ASSERT_EQ(kinds(s), std::vector<std::string>{"odd_direction"});
+  EXPECT_NE(s[0].message.find("far side"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("would let it come from -Z"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].blockers, std::vector<std::string>{"base"});   // the blockers are still named
+  // The same step for a part that is no fastener keeps the reshape advice.
+  a.fasteners.clear();
+  s = compute_suggestions(a, c, p, compute_metrics(a, c, p), std::nullopt);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_NE(s[0].message.find("would let it come from -Z"), std::string::npos) << s[0].message;
+}
+
+TEST(Report, APartialPlanHasNoEfficiencyAndNoRedesignAdvice) {
+  fs::path d = work_dir_from("partial", "report_partial");
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "partial");
+  json r = read_json_file((d / "report.json").string());
+  const std::string summary = r["summary"].get<std::string>();
+  EXPECT_NE(summary.find("stopped at the time limit: raise --time-limit"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("DFA efficiency "), std::string::npos) << summary;
+  EXPECT_TRUE(r["dfa"].contains("withheld"));
+  ASSERT_FALSE(r["suggestions"].empty());
+  for (const auto& g : r["suggestions"]) {
+    EXPECT_TRUE(g["kind"] == "search_limit" || g["kind"] == "interference") << g.dump();
+    EXPECT_NE(g["source"], "dfa") << g.dump();
+  }
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_EQ(html.find("Design efficiency E ="), std::string::npos);
+  EXPECT_NE(html.find("No design efficiency"), std::string::npos);
+  EXPECT_EQ(html.find("nothing in the data calls for a design change"), std::string::npos);
+}
+
+TEST(Report, OneSuggestionsListWithGuessesMarked) {
+  // The bracket's plan with its fastener screw_b found by shape: the step and the part say "a guess".
+  fs::path d = work_dir_from("bracket", "report_one_list");
+  json plan = read_json_file((d / "plan.json").string());
+  std::string guessed;
+  for (auto& f : plan["fasteners"])
+    if (guessed.empty()) f["found_by"] = "shape", guessed = f["name"].get<std::string>();
+  ASSERT_FALSE(guessed.empty());
+  write(d / "plan.json", plan.dump(1));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  write_report(s);
+  json r = read_json_file((d / "report.json").string());
+  std::set<std::string> seen;
+  bool dfa = false;
+  for (const auto& g : r["suggestions"]) {
+    EXPECT_TRUE(seen.insert(g["kind"].get<std::string>() + g["message"].get<std::string>()).second) << g.dump();
+    dfa |= g["source"] == "dfa";
+  }
+  EXPECT_EQ(dfa, !r["dfa"]["suggestions"].empty());   // the DFA's items are in the one list
+  bool step_guess = false;
+  for (const auto& st : r["steps"]) step_guess |= st["fastener"] == guessed && st["guess"].get<bool>();
+  EXPECT_TRUE(step_guess);
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_NE(html.find("(a guess: found by shape)"), std::string::npos);
+  EXPECT_EQ(html.find("<h3>DFA suggestions"), std::string::npos);   // one list, not two
+  EXPECT_EQ(html.find("nothing in the data calls for a design change"), std::string::npos);
+}
+
+TEST(Report, APlanThatIgnoresInterferencesSaysSo) {
+  fs::path d = work_dir_from("locked", "report_warn");
+  json c = read_json_file((d / "contacts.json").string());
+  ASSERT_FALSE(c["interferences"].empty());
+  c["interference_policy"] = "warn";
+  write(d / "contacts.json", c.dump(1));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  write_report(s);
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_EQ(r["ignored_interferences"], c["interferences"].size());
+  EXPECT_NE(r["summary"].get<std::string>().find("IGNORES"), std::string::npos) << r["summary"];
+  EXPECT_NE(read_file((d / "report.html").string()).find("(interferences ignored)"), std::string::npos);
+  int interference_items = 0;
+  for (const auto& g : r["suggestions"]) interference_items += g["kind"] == "interference";
+  EXPECT_EQ(interference_items, static_cast<int>(c["interferences"].size()));   // each once
+}
+
+TEST(Driver, InterruptedStageIsCleanedAndSaysSo) {
+  fs::path bin = fake_bin("bracket", "intr"), prod = fake_product("intr"), out = temp_dir("intr_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "steps/step-001.png"));
+  // The render stage is interrupted (Ctrl-C reaches the driver) after it began its staging folder.
+  write(bin / "asmplan-render", "#!/bin/bash\nmkdir -p \"$1/.render.tmp.$$\"\nkill -INT $PPID\nexec sleep 5\n");
+  fs::permissions(bin / "asmplan-render", fs::perms::owner_all);
+  s.from = "render";
+  testing::internal::CaptureStderr();
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult r = run_pipeline(s);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 4.0);   // not the sleep
+  EXPECT_EQ(r.exit_code, 128 + SIGINT);
+  EXPECT_EQ(r.failed_stage, "render");
+  EXPECT_NE(err.find("interrupted (SIGINT) at stage render: rerun the same command to resume"), std::string::npos) << err;
+  json t = read_json_file((out / "timings.json").string());
+  EXPECT_EQ(t["status"], "interrupted");
+  EXPECT_EQ(t["exit"], 130);
+  EXPECT_FALSE(fs::exists(out / "steps/step-001.png"));   // no old picture that looks current
+  EXPECT_FALSE(fs::exists(out / "exploded.png"));
+  EXPECT_FALSE(fs::exists(out / "report.html"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".render.tmp."), std::string::npos) << e.path();
+  // The signal's handlers are the process's own again, and a rerun resumes at render.
+  struct sigaction now {};
+  sigaction(SIGINT, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
+  fs::path good = fake_bin("bracket", "intr2");
+  s.bin_dir = good.string();
+  s.from.clear();
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+}
+
+TEST(Driver, AStageErrorIsPrintedOnce) {
+  fs::path bin = fake_bin("bracket", "once"), prod = fake_product("once"), out = temp_dir("once_out");
+  write(prod / "pin.stl", "solid pin FAIL_CONTACTS\n");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;   // -q: errors still print, once
+  testing::internal::CaptureStderr();
+  RunResult r = run_pipeline(s);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.exit_code, 2);
+  std::size_t first = err.find("part pin: broken mesh");
+  ASSERT_NE(first, std::string::npos) << err;
+  EXPECT_EQ(err.find("part pin: broken mesh", first + 1), std::string::npos) << err;
+  EXPECT_NE(err.find("stage contacts failed with exit status 2 (its message is above)"), std::string::npos) << err;
+  EXPECT_NE(r.message.find("part pin: broken mesh"), std::string::npos) << r.message;   // summary.json keeps it
+}
+
+TEST(Driver, RunFromInsideTheProductWritesBesideIt) {
+  fs::path prod = fake_product("inside");
+  fs::path before = fs::current_path();
+  fs::current_path(prod);
+  std::string d = default_out_dir(".");
+  EXPECT_NO_THROW(check_run_dirs(".", d));
+  fs::current_path(before);
+  EXPECT_EQ(d, (fs::path("..") / "out" / prod.filename()).string());
+  EXPECT_EQ(default_out_dir(prod.string()), (fs::path("out") / prod.filename()).string());   // from elsewhere
+  try {
+    check_run_dirs(prod.string(), (prod / "out").string());
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {   // an explicit -o inside: the command that works
+    EXPECT_NE(std::string(e.what()).find("-o "), std::string::npos) << e.what();
+  }
+}
+
+TEST(Driver, TimeLimitZeroMeansNone) {
+  EXPECT_NO_THROW(check_time_limit("0"));
+  EXPECT_NO_THROW(check_time_limit("2.5"));
+  EXPECT_THROW(check_time_limit("-1"), InputError);
+  EXPECT_THROW(check_time_limit("soon"), InputError);
+}
+
+TEST(Batch, SummaryHasTheDfaEfficiency) {
+  fs::path d = work_dir_from("bracket", "summary_dfa");
+  ReportSettings rs{d.string(), (d / "no-bin").string(), 0};
+  write_report(rs);
+  BatchRow row;
+  row.product = "bracket";
+  row.work_dir = d.string();
+  fill_batch_row(row);
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_DOUBLE_EQ(row.dfa_efficiency, r["dfa"]["efficiency"].get<double>());
+  fs::path o = temp_dir("summary_dfa_out");
+  write_summary(o.string(), {row}, 1, 1.0);
+  std::string csv = read_file((o / "summary.csv").string());
+  EXPECT_NE(csv.find(",dfa_efficiency,dfa_n_min,"), std::string::npos) << csv;
+  EXPECT_NE(read_json_file((o / "summary.json").string()).dump().find("dfa_efficiency"), std::string::npos);
 }
