@@ -39,6 +39,51 @@ int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
 
 }  // namespace
 
+namespace {
+
+// "a; b; a" -> "a; b": the clauses of a reason, each once, in order.
+std::string unique_clauses(const std::string& reason) {
+  std::vector<std::string> seen;
+  std::string out;
+  for (std::size_t at = 0; at <= reason.size();) {
+    std::size_t end = reason.find("; ", at);
+    if (end == std::string::npos) end = reason.size();
+    std::string c = reason.substr(at, end - at);
+    if (!c.empty() && std::find(seen.begin(), seen.end(), c) == seen.end()) {
+      seen.push_back(c);
+      out += (out.empty() ? "" : "; ") + c;
+    }
+    at = end + 2;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Locked> distinct_locked(const Plan& p) {
+  std::vector<std::set<std::string>> sets;
+  for (const auto& l : p.locked) sets.emplace_back(l.parts.begin(), l.parts.end());
+  std::vector<Locked> out;
+  std::vector<int> into(p.locked.size(), -1);   // the group each one is listed under
+  for (std::size_t i = 0; i < p.locked.size(); ++i) {
+    for (std::size_t j = 0; j < p.locked.size() && into[i] < 0; ++j) {
+      bool inside = std::includes(sets[j].begin(), sets[j].end(), sets[i].begin(), sets[i].end());
+      if (j != i && inside && (sets[j].size() > sets[i].size() || j < i)) into[i] = static_cast<int>(j);
+    }
+  }
+  std::map<std::size_t, std::size_t> at;   // locked index -> out index
+  for (std::size_t i = 0; i < p.locked.size(); ++i)
+    if (into[i] < 0) at[i] = out.size(), out.push_back({p.locked[i].parts, p.locked[i].reason});
+  for (std::size_t i = 0; i < p.locked.size(); ++i) {
+    if (into[i] < 0) continue;
+    std::size_t top = static_cast<std::size_t>(into[i]);
+    while (into[top] >= 0) top = static_cast<std::size_t>(into[top]);
+    out[at[top]].reason += "; " + p.locked[i].reason;
+  }
+  for (auto& l : out) l.reason = unique_clauses(l.reason);
+  return out;
+}
+
 bool cut_by_limit(const Plan& p, const Locked& l) {
   if (p.status == "partial") return true;   // "infeasible" wins whenever one group was proven locked
   return l.reason.rfind("time limit of ", 0) == 0 || l.reason.rfind("the search stopped at its budget", 0) == 0;
@@ -140,7 +185,7 @@ DfaMetrics compute_metrics(const Assembly& a, const ContactSet& c, const Plan& p
     }
   m.tree_depth = tree_depth(p.tree);
   m.stack_assembly = p.status == "complete" && m.operations > 0 && m.distinct_directions == 1;
-  m.locked_groups = static_cast<int>(p.locked.size());
+  m.locked_groups = static_cast<int>(distinct_locked(p).size());
   m.interferences = static_cast<int>(c.interferences.size());
   return m;
 }
@@ -219,9 +264,7 @@ void tool_change_suggestions(const Plan& p, std::vector<Suggestion>& out) {
 
 // 3. The contacts that lock each group, each listed once; a group a limit left unsplit is no design problem.
 void locked_suggestions(const ContactSet& c, const Plan& p, std::vector<Suggestion>& out) {
-  std::set<std::set<std::string>> seen;
-  for (const auto& l : p.locked) {
-    if (!seen.insert(std::set<std::string>(l.parts.begin(), l.parts.end())).second) continue;
+  for (const auto& l : distinct_locked(p)) {
     if (cut_by_limit(p, l)) {
       out.push_back(limit_suggestion(l));
       continue;

@@ -54,6 +54,10 @@ struct Suggestion {
   std::vector<std::string> contacts; // locked_group: "A-B: face n=(x,y,z)" for each contact inside the group
 };
 
+// plan.json's locked groups, each listed once: a group equal to or inside another (a unit the interference
+// policy joined, inside the group it locks) is listed under it, its reason added; each reason's clauses
+// ("; "-separated) once.
+std::vector<Locked> distinct_locked(const Plan& p);
 // A locked group that a budget or the time limit left unsplit (not proven locked): every group of a
 // "partial" plan, and those of an "infeasible" one whose reason says the search stopped.
 bool cut_by_limit(const Plan& p, const Locked& l);

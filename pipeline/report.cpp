@@ -171,8 +171,9 @@ std::string plan_summary(const Assembly& a, const Plan& p, const DfaMetrics& m) 
                         " fasteners), " + std::to_string(m.operations) + " operations from " +
                         std::to_string(m.distinct_directions) + (m.distinct_directions == 1 ? " direction" : " directions");
   if (p.status == "infeasible") {
-    summary += "; the plan is INFEASIBLE: " + std::to_string(p.locked.size()) +
-               (p.locked.size() == 1 ? " group" : " groups") + " of parts cannot be taken apart";
+    const std::size_t groups = distinct_locked(p).size();
+    summary += "; the plan is INFEASIBLE: " + std::to_string(groups) + (groups == 1 ? " group" : " groups") +
+               " of parts cannot be taken apart";
   } else if (p.status == "partial") {
     std::set<std::string> placed;
     for (const auto& st : p.steps) {
@@ -213,7 +214,7 @@ json plan_overview(const Plan& p) {
 // The plan's locked groups, limits and fasteners, as plan.json writes them (core/plan_io.h; a fastener's
 // "why" always, empty or not), and the interferences as contacts.json does (core/contacts_io.h).
 void plan_records(const Plan& p, const ContactSet& c, json& r) {
-  r["locked"] = array_of(p.locked, locked_to_json);
+  r["locked"] = array_of(distinct_locked(p), locked_to_json);   // each group once (metrics.h)
   r["limits"] = array_of(p.limits, limit_to_json);
   r["interferences"] = array_of(c.interferences, interference_to_json);
   r["fasteners"] = array_of(p.fasteners, [](const FastenerUse& f) {

@@ -1835,3 +1835,33 @@ TEST(Batch, SummaryHasTheDfaEfficiency) {
   EXPECT_NE(csv.find(",dfa_efficiency,dfa_n_min,"), std::string::npos) << csv;
   EXPECT_NE(read_json_file((o / "summary.json").string()).dump().find("dfa_efficiency"), std::string::npos);
 }
+
+TEST(Suggestions, ALockedGroupIsListedOnce) {
+  // The planner lists a 5-part group, then the 2-part unit it joined inside it, then the group again;
+  // the reasons repeat an interference.
+  Plan p;
+  p.status = "infeasible";
+  const std::string jam = "ball and lid interfere by 0.5 mm";
+  p.locked = {{{"a", "b", "ball", "box", "lid"}, "no direction frees any part; " + jam + "; " + jam},
+              {{"ball", "lid"}, "joined (interference policy \"join\"), planned as one rigid unit: " + jam},
+              {{"lid", "ball", "box", "b", "a"}, "no direction frees any part"}};
+  std::vector<Locked> d = distinct_locked(p);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].parts.size(), 5u);
+  std::vector<std::string> clauses;   // each clause once
+  for (std::size_t at = 0, end; at < d[0].reason.size(); at = end + 2) {
+    end = std::min(d[0].reason.find("; ", at), d[0].reason.size());
+    clauses.push_back(d[0].reason.substr(at, end - at));
+  }
+  EXPECT_EQ(std::set<std::string>(clauses.begin(), clauses.end()).size(), clauses.size()) << d[0].reason;
+  EXPECT_EQ(std::count(clauses.begin(), clauses.end(), jam), 1) << d[0].reason;
+  EXPECT_NE(d[0].reason.find("joined"), std::string::npos) << d[0].reason;
+  Assembly a;
+  DfaMetrics m = compute_metrics(a, ContactSet{}, p);
+  EXPECT_EQ(m.locked_groups, 1);
+  auto s = compute_suggestions(a, ContactSet{}, p, m, std::nullopt);
+  EXPECT_EQ(kinds(s), std::vector<std::string>{"locked_group"});
+  // Two groups apart stay two.
+  p.locked.push_back({{"x", "y"}, "no direction frees either"});
+  EXPECT_EQ(distinct_locked(p).size(), 2u);
+}
