@@ -45,7 +45,6 @@ void drop_specks(const Manifest& man, double tol, Assembly& a, std::vector<Mesh>
     kept.back().id = static_cast<int>(kept.size()) - 1;
     meshes.push_back(std::move(part_meshes[k]));
   }
-  if (dropped.empty()) return;
   for (const auto& [file, w] : dropped) {
     const std::string prefix = file + "#";
     auto same_file = std::find_if(kept.begin(), kept.end(), [&](const Part& q) { return q.source.rfind(prefix, 0) == 0; });

@@ -186,7 +186,7 @@ std::map<std::string, std::vector<std::string>> stage_args(const std::vector<std
 void check_objective_option(const std::string& weights) {
   if (weights.empty()) return;
   try {
-    parse_objective(weights);
+    ndbg::parse_objective(weights);
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }

@@ -84,15 +84,24 @@ std::vector<Locked> distinct_locked(const Plan& p) {
   return out;
 }
 
-bool cut_by_limit(const Plan& p, const Locked& l) {
-  if (p.status == "partial") return true;   // "infeasible" wins whenever one group was proven locked
-  return l.reason.rfind("time limit of ", 0) == 0 || l.reason.rfind("the search stopped at its budget", 0) == 0;
+bool cut_by_limit(const Plan&, const Locked& l) {
+  // The planner's words (ndbg/planner.cpp timeout_leaf, locked_leaf; fastener_steps.cpp): a group is left
+  // unsplit "time limit of S s reached ..." or "the search stopped at its budget of ..."; a fastener
+  // "cannot be placed ...: time limit of S s reached before its path was checked".
+  return l.reason.rfind("time limit of ", 0) == 0 || l.reason.rfind("the search stopped at its budget", 0) == 0 ||
+         l.reason.find(": time limit of ") != std::string::npos;
 }
 
 bool stopped_by_time_limit(const Plan& p) {
   for (const auto& l : p.limits)
     if (l.search == "time limit") return true;
   return false;
+}
+
+const SearchLimit* first_budget_limit(const Plan& p) {
+  for (const auto& l : p.limits)
+    if (l.search != "replay") return &l;
+  return nullptr;
 }
 
 Suggestion limit_suggestion(const Locked& l) {
@@ -328,8 +337,8 @@ std::vector<Suggestion> compute_suggestions(const Assembly& a, const ContactSet&
   locked_suggestions(c, p, out);
   // A partial plan whose unsplit groups are not listed in `locked`: what stopped it, from its limits.
   bool said = std::any_of(out.begin(), out.end(), [](const Suggestion& g) { return g.kind == "search_limit"; });
-  if (p.status == "partial" && !said && !p.limits.empty())
-    out.push_back(limit_suggestion({{}, p.limits.front().search + ": " + p.limits.front().detail}));
+  if (const SearchLimit* l = first_budget_limit(p); p.status == "partial" && !said && l)
+    out.push_back(limit_suggestion({{}, l->search + ": " + l->detail}));
   interference_suggestions(c, out);
   return out;
 }

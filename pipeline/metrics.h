@@ -58,11 +58,13 @@ struct Suggestion {
 // policy joined, inside the group it locks) is listed under it, its reason added; each reason's clauses
 // ("; "-separated) once.
 std::vector<Locked> distinct_locked(const Plan& p);
-// A locked group that a budget or the time limit left unsplit (not proven locked): every group of a
-// "partial" plan, and those of an "infeasible" one whose reason says the search stopped.
+// A locked group that a budget or the time limit left unsplit (not proven locked): its reason says the
+// search stopped (a group the replay rejected, docs/blocking-rule.md, is a finding, not a limit).
 bool cut_by_limit(const Plan& p, const Locked& l);
 // The plan's search hit the stage's time limit (plan.json "limits" holds "time limit").
 bool stopped_by_time_limit(const Plan& p);
+// The first of plan.json's limits that is a budget or the time limit (not "replay"); null: none.
+const SearchLimit* first_budget_limit(const Plan& p);
 // The "search_limit" suggestion of a group cut_by_limit(): raise --time-limit (or the budget), no redesign.
 Suggestion limit_suggestion(const Locked& l);
 

@@ -183,9 +183,10 @@ std::string plan_summary(const Assembly& a, const Plan& p, const DfaMetrics& m) 
     summary += "; the plan is PARTIAL: it places " + std::to_string(placed.size()) + " of " +
                std::to_string(a.parts.size()) + " parts, " +
                (stopped_by_time_limit(p) ? std::string("stopped at the time limit: raise --time-limit")
-                                         : "the search stopped at " +
-                                               (p.limits.empty() ? std::string("a limit") : "its budget of " + p.limits.front().search) +
-                                               ": raise it or --time-limit (docs/search.md)") +
+                : first_budget_limit(p) ? "the search stopped at its budget of " + first_budget_limit(p)->search +
+                                              ": raise it or --time-limit (docs/search.md)"
+                : p.limits.empty() ? std::string("the search stopped")
+                                   : p.limits.front().search + ": " + p.limits.front().detail) +
                (p.limits.size() > 1 ? " (" + std::to_string(p.limits.size()) + " limits, listed)" : "");
   } else {
     summary += "; the plan is complete";

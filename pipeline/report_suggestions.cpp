@@ -58,7 +58,7 @@ std::string guess_note(const std::vector<std::string>& parts, const std::set<std
   for (const auto& n : parts)
     if (guessed.count(n)) names += (names.empty() ? "" : ", ") + n;
   if (names.empty()) return "";
-  return " [a guess: " + names + " taken for a fastener by its shape, and its tool chosen for that shape; declare it in product.json "fasteners" to be sure]";
+  return " [a guess: " + names + " taken for a fastener by its shape, and its tool chosen for that shape; declare it in product.json \"fasteners\" to be sure]";
 }
 
 }  // namespace

@@ -527,7 +527,7 @@ TEST(Driver, TimeLimitIsForwardedToPlanAndKeyed) {
   EXPECT_EQ(run_pipeline(s).exit_code, 0);
   EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));   // another limit: plan reruns
   EXPECT_NE(read_file((out / "plan.args").string()).find("--time-limit=2.5"), std::string::npos);
-  for (const char* bad : {"0", "-3", "abc", "1e999", "5s"}) {
+  for (const char* bad : {"-3", "abc", "1e999", "5s"}) {   // 0 is no limit (issue 29)
     s.time_limit = bad;
     EXPECT_THROW(run_pipeline(s), InputError) << bad;
   }
@@ -940,9 +940,9 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
   r = sh(a + "run " + p + "-X bogus", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("expected STAGE:ARG"), std::string::npos) << r.err;
-  r = sh(a + "run " + p + "--time-limit 0", tmp / "err.txt");
+  r = sh(a + "run " + p + "--time-limit -1", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
-  EXPECT_EQ(r.err, "asmplan run: --time-limit 0: expected a positive number of seconds\n");
+  EXPECT_EQ(r.err, "asmplan run: --time-limit -1: expected a number of seconds, 0 or more (0: none)\n");
   r = sh(a + "batch " + p + "--time-limit 10 -X plan:--time-limit=5", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("both set the plan stage's time limit"), std::string::npos) << r.err;
@@ -1679,7 +1679,8 @@ TEST(Report, APartialPlanHasNoEfficiencyAndNoRedesignAdvice) {
   json r = read_json_file((d / "report.json").string());
   const std::string summary = r["summary"].get<std::string>();
   EXPECT_NE(summary.find("stopped at the time limit: raise --time-limit"), std::string::npos) << summary;
-  EXPECT_EQ(summary.find("DFA efficiency "), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("% (N_min"), std::string::npos) << summary;   // no efficiency figure
+  EXPECT_NE(summary.find("no DFA efficiency"), std::string::npos) << summary;
   EXPECT_TRUE(r["dfa"].contains("withheld"));
   ASSERT_FALSE(r["suggestions"].empty());
   for (const auto& g : r["suggestions"]) {
@@ -1864,4 +1865,44 @@ TEST(Suggestions, ALockedGroupIsListedOnce) {
   // Two groups apart stay two.
   p.locked.push_back({{"x", "y"}, "no direction frees either"});
   EXPECT_EQ(distinct_locked(p).size(), 2u);
+}
+
+TEST(Driver, NewUserCommandLines) {
+  // Issue 29: each refused at once (64, before import: no OUT), with the program's name; or accepted.
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path tmp = temp_dir("newuser_cli");
+  const std::string a = "'" + (kBin / "asmplan").string() + "' ";
+  const std::string p = "'" + std::string(ASMPLAN_SAMPLES) + "/bolted' -o '" + (tmp / "out").string() + "' ";
+  struct Case {
+    const char* args;
+    std::string starts;   // the one line's beginning
+  };
+  const std::vector<Case> refused = {
+      {"--objective foo=1", "asmplan run: --objective: unknown term \"foo\""},
+      {"--from bogus", "asmplan run: --from: bogus not in"},
+      {"-X plan:", "asmplan run: -X plan:: the argument after \"plan:\" is empty"},
+      {"-X report:--bogus", "asmplan run: -X report:--bogus: the report stage takes only --blocking-timeout=SECONDS"},
+      {"-X report:--blocking-timeout=0", "asmplan run: -X report:--blocking-timeout=0: expected --blocking-timeout=SECONDS"},
+  };
+  for (const auto& c : refused) {
+    SCOPED_TRACE(c.args);
+    RunOut r = sh(a + "run " + p + c.args, tmp / "err.txt");
+    EXPECT_EQ(r.code, kExitUsage) << r.err;
+    EXPECT_EQ(r.err.rfind(c.starts, 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(tmp / "out"));
+  }
+  // Accepted: the run goes on to the product directory (here one that does not exist: 2, not 64).
+  const std::string nowhere = "'" + (tmp / "nowhere").string() + "' -o '" + (tmp / "out2").string() + "' ";
+  for (const char* ok : {"--time-limit 0", "-X report:--blocking-timeout=5", "--objective tools=1"}) {
+    RunOut r = sh(a + "run " + nowhere + ok, tmp / "err.txt");
+    EXPECT_EQ(r.code, kExitInput) << ok << ": " << r.err;
+    EXPECT_NE(r.err.find("no such product directory"), std::string::npos) << r.err;
+  }
+  // A stage's own CLI11 error names the stage, once; the driver adds one line.
+  RunOut r = sh(a + "run " + p + "-q -X plan:--bogus", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("asmplan-plan: The following argument was not expected: --bogus"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--bogus", r.err.find("--bogus") + 1), std::string::npos) << "printed twice: " << r.err;
+  EXPECT_NE(r.err.find("asmplan: stage plan failed with exit status 64 (its message is above)"), std::string::npos) << r.err;
 }
