@@ -2,6 +2,7 @@
 // reads each file once, places bodies in the product frame U in millimetres, normalises and checks
 // every mesh, resolves the contact tolerance, and checks the manifest's annotations against the parts.
 #include "importers/import.h"
+#include "importers/specks.h"
 #include "importers/manifest.h"
 #include "importers/mesh_clean.h"
 #include "importers/precheck.h"
@@ -613,6 +614,11 @@ ImportResult import_product(const ImportOptions& opt) {
   if (man.has_parts) order_manifest_parts(product, parts, jobs, a, ordered);
   else order_discovered_parts(jobs, a, ordered);
   a.units = ordered.units_seen.size() == 1 ? *ordered.units_seen.begin() : "mixed";
+
+  // 4. Specks dropped, against the tolerance the product will have (they hardly change its box).
+  drop_specks(man, opt.contact_tolerance ? *opt.contact_tolerance
+                   : man.settings.contact_tolerance ? *man.settings.contact_tolerance : kContactToleranceFraction * a.box().diagonal(),
+              a, ordered.meshes);
 
   // 5. Annotations, checked against the parts.
   add_annotations(man, product.manifest_path, a);

@@ -172,7 +172,7 @@ TEST(Suggestions, Bracket) {
   // +X (the direction base may leave pin); moving the pin along +Z (removal for -Z insertion) meets the
   // normal (0,0,-1) of (base, pin) reversed, so the base blocks it.
   auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
-  EXPECT_EQ(kinds(s), (std::vector<std::string>{"odd_direction", "tool_change_fastener", "eliminate_part", "eliminate_part"}));
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"odd_direction", "tool_change_fastener"}));
   EXPECT_EQ(s[0].step, 2);
   EXPECT_EQ(s[0].parts, std::vector<std::string>{"pin"});
   EXPECT_EQ(s[0].blockers, std::vector<std::string>{"base"});
@@ -180,9 +180,6 @@ TEST(Suggestions, Bracket) {
   EXPECT_EQ(s[1].step, 4);
   EXPECT_EQ(s[1].parts, std::vector<std::string>{"screw_b"});
   EXPECT_NE(s[1].message.find("hex_key_4"), std::string::npos);
-  // pin touches only base, label only plate; screws are fasteners; plate and base touch several.
-  EXPECT_EQ(s[2].parts, std::vector<std::string>{"pin"});
-  EXPECT_EQ(s[3].parts, std::vector<std::string>{"label"});
   // With an extended relation: only links from the moving part into the step's base count.
   BlockingLinks ext = {{"pin", "plate"}, {"pin", "base"}, {"pin", "label"}, {"screw_a", "plate"}};
   s = compute_suggestions(f.a, f.c, f.p, m, ext);
@@ -194,12 +191,12 @@ TEST(Suggestions, LockedGroupAndInterference) {
   Fixture f = load("locked");
   DfaMetrics m = compute_metrics(f.a, f.c, f.p);
   auto s = compute_suggestions(f.a, f.c, f.p, m, std::nullopt);
-  EXPECT_EQ(kinds(s), (std::vector<std::string>{"eliminate_part", "locked_group", "interference"}));
-  EXPECT_EQ(s[0].parts, std::vector<std::string>{"handle"});
+  EXPECT_EQ(kinds(s), (std::vector<std::string>{"locked_group", "interference"}));
   // Inside {ball, box, lid}: box-lid (2 patches), box-ball (1), the lid-ball interference; not lid-handle.
-  EXPECT_EQ(s[1].contacts.size(), 4u);
-  EXPECT_NE(s[1].message.find("box blocks ball"), std::string::npos);
-  EXPECT_EQ(s[2].parts, (std::vector<std::string>{"lid", "ball"}));
+  EXPECT_EQ(s[0].contacts.size(), 4u);
+  EXPECT_NE(s[0].message.find("box blocks ball"), std::string::npos);
+  EXPECT_NE(s[0].message.find("settings.interference"), std::string::npos);
+  EXPECT_EQ(s[1].parts, (std::vector<std::string>{"lid", "ball"}));
 }
 
 TEST(Suggestions, InfinitesimalBlocking) {
@@ -530,7 +527,7 @@ TEST(Driver, TimeLimitIsForwardedToPlanAndKeyed) {
   EXPECT_EQ(run_pipeline(s).exit_code, 0);
   EXPECT_EQ(ran(out), (std::vector<bool>{false, false, true, false, true}));   // another limit: plan reruns
   EXPECT_NE(read_file((out / "plan.args").string()).find("--time-limit=2.5"), std::string::npos);
-  for (const char* bad : {"0", "-3", "abc", "1e999", "5s"}) {
+  for (const char* bad : {"-3", "abc", "1e999", "5s"}) {   // 0 is no limit (issue 29)
     s.time_limit = bad;
     EXPECT_THROW(run_pipeline(s), InputError) << bad;
   }
@@ -554,7 +551,7 @@ TEST(Driver, PartialPlanIsAResultWithExit3) {
   ASSERT_EQ(rep["limits"].size(), 1u);
   EXPECT_EQ(rep["limits"][0]["search"], "time limit");
   // 2 steps place screw_b and the label onto the unsplit group: all 6 parts are in a step.
-  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, the search stopped at time limit"),
+  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, stopped at the time limit: raise --time-limit"),
             std::string::npos) << rep["summary"];
   std::string html = read_file((out / "report.html").string());
   EXPECT_NE(html.find("<h2>Search limits</h2>"), std::string::npos);
@@ -943,9 +940,9 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
   r = sh(a + "run " + p + "-X bogus", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("expected STAGE:ARG"), std::string::npos) << r.err;
-  r = sh(a + "run " + p + "--time-limit 0", tmp / "err.txt");
+  r = sh(a + "run " + p + "--time-limit -1", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
-  EXPECT_EQ(r.err, "asmplan run: --time-limit 0: expected a positive number of seconds\n");
+  EXPECT_EQ(r.err, "asmplan run: --time-limit -1: expected a number of seconds, 0 or more (0: none)\n");
   r = sh(a + "batch " + p + "--time-limit 10 -X plan:--time-limit=5", tmp / "err.txt");
   EXPECT_EQ(r.code, kExitUsage) << r.err;
   EXPECT_NE(r.err.find("both set the plan stage's time limit"), std::string::npos) << r.err;
@@ -983,7 +980,8 @@ TEST(Driver, CommandLineErrorsExit64WithOneMessage) {
 
 // Real products nobody on the team modelled (tests/data/*/expect.json, from helper F's independent oracle
 // and replay, bench/replay_check.cpp): import, contacts and plan must give the expected status; a locked
-// product names its blocking pairs; the battery holder's 0.02 mm speck is not swept through the floor.
+// product names its blocking pairs; the battery holder's 0.02 mm speck is dropped at import (issue 29), and
+// where it is kept it is not swept through the floor.
 TEST(EndToEnd, RealProductsAsExpected) {
   std::string missing = missing_executables();
   ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
@@ -1009,9 +1007,12 @@ TEST(EndToEnd, RealProductsAsExpected) {
       placed.insert(st.base.begin(), st.base.end());
     }
     std::string status = want.value("status", "");
+    std::vector<std::string> specks = want.value("specks", std::vector<std::string>{});   // dropped at import
+    const std::string assembly = read_file((out / "assembly.json").string());
+    for (const auto& sp : specks) EXPECT_EQ(assembly.find("\"" + sp + "\""), std::string::npos) << sp;
     if (status == "complete") {
       EXPECT_EQ(plan.status, "complete");
-      EXPECT_EQ(placed.size(), want.value("parts", 0u));
+      EXPECT_EQ(placed.size(), want.value("parts", 0u) - specks.size());
     } else {
       EXPECT_TRUE(plan.status == "complete" || !plan.locked.empty()) << "a plan that is not complete names its locked groups";
     }
@@ -1599,4 +1600,309 @@ TEST(PlanStage, UnknownToolInAnAssemblyJsonWrittenByOtherMeansExitsTwo) {
   EXPECT_NE(r.err.find("assembly.json: manifest rule fasteners (screw_1).tool: unknown tool \"hex-key-42\""),
             std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out + "/plan.json"));
+}
+
+// ------------------------------------------------------------ issue 29: what a new user met
+
+TEST(Suggestions, ATimeLimitIsNoDesignProblem) {
+  // A plan the time limit stopped at once: one unsplit group of every part, listed twice by the planner.
+  Fixture f = load("bracket");
+  Plan p;
+  p.status = "partial";
+  std::vector<std::string> all;
+  for (const auto& part : f.a.parts) all.push_back(part.name);
+  p.locked = {{all, "time limit of 1e-09 s reached before this subassembly was split"},
+              {all, "time limit of 1e-09 s reached before this subassembly was split"}};
+  p.limits = {{"time limit", "time limit of 1e-09 s reached before this subassembly was split {...}"}};
+  DfaMetrics m = compute_metrics(f.a, f.c, p);
+  auto s = compute_suggestions(f.a, f.c, p, m, std::nullopt);
+  ASSERT_EQ(kinds(s), std::vector<std::string>{"search_limit"});   // once, and no redesign advice
+  EXPECT_NE(s[0].message.find("Stopped at the time limit"), std::string::npos) << s[0].message;
+  EXPECT_NE(s[0].message.find("raise --time-limit"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("changing the geometry"), std::string::npos) << s[0].message;
+
+  // An infeasible plan: the group the search proved locked keeps its advice, the one a budget cut does not.
+  p.status = "infeasible";
+  p.locked = {{{"base", "pin"}, "no direction frees either"},
+              {{"plate", "label"}, "the search stopped at its budget of candidate directions (64) without a split"}};
+  s = compute_suggestions(f.a, f.c, p, m, std::nullopt);
+  std::vector<std::string> k = kinds(s);
+  EXPECT_EQ(std::count(k.begin(), k.end(), "locked_group"), 1);
+  EXPECT_EQ(std::count(k.begin(), k.end(), "search_limit"), 1);
+  for (const auto& g : s)
+    if (g.kind == "search_limit") EXPECT_NE(g.message.find("search budget"), std::string::npos) << g.message;
+}
+
+TEST(Suggestions, AFastenerFromTheFarSideIsNotToldToComeFromTheMainDirection) {
+  // Three parts down -Z, then a nut up +Z under them: the nut comes from below by nature.
+  Assembly a;
+  for (const char* n : {"base", "plate", "bolt", "nut"}) {
+    Part part;
+    part.name = n;
+    a.parts.push_back(part);
+  }
+  a.fasteners.push_back({"nut", {"base", "plate"}, "", "hex", 4});
+  Plan p;
+  const char* moving[3] = {"plate", "bolt", "nut"};
+  const Vec3 dirs[3] = {Vec3(0, 0, -1), Vec3(0, 0, -1), Vec3(0, 0, 1)};
+  for (int k = 0; k < 3; ++k) {
+    Step st;
+    st.index = k + 1;
+    st.moving = {moving[k]};
+    st.base = {"base"};
+    st.insert_direction = dirs[k];
+    p.steps.push_back(st);
+  }
+  ContactSet c;
+  ContactPair pr;
+  pr.a_name = "nut";
+  pr.b_name = "base";
+  pr.patches.push_back({Vec3(0, 0, -1), {}, 1, "face"});   // the nut may leave the base downwards only
+  c.pairs.push_back(pr);
+  DfaMetrics m = compute_metrics(a, c, p);
+  auto s = compute_suggestions(a, c, p, m, std::nullopt);
+  ASSERT_EQ(kinds(s), std::vector<std::string>{"odd_direction"});
+  EXPECT_NE(s[0].message.find("far side"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("would let it come from -Z"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].blockers, std::vector<std::string>{"base"});   // the blockers are still named
+  // The same step for a part that is no fastener keeps the reshape advice.
+  a.fasteners.clear();
+  s = compute_suggestions(a, c, p, compute_metrics(a, c, p), std::nullopt);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_NE(s[0].message.find("would let it come from -Z"), std::string::npos) << s[0].message;
+}
+
+TEST(Report, APartialPlanHasNoEfficiencyAndNoRedesignAdvice) {
+  fs::path d = work_dir_from("partial", "report_partial");
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "partial");
+  json r = read_json_file((d / "report.json").string());
+  const std::string summary = r["summary"].get<std::string>();
+  EXPECT_NE(summary.find("stopped at the time limit: raise --time-limit"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("% (N_min"), std::string::npos) << summary;   // no efficiency figure
+  EXPECT_NE(summary.find("no DFA efficiency"), std::string::npos) << summary;
+  EXPECT_TRUE(r["dfa"].contains("withheld"));
+  ASSERT_FALSE(r["suggestions"].empty());
+  for (const auto& g : r["suggestions"]) {
+    EXPECT_TRUE(g["kind"] == "search_limit" || g["kind"] == "interference") << g.dump();
+    EXPECT_NE(g["source"], "dfa") << g.dump();
+  }
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_EQ(html.find("Design efficiency E ="), std::string::npos);
+  EXPECT_NE(html.find("No design efficiency"), std::string::npos);
+  EXPECT_EQ(html.find("nothing in the data calls for a design change"), std::string::npos);
+}
+
+TEST(Report, OneSuggestionsListWithGuessesMarked) {
+  // The bracket's plan with its fastener screw_b found by shape: the step and the part say "a guess".
+  fs::path d = work_dir_from("bracket", "report_one_list");
+  json plan = read_json_file((d / "plan.json").string());
+  std::string guessed;
+  for (auto& f : plan["fasteners"])
+    if (guessed.empty()) f["found_by"] = "shape", guessed = f["name"].get<std::string>();
+  ASSERT_FALSE(guessed.empty());
+  write(d / "plan.json", plan.dump(1));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  write_report(s);
+  json r = read_json_file((d / "report.json").string());
+  std::set<std::string> seen;
+  bool dfa = false;
+  for (const auto& g : r["suggestions"]) {
+    EXPECT_TRUE(seen.insert(g["kind"].get<std::string>() + g["message"].get<std::string>()).second) << g.dump();
+    dfa |= g["source"] == "dfa";
+  }
+  EXPECT_EQ(dfa, !r["dfa"]["suggestions"].empty());   // the DFA's items are in the one list
+  bool step_guess = false;
+  for (const auto& st : r["steps"]) step_guess |= st["fastener"] == guessed && st["guess"].get<bool>();
+  EXPECT_TRUE(step_guess);
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_NE(html.find("(a guess: found by shape)"), std::string::npos);
+  EXPECT_EQ(html.find("<h3>DFA suggestions"), std::string::npos);   // one list, not two
+  EXPECT_EQ(html.find("nothing in the data calls for a design change"), std::string::npos);
+}
+
+TEST(Report, APlanThatIgnoresInterferencesSaysSo) {
+  fs::path d = work_dir_from("locked", "report_warn");
+  json c = read_json_file((d / "contacts.json").string());
+  ASSERT_FALSE(c["interferences"].empty());
+  c["interference_policy"] = "warn";
+  write(d / "contacts.json", c.dump(1));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  write_report(s);
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_EQ(r["ignored_interferences"], c["interferences"].size());
+  EXPECT_NE(r["summary"].get<std::string>().find("IGNORES"), std::string::npos) << r["summary"];
+  EXPECT_NE(read_file((d / "report.html").string()).find("(interferences ignored)"), std::string::npos);
+  int interference_items = 0;
+  for (const auto& g : r["suggestions"]) interference_items += g["kind"] == "interference";
+  EXPECT_EQ(interference_items, static_cast<int>(c["interferences"].size()));   // each once
+}
+
+TEST(Driver, InterruptedStageIsCleanedAndSaysSo) {
+  fs::path bin = fake_bin("bracket", "intr"), prod = fake_product("intr"), out = temp_dir("intr_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "steps/step-001.png"));
+  // The render stage is interrupted (Ctrl-C reaches the driver) after it began its staging folder.
+  write(bin / "asmplan-render", "#!/bin/bash\nmkdir -p \"$1/.render.tmp.$$\"\nkill -INT $PPID\nexec sleep 5\n");
+  fs::permissions(bin / "asmplan-render", fs::perms::owner_all);
+  s.from = "render";
+  testing::internal::CaptureStderr();
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult r = run_pipeline(s);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 4.0);   // not the sleep
+  EXPECT_EQ(r.exit_code, 128 + SIGINT);
+  EXPECT_EQ(r.failed_stage, "render");
+  EXPECT_NE(err.find("interrupted (SIGINT) at stage render: rerun the same command to resume"), std::string::npos) << err;
+  json t = read_json_file((out / "timings.json").string());
+  EXPECT_EQ(t["status"], "interrupted");
+  EXPECT_EQ(t["exit"], 130);
+  EXPECT_FALSE(fs::exists(out / "steps/step-001.png"));   // no old picture that looks current
+  EXPECT_FALSE(fs::exists(out / "exploded.png"));
+  EXPECT_FALSE(fs::exists(out / "report.html"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".render.tmp."), std::string::npos) << e.path();
+  // The signal's handlers are the process's own again, and a rerun resumes at render.
+  struct sigaction now {};
+  sigaction(SIGINT, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
+  fs::path good = fake_bin("bracket", "intr2");
+  s.bin_dir = good.string();
+  s.from.clear();
+  EXPECT_EQ(run_pipeline(s).exit_code, 0);
+}
+
+TEST(Driver, AStageErrorIsPrintedOnce) {
+  fs::path bin = fake_bin("bracket", "once"), prod = fake_product("once"), out = temp_dir("once_out");
+  write(prod / "pin.stl", "solid pin FAIL_CONTACTS\n");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;   // -q: errors still print, once
+  testing::internal::CaptureStderr();
+  RunResult r = run_pipeline(s);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.exit_code, 2);
+  std::size_t first = err.find("part pin: broken mesh");
+  ASSERT_NE(first, std::string::npos) << err;
+  EXPECT_EQ(err.find("part pin: broken mesh", first + 1), std::string::npos) << err;
+  EXPECT_NE(err.find("stage contacts failed with exit status 2 (its message is above)"), std::string::npos) << err;
+  EXPECT_NE(r.message.find("part pin: broken mesh"), std::string::npos) << r.message;   // summary.json keeps it
+}
+
+TEST(Driver, RunFromInsideTheProductWritesBesideIt) {
+  fs::path prod = fake_product("inside");
+  fs::path before = fs::current_path();
+  fs::current_path(prod);
+  std::string d = default_out_dir(".");
+  EXPECT_NO_THROW(check_run_dirs(".", d));
+  fs::current_path(before);
+  EXPECT_EQ(d, (fs::path("..") / "out" / prod.filename()).string());
+  EXPECT_EQ(default_out_dir(prod.string()), (fs::path("out") / prod.filename()).string());   // from elsewhere
+  try {
+    check_run_dirs(prod.string(), (prod / "out").string());
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {   // an explicit -o inside: the command that works
+    EXPECT_NE(std::string(e.what()).find("-o "), std::string::npos) << e.what();
+  }
+}
+
+TEST(Driver, TimeLimitZeroMeansNone) {
+  EXPECT_NO_THROW(check_time_limit("0"));
+  EXPECT_NO_THROW(check_time_limit("2.5"));
+  EXPECT_THROW(check_time_limit("-1"), InputError);
+  EXPECT_THROW(check_time_limit("soon"), InputError);
+}
+
+TEST(Batch, SummaryHasTheDfaEfficiency) {
+  fs::path d = work_dir_from("bracket", "summary_dfa");
+  ReportSettings rs{d.string(), (d / "no-bin").string(), 0};
+  write_report(rs);
+  BatchRow row;
+  row.product = "bracket";
+  row.work_dir = d.string();
+  fill_batch_row(row);
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_DOUBLE_EQ(row.dfa_efficiency, r["dfa"]["efficiency"].get<double>());
+  fs::path o = temp_dir("summary_dfa_out");
+  write_summary(o.string(), {row}, 1, 1.0);
+  std::string csv = read_file((o / "summary.csv").string());
+  EXPECT_NE(csv.find(",dfa_efficiency,dfa_n_min,"), std::string::npos) << csv;
+  EXPECT_NE(read_json_file((o / "summary.json").string()).dump().find("dfa_efficiency"), std::string::npos);
+}
+
+TEST(Suggestions, ALockedGroupIsListedOnce) {
+  // The planner lists a 5-part group, then the 2-part unit it joined inside it, then the group again;
+  // the reasons repeat an interference.
+  Plan p;
+  p.status = "infeasible";
+  const std::string jam = "ball and lid interfere by 0.5 mm";
+  p.locked = {{{"a", "b", "ball", "box", "lid"}, "no direction frees any part; " + jam + "; " + jam},
+              {{"ball", "lid"}, "joined (interference policy \"join\"), planned as one rigid unit: " + jam},
+              {{"lid", "ball", "box", "b", "a"}, "no direction frees any part"}};
+  std::vector<Locked> d = distinct_locked(p);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].parts.size(), 5u);
+  std::vector<std::string> clauses;   // each clause once
+  for (std::size_t at = 0, end; at < d[0].reason.size(); at = end + 2) {
+    end = std::min(d[0].reason.find("; ", at), d[0].reason.size());
+    clauses.push_back(d[0].reason.substr(at, end - at));
+  }
+  EXPECT_EQ(std::set<std::string>(clauses.begin(), clauses.end()).size(), clauses.size()) << d[0].reason;
+  EXPECT_EQ(std::count(clauses.begin(), clauses.end(), jam), 1) << d[0].reason;
+  EXPECT_NE(d[0].reason.find("joined"), std::string::npos) << d[0].reason;
+  Assembly a;
+  DfaMetrics m = compute_metrics(a, ContactSet{}, p);
+  EXPECT_EQ(m.locked_groups, 1);
+  auto s = compute_suggestions(a, ContactSet{}, p, m, std::nullopt);
+  EXPECT_EQ(kinds(s), std::vector<std::string>{"locked_group"});
+  // Two groups apart stay two.
+  p.locked.push_back({{"x", "y"}, "no direction frees either"});
+  EXPECT_EQ(distinct_locked(p).size(), 2u);
+}
+
+TEST(Driver, NewUserCommandLines) {
+  // Issue 29: each refused at once (64, before import: no OUT), with the program's name; or accepted.
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path tmp = temp_dir("newuser_cli");
+  const std::string a = "'" + (kBin / "asmplan").string() + "' ";
+  const std::string p = "'" + std::string(ASMPLAN_SAMPLES) + "/bolted' -o '" + (tmp / "out").string() + "' ";
+  struct Case {
+    const char* args;
+    std::string starts;   // the one line's beginning
+  };
+  const std::vector<Case> refused = {
+      {"--objective foo=1", "asmplan run: --objective: unknown term \"foo\""},
+      {"--from bogus", "asmplan run: --from: bogus not in"},
+      {"-X plan:", "asmplan run: -X plan:: the argument after \"plan:\" is empty"},
+      {"-X report:--bogus", "asmplan run: -X report:--bogus: the report stage takes only --blocking-timeout=SECONDS"},
+      {"-X report:--blocking-timeout=0", "asmplan run: -X report:--blocking-timeout=0: expected --blocking-timeout=SECONDS"},
+  };
+  for (const auto& c : refused) {
+    SCOPED_TRACE(c.args);
+    RunOut r = sh(a + "run " + p + c.args, tmp / "err.txt");
+    EXPECT_EQ(r.code, kExitUsage) << r.err;
+    EXPECT_EQ(r.err.rfind(c.starts, 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(tmp / "out"));
+  }
+  // Accepted: the run goes on to the product directory (here one that does not exist: 2, not 64).
+  const std::string nowhere = "'" + (tmp / "nowhere").string() + "' -o '" + (tmp / "out2").string() + "' ";
+  for (const char* ok : {"--time-limit 0", "-X report:--blocking-timeout=5", "--objective tools=1"}) {
+    RunOut r = sh(a + "run " + nowhere + ok, tmp / "err.txt");
+    EXPECT_EQ(r.code, kExitInput) << ok << ": " << r.err;
+    EXPECT_NE(r.err.find("no such product directory"), std::string::npos) << r.err;
+  }
+  // A stage's own CLI11 error names the stage, once; the driver adds one line.
+  RunOut r = sh(a + "run " + p + "-q -X plan:--bogus", tmp / "err.txt");
+  EXPECT_EQ(r.code, kExitUsage) << r.err;
+  EXPECT_NE(r.err.find("asmplan-plan: The following argument was not expected: --bogus"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--bogus", r.err.find("--bogus") + 1), std::string::npos) << "printed twice: " << r.err;
+  EXPECT_NE(r.err.find("asmplan: stage plan failed with exit status 64 (its message is above)"), std::string::npos) << r.err;
 }
