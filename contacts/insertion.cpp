@@ -78,7 +78,7 @@ Mesh host_beyond_overlap(const Mesh& a, const Mesh& b, double tol) {
   std::vector<char> met(b.triangles.size(), 0);
   for_each_close_triangle_pair(a, ta, b, tb, tol, [&](std::uint32_t s, std::uint32_t t) {
     Vec3 ps, pt;
-    if (!met[t] && contacts_detail::tri_tri_distance(contacts_detail::tri_of(a, s), contacts_detail::tri_of(b, t), ps, pt) <= tol)
+    if (!met[t] && geom::detail::tri_tri_distance(geom::detail::tri_of(a, s), geom::detail::tri_of(b, t), ps, pt) <= tol)
       met[t] = 1;
   });
   Mesh out;

@@ -1457,8 +1457,9 @@ fs::path sample_copy(const std::string& name, const fs::path& dir, const std::fu
 // and a cover sunk 0.3 mm into its base interfere; the default policy joins them: the plan is complete, its
 // locked groups are disjoint, every part is in exactly one leaf of the tree (the pair in one), `asmplan
 // verify` replays it clean, the contacts stage says which part coincides with which, and no "not
-// connected" warning is given for a joined pair. Under the "warn" policy the plan separates the pair and
-// verify reports the overlap; under "error" the contacts stage stops (exit 2).
+// connected" warning is given for a joined pair. Under the "warn" policy the search separates the pair and
+// the plan stage's replay rejects that step (partial, the overlap named); under "error" the contacts stage
+// stops (exit 2).
 TEST(EndToEnd, DuplicatesAndSunkPartsAreJoinedAndVerified) {
   std::string missing = missing_executables();
   ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
@@ -1539,15 +1540,18 @@ TEST(EndToEnd, DuplicatesAndSunkPartsAreJoinedAndVerified) {
     RunOut err = stage("asmplan-contacts", out, "-q --interference error");
     EXPECT_EQ(err.code, 2) << err.err;
     EXPECT_FALSE(fs::exists(out / "contacts.json"));
+    // Under "warn" the search separates the pair, and the plan stage's replay (issue 21) rejects that step
+    // before it is written: the plan is partial, the overlap named in `locked`, and what is written is clean.
     ASSERT_EQ(stage("asmplan-contacts", out, "-q --interference warn").code, 0);
-    ASSERT_EQ(stage("asmplan-plan", out, "-q").code, 0);
-    std::string report = tmp / "verify.txt";
-    int st = std::system(("'" + (kBin / "asmplan-plan").string() + "' '" + out.string() + "' --verify > '" + report +
-                          "' 2>/dev/null").c_str());
-    EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, static_cast<int>(kExitViolations));
-    std::string v = read_file(report);
-    EXPECT_TRUE(v.find("block_2 (copy) overlaps block_2 where they stand") != std::string::npos ||
-                v.find("block_2 overlaps block_2 (copy) where they stand") != std::string::npos) << v;
+    ASSERT_EQ(stage("asmplan-plan", out, "-q").code, static_cast<int>(kExitInfeasible));
+    Plan w = plan_from_json(read_json_file((out / "plan.json").string()), "plan.json");
+    EXPECT_EQ(w.status, "partial");
+    bool named = false;
+    for (const auto& l : w.locked)
+      named |= l.reason.find("block_2 (copy) overlaps block_2 where they stand") != std::string::npos ||
+               l.reason.find("block_2 overlaps block_2 (copy) where they stand") != std::string::npos;
+    EXPECT_TRUE(named);
+    EXPECT_EQ(stage("asmplan-plan", out, "--verify").code, 0);
   }
 }
 
