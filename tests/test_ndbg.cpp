@@ -2691,6 +2691,7 @@ TEST(NdbgCoaxialStack, CollapsesToTheAxisAndPlansAlongIt) {
     }
     EXPECT_LE(plan.directions_evaluated, 8L * (rings + 1));
   }
+}
 
 // ------------------------------------------------------------------ insertions (issue 22)
 // A pin sunk 1 mm into a block from above, recorded in contacts.json as inserted along -Z: it is not
