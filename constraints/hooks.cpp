@@ -116,6 +116,7 @@ ndbg::Hooks make_hooks(const Assembly& a, const std::vector<Mesh>& meshes, const
   contact_graph(B);
   user_rules(B, hooks);
   required_subassemblies(B);
+  hooks.disconnected_said = B.disconnected_said;   // one "not connected" warning, the one with the gap
   find_fasteners(B);
   for (int round = 0; round <= B.n; ++round) {   // each round demotes a fastener or ends
     fastener_infos(B);

@@ -144,6 +144,7 @@ struct Builder {
   const double tol;
   std::shared_ptr<Context> ctx = std::make_shared<Context>();
   std::vector<std::string> warnings;
+  bool disconnected_said = false;              // warnings says the product is in pieces (rules.cpp)
   std::vector<std::vector<int>> touches;       // contact graph: patches and interferences
   std::vector<std::vector<int>> interferes;    // interference partners, sorted
   std::unique_ptr<SweepIndex> own_sweeps;      // when opt.sweeps is null or has another tolerance

@@ -130,6 +130,7 @@ void required_subassemblies(Builder& B) {
                          " pieces (the first holds " + std::to_string(comps[0].size()) + " parts: " +
                          join_names(first, names) + (comps[0].size() > 5 ? ", ..." : "") +
                          "), planned separately and then brought together" + closest_pieces(B, comps));
+    B.disconnected_said = true;   // the planner's own warning (ndbg) would repeat it
   }
 }
 

@@ -33,10 +33,11 @@ void drop_specks(const Manifest& man, double tol, Assembly& a, std::vector<Mesh>
     const Part& p = a.parts[k];
     Vec3 e = p.box.size();
     std::size_t hash = p.source.rfind('#');
-    if (hash != std::string::npos && e.maxCoeff() < tol && !named.count(p.name) && a.parts.size() - dropped.size() > 1) {
+    if (hash != std::string::npos && e.maxCoeff() < kSpeckTolerances * tol && !named.count(p.name) &&
+        a.parts.size() - dropped.size() > 1) {
       dropped.push_back({p.source.substr(0, hash),
                          "dropped the speck \"" + p.name + "\" (" + p.source + ", " + fmt("%.3g", e.x()) + " x " +
-                             fmt("%.3g", e.y()) + " x " + fmt("%.3g", e.z()) + " mm, smaller than the contact tolerance " +
+                             fmt("%.3g", e.y()) + " x " + fmt("%.3g", e.z()) + " mm, under twice the contact tolerance " +
                              fmt("%.3g", tol) + " mm along every axis: modelling debris); \"settings\": {\"specks\": "
                              "\"keep\"} in product.json keeps it"});
       continue;

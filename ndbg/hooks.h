@@ -76,6 +76,7 @@ struct Hooks {
   std::vector<std::pair<int, int>> precedence;    // (a, b): a is assembled before b
   bool linear_only = false;                       // every operation moves one part (or one joined unit)
   bool connected = true;                          // every subassembly connected in G_C (8.1)
+  bool disconnected_said = false;                 // the caller already warned that the product is in pieces
   std::vector<ToolUse> tool_uses;                 // declared tool uses (non-fastener targets); empty: none
   std::vector<RequiredGroup> required;           // required subassemblies; empty: none
 };

@@ -299,7 +299,13 @@ bool Planner::decide_node(Local& L, bool retry, Decision& dec) {
     dec = unsplit_leaf(L);
     return true;
   }
-  // A product in several pieces: the constraints stage's warning says so once, with the closest pair.
+  if (L.ncomp > 1 && H_.connected && !H_.disconnected_said && !warned_disconnected_ && L.S.size() == static_cast<std::size_t>(n_)) {
+    warned_disconnected_ = true;
+    std::string w = "the product is not connected in its contact graph (" + std::to_string(L.ncomp) +
+                    " pieces); its pieces are planned separately and then brought together";
+    plan_.warnings.push_back(w);
+    if (S_.verbose >= 1) std::fprintf(stderr, "asmplan-plan: warning: %s\n", w.c_str());
+  }
   Search s;
   start_search(L, s);
   if (retry) {   // a tentative pass (another follows if it fails): an eighth of the budgets

@@ -198,6 +198,7 @@ class Planner {
   bool confirm(int a, int b, const Vec3& d);                // X_.confirm, once per pair and direction
   std::vector<Vec3> used_;
   Vec3 last_ = Vec3::Zero();
+  bool warned_disconnected_ = false;
   std::vector<char> ordinary_;              // per part: a fastener planned as an ordinary part (last resort)
   bool is_fastener(int k) const { return fast_[k] >= 0 && !ordinary_[k]; }
   bool headless_fasteners(const Local& L) const;

@@ -1541,7 +1541,7 @@ std::string obj_octahedron(int first, double r, Vec3 o) {
 
 }  // namespace
 
-TEST(Import, SpecksBelowTheContactToleranceAreDroppedWithAWarning) {
+TEST(Import, SpecksBelowTwiceTheContactToleranceAreDroppedWithAWarning) {
   // Two 10 mm cubes 20 mm apart (box 30 x 10 x 10, contact tolerance 5e-4 of its diagonal: 0.0166 mm) and
   // a third body: a speck, exact (a cube) or tessellated (an octahedron), below or above the tolerance.
   const std::string two = "o holder\n" + obj_cube(1, 10, Vec3(0, 0, 0)) + "o clip\n" + obj_cube(9, 10, Vec3(20, 0, 0));
@@ -1555,7 +1555,8 @@ TEST(Import, SpecksBelowTheContactToleranceAreDroppedWithAWarning) {
       {"a 0.012 mm octahedron (8 facets)", obj_octahedron(17, 0.006, Vec3(12, 5, 5)), true},
       {"a 0.015 mm cube touching the holder", obj_cube(17, 0.015, Vec3(10, 5, 5)), true},
       {"a 0.05 mm cube: three times the tolerance", obj_cube(17, 0.05, Vec3(12, 5, 5)), false},
-      {"a 0.03 mm octahedron", obj_octahedron(17, 0.015, Vec3(12, 5, 5)), false},
+      {"a 0.025 mm cube: 1.5 times the tolerance", obj_cube(17, 0.025, Vec3(12, 5, 5)), true},
+      {"a 0.04 mm octahedron: 2.4 times the tolerance", obj_octahedron(17, 0.02, Vec3(12, 5, 5)), false},
       {"a flat 5 x 5 x 0.01 mm plate", "v 12 0 0\nv 17 0 0\nv 17 5 0\nv 12 5 0\nv 12 0 0.01\nv 17 0 0.01\nv 17 5 0.01\n"
                                        "v 12 5 0.01\nf 17 19 18\nf 17 20 19\nf 21 22 23\nf 21 23 24\nf 17 18 22\nf 17 22 21\n"
                                        "f 18 19 23\nf 18 23 22\nf 19 20 24\nf 19 24 23\nf 20 17 21\nf 20 21 24\n", false},
