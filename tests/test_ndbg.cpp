@@ -1538,8 +1538,8 @@ TEST(NdbgStatus, PartThatTouchesNothing) {
   expect_status_invariants(locked, pq, "floater");
 }
 
-// "complete" only when every part is in a step: two parts joined into one rigid unit and nothing else
-// leave no operation to plan, which is reported, not called complete with 0 steps.
+// "complete" only when every part is in a step, or when the product is one piece: two parts joined into one
+// rigid unit and nothing else are one part (issue 22): complete with 0 steps, the unit in `locked`, a note.
 TEST(NdbgStatus, CompleteOnlyWhenEveryPartIsInAStep) {
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
@@ -1556,10 +1556,11 @@ TEST(NdbgStatus, CompleteOnlyWhenEveryPartIsInAStep) {
   Problem pr = make_problem(p.a, p.c);
   Plan plan = plan_assembly(pr, Hooks{}, g.check, quiet());
   EXPECT_TRUE(plan.steps.empty());
-  EXPECT_EQ(plan.status, "infeasible");
-  ASSERT_FALSE(plan.locked.empty());
-  EXPECT_NE(plan.locked.back().reason.find("in no assembly step"), std::string::npos) << plan.locked.back().reason;
-  expect_status_invariants(plan, pr, "joined pair");
+  EXPECT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.locked.size(), 1u);
+  EXPECT_NE(plan.locked.back().reason.find("joined"), std::string::npos) << plan.locked.back().reason;
+  ASSERT_FALSE(plan.warnings.empty());
+  EXPECT_NE(plan.warnings.back().find("one rigid unit"), std::string::npos) << plan.warnings.back();
   // One part alone: complete with no step.
   Product one;
   one.a.tolerance = one.c.tolerance = 0.01;
