@@ -1530,7 +1530,9 @@ TEST(EndToEnd, DuplicatesAndSunkPartsAreJoinedAndVerified) {
       for (const auto& n : l) ++in_leaf[n];
       together |= std::count(l.begin(), l.end(), c.a) && std::count(l.begin(), l.end(), c.b);
     }
-    EXPECT_TRUE(together) << c.a << " and " << c.b << " are not joined in one leaf";
+    // A duplicate is joined; a cover sunk into its base is an insertion (issue 22: contacts.json records it,
+    // the plan lowers the cover into the base as a step), so it is not one leaf with it.
+    EXPECT_EQ(together, c.coincident) << c.a << " and " << c.b;
     Assembly a = assembly_from_json(read_json_file((out / "assembly.json").string()), "assembly.json");
     for (const auto& part : a.parts) EXPECT_EQ(in_leaf[part.name], 1) << part.name << " in the tree";
     RunOut ver = stage("asmplan-plan", out, "--verify");
