@@ -396,8 +396,8 @@ ReplayHit Replayer::run(const std::vector<int>& moving, const std::vector<int>& 
     if (r.plain) st.push_back(p);
   }
   if (mv.empty() || st.empty() || path.empty()) return result;
-  // No point moves more than h between two tested poses: delta, and half the smallest moving part, so that
-  // none passes from outside a part to wholly inside it unseen.
+  // No point moves more than h between two tested poses: delta, and at most half of each moving part's
+  // largest extent; a part swallowed whole between two poses is caught by PoseTester::enclosed.
   double h = delta_;
   for (int p : mv) {
     Vec3 size = d_->parts[static_cast<std::size_t>(p)].box.size();

@@ -162,7 +162,6 @@ Mesh grid_box(Vec3 lo, Vec3 hi, int n, bool sewn = true, bool inward = false, bo
     std::vector<std::uint32_t> id;
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i) id.push_back(vertex(faces[f].o + (double(i) / n) * faces[f].u + (double(j) / n) * faces[f].v));
-    if (!sewn) at.clear();
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         std::uint32_t q0 = id[j * (n + 1) + i], q1 = id[j * (n + 1) + i + 1], q2 = id[(j + 1) * (n + 1) + i + 1],
