@@ -3,6 +3,7 @@
 // alpha + beta, size and thickness (pipeline/symmetry.h); insertion codes from how the plan inserts each part.
 #include "pipeline/dfa.h"
 #include "core/error.h"
+#include "pipeline/dfa_questions.h"
 #include "core/io.h"
 #include "pipeline/dfa_table_data.h"   // generated: kBuiltinDfaTable (pipeline/dfa-table.json)
 #include "pipeline/metrics.h"
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -317,12 +319,13 @@ void answer_questions(DfaPart& dp, const Part& part, bool fastener, const std::v
   for (const auto& m : mates) {
     std::string why = merge_blocker(c, p, ent, part.name, m, before);
     if (why.empty()) {
-      dp.separate = {false, false, "could be one piece with " + m + svc};
+      dp.separate = {false, true, "could be one piece with " + m + svc + " (from the contacts; the planner was not asked)"};
+      dp.combine_with = m;
       return;
     }
     blocked_why += (blocked_why.empty() ? "" : "; ") + why;
   }
-  dp.separate = {true, false, blocked_why};
+  dp.separate = {true, true, blocked_why + " (from the contacts; the planner was not asked)"};
 }
 
 // Handling code and time from alpha + beta, size and thickness (rows 0-3, columns 0-4 of the chart).
@@ -445,7 +448,6 @@ DfaPart classify(const Part& part, bool first, const std::vector<std::string>& u
   }
   handling(dp, x.t, self != nullptr);
   answer_questions(dp, part, dp.fastener, before_parts, x.c, before, x.ent, x.p);
-  dp.essential = first || dp.moves.yes || dp.material.yes || dp.separate.yes;
   if (st) insertion(dp, *st, x);
   else {
     dp.insertion_code = "00";
@@ -467,11 +469,11 @@ std::string answer_text(const char* q, const DfaAnswer& d) {
 // remove reorientations, symmetry for handling, easier insertion.
 std::vector<DfaSuggestion> suggestions(const DfaResult& r) {
   std::vector<DfaSuggestion> out;
-  std::map<std::tuple<bool, std::string, std::string, std::string>, std::size_t> groups;
+  std::map<std::tuple<bool, std::string, std::string, std::string, std::string>, std::size_t> groups;
   for (const auto& d : r.parts) {
-    if (d.essential) continue;
+    if (d.essential || d.separate.yes || d.separate.assumed) continue;   // only parts proven combinable
     std::string answers = answer_text("moves", d.moves) + answer_text("material", d.material) + answer_text("sep", d.separate);
-    auto key = std::make_tuple(d.fastener, d.handling_code, d.insertion_code, answers);
+    auto key = std::make_tuple(d.fastener, d.handling_code, d.insertion_code, answers, d.combine_with);
     if (!groups.count(key)) {
       groups[key] = out.size();
       DfaSuggestion g;
@@ -484,8 +486,8 @@ std::vector<DfaSuggestion> suggestions(const DfaResult& r) {
     if (g.parts.size() == 1)   // the group's parts share codes and answers
       g.message = std::string(" all three minimum-part questions (") + answer_text("moves", d.moves) + ", " +
                   answer_text("other material", d.material) + ", " + answer_text("must be separate", d.separate) +
-                  "): " + (d.fastener ? "integrate the fastening into the parts it holds (snap fit, a built-in feature)"
-                                      : "combine it with a neighbour or eliminate it");
+                  "): " + (d.fastener ? "integrate the fastening into " + d.combine_with + " (snap fit, a built-in feature)"
+                                      : "combine it with " + d.combine_with + " (merged, the planner still assembles the product)");
   }
   for (auto& g : out)
     g.message = join(g.parts) + (g.parts.size() == 1 ? " fails" : " fail") + g.message + "; saves " + secs(g.saves) + ".";
@@ -514,10 +516,55 @@ std::vector<DfaSuggestion> suggestions(const DfaResult& r) {
   return out;
 }
 
+// N_min (the first part, and every part but a fastener with a yes), the times, E, the redesign target (every
+// part proven combinable merged away), the suggestions and the assumptions.
+void totals(DfaResult& r, const DfaTable& t, const Plan& p, const DfaOptions& o) {
+  double merged_away = 0;
+  for (std::size_t k = 0; k < r.parts.size(); ++k) {
+    DfaPart& d = r.parts[k];
+    d.essential = k == 0 || (!d.fastener && (d.moves.yes || d.material.yes || d.separate.yes));
+    r.n_min += d.essential;
+    r.handling_time += d.handling_time;
+    r.insertion_time += d.insertion_time;
+    if (!d.essential && !d.separate.yes && !d.separate.assumed) ++r.combinable, merged_away += d.handling_time + d.insertion_time;
+  }
+  for (const auto& op : r.operations) r.operation_time += op.time;
+  r.total_time = r.handling_time + r.insertion_time + r.operation_time;
+  r.efficiency = r.total_time > 0 ? t.ideal_time * r.n_min / r.total_time : 0;
+  double rest = r.total_time - merged_away;
+  r.efficiency_if_merged = rest > 0 ? std::min(1.0, t.ideal_time * r.n_min / rest) : 0;
+  r.suggestions = suggestions(r);
+  r.assumptions = {
+      "handling difficulties (nesting, tangling, sticky, slippery, fragile) and parts needing tools, two hands or "
+      "lifting aids are not in the data: every part is charted as easy to grasp with one hand (handling rows 0-3, "
+      "columns 0-4)",
+      "resistance to insertion (fits) is not in the data: insertion columns with resistance are never used",
+      "self-location: every direction across the insertion is blocked by a face contact with the parts already "
+      "assembled; obstructed access: a part already assembled reaches into the approach corridor of the part",
+      "relative motion (manifest `moves`, else the geometry): yes for a bounded free translation or rotation in the "
+      "assembled product longer than the clearance (the largest of " + fmt("%g", o.clearance_mm) + " mm, " +
+          fmt("%g", o.clearance_tols) + " contact tolerances and " + fmt("%g", 100 * o.clearance_fraction) +
+          " % of the part's size); function is not in the data, so a part that merely can move reads as moving",
+      "another material: from the manifest key `material` only (STEP colours and materials are not read); "
+      "without it, assumed the same (marked assumed)",
+      std::string("must be separate: ") +
+          (o.replan ? "the part merged with a neighbour and the product planned again; a plan proves it combinable, "
+                      "no plan with every neighbour tried proves it separate; fasteners are never essential"
+                    : "from the contacts and the plan only (the planner was not asked: marked assumed)"),
+      "a reorientation (98) is counted whenever consecutive steps insert along different directions; a subassembly "
+      "added as one is charted by its insertion only (00-08, without obstruction), not its handling"};
+  if (p.status != "complete")
+    r.assumptions.push_back("the plan is " + p.status + ": parts it does not place are charted as placed (00)");
+  int assumed = 0;
+  for (const auto& d : r.parts) assumed += d.moves.assumed + d.material.assumed + d.separate.assumed;
+  if (assumed) r.assumptions.push_back(std::to_string(assumed) + " answers to the minimum-part questions are assumed "
+                                       "(marked in the worksheet): N_min counts them as answered");
+}
+
 }  // namespace
 
 DfaResult compute_dfa(const Assembly& a, const ContactSet& c, const Plan& p, const std::vector<Mesh>& meshes,
-                      const DfaTable& t) {
+                      const DfaTable& t, const DfaOptions& o) {
   Context x{a, ContactIndex(c), p, t, entries(a, p), fastener_info(a, p), {}, {}, {}, {}};
   x.sym.resize(a.parts.size());
   for (const auto& part : a.parts) x.by_name[part.name] = &part;
@@ -572,77 +619,10 @@ DfaResult compute_dfa(const Assembly& a, const ContactSet& c, const Plan& p, con
       r.operations.push_back(op);
     }
   std::stable_sort(r.operations.begin(), r.operations.end(), [](const auto& u, const auto& v) { return u.step < v.step; });
-  for (const auto& d : r.parts) {
-    r.n_min += d.essential;
-    r.handling_time += d.handling_time;
-    r.insertion_time += d.insertion_time;
-  }
-  for (const auto& op : r.operations) r.operation_time += op.time;
-  r.total_time = r.handling_time + r.insertion_time + r.operation_time;
-  r.efficiency = r.total_time > 0 ? t.ideal_time * r.n_min / r.total_time : 0;
-  r.suggestions = suggestions(r);
-  r.assumptions = {
-      "handling difficulties (nesting, tangling, sticky, slippery, fragile) and parts needing tools, two hands or "
-      "lifting aids are not in the data: every part is charted as easy to grasp with one hand (handling rows 0-3, "
-      "columns 0-4)",
-      "resistance to insertion (fits) is not in the data: insertion columns with resistance are never used",
-      "self-location: every direction across the insertion is blocked by a face contact with the parts already "
-      "assembled; obstructed access: a part already assembled reaches into the approach corridor of the part",
-      "relative motion and material come from the manifest keys `moves` and `material`; where they are missing the "
-      "part is assumed fixed and of the same material (marked assumed)",
-      "a reorientation (98) is counted whenever consecutive steps insert along different directions; a subassembly "
-      "added as one is charted by its insertion only (00-08, without obstruction), not its handling"};
-  if (p.status != "complete")
-    r.assumptions.push_back("the plan is " + p.status + ": parts it does not place are charted as placed (00)");
+  moves_by_geometry(r, a, c, meshes, o);     // question 1 (pipeline/dfa_moves.cpp)
+  separate_by_planner(r, a, c, meshes, p, o);   // question 2 (pipeline/dfa_separate.cpp)
+  totals(r, t, p, o);
   return r;
-}
-
-json dfa_to_json(const DfaResult& d, const DfaTable& t) {
-  auto q = [](const DfaAnswer& a) { return json{{"answer", a.yes}, {"assumed", a.assumed}, {"why", a.why}}; };
-  auto r3 = [](double v) { return std::round(v * 1000) / 1000 + 0.0; };
-  json parts = json::array();
-  for (const auto& p : d.parts) {
-    json j = {{"name", p.name},
-              {"fastener", p.fastener},
-              {"base", p.base},
-              {"step", p.step},
-              {"direction", p.step ? json(direction_label(p.direction)) : json(nullptr)},
-              {"alpha", static_cast<int>(p.alpha)},   // always whole degrees: 0, 60, 72, 90, 120, 180, 360
-              {"beta", static_cast<int>(p.beta)},
-              {"size", r3(p.size)},
-              {"thickness", r3(p.thickness)},
-              {"moves", q(p.moves)},
-              {"material", q(p.material)},
-              {"separate", q(p.separate)},
-              {"essential", p.essential},
-              {"handling", {{"code", p.handling_code}, {"time", p.handling_time}, {"why", p.handling_why}}},
-              {"insertion", {{"code", p.insertion_code}, {"time", p.insertion_time}, {"why", p.insertion_why}}},
-              {"time", r3(p.handling_time + p.insertion_time)}};
-    parts.push_back(j);
-  }
-  json ops = json::array();
-  for (const auto& o : d.operations)
-    ops.push_back({{"kind", o.kind}, {"step", o.step}, {"code", o.code}, {"time", o.time}, {"why", o.why}});
-  json sug = json::array();
-  for (const auto& s : d.suggestions) {
-    json j = {{"kind", s.kind}, {"parts", s.parts}, {"saves", r3(s.saves)}, {"message", s.message}};
-    if (s.step) j["step"] = s.step;
-    sug.push_back(j);
-  }
-  return {{"method", "Boothroyd-Dewhurst manual assembly"},
-          {"table", t.source},
-          {"ideal_time", t.ideal_time},
-          {"parts", parts},
-          {"operations", ops},
-          {"n_min", d.n_min},
-          {"handling_time", r3(d.handling_time)},
-          {"insertion_time", r3(d.insertion_time)},
-          {"operation_time", r3(d.operation_time)},
-          {"total_time", r3(d.total_time)},
-          {"efficiency", std::round(d.efficiency * 1e6) / 1e6 + 0.0},
-          {"unplaced", d.unplaced},
-          {"suggestions", sug},
-          {"assumptions", d.assumptions}};
 }
 
 }  // namespace asmplan

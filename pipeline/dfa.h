@@ -8,6 +8,7 @@
 #include "core/plan.h"
 
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -33,6 +34,17 @@ struct DfaAnswer {
   std::string why;
 };
 
+// A bounded free motion the part keeps in the assembled product (question 1): a translation along `axis`
+// (range mm forward, back mm the other way) or a rotation about the line (axis, point) (range degrees, at
+// least: the largest angle tested that is free). Empty kind: none found.
+struct DfaMotion {
+  std::string kind;                  // "" | "translation" | "rotation"
+  Vec3 axis = Vec3::Zero();
+  Vec3 point = Vec3::Zero();
+  double range = 0, back = 0;        // mm (translation) or degrees (rotation; back unused)
+  std::string stopped_by, stopped_back;   // the part that stops it ("" : a full turn)
+};
+
 struct DfaPart {
   std::string name;
   bool fastener = false;
@@ -41,6 +53,9 @@ struct DfaPart {
   Vec3 direction = Vec3::Zero();     // insertion direction (the step's); zero for a base
   double alpha = 360, beta = 360, size = 0, thickness = 0;
   DfaAnswer moves, material, separate;
+  DfaMotion motion;                  // when moves is answered yes from the geometry
+  std::string combine_with;          // separate answered "no" by the planner: the neighbour it merged into
+  std::vector<std::string> locked;   // separate answered "yes" by the planner: the parts the merge locks
   bool essential = false;            // counts in N_min: the base, or a "yes" to one question
   std::string handling_code, insertion_code;
   double handling_time = 0, insertion_time = 0;
@@ -76,11 +91,36 @@ struct DfaResult {
   int unplaced = 0;                  // parts the plan does not place (partial, infeasible): E is an estimate
   std::vector<DfaSuggestion> suggestions;   // by time saved, largest first
   std::vector<std::string> assumptions;     // product-wide: what the data cannot tell
+  // The redesign target: E with every part proven combinable (separate "no" from the planner) merged away.
+  int combinable = 0;
+  double efficiency_if_merged = 0;
+  // What the questions cost: seconds of the motion checks and of the planner runs, and how many runs.
+  double moves_seconds = 0, separate_seconds = 0;
+  int replans = 0;
+};
+
+// Plans a product (a merged copy of the one charted) and returns the plan: how question 2 asks the planner.
+// pipeline/dfa_replan.cpp gives one that runs the plan stage in a scratch directory.
+using DfaReplan = std::function<Plan(const Assembly&, const ContactSet&, const std::vector<Mesh>&)>;
+
+// The plan stage run quietly on the merged product in `scratch_dir` (created, removed after each run) within
+// `seconds` (pipeline/dfa_replan.cpp).
+DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds);
+
+struct DfaOptions {
+  DfaReplan replan;                  // empty: question 2 from the contacts and the plan alone (marked assumed)
+  // A motion counts (question 1) when it goes further than the clearance: the largest of clearance_mm,
+  // clearance_tols contact tolerances and clearance_fraction of the part's largest box extent.
+  double clearance_mm = 1.0, clearance_tols = 10, clearance_fraction = 0.02;
+  int max_directions = 32;           // translations swept per part
+  int max_neighbours = 2;            // merges tried per part
+  double moves_budget = 60;          // s for question 1 over the product (then: assumed)
+  double separate_budget = 300;      // s for question 2 over the product (then: assumed)
 };
 
 // `meshes` in part-id order (meshes.bin). Deterministic.
 DfaResult compute_dfa(const Assembly& a, const ContactSet& c, const Plan& p, const std::vector<Mesh>& meshes,
-                      const DfaTable& table = builtin_dfa_table());
+                      const DfaTable& table = builtin_dfa_table(), const DfaOptions& options = {});
 
 nlohmann::json dfa_to_json(const DfaResult& d, const DfaTable& table = builtin_dfa_table());
 

@@ -33,7 +33,7 @@ asmplan_test(test_plan_replay asmplan_pipeline asmplan_contacts)
 
 # The fuzz targets' regression inputs, replayed (issue 16).
 include(${CMAKE_SOURCE_DIR}/fuzz/replay.cmake)
-asmplan_test(test_dfa asmplan_pipeline)
+asmplan_test(test_dfa asmplan_pipeline asmplan_importers asmplan_contacts)
 
 # The report's 3D viewer in headless Chromium (tests/browser/viewer_test.py, issue 15): skipped (exit 77)
 # with a message when no Chromium is installed. It runs `asmplan run` on samples/bolted, so it needs the

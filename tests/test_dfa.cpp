@@ -1,13 +1,19 @@
 // Tests of pipeline/symmetry and pipeline/dfa: rotational symmetry of exact and tessellated shapes (cube,
 // cylinder, hex prism, screw with a head, box with one chamfered corner) and the DFA index of a product
 // classified by hand (a base, a cover of the same material, two screws).
+#include "contacts/contacts.h"
 #include "core/io.h"
+#include "importers/import.h"
 #include "pipeline/dfa.h"
+#include "pipeline/dfa_questions.h"
 #include "pipeline/symmetry.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -269,9 +275,16 @@ const DfaPart& row(const DfaResult& r, const std::string& name) {
   throw std::runtime_error("no DFA row " + name);
 }
 
+// A planner that assembles whatever it is given (question 2 then proves every merge combinable).
+DfaOptions planner_says_complete() {
+  DfaOptions o;
+  o.replan = [](const Assembly&, const ContactSet&, const std::vector<Mesh>&) { return Plan{}; };
+  return o;
+}
+
 TEST(Dfa, ScrewedCoverByHand) {
   ScrewedCover s = screwed_cover();
-  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes);
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_complete());
   const DfaTable& t = builtin_dfa_table();
   // Base: the first part, essential. alpha 180 + beta 180 = 360: row 1; size 60, thickness 10: column 0.
   const DfaPart& base = row(r, "base");
@@ -280,12 +293,13 @@ TEST(Dfa, ScrewedCoverByHand) {
   EXPECT_EQ(base.beta, 180);
   EXPECT_EQ(base.handling_code, "10");
   EXPECT_EQ(base.insertion_code, "00");
-  // Cover: same material, assumed fixed, could be one piece with the base: fails all three. Not located across
-  // -Z (only the base face under it) and fastened later: held down, not easy to align: 08.
+  // Cover: same material, held by the screws it overlaps, combinable with the base (the planner says so): fails
+  // all three. Not located across -Z (only the base face under it) and fastened later: held down, 08.
   const DfaPart& cover = row(r, "cover");
   EXPECT_FALSE(cover.essential);
   EXPECT_FALSE(cover.moves.yes);
-  EXPECT_TRUE(cover.moves.assumed);
+  EXPECT_FALSE(cover.moves.assumed) << cover.moves.why;
+  EXPECT_EQ(cover.combine_with, "base");
   EXPECT_FALSE(cover.material.yes);
   EXPECT_FALSE(cover.material.assumed);
   EXPECT_FALSE(cover.separate.yes);
@@ -321,7 +335,10 @@ TEST(Dfa, ScrewedCoverByHand) {
   json j = dfa_to_json(r);
   EXPECT_EQ(j["n_min"], 1);
   EXPECT_EQ(j["parts"].size(), 4u);
-  EXPECT_EQ(j["parts"][1]["moves"]["assumed"], true);
+  EXPECT_EQ(j["parts"][1]["moves"]["assumed"], false);
+  EXPECT_EQ(j["parts"][1]["combine_with"], "base");
+  EXPECT_EQ(j["combinable"], 3);   // the cover and the screws: E with them merged away is 3 s / (1.5 + 1.5) s
+  EXPECT_NEAR(r.efficiency_if_merged, 1.0, 1e-9);
   EXPECT_EQ(j["unplaced"], 0);
   // A plan that stops before the screws (partial): they are charted as placed, and the index says it is an
   // estimate by counting them.
@@ -455,9 +472,183 @@ TEST(Dfa, InsertionCodesFromTheGeometryAndThePlan) {
   EXPECT_EQ(row(r, "peg").insertion_code, "02") << row(r, "peg").insertion_why;
   // The block fails all three questions (one piece with the base would do): its elimination is suggested.
   bool found = false;
-  for (const auto& g : compute_dfa(s.a, s.c, s.p, s.meshes).suggestions)
+  for (const auto& g : compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_complete()).suggestions)
     found = found || (g.kind == "eliminate_part" && std::count(g.parts.begin(), g.parts.end(), "block"));
   EXPECT_TRUE(found);
+}
+
+}  // namespace
+
+namespace {
+
+// ---------------------------------------------------------------- the minimum-part questions from the geometry
+
+Mesh joined(const std::vector<Mesh>& ms) {
+  Mesh o;
+  for (const auto& m : ms) {
+    auto base = static_cast<std::uint32_t>(o.vertices.size());
+    o.vertices.insert(o.vertices.end(), m.vertices.begin(), m.vertices.end());
+    for (const auto& t : m.triangles) o.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  return o;
+}
+
+Assembly named(const std::vector<std::string>& names, double tol) {
+  Assembly a;
+  for (const auto& n : names) {
+    Part part;
+    part.id = static_cast<int>(a.parts.size());
+    part.name = n;
+    a.parts.push_back(part);
+  }
+  a.tolerance = tol;
+  return a;
+}
+
+struct Product {
+  Assembly a;
+  std::vector<Mesh> meshes;
+  ContactSet c;
+  Plan p;
+};
+
+Product with_contacts(Assembly a, std::vector<Mesh> meshes) {
+  ContactSettings cs;
+  cs.tolerance = a.tolerance;
+  for (std::size_t k = 0; k < a.parts.size(); ++k) {
+    a.parts[k].box = bounds(meshes[k]);
+    a.parts[k].triangles = meshes[k].triangles.size(), a.parts[k].vertices = meshes[k].vertices.size();
+  }
+  Product s{a, meshes, find_contacts(a, meshes, cs), {}};
+  return s;
+}
+
+// A base 80 x 40 with a channel x 25-55, y 14-26, z 5-15 closed by end stops (floor, walls and stops: boxes
+// joined into one mesh, not a closed one), a slider x 25-(55 - gap) in it, a lid z 15-20 on top. `grow` moves
+// the slider's faces outward (an overlap with the walls and lid) and `fine` subdivides every mesh twice.
+Product slider(double gap, double grow, bool fine) {
+  Assembly a = named({"base", "slider", "lid"}, 0.05);
+  Mesh base = joined({box({0, 0, 0}, {80, 40, 5}), box({0, 0, 5}, {80, 14, 15}), box({0, 26, 5}, {80, 40, 15}),
+                      box({0, 14, 5}, {25, 26, 15}), box({55, 14, 5}, {80, 26, 15})});
+  std::vector<Mesh> m = {base, box({25, 14 - grow, 5 - grow}, {55 - gap, 26 + grow, 15 + grow}), box({0, 0, 15}, {80, 40, 20})};
+  if (fine)
+    for (auto& x : m) x = subdivide(subdivide(x));
+  Product s = with_contacts(a, m);
+  Vec3 down(0, 0, -1);
+  s.p.steps = {step(1, {"slider"}, {"base"}, down), step(2, {"lid"}, {"base", "slider"}, down)};
+  return s;
+}
+
+struct SlideCase {
+  std::string label;
+  double gap, grow;
+  bool fine;
+};
+
+class SliderMoves : public ::testing::TestWithParam<SlideCase> {};
+
+TEST_P(SliderMoves, BoundedTranslationWithItsRange) {
+  const SlideCase& k = GetParam();
+  Product s = slider(k.gap, k.grow, k.fine);
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes);
+  const DfaPart& sl = row(r, "slider");
+  EXPECT_TRUE(sl.moves.yes) << sl.moves.why;
+  EXPECT_FALSE(sl.moves.assumed) << sl.moves.why;
+  EXPECT_EQ(sl.motion.kind, "translation");
+  EXPECT_NEAR(sl.motion.axis.x(), 1, 1e-6) << sl.moves.why;   // against the -X stop: it slides along +X only
+  EXPECT_NEAR(sl.motion.range, k.gap, 0.2) << sl.moves.why;
+  EXPECT_EQ(sl.motion.stopped_by, "base");
+  EXPECT_NE(sl.moves.why.find("slides"), std::string::npos);
+  EXPECT_TRUE(sl.essential);
+  // Nothing holds the lid down: it leaves along +Z, so its "no" is assumed.
+  EXPECT_FALSE(row(r, "lid").moves.yes);
+  EXPECT_TRUE(row(r, "lid").moves.assumed) << row(r, "lid").moves.why;
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, SliderMoves,
+                         ::testing::Values(SlideCase{"exact", 5, 0, false}, SlideCase{"subdivided", 5, 0, true},
+                                           SlideCase{"overlapping_0_03", 5, 0.03, false}, SlideCase{"long_travel", 20, 0, false}),
+                         [](const auto& i) { return i.param.label; });
+
+TEST(Dfa, SliderThatFillsItsChannelDoesNotMove) {
+  // Gap 0.04 (under the tolerance) or a clearance of 0.5 (under the 1 mm clearance): stopped, not assumed.
+  for (double gap : {0.04, 0.5}) {
+    Product s = slider(gap, 0, false);
+    const DfaPart& sl = row(compute_dfa(s.a, s.c, s.p, s.meshes), "slider");
+    EXPECT_FALSE(sl.moves.yes) << gap << ": " << sl.moves.why;
+    EXPECT_FALSE(sl.moves.assumed) << gap << ": " << sl.moves.why;
+  }
+}
+
+// A bearing ring (z 0-10, bore radius 3) and a shaft through it with a collar either side (z -5-0 and 10-15,
+// radius 6): no translation, but a turn about Z. `n_shaft`, `n_bore`: facets around.
+Product shaft(int n_shaft, int n_bore) {
+  Assembly a = named({"bearing", "shaft"}, 0.05);
+  Mesh ring = revolve({{3, 0}, {8, 0}, {8, 10}, {3, 10}, {3, 0}}, n_bore);
+  Mesh sh = revolve({{0, -5}, {6, -5}, {6, 0}, {3, 0}, {3, 10}, {6, 10}, {6, 15}, {0, 15}}, n_shaft);
+  Product s = with_contacts(a, {ring, sh});
+  s.p.steps = {step(1, {"shaft"}, {"bearing"}, Vec3(0, 0, -1))};
+  return s;
+}
+
+TEST(Dfa, ShaftTurnsInItsBearing) {
+  for (auto [ns, nb] : std::vector<std::pair<int, int>>{{24, 24}, {48, 48}}) {
+    Product s = shaft(ns, nb);
+    const DfaPart& sh = row(compute_dfa(s.a, s.c, s.p, s.meshes), "shaft");
+    EXPECT_TRUE(sh.moves.yes) << ns << "/" << nb << ": " << sh.moves.why;
+    EXPECT_FALSE(sh.moves.assumed);
+    EXPECT_EQ(sh.motion.kind, "rotation") << sh.moves.why;
+    EXPECT_NEAR(std::abs(sh.motion.axis.z()), 1, 1e-3) << sh.moves.why;
+    EXPECT_GE(sh.motion.range, 90) << sh.moves.why;
+  }
+}
+
+TEST(Dfa, MergeRenamesThePartEverywhere) {
+  ScrewedCover s = screwed_cover();
+  MergedProduct m = merge_parts(s.a, s.c, s.meshes, "cover", "base");
+  ASSERT_EQ(m.a.parts.size(), 3u);
+  EXPECT_EQ(m.a.find("cover"), -1);
+  EXPECT_EQ(m.meshes[0].triangles.size(), s.meshes[0].triangles.size() + s.meshes[1].triangles.size());
+  EXPECT_EQ(m.a.fasteners[0].fastens, std::vector<std::string>{"base"});
+  for (const auto& pr : m.c.pairs) {
+    EXPECT_LT(pr.a, pr.b);
+    EXPECT_EQ(pr.a_name, m.a.parts[pr.a].name);
+    EXPECT_NE(pr.a_name, pr.b_name);
+  }
+  // screw_1 touched the cover (9 patches) and the base (8): one pair with the base, 17 patches, normals kept.
+  const ContactPair& p = m.c.pairs[0];
+  EXPECT_EQ(p.b_name, "screw_1");
+  EXPECT_EQ(p.patches.size(), 17u);
+}
+
+// The slider-lid sample end to end: import, contacts, the plan stage, and the DFA with the planner asked.
+TEST(Dfa, SliderLidSampleNeedsThreeParts) {
+  namespace fs = std::filesystem;
+  fs::path work = fs::temp_directory_path() / ("asmplan-dfa-" + std::to_string(::getpid()));
+  ImportOptions io;
+  io.product_dir = (fs::path(ASMPLAN_SAMPLES) / "slider-lid").string();
+  io.verbosity = 0;
+  ImportResult ir = import_product(io);
+  Product s = with_contacts(ir.assembly, ir.meshes);
+  s.p = plan_stage_replan((work / "plan").string(), 60)(s.a, s.c, s.meshes);
+  ASSERT_EQ(s.p.status, "complete");
+  DfaOptions o;
+  o.replan = plan_stage_replan((work / "merge").string(), 30);
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
+  fs::remove_all(work);
+  const DfaPart &sl = row(r, "slider"), &lid = row(r, "lid");
+  EXPECT_TRUE(sl.moves.yes) << sl.moves.why;
+  EXPECT_FALSE(sl.moves.assumed);
+  EXPECT_NEAR(sl.motion.range, 5, 0.2) << sl.moves.why;
+  EXPECT_FALSE(lid.moves.yes) << lid.moves.why;
+  EXPECT_FALSE(lid.moves.assumed) << lid.moves.why;   // held by the screws' heads and shanks
+  EXPECT_TRUE(lid.separate.yes) << lid.separate.why;
+  EXPECT_FALSE(lid.separate.assumed) << lid.separate.why;
+  EXPECT_NE(std::find(lid.locked.begin(), lid.locked.end(), "slider"), lid.locked.end()) << lid.separate.why;
+  for (const char* n : {"screw_1", "screw_2"}) EXPECT_FALSE(row(r, n).essential) << n;
+  EXPECT_EQ(r.n_min, 3);
+  EXPECT_GE(r.replans, 1);
+  EXPECT_GE(r.efficiency_if_merged, r.efficiency);
 }
 
 }  // namespace

@@ -1,0 +1,39 @@
+// The planner that question 2 of the DFA index asks (issue 25): the plan stage (pipeline/plan_stage.h; paper,
+// 5-8) run on a merged product written to a scratch work directory, within a small time limit, quietly.
+#include "core/assembly_io.h"
+#include "core/contacts_io.h"
+#include "core/files.h"
+#include "core/mesh_store.h"
+#include "core/plan_io.h"
+#include "pipeline/dfa.h"
+#include "pipeline/plan_stage.h"
+
+#include <filesystem>
+
+namespace asmplan {
+
+DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds) {
+  return [scratch_dir, seconds](const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes) {
+    namespace fs = std::filesystem;
+    fs::path dir(scratch_dir);
+    fs::create_directories(dir);
+    write_json_file((dir / kAssemblyFile).string(), to_json(a));
+    write_mesh_store((dir / kMeshStoreFile).string(), meshes);
+    write_json_file((dir / kContactsFile).string(), to_json(c));
+    std::error_code ec;
+    fs::remove(dir / kPlanFile, ec);
+    PlanStageOptions o;
+    o.work_dir = dir.string();
+    o.quiet = true;
+    o.time_limit = seconds;
+    o.search_budget = 0;   // the first plan answers the question: no AND/OR search for a better one
+    run_plan_stage(o);
+    Plan p = fs::exists(dir / kPlanFile) ? plan_from_json(read_json_file((dir / kPlanFile).string()), (dir / kPlanFile).string())
+                                         : Plan{};
+    if (!fs::exists(dir / kPlanFile)) p.status = "partial";
+    fs::remove_all(dir, ec);
+    return p;
+  };
+}
+
+}  // namespace asmplan

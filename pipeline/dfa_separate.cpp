@@ -1,0 +1,131 @@
+// Question 2 of the DFA index by the planner (issue 25; paper, 2 and 5-8): must the part be separate for the
+// assembly or disassembly of the others? Merged with a neighbour, is the product still assembled? A complete
+// plan proves it combinable; an infeasible one, with the group the planner finds locked, proves it separate.
+#include "pipeline/dfa_questions.h"
+#include "core/format.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <set>
+
+namespace asmplan {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string s;
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? sep : "") + v[k];
+  return s;
+}
+
+// The neighbours part `name` could be one piece with: parts it touches or overlaps that are neither fasteners
+// nor moving (a merge would give them its fixity), those assembled before it first, then by contact area.
+std::vector<std::string> merge_partners(const DfaResult& r, const ContactSet& c, std::size_t row) {
+  const std::string& name = r.parts[row].name;
+  std::map<std::string, double> area;
+  for (const auto& pr : c.pairs)
+    if (pr.a_name == name || pr.b_name == name)
+      for (const auto& q : pr.patches) area[pr.a_name == name ? pr.b_name : pr.a_name] += q.area;
+  for (const auto& i : c.interferences)
+    if (i.a_name == name || i.b_name == name) area[i.a_name == name ? i.b_name : i.a_name] += 0;
+  std::vector<std::pair<std::tuple<bool, double, std::size_t>, std::string>> keyed;
+  for (std::size_t k = 0; k < r.parts.size(); ++k) {
+    const DfaPart& d = r.parts[k];
+    if (k == row || !area.count(d.name) || d.fastener || d.moves.yes) continue;
+    keyed.push_back({{k > row, -area[d.name], k}, d.name});
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::string> out;
+  for (const auto& [key, n] : keyed) out.push_back(n);
+  return out;
+}
+
+std::string locked_text(const Plan& q) {
+  std::vector<std::string> l;
+  for (const auto& g : q.locked) l.push_back(join(g.parts) + (g.reason.empty() ? "" : " (" + g.reason + ")"));
+  return l.empty() ? "no group named" : join(l, "; ");
+}
+
+// One merge: the answer it proves ("combinable", "separate") or "" when it proves nothing; `why` says.
+std::string try_merge(DfaPart& dp, const std::string& m, const Assembly& a, const ContactSet& c,
+                      const std::vector<Mesh>& meshes, const DfaOptions& o, std::string& why) {
+  Plan q;
+  try {
+    MergedProduct mp = merge_parts(a, c, meshes, dp.name, m);
+    q = o.replan(mp.a, mp.c, mp.meshes);
+  } catch (const std::exception& e) {
+    why = "merged with " + m + ", the planner could not run (" + e.what() + ")";
+    return "";
+  }
+  if (q.status == "complete") {
+    why = "merged into " + m + ", the planner still assembles the product (" + std::to_string(q.steps.size()) +
+          " steps): it could be one piece with " + m;
+    return "combinable";
+  }
+  if (q.status == "infeasible") {
+    why = "merged into " + m + ", the planner finds no plan: " + locked_text(q);
+    for (const auto& g : q.locked)
+      for (const auto& n : g.parts)
+        if (std::find(dp.locked.begin(), dp.locked.end(), n) == dp.locked.end()) dp.locked.push_back(n);
+    return "separate";
+  }
+  why = "merged into " + m + ", the planner stopped at its budget (" + q.status + ")";
+  return "";
+}
+
+}  // namespace
+
+void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
+                         const Plan& p, const DfaOptions& o) {
+  if (!o.replan) return;
+  auto t0 = Clock::now();
+  auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.separate_budget));
+  std::vector<std::size_t> rows;   // the parts to ask about: others first, fasteners last
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t k = 1; k < r.parts.size(); ++k) {
+      const DfaPart& d = r.parts[k];
+      int id = a.find(d.name);
+      bool service = id >= 0 && a.parts[id].service && *a.parts[id].service;
+      if (pass == 0 && (d.moves.yes || d.material.yes) && !service)
+        r.parts[k].separate = {false, true, std::string("not asked: it counts already (") +
+                                                (d.moves.yes ? "it moves" : "another material") + ")"};
+      else if (d.fastener == (pass == 1) && !d.moves.yes && !d.material.yes && !service) rows.push_back(k);
+    }
+  for (std::size_t k : rows) {
+    DfaPart& dp = r.parts[k];
+    if (p.status != "complete") {
+      dp.separate = {false, true, "the plan is " + p.status + ": no merge was planned; assumed no"};
+      continue;
+    }
+    std::vector<std::string> partners = merge_partners(r, c, k), proofs;
+    std::size_t tried = 0;
+    std::string found;
+    for (const auto& m : partners) {
+      if (static_cast<int>(tried) >= o.max_neighbours || Clock::now() > deadline) break;
+      std::string why, ans = try_merge(dp, m, a, c, meshes, o, why);
+      ++tried, ++r.replans;
+      proofs.push_back(why);
+      if (ans == "combinable") {
+        dp.separate = {false, false, why}, dp.combine_with = m, dp.locked.clear(), found = ans;
+        break;
+      }
+      if (ans.empty()) found = "unproven";
+    }
+    if (found == "combinable") continue;
+    if (partners.empty()) {
+      dp.separate = {false, true, "touches only fasteners and moving parts: no neighbour to merge it with; assumed no"};
+      continue;
+    }
+    bool all = tried == partners.size() && found.empty();
+    std::string rest = tried < partners.size() ? "; not tried: " + join({partners.begin() + tried, partners.end()}) : "";
+    if (tried == 0) dp.separate = {false, true, "the merges ran out of their budget: assumed no"};
+    else if (found.empty()) dp.separate = {true, !all, join(proofs, "; ") + rest};
+    else dp.separate = {false, true, join(proofs, "; ") + rest + ": assumed no"};
+  }
+  r.separate_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace asmplan
