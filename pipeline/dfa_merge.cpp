@@ -1,7 +1,15 @@
 // Question 2 of the DFA index (issue 25): a part merged with a neighbour, so that the planner can be asked
 // whether the product is still assembled (paper, 2: assembly by disassembly of the merged product). The merge
-// renames the part everywhere the work files name it and keeps every other part, contact and annotation.
+// renames the part everywhere the work files name it and keeps every other part, contact and annotation; two
+// closed solids become their union (CGAL corefinement), so that a cavity the merge closes is one closed shell
+// the planner's sealed-cavity proof (geom/cavity.h) sees.
 #include "pipeline/dfa_questions.h"
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <map>
@@ -75,6 +83,49 @@ std::vector<Interference> merged_interferences(const ContactSet& c, const std::v
   return v;
 }
 
+using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+// `m` as a CGAL surface mesh, when it is a closed, non-self-intersecting solid (else false).
+bool solid_of(const Mesh& m, SurfaceMesh& s) {
+  std::vector<SurfaceMesh::Vertex_index> v;
+  for (const auto& p : m.vertices) v.push_back(s.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z())));
+  for (const auto& t : m.triangles)
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || s.add_face(v[t[0]], v[t[1]], v[t[2]]) == SurfaceMesh::null_face())
+      return false;
+  return CGAL::is_closed(s) && !PMP::does_self_intersect(s) && PMP::does_bound_a_volume(s);
+}
+
+// The union of two closed solids, or the two meshes side by side when either is not one (open CAD shells,
+// self-intersecting tessellations) or the corefinement fails.
+Mesh union_or_both(const Mesh& a, const Mesh& b) {
+  Mesh both = a;
+  auto base = static_cast<std::uint32_t>(both.vertices.size());
+  both.vertices.insert(both.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (const auto& t : b.triangles) both.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  if (a.triangles.size() + b.triangles.size() > 400000) return both;
+  SurfaceMesh sa, sb, out;
+  try {
+    if (!solid_of(a, sa) || !solid_of(b, sb) || !PMP::corefine_and_compute_union(sa, sb, out)) return both;
+  } catch (const std::exception&) {
+    return both;
+  }
+  Mesh u;
+  std::map<SurfaceMesh::Vertex_index, std::uint32_t> id;
+  for (auto vi : out.vertices()) {
+    const auto& p = out.point(vi);
+    id[vi] = static_cast<std::uint32_t>(u.vertices.size());
+    u.vertices.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+  }
+  for (auto f : out.faces()) {
+    std::vector<std::uint32_t> c;
+    for (auto vi : CGAL::vertices_around_face(out.halfedge(f), out)) c.push_back(id[vi]);
+    for (std::size_t k = 1; k + 1 < c.size(); ++k) u.triangles.push_back({c[0], c[k], c[k + 1]});
+  }
+  return u;
+}
+
 }  // namespace
 
 MergedProduct merge_parts(const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
@@ -96,10 +147,7 @@ MergedProduct merge_parts(const Assembly& a, const ContactSet& c, const std::vec
   id[from] = id[to];
   Part& t = m.a.parts[id[to]];
   Mesh& mt = m.meshes[id[to]];
-  const Mesh& mf = meshes.at(from);
-  auto base = static_cast<std::uint32_t>(mt.vertices.size());
-  mt.vertices.insert(mt.vertices.end(), mf.vertices.begin(), mf.vertices.end());
-  for (const auto& tri : mf.triangles) mt.triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+  mt = union_or_both(mt, meshes.at(from));
   t.triangles = mt.triangles.size(), t.vertices = mt.vertices.size();
   t.box.extend(a.parts[from].box);
   t.volume += a.parts[from].volume;

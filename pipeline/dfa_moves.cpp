@@ -8,6 +8,9 @@
 #include "ndbg/twist.h"
 #include "pipeline/metrics.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -48,6 +51,11 @@ constexpr double kSlackDeg = 6.0;   // the planner's twist slack (ndbg Settings:
 struct PartContacts {
   std::vector<ndbg::TwistContact> points;
   std::vector<std::pair<Vec3, double>> normals;
+  struct Face {
+    Vec3 centre, n;
+    double area;
+  };
+  std::vector<Face> faces;   // per patch: the centroid of its points, its normal, its area
 };
 
 PartContacts part_contacts(const ContactSet& c, int id) {
@@ -58,7 +66,9 @@ PartContacts part_contacts(const ContactSet& c, int id) {
     for (const auto& q : pr.patches) {
       if (q.type != "face") continue;   // edge and point contacts of chamfers point anywhere: the sweeps judge
       Vec3 n = sign * q.normal;
-      for (const auto& p : q.points) pc.points.push_back({p, n});
+      Vec3 centre = Vec3::Zero();
+      for (const auto& p : q.points) pc.points.push_back({p, n}), centre += p;
+      if (!q.points.empty()) pc.faces.push_back({centre / static_cast<double>(q.points.size()), n, std::max(q.area, 1e-9)});
       auto it = std::find_if(pc.normals.begin(), pc.normals.end(),
                              [&](const auto& e) { return e.first.dot(n) > std::cos(2 * kPi / 180); });
       if (it == pc.normals.end()) pc.normals.push_back({n, std::max(q.area, 1e-9)});
@@ -122,7 +132,7 @@ Pose turned(const Vec3& axis, const Vec3& point, double phi) {
   return p;
 }
 
-// The largest angle of {first, 30, 90, 180, 360 degrees} (ascending, from `first`) through which part `id`
+// The largest angle of {first, 90, 360 degrees} (ascending, from `first`) through which part `id`
 // turns about (axis, point) clear of every other part; 0 when not even `first`. `stop`: the part met next.
 double free_turn(DfaGeometry& g, int id, const Vec3& axis, const Vec3& point, double first, double radius,
                  std::chrono::steady_clock::time_point deadline, std::string& stop) {
@@ -130,11 +140,11 @@ double free_turn(DfaGeometry& g, int id, const Vec3& axis, const Vec3& point, do
   for (int k = 0; k < static_cast<int>(g.meshes.size()); ++k)
     if (k != id) staying.push_back(k);
   double done = 0;
-  for (double deg : {first, 30.0, 90.0, 180.0, 360.0}) {
+  for (double deg : {first, 90.0, 360.0}) {
     if (deg < first || (done > 0 && deg <= done)) continue;
     double phi = deg * kPi / 180;
-    // Poses spaced by the tolerance at the rim; give up on turns that would take more than 20000 of them.
-    if (radius * phi / std::max(g.a.tolerance, 1e-6) > 20000 || std::chrono::steady_clock::now() > deadline) break;
+    // Poses spaced by the tolerance at the rim; give up on turns that would take more than 4000 of them.
+    if (radius * phi / std::max(g.a.tolerance, 1e-6) > 4000 || std::chrono::steady_clock::now() > deadline) break;
     int n = std::max(1, static_cast<int>(std::ceil(deg / 20)));
     std::vector<Pose> path;
     for (int k = n; k >= 0; --k) path.push_back(turned(axis, point, phi * k / n));
@@ -155,6 +165,35 @@ std::string point_label(const Vec3& p) {
 }  // namespace
 
 namespace {
+
+// The turning axis refined from the contacts (an LP's twist only keeps within the sliding slack, so its axis
+// may sit a tenth of a millimetre off a shaft's): the faces whose normals are within 20 degrees of
+// perpendicular to the axis, facing the line as round seats do; the direction is the least eigenvector of
+// their area-weighted normal tensor, the point the least-squares meeting point of their normal lines through
+// the patch centroids, in the plane across the axis. Unchanged with fewer than three such faces.
+void refine_axis(const PartContacts& pc, Vec3& axis, Vec3& point) {
+  std::vector<const PartContacts::Face*> round;
+  for (const auto& f : pc.faces)
+    if (std::abs(f.n.dot(axis)) < std::sin(20 * kPi / 180)) round.push_back(&f);
+  if (round.size() < 3) return;
+  Eigen::Matrix3d t = Eigen::Matrix3d::Zero();
+  for (const auto* f : round) t += f->area * f->n * f->n.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(t);
+  Vec3 a = es.eigenvectors().col(0).normalized();
+  if (a.dot(axis) < 0) a = -a;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  Vec3 b = Vec3::Zero();
+  Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - a * a.transpose();
+  for (const auto* f : round) {
+    Vec3 n = (across * f->n).normalized();
+    Eigen::Matrix3d q = f->area * (across - n * n.transpose());   // distance to the normal line, across the axis
+    m += q, b += q * f->centre;
+  }
+  m += 1e-9 * a * a.transpose();   // fixes the point's position along the axis
+  Vec3 x = m.ldlt().solve(b);
+  if (!x.allFinite() || es.eigenvalues()(1) < 1e-6 * es.eigenvalues()(2)) return;   // not one axis (flat faces)
+  axis = a, point = x - x.dot(a) * a;
+}
 
 // The furthest distance of a vertex of `m` from the line (axis, point).
 double reach(const Mesh& m, const Vec3& axis, const Vec3& point) {
@@ -227,10 +266,17 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
   std::vector<std::string> stoppers;
   translations(g, id, candidates(pc, any, o.max_directions), clearance, motion, leaves, stoppers);
   bool timed_out = g.sweeps().timed_out();
+  if (!leaves.empty()) {   // not held: a loose part (a block resting on a plate), its turns only ways out
+    std::string slid = motion.kind.empty() ? "no bounded motion found" : motion_text(motion, clearance);
+    motion = {};
+    return {false, true, slid + ", but nothing in the product holds it along " + leaves +
+                             " (it leaves freely): a loose part, assumed fixed (manifest key `moves`)"};
+  }
   if (motion.kind.empty()) {
     ndbg::TwistResult rot = ndbg::find_twist(tp, ndbg::TwistKind::rotation);
     if (rot.free && rot.screw.kind != "translation" && rot.screw.kind != "none") {
       Vec3 axis = rot.screw.axis.normalized(), point = rot.screw.point;
+      refine_axis(pc, axis, point);
       double r = reach(g.meshes[id], axis, point);
       double first = r > 0 ? std::min(360.0, 1.5 * clearance / r * 180 / kPi) : 360.0;
       std::string stop;
@@ -240,9 +286,6 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
     }
   }
   if (!motion.kind.empty()) return {true, false, motion_text(motion, clearance)};
-  if (!leaves.empty())
-    return {false, true, "no bounded motion found, but nothing in the product holds it along " + leaves +
-                             " (it leaves freely): assumed fixed (manifest key `moves`)"};
   if (timed_out || std::chrono::steady_clock::now() > deadline)
     return {false, true, "the motion checks ran out of their budget: assumed fixed (manifest key `moves`)"};
   std::string by;

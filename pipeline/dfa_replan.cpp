@@ -8,6 +8,7 @@
 #include "pipeline/dfa.h"
 #include "pipeline/plan_stage.h"
 
+#include <cstdlib>
 #include <filesystem>
 
 namespace asmplan {
@@ -31,7 +32,7 @@ DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds) {
     Plan p = fs::exists(dir / kPlanFile) ? plan_from_json(read_json_file((dir / kPlanFile).string()), (dir / kPlanFile).string())
                                          : Plan{};
     if (!fs::exists(dir / kPlanFile)) p.status = "partial";
-    fs::remove_all(dir, ec);
+    if (!std::getenv("ASMPLAN_DFA_KEEP")) fs::remove_all(dir, ec);
     return p;
   };
 }

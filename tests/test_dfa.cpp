@@ -472,9 +472,10 @@ TEST(Dfa, InsertionCodesFromTheGeometryAndThePlan) {
   EXPECT_EQ(row(r, "peg").insertion_code, "02") << row(r, "peg").insertion_why;
   // The block fails all three questions (one piece with the base would do): its elimination is suggested.
   bool found = false;
-  for (const auto& g : compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_complete()).suggestions)
+  r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_complete());
+  for (const auto& g : r.suggestions)
     found = found || (g.kind == "eliminate_part" && std::count(g.parts.begin(), g.parts.end(), "block"));
-  EXPECT_TRUE(found);
+  EXPECT_TRUE(found) << row(r, "block").moves.why << " / " << row(r, "block").separate.why;
 }
 
 }  // namespace
@@ -574,7 +575,8 @@ TEST(Dfa, SliderThatFillsItsChannelDoesNotMove) {
   // Gap 0.04 (under the tolerance) or a clearance of 0.5 (under the 1 mm clearance): stopped, not assumed.
   for (double gap : {0.04, 0.5}) {
     Product s = slider(gap, 0, false);
-    const DfaPart& sl = row(compute_dfa(s.a, s.c, s.p, s.meshes), "slider");
+    DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes);
+    const DfaPart& sl = row(r, "slider");
     EXPECT_FALSE(sl.moves.yes) << gap << ": " << sl.moves.why;
     EXPECT_FALSE(sl.moves.assumed) << gap << ": " << sl.moves.why;
   }
@@ -594,7 +596,8 @@ Product shaft(int n_shaft, int n_bore) {
 TEST(Dfa, ShaftTurnsInItsBearing) {
   for (auto [ns, nb] : std::vector<std::pair<int, int>>{{24, 24}, {48, 48}}) {
     Product s = shaft(ns, nb);
-    const DfaPart& sh = row(compute_dfa(s.a, s.c, s.p, s.meshes), "shaft");
+    DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes);
+    const DfaPart& sh = row(r, "shaft");
     EXPECT_TRUE(sh.moves.yes) << ns << "/" << nb << ": " << sh.moves.why;
     EXPECT_FALSE(sh.moves.assumed);
     EXPECT_EQ(sh.motion.kind, "rotation") << sh.moves.why;
@@ -608,7 +611,16 @@ TEST(Dfa, MergeRenamesThePartEverywhere) {
   MergedProduct m = merge_parts(s.a, s.c, s.meshes, "cover", "base");
   ASSERT_EQ(m.a.parts.size(), 3u);
   EXPECT_EQ(m.a.find("cover"), -1);
-  EXPECT_EQ(m.meshes[0].triangles.size(), s.meshes[0].triangles.size() + s.meshes[1].triangles.size());
+  // The base 60 x 40 x 10 and the cover 60 x 40 x 5 on it: one closed solid, their union.
+  EXPECT_NEAR(signed_volume(m.meshes[0]), 60 * 40 * 15, 1e-6);
+  EXPECT_NEAR(bounds(m.meshes[0]).max.z(), 15, 1e-12);
+  EXPECT_EQ(m.a.parts[0].triangles, m.meshes[0].triangles.size());
+  // A mesh that is not a closed solid is kept side by side.
+  Mesh open = s.meshes[1];
+  open.triangles.pop_back();
+  std::vector<Mesh> ms = {s.meshes[0], open, s.meshes[2], s.meshes[3]};
+  EXPECT_EQ(merge_parts(s.a, s.c, ms, "cover", "base").meshes[0].triangles.size(),
+            s.meshes[0].triangles.size() + open.triangles.size());
   EXPECT_EQ(m.a.fasteners[0].fastens, std::vector<std::string>{"base"});
   for (const auto& pr : m.c.pairs) {
     EXPECT_LT(pr.a, pr.b);
@@ -635,7 +647,7 @@ TEST(Dfa, SliderLidSampleNeedsThreeParts) {
   DfaOptions o;
   o.replan = plan_stage_replan((work / "merge").string(), 30);
   DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
-  fs::remove_all(work);
+  if (!std::getenv("ASMPLAN_DFA_KEEP")) fs::remove_all(work);
   const DfaPart &sl = row(r, "slider"), &lid = row(r, "lid");
   EXPECT_TRUE(sl.moves.yes) << sl.moves.why;
   EXPECT_FALSE(sl.moves.assumed);
