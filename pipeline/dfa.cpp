@@ -530,7 +530,9 @@ void totals(DfaResult& r, const DfaTable& t, const Plan& p, const DfaOptions& o)
   }
   for (const auto& op : r.operations) r.operation_time += op.time;
   r.total_time = r.handling_time + r.insertion_time + r.operation_time;
-  r.efficiency = r.total_time > 0 ? t.ideal_time * r.n_min / r.total_time : 0;
+  // Capped at 1: the table's quickest part (1.13 s + 1.5 s) beats the 3 s ideal, so a product whose parts
+  // all count (a ball sealed in its box) would read above 100 %.
+  r.efficiency = r.total_time > 0 ? std::min(1.0, t.ideal_time * r.n_min / r.total_time) : 0;
   double rest = r.total_time - merged_away;
   r.efficiency_if_merged = rest > 0 ? std::min(1.0, t.ideal_time * r.n_min / rest) : 0;
   r.suggestions = suggestions(r);
