@@ -96,8 +96,9 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
     }
   for (std::size_t k : rows) {
     DfaPart& dp = r.parts[k];
-    if (p.status != "complete") {
-      dp.separate = {false, true, "the plan is " + p.status + ": no merge was planned; assumed no"};
+    if (p.status != "complete") {   // the contact rule's answer stays, assumed
+      dp.separate.assumed = true;
+      dp.separate.why += "; the plan is " + p.status + ", so no merge was planned";
       continue;
     }
     std::vector<std::string> partners = merge_partners(r, c, k), proofs;
