@@ -104,7 +104,8 @@ struct DfaResult {
 using DfaReplan = std::function<Plan(const Assembly&, const ContactSet&, const std::vector<Mesh>&)>;
 
 // The plan stage run quietly on the merged product in `scratch_dir` (created, removed after each run) within
-// `seconds` (pipeline/dfa_replan.cpp).
+// `seconds` per run: translations only first, then with rotations and paths when that gives no plan
+// (pipeline/dfa_replan.cpp).
 DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds);
 
 struct DfaOptions {

@@ -8,7 +8,6 @@
 #include "pipeline/dfa.h"
 #include "pipeline/plan_stage.h"
 
-#include <cstdlib>
 #include <filesystem>
 
 namespace asmplan {
@@ -22,17 +21,24 @@ DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds) {
     write_mesh_store((dir / kMeshStoreFile).string(), meshes);
     write_json_file((dir / kContactsFile).string(), to_json(c));
     std::error_code ec;
-    fs::remove(dir / kPlanFile, ec);
-    PlanStageOptions o;
-    o.work_dir = dir.string();
-    o.quiet = true;
-    o.time_limit = seconds;
-    o.search_budget = 0;   // the first plan answers the question: no AND/OR search for a better one
-    run_plan_stage(o);
-    Plan p = fs::exists(dir / kPlanFile) ? plan_from_json(read_json_file((dir / kPlanFile).string()), (dir / kPlanFile).string())
-                                         : Plan{};
-    if (!fs::exists(dir / kPlanFile)) p.status = "partial";
-    if (!std::getenv("ASMPLAN_DFA_KEEP")) fs::remove_all(dir, ec);
+    // Translations first (quick, and a complete plan of them is a plan); rotations and paths only when they
+    // do not assemble it, so that "no plan" is the full planner's answer.
+    Plan p;
+    for (bool translations_only : {true, false}) {
+      PlanStageOptions o;
+      o.work_dir = dir.string();
+      o.quiet = true;
+      o.time_limit = seconds;
+      o.search_budget = 0;   // the first plan answers the question: no AND/OR search for a better one
+      o.no_motions = translations_only;
+      fs::remove(dir / kPlanFile, ec);
+      run_plan_stage(o);
+      p = Plan{};
+      if (fs::exists(dir / kPlanFile)) p = plan_from_json(read_json_file((dir / kPlanFile).string()), (dir / kPlanFile).string());
+      else p.status = "partial";
+      if (p.status == "complete") break;
+    }
+    fs::remove_all(dir, ec);
     return p;
   };
 }

@@ -647,7 +647,7 @@ TEST(Dfa, SliderLidSampleNeedsThreeParts) {
   DfaOptions o;
   o.replan = plan_stage_replan((work / "merge").string(), 30);
   DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
-  if (!std::getenv("ASMPLAN_DFA_KEEP")) fs::remove_all(work);
+  fs::remove_all(work);
   const DfaPart &sl = row(r, "slider"), &lid = row(r, "lid");
   EXPECT_TRUE(sl.moves.yes) << sl.moves.why;
   EXPECT_FALSE(sl.moves.assumed);
