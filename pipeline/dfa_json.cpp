@@ -77,8 +77,7 @@ json dfa_to_json(const DfaResult& d, const DfaTable& t) {
           {"efficiency", std::round(d.efficiency * 1e6) / 1e6 + 0.0},
           {"combinable", d.combinable},
           {"efficiency_if_merged", std::round(d.efficiency_if_merged * 1e6) / 1e6 + 0.0},
-          {"questions", {{"moves_seconds", r3(d.moves_seconds)}, {"separate_seconds", r3(d.separate_seconds)},
-                         {"replans", d.replans}}},
+          {"replans", d.replans},   // the seconds the questions took stay out: the report is deterministic
           {"unplaced", d.unplaced},
           {"suggestions", sug},
           {"assumptions", d.assumptions}};

@@ -114,7 +114,8 @@ json warning(const std::string& source, const std::string& part, const std::stri
 }
 
 // The DFA index (pipeline/dfa.h) from the work files; without meshes.bin the symmetry is assumed (warned).
-json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, const Plan& p, json& warnings) {
+json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, const Plan& p, json& warnings,
+                 int verbosity) {
   std::vector<Mesh> meshes;
   try {
     meshes = read_mesh_store((out / kMeshStoreFile).string(), a);
@@ -123,7 +124,11 @@ json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, co
   }
   DfaOptions o;   // question 2 asks the plan stage about merged copies of the product, 20 s each
   if (!meshes.empty()) o.replan = plan_stage_replan((out / ".dfa-merge").string(), 20);
-  return dfa_to_json(compute_dfa(a, c, p, meshes, builtin_dfa_table(), o));
+  DfaResult r = compute_dfa(a, c, p, meshes, builtin_dfa_table(), o);
+  if (verbosity >= 1)   // what the minimum-part questions cost (not in report.json: it stays deterministic)
+    std::cerr << "asmplan report: DFA questions: " << fmt("%.1f", r.moves_seconds) << " s of motion checks, "
+              << fmt("%.1f", r.separate_seconds) << " s in " << r.replans << " planner runs on merged copies\n";
+  return dfa_to_json(r);
 }
 
 // report.json "steps": plan.json's step records (core/plan_io.h) as the report shows them: the direction
@@ -298,7 +303,7 @@ json build_report(const ReportSettings& s) {
   json suggestions = suggestions_json(s, a, c, p, m, warnings);
   json images = images_json(out, warnings);
   std::string summary = plan_summary(a, p, m);
-  json dfa = dfa_section(out, a, c, p, warnings);
+  json dfa = dfa_section(out, a, c, p, warnings, s.verbosity);
   summary += "; DFA efficiency " + fmt("%.1f", 100 * dfa["efficiency"].get<double>()) + "% (N_min " +
              std::to_string(dfa["n_min"].get<int>()) + ", " + fmt("%.1f", dfa["total_time"].get<double>()) + " s" +
              dfa_estimate_note(dfa) + ").";
@@ -417,17 +422,13 @@ void dfa_html(std::ostringstream& h, const json& d) {
     if (q["assumed"].get<bool>()) s += "<sup title='assumed'>*</sup>";
     return "<span title='" + html_escape(q["why"].get<std::string>()) + "'>" + s + "</span>";
   };
-  const json qs = d.value("questions", json::object());   // what the minimum-part questions cost
   h << "<h2>Design for assembly (Boothroyd-Dewhurst)</h2><p><b>Design efficiency E = " << fmt("%.1f", 100 * d["efficiency"].get<double>())
     << "%</b>" << html_escape(dfa_estimate_note(d)) << " = " << fmt("%g", d["ideal_time"].get<double>()) << " s &times; N<sub>min</sub> " << d["n_min"] << " / "
     << fmt("%.2f", d["total_time"].get<double>()) << " s (handling " << fmt("%.2f", d["handling_time"].get<double>())
     << " s, insertion " << fmt("%.2f", d["insertion_time"].get<double>()) << " s, reorientations "
     << fmt("%.2f", d["operation_time"].get<double>()) << " s). Redesign target: E = "
     << fmt("%.1f", 100 * d.value("efficiency_if_merged", 0.0)) << "% with the " << d.value("combinable", 0)
-    << " parts proven combinable merged away. <span class=muted>The questions took "
-    << fmt("%.1f", qs.value("moves_seconds", 0.0)) << " s (motions) and "
-    << fmt("%.1f", qs.value("separate_seconds", 0.0)) << " s (" << qs.value("replans", 0)
-    << " planner runs).</span></p>"
+    << " parts proven combinable merged away (" << d.value("replans", 0) << " planner runs on merged copies).</p>"
     << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
        "<th>other material?</th><th>must be separate?</th><th>N<sub>min</sub></th><th>handling</th><th>insertion</th>"
        "<th>time (s)</th></tr>";
