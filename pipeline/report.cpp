@@ -79,14 +79,21 @@ json warning(const std::string& source, const std::string& part, const std::stri
 }
 
 // The DFA index (pipeline/dfa.h) from the work files; without meshes.bin the symmetry is assumed (warned).
-json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, const Plan& p, json& warnings) {
+json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, const Plan& p, json& warnings,
+                 int verbosity) {
   std::vector<Mesh> meshes;
   try {
     meshes = read_mesh_store((out / kMeshStoreFile).string(), a);
   } catch (const InputError& e) {
     warnings.push_back(warning("report", "", std::string("DFA without meshes (alpha = beta = 360 assumed): ") + e.what()));
   }
-  return dfa_to_json(compute_dfa(a, c, p, meshes));
+  DfaOptions o;   // question 2 asks the plan stage about merged copies of the product, 20 s each
+  if (!meshes.empty()) o.replan = plan_stage_replan((out / ".dfa-merge").string(), 20);
+  DfaResult r = compute_dfa(a, c, p, meshes, builtin_dfa_table(), o);
+  if (verbosity >= 1)   // what the minimum-part questions cost (not in report.json: it stays deterministic)
+    std::cerr << "asmplan report: DFA questions: " << fmt("%.1f", r.moves_seconds) << " s of motion checks, "
+              << fmt("%.1f", r.separate_seconds) << " s in " << r.replans << " planner runs on merged copies\n";
+  return dfa_to_json(r);
 }
 
 // steps[].visible_fraction (issue 24): the share of the step's moving parts its picture shows, from the
@@ -259,7 +266,7 @@ json build_report(const ReportSettings& s) {
   if (ignored)
     summary += "; it IGNORES " + std::to_string(ignored) + (ignored == 1 ? " interference" : " interferences") +
                " (settings.interference \"warn\"), so it may not be buildable: asmplan verify replays it";
-  json dfa = dfa_section(out, a, c, p, warnings);
+  json dfa = dfa_section(out, a, c, p, warnings, s.verbosity);
   json suggestions = suggestions_json(s, a, c, p, m, dfa, warnings);
   if (p.status == "partial") {   // issue 29: no efficiency for parts a stopped plan never placed
     dfa["withheld"] = "the plan was stopped before it placed every part: no efficiency or DFA suggestions";
@@ -391,8 +398,10 @@ void dfa_html(std::ostringstream& h, const json& d) {
     << "%</b>" << html_escape(dfa_estimate_note(d)) << " = " << fmt("%g", d["ideal_time"].get<double>()) << " s &times; N<sub>min</sub> " << d["n_min"] << " / "
     << fmt("%.2f", d["total_time"].get<double>()) << " s (handling " << fmt("%.2f", d["handling_time"].get<double>())
     << " s, insertion " << fmt("%.2f", d["insertion_time"].get<double>()) << " s, reorientations "
-    << fmt("%.2f", d["operation_time"].get<double>()) << " s).</p>";
-  h << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
+    << fmt("%.2f", d["operation_time"].get<double>()) << " s). Redesign target: E = "
+    << fmt("%.1f", 100 * d.value("efficiency_if_merged", 0.0)) << "% with the " << d.value("combinable", 0)
+    << " parts proven combinable merged away (" << d.value("replans", 0) << " planner runs on merged copies).</p>"
+    << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
        "<th>other material?</th><th>must be separate?</th><th>N<sub>min</sub></th><th>handling</th><th>insertion</th>"
        "<th>time (s)</th></tr>";
   for (const auto& p : d["parts"]) {
