@@ -266,7 +266,7 @@ std::string merge_blocker(const ContactIndex& c, const Plan& p, const std::map<s
 
 // The three questions for part `name` entering after the parts `before` (in assembly order).
 void answer_questions(DfaPart& dp, const Part& part, bool fastener, const std::vector<const Part*>& before_parts,
-                      const ContactIndex& c,
+                      const std::map<std::string, std::string>& colors, const ContactIndex& c,
                       const std::vector<std::string>& before, const std::map<std::string, Entry>& ent,
                       const Plan& p) {
   // 1. Relative motion.
@@ -274,23 +274,7 @@ void answer_questions(DfaPart& dp, const Part& part, bool fastener, const std::v
   else if (before.empty()) dp.moves = {false, false, "no part is assembled before it"};
   else if (fastener) dp.moves = {false, false, "a fastener holds still what it fastens"};
   else dp.moves = {false, true, "no kinematics in the data: assumed fixed to the parts before it (manifest key `moves`)"};
-  // 2. Material.
-  std::set<std::string> known;
-  bool unknown = false;
-  for (std::size_t k = 0; k < before.size(); ++k) {
-    const Part* b = before_parts[k];
-    if (b && !b->material.empty()) known.insert(b->material);
-    else unknown = true;
-  }
-  if (before.empty()) dp.material = {false, false, "no part is assembled before it"};
-  else if (part.material.empty()) dp.material = {false, true, "material unknown: assumed the same as the parts before it (manifest key `material`)"};
-  else if (known.empty()) dp.material = {false, true, part.material + ", the parts before it unknown: assumed the same"};
-  else {
-    bool differs = !known.count(part.material);
-    dp.material = {differs, unknown, part.material + (differs ? " differs from " : " is also the material of ") +
-                                         (differs ? join({known.begin(), known.end()}) : std::string("a part before it")) +
-                                         (unknown ? " (some parts before it have no material: assumed alike)" : "")};
-  }
+  dp.material = material_answer(part, before_parts, colors);   // pipeline/dfa_material.cpp
   // 3. Separate for the assembly or disassembly of others: merged with any neighbour already assembled, would it
   // block a part inserted between that neighbour and itself (a face contact against that part's insertion)?
   if (part.service && *part.service) {
@@ -355,6 +339,7 @@ struct Context {
   std::map<std::string, const Part*> by_name;
   std::vector<std::string> in_order;   // placed parts in assembly order
   std::vector<const Part*> in_order_parts;
+  const std::map<std::string, std::string>* colors = nullptr;
   const SymmetryModel* model(const std::string& n) const {
     auto k = by_name.find(n);
     if (k == by_name.end()) return nullptr;
@@ -447,7 +432,7 @@ DfaPart classify(const Part& part, bool first, const std::vector<std::string>& u
     dp.size = dp.thickness = 100;
   }
   handling(dp, x.t, self != nullptr);
-  answer_questions(dp, part, dp.fastener, before_parts, x.c, before, x.ent, x.p);
+  answer_questions(dp, part, dp.fastener, before_parts, *x.colors, x.c, before, x.ent, x.p);
   if (st) insertion(dp, *st, x);
   else {
     dp.insertion_code = "00";
@@ -547,8 +532,9 @@ void totals(DfaResult& r, const DfaTable& t, const Plan& p, const DfaOptions& o)
       "assembled product longer than the clearance (the largest of " + fmt("%g", o.clearance_mm) + " mm, " +
           fmt("%g", o.clearance_tols) + " contact tolerances and " + fmt("%g", 100 * o.clearance_fraction) +
           " % of the part's size); function is not in the data, so a part that merely can move reads as moving",
-      "another material: from the manifest key `material` only (STEP colours and materials are not read); "
-      "without it, assumed the same (marked assumed)",
+      "another material: from assembly.json's `material` (the manifest's, or the STEP file's where the importer "
+      "gives one); without it, a different colour (assembly.json `color`) is a hint, marked hint and assumed; "
+      "without either, assumed the same (marked assumed)",
       std::string("must be separate: ") +
           (o.replan ? "the part merged with a neighbour and the product planned again; a plan proves it combinable, "
                       "no plan with every neighbour tried proves it separate; fasteners are never essential"
@@ -568,6 +554,7 @@ void totals(DfaResult& r, const DfaTable& t, const Plan& p, const DfaOptions& o)
 DfaResult compute_dfa(const Assembly& a, const ContactSet& c, const Plan& p, const std::vector<Mesh>& meshes,
                       const DfaTable& t, const DfaOptions& o) {
   Context x{a, ContactIndex(c), p, t, entries(a, p), fastener_info(a, p), {}, {}, {}, {}};
+  x.colors = &o.colors;
   x.sym.resize(a.parts.size());
   for (const auto& part : a.parts) x.by_name[part.name] = &part;
   x.in_order.resize(x.ent.size());

@@ -32,6 +32,7 @@ struct DfaAnswer {
   bool yes = false;
   bool assumed = true;
   std::string why;
+  bool hint = false;                 // answered from a hint (question 3: the colours), so also assumed
 };
 
 // A bounded free motion the part keeps in the assembled product (question 1): a translation along `axis`
@@ -94,9 +95,10 @@ struct DfaResult {
   // The redesign target: E with every part proven combinable (separate "no" from the planner) merged away.
   int combinable = 0;
   double efficiency_if_merged = 0;
-  // What the questions cost: seconds of the motion checks and of the planner runs, and how many runs.
+  // What the questions cost: seconds of the motion checks and of question 2, how many planner runs.
   double moves_seconds = 0, separate_seconds = 0;
   int replans = 0;
+  int reorders = 0;                  // parts proven combinable by the product's own plan reordered (no run)
 };
 
 // Plans a product (a merged copy of the one charted) and returns the plan: how question 2 asks the planner.
@@ -117,7 +119,17 @@ struct DfaOptions {
   int max_neighbours = 2;            // merges tried per part
   double moves_budget = 60;          // s for question 1 over the product (then: assumed)
   double separate_budget = 300;      // s for question 2 over the product (then: assumed)
+  std::map<std::string, std::string> colors;   // part name -> colour (dfa_colors): question 3's hint
 };
+
+// Question 3 for `part` after the parts `before` (pipeline/dfa_material.cpp): from Part::material (assembly.json
+// `material`), else the colours (yes/no marked hint and assumed), else assumed the same.
+DfaAnswer material_answer(const Part& part, const std::vector<const Part*>& before,
+                          const std::map<std::string, std::string>& colors);
+// The parts' colours from assembly.json (parts[].color or .colour: "#rrggbb", a name, or [r, g, b] in 0-1 or
+// 0-255), as "#rrggbb" (strings kept as written); parts without one, and anything unreadable, are left out.
+std::map<std::string, std::string> dfa_colors(const nlohmann::json& assembly);
+std::string dfa_color(const nlohmann::json& c);
 
 // `meshes` in part-id order (meshes.bin). Deterministic.
 DfaResult compute_dfa(const Assembly& a, const ContactSet& c, const Plan& p, const std::vector<Mesh>& meshes,

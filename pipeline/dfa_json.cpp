@@ -30,7 +30,11 @@ json motion_json(const DfaMotion& m) {
 }  // namespace
 
 json dfa_to_json(const DfaResult& d, const DfaTable& t) {
-  auto q = [](const DfaAnswer& a) { return json{{"answer", a.yes}, {"assumed", a.assumed}, {"why", a.why}}; };
+  auto q = [](const DfaAnswer& a) {
+    json j = {{"answer", a.yes}, {"assumed", a.assumed}, {"why", a.why}};
+    if (a.hint) j["hint"] = true;
+    return j;
+  };
   auto r3 = [](double v) { return std::round(v * 1000) / 1000 + 0.0; };
   json parts = json::array();
   for (const auto& p : d.parts) {
@@ -77,7 +81,8 @@ json dfa_to_json(const DfaResult& d, const DfaTable& t) {
           {"efficiency", std::round(d.efficiency * 1e6) / 1e6 + 0.0},
           {"combinable", d.combinable},
           {"efficiency_if_merged", std::round(d.efficiency_if_merged * 1e6) / 1e6 + 0.0},
-          {"replans", d.replans},   // the seconds the questions took stay out: the report is deterministic
+          {"replans", d.replans},
+          {"reordered_proofs", d.reorders},   // the seconds the questions took stay out: the report is deterministic
           {"unplaced", d.unplaced},
           {"suggestions", sug},
           {"assumptions", d.assumptions}};

@@ -3,6 +3,7 @@
 // plan proves it combinable; an infeasible one, with the group the planner finds locked, proves it separate.
 #include "pipeline/dfa_questions.h"
 #include "core/format.h"
+#include "geom/sweep.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,7 +23,8 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
 }
 
 // The neighbours part `name` could be one piece with: parts it touches or overlaps that are neither fasteners
-// nor moving (a merge would give them its fixity), those assembled before it first, then by contact area.
+// nor moving (a merge would give them its fixity), those assembled before it first, then by contact area; for
+// a fastener the one assembled last first (the part its head holds down: a built-in feature of that part).
 std::vector<std::string> merge_partners(const DfaResult& r, const ContactSet& c, std::size_t row) {
   const std::string& name = r.parts[row].name;
   std::map<std::string, double> area;
@@ -35,7 +37,8 @@ std::vector<std::string> merge_partners(const DfaResult& r, const ContactSet& c,
   for (std::size_t k = 0; k < r.parts.size(); ++k) {
     const DfaPart& d = r.parts[k];
     if (k == row || !area.count(d.name) || d.fastener || d.moves.yes) continue;
-    keyed.push_back({{k > row, -area[d.name], k}, d.name});
+    double key = r.parts[row].fastener && k < row ? -static_cast<double>(k) : -area[d.name];
+    keyed.push_back({{k > row, key, k}, d.name});
   }
   std::sort(keyed.begin(), keyed.end());
   std::vector<std::string> out;
@@ -94,6 +97,7 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
                                                 (d.moves.yes ? "it moves" : "another material") + ")"};
       else if (d.fastener == (pass == 1) && !d.moves.yes && !d.material.yes && !service) rows.push_back(k);
     }
+  std::unique_ptr<SweepIndex> sw;   // the product's own sweeps, for the reordered plans (built on first use)
   for (std::size_t k : rows) {
     DfaPart& dp = r.parts[k];
     if (p.status != "complete") {   // the contact rule's answer stays, assumed
@@ -102,13 +106,27 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
       continue;
     }
     std::vector<std::string> partners = merge_partners(r, c, k), proofs;
-    std::size_t tried = 0;
     std::string found;
+    if (!sw) sw = std::make_unique<SweepIndex>(meshes, a.tolerance > 0 ? a.tolerance : 1e-3);
+    sw->set_deadline(deadline);
+    std::string not_reordered;
+    for (const auto& m : partners) {   // first the cheap proof: the plan reordered, no planner run
+      std::string why_not, proof = reordered_plan_proof(p, a, c, *sw, dp.name, m, why_not);
+      if (proof.empty() || sw->timed_out()) {
+        if (not_reordered.empty() && !why_not.empty()) not_reordered = "the plan reordered with " + m + " fails (" + why_not + "); ";
+        continue;
+      }
+      dp.separate = {false, false, proof}, dp.combine_with = m, dp.locked.clear(), found = "combinable";
+      ++r.reorders;
+      break;
+    }
+    if (found == "combinable") continue;
+    std::size_t tried = 0;
     for (const auto& m : partners) {
       if (static_cast<int>(tried) >= o.max_neighbours || Clock::now() > deadline) break;
       std::string why, ans = try_merge(dp, m, a, c, meshes, o, why);
       ++tried, ++r.replans;
-      proofs.push_back(why);
+      proofs.push_back((proofs.empty() ? not_reordered : "") + why);
       if (ans == "combinable") {
         dp.separate = {false, false, why}, dp.combine_with = m, dp.locked.clear(), found = ans;
         break;

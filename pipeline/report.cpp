@@ -87,12 +87,15 @@ json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, co
   } catch (const InputError& e) {
     warnings.push_back(warning("report", "", std::string("DFA without meshes (alpha = beta = 360 assumed): ") + e.what()));
   }
-  DfaOptions o;   // question 2 asks the plan stage about merged copies of the product, 20 s each
-  if (!meshes.empty()) o.replan = plan_stage_replan((out / ".dfa-merge").string(), 20);
+  DfaOptions o;   // question 2 asks the plan stage about merged copies of the product, 10 s each, 60 s in all
+  o.separate_budget = 60;
+  if (!meshes.empty()) o.replan = plan_stage_replan((out / ".dfa-merge").string(), 10);
+  o.colors = dfa_colors(read_json_file((out / kAssemblyFile).string()));   // question 3's hint (parts[].color)
   DfaResult r = compute_dfa(a, c, p, meshes, builtin_dfa_table(), o);
   if (verbosity >= 1)   // what the minimum-part questions cost (not in report.json: it stays deterministic)
     std::cerr << "asmplan report: DFA questions: " << fmt("%.1f", r.moves_seconds) << " s of motion checks, "
-              << fmt("%.1f", r.separate_seconds) << " s in " << r.replans << " planner runs on merged copies\n";
+              << fmt("%.1f", r.separate_seconds) << " s of merges (" << r.reorders << " proven by the plan reordered, "
+              << r.replans << " planner runs on merged copies)\n";
   return dfa_to_json(r);
 }
 

@@ -7,11 +7,13 @@
 #include "pipeline/dfa.h"
 #include "pipeline/dfa_questions.h"
 #include "pipeline/symmetry.h"
+#include "samples/slider_lid.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -633,21 +635,29 @@ TEST(Dfa, MergeRenamesThePartEverywhere) {
   EXPECT_EQ(p.patches.size(), 17u);
 }
 
-// The slider-lid sample end to end: import, contacts, the plan stage, and the DFA with the planner asked.
-TEST(Dfa, SliderLidSampleNeedsThreeParts) {
+// A product directory end to end: import, contacts, the plan stage, and the DFA with the planner asked.
+DfaResult dfa_of_directory(const std::filesystem::path& dir, Plan* plan = nullptr) {
   namespace fs = std::filesystem;
   fs::path work = fs::temp_directory_path() / ("asmplan-dfa-" + std::to_string(::getpid()));
   ImportOptions io;
-  io.product_dir = (fs::path(ASMPLAN_SAMPLES) / "slider-lid").string();
+  io.product_dir = dir.string();
   io.verbosity = 0;
   ImportResult ir = import_product(io);
   Product s = with_contacts(ir.assembly, ir.meshes);
   s.p = plan_stage_replan((work / "plan").string(), 60)(s.a, s.c, s.meshes);
-  ASSERT_EQ(s.p.status, "complete");
+  if (plan) *plan = s.p;
   DfaOptions o;
   o.replan = plan_stage_replan((work / "merge").string(), 30);
   DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
   fs::remove_all(work);
+  return r;
+}
+
+// The slider-lid sample: N_min 3 (base; slider: moves; lid: must be separate), neither answer assumed.
+TEST(Dfa, SliderLidSampleNeedsThreeParts) {
+  Plan p;
+  DfaResult r = dfa_of_directory(std::filesystem::path(ASMPLAN_SAMPLES) / "slider-lid", &p);
+  ASSERT_EQ(p.status, "complete");
   const DfaPart &sl = row(r, "slider"), &lid = row(r, "lid");
   EXPECT_TRUE(sl.moves.yes) << sl.moves.why;
   EXPECT_FALSE(sl.moves.assumed);
@@ -657,10 +667,132 @@ TEST(Dfa, SliderLidSampleNeedsThreeParts) {
   EXPECT_TRUE(lid.separate.yes) << lid.separate.why;
   EXPECT_FALSE(lid.separate.assumed) << lid.separate.why;
   EXPECT_NE(std::find(lid.locked.begin(), lid.locked.end(), "slider"), lid.locked.end()) << lid.separate.why;
-  for (const char* n : {"screw_1", "screw_2"}) EXPECT_FALSE(row(r, n).essential) << n;
+  for (const char* n : {"screw_1", "screw_2"}) {
+    EXPECT_FALSE(row(r, n).essential) << n;
+    EXPECT_EQ(row(r, n).combine_with, "lid") << row(r, n).separate.why;   // the part its head holds down
+  }
   EXPECT_EQ(r.n_min, 3);
-  EXPECT_GE(r.replans, 1);
+  EXPECT_EQ(r.replans, 1);     // the lid only: the screws are proven by the plan reordered
+  EXPECT_EQ(r.reorders, 2);
   EXPECT_GE(r.efficiency_if_merged, r.efficiency);
+}
+
+// The variants of samples/slider_lid.h (other sizes, the channel along Y, flush heads, no annotations, a round
+// slider, four screws modelled into their holes, a slider with 0.3 mm of play): the same answers, from the
+// geometry, where the slider has room; a slider without room moves not, and then nothing must be separate.
+class SliderLidVariants : public ::testing::TestWithParam<samples::SliderLidVariant> {};
+
+TEST_P(SliderLidVariants, AnswersFromTheGeometry) {
+  namespace fs = std::filesystem;
+  const samples::SliderLidVariant& v = GetParam();
+  fs::path root = fs::temp_directory_path() / ("asmplan-dfa-variant-" + std::to_string(::getpid()));
+  samples::write_product(root, samples::slider_lid(v.spec));
+  Plan p;
+  DfaResult r = dfa_of_directory(root / v.spec.name, &p);
+  fs::remove_all(root);
+  ASSERT_EQ(p.status, "complete");
+  const DfaPart &sl = row(r, "slider"), &lid = row(r, "lid");
+  EXPECT_EQ(sl.moves.yes, v.slider_moves) << sl.moves.why;
+  EXPECT_FALSE(sl.moves.assumed) << sl.moves.why;
+  if (v.slider_moves) {
+    EXPECT_EQ(sl.motion.kind, "translation") << sl.moves.why;
+    EXPECT_NEAR(sl.motion.range, v.spec.puck ? v.spec.channel - v.spec.channel_width : v.spec.channel - v.spec.slider, 0.2)
+        << sl.moves.why;
+    EXPECT_NEAR(std::abs(v.spec.along_y ? sl.motion.axis.y() : sl.motion.axis.x()), 1, 1e-6) << sl.moves.why;
+    EXPECT_TRUE(lid.separate.yes) << lid.separate.why;
+    EXPECT_FALSE(lid.separate.assumed) << lid.separate.why;
+    EXPECT_NE(std::find(lid.locked.begin(), lid.locked.end(), "slider"), lid.locked.end()) << lid.separate.why;
+  } else {
+    EXPECT_FALSE(sl.separate.yes) << sl.separate.why;
+    EXPECT_FALSE(sl.separate.assumed) << sl.separate.why;
+  }
+  EXPECT_FALSE(lid.moves.yes) << lid.moves.why;
+  for (const auto& d : r.parts)
+    if (d.name.rfind("screw", 0) == 0) {
+      EXPECT_TRUE(d.fastener) << d.name;
+      EXPECT_FALSE(d.essential) << d.name;
+    }
+  EXPECT_EQ(r.n_min, v.n_min);
+}
+
+INSTANTIATE_TEST_SUITE_P(Specs, SliderLidVariants, ::testing::ValuesIn(samples::slider_lid_variants()),
+                         [](const auto& i) {
+                           std::string n;
+                           for (char c : i.param.spec.name) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                           return n;
+                         });
+
+// A planner that finds no plan for anything, counting its runs: only the plan reordered can prove a merge.
+DfaOptions planner_says_infeasible(int& runs) {
+  DfaOptions o;
+  o.replan = [&runs](const Assembly&, const ContactSet&, const std::vector<Mesh>&) {
+    ++runs;
+    Plan q;
+    q.status = "infeasible";
+    q.locked.push_back({{"everything"}, "the test's planner"});
+    return q;
+  };
+  return o;
+}
+
+TEST(Dfa, ReorderedPlanProvesCombinableWithoutThePlanner) {
+  // The cover and the screws: each comes in with the part it merges into (the cover with the base, a screw
+  // with the cover its head holds down), and every step of the plan still passes the sweeps.
+  ScrewedCover s = screwed_cover();
+  int runs = 0;
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_infeasible(runs));
+  EXPECT_EQ(runs, 0);
+  EXPECT_EQ(r.reorders, 3);
+  EXPECT_EQ(row(r, "cover").combine_with, "base") << row(r, "cover").separate.why;
+  for (const char* n : {"screw_1", "screw_2"}) {
+    EXPECT_FALSE(row(r, n).separate.yes) << n;
+    EXPECT_FALSE(row(r, n).separate.assumed) << n;
+    EXPECT_EQ(row(r, n).combine_with, "cover") << row(r, n).separate.why;
+    EXPECT_NE(row(r, n).separate.why.find("comes in with cover"), std::string::npos) << row(r, n).separate.why;
+  }
+  // The lid over the slider: in place early it blocks the slider, and the base cannot come late (the slider
+  // rests on it), so the planner is asked, and its "no plan" proves the lid separate.
+  Product q = slider(5, 0, false);
+  runs = 0;
+  DfaResult l = compute_dfa(q.a, q.c, q.p, q.meshes, builtin_dfa_table(), planner_says_infeasible(runs));
+  const DfaPart& lid = row(l, "lid");
+  EXPECT_EQ(runs, 1);
+  EXPECT_TRUE(lid.separate.yes) << lid.separate.why;
+  EXPECT_FALSE(lid.separate.assumed) << lid.separate.why;
+  EXPECT_NE(lid.separate.why.find("blocks slider at step 1"), std::string::npos) << lid.separate.why;
+  EXPECT_EQ(l.n_min, 3);
+}
+
+TEST(Dfa, ColourIsAHintForTheMaterial) {
+  ScrewedCover s = screwed_cover();
+  for (auto& p : s.a.parts) p.material.clear();
+  DfaOptions o = planner_says_complete();
+  json j = {{"parts", {{{"name", "base"}, {"color", "#808080"}}, {{"name", "cover"}, {"color", {1.0, 0, 0}}},
+                       {{"name", "screw_1"}, {"colour", {128, 128, 128}}}, {{"name", "screw_2"}, {"color", 7}}}}};
+  o.colors = dfa_colors(j);
+  EXPECT_EQ(o.colors.at("base"), "#808080");
+  EXPECT_EQ(o.colors.at("cover"), "#ff0000");
+  EXPECT_EQ(o.colors.at("screw_1"), "#808080");
+  EXPECT_FALSE(o.colors.count("screw_2"));   // not a colour: left out
+  EXPECT_TRUE(dfa_colors(json::array()).empty());
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
+  const DfaPart& cover = row(r, "cover");
+  EXPECT_TRUE(cover.material.yes) << cover.material.why;
+  EXPECT_TRUE(cover.material.hint);
+  EXPECT_TRUE(cover.material.assumed);
+  EXPECT_NE(cover.material.why.find("colour #ff0000 differs from #808080"), std::string::npos) << cover.material.why;
+  EXPECT_TRUE(cover.essential);
+  EXPECT_EQ(dfa_to_json(r)["parts"][1]["material"]["hint"], true);
+  EXPECT_FALSE(row(r, "screw_1").material.yes);   // the colour of the base
+  EXPECT_TRUE(row(r, "screw_1").material.hint);
+  EXPECT_FALSE(row(r, "screw_2").material.hint);  // no colour: assumed, no hint
+  EXPECT_TRUE(row(r, "screw_2").material.assumed);
+  // A material, where there is one, answers, whatever the colours say.
+  s.a.parts[0].material = s.a.parts[1].material = "steel";
+  DfaResult m = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
+  EXPECT_FALSE(row(m, "cover").material.yes);
+  EXPECT_FALSE(row(m, "cover").material.hint);
+  EXPECT_FALSE(row(m, "cover").material.assumed);
 }
 
 }  // namespace
