@@ -536,8 +536,10 @@ void totals(DfaResult& r, const DfaTable& t, const Plan& p, const DfaOptions& o)
       "gives one); without it, a different colour (assembly.json `color`) is a hint, marked hint and assumed; "
       "without either, assumed the same (marked assumed)",
       std::string("must be separate: ") +
-          (o.replan ? "the part merged with a neighbour and the product planned again; a plan proves it combinable, "
-                      "no plan with every neighbour tried proves it separate; fasteners are never essential"
+          (o.replan ? "the part merged with a neighbour: the product's own plan reordered so that they enter as one "
+                      "piece (checked by the planner's sweeps, not for tool access or stability), else the product "
+                      "planned again; a plan proves it combinable, no plan with every neighbour tried proves it "
+                      "separate; fasteners are never essential"
                     : "from the contacts and the plan only (the planner was not asked: marked assumed)"),
       "a reorientation (98) is counted whenever consecutive steps insert along different directions; a subassembly "
       "added as one is charted by its insertion only (00-08, without obstruction), not its handling"};

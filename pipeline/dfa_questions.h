@@ -61,10 +61,11 @@ MergedProduct merge_parts(const Assembly& a, const ContactSet& c, const std::vec
 
 // Question 2 without a planner run: the product's plan `p` (complete) reordered so that part P and its
 // neighbour m enter as one piece (P with m at m's first step, or m with P at P's step), every changed step
-// checked with the sweep `sw` over the product's own meshes. Returns the proof (a sentence) when every step
+// checked with the sweep `sw` over the product's own `meshes` (and, where a step drives a fastener with a tool,
+// the part carried in early kept out of the tool's way by a box test). Returns the proof (a sentence) when every step
 // passes, else "" with `why_not` saying which step fails (then only the planner can tell).
-std::string reordered_plan_proof(const Plan& p, const Assembly& a, const ContactSet& c, SweepIndex& sw,
-                                 const std::string& P, const std::string& m, std::string& why_not);
+std::string reordered_plan_proof(const Plan& p, const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
+                                 SweepIndex& sw, const std::string& P, const std::string& m, std::string& why_not);
 
 // Question 2 by the planner for the parts of `r` (in assembly order, questions 1 and 3 answered) that are not
 // the first, do not move and are not of another material: each merged with its neighbours in turn (already

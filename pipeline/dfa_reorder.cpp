@@ -1,6 +1,7 @@
 // Question 2 of the DFA index without a planner run (issue 25; paper, 2 and 3): the product's own plan,
 // reordered so that a part and the neighbour it is merged with enter as one piece, checked step by step with
-// the planner's extended translational sweep (geom/sweep.h). When every step passes, the merged product is
+// the planner's extended translational sweep (geom/sweep.h) and, where a step drives a fastener, kept out of
+// its tool's way (a box test). When every step passes, the merged product is
 // assembled by that plan, so the part is proven combinable; otherwise the planner is asked (dfa_separate.cpp).
 #include "pipeline/dfa_questions.h"
 #include "core/format.h"
@@ -8,6 +9,7 @@
 #include "pipeline/metrics.h"
 
 #include <algorithm>
+#include <limits>
 #include <set>
 
 namespace asmplan {
@@ -50,17 +52,68 @@ std::string first_hit(SweepIndex& sw, const Assembly& a, const std::string& move
   return "";
 }
 
+// The interval of box b's corners along `axis`.
+std::pair<double, double> extent(const Aabb& b, const Vec3& axis) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int k = 0; k < 8; ++k) {
+    Vec3 c((k & 1) ? b.max.x() : b.min.x(), (k & 2) ? b.max.y() : b.min.y(), (k & 4) ? b.max.z() : b.min.z());
+    lo = std::min(lo, c.dot(axis)), hi = std::max(hi, c.dot(axis));
+  }
+  return {lo, hi};
+}
+
+// Where the head of a part driven along removal direction u begins: the lowest point along u of the
+// vertices further from the part's axis (through its box centre, along u) than 3/4 of the furthest.
+double head_start(const Mesh& m, const Vec3& u) {
+  Vec3 c = bounds(m).center();
+  double r = 0;
+  for (const auto& v : m.vertices) r = std::max(r, ((v - c) - (v - c).dot(u) * u).norm());
+  double lo = std::numeric_limits<double>::infinity();
+  for (const auto& v : m.vertices)
+    if (((v - c) - (v - c).dot(u) * u).norm() > 0.75 * r) lo = std::min(lo, v.dot(u));
+  return lo;
+}
+
+// Whether X, in place early, keeps out of the way of the tool that step `st` drives its part with (the
+// planner's tool checks are not rerun): X's box must end below the part's head along its removal direction
+// (a plate the head rests on), or lie clear of the part's footprint widened by max(5 mm, half its width).
+// "" when it does.
+std::string tool_clear(SweepIndex& sw, const Assembly& a, const std::vector<Mesh>& meshes, const Step& st, int s,
+                       const std::string& X) {
+  if (st.tools.empty() && st.fastener.empty()) return "";
+  Vec3 u = -st.insert_direction.normalized(), e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+  Aabb mb;
+  double head = std::numeric_limits<double>::infinity();
+  for (const auto& q : st.moving) {
+    int i = a.find(q);
+    mb.extend(sw.box(i));
+    if (i >= 0 && i < static_cast<int>(meshes.size()) && !meshes[i].vertices.empty()) head = std::min(head, head_start(meshes[i], u));
+  }
+  const Aabb& xb = sw.box(a.find(X));
+  if (extent(xb, u).second <= head + sw.tolerance()) return "";
+  auto [a1, b1] = extent(mb, e1);
+  auto [a2, b2] = extent(mb, e2);
+  double margin = std::max(5.0, 0.5 * std::max(b1 - a1, b2 - a2));
+  auto [x1, y1] = extent(xb, e1);
+  auto [x2, y2] = extent(xb, e2);
+  if (x1 > b1 + margin || y1 < a1 - margin || x2 > b2 + margin || y2 < a2 - margin) return "";
+  return "in place early, " + X + " may stand in the way of the tool that drives " + st.moving.front() + " at step " +
+         std::to_string(s + 1);
+}
+
 // X (alone on its side where the plan joins it to `carrier`) comes in with the carrier from the carrier's
 // first step `from`: every step before `join` that moves the carrier's side must keep clear of X there, and
 // the joining step is dropped.
-std::string carried(const Plan& p, const Assembly& a, SweepIndex& sw, const std::string& carrier, const std::string& X,
-                    int from, int join) {
+std::string carried(const Plan& p, const Assembly& a, const std::vector<Mesh>& meshes, SweepIndex& sw,
+                    const std::string& carrier, const std::string& X, int from, int join) {
   for (int s = from; s < join; ++s) {
     const Step& st = p.steps[s];
     bool moving = has(st.moving, carrier);
     if (!moving && !has(st.base, carrier)) continue;
     std::string label = "step " + std::to_string(s + 1);
     if (st.motion != "translation") return label + " is a " + st.motion;
+    std::string tool = tool_clear(sw, a, meshes, st, s, X);
+    if (!tool.empty()) return tool;
     if (moving) {
       std::string h = first_hit(sw, a, X, st.base, -st.insert_direction);
       if (!h.empty()) return "with " + carrier + " at " + label + ", " + X + " runs into " + h;
@@ -104,20 +157,20 @@ std::string where(const Plan& p, const std::string& n, int s) {
 
 }  // namespace
 
-std::string reordered_plan_proof(const Plan& p, const Assembly& a, const ContactSet& c, SweepIndex& sw,
-                                 const std::string& P, const std::string& m, std::string& why_not) {
+std::string reordered_plan_proof(const Plan& p, const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
+                                 SweepIndex& sw, const std::string& P, const std::string& m, std::string& why_not) {
   Entries e = entries_of(p, P, m, why_not);
   if (e.j < 0) return "";
   std::string ok = "merged into " + m + ", the product's own plan still assembles it when ";
   std::string tail = ": every step passes the planner's sweep";
   std::vector<std::string> fails;
   if (e.p_alone) {   // P comes in with m, from m's first step
-    std::string f = carried(p, a, sw, m, P, e.fm, e.j);
+    std::string f = carried(p, a, meshes, sw, m, P, e.fm, e.j);
     if (f.empty()) return ok + P + " comes in with " + m + " (" + where(p, m, e.fm) + ") and step " + std::to_string(e.j + 1) + " is dropped" + tail;
     fails.push_back(f);
   }
   if (e.m_alone) {   // m comes in with P, from P's first step
-    std::string f = carried(p, a, sw, P, m, e.fp, e.j);
+    std::string f = carried(p, a, meshes, sw, P, m, e.fp, e.j);
     if (f.empty()) return ok + m + " comes in with " + P + " (" + where(p, P, e.fp) + ") and step " + std::to_string(e.j + 1) + " is dropped" + tail;
     fails.push_back(f);
   }

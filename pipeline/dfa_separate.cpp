@@ -111,7 +111,7 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
     sw->set_deadline(deadline);
     std::string not_reordered;
     for (const auto& m : partners) {   // first the cheap proof: the plan reordered, no planner run
-      std::string why_not, proof = reordered_plan_proof(p, a, c, *sw, dp.name, m, why_not);
+      std::string why_not, proof = reordered_plan_proof(p, a, c, meshes, *sw, dp.name, m, why_not);
       if (proof.empty() || sw->timed_out()) {
         if (not_reordered.empty() && !why_not.empty()) not_reordered = "the plan reordered with " + m + " fails (" + why_not + "); ";
         continue;

@@ -750,6 +750,23 @@ TEST(Dfa, ReorderedPlanProvesCombinableWithoutThePlanner) {
     EXPECT_EQ(row(r, n).combine_with, "cover") << row(r, n).separate.why;
     EXPECT_NE(row(r, n).separate.why.find("comes in with cover"), std::string::npos) << row(r, n).separate.why;
   }
+  // A cap over screw_1's head (box 12 x 12 x 3 around it, on the cover, placed last): one piece with the cover
+  // it would come in before the screw, in the way of the tool that drives it; only the planner can tell.
+  ScrewedCover k = screwed_cover();
+  Part cap;
+  cap.id = static_cast<int>(k.a.parts.size());
+  cap.name = "cap";
+  cap.material = "steel";
+  k.a.parts.push_back(cap);
+  k.meshes.push_back(box(Vec3(9, 14, 15), Vec3(21, 26, 18)));
+  touch(k.c, k.a, "cap", "cover", {Vec3(0, 0, 1)});
+  k.p.steps.push_back(step(4, {"cap"}, {"base", "cover", "screw_1", "screw_2"}, Vec3(0, 0, -1)));
+  runs = 0;
+  DfaResult kr = compute_dfa(k.a, k.c, k.p, k.meshes, builtin_dfa_table(), planner_says_infeasible(runs));
+  EXPECT_EQ(runs, 1);
+  EXPECT_NE(row(kr, "cap").separate.why.find("in the way of the tool that drives screw_1 at step 2"), std::string::npos)
+      << row(kr, "cap").separate.why;
+  EXPECT_EQ(row(kr, "screw_2").combine_with, "cover") << row(kr, "screw_2").separate.why;   // the cap is not its way
   // The lid over the slider: in place early it blocks the slider, and the base cannot come late (the slider
   // rests on it), so the planner is asked, and its "no plan" proves the lid separate.
   Product q = slider(5, 0, false);
