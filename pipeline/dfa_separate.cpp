@@ -81,12 +81,11 @@ std::string try_merge(DfaPart& dp, const std::string& m, const Assembly& a, cons
 
 }  // namespace
 
-void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
-                         const Plan& p, const DfaOptions& o) {
-  if (!o.replan) return;
-  auto t0 = Clock::now();
-  auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.separate_budget));
-  std::vector<std::size_t> rows;   // the parts to ask about: others first, fasteners last
+namespace {
+
+// The rows to ask about (others first, fasteners last); the rows that count already are marked not asked.
+std::vector<std::size_t> rows_to_ask(DfaResult& r, const Assembly& a) {
+  std::vector<std::size_t> rows;
   for (int pass = 0; pass < 2; ++pass)
     for (std::size_t k = 1; k < r.parts.size(); ++k) {
       const DfaPart& d = r.parts[k];
@@ -97,53 +96,79 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
                                                 (d.moves.yes ? "it moves" : "another material") + ")"};
       else if (d.fastener == (pass == 1) && !d.moves.yes && !d.material.yes && !service) rows.push_back(k);
     }
-  std::unique_ptr<SweepIndex> sw;   // the product's own sweeps, for the reordered plans (built on first use)
+  return rows;
+}
+
+// The planner runs for one row the reordered plan did not prove; when they prove nothing, the contact rule's
+// answer (DfaPart::separate on entry, assumed) stands, said so.
+void replan_row(DfaResult& r, std::size_t k, const std::vector<std::string>& partners, const std::string& not_reordered,
+                const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes, const DfaOptions& o,
+                Clock::time_point deadline) {
+  DfaPart& dp = r.parts[k];
+  const DfaAnswer contact = dp.separate;
+  std::vector<std::string> proofs;
+  std::string found;
+  std::size_t tried = 0;
+  for (const auto& m : partners) {
+    if (static_cast<int>(tried) >= o.max_neighbours || Clock::now() > deadline) break;
+    std::string why, ans = try_merge(dp, m, a, c, meshes, o, why);
+    ++tried, ++r.replans;
+    proofs.push_back((proofs.empty() ? not_reordered : "") + why);
+    if (ans == "combinable") {
+      dp.separate = {false, false, why}, dp.combine_with = m, dp.locked.clear();
+      return;
+    }
+    if (ans.empty()) found = "unproven";
+  }
+  bool all = tried == partners.size() && found.empty();
+  std::string rest = tried < partners.size() ? "; not tried: " + join({partners.begin() + tried, partners.end()}) : "";
+  std::string fallback = "so the contact rule answers (" + std::string(contact.yes ? "yes" : "no") + ", assumed): " + contact.why;
+  if (tried == 0) dp.separate = {contact.yes, true, not_reordered + "the merges ran out of their budget, " + fallback};
+  else if (found.empty()) dp.separate = {true, !all, join(proofs, "; ") + rest};
+  else dp.separate = {contact.yes, true, join(proofs, "; ") + rest + ": nothing proven, " + fallback};
+}
+
+}  // namespace
+
+void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, const std::vector<Mesh>& meshes,
+                         const Plan& p, const DfaOptions& o) {
+  if (!o.replan) return;
+  auto t0 = Clock::now();
+  auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.separate_budget));
+  std::vector<std::size_t> rows = rows_to_ask(r, a);
+  if (p.status != "complete") {   // the contact rule's answers stay, assumed
+    for (std::size_t k : rows) {
+      r.parts[k].separate.assumed = true;
+      r.parts[k].separate.why += "; the plan is " + p.status + ", so no merge was planned";
+    }
+    return;
+  }
+  // First the cheap proof for every row (the plan reordered, no planner run), then the planner for the rest.
+  SweepIndex sw(meshes, a.tolerance > 0 ? a.tolerance : 1e-3);
+  sw.set_deadline(deadline);
+  std::vector<std::pair<std::size_t, std::string>> open;   // rows left, with why the reordered plan failed
+  std::map<std::size_t, std::vector<std::string>> partners;
   for (std::size_t k : rows) {
     DfaPart& dp = r.parts[k];
-    if (p.status != "complete") {   // the contact rule's answer stays, assumed
-      dp.separate.assumed = true;
-      dp.separate.why += "; the plan is " + p.status + ", so no merge was planned";
-      continue;
-    }
-    std::vector<std::string> partners = merge_partners(r, c, k), proofs;
-    std::string found;
-    if (!sw) sw = std::make_unique<SweepIndex>(meshes, a.tolerance > 0 ? a.tolerance : 1e-3);
-    sw->set_deadline(deadline);
-    std::string not_reordered;
-    for (const auto& m : partners) {   // first the cheap proof: the plan reordered, no planner run
-      std::string why_not, proof = reordered_plan_proof(p, a, c, meshes, *sw, dp.name, m, why_not);
-      if (proof.empty() || sw->timed_out()) {
-        if (not_reordered.empty() && !why_not.empty()) not_reordered = "the plan reordered with " + m + " fails (" + why_not + "); ";
-        continue;
-      }
-      dp.separate = {false, false, proof}, dp.combine_with = m, dp.locked.clear(), found = "combinable";
-      ++r.reorders;
-      break;
-    }
-    if (found == "combinable") continue;
-    std::size_t tried = 0;
-    for (const auto& m : partners) {
-      if (static_cast<int>(tried) >= o.max_neighbours || Clock::now() > deadline) break;
-      std::string why, ans = try_merge(dp, m, a, c, meshes, o, why);
-      ++tried, ++r.replans;
-      proofs.push_back((proofs.empty() ? not_reordered : "") + why);
-      if (ans == "combinable") {
-        dp.separate = {false, false, why}, dp.combine_with = m, dp.locked.clear(), found = ans;
+    partners[k] = merge_partners(r, c, k);
+    std::string not_reordered, proof;
+    for (const auto& m : partners[k]) {
+      std::string why_not;
+      proof = sw.timed_out() ? "" : reordered_plan_proof(p, a, c, meshes, sw, dp.name, m, why_not);
+      if (!proof.empty() && !sw.timed_out()) {
+        dp.separate = {false, false, proof}, dp.combine_with = m, dp.locked.clear();
+        ++r.reorders;
         break;
       }
-      if (ans.empty()) found = "unproven";
+      proof.clear();
+      if (not_reordered.empty() && !why_not.empty()) not_reordered = "the plan reordered with " + m + " fails (" + why_not + "); ";
     }
-    if (found == "combinable") continue;
-    if (partners.empty()) {
+    if (!proof.empty()) continue;
+    if (partners[k].empty())
       dp.separate = {false, true, "touches only fasteners and moving parts: no neighbour to merge it with; assumed no"};
-      continue;
-    }
-    bool all = tried == partners.size() && found.empty();
-    std::string rest = tried < partners.size() ? "; not tried: " + join({partners.begin() + tried, partners.end()}) : "";
-    if (tried == 0) dp.separate = {false, true, "the merges ran out of their budget: assumed no"};
-    else if (found.empty()) dp.separate = {true, !all, join(proofs, "; ") + rest};
-    else dp.separate = {false, true, join(proofs, "; ") + rest + ": assumed no"};
+    else open.push_back({k, not_reordered});
   }
+  for (const auto& [k, not_reordered] : open) replan_row(r, k, partners[k], not_reordered, a, c, meshes, o, deadline);
   r.separate_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 

@@ -20,5 +20,5 @@ add_executable(asmplan-generate-pump EXCLUDE_FROM_ALL generate_pump.cpp)
 target_link_libraries(asmplan-generate-pump PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 add_executable(asmplan-make-stability-samples make_stability_samples.cpp)   # bridge, pedestal, staircase, ball
 target_link_libraries(asmplan-make-stability-samples PRIVATE nlohmann_json::nlohmann_json)
-add_executable(asmplan-make-dfa-samples make_dfa_samples.cpp)   # slider-lid (issue 25: DFA questions)
+add_executable(asmplan-make-dfa-samples make_dfa_samples.cpp)   # slider-lid and its variants (issue 25: DFA questions)
 target_link_libraries(asmplan-make-dfa-samples PRIVATE nlohmann_json::nlohmann_json)
