@@ -21,6 +21,11 @@
 
 using namespace asmplan;
 
+namespace samples {
+// gtest prints a variant by its name (test names and failure messages).
+void PrintTo(const SliderLidVariant& v, std::ostream* os) { *os << v.spec.name; }
+}  // namespace samples
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
