@@ -3,6 +3,7 @@
 #include "geom/replay.h"
 
 #include "geom/inside.h"
+#include "geom/replay_chord.h"
 #include "geom/tri_tree.h"
 
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -13,8 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <array>
+#include <map>
+#include <mutex>
 #include <tuple>
 
 namespace asmplan {
@@ -124,16 +126,20 @@ bool encloses(const Aabb& outer, const Aabb& inner) {
 
 // Does the prism swept by triangle a along the segment [0, v] meet triangle b? Separating axes of two convex
 // polytopes: the faces of both, the edge-edge cross products, and in-plane edge normals (for a flat prism);
-// touching counts as meeting, with a margin of eps.
-bool prism_meets(const Vec3 a[3], const Vec3& v, const Vec3 b[3], double eps) {
+// touching counts as meeting, with a margin of eps. The chord-error allowance (replay_chord.h), one-sided:
+// fa's error with its side says a's true surface may lie up to that far beyond a, away from its centre of
+// curvature, so b on a's centre side poking through a's plane by less does not meet it; fa's rim k says a's
+// true boundary may lie that far inside its edge k, so b beyond that edge poking in by less does not meet it.
+// The same for b with fb. Null: no allowance.
+bool prism_meets(const Vec3 a[3], const Vec3& v, const Vec3 b[3], double eps, const FacetAllowance* fa = nullptr,
+                 const FacetAllowance* fb = nullptr) {
   Vec3 ea[4] = {a[1] - a[0], a[2] - a[1], a[0] - a[2], v};
   Vec3 eb[3] = {b[1] - b[0], b[2] - b[1], b[0] - b[2]};
   Vec3 na = ea[0].cross(a[2] - a[0]), nb = eb[0].cross(b[2] - b[0]);
-  auto separates = [&](const Vec3& axis) {
-    double len2 = axis.squaredNorm();
-    if (!(len2 > 1e-30)) return false;
-    Vec3 u = axis / std::sqrt(len2);
-    double lo_a = 1e300, hi_a = -1e300, lo_b = 1e300, hi_b = -1e300;
+  // Projections of the prism and of b on the unit axis u: [lo_a, hi_a], [lo_b, hi_b].
+  auto project = [&](const Vec3& u, double& lo_a, double& hi_a, double& lo_b, double& hi_b) {
+    lo_a = lo_b = 1e300;
+    hi_a = hi_b = -1e300;
     for (int k = 0; k < 3; ++k) {
       double x = u.dot(a[k]), y = x + u.dot(v);
       lo_a = std::min({lo_a, x, y});
@@ -142,9 +148,33 @@ bool prism_meets(const Vec3 a[3], const Vec3& v, const Vec3 b[3], double eps) {
       lo_b = std::min(lo_b, z);
       hi_b = std::max(hi_b, z);
     }
+  };
+  auto separates = [&](const Vec3& axis) {
+    double len2 = axis.squaredNorm();
+    if (!(len2 > 1e-30)) return false;
+    double lo_a, hi_a, lo_b, hi_b;
+    project(axis / std::sqrt(len2), lo_a, hi_a, lo_b, hi_b);
     return hi_a < lo_b - eps || hi_b < lo_a - eps;
   };
+  // The allowance of a (a_first) or of b: the other lies beyond it along `towards` (its centre side) but c.
+  auto beyond = [&](const Vec3& towards, double c, bool a_first) {
+    double len2 = towards.squaredNorm();
+    if (!(len2 > 1e-30)) return false;
+    double lo_a, hi_a, lo_b, hi_b;
+    project(towards / std::sqrt(len2), lo_a, hi_a, lo_b, hi_b);
+    return a_first ? hi_a - c < lo_b - eps : hi_b - c < lo_a - eps;
+  };
   if (separates(na) || separates(nb)) return false;
+  if (fa) {
+    if (fa->error > 0 && fa->side != 0 && beyond(double(fa->side) * na, fa->error, true)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (fa->rim[k] > 0 && beyond(ea[k].cross(na), fa->rim[k], true)) return false;
+  }
+  if (fb) {
+    if (fb->error > 0 && fb->side != 0 && beyond(double(fb->side) * nb, fb->error, false)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (fb->rim[k] > 0 && beyond(eb[k].cross(nb), fb->rim[k], false)) return false;
+  }
   for (int i = 0; i < 3; ++i)
     if (separates(ea[i].cross(v))) return false;
   for (const Vec3& e : ea) {
@@ -230,25 +260,26 @@ struct BoxTree {
 
 }  // namespace
 
+// Per part, built on first use; thread-safe (std::call_once), so that steps replay on several threads.
 struct ReplayData {
   struct Part {
-    bool built = false;
+    std::once_flag built_once, models_once, tree_once;
     bool solid = false;                           // has triangles
     std::shared_ptr<Model> plain, inner, outer;   // FCL models of the mesh and its copies (paths only)
     Aabb box;
-    int closed = -1;                              // the mesh bounds a volume (1), or not (0); -1: not known yet
+    bool closed = false;                          // the mesh bounds a volume (tree_once)
     double radius = 0;                            // largest |x| of a vertex (mm), for rotations
-    std::unique_ptr<TriTree> tree;                // for the point-in-mesh test, on first use
+    std::unique_ptr<TriTree> tree;                // for the point-in-mesh test, when closed (tree_once)
     std::vector<Vec3> in, out;                    // the offset copies' vertices
     std::unique_ptr<BoxTree> boxes;               // of the plain triangles, for the swept tests
+    ChordErrors chords;                           // the chord-error allowance of the swept tests
   };
+  explicit ReplayData(std::size_t n) : parts(n) {}
   std::vector<Part> parts;
 };
 
 Replayer::Replayer(const std::vector<Mesh>& meshes, double tolerance)
-    : meshes_(meshes), delta_(tolerance), d_(std::make_unique<ReplayData>()) {
-  d_->parts.resize(meshes.size());
-}
+    : meshes_(meshes), delta_(tolerance), d_(std::make_unique<ReplayData>(meshes.size())) {}
 Replayer::~Replayer() = default;
 
 void Replayer::allow(int a, int b) { allowed_.insert({std::min(a, b), std::max(a, b)}); }
@@ -265,15 +296,11 @@ struct PoseTest {
 }  // namespace
 
 // Builds part p's models on first use.
-static ReplayData::Part& prepared(ReplayData& d, const std::vector<Mesh>& meshes, int p, double delta) {
-  ReplayData::Part& r = d.parts[static_cast<std::size_t>(p)];
-  if (r.built) return r;
-  const Mesh& m = meshes[static_cast<std::size_t>(p)];
-  r.built = true;
+static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
   r.box = bounds(m);
   for (const auto& v : m.vertices) r.radius = std::max(r.radius, v.norm());
   r.solid = !m.triangles.empty();
-  if (!r.solid) return r;
+  if (!r.solid) return;
   std::vector<Vec3> n = offset_directions(m), in = m.vertices, out = m.vertices;
   for (std::size_t i = 0; i < in.size(); ++i) {
     in[i] -= delta * n[i];
@@ -282,15 +309,32 @@ static ReplayData::Part& prepared(ReplayData& d, const std::vector<Mesh>& meshes
   r.in = std::move(in);
   r.out = std::move(out);
   r.boxes = std::make_unique<BoxTree>(m.vertices, m);
+  r.chords = chord_errors_with_sides(m);
+}
+
+static ReplayData::Part& prepared(ReplayData& d, const std::vector<Mesh>& meshes, int p, double delta) {
+  ReplayData::Part& r = d.parts[static_cast<std::size_t>(p)];
+  std::call_once(r.built_once, [&] { build_part(r, meshes[static_cast<std::size_t>(p)], delta); });
   return r;
 }
 
 // The FCL models of part p, for the sampled poses of rotations and paths.
 static void with_models(ReplayData::Part& r, const Mesh& m) {
-  if (r.plain || !r.solid) return;
-  r.plain = build_model(m.vertices, m);
-  r.inner = build_model(r.in, m);
-  r.outer = build_model(r.out, m);
+  std::call_once(r.models_once, [&] {
+    if (!r.solid) return;
+    r.plain = build_model(m.vertices, m);
+    r.inner = build_model(r.in, m);
+    r.outer = build_model(r.out, m);
+  });
+}
+
+// Whether part r bounds a volume, and its tree for the point-in-mesh test if it does.
+static bool closed_with_tree(ReplayData::Part& r, const Mesh& m) {
+  std::call_once(r.tree_once, [&] {
+    r.closed = closed_mesh(m);
+    if (r.closed) r.tree = std::make_unique<TriTree>(build_tri_tree(m));
+  });
+  return r.closed;
 }
 
 namespace {
@@ -304,7 +348,7 @@ struct PoseTester {
   const std::vector<int>& mv;
   const std::vector<int>& st;
   double h;
-  long& collides;
+  std::atomic<long>& collides;
   int skip_distance = 0, skip_next = 1;   // exact distances are skipped while they keep coming out small
   fcl::CollisionRequestd creq;
   fcl::DistanceRequestd dreq;
@@ -323,14 +367,10 @@ struct PoseTester {
     if (!encloses(bm, ps.box) && !encloses(ps.box, bm)) return false;
     const Mesh& ms = meshes[static_cast<std::size_t>(s)];
     const Mesh& mm = meshes[static_cast<std::size_t>(m)];
-    if (pm.closed < 0) pm.closed = closed_mesh(mm);
-    if (ps.closed < 0) ps.closed = closed_mesh(ms);
-    if (pm.closed && encloses(bm, ps.box) && !ms.vertices.empty()) {
-      if (!pm.tree) pm.tree = std::make_unique<TriTree>(build_tri_tree(mm));
+    if (encloses(bm, ps.box) && !ms.vertices.empty() && closed_with_tree(pm, mm)) {
       if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (ms.vertices.front() - pose.translation)))) return true;
     }
-    if (ps.closed && encloses(ps.box, bm) && !mm.vertices.empty()) {
-      if (!ps.tree) ps.tree = std::make_unique<TriTree>(build_tri_tree(ms));
+    if (encloses(ps.box, bm) && !mm.vertices.empty() && closed_with_tree(ps, ms)) {
       return point_inside(ms, *ps.tree, Vec3(pose.rotation * mm.vertices.front() + pose.translation));
     }
     return false;
@@ -451,9 +491,10 @@ ReplayHit Replayer::path(const std::vector<int>& moving, const std::vector<int>&
 }
 
 // Does the copy `vtx` of mesh mm, translated from `from` to `to`, meet the staying mesh ms anywhere on the way?
-// Exact: each moving triangle's prism against the staying triangles whose boxes meet the prism's box.
+// Exact: each moving triangle's prism against the staying triangles whose boxes meet the prism's box, with
+// the chord-error allowance of both triangles (cm of mm's triangles, cs of ms's; replay_chord.h).
 static bool swept_meets(const Mesh& mm, const std::vector<Vec3>& vtx, const Vec3& from, const Vec3& to, const Mesh& ms,
-                        const BoxTree& tree, double eps, Vec3& at) {
+                        const BoxTree& tree, double eps, const ChordErrors& cm, const ChordErrors& cs, Vec3& at) {
   Vec3 v = to - from;
   // The staying triangles within the box swept by the whole copy, and their box: most pairs end here.
   Aabb whole;
@@ -474,7 +515,8 @@ static bool swept_meets(const Mesh& mm, const std::vector<Vec3>& vtx, const Vec3
   if (near.empty()) return false;
   near.min.array() -= eps;
   near.max.array() += eps;
-  for (const auto& t : mm.triangles) {
+  for (std::size_t ta = 0; ta < mm.triangles.size(); ++ta) {
+    const auto& t = mm.triangles[ta];
     Vec3 a[3] = {vtx[t[0]] + from, vtx[t[1]] + from, vtx[t[2]] + from};
     Aabb q;
     for (const Vec3& p : a) {
@@ -487,7 +529,7 @@ static bool swept_meets(const Mesh& mm, const std::vector<Vec3>& vtx, const Vec3
     bool met = tree.any(q, [&](std::uint32_t tb) {
       const auto& u = ms.triangles[tb];
       Vec3 b[3] = {ms.vertices[u[0]], ms.vertices[u[1]], ms.vertices[u[2]]};
-      if (!prism_meets(a, v, b, eps)) return false;
+      if (!prism_meets(a, v, b, eps, cm.any ? &cm.facet[ta] : nullptr, cs.any ? &cs.facet[tb] : nullptr)) return false;
       at = (b[0] + b[1] + b[2]) / 3;
       return true;
     });
@@ -535,10 +577,10 @@ ReplayHit Replayer::straight_leg(const std::vector<int>& moving, const std::vect
       ++poses_;
       Vec3 at = Vec3::Zero(), at2 = Vec3::Zero();
       collides_ += 1;
-      if (!swept_meets(mm, in, from, to, ms, *ps.boxes, eps, at)) continue;
+      if (!swept_meets(mm, in, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at)) continue;
       collides_ += 2;
-      if (!swept_meets(mm, out, from, to, ms, *ps.boxes, eps, at2)) continue;
-      if (!swept_meets(mm, plain, from, short_of, ms, *ps.boxes, eps, at2)) continue;
+      if (!swept_meets(mm, out, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
+      if (!swept_meets(mm, plain, from, short_of, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
       result.hit = true;
       result.moving = m;
       result.staying = s;

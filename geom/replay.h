@@ -15,6 +15,7 @@
 #include "core/mesh.h"
 #include "core/plan.h"
 
+#include <atomic>
 #include <memory>
 #include <set>
 #include <string>
@@ -41,7 +42,8 @@ class Replayer {
   Replayer(const Replayer&) = delete;
   Replayer& operator=(const Replayer&) = delete;
 
-  // Pairs (either order) that are never tested: recorded insertions and joints (contacts.json).
+  // Pairs (either order) that are never tested: recorded insertions and joints (contacts.json). Call before
+  // the queries; the queries below may then run on several threads at once (parts are built thread-safely).
   void allow(int a, int b);
 
   // `moving` inserted along the unit direction d from beyond the staying parts' extent to its placement.
@@ -63,7 +65,7 @@ class Replayer {
   double delta_;
   std::set<std::pair<int, int>> allowed_;
   std::unique_ptr<ReplayData> d_;
-  long poses_ = 0, collides_ = 0;
+  std::atomic<long> poses_{0}, collides_{0};
 };
 
 }  // namespace asmplan

@@ -4,6 +4,7 @@
 #include "geom/inside.h"
 #include "geom/near_sweep.h"
 #include "geom/replay.h"
+#include "geom/replay_chord.h"
 #include "geom/sweep.h"
 #include "geom/tri_tree.h"
 #include "tests/contacts_fixtures.h"
@@ -267,6 +268,82 @@ TEST(Replay, TranslationsExactAndTessellated) {
     std::vector<Mesh> swallow{box({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}), box({-20, -5, -5}, {-10, 5, 5})};
     Replayer s(swallow, tol);
     EXPECT_TRUE(s.translation({1}, {0}, -Vec3::UnitX()).hit) << tol;
+  }
+}
+
+// The chord errors of the replay (replay_chord.h): a 44-facet hole of radius 9.5 has sagitta
+// 9.5 (1 - cos(pi / 44)) = 0.0242 mm per wall facet and its centre side towards the axis, whichever way the
+// faces point; an 87-facet pin 0.0062 mm, also towards its axis; flat faces none.
+TEST(Replay, ChordErrorsAndTheirSide) {
+  for (bool inv : {false, true}) {
+    Mesh hole = tube(9.5, 20, 44, 0, 25), pin = cylinder(9.5, 87, 0, 25), flat = box({0, 0, 0}, {1, 2, 3});
+    if (inv) { hole = inverted(hole); pin = inverted(pin); }
+    for (const auto& [m, r, sag] : {std::make_tuple(&hole, 9.5, 9.5 * (1 - std::cos(M_PI / 44))),
+                                    std::make_tuple(&pin, 9.5, 9.5 * (1 - std::cos(M_PI / 87)))}) {
+      ChordErrors c = chord_errors_with_sides(*m);
+      int walls = 0, rims = 0;
+      for (std::size_t t = 0; t < m->triangles.size(); ++t) {
+        Vec3 n = face_normal(*m, t), mid = (m->vertices[m->triangles[t][0]] + m->vertices[m->triangles[t][1]] +
+                                            m->vertices[m->triangles[t][2]]) / 3;
+        Vec3 radial(mid.x(), mid.y(), 0);
+        if (std::fabs(n.z()) > 0.5 || radial.norm() > r + 1) {   // end faces and the tube's outer wall
+          if (std::fabs(n.z()) > 0.5) {
+            EXPECT_EQ(c.facet[t].error, 0) << inv << " " << t;
+            // The hole's flat rims reach past the true circle by its chord error; the pin's end faces do not.
+            float rim = std::max({c.facet[t].rim[0], c.facet[t].rim[1], c.facet[t].rim[2]});
+            if (rim > 0.5 * sag && rim < sag + 1e-6) ++rims;
+            if (m == &pin) EXPECT_EQ(rim, 0) << inv << " " << t;
+          }
+          continue;
+        }
+        ++walls;
+        EXPECT_NEAR(c.facet[t].error, sag, 1e-4) << inv << " " << t;
+        EXPECT_LT(double(c.facet[t].side) * n.dot(radial), 0) << inv << " " << t;   // the centre side: the axis
+      }
+      EXPECT_GT(walls, 80) << inv;
+      EXPECT_EQ(rims, m == &hole ? 2 * 44 : 0) << inv;   // the hole's end triangles on its inner circle
+    }
+    ChordErrors f = chord_errors_with_sides(flat);
+    EXPECT_FALSE(f.any);
+  }
+}
+
+// The chord-error allowance in the replay's swept tests (docs/blocking-rule.md, section 3), with tolerances
+// below the hole's sagitta (0.0242 mm): a line-to-line pin in a faceted hole (different facet counts) goes in
+// along its axis, not radially or slanted; a pin 0.02 mm too large hits along its axis (a real overlap); an
+// exact square peg line to line in a square hole goes in, 0.02 mm too wide it hits (flat faces have no
+// allowance); a 44-facet cylinder lying on a plate and sunk 0.02 mm into it hits when it slides along its axis
+// (material on a facet's convex side gets no allowance).
+TEST(Replay, ChordAllowanceOnlyForCurvedFits) {
+  for (double tol : {0.01, 0.005}) {
+    for (auto [holes, pins] : {std::make_pair(44, 87), std::make_pair(44, 60), std::make_pair(100, 37)}) {
+      SCOPED_TRACE(std::to_string(holes) + " in " + std::to_string(pins) + " at " + std::to_string(tol));
+      std::vector<Mesh> fit{tube(9.5, 20, holes, 0, 25), cylinder(9.5, pins, 0, 25, 0.01)};
+      Replayer r(fit, tol);
+      EXPECT_FALSE(r.translation({1}, {0}, -Vec3::UnitZ()).hit);
+      EXPECT_FALSE(r.translation({1}, {0}, Vec3::UnitZ()).hit);
+      EXPECT_FALSE(r.translation({0}, {1}, Vec3::UnitZ()).hit);   // the hole over the pin
+      EXPECT_TRUE(r.translation({1}, {0}, Vec3::UnitX()).hit);
+      EXPECT_TRUE(r.removal(1, 0, Vec3(0.05, 0, 1).normalized()).hit);
+      std::vector<Mesh> tight{tube(9.5, 20, holes, 0, 25), cylinder(9.52, pins, 0, 25, 0.01)};
+      Replayer t(tight, tol);
+      EXPECT_TRUE(t.translation({1}, {0}, -Vec3::UnitZ()).hit);
+      EXPECT_TRUE(t.translation({0}, {1}, Vec3::UnitZ()).hit);
+    }
+    for (double wide : {0.0, 0.02}) {
+      std::vector<Mesh> sq{box({-5, -20, 0}, {5, -5, 25}), box({-5, 5, 0}, {5, 20, 25}),
+                           box({-20, -20, 0}, {-5, 20, 25}), box({5, -20, 0}, {20, 20, 25}),
+                           box({-5 - wide, -5, 0}, {5, 5, 30})};
+      Replayer q(sq, tol);
+      EXPECT_EQ(q.translation({4}, {0, 1, 2, 3}, -Vec3::UnitZ()).hit, wide > 0) << tol << " " << wide;
+    }
+    Rigid lie = Rigid::Identity();   // the axis along Y, a vertex lowest at z = -0.02
+    lie.translate(Vec3(0, 0, 9.5 - 0.02));
+    lie.rotate(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()));
+    std::vector<Mesh> sunk{box({-20, -40, -5}, {20, 40, 0}), transformed(cylinder(9.5, 44, -10, 10, -M_PI / 2), lie)};
+    ASSERT_NEAR(bounds(sunk[1]).min.z(), -0.02, 1e-9);
+    Replayer k(sunk, tol);
+    EXPECT_TRUE(k.translation({1}, {0}, Vec3::UnitY()).hit) << tol;
   }
 }
 

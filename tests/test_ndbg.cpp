@@ -1254,21 +1254,22 @@ TEST(NdbgWeakRule, CadSamplesPlanTheirAnswers) {
                                        assembly_from_json(read_json_file(w + "/assembly.json"), "assembly.json"));
     EXPECT_TRUE(cs.interferences.empty()) << c.sample;
   }
-  // The pin with a tolerance below the hole's sagitta (0.024 mm): still contact, and the search still frees it
-  // along its axis, but the facets cross by more than the tolerance, which the replay before writing refuses
-  // (issue 21; docs/blocking-rule.md "What is still weak"): the step is unplanned, the plan partial and clean.
+  // The pin with a tolerance below the hole's sagitta (0.024 mm): still contact, the search frees it along its
+  // axis, and the replay before writing accepts it with the chord-error allowance (issue 21; docs/blocking-rule.md
+  // section 3): the facets cross by the hole's chord error only. Complete, one step along -Z.
   std::string w = (fs::temp_directory_path() / "asmplan-test-ndbg-pin-tol").string();
   fs::remove_all(w);
   ASSERT_EQ(sh(bin("asmplan-import") + " " + std::string(ASMPLAN_SAMPLES) + "/pin -o " + w + " -q --tolerance 0.01"), 0);
   ASSERT_EQ(sh(bin("asmplan-contacts") + " " + w + " -q"), 0);
   Assembly a = assembly_from_json(read_json_file(w + "/assembly.json"), "assembly.json");
   EXPECT_TRUE(contacts_from_json(read_json_file(w + "/contacts.json"), "contacts.json", a).interferences.empty());
-  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 3);
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0);
   Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
-  EXPECT_EQ(plan.status, "partial");
-  EXPECT_TRUE(plan.steps.empty());
-  ASSERT_EQ(plan.locked.size(), 1u);
-  EXPECT_NE(plan.locked[0].reason.find("replay"), std::string::npos) << plan.locked[0].reason;
+  EXPECT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 1u);
+  EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"pin"});
+  EXPECT_TRUE(parallel(plan.steps[0].insert_direction, -Vec3::UnitZ()));
+  EXPECT_TRUE(plan.locked.empty());
   EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
 }
 
