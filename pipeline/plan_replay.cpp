@@ -1,10 +1,14 @@
 // Replaying a plan before it is written, and unplanning what collides (see plan_replay.h; issue 21).
 #include "pipeline/plan_replay.h"
 
+#include "core/parallel.h"
 #include "geom/overlap.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
+#include <stdexcept>
+#include <thread>
 
 namespace asmplan {
 
@@ -21,14 +25,48 @@ std::set<std::pair<int, int>> insertion_pairs(const Plan& plan, const ContactSet
   return out;
 }
 
+namespace {
+
+// The questions verify_plan asks of the replay, in its order (a pair sweep or a path), and their answers.
+struct Question {
+  bool is_path = false;
+  int i = -1, j = -1;                   // a pair sweep: part i removed along d, against j
+  Vec3 d = Vec3::Zero();
+  std::vector<int> moving, staying;     // a path step's parts and its densified path
+  std::vector<Pose> path;
+  ReplayHit answer;
+};
+
+bool same_question(const Question& q, int i, int j, const Vec3& d) { return !q.is_path && q.i == i && q.j == j && q.d == d; }
+bool same_question(const Question& q, const std::vector<int>& mv, const std::vector<int>& st, const std::vector<Pose>& path) {
+  return q.is_path && q.moving == mv && q.staying == st && q.path.size() == path.size();
+}
+
+}  // namespace
+
+// verify_plan asks the same questions in the same order whatever the sweeps answer (only the overlaps, which
+// are answered at once, steer it): a first pass records them, the replay answers them on `threads` threads,
+// a second pass reads the answers back in order. The report does not depend on `threads`.
 ndbg::VerifyReport replay_plan(const Plan& plan, const std::vector<std::string>& names, const std::vector<Mesh>& meshes,
-                               double tolerance, const std::set<std::pair<int, int>>& skip) {
+                               double tolerance, const std::set<std::pair<int, int>>& skip, int threads) {
   Replayer replayer(meshes, tolerance);
   for (const auto& [a, b] : skip) replayer.allow(a, b);
   auto key = [](int i, int j) { return std::make_pair(std::min(i, j), std::max(i, j)); };
+  std::vector<Question> asked;
+  std::size_t next = 0;
+  bool answering = false;
+  auto answer = [&](auto&&... args) -> const ReplayHit& {
+    if (next >= asked.size() || !same_question(asked[next], args...))
+      throw std::logic_error("replay_plan: verify_plan asked other questions in its second pass (a bug)");
+    return asked[next++].answer;
+  };
   ndbg::PairSweep sweep = [&](int i, int j, const Vec3& d, double& dist, Vec3& at) {
     if (skip.count(key(i, j))) return false;
-    ReplayHit h = replayer.removal(i, j, d);
+    if (!answering) {
+      asked.push_back(Question{false, i, j, d, {}, {}, {}, {}});
+      return false;
+    }
+    const ReplayHit& h = answer(i, j, d);
     dist = h.travel;
     at = h.at;
     return h.hit;
@@ -36,15 +74,46 @@ ndbg::VerifyReport replay_plan(const Plan& plan, const std::vector<std::string>&
   ndbg::MotionReplay motion;
   motion.collisions = [&](const std::vector<int>& mv, const std::vector<int>& st, const std::vector<Pose>& path) {
     std::vector<std::pair<int, int>> out;
-    ReplayHit h = replayer.path(mv, st, path);
+    if (!answering) {
+      asked.push_back(Question{true, -1, -1, Vec3::Zero(), mv, st, path, {}});
+      return out;
+    }
+    const ReplayHit& h = answer(mv, st, path);
     if (h.hit) out.push_back({h.moving, h.staying});
     return out;
   };
   for (const auto& m : meshes) motion.boxes.push_back(bounds(m));
   motion.tolerance = tolerance;
   OverlapCache overlaps(meshes, tolerance);   // duplicates: coincident solids that no sweep sees cross
-  motion.overlap = [&](int i, int j, Vec3& at) { return !skip.count(key(i, j)) && overlaps.overlap(i, j, at); };
-  return ndbg::verify_plan(plan, names, sweep, motion);
+  std::map<std::pair<int, int>, std::pair<bool, Vec3>> overlap_answers;   // asked once, the same answer twice
+  motion.overlap = [&](int i, int j, Vec3& at) {
+    if (skip.count(key(i, j))) return false;
+    auto it = overlap_answers.find({i, j});
+    if (it == overlap_answers.end()) {
+      Vec3 p = Vec3::Zero();
+      bool hit = overlaps.overlap(i, j, p);
+      it = overlap_answers.emplace(std::make_pair(i, j), std::make_pair(hit, p)).first;
+    }
+    at = it->second.second;
+    return it->second.first;
+  };
+  ndbg::verify_plan(plan, names, sweep, motion);
+  parallel_for(asked.size(), threads, [&](std::size_t k) {
+    Question& q = asked[k];
+    q.answer = q.is_path ? replayer.path(q.moving, q.staying, q.path) : replayer.removal(q.i, q.j, q.d);
+  });
+  answering = true;
+  ndbg::VerifyReport r = ndbg::verify_plan(plan, names, sweep, motion);
+  if (next != asked.size()) throw std::logic_error("replay_plan: verify_plan asked fewer questions in its second pass (a bug)");
+  return r;
+}
+
+int replay_threads() {
+  if (const char* e = std::getenv("ASMPLAN_REPLAY_THREADS")) {   // benchmarks: 1 replays as before issue 21's item 2
+    int n = std::atoi(e);
+    if (n >= 1 && n <= 64) return n;
+  }
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
 }
 
 namespace {

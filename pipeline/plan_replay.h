@@ -21,8 +21,13 @@ std::set<std::pair<int, int>> insertion_pairs(const Plan& plan, const ContactSet
 
 // verify_plan (ndbg/verify.h) with the replay's tests: a translation step's pairs swept exactly, a rotation or
 // path step's moving set carried through its poses, solids that overlap where they stand (geom/overlap.h).
+// The sweeps and paths run on `threads` threads; the report is the same whatever their number.
 ndbg::VerifyReport replay_plan(const Plan& plan, const std::vector<std::string>& names, const std::vector<Mesh>& meshes,
-                               double tolerance, const std::set<std::pair<int, int>>& skip);
+                               double tolerance, const std::set<std::pair<int, int>>& skip, int threads = 1);
+
+// The replay's threads: the machine's cores, at most 8; the environment variable ASMPLAN_REPLAY_THREADS=N (1..64)
+// sets it (for benchmarks).
+int replay_threads();
 
 // Each step in `colliding` (step index -> why) is unplanned: the tree node it builds becomes one leaf holding
 // all its parts, listed in `locked` with the collision named, and every step below that node goes too (the

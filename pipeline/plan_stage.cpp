@@ -218,7 +218,7 @@ int verify_plan_file(const PlanStageOptions& o, WorkFiles& files) {
   ContactSet c = files.contacts_then_meshes(true, &have_c);
   double tol = resolve_tol(o, files.a, have_c ? &c : nullptr);
   // The replay of geom/replay.h: no planner state, no sweep shortcut of the search (docs/blocking-rule.md).
-  ndbg::VerifyReport r = replay_plan(plan, files.names, meshes, tol, insertion_pairs(plan, c));
+  ndbg::VerifyReport r = replay_plan(plan, files.names, meshes, tol, insertion_pairs(plan, c), replay_threads());
   for (const auto& v : r.violations) std::printf("violation: %s\n", v.c_str());
   std::printf("verify: %d steps replayed, %ld pair sweeps, %zu violations\n", r.steps_checked, r.pair_sweeps,
               r.violations.size());
@@ -380,7 +380,12 @@ void say_plan_result(const PlanStageOptions& o, StageClock& clock, const Plan& p
 // report apply when they read it (core/plan_check.h): a failure there is a bug of this stage (exit 70).
 void replay_before_writing(StageClock& clock, const WorkFiles& files, const ContactSet& c, double tol, Plan& plan) {
   clock.progress.set("replaying the plan (" + std::to_string(plan.steps.size()) + " steps)");
-  ndbg::VerifyReport r = replay_plan(plan, files.names, files.meshes, tol, insertion_pairs(plan, c));
+  double t0 = clock.seconds();
+  int threads = replay_threads();
+  ndbg::VerifyReport r = replay_plan(plan, files.names, files.meshes, tol, insertion_pairs(plan, c), threads);
+  clock.say("replay: " + std::to_string(r.steps_checked) + " steps, " + std::to_string(r.pair_sweeps) + " pair sweeps, " +
+            std::to_string(r.path_poses) + " path poses, " + std::to_string(r.colliding.size()) + " rejected, " +
+            fmt("%.2f", clock.seconds() - t0) + " s on " + std::to_string(threads) + " thread(s)");
   for (const auto& [step, why] : r.colliding) clock.say("replay: rejected " + why);
   int removed = unplan_steps(plan, r.colliding);
   if (removed) clock.say("replay: " + std::to_string(removed) + " step(s) unplanned; the plan is " + plan.status);
