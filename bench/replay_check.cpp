@@ -1,5 +1,6 @@
 // Independent collision replay of a plan (no asmplan contacts/sweep code): for every step, the moving
-// parts, offset inward along angle-weighted vertex normals, travel along the insertion direction from
+// parts, offset inward along angle-weighted vertex normals (open rims also drawn back into their surface by
+// the offset: a surface cover resting on its base lifts off it), travel along the insertion direction from
 // beyond the base's extent to their assembled placement, in increments no longer than the offset (longer
 // only where FCL's exact distance proves the gap), and FCL mesh-mesh `collide` tests them against every
 // base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
@@ -60,8 +61,37 @@ struct StepIn {
   std::string motion = "translation";
 };
 
+// Open rims (edges of one triangle only, as on a surface model: a cover of five faces, a shell whose faces are
+// not sewn): per welded vertex, the sum of the directions that lead from each rim edge into its triangle,
+// within the triangle's plane. Moving a rim along it shrinks the surface at its boundary, as the inward offset
+// shrinks a solid, so that an open rim resting on a face lifts off it by the offset; zero off the rims.
+std::vector<Vec3> rim_retraction(const Mesh& m, const std::vector<int>& weld, std::size_t welded) {
+  std::map<std::pair<int, int>, std::vector<std::pair<std::size_t, int>>> uses;   // welded edge -> (triangle, k)
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      int u = weld[m.triangles[t][k]], v = weld[m.triangles[t][(k + 1) % 3]];
+      if (u != v) uses[{std::min(u, v), std::max(u, v)}].push_back({t, k});
+    }
+  std::vector<Vec3> in(welded, Vec3::Zero());
+  for (const auto& [e, list] : uses) {
+    if (list.size() != 1) continue;
+    auto [t, k] = list.front();
+    const auto& f = m.triangles[t];
+    Vec3 p = m.vertices[f[k]], q = m.vertices[f[(k + 1) % 3]], w = m.vertices[f[(k + 2) % 3]];
+    Vec3 along = q - p;
+    if (along.norm() == 0) continue;
+    along.normalize();
+    Vec3 into = (w - p) - along.dot(w - p) * along;
+    if (into.norm() < 1e-12) continue;
+    in[e.first] += into.normalized();
+    in[e.second] += into.normalized();
+  }
+  return in;
+}
+
 // Vertices welded by position (1e-7 of the part's size), then moved by -offset along the normalised sum
-// of angle-weighted face normals at each welded vertex, so that edges and corners move inward too.
+// of angle-weighted face normals at each welded vertex, so that edges and corners move inward too; open
+// rims also move by the offset into their surface (rim_retraction).
 Mesh offset_inward(const Mesh& m, double offset) {
   Mesh r = m;
   if (offset <= 0 || m.vertices.empty()) return r;
@@ -88,9 +118,11 @@ Mesh offset_inward(const Mesh& m, double offset) {
       normal[weld[t[c]]] += ang * n;
     }
   }
+  std::vector<Vec3> rim = rim_retraction(m, weld, key_of.size());
   for (std::size_t i = 0; i < r.vertices.size(); ++i) {
     Vec3 n = normal[weld[i]];
     if (n.norm() > 1e-12) r.vertices[i] -= offset * n.normalized();
+    if (rim[weld[i]].norm() > 1e-12) r.vertices[i] += offset * rim[weld[i]].normalized();
   }
   return r;
 }

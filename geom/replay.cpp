@@ -279,7 +279,12 @@ struct ReplayData {
 };
 
 Replayer::Replayer(const std::vector<Mesh>& meshes, double tolerance)
-    : meshes_(meshes), delta_(tolerance), d_(std::make_unique<ReplayData>(meshes.size())) {}
+    : meshes_(meshes), delta_(tolerance), d_(std::make_unique<ReplayData>(meshes.size())) {
+  for (std::size_t p = 0; p < meshes.size(); ++p) {   // boxes up front: a part far from every motion is never built
+    d_->parts[p].box = bounds(meshes[p]);
+    d_->parts[p].solid = !meshes[p].triangles.empty();
+  }
+}
 Replayer::~Replayer() = default;
 
 void Replayer::allow(int a, int b) { allowed_.insert({std::min(a, b), std::max(a, b)}); }
@@ -297,9 +302,7 @@ struct PoseTest {
 
 // Builds part p's models on first use.
 static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
-  r.box = bounds(m);
   for (const auto& v : m.vertices) r.radius = std::max(r.radius, v.norm());
-  r.solid = !m.triangles.empty();
   if (!r.solid) return;
   std::vector<Vec3> n = offset_directions(m), in = m.vertices, out = m.vertices;
   for (std::size_t i = 0; i < in.size(); ++i) {
@@ -547,14 +550,15 @@ ReplayHit Replayer::straight_leg(const std::vector<int>& moving, const std::vect
   Vec3 leg = to - from;
   Vec3 short_of = leg.norm() > delta_ ? Vec3(to - delta_ * leg.normalized()) : from;
   Eigen::Matrix3d R = rotation.toRotationMatrix();
+  bool turns = !R.isIdentity(0);
   auto turned = [&](const std::vector<Vec3>& v) {
     std::vector<Vec3> out(v.size());
     for (std::size_t k = 0; k < v.size(); ++k) out[k] = R * v[k];
     return out;
   };
   for (int m : moving) {
+    if (!d_->parts[static_cast<std::size_t>(m)].solid) continue;
     ReplayData::Part& pm = prepared(*d_, meshes_, m, delta_);
-    if (!pm.solid) continue;
     const Mesh& mm = meshes_[static_cast<std::size_t>(m)];
     Pose at_from, at_to;
     at_from.rotation = at_to.rotation = rotation;
@@ -562,25 +566,30 @@ ReplayHit Replayer::straight_leg(const std::vector<int>& moving, const std::vect
     at_to.translation = to;
     Aabb swept = posed_box(pm.box, at_from);
     swept.extend(posed_box(pm.box, at_to));
-    std::vector<Vec3> in, out, plain;   // turned on first need
+    std::vector<Vec3> in_turned, out_turned, plain_turned;   // turned on first need (a path's turned leg)
+    const std::vector<Vec3>*in = &pm.in, *out = &pm.out, *plain = &mm.vertices;
     for (int s : staying) {
       if (allowed_.count({std::min(m, s), std::max(m, s)})) continue;
+      const ReplayData::Part& box_of_s = d_->parts[static_cast<std::size_t>(s)];
+      if (!box_of_s.solid || !swept.overlaps(box_of_s.box, 2 * delta_)) continue;
       ReplayData::Part& ps = prepared(*d_, meshes_, s, delta_);
-      if (!ps.solid || !swept.overlaps(ps.box, 2 * delta_)) continue;
       const Mesh& ms = meshes_[static_cast<std::size_t>(s)];
       double eps = 1e-9 * std::max(1.0, std::max(pm.box.diagonal(), ps.box.diagonal()));
-      if (in.empty()) {
-        in = turned(pm.in);
-        out = turned(pm.out);
-        plain = turned(mm.vertices);
+      if (turns && in_turned.empty()) {
+        in_turned = turned(pm.in);
+        out_turned = turned(pm.out);
+        plain_turned = turned(mm.vertices);
+        in = &in_turned;
+        out = &out_turned;
+        plain = &plain_turned;
       }
       ++poses_;
       Vec3 at = Vec3::Zero(), at2 = Vec3::Zero();
       collides_ += 1;
-      if (!swept_meets(mm, in, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at)) continue;
+      if (!swept_meets(mm, *in, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at)) continue;
       collides_ += 2;
-      if (!swept_meets(mm, out, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
-      if (!swept_meets(mm, plain, from, short_of, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
+      if (!swept_meets(mm, *out, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
+      if (!swept_meets(mm, *plain, from, short_of, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
       result.hit = true;
       result.moving = m;
       result.staying = s;
@@ -598,15 +607,15 @@ ReplayHit Replayer::translation(const std::vector<int>& moving, const std::vecto
   Vec3 d = dir.normalized();
   double lead = -1e300, tail = 1e300;   // over the parts' boxes: a longer travel than needed, never shorter
   auto extent = [&](int p, bool hi) {
-    const Aabb& b = prepared(*d_, meshes_, p, delta_).box;
+    const Aabb& b = d_->parts[static_cast<std::size_t>(p)].box;
     double x = 0;
     for (int k = 0; k < 3; ++k) x += (d[k] >= 0) == hi ? d[k] * b.max[k] : d[k] * b.min[k];
     return x;
   };
   for (int p : moving)
-    if (prepared(*d_, meshes_, p, delta_).solid) lead = std::max(lead, extent(p, true));
+    if (d_->parts[static_cast<std::size_t>(p)].solid) lead = std::max(lead, extent(p, true));
   for (int p : staying)
-    if (prepared(*d_, meshes_, p, delta_).solid) tail = std::min(tail, extent(p, false));
+    if (d_->parts[static_cast<std::size_t>(p)].solid) tail = std::min(tail, extent(p, false));
   if (lead < -1e299 || tail > 1e299) return {};
   double travel = std::max(0.0, lead - tail) + 4 * delta_ + 1e-6;
   ReplayHit h = straight_leg(moving, staying, Eigen::Quaterniond::Identity(), -travel * d, Vec3::Zero());

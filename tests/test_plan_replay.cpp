@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -126,7 +127,7 @@ TEST(PlanReplay, FastenerInsertionsAreNotCollisions) {
 }
 
 // ================================================================== the property test (issue 21, item 4)
-// Many generated products (random stacks of tessellated boxes, boxes in boxes, open, unsewn and inverted
+// Many generated products (random stacks of tessellated boxes, boxes in boxes, open, unsewn, inverted and T-junction
 // meshes), each imported, its contacts found and planned by the stage executables; for each: the plan file
 // reads back and passes the readers' checks, `asmplan-plan --verify` (the replay) and asmplan-replay-check
 // (bench/replay_check.cpp, which shares no code with either) accept every step, and a complete plan places
@@ -135,8 +136,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // The box [lo, hi] with each face split into n x n quads; `sewn` false repeats the shared vertices per face
-// (faces not sewn), `inward` flips every triangle; `open_bottom` leaves out the -Z face (a surface).
-Mesh grid_box(Vec3 lo, Vec3 hi, int n, bool sewn = true, bool inward = false, bool open_bottom = false) {
+// (faces not sewn), `inward` flips every triangle; `open_bottom` leaves out the -Z face (a surface);
+// `tjunctions` splits every other face into n + 1 x n + 1 quads: watertight, but the faces meet at
+// T-junctions (edges of one face end on the middle of the next face's edges), so no edge-manifold mesh.
+Mesh grid_box(Vec3 lo, Vec3 hi, int n, bool sewn = true, bool inward = false, bool open_bottom = false,
+              bool tjunctions = false) {
   Mesh m;
   std::map<std::array<long long, 3>, std::uint32_t> at;
   auto vertex = [&](const Vec3& p) {
@@ -157,8 +161,10 @@ Mesh grid_box(Vec3 lo, Vec3 hi, int n, bool sewn = true, bool inward = false, bo
       {{lo.x(), lo.y(), hi.z()}, {s.x(), 0, 0}, {0, s.y(), 0}}, {{lo.x(), lo.y(), lo.z()}, {0, s.y(), 0}, {s.x(), 0, 0}},
       {{lo.x(), lo.y(), lo.z()}, {s.x(), 0, 0}, {0, 0, s.z()}}, {{lo.x(), hi.y(), lo.z()}, {0, 0, s.z()}, {s.x(), 0, 0}},
       {{lo.x(), lo.y(), lo.z()}, {0, 0, s.z()}, {0, s.y(), 0}}, {{hi.x(), lo.y(), lo.z()}, {0, s.y(), 0}, {0, 0, s.z()}}};
+  const int n0 = n;
   for (std::size_t f = 0; f < faces.size(); ++f) {
     if (open_bottom && f == 1) continue;
+    n = n0 + (tjunctions && f % 2 == 1 ? 1 : 0);
     std::vector<std::uint32_t> id;
     for (int j = 0; j <= n; ++j)
       for (int i = 0; i <= n; ++i) id.push_back(vertex(faces[f].o + (double(i) / n) * faces[f].u + (double(j) / n) * faces[f].v));
@@ -199,11 +205,11 @@ struct Generated {
 };
 
 // A stack of 3 to 6 boxes along +Z, each resting on the one below, random sizes, offsets and tessellations;
-// one in four parts unsewn, one in eight inverted.
-Generated random_stack(std::mt19937& rng, int k) {
+// one in four parts unsewn, one in eight inverted; with `tjunctions`, every part's faces meet at T-junctions.
+Generated random_stack(std::mt19937& rng, int k, bool tjunctions = false) {
   std::uniform_real_distribution<double> size(4, 20), shift(-2, 2), height(1, 6);
   std::uniform_int_distribution<int> count(3, 6), facets(1, 3), one_in(0, 7);
-  Generated g{"stack-" + std::to_string(k), {}};
+  Generated g{(tjunctions ? "tjunction-stack-" : "stack-") + std::to_string(k), {}};
   int n = count(rng);
   double z = 0, cx = 0, cy = 0;
   for (int i = 0; i < n; ++i) {
@@ -212,7 +218,8 @@ Generated random_stack(std::mt19937& rng, int k) {
     cy += i ? shift(rng) : 0;
     int r = one_in(rng);
     g.parts.push_back({"block_" + std::to_string(i + 1),
-                       grid_box({cx - sx / 2, cy - sy / 2, z}, {cx + sx / 2, cy + sy / 2, z + h}, facets(rng), r > 1, r == 0)});
+                       grid_box({cx - sx / 2, cy - sy / 2, z}, {cx + sx / 2, cy + sy / 2, z + h}, facets(rng), r > 1, r == 0,
+                                false, tjunctions)});
     z += h;
   }
   return g;
@@ -261,10 +268,11 @@ TEST(PlanReplay, PropertyEveryPlanReplaysClean) {
   std::vector<Generated> products;
   for (int k = 0; k < 8; ++k) products.push_back(random_stack(rng, k));
   for (int k = 0; k < 2; ++k) products.push_back(boxes_in_boxes(rng, k));
+  for (int k = 0; k < 2; ++k) products.push_back(random_stack(rng, k, true));
   for (int n : {1, 3})
     for (bool in : {false, true}) products.push_back(surface_cover(n, in));
   fs::path root = fs::temp_directory_path() / ("asmplan-property-" + std::to_string(::getpid()));
-  int complete = 0, steps = 0;
+  int complete = 0, steps = 0, rejected = 0;
   for (const auto& g : products) {
     fs::path dir = root / g.label, out = root / (g.label + "-out");
     fs::create_directories(dir);
@@ -286,10 +294,11 @@ TEST(PlanReplay, PropertyEveryPlanReplaysClean) {
     ASSERT_NO_THROW(plan = plan_from_json(read_json_file((out / "plan.json").string()), "plan.json")) << g.label;
     EXPECT_NO_THROW(validate_plan(a, plan, "plan.json")) << g.label;
     EXPECT_EQ(run("'" + (bin / "asmplan-plan").string() + "' '" + out.string() + "' --verify -q"), 0) << g.label;
-    // asmplan-replay-check offsets the movers inward along their normals, which cannot lift an open rim off
-    // the face it rests on (its known limit, bench/replay_check.cpp): the surface covers are left to --verify.
-    if (g.label.rfind("cover-", 0) != 0)
-      EXPECT_EQ(run("'" + (bin / "asmplan-replay-check").string() + "' '" + out.string() + "' --allow-recorded -q"), 0) << g.label;
+    // The independent checker too (bench/replay_check.cpp), surface covers included: it draws open rims back
+    // into their surface by its offset, so a rim resting on a face lifts off it.
+    int checked = run("'" + (bin / "asmplan-replay-check").string() + "' '" + out.string() + "' --allow-recorded -q");
+    EXPECT_EQ(checked, 0) << g.label;
+    rejected += checked != 0;
     steps += static_cast<int>(plan.steps.size());
     if (plan.status == "complete") {
       ++complete;
@@ -298,11 +307,23 @@ TEST(PlanReplay, PropertyEveryPlanReplaysClean) {
         placed.insert(s.moving.begin(), s.moving.end());
         placed.insert(s.base.begin(), s.base.end());
       }
-      if (!plan.steps.empty()) EXPECT_EQ(placed.size(), a.parts.size()) << g.label;
+      if (!plan.steps.empty()) {
+        EXPECT_EQ(placed.size(), a.parts.size()) << g.label;
+      }
+    }
+    // The surface cover (issue 21): two steps, the peg first, then the cover from above.
+    if (g.label.rfind("cover-", 0) == 0) {
+      EXPECT_EQ(plan.status, "complete") << g.label;
+      ASSERT_EQ(plan.steps.size(), 2u) << g.label;
+      EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"peg"}) << g.label;
+      EXPECT_EQ(plan.steps[1].moving, std::vector<std::string>{"cover"}) << g.label;
+      EXPECT_LT(plan.steps[1].insert_direction.z(), -0.99) << g.label;
     }
   }
+  std::printf("property: %zu products planned, %d complete, %d steps replayed by --verify and asmplan-replay-check, "
+              "%d plan(s) the checker rejected\n", products.size(), complete, steps, rejected);
   // Stacks and nested trays come apart by hand: most plans are complete, and steps were replayed.
-  EXPECT_GE(complete, 8);
+  EXPECT_GE(complete, 10);
   EXPECT_GE(steps, 30);
   std::error_code ec;
   fs::remove_all(root, ec);
