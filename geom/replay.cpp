@@ -301,6 +301,9 @@ struct PoseTest {
 }  // namespace
 
 // Builds part p's models on first use.
+// The chord-error allowance is at most this many tolerances (replay_chord.h).
+constexpr double kChordCap = 3.0;
+
 static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
   for (const auto& v : m.vertices) r.radius = std::max(r.radius, v.norm());
   if (!r.solid) return;
@@ -312,7 +315,7 @@ static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
   r.in = std::move(in);
   r.out = std::move(out);
   r.boxes = std::make_unique<BoxTree>(m.vertices, m);
-  r.chords = chord_errors_with_sides(m);
+  r.chords = chord_errors_with_sides(m, kChordCap * delta);
 }
 
 static ReplayData::Part& prepared(ReplayData& d, const std::vector<Mesh>& meshes, int p, double delta) {

@@ -65,7 +65,7 @@ Vec3 corner(const Mesh& m, std::uint32_t t, int k) { return m.vertices[m.triangl
 
 }  // namespace
 
-ChordErrors chord_errors_with_sides(const Mesh& m) {
+ChordErrors chord_errors_with_sides(const Mesh& m, double cap) {
   ChordErrors out;
   out.facet.assign(m.triangles.size(), FacetAllowance{});
   std::vector<std::uint32_t> id = welded_ids(m);
@@ -87,17 +87,16 @@ ChordErrors chord_errors_with_sides(const Mesh& m) {
     double phi = phi_of(e0, e1);
     double len = (corner(m, e0.tri, e0.k + 1) - corner(m, e0.tri, e0.k)).norm();
     if (!(phi > 1e-6) || phi > max_phi || !(len > 0)) return;
-    for (std::uint32_t t : {e0.tri, e1.tri}) {
-      double h = 2 * face_area(m, t) / len;
+    // The narrower facet's width: a wide flat face beside a small fillet (or a shallow draft) is no chord of it.
+    double h = 2 * std::min(face_area(m, e0.tri), face_area(m, e1.tri)) / len;
+    for (std::uint32_t t : {e0.tri, e1.tri})
       out.facet[t].error = std::max(out.facet[t].error, static_cast<float>(0.5 * h * std::tan(0.25 * phi)));
-    }
     bend(e0, e1);
     bend(e1, e0);
   });
   for (std::size_t t = 0; t < state.size(); ++t) {
     if (state[t] == 1 || state[t] == -1) out.facet[t].side = state[t];
     else out.facet[t].error = 0;   // a saddle, or no curved edge: no allowance
-    out.any = out.any || out.facet[t].error > 0;
   }
   // Creases: a flat facet (e0's) beside a curved one (e1's) whose true surface lies towards its inside.
   auto rim = [&](const Edge& e0, const Edge& e1) {
@@ -115,7 +114,12 @@ ChordErrors chord_errors_with_sides(const Mesh& m) {
     rim(e0, e1);
     rim(e1, e0);
   });
-  for (const auto& f : out.facet) out.any = out.any || f.rim[0] > 0 || f.rim[1] > 0 || f.rim[2] > 0;
+  out.any = false;
+  for (auto& f : out.facet) {
+    f.error = std::min(f.error, static_cast<float>(cap));
+    for (float& r : f.rim) r = std::min(r, static_cast<float>(cap));
+    out.any = out.any || f.error > 0 || f.rim[0] > 0 || f.rim[1] > 0 || f.rim[2] > 0;
+  }
   return out;
 }
 

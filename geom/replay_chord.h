@@ -32,7 +32,10 @@ struct ChordErrors {
 
 // Edges are shared by position (vertices welded at 1e-7 of the part's size), so faces tessellated apart
 // still meet; a triangle whose curved edges bend to different sides (a saddle) or with no curved edge gets
-// no chord error.
-ChordErrors chord_errors_with_sides(const Mesh& m);
+// no chord error. The width h of an edge's sagitta is the narrower of its two triangles' (a wide flat face
+// beside a small fillet, or two faces meeting at a shallow draft, are no tessellation of one arc), and every
+// allowance is at most `cap` (mm): the replay passes 3 tol, so that a tessellation far coarser than the
+// tolerance (or a shallow crease taken for one) lends nothing beyond it.
+ChordErrors chord_errors_with_sides(const Mesh& m, double cap = 1e300);
 
 }  // namespace asmplan

@@ -315,7 +315,7 @@ TEST(Replay, ChordErrorsAndTheirSide) {
 // allowance); a 44-facet cylinder lying on a plate and sunk 0.02 mm into it hits when it slides along its axis
 // (material on a facet's convex side gets no allowance).
 TEST(Replay, ChordAllowanceOnlyForCurvedFits) {
-  for (double tol : {0.01, 0.005}) {
+  for (double tol : {0.01, 0.008}) {
     for (auto [holes, pins] : {std::make_pair(44, 87), std::make_pair(44, 60), std::make_pair(100, 37)}) {
       SCOPED_TRACE(std::to_string(holes) + " in " + std::to_string(pins) + " at " + std::to_string(tol));
       std::vector<Mesh> fit{tube(9.5, 20, holes, 0, 25), cylinder(9.5, pins, 0, 25, 0.01)};
@@ -345,6 +345,47 @@ TEST(Replay, ChordAllowanceOnlyForCurvedFits) {
     Replayer k(sunk, tol);
     EXPECT_TRUE(k.translation({1}, {0}, Vec3::UnitY()).hit) << tol;
   }
+}
+
+// A body of the cross-section `yz` (a polygon in the y-z plane, counter-clockwise, fanned from its first
+// vertex) extruded along X over [x0, x1].
+Mesh extruded_yz(const std::vector<std::pair<double, double>>& yz, double x0, double x1) {
+  Mesh m;
+  std::uint32_t n = static_cast<std::uint32_t>(yz.size());
+  for (const auto& [y, z] : yz) {
+    m.vertices.emplace_back(x0, y, z);
+    m.vertices.emplace_back(x1, y, z);
+  }
+  for (std::uint32_t k = 0; k < n; ++k) {
+    std::uint32_t a = 2 * k, b = 2 * ((k + 1) % n);
+    m.triangles.push_back({a, b, b + 1});
+    m.triangles.push_back({a, b + 1, a + 1});
+  }
+  for (std::uint32_t k = 1; k + 1 < n; ++k) {
+    m.triangles.push_back({0, 2 * (k + 1), 2 * k});
+    m.triangles.push_back({1, 2 * k + 1, 2 * (k + 1) + 1});
+  }
+  return m;
+}
+
+// What the allowance must not hide (a KiCad package, ST_SDIP-25L: pins inserted 0.64 mm into a body whose flat
+// faces meet shallow drafts): a block with a flat face y = 0 (z 0..3) meeting a draft that leans out over it at
+// 15.6 degrees (a concave crease, which the 30-degree rule takes for a faceted curve); a pin pushed 0.1 mm into
+// the flat face hits, at either tolerance. And the cap: at tol 0.005 the 44-facet hole's sagitta (0.024 mm) is
+// more than 3 tol, so the line-to-line pin is refused (the tessellation is too coarse for the tolerance).
+TEST(Replay, ChordAllowanceHidesNoRealOverlap) {
+  for (double tol : {0.01, 0.03}) {
+    Mesh body = extruded_yz({{20, 0}, {20, 8}, {-1.4, 8}, {0, 3}, {0, 0}}, -5, 5);
+    std::vector<Mesh> m{body, box({-0.5, -6, 1}, {0.5, 0.1, 2})};
+    Replayer r(m, tol);
+    EXPECT_TRUE(r.translation({1}, {0}, Vec3::UnitY()).hit) << tol;
+    std::vector<Mesh> ok{body, box({-0.5, -6, 1}, {0.5, 0, 2})};   // touching the face: free
+    Replayer f(ok, tol);
+    EXPECT_FALSE(f.translation({1}, {0}, Vec3::UnitY()).hit) << tol;
+  }
+  std::vector<Mesh> fit{tube(9.5, 20, 44, 0, 25), cylinder(9.5, 87, 0, 25, 0.01)};
+  Replayer coarse(fit, 0.005);
+  EXPECT_TRUE(coarse.translation({1}, {0}, -Vec3::UnitZ()).hit);
 }
 
 // Rotations and paths at sampled poses: a bar turning a quarter about its axis in a box with room to turn
