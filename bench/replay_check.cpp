@@ -430,6 +430,17 @@ int main(int argc, char** argv) {
                     st.base.size(), h.positions);
       }
     }
+    // A plan without steps whose tree is one leaf holding the parts (joined into one rigid unit by their
+    // interferences): those parts are placed, there is nothing to move.
+    if (steps.empty() && pj.contains("tree") && pj["tree"].is_object() && pj["tree"].contains("nodes")) {
+      const json& t = pj["tree"];
+      for (const auto& n : t["nodes"])
+        if (n.value("id", -1) == t.value("root", 0) && (!n.contains("children") || n["children"].empty())) {
+          auto unit = n.value("parts", std::vector<std::string>{});
+          placed.insert(unit.begin(), unit.end());
+          std::printf("%zu part(s) form one rigid unit (the tree's one leaf): no step to replay\n", unit.size());
+        }
+    }
     int missing = 0;
     for (const auto& p : a.parts)
       if (!placed.count(p.name) && a.parts.size() > 1) ++missing;

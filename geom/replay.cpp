@@ -263,7 +263,7 @@ struct BoxTree {
 // Per part, built on first use; thread-safe (std::call_once), so that steps replay on several threads.
 struct ReplayData {
   struct Part {
-    std::once_flag built_once, models_once, tree_once;
+    std::once_flag built_once, models_once, tree_once, chords_once;
     bool solid = false;                           // has triangles
     std::shared_ptr<Model> plain, inner, outer;   // FCL models of the mesh and its copies (paths only)
     Aabb box;
@@ -272,7 +272,7 @@ struct ReplayData {
     std::unique_ptr<TriTree> tree;                // for the point-in-mesh test, when closed (tree_once)
     std::vector<Vec3> in, out;                    // the offset copies' vertices
     std::unique_ptr<BoxTree> boxes;               // of the plain triangles, for the swept tests
-    ChordErrors chords;                           // the chord-error allowance of the swept tests
+    ChordErrors chords;                           // the chord-error allowance of the swept tests (chords_once)
   };
   explicit ReplayData(std::size_t n) : parts(n) {}
   std::vector<Part> parts;
@@ -315,13 +315,18 @@ static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
   r.in = std::move(in);
   r.out = std::move(out);
   r.boxes = std::make_unique<BoxTree>(m.vertices, m);
-  r.chords = chord_errors_with_sides(m, kChordCap * delta);
 }
 
 static ReplayData::Part& prepared(ReplayData& d, const std::vector<Mesh>& meshes, int p, double delta) {
   ReplayData::Part& r = d.parts[static_cast<std::size_t>(p)];
   std::call_once(r.built_once, [&] { build_part(r, meshes[static_cast<std::size_t>(p)], delta); });
   return r;
+}
+
+// The chord errors of part p, built when a swept test first finds its triangles crossing another part's.
+static const ChordErrors& chords_of(ReplayData::Part& r, const Mesh& m, double delta) {
+  std::call_once(r.chords_once, [&] { r.chords = chord_errors_with_sides(m, kChordCap * delta); });
+  return r.chords;
 }
 
 // The FCL models of part p, for the sampled poses of rotations and paths.
@@ -497,10 +502,13 @@ ReplayHit Replayer::path(const std::vector<int>& moving, const std::vector<int>&
 }
 
 // Does the copy `vtx` of mesh mm, translated from `from` to `to`, meet the staying mesh ms anywhere on the way?
-// Exact: each moving triangle's prism against the staying triangles whose boxes meet the prism's box, with
-// the chord-error allowance of both triangles (cm of mm's triangles, cs of ms's; replay_chord.h).
+// Exact: each moving triangle's prism against the staying triangles whose boxes meet the prism's box; a pair
+// that meets is tested again with the chord-error allowance of both triangles (replay_chord.h), whose errors
+// `chords()` gives (moving, staying) on first need.
+template <class Chords>
 static bool swept_meets(const Mesh& mm, const std::vector<Vec3>& vtx, const Vec3& from, const Vec3& to, const Mesh& ms,
-                        const BoxTree& tree, double eps, const ChordErrors& cm, const ChordErrors& cs, Vec3& at) {
+                        const BoxTree& tree, double eps, Chords&& chords, Vec3& at) {
+  const ChordErrors *cm = nullptr, *cs = nullptr;
   Vec3 v = to - from;
   // The staying triangles within the box swept by the whole copy, and their box: most pairs end here.
   Aabb whole;
@@ -535,7 +543,11 @@ static bool swept_meets(const Mesh& mm, const std::vector<Vec3>& vtx, const Vec3
     bool met = tree.any(q, [&](std::uint32_t tb) {
       const auto& u = ms.triangles[tb];
       Vec3 b[3] = {ms.vertices[u[0]], ms.vertices[u[1]], ms.vertices[u[2]]};
-      if (!prism_meets(a, v, b, eps, cm.any ? &cm.facet[ta] : nullptr, cs.any ? &cs.facet[tb] : nullptr)) return false;
+      if (!prism_meets(a, v, b, eps)) return false;
+      if (!cm) std::tie(cm, cs) = chords();
+      if ((cm->any || cs->any) &&
+          !prism_meets(a, v, b, eps, cm->any ? &cm->facet[ta] : nullptr, cs->any ? &cs->facet[tb] : nullptr))
+        return false;
       at = (b[0] + b[1] + b[2]) / 3;
       return true;
     });
@@ -589,10 +601,11 @@ ReplayHit Replayer::straight_leg(const std::vector<int>& moving, const std::vect
       ++poses_;
       Vec3 at = Vec3::Zero(), at2 = Vec3::Zero();
       collides_ += 1;
-      if (!swept_meets(mm, *in, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at)) continue;
+      auto chords = [&] { return std::make_pair(&chords_of(pm, mm, delta_), &chords_of(ps, ms, delta_)); };
+      if (!swept_meets(mm, *in, from, to, ms, *ps.boxes, eps, chords, at)) continue;
       collides_ += 2;
-      if (!swept_meets(mm, *out, from, to, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
-      if (!swept_meets(mm, *plain, from, short_of, ms, *ps.boxes, eps, pm.chords, ps.chords, at2)) continue;
+      if (!swept_meets(mm, *out, from, to, ms, *ps.boxes, eps, chords, at2)) continue;
+      if (!swept_meets(mm, *plain, from, short_of, ms, *ps.boxes, eps, chords, at2)) continue;
       result.hit = true;
       result.moving = m;
       result.staying = s;

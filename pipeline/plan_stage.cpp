@@ -380,12 +380,13 @@ void say_plan_result(const PlanStageOptions& o, StageClock& clock, const Plan& p
 // report apply when they read it (core/plan_check.h): a failure there is a bug of this stage (exit 70).
 void replay_before_writing(StageClock& clock, const WorkFiles& files, const ContactSet& c, double tol, Plan& plan) {
   clock.progress.set("replaying the plan (" + std::to_string(plan.steps.size()) + " steps)");
-  double t0 = clock.seconds();
+  double t0 = clock.seconds(), cpu0 = static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
   int threads = replay_threads();
   ndbg::VerifyReport r = replay_plan(plan, files.names, files.meshes, tol, insertion_pairs(plan, c), threads);
   clock.say("replay: " + std::to_string(r.steps_checked) + " steps, " + std::to_string(r.pair_sweeps) + " pair sweeps, " +
             std::to_string(r.path_poses) + " path poses, " + std::to_string(r.colliding.size()) + " rejected, " +
-            fmt("%.2f", clock.seconds() - t0) + " s on " + std::to_string(threads) + " thread(s)");
+            fmt("%.2f", clock.seconds() - t0) + " s on " + std::to_string(threads) + " thread(s), " +
+            fmt("%.2f", static_cast<double>(std::clock()) / CLOCKS_PER_SEC - cpu0) + " s CPU");
   for (const auto& [step, why] : r.colliding) clock.say("replay: rejected " + why);
   int removed = unplan_steps(plan, r.colliding);
   if (removed) clock.say("replay: " + std::to_string(removed) + " step(s) unplanned; the plan is " + plan.status);
