@@ -430,9 +430,9 @@ int main(int argc, char** argv) {
                     st.base.size(), h.positions);
       }
     }
-    // A plan without steps whose tree is one leaf holding the parts (joined into one rigid unit by their
+    // A complete plan without steps whose tree is one leaf holding the parts (joined into one rigid unit by their
     // interferences): those parts are placed, there is nothing to move.
-    if (steps.empty() && pj.contains("tree") && pj["tree"].is_object() && pj["tree"].contains("nodes")) {
+    if (steps.empty() && status == "complete" && pj.contains("tree") && pj["tree"].is_object() && pj["tree"].contains("nodes")) {
       const json& t = pj["tree"];
       for (const auto& n : t["nodes"])
         if (n.value("id", -1) == t.value("root", 0) && (!n.contains("children") || n["children"].empty())) {
