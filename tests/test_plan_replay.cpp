@@ -78,6 +78,13 @@ TEST(PlanReplay, RejectsOnlyTheStepThatCollides) {
   ndbg::VerifyReport r = replay_plan(up.plan, up.names(), up.meshes, 0.05, {});
   ASSERT_EQ(r.colliding.size(), 1u);
   EXPECT_EQ(r.colliding.begin()->first, 2);
+  // On several threads (the plan stage's replay): the same report, violation for violation.
+  for (int threads : {2, 3}) {
+    ndbg::VerifyReport p = replay_plan(up.plan, up.names(), up.meshes, 0.05, {}, threads);
+    EXPECT_EQ(p.violations, r.violations) << threads;
+    EXPECT_EQ(p.colliding, r.colliding) << threads;
+    EXPECT_EQ(p.pair_sweeps, r.pair_sweeps) << threads;
+  }
 }
 
 // Unplanning step 2 of the stack: its node becomes the locked leaf {plate, block, lid}, steps 1 and 2 go,
