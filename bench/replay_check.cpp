@@ -6,6 +6,11 @@
 // base part at each position. Reads OUT/plan.json, OUT/assembly.json, OUT/meshes.bin.
 //
 //   asmplan-replay-check OUT [--offset MM | --offset-tol F] [--step MM] [-q] [--disassemble] [--allow-recorded]
+//                            [--chord]
+//
+// --chord: every part, moving or staying, is also offset inward at each vertex by the chord error of the
+// triangles around it (a tessellated curved surface's sagitta; at most 3 tolerances), so that a line-to-line
+// fit whose facets cross by their chord error replays clean; flat faces keep their place. Off by default.
 //
 // --allow-recorded: pairs that contacts.json records as interfering (threaded or pressed fasteners, joined
 // parts) are not tested against each other; every other pair still is. Without it they are tested and a
@@ -52,6 +57,7 @@ struct Options {
   bool quiet = false;
   bool disassemble = false;  // the oracle: greedy single-unit removals along the axes
   bool allow_recorded = false;  // pairs recorded as interfering in contacts.json are not tested
+  bool chord = false;           // every part also offset inward by its chord errors (at most 3 tolerances)
 };
 
 struct StepIn {
@@ -89,12 +95,46 @@ std::vector<Vec3> rim_retraction(const Mesh& m, const std::vector<int>& weld, st
   return in;
 }
 
+// --chord: per welded vertex, the largest chord error of the triangles around it: across an edge of two
+// triangles at a dihedral angle phi in (0, 30] degrees, the sagitta (h / 2) tan(phi / 4) with h the narrower
+// triangle's height over the edge, given to every vertex of both, at most `cap` (mm).
+std::vector<double> vertex_chords(const Mesh& m, const std::vector<int>& weld, std::size_t welded, double cap) {
+  std::map<std::pair<int, int>, std::vector<std::size_t>> uses;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      int u = weld[m.triangles[t][k]], v = weld[m.triangles[t][(k + 1) % 3]];
+      if (u != v) uses[{std::min(u, v), std::max(u, v)}].push_back(t);
+    }
+  auto normal = [&](std::size_t t) {
+    const auto& f = m.triangles[t];
+    return Vec3((m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]));
+  };
+  std::vector<double> out(welded, 0.0);
+  for (const auto& [e, ts] : uses) {
+    if (ts.size() != 2 || ts[0] == ts[1]) continue;
+    Vec3 n0 = normal(ts[0]), n1 = normal(ts[1]);
+    if (n0.norm() == 0 || n1.norm() == 0) continue;
+    double phi = std::acos(std::clamp(n0.normalized().dot(n1.normalized()), -1.0, 1.0));
+    const auto& f = m.triangles[ts[0]];
+    double len = 0;
+    for (int k = 0; k < 3; ++k)
+      if (std::min(weld[f[k]], weld[f[(k + 1) % 3]]) == e.first && std::max(weld[f[k]], weld[f[(k + 1) % 3]]) == e.second)
+        len = (m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]]).norm();
+    if (!(phi > 1e-6) || phi > 30.0 * M_PI / 180.0 || !(len > 0)) continue;
+    double h = std::min(n0.norm(), n1.norm()) / len;   // |n| is twice the area
+    double c = std::min(cap, 0.5 * h * std::tan(0.25 * phi));
+    for (std::size_t t : ts)
+      for (auto v : m.triangles[t]) out[weld[v]] = std::max(out[weld[v]], c);
+  }
+  return out;
+}
+
 // Vertices welded by position (1e-7 of the part's size), then moved by -offset along the normalised sum
 // of angle-weighted face normals at each welded vertex, so that edges and corners move inward too; open
 // rims also move by the offset into their surface (rim_retraction).
-Mesh offset_inward(const Mesh& m, double offset) {
+Mesh offset_inward(const Mesh& m, double offset, double chord_cap = 0) {
   Mesh r = m;
-  if (offset <= 0 || m.vertices.empty()) return r;
+  if ((offset <= 0 && chord_cap <= 0) || m.vertices.empty()) return r;
   Aabb box = bounds(m);
   double q = std::max(box.diagonal() * 1e-7, 1e-12);
   std::map<std::tuple<long long, long long, long long>, int> key_of;
@@ -119,9 +159,11 @@ Mesh offset_inward(const Mesh& m, double offset) {
     }
   }
   std::vector<Vec3> rim = rim_retraction(m, weld, key_of.size());
+  std::vector<double> chord = chord_cap > 0 ? vertex_chords(m, weld, key_of.size(), chord_cap)
+                                            : std::vector<double>(key_of.size(), 0.0);
   for (std::size_t i = 0; i < r.vertices.size(); ++i) {
     Vec3 n = normal[weld[i]];
-    if (n.norm() > 1e-12) r.vertices[i] -= offset * n.normalized();
+    if (n.norm() > 1e-12) r.vertices[i] -= (offset + chord[weld[i]]) * n.normalized();
     if (rim[weld[i]].norm() > 1e-12) r.vertices[i] += offset * rim[weld[i]].normalized();
   }
   return r;
@@ -159,6 +201,7 @@ struct Replay {
   const Assembly& a;
   const std::vector<Mesh>& meshes;
   double offset, step;
+  double chord_cap = 0;                                  // --chord: 3 tolerances; 0: off
   std::vector<std::shared_ptr<Model>> full, shrunk;     // lazily built per part
   std::vector<Aabb> full_box, shrunk_box;
   std::set<std::pair<int, int>> skip;                    // (moving, base) part pairs not tested
@@ -171,7 +214,8 @@ struct Replay {
       // to a quarter of the part's smallest box extent.
       double off = std::min(offset, 0.25 * bounds(meshes[p]).size().minCoeff());
       if (shrink && off < offset) ++clamped;
-      Mesh m = shrink ? offset_inward(meshes[p], off) : meshes[p];
+      // --chord: every part, moving or not, also offset inward by its vertices' chord errors.
+      Mesh m = shrink || chord_cap > 0 ? offset_inward(meshes[p], shrink ? off : 0, chord_cap) : meshes[p];
       (shrink ? shrunk_box : full_box)[p] = bounds(m);
       cache[p] = build_model(m);
     }
@@ -339,7 +383,7 @@ int disassemble(Replay& r, const std::string& out) {
 
 int usage(const char* msg) {
   std::fprintf(stderr, "asmplan-replay-check: %s\nusage: asmplan-replay-check OUT [--offset MM | --offset-tol F] "
-               "[--step MM] [-q] [--disassemble] [--allow-recorded]\n", msg);
+               "[--step MM] [-q] [--disassemble] [--allow-recorded] [--chord]\n", msg);
   return 2;
 }
 
@@ -361,6 +405,7 @@ int main(int argc, char** argv) {
     else if (a == "-q") o.quiet = true;
     else if (a == "--disassemble") o.disassemble = true;
     else if (a == "--allow-recorded") o.allow_recorded = true;
+    else if (a == "--chord") o.chord = true;
     else if (a == "-h" || a == "--help") { usage("replays OUT/plan.json with inward-offset sweeps"); return 0; }
     else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
     else if (o.out.empty()) o.out = a;
@@ -380,7 +425,7 @@ int main(int argc, char** argv) {
     if (!(offset > 0) || !(step > 0)) throw InputError(af + ": tolerance is 0; give --offset");
     std::printf("replay %s: %zu parts, %zu steps, status %s, tolerance %.4g mm, offset %.4g mm, step %.4g mm\n",
                 o.out.c_str(), a.parts.size(), steps.size(), status.c_str(), a.tolerance, offset, step);
-    Replay r{a, meshes, offset, step, {}, {}, {}, {}, {}, 0};
+    Replay r{a, meshes, offset, step, o.chord ? 3 * a.tolerance : 0, {}, {}, {}, {}, {}, 0};
     r.full.resize(a.parts.size());
     r.shrunk.resize(a.parts.size());
     r.full_box.resize(a.parts.size());

@@ -1270,6 +1270,12 @@ TEST(NdbgWeakRule, CadSamplesPlanTheirAnswers) {
   EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"pin"});
   EXPECT_TRUE(parallel(plan.steps[0].insert_direction, -Vec3::UnitZ()));
   EXPECT_TRUE(plan.locked.empty());
+  // The independent checker (bench/replay_check.cpp) sees the same: its movers offset by tol / 2 = 0.005 mm
+  // still cross the hole's chords (a collision), and with its own chord allowance (--chord) the step is clean.
+  if (fs::exists(bin("asmplan-replay-check"))) {
+    EXPECT_EQ(sh(bin("asmplan-replay-check") + " " + w + " -q > /dev/null"), 1);
+    EXPECT_EQ(sh(bin("asmplan-replay-check") + " " + w + " -q --chord > /dev/null"), 0);
+  }
   EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
 }
 
