@@ -1,6 +1,7 @@
 // Replay of a plan's motions by sampled rigid poses (see replay.h; issue 21): FCL collide of offset copies,
 // FCL distance to skip free stretches, a point-in-mesh test where one part's box encloses the other's.
 #include "geom/replay.h"
+#include "geom/mesh_props.h"
 
 #include "geom/inside.h"
 #include "geom/tri_tree.h"
@@ -237,6 +238,7 @@ struct ReplayData {
     std::shared_ptr<Model> plain, inner, outer;   // FCL models of the mesh and its copies (paths only)
     Aabb box;
     int closed = -1;                              // the mesh bounds a volume (1), or not (0); -1: not known yet
+    int sign = 0;                                 // +1 outward, -1 inward (signed volume); 0: not known yet
     double radius = 0;                            // largest |x| of a vertex (mm), for rotations
     std::unique_ptr<TriTree> tree;                // for the point-in-mesh test, on first use
     std::vector<Vec3> in, out;                    // the offset copies' vertices
@@ -316,6 +318,14 @@ struct PoseTester {
     ++collides;
     return fcl::collide(&mo, &so, creq, r) > 0;
   }
+  // A point inside closed part r (mesh m), off its surface: its first vertex moved in by half the offset
+  // (against the offset direction, which points out of an outward mesh and into an inward one). A vertex
+  // itself lies on the surface, where it may touch the other part: a bar resting on the floor of a frame's
+  // cavity has its vertices on the frame's surface, and the parity of a ray from there is a coin toss.
+  static Vec3 inner_point(ReplayData::Part& r, const Mesh& m) {
+    if (r.sign == 0) r.sign = volume_integrals(m).volume < 0 ? -1 : 1;
+    return m.vertices.front() - 0.5 * r.sign * (r.out.front() - m.vertices.front());
+  }
   // One closed part holding the other whole (no surface crosses): a point of one inside the other.
   bool enclosed(int m, int s, const Aabb& bm, const Pose& pose) {
     ReplayData::Part& pm = d.parts[static_cast<std::size_t>(m)];
@@ -327,11 +337,11 @@ struct PoseTester {
     if (ps.closed < 0) ps.closed = closed_mesh(ms);
     if (pm.closed && encloses(bm, ps.box) && !ms.vertices.empty()) {
       if (!pm.tree) pm.tree = std::make_unique<TriTree>(build_tri_tree(mm));
-      if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (ms.vertices.front() - pose.translation)))) return true;
+      if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (inner_point(ps, ms) - pose.translation)))) return true;
     }
     if (ps.closed && encloses(ps.box, bm) && !mm.vertices.empty()) {
       if (!ps.tree) ps.tree = std::make_unique<TriTree>(build_tri_tree(ms));
-      return point_inside(ms, *ps.tree, Vec3(pose.rotation * mm.vertices.front() + pose.translation));
+      return point_inside(ms, *ps.tree, Vec3(pose.rotation * inner_point(pm, mm) + pose.translation));
     }
     return false;
   }

@@ -55,7 +55,8 @@ PathResult MotionScene::find_path(const std::vector<int>& moving, const std::vec
           r.why = "no path: part " + std::to_string(x) + " is sealed in a closed shell of part " + std::to_string(y);
           return done(r);
         }
-  if (sealed_among(P, tol_, r.sealed, r.sealer)) {
+  if (sealed_among(P, tol_, r.sealed, r.sealers)) {
+    r.sealer = r.sealers.front();
     r.why = "no path: part " + std::to_string(r.sealed) + " is sealed in the space left by the staying parts (most by part " +
             std::to_string(r.sealer) + ")";
     return done(r);

@@ -35,6 +35,9 @@ struct PathResult {
   // "no path" proved: part `sealed` is shut in a closed shell of `sealer` (cavity.h), or in the bounded
   // region the staying parts leave it, `sealer` the one that blocks most of its border (seal.cpp)
   int sealed = -1, sealer = -1;
+  // The flood proof (seal.cpp): every staying part that bounds the region, most first (sealer the first);
+  // empty for the closed-shell proof.
+  std::vector<int> sealers;
 };
 
 class MotionScene {
@@ -64,6 +67,15 @@ class MotionScene {
   // path" come first (penetration where assembled, sealed parts); a budget of 0 s or less asks for them
   // only (why: "budget of 0 s: the proofs only, no search" when none holds).
   PathResult find_path(const std::vector<int>& moving, const std::vector<int>& staying, double budget_s) const;
+
+  // Geometry for the planner's rotation candidates (issue 24, angles.cpp). The moving parts' centroid and
+  // principal axes of inertia (columns; unit density, closed outward meshes only): false when they hold no
+  // volume. The turns about the unit `axis` (right-handed, radians in (0, pi]) that make a face of a moving
+  // part parallel to a face of a staying part near the moving parts (their box grown by 5 % of its diagonal),
+  // ascending: where a turned part lines up with a slot or a wall, so that a translation may free it.
+  bool principal(const std::vector<int>& moving, Vec3& centroid, Mat3& axes) const;
+  std::vector<double> turn_angles(const std::vector<int>& moving, const std::vector<int>& staying,
+                                  const Vec3& axis) const;
 
   double tolerance() const { return tol_; }
   long pair_checks() const;    // FCL collide queries and pair sweeps so far

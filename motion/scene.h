@@ -112,8 +112,8 @@ std::string preferred_shape(const Pairs& P, double tol, Clock::time_point deadli
 std::string reduce(const Pairs& P, double tol, Clock::time_point deadline, std::vector<Pose>& path);
 // Whether some moving part is proved unable to leave the staying parts by any motion (seal.cpp): a ball deep
 // in it is shut in a bounded region of the space the staying surfaces leave it. `sealed` gets the moving
-// part, `sealer` the staying part that blocks most of the region's border.
-bool sealed_among(const Pairs& P, double tol, int& sealed, int& sealer);
+// part, `sealers` every staying part that blocks the region's border, the most cells first.
+bool sealed_among(const Pairs& P, double tol, int& sealed, std::vector<int>& sealers);
 // RRT-Connect in SE(3) from the identity out of the staying box (rrt.cpp).
 bool rrt_connect(const Pairs& P, double tol, Clock::time_point deadline, std::vector<Pose>& out, long& states);
 

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <map>
 
 namespace asmplan::motion::detail {
 
@@ -41,7 +40,7 @@ std::pair<Vec3, double> deep_point(const MotionSceneData& d, int part) {
 // point of the closed cell is such a place); a flood from p's cell through unblocked face neighbours that
 // never reaches the grid's border proves p's region bounded. Touching or overlapping slabs, and gaps
 // narrower than about R - 2 tol, all close up; the grid is at most kMaxCells cells.
-bool sealed_among(const Pairs& P, double tol, int& sealed, int& sealer) {
+bool sealed_among(const Pairs& P, double tol, int& sealed, std::vector<int>& sealers) {
   const MotionSceneData& d = P.d;
   if (P.st.empty()) return false;
   for (int a : P.mv) {
@@ -58,7 +57,7 @@ bool sealed_among(const Pairs& P, double tol, int& sealed, int& sealer) {
     if (static_cast<long>(n.x()) * n.y() * n.z() > kMaxCells) continue;
     auto index = [&](const Eigen::Vector3i& c) { return (static_cast<long>(c.z()) * n.y() + c.y()) * n.x() + c.x(); };
     std::vector<signed char> state(static_cast<std::size_t>(n.x()) * n.y() * n.z(), -1);   // -1 unknown, 0 free, 1 blocked
-    std::map<int, long> blocked_by;
+    std::vector<Vec3> border;   // centres of the blocked cells met by the flood
     auto blocked = [&](const Eigen::Vector3i& c) {
       signed char& s = state[index(c)];
       if (s < 0) {
@@ -67,9 +66,9 @@ bool sealed_among(const Pairs& P, double tol, int& sealed, int& sealer) {
         for (int b : P.st)
           if (point_box_distance(x, d.box[b]) <= thr && distance_to_mesh(d.off[b], d.tree[b], x) <= thr) {
             s = 1;
-            ++blocked_by[b];
             break;
           }
+        if (s == 1) border.push_back(x);
       }
       return s == 1;
     };
@@ -96,11 +95,20 @@ bool sealed_among(const Pairs& P, double tol, int& sealed, int& sealer) {
         }
     }
     if (escaped) continue;
+    // Every staying part that blocks some cell of the border (not only the first one tested) bounds the
+    // region: the union of those parts seals it; the most cells first.
+    std::vector<std::pair<long, int>> count;
+    for (int b : P.st) {
+      long k = 0;
+      for (const Vec3& x : border)
+        k += point_box_distance(x, d.box[b]) <= thr && distance_to_mesh(d.off[b], d.tree[b], x) <= thr;
+      if (k > 0) count.push_back({-k, b});
+    }
+    std::sort(count.begin(), count.end());
     sealed = a;
-    sealer = std::max_element(blocked_by.begin(), blocked_by.end(), [](const auto& x, const auto& y) {
-               return x.second < y.second;
-             })->first;
-    return true;
+    sealers.clear();
+    for (const auto& [k, b] : count) sealers.push_back(b);
+    return !sealers.empty();
   }
   return false;
 }

@@ -28,6 +28,9 @@ struct MotionSet {
   std::vector<Vec3> normals;     // the hard contact normals between moving and staying parts (distinct lines)
   std::vector<Vec3> patches;     // the centres of those contacts' points
   Aabb box, stay_box;            // boxes of the moving and the staying parts
+  bool principal = false;        // centroid and axes known (MotionCheck::principal)
+  Vec3 centroid = Vec3::Zero();  // the moving parts' centroid
+  Mat3 axes = Mat3::Identity();  // their principal axes of inertia (columns)
 };
 
 Aabb box_of(const Problem& p, const PartSet& s) {
@@ -175,6 +178,7 @@ static std::vector<MotionSet> motion_sets(Planner& P, Search& s) {
     ms.pivots = pivots(P, L, ms);
     ms.box = box_of(P.P_, ms.moving);
     ms.stay_box = box_of(P.P_, ms.staying);
+    if (P.X_.motion.principal) ms.principal = P.X_.motion.principal(ms.moving, ms.centroid, ms.axes);
     taken.insert(M);
     out.push_back(std::move(ms));
   }
@@ -224,10 +228,12 @@ std::vector<Vec3> exit_directions(const Planner& P, const MotionSet& ms, const s
   return out;
 }
 
-// Candidate rotation axes (direction, point): through the centre of the moving parts' box, then the twist
-// LP's axis, then through the pivots, the contact patches' centres (along their normals only) and the
-// contacts' centroid; each point along the contact normals, the LP's axis direction, the principal
-// axes of the contact points, the product's axes and the coordinate axes; distinct lines only.
+// Candidate rotation axes (direction, point), distinct lines only: through the moving parts' centroid (or
+// their box's centre when it is unknown), the twist LP's axis, the pivots, each contact patch's centre and
+// the contacts' centroid. Directions through the centroid, the pivots and the contacts' centroid: the
+// contact normals (a turn that slides on a face turns about its normal), the LP's axis, the moving parts'
+// principal axes of inertia, the principal axes of the contact points, the product's and the coordinate
+// axes; through a patch's centre, the contact normals and the principal axes of inertia.
 std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionSet& ms) {
   std::vector<std::pair<Vec3, Vec3>> out;
   auto add = [&](const Vec3& a, const Vec3& c) {
@@ -237,8 +243,11 @@ std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionS
       if (std::fabs(b.dot(e)) > 1 - 1e-9 && ((c - q) - (c - q).dot(b) * b).norm() < 1e-6 * ms.tp.radius) return;
     out.push_back({e, c});
   };
-  std::vector<Vec3> dirs = ms.normals;   // turns that slide on a contact face first (any orientation of the product)
+  std::vector<Vec3> inertia, dirs = ms.normals;
+  if (ms.principal)
+    for (int i = 3; i-- > 0;) inertia.push_back(ms.axes.col(i));   // the long axis of a bar last
   if (ms.rot.free) dirs.push_back(ms.rot.screw.axis);
+  dirs.insert(dirs.end(), inertia.begin(), inertia.end());
   if (ms.tp.contacts.size() >= 3) {
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (const auto& k : ms.tp.contacts) cov += (k.p - ms.tp.centre) * (k.p - ms.tp.centre).transpose();
@@ -247,33 +256,72 @@ std::vector<std::pair<Vec3, Vec3>> rotation_axes(const Planner& P, const MotionS
   }
   dirs.insert(dirs.end(), P.P_.axes.begin(), P.P_.axes.end());
   for (int i = 0; i < 3; ++i) dirs.push_back(Vec3::Unit(i));
-  if (!ms.box.empty())
-    for (const Vec3& a : dirs) add(a, ms.box.center());
+  Vec3 centre = ms.principal ? ms.centroid : ms.box.empty() ? ms.tp.centre : ms.box.center();
+  for (const Vec3& a : dirs) add(a, centre);
   if (ms.rot.free) add(ms.rot.screw.axis, ms.rot.screw.point);
   for (const Vec3& q : ms.pivots)
     for (const Vec3& a : dirs) add(a, q);
-  for (const Vec3& q : ms.patches)
+  for (const Vec3& q : ms.patches) {
     for (const Vec3& a : ms.normals) add(a, q);
+    for (const Vec3& a : inertia) add(a, q);
+  }
   for (const Vec3& a : dirs) add(a, ms.tp.centre);
   return out;
 }
 
-// Whether the turn about (a, c) to k x 15 degrees is collision free, asked lazily: the check of a turn to t
-// covers every turn to less, so one answer settles every smaller (free) or larger (blocked) angle.
-struct Reach {
+// A turn about (a, c), grown from the identity through increasing angles: each extension is one exact check
+// of its new poses (at most `step` apart), so the turn to any angle reached is exactly the poses checked,
+// and a blocked extension bounds the free range (`stop`).
+struct Turn {
   Checker& check;
   const MotionSet& ms;
   Vec3 a, c;
-  int lo = 0, hi = 13;   // turns to lo steps are free, to hi steps blocked
-  bool free_to(int k) {
-    if (k <= lo) return true;
-    if (k >= hi) return false;
-    bool ok = check(ms, {rotation_pose(a, c, k * M_PI / 12), Pose{}});
-    (ok ? lo : hi) = k;
+  double step;
+  std::vector<double> marks;        // angles the poses pass through (ascending): legs may start there
+  std::vector<double> at = {0.0};   // angles of the checked poses, ascending
+  double stop = 2 * M_PI;           // a turn to this angle is blocked
+  bool reached(double t) const { return std::binary_search(at.begin(), at.end(), t); }
+  bool reach(double t) {
+    if (t <= at.back()) return reached(t);
+    if (t >= stop) return false;
+    std::vector<double> more, ends;
+    for (double m : marks)
+      if (m > at.back() && m < t) ends.push_back(m);
+    ends.push_back(t);
+    double from = at.back();
+    for (double e : ends) {
+      int n = std::max(1, static_cast<int>(std::ceil((e - from) / step - 1e-9)));
+      for (int k = 1; k <= n; ++k) more.push_back(k == n ? e : from + (e - from) * k / n);
+      from = e;
+    }
+    std::vector<Pose> poses = {rotation_pose(a, c, at.back())};
+    for (double m : more) poses.push_back(rotation_pose(a, c, m));
+    bool ok = check(ms, poses);
+    if (ok) at.insert(at.end(), more.begin(), more.end());
+    else stop = t;
     if (check.P.S_.verbose >= 3)
-      std::fprintf(stderr, "asmplan-plan: turn about %s through %s by %d degrees: %s\n", direction_name(a).c_str(),
-                   point_name(c).c_str(), 15 * k, ok ? "free" : "blocked");
+      std::fprintf(stderr, "asmplan-plan: turn about %s through %s to %.4g degrees: %s\n", direction_name(a).c_str(),
+                   point_name(c).c_str(), t * 180 / M_PI, ok ? "free" : "blocked");
     return ok;
+  }
+  // After a blocked extension: bisects the blocked stretch (5 halvings: the stop within 1/32 of it) and
+  // returns the farthest free angle.
+  double settle() {
+    double lo = at.back();
+    for (int k = 0; k < 5 && !check.cut && stop < 2 * M_PI; ++k) {
+      double mid = 0.5 * (lo + stop);
+      if (reach(mid)) lo = mid;
+    }
+    return at.back();
+  }
+  // The insertion path after a leg `out` from the pose turned by t (reached): out, the turn's poses back to
+  // the identity.
+  std::vector<Pose> insertion(const Pose& out, double t) const {
+    std::vector<Pose> path = {out};
+    for (std::size_t k = at.size(); k-- > 1;)
+      if (at[k] <= t) path.push_back(rotation_pose(a, c, at[k]));
+    path.push_back(Pose{});
+    return path;
   }
 };
 
@@ -295,9 +343,71 @@ Leg leave_along(Checker& check, const MotionSet& ms, const Pose& at, const Vec3&
   return Leg::found;
 }
 
+// The angles where a moving face lines up with a staying one, turning about a (MotionCheck::turn_angles: the
+// turned part fits a slot or a wall), ascending in (0, pi], a quarter degree apart.
+std::vector<double> aligned_angles(const Planner& P, const MotionSet& ms, const Vec3& a) {
+  std::vector<double> out, distinct;
+  if (P.X_.motion.turn_angles) out = P.X_.motion.turn_angles(ms.moving, ms.staying, a);
+  std::sort(out.begin(), out.end());
+  for (double t : out)
+    if (t > 0 && t <= M_PI + 1e-12 && (distinct.empty() || t - distinct.back() > M_PI / 720)) distinct.push_back(t);
+  return distinct;
+}
+
+// The largest angle between two poses of a turn: 5 degrees, less where the turn's pivot (the image of the
+// origin of U) would stray from its arc by more than a thousandth of the moving box's diagonal.
+double turn_step(const MotionSet& ms, const Vec3& a, const Vec3& c) {
+  double r = (c - c.dot(a) * a).norm(), dev = 1e-3 * std::max(1e-6, ms.box.empty() ? ms.tp.radius : ms.box.diagonal());
+  double step = M_PI / 36;
+  if (r > dev) step = std::min(step, 2 * std::acos(std::max(0.0, 1 - dev / r)));
+  return std::max(step, M_PI / 720);
+}
+
+// Straight legs out of the pose turned by `t`: exit_directions, then the rejected translations turned along.
+std::vector<Vec3> turned_exits(const Planner& P, const MotionSet& ms, const Turn& turn, double t) {
+  std::vector<Vec3> out = exit_directions(P, ms, {turn.a, -turn.a});
+  Eigen::AngleAxisd R(t, turn.a);
+  for (const Vec3& d : ms.free_dirs)
+    if (P.allowed(R * d)) add_unique(out, R * d);
+  return out;
+}
+
+// One sense of one axis for rotate_then_leave: the turn grows through the angles `order` (ascending) up to
+// its first blocked one, whose stretch is then bisected to the last free angle; a straight leg is tried at
+// each angle reached that has not been tried (`tried`).
+Leg turn_through(const Planner& P, Turn& turn, const std::vector<double>& order, std::vector<double>& tried,
+                 Candidate& c) {
+  auto leave = [&](double t) {
+    if (std::find(tried.begin(), tried.end(), t) != tried.end()) return Leg::blocked;
+    tried.push_back(t);
+    Pose turned = rotation_pose(turn.a, turn.c, t);
+    for (const Vec3& u : turned_exits(P, turn.ms, turn, t)) {
+      Leg leg = leave_along(turn.check, turn.ms, turned, u, "rotation", u, c);
+      if (leg == Leg::found) c.path = turn.insertion(c.path.front(), t);
+      if (leg != Leg::blocked) return leg;
+    }
+    return Leg::blocked;
+  };
+  for (double t : order) {
+    if (turn.reach(t)) {
+      Leg leg = leave(t);
+      if (leg != Leg::blocked) return leg;
+      continue;
+    }
+    if (turn.check.cut) return Leg::cut;
+    if (t <= turn.at.back()) continue;   // a pose the turn passed between its marks: never checked alone
+    double far = turn.settle();
+    if (turn.check.cut) return Leg::cut;
+    return far > M_PI / 180 ? leave(far) : Leg::blocked;
+  }
+  return Leg::blocked;
+}
+
 // (a) A turn about a candidate axis, then a straight leg out (insertion: in along -u, then the turn back).
+// Per axis and sense, first the angles where the moving faces line up with the staying ones, then every 15
+// degrees (the turn's poses pass through all of them): the angles run from the first free turn up to the
+// one at which a translation frees the set, or to the turn's stop, bisected.
 bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Candidate& c) {
-  static const int kSteps[] = {6, 12, 3, 9, 1, 2, 4, 5, 7, 8, 10, 11};   // 90, 180, 45, 135, then 15-degree steps
   for (const auto& [axis, point] : rotation_axes(P, ms)) {
     for (double sign : {1.0, -1.0}) {
       Vec3 a = sign * axis;
@@ -307,16 +417,16 @@ bool rotate_then_leave(const Planner& P, Checker& check, const MotionSet& ms, Ca
                        direction_name(a).c_str(), point_name(point).c_str());
         continue;
       }
-      Reach reach{check, ms, a, point};
-      for (int k : kSteps) {
-        bool ok = reach.free_to(k);
-        if (check.cut) return false;
-        if (!ok) continue;
-        Pose turned = rotation_pose(a, point, k * M_PI / 12);
-        for (const Vec3& u : exit_directions(P, ms, {a, -a})) {
-          Leg leg = leave_along(check, ms, turned, u, "rotation", u, c);
-          if (leg != Leg::blocked) return leg == Leg::found;
-        }
+      Turn turn{check, ms, a, point, turn_step(ms, a, point)};
+      std::vector<double> aligned = aligned_angles(P, ms, a), ladder, tried;
+      for (int k = 1; k <= 12; ++k) ladder.push_back(k * M_PI / 12);
+      turn.marks = aligned;
+      turn.marks.insert(turn.marks.end(), ladder.begin(), ladder.end());
+      std::sort(turn.marks.begin(), turn.marks.end());
+      for (const auto* order : {&aligned, &ladder}) {
+        Leg leg = turn_through(P, turn, *order, tried, c);
+        if (leg == Leg::found) return true;
+        if (leg == Leg::cut || check.cut) return false;
       }
     }
   }

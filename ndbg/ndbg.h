@@ -110,6 +110,11 @@ struct MotionCheck {
   std::function<bool(const PartSet& moving, const PartSet& staying, double budget_s, std::vector<Pose>& path,
                      std::string& why)>
       find_path;
+  // Optional geometry for the rotation candidates (issue 24, motion/angles.cpp): the moving parts' centroid
+  // and principal axes of inertia (columns; false: unknown), and the turns about the unit axis (radians in
+  // (0, pi], right-handed, ascending) that make a moving face parallel to a staying face near it.
+  std::function<bool(const PartSet& moving, Vec3& centroid, Mat3& axes)> principal;
+  std::function<std::vector<double>(const PartSet& moving, const PartSet& staying, const Vec3& axis)> turn_angles;
 };
 
 // Stability under gravity (issue 14, paper 8.3), injected: the parts of the subassembly S (global part

@@ -318,6 +318,25 @@ ndbg::ExtendedCheck extended_check(SweepIndex& index) {
   return check;
 }
 
+// The proof of a path query that no motion exists, in part names (docs/plan-json.md: a proof): sealed in a
+// closed shell of one part (geom/cavity.h), or shut in by one part's shells or by several parts together
+// (motion/seal.cpp: every staying part that bounds the region is named).
+std::string sealed_reason(const Assembly& a, const PathResult& r) {
+  const std::string& x = a.parts[r.sealed].name;
+  if (r.sealers.empty())
+    return "no path: " + x + " is sealed in a closed shell of " + a.parts[r.sealer].name +
+           " (a point deep inside it lies inside that shell: every motion apart goes through " + a.parts[r.sealer].name + ")";
+  if (r.sealers.size() == 1)
+    return "no path: " + x + " is sealed in " + a.parts[r.sealer].name + " (its surfaces shut " + x +
+           " in: no motion takes it out)";
+  std::vector<std::string> names;
+  for (int k : r.sealers) names.push_back(a.parts[k].name);
+  std::string list = names.front();
+  for (std::size_t i = 1; i < names.size(); ++i) list += (i + 1 == names.size() ? " and " : ", ") + names[i];
+  return "no path: " + x + " is sealed in by the union of " + list + " (together they shut " + x +
+         " in: no motion takes it out)";
+}
+
 // Rotations and paths (issue 12): the motion scene is built on the first query only, so products that
 // translations solve pay nothing for it.
 void use_motions(ndbg::ExtendedCheck& check, std::unique_ptr<MotionScene>& scene, const std::vector<Mesh>& meshes,
@@ -334,10 +353,14 @@ void use_motions(ndbg::ExtendedCheck& check, std::unique_ptr<MotionScene>& scene
     PathResult r = motion_scene().find_path(mv, st, budget);
     path = r.path;
     why = r.found ? r.shape : r.why;
-    if (r.sealed >= 0)
-      why = "no path: " + a.parts[r.sealed].name + " is sealed in a closed shell of " + a.parts[r.sealer].name +
-            " (a point deep inside it lies inside that shell: every motion apart goes through " + a.parts[r.sealer].name + ")";
+    if (r.sealed >= 0) why = sealed_reason(a, r);
     return r.found;
+  };
+  check.motion.principal = [motion_scene](const ndbg::PartSet& mv, Vec3& centroid, Mat3& axes) {
+    return motion_scene().principal(mv, centroid, axes);
+  };
+  check.motion.turn_angles = [motion_scene](const ndbg::PartSet& mv, const ndbg::PartSet& st, const Vec3& axis) {
+    return motion_scene().turn_angles(mv, st, axis);
   };
 }
 

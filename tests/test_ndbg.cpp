@@ -5,6 +5,7 @@
 #include "geom/sweep.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/pose.h"
 #include "ndbg/ndbg.h"
 #include "ndbg/verify.h"
 
@@ -13,7 +14,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <random>
 #include <set>
@@ -1269,6 +1273,115 @@ TEST(NdbgWeakRule, CadSamplesPlanTheirAnswers) {
   EXPECT_TRUE(plan.steps.empty());
   ASSERT_EQ(plan.locked.size(), 1u);
   EXPECT_NE(plan.locked[0].reason.find("replay"), std::string::npos) << plan.locked[0].reason;
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
+}
+
+// ---- issue 24: a product turned by any angle about any axis plans as the aligned one does
+namespace {
+using Tri = std::array<Vec3, 3>;
+std::vector<Tri> read_stl(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  char header[80];
+  std::uint32_t n = 0;
+  in.read(header, 80);
+  in.read(reinterpret_cast<char*>(&n), 4);
+  std::vector<Tri> out(n);
+  for (auto& t : out) {
+    float f[12];
+    std::uint16_t attr;
+    in.read(reinterpret_cast<char*>(f), sizeof f);
+    in.read(reinterpret_cast<char*>(&attr), 2);
+    for (int v = 0; v < 3; ++v) t[v] = Vec3(f[3 + 3 * v], f[4 + 3 * v], f[5 + 3 * v]);
+  }
+  EXPECT_TRUE(in.good()) << file;
+  return out;
+}
+void write_stl(const std::string& file, const std::vector<Tri>& tris) {
+  std::ofstream out(file, std::ios::binary);
+  char header[80] = {};
+  out.write(header, 80);
+  std::uint32_t n = static_cast<std::uint32_t>(tris.size());
+  out.write(reinterpret_cast<const char*>(&n), 4);
+  for (const Tri& t : tris) {
+    Vec3 nn = (t[1] - t[0]).cross(t[2] - t[0]).normalized();
+    float f[12] = {float(nn.x()), float(nn.y()), float(nn.z())};
+    for (int v = 0; v < 3; ++v)
+      for (int i = 0; i < 3; ++i) f[3 + 3 * v + i] = static_cast<float>(t[v][i]);
+    std::uint16_t attr = 0;
+    out.write(reinterpret_cast<const char*>(f), sizeof f);
+    out.write(reinterpret_cast<const char*>(&attr), 2);
+  }
+}
+// A copy of sample `sample` as product `name`, each part file (or only the part file `only`) moved by
+// x -> R (x - p) + p, R the turn by `deg` about `axis`.
+std::string turned_copy(const std::string& sample, const std::string& name, double deg, const Vec3& axis, const Vec3& p,
+                        const std::string& only = "") {
+  std::string dir = (fs::temp_directory_path() / ("asmplan-test-ndbg-product-" + name)).string();
+  fs::remove_all(dir);
+  fs::copy(std::string(ASMPLAN_SAMPLES) + "/" + sample, dir);
+  Eigen::AngleAxisd R(deg * M_PI / 180, axis.normalized());
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".stl" || (!only.empty() && e.path().filename() != only)) continue;
+    std::vector<Tri> tris = read_stl(e.path().string());
+    for (Tri& t : tris)
+      for (Vec3& v : t) v = R * (v - p) + p;
+    write_stl(e.path().string(), tris);
+  }
+  return dir;
+}
+}  // namespace
+
+// The slot and bar (a quarter turn about the floor's normal, then out through the slot) and the L-shaped
+// tunnel (two legs: +X 40 mm, then +Y) turned rigidly by 30, 17, 73 and 41 degrees about skew axes through
+// points off the origin plan as the aligned products do, turned: one step of the same motion, its insertion
+// direction and its turn turned alike, and `--verify` replays it clean. The bar alone skewed by 17 degrees
+// in its cavity (no angle of the 15-degree ladder lines it up with the slot) leaves by the turn that does,
+// 73 or 107 degrees: the angles come from the faces, not from a grid.
+TEST(NdbgMotions, TurnedSamplesPlanAsTheAlignedOnes) {
+  if (!have_tools()) GTEST_SKIP() << "asmplan-import, asmplan-contacts or asmplan-plan not built";
+  struct Case {
+    const char* sample;
+    double deg;
+    Vec3 axis, point;
+    const char* motion;
+    Vec3 insert;    // the aligned product's insertion direction
+    double turn;    // the aligned product's turn (degrees)
+  };
+  const Vec3 Z = Vec3::UnitZ(), X = Vec3::UnitX();
+  for (const Case& c : {Case{"slot-bar", 0, Z, Vec3::Zero(), "rotation", -Z, 90},
+                        Case{"slot-bar", 30, {1, 2, 2}, {7, -4, 11}, "rotation", -Z, 90},
+                        Case{"slot-bar", 17, {3, -1, 2}, {5, 2, -4}, "rotation", -Z, 90},
+                        Case{"slot-bar", 73, {0.2, 1, 0.5}, {-3, 8, 1}, "rotation", -Z, 90},
+                        Case{"l-slider", 0, Z, Vec3::Zero(), "path", -X, 0},
+                        Case{"l-slider", 17, {3, -1, 2}, {5, 2, -4}, "path", -X, 0},
+                        Case{"l-slider", 73, {0.2, 1, 0.5}, {-3, 8, 1}, "path", -X, 0},
+                        Case{"l-slider", 41, {-1, 1, 3}, {2, 0, 9}, "path", -X, 0}}) {
+    std::string name = std::string(c.sample) + "-" + std::to_string(static_cast<int>(c.deg));
+    Eigen::AngleAxisd R(c.deg * M_PI / 180, c.axis.normalized());
+    std::string w = prepare(turned_copy(c.sample, name, c.deg, c.axis, c.point), name);
+    EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0) << name;
+    Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+    EXPECT_EQ(plan.status, "complete") << name;
+    ASSERT_EQ(plan.steps.size(), 1u) << name;
+    const Step& s = plan.steps[0];
+    EXPECT_EQ(s.motion, c.motion) << name;
+    EXPECT_GT(s.insert_direction.dot(R * c.insert), 1 - 1e-3) << name << ": " << direction_name(s.insert_direction);
+    EXPECT_NEAR(path_turn(s.path) * 180 / M_PI, c.turn, 0.5) << name;
+    EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0) << name;
+  }
+  // The bar skewed in its cavity: turned about the vertical through its centre (4, -3) by 17 degrees.
+  std::string w = prepare(turned_copy("slot-bar", "slot-bar-skewed", 17, Z, {4, -3, 20}, "bar.stl"), "slot-bar-skewed");
+  EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), 0);
+  Plan plan = plan_from_json(read_json_file(w + "/plan.json"), "plan.json");
+  ASSERT_EQ(plan.steps.size(), 1u);
+  const Step& s = plan.steps[0];
+  EXPECT_EQ(s.motion, "rotation");
+  ASSERT_FALSE(s.path.empty());
+  double turn = path_turn(s.path) * 180 / M_PI;
+  EXPECT_TRUE(std::fabs(turn - 73) < 0.5 || std::fabs(turn - 107) < 0.5) << turn;
+  Vec3 along = s.path.front().rotation * (Eigen::AngleAxisd(17 * M_PI / 180, Z) * Vec3::UnitY());
+  EXPECT_GT(std::fabs(along.x()), std::cos(M_PI / 180)) << "the bar's length lies along the slot (X) when it leaves";
+  EXPECT_TRUE(parallel(s.insert_direction, -Z)) << direction_name(s.insert_direction);
   EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0);
 }
 
