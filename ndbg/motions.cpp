@@ -213,8 +213,9 @@ struct Checker {
   }
 };
 
-// Directions to leave along after a first motion: the rejected translations, up, the axes, `extra`; only
-// allowed ones (rules.allowed_directions) when the leg is the step's recorded direction (`recorded`).
+// Directions to leave along after a first motion: the rejected translations, up, `extra`, the axes, then the
+// contact normals both ways (a channel's walls: the way on along a turned product's channel); only allowed
+// ones (rules.allowed_directions) when the leg is the step's recorded direction (`recorded`).
 std::vector<Vec3> exit_directions(const Planner& P, const MotionSet& ms, const std::vector<Vec3>& extra,
                                   bool recorded = true) {
   std::vector<Vec3> out = ms.free_dirs;
@@ -223,6 +224,10 @@ std::vector<Vec3> exit_directions(const Planner& P, const MotionSet& ms, const s
   for (const Vec3& a : P.P_.axes) {
     add_unique(out, a);
     add_unique(out, -a);
+  }
+  for (const Vec3& n : ms.normals) {
+    add_unique(out, n);
+    add_unique(out, -n);
   }
   if (recorded) out.erase(std::remove_if(out.begin(), out.end(), [&](const Vec3& u) { return !P.allowed(u); }), out.end());
   return out;

@@ -27,27 +27,42 @@ Visibility measure_visibility(Renderer& r, const Shot& shot, const SlotImage& fu
     if (it.role == Role::Moving || it.role == Role::Ghost) alone.items.push_back(it);
   if (alone.items.empty()) return v;
   SlotImage a = r.render_slots(alone, width, height, vp);
-  std::map<int, long> hides;   // item of `shot` -> moving pixels it covers
+  // Per role (the moving parts where the step starts, their ghosts along the path): its pixels drawn alone,
+  // those the full picture shows, and the items that hide the rest.
+  std::map<int, long> hides[2];   // item of `shot` -> pixels of the role it covers
+  long silhouette[2] = {0, 0}, seen[2] = {0, 0};
   for (std::size_t k = 0; k < a.slot.size() && k < full.slot.size(); ++k) {
-    if (a.slot[k] == 0 || alone.items[a.slot[k] - 1].role != Role::Moving) continue;
-    ++v.silhouette;
+    if (a.slot[k] == 0) continue;
+    int g = alone.items[a.slot[k] - 1].role == Role::Moving ? 0 : 1;
+    ++silhouette[g];
     std::uint32_t s = full.slot[k];
-    if (is_moving(shot, s)) ++v.seen;
-    else if (s >= 1 && s <= shot.items.size()) ++hides[static_cast<int>(s - 1)];
-    else ++v.seen;   // a glyph (arrow, tool) over it: drawn over everything, not a part hiding it
+    if (is_moving(shot, s)) ++seen[g];
+    else if (s >= 1 && s <= shot.items.size()) ++hides[g][static_cast<int>(s - 1)];
+    else ++seen[g];   // a glyph (arrow, tool) over it: drawn over everything, not a part hiding it
   }
+  v.silhouette = silhouette[0];
+  v.seen = seen[0];
   v.before = v.silhouette > 0 ? static_cast<double>(v.seen) / static_cast<double>(v.silhouette) : 1.0;
-  // Ghost the parts in front, those hiding most first, until 90 % of the silhouette is seen.
-  std::vector<std::pair<long, int>> order;
-  for (auto [item, n] : hides) order.push_back({-n, item});
-  std::sort(order.begin(), order.end());
-  long seen = v.seen;
-  for (auto [neg, item] : order) {
-    if (static_cast<double>(seen) >= kSeenTarget * static_cast<double>(v.silhouette)) break;
-    v.ghosted.push_back(item);
-    seen -= neg;
+  // Ghost the parts in front, those hiding most first, until 90 % of the moving parts' silhouette is seen,
+  // then until half of the path's ghosts is (a turn inside a closed frame: the frame becomes a ghost).
+  const double target[2] = {kSeenTarget, kPathSeenTarget};
+  std::vector<char> chosen(shot.items.size(), 0);
+  for (int g = 0; g < 2; ++g) {
+    std::vector<std::pair<long, int>> order;
+    for (auto [item, n] : hides[g]) order.push_back({-n, item});
+    std::sort(order.begin(), order.end());
+    long now = seen[g];
+    for (auto [item, n] : hides[g])
+      if (chosen[static_cast<std::size_t>(item)]) now += n;
+    for (auto [neg, item] : order) {
+      if (static_cast<double>(now) >= target[g] * static_cast<double>(silhouette[g])) break;
+      if (chosen[static_cast<std::size_t>(item)]) continue;
+      chosen[static_cast<std::size_t>(item)] = 1;
+      v.ghosted.push_back(item);
+      now -= neg;
+    }
+    if (g == 0) v.after = v.silhouette > 0 ? static_cast<double>(now) / static_cast<double>(v.silhouette) : 1.0;
   }
-  v.after = v.silhouette > 0 ? static_cast<double>(seen) / static_cast<double>(v.silhouette) : 1.0;
   return v;
 }
 

@@ -22,9 +22,20 @@ Item at_pose(Item it, const Pose& p, Role role) {
   return it;
 }
 
+// Whether legs k and k + 1 turn about one line (their relative rotations share the axis within a degree,
+// the same sense, and the point c + off stays on one circle): consecutive pieces of one turn.
+bool same_turn(const std::vector<Pose>& path, std::size_t k) {
+  if (k + 1 >= path.size()) return false;
+  if (turn(path[k - 1].rotation, path[k].rotation) < 1e-9 || turn(path[k].rotation, path[k + 1].rotation) < 1e-9)
+    return false;
+  Eigen::AngleAxisd a(path[k].rotation * path[k - 1].rotation.inverse()), b(path[k + 1].rotation * path[k].rotation.inverse());
+  return a.axis().dot(b.axis()) > std::cos(M_PI / 180);
+}
+
 // The glyphs of a path (insertion order): an arrow along each leg that translates (the moving box's centre
-// from pose k-1 to pose k, a tenth cut at each end), and for each leg that turns an arc arrow: a point at
-// 0.6 rho off the turn's axis, carried along the leg's slerp in 12 pieces, the last with the head.
+// from pose k-1 to pose k, a tenth cut at each end), and for each turn (consecutive legs turning about one
+// axis: a turn is recorded as many short legs) one arc arrow: a point at 0.6 rho off the turn's axis,
+// carried along the legs' slerps in pieces of at most 8 degrees (at least 12 in all), the last with the head.
 std::vector<Glyph> leg_glyphs(const Geometry& g, const std::vector<Pose>& path, const Vec3& c, double rho) {
   std::vector<Glyph> out;
   const double r = 0.012 * g.diagonal();
@@ -40,18 +51,26 @@ std::vector<Glyph> leg_glyphs(const Geometry& g, const std::vector<Pose>& path, 
       if ((b - a).norm() > 1e-9) out.push_back({Role::Arrow, a + 0.1 * (b - a), b - 0.1 * (b - a), r});
       continue;
     }
-    // The turn's axis in U at the leg's start: q = R_k R_{k-1}^-1; a point off it, in the moving box's frame.
+    std::size_t last = k;   // the turn runs over legs k..last
+    double angle = turn(path[k - 1].rotation, path[k].rotation);
+    while (same_turn(path, last)) angle += turn(path[last].rotation, path[last + 1].rotation), ++last;
+    // The turn's axis in U at its start: q = R_k R_{k-1}^-1; a point off it, in the moving box's frame.
     Eigen::AngleAxisd aa(path[k].rotation * path[k - 1].rotation.inverse());
     Vec3 e = aa.axis().unitOrthogonal();
     Vec3 off = path[k - 1].rotation.inverse() * (0.6 * rho * e);   // body frame offset from the centre
-    const int n = 12;
-    Vec3 prev = lerp(k, 0).rotation * (c + off) + lerp(k, 0).translation;
-    for (int q = 1; q <= n; ++q) {
-      Pose p = lerp(k, static_cast<double>(q) / n);
-      Vec3 x = p.rotation * (c + off) + p.translation;
-      out.push_back({q == n ? Role::Arrow : Role::Path, prev, x, q == n ? 0.8 * r : 0.6 * r});
-      prev = x;
+    const int n = std::max(12, static_cast<int>(std::ceil(angle / (M_PI / 22.5))));
+    std::vector<Vec3> pts;
+    for (std::size_t leg = k; leg <= last; ++leg) {
+      double share = turn(path[leg - 1].rotation, path[leg].rotation) / angle;
+      int pieces = std::max(1, static_cast<int>(std::lround(share * n)));
+      for (int q = leg == k ? 0 : 1; q <= pieces; ++q) {
+        Pose p = lerp(leg, static_cast<double>(q) / pieces);
+        pts.push_back(p.rotation * (c + off) + p.translation);
+      }
     }
+    for (std::size_t q = 1; q < pts.size(); ++q)
+      out.push_back({q + 1 == pts.size() ? Role::Arrow : Role::Path, pts[q - 1], pts[q], q + 1 == pts.size() ? 0.8 * r : 0.6 * r});
+    k = last;
   }
   return out;
 }

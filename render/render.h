@@ -30,12 +30,14 @@ struct RenderSettings {
 // parts cover when drawn alone (`silhouette`), those where the full picture shows them or a glyph (`seen`).
 // `before`: that share with every part drawn solid; the parts in front that hide most are then drawn as
 // ghosts (`ghosted`, item indices of the shot) until kSeenTarget of it is seen; `after`: the share then.
+// Then the parts hiding the moving parts' ghosts along a path too, until kPathSeenTarget of theirs is seen.
 struct Visibility {
   long silhouette = 0, seen = 0;
   double before = 1, after = 1;
   std::vector<int> ghosted;
 };
 constexpr double kSeenTarget = 0.9;
+constexpr double kPathSeenTarget = 0.5;   // of the moving parts' ghosts along a path (a turn, the legs)
 constexpr int kGhostAlpha = 80;   // a ghost pixel: 80/255 of the part, the rest what lies behind it
 
 struct RenderReport {
