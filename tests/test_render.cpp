@@ -1261,3 +1261,80 @@ TEST(Render, PathLegsAndTurnsGetTheirOwnArrows) {
   EXPECT_EQ(count({up, turned, Pose{}}, Role::Arrow), 2);   // the lift, and the head of the arc
   EXPECT_EQ(count({up, turned, Pose{}}, Role::Path), 11);
 }
+
+// A turn recorded as many short legs about one axis (the planner's turns: a pose every few degrees) is one
+// arc arrow with one head, not one per leg; two turns about different axes are two arcs.
+TEST(Render, ATurnOfManyLegsIsOneArc) {
+  Product p;
+  p.a.name = "arc";
+  p.a.tolerance = 0.01;
+  add_part(p, "frame", box({0, 0, 0}, {60, 40, 10}));
+  add_part(p, "bar", box({10, 10, 10}, {40, 20, 20}));
+  Geometry g(p.a, p.meshes);
+  const Vec3 c(25, 15, 15);
+  auto about = [&](const Vec3& axis, double deg) {
+    Pose q;
+    q.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180, axis));
+    q.translation = c - q.rotation * c;
+    return q;
+  };
+  auto glyphs = [&](const std::vector<Pose>& path) {
+    Step s = step(1, {"bar"}, {"frame"}, {0, 0, -1});
+    s.motion = "rotation";
+    s.path = path;
+    p.plan.steps = {s};
+    std::map<Role, int> n;
+    for (const Glyph& gl : step_shots(g, p.plan, default_view(Vec3::UnitZ()))[0].glyphs) ++n[gl.role];
+    return n;
+  };
+  std::vector<Pose> path;   // insertion order: out along -Z from the turned pose, then 90 degrees back in 18 legs
+  Pose out = about(Vec3::UnitZ(), 90);
+  out.translation += Vec3(0, 0, 40);
+  path.push_back(out);
+  for (int k = 18; k >= 0; --k) path.push_back(about(Vec3::UnitZ(), 5 * k));
+  std::map<Role, int> one = glyphs(path);
+  EXPECT_EQ(one[Role::Arrow], 2);   // the lift and the arc's head
+  EXPECT_GE(one[Role::Path], 11);
+  // A turn about Z, then one about X (insertion order), each in short legs: two arcs.
+  auto both = [&](double z, double x) {
+    Pose q;
+    q.rotation = Eigen::AngleAxisd(z * M_PI / 180, Vec3::UnitZ()) * Eigen::AngleAxisd(x * M_PI / 180, Vec3::UnitX());
+    q.translation = c - q.rotation * c;
+    return q;
+  };
+  Pose up = both(90, 30);
+  up.translation += Vec3(0, 0, 40);
+  std::vector<Pose> two = {up};
+  for (int k = 6; k >= 0; --k) two.push_back(both(15 * k, 30));
+  for (int k = 5; k >= 0; --k) two.push_back(both(0, 5 * k));
+  EXPECT_EQ(glyphs(two)[Role::Arrow], 3);
+}
+
+// A bar turning inside a closed box (the slot-bar's cavity): the step starts above the box, so the moving
+// part itself is in the open, but its ghosts along the turn are all inside; the box is ghosted so that at
+// least half of them is seen.
+TEST(Render, ATurnInsideAClosedFrameGhostsTheFrame) {
+  Product p;
+  p.a.name = "cavity";
+  p.a.tolerance = 0.01;
+  add_part(p, "box", box({-40, -40, 0}, {40, 40, 40}));
+  add_part(p, "bar", box({-5, -30, 10}, {5, 30, 20}));
+  Geometry g(p.a, p.meshes);
+  Step s = step(1, {"bar"}, {"box"}, {0, 0, -1});
+  s.motion = "rotation";
+  Pose turned, out;
+  turned.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()));
+  out = turned;
+  out.translation = Vec3(0, 0, 60);
+  s.path = {out, turned, Pose{}};
+  p.plan.status = "complete";
+  p.plan.steps = {s};
+  Renderer r(g);
+  const int w = 320, h = 240;
+  Pictures pics = plan_pictures(g, p.plan, w, h, false);
+  Visibility v;
+  ghosted_picture(r, pics.steps[0], w, h, viewport_for(w, h, 0), &v);
+  EXPECT_GT(v.before, 0.9);   // the bar where the step starts: above the box, in the open
+  ASSERT_EQ(v.ghosted.size(), 1u);
+  EXPECT_EQ(pics.steps[0].items[static_cast<std::size_t>(v.ghosted[0])].part, 0);
+}
