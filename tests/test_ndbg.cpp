@@ -2485,10 +2485,17 @@ TEST(NdbgMotions, BarLeavesByAQuarterTurnThenUp) {
   const Step* st = step_moving(none, "bar");
   ASSERT_NE(st, nullptr);
   EXPECT_EQ(st->motion, "rotation");
-  ASSERT_EQ(st->path.size(), 3u);
+  // [out, the quarter turn, ..., the identity]: the turn is recorded through its checked poses (at most 5
+  // degrees apart), each about the vertical through the bar's centre, the angles falling to 0.
+  ASSERT_GE(st->path.size(), 3u);
   EXPECT_TRUE(quarter_z(st->path.front()));
   EXPECT_GT(st->path.front().translation.z(), 2.0);   // out above the slab
   EXPECT_NEAR(std::fabs(Eigen::AngleAxisd(st->path[1].rotation).angle()), M_PI / 2, 1e-9);
+  for (std::size_t k = 2; k < st->path.size(); ++k) {
+    const Pose& q = st->path[k];
+    EXPECT_TRUE(about_z(q) && q.translation.norm() < 1e-9) << k;
+    EXPECT_LE(turn_between(q.rotation, st->path[k - 1].rotation), M_PI / 36 + 1e-9) << k;
+  }
   EXPECT_TRUE(parallel(st->insert_direction, -Vec3::UnitZ())) << st->insert_direction.transpose();
   EXPECT_TRUE(no_turn(st->path.back()) && st->path.back().translation.norm() < 1e-12);
   // The exact checks are budgeted: with 1 of them (the turn) the search stops short, and says so (partial).
@@ -2627,6 +2634,60 @@ TEST(NdbgMotions, AllowedDirectionsBindRotationsAndPaths) {
   Plan refused = plan_assembly(pb, only(-Vec3::UnitZ()), x, quiet());
   EXPECT_NE(refused.status, "complete");
   EXPECT_TRUE(refused.steps.empty());
+}
+
+// Search::proven (issue 24; docs/plan-json.md "Which reasons prove and which only report"): the bar on its
+// slab, whose every translation hits and every motion check collides, with the translation search cut
+// short (1 extended check). A path query answering "no path: bar is sealed in slab" proves the two-unit
+// node locked: infeasible, whatever the cut, its reason the proof. A query that spent its budget proves
+// nothing: partial, the limit named. A "no path" that is no seal proof (here: a shortened path that
+// collides) is not a proof either: with the cut, partial. A seal proof for one set of a three-unit node
+// does not prove the node (other splits remain): partial.
+TEST(NdbgMotions, OnlyASealProofOfTheOnlySplitProvesANodeLocked) {
+  Product p = bar_on_slab();
+  Problem pr = make_problem(p.a, p.c);
+  auto world = [&](const std::string& answer) {
+    ExtendedCheck x = segment_world(1, 0, [](const Pose&, const Pose&) { return false; });
+    x.motion.find_path = [answer](const PartSet&, const PartSet&, double, std::vector<Pose>&, std::string& why) {
+      why = answer;
+      return false;
+    };
+    return x;
+  };
+  PlanSettings cut = quiet();
+  cut.max_checks = 1;
+  Plan sealed = plan_assembly(pr, Hooks{}, world("no path: bar is sealed in slab (its surfaces shut bar in)"), cut);
+  EXPECT_EQ(sealed.status, "infeasible");
+  ASSERT_EQ(sealed.locked.size(), 1u);
+  EXPECT_NE(sealed.locked[0].reason.find("bar is sealed in slab"), std::string::npos) << sealed.locked[0].reason;
+  EXPECT_EQ(sealed.locked[0].reason.find("the search stopped at its budget"), std::string::npos) << sealed.locked[0].reason;
+  expect_status_invariants(sealed, pr, "sealed");
+  Plan spent = plan_assembly(pr, Hooks{}, world("budget of 2 s spent (RRT-Connect in SE(3), 10 states)"), cut);
+  EXPECT_EQ(spent.status, "partial");
+  EXPECT_TRUE(has_limit(spent, "path queries"));
+  ASSERT_EQ(spent.locked.size(), 1u);
+  EXPECT_NE(spent.locked[0].reason.find("the search stopped at its budget"), std::string::npos) << spent.locked[0].reason;
+  expect_status_invariants(spent, pr, "budget spent");
+  Plan other = plan_assembly(pr, Hooks{}, world("no path: the shortened path collides (internal)"), cut);
+  EXPECT_EQ(other.status, "partial");
+  expect_status_invariants(other, pr, "no path, no proof");
+  // Three parts in a row on the slab, each translation hitting the others: the set {bar} is proved sealed,
+  // but the node has other splits, and the translation search was cut: partial.
+  Product q = bar_on_slab();
+  q.add("cap", box_mesh({-8, -2, 2}, {8, 2, 4}));
+  rest_on(q, 2, 1, -8, 8, -2, 2, 2);
+  Problem pq = make_problem(q.a, q.c);
+  ExtendedCheck x3 = relation({{0, {1, 2}}, {1, {0, 2}}, {2, {0, 1}}});
+  x3.motion.collisions = [](const PartSet& m, const PartSet& st, const std::vector<Pose>&) {
+    return std::vector<std::pair<int, int>>{{m.front(), st.front()}};
+  };
+  x3.motion.find_path = [](const PartSet& m, const PartSet&, double, std::vector<Pose>&, std::string& why) {
+    why = m == PartSet{1} ? "no path: bar is sealed in slab" : "budget of 2 s spent";
+    return false;
+  };
+  Plan three = plan_assembly(pq, Hooks{}, x3, cut);
+  EXPECT_EQ(three.status, "partial");
+  expect_status_invariants(three, pq, "three units");
 }
 
 TEST(NdbgMotions, TranslationPlansAreUntouchedWhenMotionsAreWired) {
