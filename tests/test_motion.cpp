@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 using namespace asmplan;
@@ -95,6 +97,13 @@ TEST(Motion, PartInAClosedBoxHasNoPath) {
     EXPECT_EQ(r.sealed, 6);
     EXPECT_GE(r.sealer, 0);
     EXPECT_LE(r.sealer, 5);
+    // Every wall bounds the region: all six are named (the reason: "sealed in by the union of ..."), the
+    // sealer first.
+    std::vector<int> walls = r.sealers;
+    ASSERT_FALSE(walls.empty());
+    EXPECT_EQ(walls.front(), r.sealer);
+    std::sort(walls.begin(), walls.end());
+    EXPECT_EQ(walls, (std::vector<int>{0, 1, 2, 3, 4, 5}));
     EXPECT_EQ(r.states, 0);
     EXPECT_LT(r.seconds, 0.5 * budget);
     // Without one wall (part 5) the flood leaves through the opening: nothing is proved.
@@ -276,6 +285,7 @@ TEST(Motion, PartInABoxOfSixShellsIsSealed) {
       PathResult r = scene.find_path({1}, {0}, 0.0);
       EXPECT_EQ(r.sealed, 1) << r.why;
       EXPECT_EQ(r.sealer, 0);
+      EXPECT_EQ(r.sealers, std::vector<int>{0});   // one part of six shells: "sealed in box"
       EXPECT_NE(r.why.find("sealed"), std::string::npos);
       std::vector<Mesh> open = six_shell_box(grow, content, 12);
       MotionScene open_scene(open, tol);
@@ -283,4 +293,31 @@ TEST(Motion, PartInABoxOfSixShellsIsSealed) {
       EXPECT_LT(o.sealed, 0) << o.why;
       EXPECT_NE(o.why.find("proofs only"), std::string::npos) << o.why;
     }
+}
+
+// Issue 24: the geometry behind the planner's rotation candidates. A bar 10 x 60 x 20 (long along Y) turned
+// by 17 degrees about Z under a lid of two blocks with a slot along X between them (faces along the axes):
+// the turns about +Z that make the bar's side faces parallel to the slot's walls are 73 and 163 degrees
+// (and none other in (0, 180]); about X only the bar's top and bottom line up, with the walls, at multiples
+// of 90 degrees. Its centroid is its centre, its principal axes its edges (the long one first: the least
+// moment).
+TEST(Motion, TurnAnglesLineFacesUpAndPrincipalAxesAreTheEdges) {
+  const double deg = M_PI / 180;
+  Rigid skew(Eigen::Translation3d(4, -3, 15) * Eigen::AngleAxisd(17 * deg, Vec3::UnitZ()));
+  std::vector<Mesh> m = {box({-50, 3, 25}, {50, 50, 31}), box({-50, -50, 25}, {50, -9, 31}),
+                         transformed(box({-5, -30, -10}, {5, 30, 10}), skew)};
+  MotionScene scene(m, 0.05);
+  std::vector<double> a = scene.turn_angles({2}, {0, 1}, Vec3::UnitZ());
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_NEAR(a[0], 73 * deg, 1e-6);
+  EXPECT_NEAR(a[1], 163 * deg, 1e-6);
+  std::vector<double> x = scene.turn_angles({2}, {0, 1}, Vec3::UnitX());
+  EXPECT_FALSE(x.empty());
+  for (double t : x) EXPECT_NEAR(std::remainder(t, M_PI / 2), 0, 1e-6) << t / deg;
+  Vec3 c;
+  Mat3 axes;
+  ASSERT_TRUE(scene.principal({2}, c, axes));
+  EXPECT_LT((c - Vec3(4, -3, 15)).norm(), 1e-9);
+  EXPECT_GT(std::fabs(axes.col(0).dot(skew.linear() * Vec3::UnitY())), 1 - 1e-9);   // the long axis
+  EXPECT_GT(std::fabs(axes.col(2).dot(skew.linear() * Vec3::UnitX())), 1 - 1e-9);   // the thin one
 }
