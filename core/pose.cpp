@@ -12,8 +12,10 @@ Pose shifted(Pose p, const Vec3& t) {
   return p;
 }
 
+// By atan2, exact near 0: acos(|a.b|) reads a rounding of 1e-16 in a.b as a turn of 1.5e-8 rad.
 double turn_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return 2 * std::acos(std::min(1.0, std::fabs(a.dot(b))));
+  Eigen::Quaterniond d = a.conjugate() * b;
+  return 2 * std::atan2(d.vec().norm(), std::fabs(d.w()));
 }
 
 double escape(const Aabb& moving, const Pose& at, const Aabb& staying, const Vec3& u, double radius_share,

@@ -11,8 +11,11 @@ namespace asmplan::render {
 
 namespace {
 
+// The angle of the turn from a to b; by atan2, exact near 0 (acos(|a.b|) reads rounding of 1e-16 in a.b as a
+// turn of 1.5e-8 rad, which made a straight leg look like a turn).
 double turn(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return 2 * std::acos(std::min(1.0, std::fabs(a.dot(b))));
+  Eigen::Quaterniond d = a.conjugate() * b;
+  return 2 * std::atan2(d.vec().norm(), std::fabs(d.w()));
 }
 
 Item at_pose(Item it, const Pose& p, Role role) {

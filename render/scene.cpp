@@ -254,13 +254,15 @@ std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& 
     std::vector<Item> ghosts;   // rotations and paths (issue 12): render/path_scene.cpp
     if (!s.path.empty())
       for (const Glyph& gl : path_poses(g, s, mov, ghosts)) shot.glyphs.push_back(gl);
-    // The arrow runs along d through the moving side's centre, in the gap it has to travel across.
+    // The arrow runs along d through the moving side's centre, in the gap it has to travel across: up to the
+    // near face of the built parts in its path, or to its own placement when they lie beyond it (a moving
+    // side that does not touch them, issue 29: the arrow ends where the parts go, not at a far part).
     Aabb mb = items_box(g, mov);
     Vec3 c = mb.empty() ? g.box().center() : mb.center();
     auto on_axis = [&](double t) -> Vec3 { return c + (t - c.dot(d)) * d; };
     double t_lead = lead(g, mov, d);  // displaced
     std::vector<Item> target = in_path(g, mov, built, d);
-    double t_end = target.empty() ? t_lead + k : trail(g, target, d);
+    double t_end = target.empty() ? t_lead + k : std::min(trail(g, target, d), t_lead + k);
     double len = std::max(t_end - t_lead, 1e-6 * diag);
     double r = 0.012 * diag;
     if (s.path.empty()) shot.glyphs.push_back({Role::Arrow, on_axis(t_lead + 0.12 * len), on_axis(t_end - 0.08 * len), r});

@@ -1284,7 +1284,8 @@ TEST(Render, ATurnOfManyLegsIsOneArc) {
     s.path = path;
     p.plan.steps = {s};
     std::map<Role, int> n;
-    for (const Glyph& gl : step_shots(g, p.plan, default_view(Vec3::UnitZ()))[0].glyphs) ++n[gl.role];
+    std::vector<Shot> shots = step_shots(g, p.plan, default_view(Vec3::UnitZ()));
+    for (const Glyph& gl : shots[0].glyphs) ++n[gl.role];
     return n;
   };
   std::vector<Pose> path;   // insertion order: out along -Z from the turned pose, then 90 degrees back in 18 legs
@@ -1337,4 +1338,41 @@ TEST(Render, ATurnInsideAClosedFrameGhostsTheFrame) {
   EXPECT_GT(v.before, 0.9);   // the bar where the step starts: above the box, in the open
   ASSERT_EQ(v.ghosted.size(), 1u);
   EXPECT_EQ(pics.steps[0].items[static_cast<std::size_t>(v.ghosted[0])].part, 0);
+}
+
+// Issue 29: a moving side that does not touch the built parts (two pieces of a product not connected in its
+// contact graph, brought together): the arrow runs along the insertion direction and ends where the moving
+// parts go, not at the far part in their path; a moving part that lands on the part in its path keeps the
+// arrow up to that part's face.
+TEST(Render, FloatingStepArrowEndsAtItsOwnPlacement) {
+  Product p;
+  p.a.name = "pieces";
+  p.a.tolerance = 0.01;
+  add_part(p, "rings", box({0, 0, 0}, {10, 10, 10}));
+  add_part(p, "holder", box({30, 0, 0}, {50, 10, 10}));
+  Geometry g(p.a, p.meshes);
+  auto arrow = [&]() {
+    std::vector<Shot> shots = step_shots(g, p.plan, default_view(Vec3::UnitZ()));
+    for (const Glyph& gl : shots[0].glyphs)
+      if (gl.role == Role::Arrow) return gl;
+    return Glyph{};
+  };
+  p.plan.steps = {step(1, {"holder"}, {"rings"}, {-1, 0, 0})};   // in from +X, towards the rings
+  Glyph a = arrow();
+  EXPECT_GT(a.from.x(), a.to.x());                  // along -X
+  EXPECT_GT(a.to.x(), 30 - 1e-9) << a.to.x();       // ends at the holder's face x = 30, short of the rings
+  // Landing on a part in its path: the arrow reaches that part's face.
+  Product q;
+  q.a.name = "landing";
+  q.a.tolerance = 0.01;
+  add_part(q, "rings", box({0, 0, 0}, {10, 10, 10}));
+  add_part(q, "holder", box({10, 0, 0}, {30, 10, 10}));
+  Geometry gq(q.a, q.meshes);
+  q.plan.steps = {step(1, {"holder"}, {"rings"}, {-1, 0, 0})};
+  Glyph b{};
+  std::vector<Shot> landing = step_shots(gq, q.plan, default_view(Vec3::UnitZ()));
+  for (const Glyph& gl : landing[0].glyphs)
+    if (gl.role == Role::Arrow) b = gl;
+  EXPECT_GT(b.from.x(), b.to.x());
+  EXPECT_LT(b.to.x(), 10 + 0.2 * (b.from.x() - b.to.x()));   // close to the rings' face x = 10
 }
