@@ -1124,10 +1124,16 @@ int processes_using(const fs::path& out) {
     const fs::directory_entry& e = *it;
     std::string pid = e.path().filename().string();
     if (pid.find_first_not_of("0123456789") != std::string::npos || std::stol(pid) == ::getpid()) continue;
-    std::ifstream in(e.path() / "cmdline", std::ios::binary);
-    std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::ifstream st(e.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(st)), std::istreambuf_iterator<char>());
+    // libstdc++'s filebuf throws from underflow when read() fails (ESRCH: the process exited meanwhile).
+    std::string cmd, stat;
+    try {
+      std::ifstream in(e.path() / "cmdline", std::ios::binary);
+      cmd.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      std::ifstream st(e.path() / "stat");
+      stat.assign(std::istreambuf_iterator<char>(st), std::istreambuf_iterator<char>());
+    } catch (const std::exception&) {
+      continue;
+    }
     bool zombie = stat.find(") Z ") != std::string::npos;
     if (!zombie && cmd.find(out.string()) != std::string::npos) ++n;
   }
