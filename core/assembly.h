@@ -25,6 +25,9 @@ struct Part {
   std::optional<bool> moves;   // moves relative to the parts assembled before it (a mechanism)
   std::string material;        // e.g. "steel"; parts of one material compare equal
   std::optional<bool> service; // must come apart for service or the disassembly of others
+  // Positional tolerance zone (issue 26, docs/tolerances.md): the placement may be translated by any vector of at
+  // most this length (mm). Unset: Settings::position_tolerance. See position_tolerance() below.
+  std::optional<double> position_tolerance;
 };
 
 // A fastener declared in the manifest (paper, 8.4); detection of undeclared ones is the constraints stage's.
@@ -58,6 +61,7 @@ struct Settings {
   double tessellation_tolerance = 0.0;         // STEP chord tolerance, mm; 0: derived
   double angle_tolerance_deg = 5.0;            // facing-normals tolerance for contact patches
   std::string interference = "join";           // "join" | "warn" | "error"
+  double position_tolerance = 0;               // mm, every part's default zone (issue 26); 0: nominal geometry
 };
 
 // The manifest's annotations for the later stages, as product.json gives them (importers/manifest.h) and
@@ -79,6 +83,11 @@ struct Assembly : Annotations {   // fasteners, tools, subassemblies, rules, set
   std::vector<Part> parts;
 
   Aabb box() const;
+  // The resolved positional tolerance of part k (mm): its own, else settings.position_tolerance.
+  double position_tolerance(int k) const {
+    const auto& t = parts[static_cast<std::size_t>(k)].position_tolerance;
+    return t ? *t : settings.position_tolerance;
+  }
   // Index of the part called `name`, or -1.
   int find(const std::string& name) const;
 };

@@ -32,6 +32,7 @@ json to_json(const Assembly& a) {
     if (!p.material.empty()) parts.back()["material"] = p.material;
     if (p.service) parts.back()["service"] = *p.service;
     if (p.density != 1) parts.back()["density"] = p.density;
+    if (p.position_tolerance) parts.back()["position_tolerance"] = *p.position_tolerance;   // issue 26
   }
   json fasteners = json::array();
   for (const auto& f : a.fasteners) {
@@ -57,6 +58,7 @@ json to_json(const Assembly& a) {
                    {"angle_tolerance_deg", a.settings.angle_tolerance_deg},
                    {"interference", a.settings.interference}};
   if (a.settings.contact_tolerance) settings["contact_tolerance"] = *a.settings.contact_tolerance;
+  if (a.settings.position_tolerance > 0) settings["position_tolerance"] = a.settings.position_tolerance;   // issue 26
   json out = {{"format", "asmplan-assembly"},
           {"version", 1},
           {"name", a.name},
@@ -98,6 +100,11 @@ Part part_from_json(const json& jp, std::size_t k, const std::string& file, cons
   p.volume = opt_number(jp, "volume", 0.0, file, w);
   p.density = opt_number(jp, "density", 1.0, file, w);
   if (!(p.density > 0)) bad(file, w + ".density", "must be positive, got " + std::to_string(p.density));
+  if (jp.contains("position_tolerance")) {   // issue 26, docs/tolerances.md
+    p.position_tolerance = need_number(jp, "position_tolerance", file, w);
+    if (!(*p.position_tolerance >= 0 && *p.position_tolerance <= 1000))
+      bad(file, w + ".position_tolerance", "must be in [0, 1000] mm, got " + std::to_string(*p.position_tolerance));
+  }
   if (jp.contains("warnings")) p.warnings = string_list(jp["warnings"], file, w + ".warnings");
   return p;
 }
@@ -154,6 +161,9 @@ void rules_and_settings_from_json(const json& j, const std::string& file, Assemb
     a.settings.tessellation_tolerance = opt_number(s, "tessellation_tolerance", 0.0, file, "$.settings");
     a.settings.angle_tolerance_deg = opt_number(s, "angle_tolerance_deg", 5.0, file, "$.settings");
     a.settings.interference = opt_string(s, "interference", "join", file, "$.settings");
+    a.settings.position_tolerance = opt_number(s, "position_tolerance", 0.0, file, "$.settings");
+    if (!(a.settings.position_tolerance >= 0 && a.settings.position_tolerance <= 1000))
+      bad(file, "$.settings.position_tolerance", "must be in [0, 1000] mm, got " + std::to_string(a.settings.position_tolerance));
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include "core/geometry.h"
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,19 @@ struct Step {
   // resting on its base in the assembly orientation, and the parts that must be held or fixtured if not.
   bool stable = true;
   std::vector<std::string> hold;
+  // Toleranced parts (issue 26, docs/tolerances.md): set only when some part has a positional tolerance.
+  // robust: the step holds for every instance within tolerance (the strong NDBG's checks); clearance: the
+  // smallest gap (mm) that the moving parts keep to the staying ones along the motion at nominal, -1 when no
+  // surface stays within reach; fragile: the pairs whose combined tolerance exceeds what the motion allows.
+  std::optional<bool> robust;
+  double clearance = -1;
+  struct FragilePair {
+    std::string moving, staying;
+    double clearance = 0;      // mm: the gap along the motion (0: they touch or an obstacle lies ahead)
+    double tolerance = 0;      // mm: t_moving + t_staying
+    std::string why;           // "gap along the motion" | "obstacle ahead" | "not a translation"
+  };
+  std::vector<FragilePair> fragile;
 };
 
 // A node of the assembly tree: a leaf holds one part (or a joined group); an inner node is the union of
@@ -83,6 +97,17 @@ struct SearchStats {
   double seconds = 0;           // spent searching (after the first plan)
 };
 
+// The tolerance analysis of a plan (issue 26, docs/tolerances.md), plan.json "tolerance" when some part has a
+// positional tolerance: the statuses of the strong, nominal and weak plans computed and which one was written.
+struct ToleranceSummary {
+  std::string model = "position";   // positional tolerance zones (translations of each part's placement)
+  double max_tolerance = 0;         // mm, the largest part tolerance
+  std::string strong, nominal, weak;  // "complete" | "partial" | "infeasible" | "" (not computed)
+  std::string chosen;               // "strong" | "nominal" | "weak" (the weak one when no instance can be assembled)
+  long robust_steps = 0, fragile_steps = 0;
+  double seconds = 0;               // extra planning time spent on the tolerance analysis
+};
+
 struct Plan {
   // "complete": every part is in a step (or the product is one piece); "partial": the search stopped
   // at a limit (`limits` says which) before every part was placed; "infeasible": some group cannot be
@@ -99,6 +124,7 @@ struct Plan {
   long directions_evaluated = 0;
   long sweeps = 0;
   SearchStats search;                  // plan.json "search"
+  std::optional<ToleranceSummary> tolerance;   // plan.json "tolerance" (issue 26); absent at nominal
 };
 
 // Visits every node once, parent before children, base child before moving child: f(node, depth), the root

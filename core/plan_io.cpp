@@ -130,6 +130,15 @@ json step_to_json(const Step& s) {
   }
   js["stable"] = s.stable;
   js["hold"] = s.hold;
+  if (s.robust) {   // issue 26: only when some part has a positional tolerance
+    js["robust"] = *s.robust;
+    js["clearance"] = s.clearance >= 0 ? json(tidy(s.clearance)) : json(nullptr);
+    json fr = json::array();
+    for (const auto& f : s.fragile)
+      fr.push_back({{"moving", f.moving}, {"staying", f.staying}, {"clearance", tidy(f.clearance)},
+                    {"tolerance", tidy(f.tolerance)}, {"why", f.why}});
+    js["fragile"] = fr;
+  }
   return js;
 }
 
@@ -150,7 +159,13 @@ json search_to_json(const SearchStats& ss) {
           {"budget_out", ss.budget_out}};
 }
 
-json to_json(const Plan& p) {
+json tolerance_to_json(const ToleranceSummary& t) {
+  return {{"model", t.model},   {"max_tolerance", tidy(t.max_tolerance)}, {"strong", t.strong}, {"nominal", t.nominal},
+          {"weak", t.weak},     {"chosen", t.chosen}, {"robust_steps", t.robust_steps},
+          {"fragile_steps", t.fragile_steps}};
+}
+
+static json plan_json_body(const Plan& p) {
   return {{"format", "asmplan-plan"},
           {"version", 2},
           {"status", p.status},
@@ -164,6 +179,13 @@ json to_json(const Plan& p) {
           {"search", search_to_json(p.search)},
           {"stats", {{"directions_evaluated", p.directions_evaluated}, {"sweeps", p.sweeps}}}};
 }
+
+json to_json(const Plan& p) {
+  json j = plan_json_body(p);
+  if (p.tolerance) j["tolerance"] = tolerance_to_json(*p.tolerance);
+  return j;
+}
+
 
 namespace {
 
@@ -208,6 +230,15 @@ Step step_from_json(const json& js, const std::string& file, const std::string& 
   if (s.motion != "translation" && s.path.empty()) bad(file, w + ".path", "a \"" + s.motion + "\" step needs its poses");
   s.stable = opt_bool(js, "stable", true, file, w);
   if (js.contains("hold")) s.hold = string_list(js["hold"], file, w + ".hold");
+  if (js.contains("robust")) {   // issue 26
+    s.robust = opt_bool(js, "robust", true, file, w);
+    s.clearance = js.contains("clearance") && !js["clearance"].is_null() ? need_number(js, "clearance", file, w) : -1;
+    if (js.contains("fragile"))
+      for (const auto& f : need_array(js["fragile"], file, w + ".fragile"))
+        s.fragile.push_back({need_string(f, "moving", file, w + ".fragile"), need_string(f, "staying", file, w + ".fragile"),
+                             opt_number(f, "clearance", 0.0, file, w + ".fragile"),
+                             opt_number(f, "tolerance", 0.0, file, w + ".fragile"), opt_string(f, "why", "", file, w + ".fragile")});
+  }
   return s;
 }
 
@@ -264,6 +295,20 @@ Plan plan_from_json_(const json& j, const std::string& file) {
     const json& s = j["search"];
     if (!s.is_object()) bad(file, "$.search", "expected an object");
     p.search = search_from_json(s, file);
+  }
+  if (j.contains("tolerance")) {   // issue 26
+    const json& t = j["tolerance"];
+    const std::string w = "$.tolerance";
+    ToleranceSummary ts;
+    ts.model = opt_string(t, "model", "position", file, w);
+    ts.max_tolerance = opt_number(t, "max_tolerance", 0.0, file, w);
+    ts.strong = opt_string(t, "strong", "", file, w);
+    ts.nominal = opt_string(t, "nominal", "", file, w);
+    ts.weak = opt_string(t, "weak", "", file, w);
+    ts.chosen = opt_string(t, "chosen", "", file, w);
+    ts.robust_steps = static_cast<long>(opt_whole(t, "robust_steps", 0, file, w));
+    ts.fragile_steps = static_cast<long>(opt_whole(t, "fragile_steps", 0, file, w));
+    p.tolerance = ts;
   }
   if (j.contains("stats")) {
     p.directions_evaluated = static_cast<long>(opt_whole(j["stats"], "directions_evaluated", 0, file, "$.stats"));

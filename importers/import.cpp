@@ -469,6 +469,7 @@ void order_manifest_parts(const Product& product, const PartFiles& pf, std::vect
     a.parts.back().material = man.parts[k].material;
     a.parts.back().service = man.parts[k].service;
     a.parts.back().density = part_density(man, man.parts[k], product.manifest_path);
+    a.parts.back().position_tolerance = man.parts[k].position_tolerance;   // issue 26
     if (!man.parts[k].kind.empty()) {
       a.parts.back().kind = man.parts[k].kind;
       a.parts.back().kind_declared = true;

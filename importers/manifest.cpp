@@ -100,6 +100,7 @@ Manifest parse_manifest(const json& j, const std::string& file) {
       mp.material = p.value("material", "");
       if (p.contains("service")) mp.service = p["service"].get<bool>();
       mp.density = p.value("density", 0.0);
+      if (p.contains("position_tolerance")) mp.position_tolerance = p["position_tolerance"].get<double>();
       if (p.contains("transform"))
         mp.transform = read_transform(p["transform"], file, mp.where + ".transform", mp.name);
       m.parts.push_back(std::move(mp));
@@ -141,6 +142,7 @@ Manifest parse_manifest(const json& j, const std::string& file) {
     m.settings.tessellation_tolerance = s.value("tessellation_tolerance", 0.0);
     m.settings.angle_tolerance_deg = s.value("angle_tolerance_deg", 5.0);
     m.settings.interference = s.value("interference", std::string("join"));
+    m.settings.position_tolerance = s.value("position_tolerance", 0.0);   // issue 26 (the schema bounds it)
     if (s.contains("max_triangles")) m.max_triangles = static_cast<std::size_t>(s["max_triangles"].get<double>());
     m.damaged_step = s.value("damaged_step", std::string("error"));
     m.specks = s.value("specks", std::string("drop"));

@@ -21,6 +21,7 @@ struct ManifestPart {
   std::string material;
   std::optional<bool> service;
   double density = 0;               // parts[].density; 0: its material's in Manifest::densities, else "default", else 1
+  std::optional<double> position_tolerance;   // parts[].position_tolerance, mm (issue 26)
   std::string where;                // key path, e.g. "$.parts[3]", for messages
 };
 

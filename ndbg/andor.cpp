@@ -39,7 +39,7 @@ Seq cat(const Seq& a, const Seq& b, const Objective& w) {
 
 Seq one(const StepFacts& f, const Objective& w) {
   Seq s;
-  s.add = f.held ? w.holds : 0;
+  s.add = (f.held ? w.holds : 0) + (f.fragile ? w.fragile : 0);
   s.first_dir = s.last_dir = f.dir;
   s.first_tool = s.last_tool = f.tool;
   if (f.dir >= 0) s.dirs = std::uint64_t{1} << std::min(f.dir, 63);
@@ -54,12 +54,14 @@ double lower_bound(const Objective& w, long n) {
   double most = static_cast<double>(std::max<long>(n - 1, 0));
   auto term = [&](double weight, double least) { return weight >= 0 ? weight * least : weight * most; };
   return term(w.reorientations, 0) + term(w.directions, 1) + term(w.tools, 0) + term(w.holds, 0) +
-         term(w.parallel, 0) + term(w.depth, 1);
+         term(w.parallel, 0) + term(w.depth, 1) + (w.tolerance ? term(w.fragile, 0) : 0);
 }
 
-std::map<std::string, long> terms_of(const PlanCost& c) {
-  return {{"reorientations", c.reorientations}, {"directions", c.directions}, {"tools", c.tools},
-          {"holds", c.holds},                   {"parallel", c.parallel},     {"depth", c.depth}};
+std::map<std::string, long> terms_of(const PlanCost& c, const Objective& w) {
+  std::map<std::string, long> t = {{"reorientations", c.reorientations}, {"directions", c.directions}, {"tools", c.tools},
+                                   {"holds", c.holds},                   {"parallel", c.parallel},     {"depth", c.depth}};
+  if (w.tolerance) t["fragile"] = c.fragile;   // issue 26
+  return t;
 }
 
 }  // namespace
@@ -131,6 +133,11 @@ StepFacts Planner::facts(const Vec3& insert, const std::vector<std::string>& too
   if (insert.norm() > 0.5) f.dir = dir_ids_.emplace(key_of(insert), static_cast<int>(dir_ids_.size())).first->second;
   if (!tools.empty()) f.tool = tool_ids_.emplace(join_names(tools, 1000), static_cast<int>(tool_ids_.size())).first->second;
   if (S_.objective.holds != 0 && X_.hold && !base.empty()) f.held = !X_.hold(after, hold_base(base)).empty();
+  if (S_.objective.tolerance && S_.objective.fragile != 0 && X_.fragile && insert.norm() > 0.5) {   // issue 26
+    PartSet moving;
+    std::set_difference(after.begin(), after.end(), base.begin(), base.end(), std::back_inserter(moving));
+    f.fragile = X_.fragile(moving, base, -insert);
+  }
   return f;
 }
 
@@ -149,6 +156,24 @@ std::vector<char> Planner::held_steps(const Plan& plan) {
     std::sort(base.begin(), base.end());
     std::sort(after.begin(), after.end());
     out.push_back(facts(Vec3::Zero(), {}, after, base).held);
+  }
+  return out;
+}
+
+// Which steps of a plan are fragile (ExtendedCheck::fragile on each step's moving and base sides, issue 26);
+// empty when the objective has no tolerances or no check is wired.
+std::vector<char> Planner::fragile_steps(const Plan& plan) {
+  if (!S_.objective.tolerance || !X_.fragile) return {};
+  std::map<std::string, int> id;
+  for (int k = 0; k < n_; ++k) id[P_.names[k]] = k;
+  std::vector<char> out;
+  for (const auto& st : plan.steps) {
+    PartSet base, moving;
+    for (const auto& s : st.base) base.push_back(id.at(s));
+    for (const auto& s : st.moving) moving.push_back(id.at(s));
+    std::sort(base.begin(), base.end());
+    std::sort(moving.begin(), moving.end());
+    out.push_back(st.insert_direction.norm() > 0.5 && X_.fragile(moving, base, -st.insert_direction));
   }
   return out;
 }
@@ -385,9 +410,9 @@ void Planner::search_andor() {
   SearchStats st;   // plan_ is replaced below: the statistics go in at the end
   const Objective& w = S_.objective;
   st.objective = objective_text(w);
-  PlanCost c0 = plan_cost(plan_, w, held_steps(plan_));
+  PlanCost c0 = plan_cost(plan_, w, held_steps(plan_), fragile_steps(plan_));
   st.first_cost = st.cost = c0.total;
-  st.first_terms = st.terms = terms_of(c0);
+  st.first_terms = st.terms = terms_of(c0, w);
   bool worth = S_.search_budget > 0 && plan_.status == "complete" && plan_.steps.size() >= 2;
   if (!worth) {
     plan_.search = st;
@@ -435,10 +460,10 @@ void Planner::search_andor() {
     plan_.tree = solve(all);
     replay_ = nullptr;
     check_status();
-    PlanCost c1 = plan_cost(plan_, w, held_steps(plan_));
+    PlanCost c1 = plan_cost(plan_, w, held_steps(plan_), fragile_steps(plan_));
     if (plan_.status == "complete" && c1.total < c0.total - 1e-9) {
       st.cost = c1.total;
-      st.terms = terms_of(c1);
+      st.terms = terms_of(c1, w);
     } else {
       first.directions_evaluated = plan_.directions_evaluated;
       plan_ = std::move(first);

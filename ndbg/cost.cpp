@@ -19,7 +19,8 @@ struct Term {
 };
 const Term kTerms[] = {{"reorientations", &Objective::reorientations}, {"directions", &Objective::directions},
                        {"tools", &Objective::tools},                   {"holds", &Objective::holds},
-                       {"parallel", &Objective::parallel},             {"depth", &Objective::depth}};
+                       {"parallel", &Objective::parallel},             {"depth", &Objective::depth},
+                       {"fragile", &Objective::fragile}};
 
 std::string term_names() {
   std::string s;
@@ -67,14 +68,16 @@ Objective parse_objective(const std::string& text) {
 
 std::string objective_text(const Objective& w) {
   std::string s;
-  for (const auto& t : kTerms) s += std::string(s.empty() ? "" : ",") + t.name + "=" + fmt("%g", w.*(t.weight));
+  for (const auto& t : kTerms)
+    if (w.tolerance || t.weight != &Objective::fragile)   // issue 26: the fragile term only with tolerances
+      s += std::string(s.empty() ? "" : ",") + t.name + "=" + fmt("%g", w.*(t.weight));
   return s;
 }
 
 // Steps in assembly order. A step without a direction (a fastener placed with none) neither turns the work
 // nor counts as a direction; a step's tool is its list of tools (usually one), and a step without tools
 // keeps the tool in hand. Depth: the most steps on a path from a leaf of the tree to its root.
-PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>& held) {
+PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>& held, const std::vector<char>& fragile) {
   PlanCost c;
   std::vector<detail::Key> dirs;
   const Vec3* last = nullptr;
@@ -94,6 +97,7 @@ PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>
     }
     bool h = k < held.size() ? held[k] != 0 : (!st.stable || !st.hold.empty());
     if (h) ++c.holds;
+    if (w.tolerance && (k < fragile.size() ? fragile[k] != 0 : (st.robust && !*st.robust))) ++c.fragile;
   }
   c.directions = static_cast<long>(dirs.size());
   visit_preorder(plan.tree, [&](const TreeNode& t, int depth) {
@@ -101,7 +105,7 @@ PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>
     else if (t.children.size() == 2 && !t.children[1].children.empty()) ++c.parallel;
   });
   c.total = w.reorientations * c.reorientations + w.directions * c.directions + w.tools * c.tools +
-            w.holds * c.holds + w.parallel * c.parallel + w.depth * c.depth;
+            w.holds * c.holds + w.parallel * c.parallel + w.depth * c.depth + w.fragile * c.fragile;
   return c;
 }
 

@@ -128,6 +128,9 @@ struct ExtendedCheck {
   ConfirmBlock confirm;
   MotionCheck motion;   // rotations and paths (issue 12); empty: translations only
   HoldCheck hold;       // stability (issue 14); empty: every step is reported stable
+  // Toleranced parts (issue 26): is the operation (moving leaves along unit removal direction d, staying stays)
+  // fragile, i.e. not feasible for every instance within tolerance? Empty: no step is fragile.
+  std::function<bool(const PartSet& moving, const PartSet& staying, const Vec3& d)> fragile;
 };
 
 // Wires the weak rule: check.confirm = confirm, and p.weak_confirmed (hard-only arrangement) when it is set.
@@ -142,6 +145,11 @@ struct Objective {
   double holds = 5;             // steps after which the subassembly must be held (ExtendedCheck::hold)
   double parallel = 0;          // non-linear steps: the moving side was itself assembled by earlier steps
   double depth = 0;             // depth of the assembly tree, in steps
+  // Steps that hold at nominal but not for every instance within tolerance (issue 26, docs/tolerances.md;
+  // ExtendedCheck::fragile). Counted, and printed by objective_text, only when `tolerance` is set (the plan
+  // stage sets it when some part has a positional tolerance): without tolerance the objective is as before.
+  double fragile = 20;
+  bool tolerance = false;
 };
 
 // Parses "reorientations=10,tools=3,...": the named terms replace the defaults, the others keep them.
@@ -154,9 +162,11 @@ std::string objective_text(const Objective& w);
 // need holding; where it is empty a step needs holding when it is not `stable` or has `hold` parts.
 struct PlanCost {
   long reorientations = 0, directions = 0, tools = 0, holds = 0, parallel = 0, depth = 0;
+  long fragile = 0;   // issue 26: steps marked fragile (`fragile`, else Step::robust false); 0 without w.tolerance
   double total = 0;
 };
-PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>& held = {});
+PlanCost plan_cost(const Plan& plan, const Objective& w, const std::vector<char>& held = {},
+                   const std::vector<char>& fragile = {});
 
 // How the search runs and what it may spend. Every search is budgeted per node of the assembly tree (one
 // subassembly being split), so the cost grows with the number of nodes (about 2 x parts) times a constant

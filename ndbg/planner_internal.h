@@ -114,6 +114,7 @@ struct Decision {
 struct StepFacts {
   int dir = -1, tool = -1;
   bool held = false;
+  bool fragile = false;   // issue 26: the step is not feasible for every instance within tolerance
 };
 
 // A block of consecutive steps (one subtree's, in one order), as much as concatenating it needs: the
@@ -307,6 +308,7 @@ class Planner {
   StepFacts facts(const Vec3& insert, const std::vector<std::string>& tools, const PartSet& after, const PartSet& base);
   std::vector<int> placement_order(std::vector<int> todo) const;
   std::vector<char> held_steps(const Plan& plan);
+  std::vector<char> fragile_steps(const Plan& plan);   // issue 26
   std::vector<std::string> join_tools(const PartSet& B, const PartSet& M) const;
 
   // ---- why a subassembly is locked (explain.cpp)

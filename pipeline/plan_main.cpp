@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-motions", o.no_motions,
                "translations only: no rotation or path is searched for a part that no translation frees");
   app.add_option("--objective", o.objective,
-                 "cost weights TERM=W,... (terms: reorientations, directions, tools, holds, parallel, depth; "
+                 "cost weights TERM=W,... (terms: reorientations, directions, tools, holds, parallel, depth, fragile (with toleranced parts); "
                  "default reorientations=10,directions=1,tools=3,holds=5,parallel=0,depth=0)");
   app.add_option("--search-budget", o.search_budget,
                  "seconds of AND/OR search for a cheaper plan after the first one (default 3; 0: the first plan)")

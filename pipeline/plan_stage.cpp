@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/plan_check.h"
 #include "pipeline/plan_replay.h"
+#include "pipeline/plan_tolerance.h"
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "constraints/stability.h"
@@ -436,7 +437,10 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   if (!o.no_motions) use_motions(check, scene, meshes, tol, a);
   ndbg::PlanSettings s = plan_settings(o, clock, objective);
   clock.progress.set("planning");
-  Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  TolerancePlanner tolerances(a, meshes, tol);   // issue 26 (docs/tolerances.md): inactive without a tolerance
+  Plan plan = tolerances.active()
+                  ? tolerances.plan(problem, c, hooks, check, s, [&](const std::string& l) { clock.say(l); })
+                  : ndbg::plan_assembly(problem, hooks, check, s);
   if (o.verbose) clock.say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps, " + fmt("%.3f", near.seconds()) +
                            " s CPU (" + clock.since() + ")");
   ahead.finish();
@@ -448,6 +452,7 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   plan.fasteners = info.fasteners;
   plan.warnings.insert(plan.warnings.begin(), info.warnings.begin(), info.warnings.end());
   replay_before_writing(clock, files, recorded, tol, plan);
+  if (tolerances.active()) tolerances.annotate(plan, insertion_pairs(plan, recorded));   // issue 26
   clock.progress.set("writing plan.json");
   if (o.verbose) clock.say("planned (" + clock.since() + ")");
   std::string text;

@@ -12,6 +12,7 @@
 #include "pipeline/metrics.h"
 #include "pipeline/process.h"
 #include "pipeline/report_suggestions.h"
+#include "pipeline/report_tolerance.h"
 #include "pipeline/viewer.h"
 
 #include <cmath>
@@ -290,6 +291,7 @@ json build_report(const ReportSettings& s) {
             {"suggestions", suggestions},
             {"dfa", dfa}};
   plan_records(p, c, r);
+  add_tolerance_section(a, p, r);   // issue 26: only for a plan made with tolerances
   r["ignored_interferences"] = ignored;
   r["warnings"] = warnings;
   r["images"] = images;
@@ -595,6 +597,7 @@ std::string report_html(const json& r) {
   summary_html(h, r);
   limits_html(h, r);
   locked_html(h, r);
+  tolerance_html(h, r);   // issue 26 (pipeline/report_tolerance.cpp)
   metrics_html(h, r);
   suggestions_html(h, r);
   if (r.contains("dfa")) dfa_html(h, r["dfa"]);

@@ -283,6 +283,11 @@ std::vector<Shot> step_shots(const Geometry& g, const Plan& plan, const Camera& 
     if (!s.tools.empty()) l3 += std::string(l3.empty() ? "" : "  \xC2\xB7  ") + "tool " + name_list(s.tools, 3);
     if (!l3.empty()) shot.caption.push_back(l3);
     add_clamp_glyphs(g, s, shot);
+    if (s.robust && !*s.robust) {   // issue 26 (docs/tolerances.md): the fragile marker, a caption line
+      std::string at;
+      for (const auto& f : s.fragile) at += (at.empty() ? "" : ", ") + f.staying;
+      shot.caption.push_back("FRAGILE within tolerance" + (at.empty() ? std::string() : ": too tight at " + at));
+    }
     shots.push_back(std::move(shot));
   }
   return shots;

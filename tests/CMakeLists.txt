@@ -30,6 +30,7 @@ asmplan_test(test_constraints asmplan_constraints asmplan_contacts)
 asmplan_test(test_render asmplan_render)
 asmplan_test(test_pipeline asmplan_pipeline)
 asmplan_test(test_plan_replay asmplan_pipeline asmplan_contacts)
+asmplan_test(test_tolerance asmplan_pipeline asmplan_contacts)
 
 # The fuzz targets' regression inputs, replayed (issue 16).
 include(${CMAKE_SOURCE_DIR}/fuzz/replay.cmake)
