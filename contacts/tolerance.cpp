@@ -138,8 +138,10 @@ double ToleranceGeometry::clearance(int i, int j, const Vec3& d) {
   double tmax = *std::max_element(t_.begin(), t_.end());
   double reach = 4 * tmax + 1;
   double gap = -1;
-  Aabb bi = boxes_[i];
-  if (swept_boxes_overlap(bi, boxes_[j], d, reach)) gap = motion_clearance(meshes_[i], tree(i), meshes_[j], tree(j), d, reach, tol_, tol_);
+  Aabb bi = boxes_[i];   // inflated by the reach: swept_boxes_overlap's margin is an overlap it requires
+  bi.min -= Vec3::Constant(reach);
+  bi.max += Vec3::Constant(reach);
+  if (swept_boxes_overlap(bi, boxes_[j], d, 0)) gap = motion_clearance(meshes_[i], tree(i), meshes_[j], tree(j), d, reach, tol_, tol_);
   gaps_[key] = gap;
   return gap;
 }

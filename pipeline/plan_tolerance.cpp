@@ -99,7 +99,11 @@ Plan TolerancePlanner::plan(const ndbg::Problem& nominal, const ContactSet& c, c
   seconds_ += now_s() - t0;
   if (weak_plan.status != "infeasible") return nominal_plan;
   summary_.chosen = "weak";
-  for (auto& l : weak_plan.locked) l.reason = "no instance within tolerance can be assembled: " + l.reason;
+  std::string overlap;
+  for (auto [i, j] : locked)
+    overlap += nominal.names[i] + " and " + nominal.names[j] + " overlap in every instance (shrunk by their tolerances " +
+               fmt("%g", t_[i]) + " and " + fmt("%g", t_[j]) + " mm they still interfere deeper than " + fmt("%g", tol_) + " mm); ";
+  for (auto& l : weak_plan.locked) l.reason = "no instance within tolerance can be assembled: " + overlap + l.reason;
   return weak_plan;
 }
 

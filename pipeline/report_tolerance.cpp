@@ -6,6 +6,7 @@
 #include "pipeline/report.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace asmplan {
 
@@ -14,6 +15,7 @@ using nlohmann::json;
 namespace {
 
 std::string mm(double x) { return fmt("%.4g", x) + " mm"; }
+double um(double x) { return std::round(x * 1e6) / 1e6; }   // to the micrometre
 
 std::string model_text(const Assembly& a, const ToleranceSummary& t) {
   std::string own;
@@ -29,8 +31,8 @@ json fragile_json(const Step::FragilePair& f, double tol) {
   json j = {{"moving", f.moving}, {"staying", f.staying}, {"clearance", tidy(f.clearance)},
             {"tolerance", tidy(f.tolerance)}, {"why", f.why}};
   if (f.why == "gap along the motion") {
-    j["robust_with_clearance"] = tidy(f.tolerance + tol);                  // mm, at least
-    j["robust_with_tolerance"] = tidy(std::max(0.0, f.clearance - tol));   // mm, combined, below
+    j["robust_with_clearance"] = um(f.tolerance + tol);                  // mm, at least
+    j["robust_with_tolerance"] = um(std::max(0.0, f.clearance - tol));   // mm, combined, below
   }
   return j;
 }

@@ -186,6 +186,24 @@ TEST(Tolerance, PegInAHoleRobustBelowHalfTheClearanceFragileAbove) {
     EXPECT_EQ(ps->fragile[0].staying, "plate") << kind;
     EXPECT_NEAR(ps->fragile[0].tolerance, 0.4, 1e-9) << kind;
     EXPECT_EQ(loose.plan.steps.size(), nominal.plan.steps.size()) << kind;
+    // The report speaks of it: its tolerances section and its summary.
+    if (fs::exists(fs::path(ASMPLAN_BIN) / "asmplan")) {
+      ASSERT_EQ(run(bin("asmplan") + " report '" + loose.out.string() + "' -q"), 0) << kind;
+      json r = read_json_file((loose.out / "report.json").string());
+      ASSERT_TRUE(r.contains("tolerances")) << kind;
+      EXPECT_EQ(r["tolerances"]["fragile_steps"], 1) << kind;
+      EXPECT_NE(r["summary"].get<std::string>().find("fragile"), std::string::npos) << kind;
+      const json& f = r["tolerances"]["steps"][0]["fragile"][0];
+      EXPECT_NEAR(f["robust_with_clearance"].get<double>(), 0.4 +
+                  read_json_file((loose.out / "assembly.json").string())["tolerance"].get<double>(), 1e-5) << kind;
+      std::ifstream html(loose.out / "report.html");
+      std::stringstream hs;
+      hs << html.rdbuf();
+      EXPECT_NE(hs.str().find("<h2>Tolerances</h2>"), std::string::npos) << kind;
+      EXPECT_NE(hs.str().find("FRAGILE"), std::string::npos) << kind;
+      ASSERT_EQ(run(bin("asmplan") + " report '" + nominal.out.string() + "' -q"), 0) << kind;
+      EXPECT_FALSE(read_json_file((nominal.out / "report.json").string()).contains("tolerances")) << kind;
+    }
   }
 }
 
