@@ -136,7 +136,7 @@ json step_to_json(const Step& s) {
     json fr = json::array();
     for (const auto& f : s.fragile)
       fr.push_back({{"moving", f.moving}, {"staying", f.staying}, {"clearance", tidy(f.clearance)},
-                    {"tolerance", tidy(f.tolerance)}, {"why", f.why}});
+                    {"tolerance", f.tolerance}, {"why", f.why}});
     js["fragile"] = fr;
   }
   return js;
@@ -160,7 +160,7 @@ json search_to_json(const SearchStats& ss) {
 }
 
 json tolerance_to_json(const ToleranceSummary& t) {
-  return {{"model", t.model},   {"max_tolerance", tidy(t.max_tolerance)}, {"strong", t.strong}, {"nominal", t.nominal},
+  return {{"model", t.model},   {"max_tolerance", t.max_tolerance}, {"strong", t.strong}, {"nominal", t.nominal},
           {"weak", t.weak},     {"chosen", t.chosen}, {"robust_steps", t.robust_steps},
           {"fragile_steps", t.fragile_steps}};
 }

@@ -29,7 +29,7 @@ std::string model_text(const Assembly& a, const ToleranceSummary& t) {
 
 json fragile_json(const Step::FragilePair& f, double tol) {
   json j = {{"moving", f.moving}, {"staying", f.staying}, {"clearance", tidy(f.clearance)},
-            {"tolerance", tidy(f.tolerance)}, {"why", f.why}};
+            {"tolerance", f.tolerance}, {"why", f.why}};
   if (f.why == "gap along the motion") {
     j["robust_with_clearance"] = um(f.tolerance + tol);                  // mm, at least
     j["robust_with_tolerance"] = um(std::max(0.0, f.clearance - tol));   // mm, combined, below
@@ -54,7 +54,7 @@ void add_tolerance_section(const Assembly& a, const Plan& p, json& r) {
                      : t.chosen == "weak" ? "no instance within tolerance can be assembled (the weak NDBG has no partition)"
                                           : std::to_string(t.fragile_steps) + " of " + std::to_string(p.steps.size()) +
                                                 " steps are fragile: they hold at nominal but not for every instance within tolerance";
-  r["tolerances"] = {{"model", model_text(a, t)},  {"max_tolerance", tidy(t.max_tolerance)}, {"chosen", t.chosen},
+  r["tolerances"] = {{"model", model_text(a, t)},  {"max_tolerance", t.max_tolerance}, {"chosen", t.chosen},
                      {"strong", t.strong},          {"nominal", t.nominal},                   {"weak", t.weak},
                      {"robust_steps", t.robust_steps}, {"fragile_steps", t.fragile_steps},  {"contact_tolerance", tidy(a.tolerance)},
                      {"verdict", said},             {"steps", steps}};
