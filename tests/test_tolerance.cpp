@@ -1,8 +1,10 @@
 // Toleranced parts (issue 26; paper, 7; docs/tolerances.md): offset meshes, clearances along a motion, and the
 // strong, nominal and weak plans of hand-derived products (exact and tessellated meshes) through the stages.
 #include "contacts/tolerance.h"
+#include "core/error.h"
 #include "core/io.h"
 #include "core/plan_check.h"
+#include "ndbg/robust.h"
 #include "samples/cellmesh.h"
 
 #include <gtest/gtest.h>
@@ -147,6 +149,57 @@ TEST(Tolerance, ClearanceAlongTheMotionIsTheGapAlongsideNotTheContactLeft) {
     Mesh base = to_mesh(cellmesh::mesh(box("base", -5, -5, -2, 5, 5, 0))), top = to_mesh(cellmesh::mesh(box("top", -1, -1, 0, 1, 1, 1)));
     EXPECT_LT(motion_clearance(top, build_tri_tree(top), base, build_tri_tree(base), Vec3::UnitZ(), 2.0, 0.005, 0.005), 0);
   }
+}
+
+// Two parts with no contact: free along every direction; locked, G(d) has both arcs along any d.
+TEST(Tolerance, LockPairBindsBothWaysInEveryDbg) {
+  ndbg::Problem p;
+  p.names = {"a", "b"};
+  p.contact_adj.assign(2, {});
+  p.eps = std::sin(0.2 * M_PI / 180) + 1e-9;
+  for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0.3, -0.4, 0.866), Vec3(-0.577, 0.577, -0.577)})
+    EXPECT_TRUE(ndbg::infinitesimal_dbg(p, d.normalized())[0].empty());
+  ndbg::lock_pair(p, 1, 0);
+  EXPECT_EQ(p.constraints.size(), 6u);
+  EXPECT_EQ(p.contact_adj[0], std::vector<int>{1});
+  for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0.3, -0.4, 0.866), Vec3(-0.577, 0.577, -0.577), Vec3(0, 0, -1)}) {
+    ndbg::Digraph g = ndbg::infinitesimal_dbg(p, d.normalized());
+    EXPECT_EQ(g[0], std::vector<int>{1});
+    EXPECT_EQ(g[1], std::vector<int>{0});
+  }
+}
+
+// The strong check adds to the nominal hits, the weak one replaces them; neither keeps the motions.
+TEST(Tolerance, WithHitsJoinsOrReplaces) {
+  ndbg::ExtendedCheck nominal;
+  nominal.hits = [](int, const Vec3&) { return std::vector<int>{1, 3}; };
+  nominal.motion.collisions = [](const ndbg::PartSet&, const ndbg::PartSet&, const std::vector<Pose>&) {
+    return std::vector<std::pair<int, int>>{};
+  };
+  auto extra = [](int, const Vec3&) { return std::vector<int>{2, 3}; };
+  EXPECT_EQ(ndbg::with_hits(nominal, extra, false).hits(0, Vec3::UnitZ()), (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(ndbg::with_hits(nominal, extra, true).hits(0, Vec3::UnitZ()), (std::vector<int>{2, 3}));
+  EXPECT_FALSE(ndbg::with_hits(nominal, extra, false).motion.collisions);
+}
+
+// The objective's fragile term: parsed always, counted and printed only with tolerances.
+TEST(Tolerance, FragileObjectiveTerm) {
+  ndbg::Objective w = ndbg::parse_objective("fragile=5");
+  EXPECT_EQ(w.fragile, 5);
+  EXPECT_EQ(ndbg::objective_text(w), "reorientations=10,directions=1,tools=3,holds=5,parallel=0,depth=0");
+  Plan plan;
+  Step s;
+  s.insert_direction = Vec3(0, 0, -1);
+  s.robust = false;
+  plan.steps = {s, s};
+  plan.steps[1].robust = true;
+  EXPECT_EQ(ndbg::plan_cost(plan, w).fragile, 0);
+  w.tolerance = true;
+  EXPECT_EQ(ndbg::objective_text(w), "reorientations=10,directions=1,tools=3,holds=5,parallel=0,depth=0,fragile=5");
+  ndbg::PlanCost c = ndbg::plan_cost(plan, w);
+  EXPECT_EQ(c.fragile, 1);
+  EXPECT_EQ(ndbg::plan_cost(plan, w, {}, {1, 1}).fragile, 2);
+  EXPECT_THROW(ndbg::parse_objective("fragil=5"), InputError);
 }
 
 TEST(Tolerance, PegInAHoleRobustBelowHalfTheClearanceFragileAbove) {
