@@ -124,6 +124,15 @@ const Step* step_moving(const Plan& p, const std::string& part) {
   return nullptr;
 }
 
+// The products' temporary directory goes when the tests are done.
+struct RemoveProducts : ::testing::Environment {
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("asmplan-tol-" + std::to_string(::getpid())), ec);
+  }
+};
+const auto* kRemoveProducts = ::testing::AddGlobalTestEnvironment(new RemoveProducts);
+
 }  // namespace
 
 TEST(Tolerance, OffsetMeshMovesEveryFaceOfABox) {
@@ -293,27 +302,42 @@ TEST(Tolerance, TheRobustOrderIsChosen) {
   ASSERT_EQ(n.rc, 0);
 }
 
-// A pin pressed into a blind hole, 0.2 mm of interference a side: the nominal plan inserts it (a recorded
-// insertion); both shrunk by 0.02 it still interferes, so no instance can be assembled.
+// A pin pressed into a blind hole, 0.2 mm of interference a side (square, exact; or 32-gons, tessellated): the
+// nominal plan inserts it (a recorded insertion); both shrunk by 0.02 it still interferes, so no instance can
+// be assembled.
 TEST(Tolerance, InterferenceInEveryInstanceIsInfeasible) {
   if (!have_stages()) GTEST_SKIP() << "stages not built in " << ASMPLAN_BIN;
-  cellmesh::Part block;
-  block.name = "block";
-  block.init({-10, -2, 2, 10}, {-10, -2, 2, 10}, {0, 4, 10});
-  block.fill(1);
-  block.at(1, 1, 1) = 0;   // a 4 x 4 blind hole, 6 deep
-  std::vector<std::pair<std::string, std::vector<cellmesh::Tri>>> parts = {
-      {"block", cellmesh::mesh(block)}, {"pin", cellmesh::mesh(box("pin", -2.2, -2.2, 4, 2.2, 2.2, 14))}};
-  Planned nominal = plan_product("pressed", parts, "");
-  ASSERT_EQ(nominal.rc, 0) << "the nominal plan inserts the pin";
-  Planned t = plan_product("pressed-002", parts, "{\"position_tolerance\": 0.02}");
-  EXPECT_EQ(t.rc, 3);
-  EXPECT_EQ(t.plan.status, "infeasible");
-  ASSERT_FALSE(t.plan.locked.empty());
-  EXPECT_NE(t.plan.locked[0].reason.find("no instance within tolerance can be assembled"), std::string::npos)
-      << t.plan.locked[0].reason;
-  EXPECT_EQ(t.plan.tolerance->nominal, "complete");
-  EXPECT_EQ(t.plan.tolerance->weak, "infeasible");
+  for (bool round : {false, true}) {
+    std::string kind = round ? "round" : "square";
+    cellmesh::Part block, pin;
+    block.name = "block";
+    pin.name = "pin";
+    if (!round) {
+      block.init({-10, -2, 2, 10}, {-10, -2, 2, 10}, {0, 4, 10});
+      block.fill(1);
+      block.at(1, 1, 1) = 0;   // a 4 x 4 blind hole, 6 deep
+      pin = box("pin", -2.2, -2.2, 4, 2.2, 2.2, 14);
+    } else {
+      block.init({-10, -2.6, 2.6, 10}, {-10, -2.6, 2.6, 10}, {0, 4, 10}, {{32, 2, 0}});
+      block.fill(3);
+      block.at(1, 1, 1) = 2;   // a round blind hole of radius 2
+      pin.init({-2.6, 2.6}, {-2.6, 2.6}, {4, 14}, {{32, 2.2, 0}});
+      pin.at(0, 0, 0) = 1;     // a round pin of radius 2.2
+    }
+    std::vector<std::pair<std::string, std::vector<cellmesh::Tri>>> parts = {{"block", cellmesh::mesh(block)},
+                                                                             {"pin", cellmesh::mesh(pin)}};
+    Planned nominal = plan_product("pressed-" + kind, parts, "");
+    ASSERT_EQ(nominal.rc, 0) << kind << ": the nominal plan inserts the pin";
+    Planned t = plan_product("pressed-" + kind + "-002", parts, "{\"position_tolerance\": 0.02}");
+    EXPECT_EQ(t.rc, 3) << kind;
+    EXPECT_EQ(t.plan.status, "infeasible") << kind;
+    ASSERT_FALSE(t.plan.locked.empty()) << kind;
+    EXPECT_NE(t.plan.locked[0].reason.find("no instance within tolerance can be assembled"), std::string::npos)
+        << t.plan.locked[0].reason;
+    ASSERT_TRUE(t.plan.tolerance) << kind;
+    EXPECT_EQ(t.plan.tolerance->nominal, "complete") << kind;
+    EXPECT_EQ(t.plan.tolerance->weak, "infeasible") << kind;
+  }
 }
 
 TEST(Tolerance, BadToleranceIsAnInputError) {
