@@ -126,7 +126,8 @@ const Step* step_moving(const Plan& p, const std::string& part) {
 
 // The products' temporary directory goes when the tests are done.
 struct RemoveProducts : ::testing::Environment {
-  void TearDown() override {
+  void TearDown() override {   // ASMPLAN_KEEP_TEST_PRODUCTS=1 keeps them (for measuring)
+    if (std::getenv("ASMPLAN_KEEP_TEST_PRODUCTS")) return;
     std::error_code ec;
     fs::remove_all(fs::temp_directory_path() / ("asmplan-tol-" + std::to_string(::getpid())), ec);
   }
@@ -311,12 +312,12 @@ TEST(Tolerance, InterferenceInEveryInstanceIsInfeasible) {
     std::string kind = round ? "round" : "square";
     cellmesh::Part block, pin;
     block.name = "block";
-    pin.name = "pin";
+    pin.name = "plug";   // not "pin": a round pin is taken for a fastener (constraints/)
     if (!round) {
       block.init({-10, -2, 2, 10}, {-10, -2, 2, 10}, {0, 4, 10});
       block.fill(1);
       block.at(1, 1, 1) = 0;   // a 4 x 4 blind hole, 6 deep
-      pin = box("pin", -2.2, -2.2, 4, 2.2, 2.2, 14);
+      pin = box("plug", -2.2, -2.2, 4, 2.2, 2.2, 14);
     } else {
       block.init({-10, -2.6, 2.6, 10}, {-10, -2.6, 2.6, 10}, {0, 4, 10}, {{32, 2, 0}});
       block.fill(3);
@@ -325,7 +326,7 @@ TEST(Tolerance, InterferenceInEveryInstanceIsInfeasible) {
       pin.at(0, 0, 0) = 1;     // a round pin of radius 2.2
     }
     std::vector<std::pair<std::string, std::vector<cellmesh::Tri>>> parts = {{"block", cellmesh::mesh(block)},
-                                                                             {"pin", cellmesh::mesh(pin)}};
+                                                                             {"plug", cellmesh::mesh(pin)}};
     Planned nominal = plan_product("pressed-" + kind, parts, "");
     ASSERT_EQ(nominal.rc, 0) << kind << ": the nominal plan inserts the pin";
     Planned t = plan_product("pressed-" + kind + "-002", parts, "{\"position_tolerance\": 0.02}");
