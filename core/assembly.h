@@ -24,6 +24,8 @@ struct Part {
   // DFA annotations of the manifest (issue 13, docs/product-manifest.md); unset / empty when not given.
   std::optional<bool> moves;   // moves relative to the parts assembled before it (a mechanism)
   std::string material;        // e.g. "steel"; parts of one material compare equal
+  std::string material_source; // where `material` came from: "manifest", "step" (the part's STEP file); "" when none
+  std::string color;           // "#rrggbb" (sRGB) from the STEP file, "" when none: a hint, never a material
   std::optional<bool> service; // must come apart for service or the disassembly of others
 };
 

@@ -30,6 +30,8 @@ json to_json(const Assembly& a) {
     if (p.box.empty()) parts.back().erase("box");
     if (p.moves) parts.back()["moves"] = *p.moves;
     if (!p.material.empty()) parts.back()["material"] = p.material;
+    if (!p.material_source.empty()) parts.back()["material_source"] = p.material_source;
+    if (!p.color.empty()) parts.back()["color"] = p.color;
     if (p.service) parts.back()["service"] = *p.service;
     if (p.density != 1) parts.back()["density"] = p.density;
   }
@@ -88,6 +90,13 @@ Part part_from_json(const json& jp, std::size_t k, const std::string& file, cons
   p.kind_declared = opt_bool(jp, "kind_declared", false, file, w);
   if (jp.contains("moves")) p.moves = opt_bool(jp, "moves", false, file, w);
   p.material = opt_string(jp, "material", "", file, w);
+  p.material_source = opt_string(jp, "material_source", p.material.empty() ? "" : "manifest", file, w);
+  if (!p.material_source.empty() && p.material_source != "manifest" && p.material_source != "step")
+    bad(file, w + ".material_source", "expected \"manifest\" or \"step\", got \"" + p.material_source + "\"");
+  p.color = opt_string(jp, "color", "", file, w);
+  if (!p.color.empty() && (p.color.size() != 7 || p.color[0] != '#' ||
+                           p.color.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos))
+    bad(file, w + ".color", "expected an sRGB colour \"#rrggbb\", got \"" + p.color + "\"");
   if (jp.contains("service")) p.service = opt_bool(jp, "service", false, file, w);
   p.triangles = static_cast<std::size_t>(need_whole(jp, "triangles", file, w, 0, 1e15));
   p.vertices = static_cast<std::size_t>(need_whole(jp, "vertices", file, w, 0, 1e15));

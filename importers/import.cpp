@@ -5,6 +5,7 @@
 #include "importers/specks.h"
 #include "importers/manifest.h"
 #include "importers/mesh_clean.h"
+#include "importers/phase_clock.h"
 #include "importers/precheck.h"
 #include "importers/readers.h"
 #include "core/error.h"
@@ -189,6 +190,7 @@ struct Job {
   std::vector<std::vector<std::string>> body_warnings;  // discovered: the reader's, per body
   std::vector<std::string> file_warnings;               // the reader's, about the whole file
   std::vector<Mesh> meshes;             // one per spec (manifest) or per body (discovered)
+  std::vector<std::pair<std::string, std::string>> styles;  // parallel to meshes: STEP (material, colour)
   std::vector<MeshReport> reports;
   std::vector<double> welds;
   std::string units;
@@ -310,7 +312,10 @@ void build_manifest_parts(const ReadSettings& rs, Job& job, FileBodies& fb, doub
     const PartSpec& s = specs[job.specs[q]];
     bool last_use = q + 1 == job.specs.size();
     Mesh m;
+    std::set<std::string> materials, colors;   // of the bodies merged: kept when they agree
     auto add = [&](Body& b) {
+      materials.insert(b.material);
+      colors.insert(b.color);
       if (m.vertices.empty() && last_use) { m = std::move(b.mesh); return; }
       std::uint32_t base = static_cast<std::uint32_t>(m.vertices.size());
       m.vertices.insert(m.vertices.end(), b.mesh.vertices.begin(), b.mesh.vertices.end());
@@ -332,6 +337,8 @@ void build_manifest_parts(const ReadSettings& rs, Job& job, FileBodies& fb, doub
     } else {
       for (auto& b : fb.bodies) add(b);
     }
+    job.styles.push_back({materials.size() == 1 ? *materials.begin() : std::string(),
+                          colors.size() == 1 ? *colors.begin() : std::string()});
     finish_mesh(rs, job, std::move(m), s.name, s.transform, scale);
   }
 }
@@ -368,6 +375,8 @@ void run_job(const ReadSettings& rs, Job& job) {
   job.file_warnings = fb.warnings;
   if (rs.ticker && rs.verbosity >= 2)
     for (const auto& t : fb.timings) rs.ticker->line(job.file + ": " + t);
+  // Cleaning and checking the file's meshes (finish_mesh) on this thread: its own phase line.
+  PhaseClock clean(PhaseClock::kThread);
   // Units: STEP is converted by OCCT; mesh formats use the manifest's units, else the file's, else mm.
   job.units = !fb.units.empty() ? (fb.file_units.empty() ? fb.units : fb.file_units)
               : !man.units.empty() ? man.units : !fb.file_units.empty() ? fb.file_units : "mm";
@@ -378,11 +387,14 @@ void run_job(const ReadSettings& rs, Job& job) {
       job.body_selectors.push_back(b.selector);
       job.body_warnings.push_back(b.warnings);
       std::string pn = fb.bodies.size() == 1 ? fs::path(job.file).stem().string() : b.name;
+      job.styles.push_back({b.material, b.color});
       finish_mesh(rs, job, std::move(b.mesh), pn, std::nullopt, scale);
     }
-    return;
+  } else {
+    build_manifest_parts(rs, job, fb, scale);
   }
-  build_manifest_parts(rs, job, fb, scale);
+  if (rs.ticker && rs.verbosity >= 2)
+    rs.ticker->line(job.file + ": mesh cleaning and checks " + clean.text() + " (" + std::to_string(job.meshes.size()) + " parts)");
 }
 
 // Runs every job: STEP files first, one at a time (OCCT's reader keeps global state), then the mesh files
@@ -443,6 +455,11 @@ struct OrderedParts {
     p.box = job.reports[k].box;
     p.volume = job.reports[k].volume;
     p.warnings = warnings_of(job.reports[k]);
+    if (k < job.styles.size()) {   // the STEP file's material and colour (a manifest material overrides)
+      p.material = job.styles[k].first;
+      p.material_source = p.material.empty() ? "" : "step";
+      p.color = job.styles[k].second;
+    }
     warned += !p.warnings.empty();
     weld_min = std::min(weld_min, job.welds[k]);
     weld_max = std::max(weld_max, job.welds[k]);
@@ -466,7 +483,10 @@ void order_manifest_parts(const Product& product, const PartFiles& pf, std::vect
     const PartSpec& s = specs[k];
     out.take(a, jobs[where[k].first], where[k].second, s.name, s.node.empty() ? s.file : s.file + "#" + s.node);
     a.parts.back().moves = man.parts[k].moves;
-    a.parts.back().material = man.parts[k].material;
+    if (!man.parts[k].material.empty()) {
+      a.parts.back().material = man.parts[k].material;
+      a.parts.back().material_source = "manifest";
+    }
     a.parts.back().service = man.parts[k].service;
     a.parts.back().density = part_density(man, man.parts[k], product.manifest_path);
     if (!man.parts[k].kind.empty()) {

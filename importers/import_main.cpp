@@ -1,5 +1,6 @@
 // asmplan-import: a product directory becomes OUT/assembly.json and OUT/meshes.bin (see import.h).
 #include "importers/import.h"
+#include "importers/phase_clock.h"
 #include "tools/tool_library.h"
 #include "core/progress.h"
 #include "core/error.h"
@@ -76,18 +77,15 @@ int main(int argc, char** argv) {
       // One ticker for reading and writing, so that no fresh quiet second falls between them.
       asmplan::Progress progress("import", opt.verbosity >= 1);
       opt.progress = &progress;
-      auto t0 = std::chrono::steady_clock::now();
+      asmplan::PhaseClock all;   // process CPU: every thread of the stage
       r = asmplan::import_product(opt);
-      auto t1 = std::chrono::steady_clock::now();
+      const double read_wall = all.wall(), read_cpu = all.cpu();
       progress.set("writing " + out + "/meshes.bin and assembly.json");
+      asmplan::PhaseClock writing;
       asmplan::write_import(out, r, glb);
-      auto t2 = std::chrono::steady_clock::now();
-      if (opt.verbosity >= 2) {   // per-phase times (the STEP reader's phases are printed above)
-        char line[160];
-        std::snprintf(line, sizeof line, "time: reading, cleaning and checking %.2f s, writing %.2f s",
-                      std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
-        progress.line(line);
-      }
+      if (opt.verbosity >= 2)   // per-phase times (the STEP reader's phases are printed above)
+        progress.line("time: reading, cleaning and checking " + asmplan::PhaseClock::text(read_wall, read_cpu) +
+                      ", writing " + writing.text() + ", in all " + all.text());
     }
     if (opt.verbosity > 0) {
       for (const auto& line : r.summary) std::fprintf(stderr, "asmplan-import: %s\n", line.c_str());

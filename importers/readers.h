@@ -15,6 +15,9 @@ struct Body {
   std::string selector;  // what the manifest's "node" matches: the body name, or its path "a/b/c"
   Mesh mesh;             // vertices placed by the file's transforms, in the file's units (see FileBodies)
   std::vector<std::string> warnings;  // about this body's name (STEP: de-duplicated, taken from its product)
+  std::string material;  // STEP: the file's material name for the solid (MATERIAL_DESIGNATION), "" when none
+  std::string color;     // STEP: its colour, "#rrggbb" sRGB, "" when none
+  std::string color_from;  // STEP: "solid", "product", "instance" or "faces" (importers/step_styles.h)
 };
 
 struct FileBodies {
@@ -58,6 +61,7 @@ struct StepReadOptions {
   // was lost.
   bool keep_damaged = false;
   int threads = 0;            // meshing threads (one solid definition per task); 0: the cores, at most 8
+  bool styles = true;         // read colours and materials (Body::material, Body::color)
   // Called from the meshing threads with "meshing <solid>", done and total solids (thread-safe callee).
   std::function<void(const std::string&, long, long)> progress;
 };

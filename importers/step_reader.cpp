@@ -5,10 +5,14 @@
 // Before the transfer the file's references are checked (step_check.h): a damaged file is an error.
 // This is the only translation unit that includes OpenCASCADE headers.
 #include "importers/readers.h"
+#include "importers/phase_clock.h"
 #include "importers/step_check.h"
+#include "importers/step_styles.h"
 #include "core/error.h"
 
 #include <BRepBndLib.hxx>
+#include <BRepTools.hxx>
+#include <BRep_Builder.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Tool.hxx>
 #include <Bnd_Box.hxx>
@@ -42,15 +46,18 @@
 #include <XSControl_WorkSession.hxx>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <future>
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 namespace asmplan {
@@ -107,6 +114,7 @@ struct Leaf {
   std::string product;        // when the instance has no name of its own: the product it is named after
   TopoDS_Shape shape;         // located in the product frame
   int def = -1;               // its solid definition (index into TreeWalker::defs)
+  StepStyle style;            // its colour and material in the file (step_styles.h)
 };
 
 // Something of the file that gave no body: a product or instance whose shape is missing or empty.
@@ -122,7 +130,11 @@ struct TreeWalker {
   std::vector<Lost> lost;
   std::map<std::string, int> def_of;  // shape label entry -> index into defs
   std::vector<int> defs;              // the first leaf of each definition, in file order
+  std::vector<TopoDS_Shape> def_shapes;  // each definition's shape as the file defines it (unplaced)
+  std::vector<int> twin_of;           // per definition: an earlier one of identical B-rep (find_twins), or -1
   std::set<std::string> names_seen;   // every shape label name met (the products reached)
+  const StepStyles* styles = nullptr; // colours and materials; none when null
+  std::vector<TDF_Label> chain;       // the instances (component labels) from the root to the walk's label
 
   static std::string entry(const TDF_Label& l) {
     TCollection_AsciiString e;
@@ -170,7 +182,9 @@ struct TreeWalker {
           }
         }
         std::string seg = cn.empty() ? "?" : cn;
+        chain.push_back(c);
         walk(ref, loc * XCAFDoc_ShapeTool::GetLocation(c), cn, cfrom, path.empty() ? seg : path + "/" + seg);
+        chain.pop_back();
       }
       return;
     }
@@ -180,20 +194,25 @@ struct TreeWalker {
       lost.push_back({who, "its shape is missing (not transferred)"});
       return;
     }
-    s = s.Moved(loc);
-    std::vector<TopoDS_Shape> solids;
+    const TopoDS_Shape unplaced = s;
+    s = s.Moved(loc);   // the definition itself is kept unplaced in def_shapes
+    std::vector<TopoDS_Shape> solids, unplaced_solids;
     for (TopExp_Explorer e(s, TopAbs_SOLID); e.More(); e.Next()) solids.push_back(e.Current());
+    for (TopExp_Explorer e(unplaced, TopAbs_SOLID); e.More(); e.Next()) unplaced_solids.push_back(e.Current());
     if (solids.empty()) {
       // A shell or face set without a solid: keep it as one body so the mesh checks can report it.
       bool has_face = TopExp_Explorer(s, TopAbs_FACE).More();
-      if (has_face) solids.push_back(s);
+      if (has_face) solids.push_back(s), unplaced_solids.push_back(unplaced);
     }
     if (solids.empty()) {
       lost.push_back({who, "its shape is empty (no solid, no face)"});
       return;
     }
     auto it = def_of.emplace(entry(label), static_cast<int>(defs.size())).first;
-    if (it->second == static_cast<int>(defs.size())) defs.push_back(static_cast<int>(leaves.size()));
+    if (it->second == static_cast<int>(defs.size())) {
+      defs.push_back(static_cast<int>(leaves.size()));
+      def_shapes.push_back(XCAFDoc_ShapeTool::GetShape(label));
+    }
     for (std::size_t k = 0; k < solids.size(); ++k) {
       Leaf l;
       bool many = solids.size() > 1;
@@ -202,6 +221,7 @@ struct TreeWalker {
       l.path = many ? path + "#" + std::to_string(k + 1) : path;
       l.shape = solids[k];
       l.def = it->second;
+      if (styles) l.style = styles->of(label, unplaced_solids[k], chain);
       leaves.push_back(std::move(l));
     }
   }
@@ -274,12 +294,6 @@ void name_warnings(std::vector<Body>& bodies, const std::vector<Leaf>& leaves) {
   }
 }
 
-std::string seconds(double s) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f s", s);
-  return b;
-}
-
 // "a, b, c" of at most `most` items, then "and N more".
 std::string list_of(const std::vector<std::string>& v, std::size_t most = 20) {
   std::string s;
@@ -334,12 +348,61 @@ std::string lost_parts_warning(const TreeWalker& w, const StepScan& scan, const 
          "; the parts kept may be incomplete (see their mesh warnings)";
 }
 
-// Meshing: one task per solid definition, meshing its first instance as located in the file (the
-// triangulation a sequential pass would make); the other instances share it. Largest first. Returns the
-// number of definitions; `threads` gets the threads used.
+// Definitions of identical B-rep: a file (FreeCAD, KiCad) often writes each copy of a part as its own
+// shape rather than as one shape instanced twice. Two definitions whose BRep text (geometry, topology,
+// inner locations; not their placement) is the same mesh to the same triangles, so a twin takes its
+// original's triangulation instead of being meshed again (share_twin_meshes). Candidates are grouped by
+// their counts of sub-shapes first, so that only those alike are written out and compared. Returns the
+// number of twins.
+std::size_t find_twins(TreeWalker& w) {
+  w.twin_of.assign(w.defs.size(), -1);
+  std::map<std::array<std::size_t, 4>, std::vector<int>> alike;
+  for (std::size_t d = 0; d < w.defs.size(); ++d) {
+    std::array<std::size_t, 4> n{0, 0, 0, 0};
+    const TopAbs_ShapeEnum kinds[4] = {TopAbs_SOLID, TopAbs_FACE, TopAbs_EDGE, TopAbs_VERTEX};
+    for (int k = 0; k < 4; ++k)
+      for (TopExp_Explorer e(w.def_shapes[d], kinds[k]); e.More(); e.Next()) ++n[k];
+    alike[n].push_back(static_cast<int>(d));
+  }
+  std::size_t twins = 0;
+  for (const auto& [counts, group] : alike) {
+    if (group.size() < 2) continue;
+    std::vector<std::pair<std::string, int>> seen;   // BRep text -> its first definition
+    for (int d : group) {
+      std::ostringstream os;
+      BRepTools::Write(w.def_shapes[d].Located(TopLoc_Location()), os, false, false, TopTools_FormatVersion_VERSION_1);
+      std::string text = os.str();
+      auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& p) { return p.first == text; });
+      if (it == seen.end()) seen.emplace_back(std::move(text), d);
+      else w.twin_of[d] = it->second, ++twins;
+    }
+  }
+  return twins;
+}
+
+// The triangulations of each twin's original, face by face (the same order: the same topology), shared
+// with the twin. Triangulations live in a face's own frame, so the twin's placement needs nothing.
+void share_twin_meshes(const TreeWalker& w) {
+  BRep_Builder builder;
+  for (std::size_t d = 0; d < w.defs.size(); ++d) {
+    if (w.twin_of[d] < 0) continue;
+    TopExp_Explorer from(w.def_shapes[w.twin_of[d]], TopAbs_FACE), to(w.def_shapes[d], TopAbs_FACE);
+    for (; from.More() && to.More(); from.Next(), to.Next()) {
+      TopLoc_Location floc;
+      const Handle(Poly_Triangulation)& tri = BRep_Tool::Triangulation(TopoDS::Face(from.Current()), floc);
+      if (!tri.IsNull()) builder.UpdateFace(TopoDS::Face(to.Current()), tri);
+    }
+  }
+}
+
+// Meshing: one task per distinct solid definition (not a twin), meshing its first instance as located in
+// the file (the triangulation a sequential pass would make); the other instances share it. Largest
+// first. Returns the number of definitions meshed; `threads` gets the threads used.
 std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle, const StepReadOptions& opt,
                              const std::string& display, int& threads) {
-  std::vector<int> order(w.defs.begin(), w.defs.end());
+  std::vector<int> order;
+  for (std::size_t d = 0; d < w.defs.size(); ++d)
+    if (w.twin_of[d] < 0) order.push_back(w.defs[d]);
   std::vector<std::size_t> faces(w.leaves.size(), 0);
   for (int d : order)
     for (std::size_t q = d; q < w.leaves.size() && w.leaves[q].def == w.leaves[d].def; ++q)
@@ -351,6 +414,17 @@ std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex err_mu;
   std::string err;
+  // The solids being meshed now, named in the progress line ("meshing "p6", "p13" 2/26").
+  std::vector<std::string> busy;
+  auto in_flight = [&](const std::string& who, bool start) {
+    std::lock_guard<std::mutex> lk(err_mu);
+    if (start) busy.push_back(who);
+    else busy.erase(std::find(busy.begin(), busy.end(), who));
+    if (!opt.progress || busy.empty()) return;
+    std::string names;
+    for (const auto& b : busy) names += (names.empty() ? "" : ", ") + b;
+    opt.progress("meshing " + names, static_cast<long>(done.load()), static_cast<long>(order.size()));
+  };
   auto worker = [&]() {
     for (;;) {
       std::size_t k = next++;
@@ -362,7 +436,7 @@ std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle
       const int first = order[k];
       const Leaf& l = w.leaves[first];
       const std::string who = l.name.empty() ? "solid " + std::to_string(first + 1) : "\"" + l.name + "\"";
-      if (opt.progress) opt.progress("meshing " + who, static_cast<long>(done.load()), static_cast<long>(order.size()));
+      in_flight(who, true);
       try {
         for (std::size_t q = first; q < w.leaves.size() && w.leaves[q].def == l.def; ++q)
           BRepMesh_IncrementalMesh mesher(w.leaves[q].shape, chord_tol, false, angle, false);
@@ -374,6 +448,7 @@ std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle
         if (err.empty()) err = display + ": meshing " + who + " failed: " + e.what();
       }
       ++done;
+      in_flight(who, false);
     }
   };
   {
@@ -396,8 +471,6 @@ FileBodies read_step_file(const std::string& path, const std::string& display, d
 }
 
 FileBodies read_step_file(const std::string& path, const std::string& display, const StepReadOptions& opt) {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   FileBodies fb;
   fb.units = "mm";
   double chord_tol = opt.chord_tol;
@@ -413,15 +486,23 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
     app->NewDocument("MDTV-XCAF", doc);
     STEPCAFControl_Reader reader;
     reader.SetNameMode(true);
-    reader.SetColorMode(false);
+    reader.SetColorMode(opt.styles);   // colours and materials: StepStyles
+    reader.SetMatMode(opt.styles);
     reader.SetLayerMode(false);
-    auto t = Clock::now();
+    // 1. References: every #N an instance uses must be defined (OCCT nulls the others silently). The
+    // scan (plain C++, no OCCT) runs on a second thread while OCCT parses the file.
+    PhaseClock clock;   // process CPU: the meshing threads count
+    double scan_wall = 0, scan_cpu = 0;
+    std::future<StepScan> scanning = std::async(std::launch::async, [&] {
+      PhaseClock c(PhaseClock::kThread);
+      StepScan r = scan_step_file(path, display);
+      scan_wall = c.wall(), scan_cpu = c.cpu();
+      return r;
+    });
     const bool parsed = reader.ReadFile(path.c_str()) == IFSelect_RetDone;
-    fb.timings.push_back("parse " + seconds(since(t)));
-    // 1. References: every #N an instance uses must be defined (OCCT nulls the others silently).
-    t = Clock::now();
-    StepScan scan = scan_step_file(path, display);
-    fb.timings.push_back("reference check " + seconds(since(t)) + " (" + std::to_string(scan.instances) + " instances)");
+    StepScan scan = scanning.get();
+    fb.timings.push_back("parse " + clock.text() + ", the reference check beside it " + PhaseClock::text(scan_wall, scan_cpu) +
+                         " (" + std::to_string(scan.instances) + " instances)");
     std::string first_bad;
     if (scan.dangling_count > 0) {
       first_bad = describe(scan.dangling[0]);
@@ -434,12 +515,12 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
     TColStd_SequenceOfAsciiString lengths, angles, solid_angles;
     reader.ChangeReader().FileUnits(lengths, angles, solid_angles);
     if (lengths.Length() > 0) fb.file_units = unit_name(lengths.Value(1).ToCString());
-    t = Clock::now();
+    clock.restart();
     if (!reader.Transfer(doc)) throw InputError(display + ": STEP transfer failed (no shapes could be translated)");
-    fb.timings.push_back("transfer " + seconds(since(t)));
+    fb.timings.push_back("transfer " + clock.text());
     // 2. Entities that failed to transfer; the tree and what gave no body.
     const std::vector<std::string> failed = transfer_fails(reader);
-    t = Clock::now();
+    clock.restart();
     TreeWalker w;
     for (const auto& p : scan.products) {
       w.products.insert(trimmed(p.name));
@@ -449,12 +530,14 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       if (trimmed(o.name).empty()) w.unnamed_ids.insert(trimmed(o.id));
       else w.instance_names.insert(trimmed(o.name));
     }
+    const StepStyles styles(doc);
+    if (opt.styles) w.styles = &styles;
     Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
     TDF_LabelSequence roots;
     tool->GetFreeShapes(roots);
     for (Standard_Integer k = 1; k <= roots.Length(); ++k)
       w.walk(roots.Value(k), TopLoc_Location(), "", "", own_name(roots.Value(k)));
-    fb.timings.push_back("assembly tree " + seconds(since(t)) + " (" + std::to_string(w.leaves.size()) + " solids of " +
+    fb.timings.push_back("assembly tree " + clock.text() + " (" + std::to_string(w.leaves.size()) + " solids of " +
                          std::to_string(w.defs.size()) + " definitions)");
     if (!opt.keep_damaged && !w.lost.empty())
       throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
@@ -468,33 +551,46 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       double diag = box.IsVoid() ? 1.0 : std::sqrt(box.SquareExtent());
       chord_tol = 1.25e-4 * diag;
     }
-    // 3. Meshing (mesh_definitions).
-    t = Clock::now();
+    // 3. Meshing (mesh_definitions) of the distinct definitions (find_twins).
+    clock.restart();
     const double angle = opt.angle_deg * M_PI / 180.0;
     int threads = 0;
+    const std::size_t twins = find_twins(w);
+    fb.timings.push_back("identical definitions " + clock.text() + " (" + std::to_string(twins) + " of " +
+                         std::to_string(w.defs.size()) + " are copies of another: meshed once)");
+    clock.restart();
     const std::size_t definitions = mesh_definitions(w, chord_tol, angle, opt, display, threads);
+    share_twin_meshes(w);
     char chord_text[32];
     std::snprintf(chord_text, sizeof chord_text, "%.4g", chord_tol);
-    fb.timings.push_back("mesh " + seconds(since(t)) + " (" + std::to_string(definitions) + " definitions on " +
+    fb.timings.push_back("mesh " + clock.text() + " (" + std::to_string(definitions) + " distinct definitions on " +
                          std::to_string(threads) + " threads, chord " + chord_text + " mm)");
-    t = Clock::now();
+    // 4. Triangles out. A face BRepMesh left without a triangulation failed (a retry with the same
+    // settings fails again): the body says so, and its mesh checks count the hole it leaves.
+    clock.restart();
+    std::size_t bare_total = 0;
     for (auto& l : w.leaves) {
-      // Every face is triangulated by now (instances share their definition's faces); a face that is
-      // not (a definition sharing faces with another) is meshed here, as a sequential pass would.
-      bool all = true;
-      for (TopExp_Explorer e(l.shape, TopAbs_FACE); e.More() && all; e.Next()) {
+      std::size_t faces = 0, bare = 0;
+      for (TopExp_Explorer e(l.shape, TopAbs_FACE); e.More(); e.Next(), ++faces) {
         TopLoc_Location floc;
-        all = !BRep_Tool::Triangulation(TopoDS::Face(e.Current()), floc).IsNull();
+        bare += BRep_Tool::Triangulation(TopoDS::Face(e.Current()), floc).IsNull();
       }
-      if (!all) BRepMesh_IncrementalMesh mesher(l.shape, chord_tol, false, angle, false);
       Body b;
       b.name = l.name;
       b.selector = l.path;
       b.mesh = mesh_of(l.shape);
+      b.material = l.style.material;
+      b.color = l.style.color;
+      b.color_from = l.style.color_from;
+      if (bare > 0)
+        b.warnings.push_back("OpenCASCADE could not mesh " + std::to_string(bare) + " of its " + std::to_string(faces) +
+                             " faces at chord " + chord_text + " mm (invalid or degenerate B-rep faces): the mesh has holes there");
+      bare_total += bare;
       fb.bodies.push_back(std::move(b));
     }
     name_warnings(fb.bodies, w.leaves);
-    fb.timings.push_back("copy triangles " + seconds(since(t)));
+    fb.timings.push_back("copy triangles " + clock.text() +
+                         (bare_total ? " (" + std::to_string(bare_total) + " faces without a triangulation)" : ""));
     app->Close(doc);
   } catch (const Standard_Failure& e) {
     throw InputError(display + ": OpenCASCADE failed reading the STEP file: " + e.GetMessageString());
