@@ -233,8 +233,14 @@ StepScan scan_step_file(const std::string& path, const std::string& display) {
   for_each_instance(s, [&](long id, const std::string&, long, std::size_t, std::size_t) { defined.push_back(id); });
   r.instances = defined.size();
   std::sort(defined.begin(), defined.end());
+  std::vector<long> referenced;
+  std::vector<StepOrphan> shape_reps;   // candidates: every shape representation
   for_each_instance(s, [&](long id, const std::string& type, long line, std::size_t b, std::size_t e) {
+    if (type.size() >= 20 && type.compare(type.size() - 20, 20, "SHAPE_REPRESENTATION") == 0 &&
+        type != "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION")
+      shape_reps.push_back({id, type, line});
     for_each_reference(s, b, e, [&](long ref) {
+      referenced.push_back(ref);
       if (std::binary_search(defined.begin(), defined.end(), ref)) return;
       ++r.dangling_count;
       if (r.dangling.size() < kKeepDangling) {
@@ -259,8 +265,16 @@ StepScan scan_step_file(const std::string& path, const std::string& display) {
       r.occurrences.push_back(std::move(o));
     }
   });
+  std::sort(referenced.begin(), referenced.end());
+  for (const auto& o : shape_reps)
+    if (!std::binary_search(referenced.begin(), referenced.end(), o.entity)) r.orphans.push_back(o);
   if (r.dangling_count > 0) attribute(s, r);
   return r;
+}
+
+std::string describe(const StepOrphan& o) {
+  return "#" + std::to_string(o.entity) + " (" + o.type + ", line " + std::to_string(o.line) +
+         ") is geometry that no product uses (its product was cut away?)";
 }
 
 std::string describe(const StepDangling& d) {

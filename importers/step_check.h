@@ -29,12 +29,22 @@ struct StepOccurrence {
   std::string id, name;  // NEXT_ASSEMBLY_USAGE_OCCURRENCE('id', 'name', ...): an instance in an assembly
 };
 
+// A shape representation no instance refers to: geometry no product uses. Exporters do not write
+// them; a file cut after a part's geometry and before its SHAPE_DEFINITION_REPRESENTATION and PRODUCT
+// leaves one (the pen's STEP cut at 85% of its lines: no dangling reference, a part gone).
+struct StepOrphan {
+  long entity = 0;
+  std::string type;      // "ADVANCED_BREP_SHAPE_REPRESENTATION", ...
+  long line = 0;
+};
+
 struct StepScan {
   std::size_t instances = 0;              // #N = ... instances in DATA sections
   std::size_t dangling_count = 0;         // references to undefined instances, in all
   std::vector<StepDangling> dangling;     // the first few of them, in file order
   std::vector<StepProduct> products;      // PRODUCT instances, in file order
   std::vector<StepOccurrence> occurrences;  // NEXT_ASSEMBLY_USAGE_OCCURRENCE instances, in file order
+  std::vector<StepOrphan> orphans;        // shape representations nothing refers to, in file order
   // With dangling references: the names of the products whose shapes hold one (the shape's
   // representation up to its SHAPE_DEFINITION_REPRESENTATION, PRODUCT_DEFINITION_SHAPE,
   // PRODUCT_DEFINITION, its formation and PRODUCT), in file order of the products.
@@ -47,5 +57,7 @@ StepScan scan_step_file(const std::string& path, const std::string& display);
 // "#812 (CLOSED_SHELL, line 604, in the shape of product "pin") refers to #1133, which the file does
 // not define".
 std::string describe(const StepDangling& d);
+// "#920 (ADVANCED_BREP_SHAPE_REPRESENTATION, line 1071) is geometry that no product uses"
+std::string describe(const StepOrphan& o);
 
 }  // namespace asmplan

@@ -1,9 +1,10 @@
 // STEP reader through OpenCASCADE XCAF: walks the assembly tree of the document (free shapes,
 // components, referred shapes) composing instance locations, and tessellates every leaf solid with
-// BRepMesh_IncrementalMesh, one task per solid definition on a few threads (the instances of a
-// definition share its triangulation). OCCT converts lengths to millimetres (xstep.cascade.unit = MM).
-// Before the transfer the file's references are checked (step_check.h): a damaged file is an error.
-// This is the only translation unit that includes OpenCASCADE headers.
+// BRepMesh_IncrementalMesh, one task per distinct solid definition on a few threads (the instances of a
+// definition, and definitions of identical B-rep, share its triangulation). OCCT converts lengths to
+// millimetres (xstep.cascade.unit = MM). Before the transfer the file's references are checked
+// (step_check.h): a damaged file is an error. Colours and materials: step_styles.h. With step_styles.cpp
+// the only translation units that include OpenCASCADE headers.
 #include "importers/readers.h"
 #include "importers/phase_clock.h"
 #include "importers/step_check.h"
@@ -334,6 +335,7 @@ std::string lost_parts_warning(const TreeWalker& w, const StepScan& scan, const 
   for (const auto& l : w.lost) lost.push_back(l.what + " (" + l.why + ")");
   for (const auto& p : scan.damaged_products)
     lost.push_back("product \"" + p + "\" (its shape refers to undefined instances: what is left of it is kept)");
+  for (const auto& o : scan.orphans) lost.push_back("the part of shape " + describe(o) + ": not imported");
   for (const auto& p : scan.products) {
     std::string n = trimmed(p.name.empty() ? p.id : p.name);
     if (!n.empty() && !w.names_seen.count(n) && !w.names_seen.count(trimmed(p.id)))
@@ -461,6 +463,33 @@ std::size_t mesh_definitions(const TreeWalker& w, double chord_tol, double angle
   return order.size();
 }
 
+// The bodies of the leaves, their triangles copied out of OCCT. A face BRepMesh left without a
+// triangulation failed (a retry with the same settings fails again): the body says so, and its mesh
+// checks count the hole it leaves. Returns the number of such faces.
+std::size_t bodies_of(const TreeWalker& w, const std::string& chord_text, FileBodies& fb) {
+  std::size_t bare_total = 0;
+  for (const auto& l : w.leaves) {
+    std::size_t faces = 0, bare = 0;
+    for (TopExp_Explorer e(l.shape, TopAbs_FACE); e.More(); e.Next(), ++faces) {
+      TopLoc_Location floc;
+      bare += BRep_Tool::Triangulation(TopoDS::Face(e.Current()), floc).IsNull();
+    }
+    Body b;
+    b.name = l.name;
+    b.selector = l.path;
+    b.mesh = mesh_of(l.shape);
+    b.material = l.style.material;
+    b.color = l.style.color;
+    b.color_from = l.style.color_from;
+    if (bare > 0)
+      b.warnings.push_back("OpenCASCADE could not mesh " + std::to_string(bare) + " of its " + std::to_string(faces) +
+                           " faces at chord " + chord_text + " mm (invalid or degenerate B-rep faces): the mesh has holes there");
+    bare_total += bare;
+    fb.bodies.push_back(std::move(b));
+  }
+  return bare_total;
+}
+
 }  // namespace
 
 FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol, double angle_deg) {
@@ -509,8 +538,15 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       std::string more = scan.dangling_count > 1
                              ? " (and " + std::to_string(scan.dangling_count - 1) + " more references to undefined instances)"
                              : "";
-      if (!opt.keep_damaged || !parsed) throw InputError(damaged + "instance " + first_bad + more + allow);
+      if (!opt.keep_damaged) throw InputError(damaged + "instance " + first_bad + more + allow);
+      if (!parsed)
+        throw InputError(damaged + "instance " + first_bad + more + "; OpenCASCADE cannot parse what is left (a cut inside "
+                         "an instance?), so settings.damaged_step \"warn\" cannot read it either");
     }
+    // Geometry no product uses: a file cut between a part's shape and its product (no dangling reference).
+    if (!scan.orphans.empty() && first_bad.empty() && !opt.keep_damaged)
+      throw InputError(damaged + "shape " + describe(scan.orphans[0]) +
+                       (scan.orphans.size() > 1 ? " (and " + std::to_string(scan.orphans.size() - 1) + " more)" : "") + allow);
     if (!parsed) throw InputError(display + ": not a readable STEP file (OpenCASCADE could not parse it)");
     TColStd_SequenceOfAsciiString lengths, angles, solid_angles;
     reader.ChangeReader().FileUnits(lengths, angles, solid_angles);
@@ -542,7 +578,7 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
     if (!opt.keep_damaged && !w.lost.empty())
       throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
                        (failed.empty() ? std::string() : " (first entity that failed to transfer: " + failed[0] + ")") + allow);
-    if (opt.keep_damaged && (!first_bad.empty() || !w.lost.empty()))
+    if (opt.keep_damaged && (!first_bad.empty() || !w.lost.empty() || !scan.orphans.empty()))
       fb.warnings.push_back(lost_parts_warning(w, scan, first_bad, failed));
     if (w.leaves.empty()) return fb;
     if (chord_tol <= 0) {
@@ -565,29 +601,9 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
     std::snprintf(chord_text, sizeof chord_text, "%.4g", chord_tol);
     fb.timings.push_back("mesh " + clock.text() + " (" + std::to_string(definitions) + " distinct definitions on " +
                          std::to_string(threads) + " threads, chord " + chord_text + " mm)");
-    // 4. Triangles out. A face BRepMesh left without a triangulation failed (a retry with the same
-    // settings fails again): the body says so, and its mesh checks count the hole it leaves.
+    // 4. Triangles out (bodies_of).
     clock.restart();
-    std::size_t bare_total = 0;
-    for (auto& l : w.leaves) {
-      std::size_t faces = 0, bare = 0;
-      for (TopExp_Explorer e(l.shape, TopAbs_FACE); e.More(); e.Next(), ++faces) {
-        TopLoc_Location floc;
-        bare += BRep_Tool::Triangulation(TopoDS::Face(e.Current()), floc).IsNull();
-      }
-      Body b;
-      b.name = l.name;
-      b.selector = l.path;
-      b.mesh = mesh_of(l.shape);
-      b.material = l.style.material;
-      b.color = l.style.color;
-      b.color_from = l.style.color_from;
-      if (bare > 0)
-        b.warnings.push_back("OpenCASCADE could not mesh " + std::to_string(bare) + " of its " + std::to_string(faces) +
-                             " faces at chord " + chord_text + " mm (invalid or degenerate B-rep faces): the mesh has holes there");
-      bare_total += bare;
-      fb.bodies.push_back(std::move(b));
-    }
+    const std::size_t bare_total = bodies_of(w, chord_text, fb);
     name_warnings(fb.bodies, w.leaves);
     fb.timings.push_back("copy triangles " + clock.text() +
                          (bare_total ? " (" + std::to_string(bare_total) + " faces without a triangulation)" : ""));

@@ -1588,3 +1588,150 @@ TEST(Import, SpecksBelowTwiceTheContactToleranceAreDroppedWithAWarning) {
   one.write("b.obj", "o tiny\n" + obj_cube(1, 0.002, Vec3(12, 5, 5)));
   EXPECT_EQ(import_dir(one.str()).assembly.parts.size(), 2u);
 }
+
+// ---------------------------------------------------------------- STEP colours, materials, twins (issue 23)
+
+TEST(StepStyles, MaterialsAndColoursOfAFileWrittenByOpenCascade) {
+  // tests/data/importers/step-names/bracket_styles.step (make_step_fixtures.cpp): PLATE steel and #cc0000 on
+  // its product, BOLT brass and #1a66b3 on its solid, NUT only #33cc33, PINS neither.
+  TempDir t;
+  t.copy(kData + "/importers/step-names/bracket_styles.step", "bracket.step");
+  ImportResult r = import_dir(t.str());
+  struct Want {
+    const char *name, *material, *color;
+  };
+  const Want want[] = {{"plate", "steel", "#cc0000"}, {"bolt", "brass", "#1a66b3"}, {"bolt_2", "brass", "#1a66b3"},
+                       {"nut", "", "#33cc33"},        {"nut_2", "", "#33cc33"},      {"pins_1", "", ""}, {"pins_2", "", ""}};
+  ASSERT_EQ(r.assembly.parts.size(), 7u);
+  for (const auto& w : want) {
+    SCOPED_TRACE(w.name);
+    const Part& p = part(r.assembly, w.name);
+    EXPECT_EQ(p.material, w.material);
+    EXPECT_EQ(p.material_source, std::string(w.material).empty() ? "" : "step");
+    EXPECT_EQ(p.color, w.color);
+  }
+  // assembly.json keeps them; a file without them reads back without them.
+  Assembly back = assembly_from_json(to_json(r.assembly), "assembly.json");
+  EXPECT_EQ(part(back, "plate").material_source, "step");
+  EXPECT_EQ(part(back, "bolt").color, "#1a66b3");
+  EXPECT_EQ(part(back, "pins_1").color, "");
+  EXPECT_EQ(to_json(r.assembly)["parts"][r.assembly.find("pins_1")].count("color"), 0u);
+  // A bad colour in a hand-edited assembly.json is an error naming the key.
+  json j = to_json(r.assembly);
+  j["parts"][0]["color"] = "red";
+  try {
+    assembly_from_json(j, "assembly.json");
+    ADD_FAILURE() << "a colour \"red\" was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.parts[0].color"), std::string::npos) << e.what();
+  }
+  // The manifest's material wins over the file's; a part it leaves without one keeps the file's.
+  t.write("product.json", R"({"parts": [{"name": "plate", "file": "bracket.step", "node": "plate", "material": "aluminium"},
+                                        {"name": "bolt", "file": "bracket.step", "node": "bolt"},
+                                        {"name": "nut", "file": "bracket.step", "node": "nut"}]})");
+  ImportResult m = import_dir(t.str());
+  EXPECT_EQ(part(m.assembly, "plate").material, "aluminium");
+  EXPECT_EQ(part(m.assembly, "plate").material_source, "manifest");
+  EXPECT_EQ(part(m.assembly, "plate").color, "#cc0000");
+  EXPECT_EQ(part(m.assembly, "bolt").material, "brass");   // both bolt bodies: brass
+  EXPECT_EQ(part(m.assembly, "bolt").material_source, "step");
+  EXPECT_EQ(part(m.assembly, "nut").material, "");
+}
+
+TEST(StepStyles, KicadColoursAndItsDebrisDropped) {
+  // tests/data/kicad-battery-2466: KiCad's BatteryHolder_Keystone_2466_1xAAA.step, a dark holder
+  // (COLOUR_RGB 0.148, 0.145, 0.145: #262525) and four light contacts (#d2d1c7), plus a 0.01 x 0.02 x
+  // 0.02 mm body (_2, debris) that the import drops with a warning naming it (issue 29 item 3).
+  TempDir t;
+  t.copy(kData + "/kicad-battery-2466/BatteryHolder_Keystone_2466_1xAAA.step", "holder.step");
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 5u);
+  EXPECT_LT(r.assembly.find("Keystone_2466_1xAAA_2"), 0);
+  EXPECT_EQ(part(r.assembly, "Keystone_2466_1xAAA_1").color, "#262525");
+  for (const char* n : {"Keystone_2466_1xAAA_3", "Keystone_2466_1xAAA_4", "Keystone_2466_1xAAA_5", "Keystone_2466_1xAAA_6"})
+    EXPECT_EQ(part(r.assembly, n).color, "#d2d1c7") << n;
+  std::string said;
+  for (const auto& w : part(r.assembly, "Keystone_2466_1xAAA_1").warnings) said += w + "\n";
+  EXPECT_NE(said.find("dropped the speck \"Keystone_2466_1xAAA_2\" (holder.step#Keystone_2466_1xAAA#2, 0.01 x 0.02 x 0.02 mm"),
+            std::string::npos) << said;
+  EXPECT_NE(said.find("\"specks\": \"keep\""), std::string::npos) << said;
+  t.write("product.json", R"({"settings": {"specks": "keep"}})");
+  ImportResult kept = import_dir(t.str());
+  EXPECT_EQ(kept.assembly.parts.size(), 6u);
+  EXPECT_GE(kept.assembly.find("Keystone_2466_1xAAA_2"), 0);
+}
+
+TEST(StepTwins, IdenticalDefinitionsAreMeshedOnceAndPlacedEach) {
+  // tests/data/importers/step-names/twins.step: PIN_A and PIN_B, the same cylinder written as two shapes,
+  // at x = 0 and x = 50; PIN_C one 1 mm taller at x = 100. B takes A's triangles, moved by 50 mm; C is
+  // meshed on its own. Against a reading with every definition meshed (the cylinders alone in a file).
+  FileBodies fb = read_step_file(kData + "/importers/step-names/twins.step", "twins.step", 0.05, 20);
+  ASSERT_EQ(fb.bodies.size(), 3u);
+  std::string timings;
+  for (const auto& s : fb.timings) timings += s + "\n";
+  EXPECT_NE(timings.find("(1 of 3 are copies of another: meshed once)"), std::string::npos) << timings;
+  EXPECT_NE(timings.find("2 distinct definitions"), std::string::npos) << timings;
+  const Mesh &a = fb.bodies[0].mesh, &b = fb.bodies[1].mesh, &c = fb.bodies[2].mesh;
+  EXPECT_EQ(fb.bodies[1].name, "PIN_B");
+  ASSERT_EQ(a.vertices.size(), b.vertices.size());
+  ASSERT_EQ(a.triangles, b.triangles);
+  double worst = 0;
+  for (std::size_t k = 0; k < a.vertices.size(); ++k)
+    worst = std::max(worst, (b.vertices[k] - a.vertices[k] - Vec3(50, 0, 0)).norm());
+  EXPECT_LT(worst, 1e-9);
+  Aabb bc = bounds(c);
+  EXPECT_NEAR(bc.max.z() - bc.min.z(), 31, 1e-6);
+  EXPECT_NEAR(bc.min.x(), 90, 0.05);   // a polygon of the circle, within the chord
+  // Every body's mesh is closed (the shared triangulation is complete on the twin).
+  for (auto& body : fb.bodies) {
+    Mesh m = body.mesh;
+    MeshReport rep = normalise_mesh(m, 1e-6);
+    EXPECT_EQ(rep.boundary_edges, 0u) << body.name;
+    EXPECT_GT(rep.volume, 0) << body.name;
+  }
+}
+
+TEST(DamagedStep, PenCutAtThirtyFiftySeventyAndEightyFivePercentExitsTwo) {
+  // The pen cut at 30, 50 and 70% of its lines leaves references to instances it no longer defines; cut
+  // at 85% (line 1294) it leaves none, but the cap's geometry (#920) without the product using it.
+  const std::string full = read_file(kData + "/aplan-pen/asm_bourjault_ballpoint.stp");
+  const std::size_t lines = std::count(full.begin(), full.end(), '\n');
+  struct Case {
+    int percent;
+    const char* first_bad;
+  };
+  const Case cases[] = {
+      {30, "instance #311 (ADVANCED_BREP_SHAPE_REPRESENTATION, line 369, in the shape of product \"head_001\") refers to #494"},
+      {50, "instance #512 (ADVANCED_BREP_SHAPE_REPRESENTATION, line 601, in the shape of product \"cartridge_001\") refers to #695"},
+      {70, "instance #914 (CONTEXT_DEPENDENT_SHAPE_REPRESENTATION, line 1062, in the shape of product \"button_001\") refers to #917"},
+      {85, "shape #920 (ADVANCED_BREP_SHAPE_REPRESENTATION, line 1071) is geometry that no product uses"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.percent);
+    std::size_t pos = 0;
+    for (std::size_t k = 0; k < lines * c.percent / 100; ++k) pos = full.find('\n', pos) + 1;
+    pos = full.find(";\n", pos - 2) + 2;   // at the end of the instance the cut falls in (the file still parses)
+    TempDir t;
+    t.write("pen/pen.stp", full.substr(0, pos) + "ENDSEC;\nEND-ISO-10303-21;\n");
+    RunResult r = run_import(t.str() + "/pen", t.str() + "/out");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("pen/pen.stp: part \"pen\": damaged STEP file: " + std::string(c.first_bad)), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(t.path / "out"));
+    // With settings.damaged_step "warn", what is left is imported and the warning names what was lost.
+    t.write("pen/product.json", R"({"settings": {"damaged_step": "warn"}})");
+    ImportResult kept;
+    try {
+      kept = import_dir(t.str() + "/pen");
+    } catch (const InputError& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    std::string said;
+    for (const auto& p : kept.assembly.parts)
+      for (const auto& w : p.warnings) said += w + "\n";
+    EXPECT_NE(said.find("damaged STEP file read as far as it goes"), std::string::npos) << said;
+    if (c.percent == 85) {
+      EXPECT_NE(said.find("the part of shape #920"), std::string::npos) << said;
+    }
+  }
+}
