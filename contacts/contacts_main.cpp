@@ -41,8 +41,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"join", "warn", "error"}));
   app.add_option("--threads", o.threads, "worker threads (default 2; the output does not depend on it)")
       ->check(CLI::Range(1, 64));
-  app.add_flag("-q,--quiet", quiet, "no progress or warnings on stderr");
-  app.add_flag("-v,--verbose", verbose, "timings and counts on stderr");
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress or warnings on stderr");
+  app.add_flag("-v,--verbose", verbose, "timings and counts on stderr")->excludes(quiet_flag);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;   // --help: 0
   o.verbosity = quiet ? 0 : verbose ? 2 : 1;
   return stage_main("asmplan-contacts", [&] {

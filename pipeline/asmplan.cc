@@ -246,12 +246,18 @@ void check_no_extras(const CLI::App& app, const std::string& cmd) {
 // `--wait [SECONDS]`: a bare --wait (followed by no number) means kDefaultWaitSeconds; rewritten to
 // --wait=N before CLI11 parses, so that `--wait PRODUCT_DIR` does not take the directory as the number.
 constexpr double kDefaultWaitSeconds = 600;
-std::vector<std::string> wait_args(int argc, char** argv) {
+// A next word that is no number, no option and no existing path is taken for a bad value (into `bad`).
+std::vector<std::string> wait_args(int argc, char** argv, std::string& bad) {
   std::vector<std::string> a(argv, argv + argc);
   for (std::size_t k = 1; k < a.size(); ++k) {
     if (a[k] != "--wait") continue;
     char* end = nullptr;
     bool number = k + 1 < a.size() && !a[k + 1].empty() && (std::strtod(a[k + 1].c_str(), &end), *end == '\0');
+    std::error_code ec;
+    if (!number && k + 1 < a.size() && !a[k + 1].empty() && a[k + 1][0] != '-' && !fs::exists(a[k + 1], ec)) {
+      bad = a[k + 1];
+      a.erase(a.begin() + static_cast<long>(k) + 1);
+    }
     a[k] = "--wait=" + (number ? a[k + 1] : std::to_string(static_cast<long>(kDefaultWaitSeconds)));
     if (number) a.erase(a.begin() + static_cast<long>(k) + 1);
   }
@@ -269,7 +275,7 @@ int cmd_run(int argc, char** argv) {
                  "plan strategy: linear (one part at a time, the default) or balanced (even subassemblies); "
                  "passed to asmplan-plan, part of the plan stage's cache key");
   app.add_option("--time-limit", s.time_limit,
-                 "seconds the plan stage may search (asmplan-plan --time-limit; default: the stage's); when they\n"
+                 "seconds the plan stage may search (asmplan-plan --time-limit; default: the stage's 600; 0: none); when they\n"
                  "run out the plan is partial or infeasible, with the reason. Part of the plan stage's cache key");
   app.add_option("--objective", s.objective,
                  "plan cost weights, e.g. reorientations=10,tools=3,parallel=-1 (asmplan-plan --objective, "
@@ -279,9 +285,9 @@ int cmd_run(int argc, char** argv) {
   app.add_flag("--force", s.force, "rerun every stage");
   app.add_option("--from", s.from, "rerun this stage and every later one (not with --force)")
       ->check(CLI::IsMember({"import", "contacts", "plan", "render", "report"}));
-  app.add_flag("-q,--quiet", quiet, "no progress, only errors (passed to the stages)");
-  app.add_flag("-v,--verbose", verbose, "more detail, stage command lines (passed to the stages)");
-  app.add_option("-X,--stage-arg", xs, "extra argument for one stage, STAGE:ARG (e.g. plan:--strategy=balanced); "
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress, only errors (passed to the stages)");
+  app.add_flag("-v,--verbose", verbose, "more detail, stage command lines (passed to the stages)")->excludes(quiet_flag);
+  app.add_option("-X,--stage-arg", xs, "extra argument for one stage, STAGE:ARG (e.g. plan:--tolerance=0.05); "
                  "it is part of that stage's cache key")->allow_extra_args(false);
   app.add_option("--bin", s.bin_dir, "directory of the stage executables (default: next to asmplan)");
   app.add_option("--wait", s.wait_s,
@@ -289,14 +295,17 @@ int cmd_run(int argc, char** argv) {
                  "line every 2 s, then refuse (exit 2); without --wait a second run refuses at once")
       ->type_name("[SECONDS]");
   app.allow_extras();
-  std::vector<std::string> args = wait_args(argc, argv);
+  std::string bad_wait;
+  std::vector<std::string> args = wait_args(argc, argv, bad_wait);
   std::vector<char*> av;
   for (auto& a : args) av.push_back(a.data());
   if (std::optional<int> done = parse_command_line(app, static_cast<int>(av.size()), av.data())) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   int usage = guarded("asmplan run", [&] {
     check_no_extras(app, "asmplan run");
-    if (!(s.wait_s >= 0)) throw UsageError("--wait " + std::to_string(s.wait_s) + ": expected a number of seconds, 0 or more");
+    if (!bad_wait.empty() || !(s.wait_s >= 0))
+      throw UsageError("--wait " + (bad_wait.empty() ? fmt("%g", s.wait_s) : bad_wait) +
+                       ": expected a number of seconds, 0 or more (a bare --wait: 600)");
     check_strategy(s.strategy, xs);
     check_time_limit_option(s.time_limit, xs);
     check_search_budget_option(s.search_budget);
@@ -321,10 +330,10 @@ int cmd_batch(int argc, char** argv) {
   app.add_option("-j,--jobs", s.jobs, "runs at a time, at least 1 (default 1)");
   app.add_option("--strategy", strategy, "plan strategy of every run: linear (default) or balanced");
   std::string time_limit;
-  app.add_option("--time-limit", time_limit, "seconds the plan stage of every run may search (asmplan run --time-limit)");
+  app.add_option("--time-limit", time_limit, "seconds the plan stage of every run may search (asmplan run --time-limit; 0: none)");
   app.add_flag("--force", s.force, "rerun every stage of every product");
-  app.add_flag("-q,--quiet", quiet, "no progress");
-  app.add_flag("-v,--verbose", verbose, "more detail");
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress");
+  app.add_flag("-v,--verbose", verbose, "more detail")->excludes(quiet_flag);
   app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every run, STAGE:ARG")->allow_extra_args(false);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
@@ -403,9 +412,9 @@ int cmd_report(int argc, char** argv) {
   app.add_option("OUT", s.out_dir, "work directory")->required();
   app.add_option("--blocking-timeout", s.blocking_timeout_s,
                  "seconds allowed for asmplan-plan --blocking (default 120); then the contacts are used")
-      ->check(CLI::PositiveNumber);
-  app.add_flag("-q,--quiet", quiet, "no progress");
-  app.add_flag("-v,--verbose", verbose, "more detail");
+      ->check(number_above_zero());
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress");
+  app.add_flag("-v,--verbose", verbose, "more detail")->excludes(quiet_flag);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   return guarded("asmplan report", [&] {
@@ -447,9 +456,10 @@ int cmd_verify(int argc, char** argv) {
   std::string out, tolerance;
   bool quiet = false, verbose = false;
   app.add_option("OUT", out, "work directory holding plan.json (from asmplan run or asmplan-plan)")->required();
-  app.add_option("--tolerance", tolerance, "contact tolerance in mm (default: contacts.json, then assembly.json)");
-  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  app.add_flag("-v,--verbose", verbose, "more progress");
+  app.add_option("--tolerance", tolerance, "contact tolerance in mm (default: contacts.json, then assembly.json)")
+      ->check(number_at_least_zero());
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", verbose, "more progress")->excludes(quiet_flag);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   std::vector<std::string> args = {out, "--verify"};
   if (!tolerance.empty()) args.insert(args.end(), {"--tolerance", tolerance});

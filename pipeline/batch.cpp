@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
@@ -74,6 +75,15 @@ json row_json(const BatchRow& r) {
   return j;
 }
 
+// The last "error:" line of a run's log (run.log: its stderr), the prefix kept; empty when none.
+std::string last_error_line(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.find("error: ") != std::string::npos) last = line;
+  return last;
+}
+
 }  // namespace
 
 void fill_batch_row(BatchRow& r) {
@@ -114,6 +124,7 @@ void fill_batch_row(BatchRow& r) {
   else if (r.exit_code == kExitInfeasible) r.status = report_status == "partial" ? "partial" : "infeasible";
   else {
     r.status = "failed";
+    if (r.message.empty()) r.message = last_error_line(w / "run.log");
     if (r.message.empty()) r.message = "asmplan run exited " + std::to_string(r.exit_code);
   }
 }
@@ -168,7 +179,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
   auto t0 = std::chrono::steady_clock::now();
   // Progress: which products are running, at least every 2 s; the runs' own progress goes to their
   // run.log as plain lines (ASMPLAN_PROGRESS=lines: a log is no terminal).
-  Progress progress("", s.verbosity >= 1);
+  Progress progress("", s.verbosity >= 1);   // "asmplan: batch: ...", as every line of the batch
   auto running_names = [&]() {
     std::string names;
     for (const auto& [pid, k] : running) names += (names.empty() ? "" : ", ") + rows[k].product;
@@ -226,7 +237,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
     if (s.verbosity >= 1) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.2f s", r.wall_s);
-      progress.echo("asmplan batch: [" + std::to_string(done) + "/" + std::to_string(rows.size()) + "] " + r.product +
+      progress.echo("asmplan: batch: [" + std::to_string(done) + "/" + std::to_string(rows.size()) + "] " + r.product +
                     ": " + r.status + " (exit " + std::to_string(r.exit_code) + ", " + buf + ")" +
                     (r.status == "failed" ? ": " + r.message : std::string()) + "\n");
     }
@@ -235,7 +246,7 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int code = write_summary(s.out_dir, rows, s.jobs, wall);
   if (s.verbosity >= 1)
-    progress.echo("asmplan batch: summary: " + (fs::path(s.out_dir) / "summary.csv").string() + " and summary.json\n");
+    progress.echo("asmplan: batch: summary: " + (fs::path(s.out_dir) / "summary.csv").string() + " and summary.json\n");
   if (rows_out) *rows_out = rows;
   return code;
 }

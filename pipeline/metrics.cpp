@@ -41,19 +41,26 @@ int cluster_of(std::vector<Vec3>& reps, const Vec3& d) {
 
 namespace {
 
-// "a; b; a" -> "a; b": the clauses of a reason, each once, in order.
+// "a; b; a" -> "a; b": the clauses of a reason, each once, in order. A clause "X: why" whose `why` a longer
+// clause already says ("fastener f cannot be placed into {a, b}: t cannot reach f ..." beside "bound together
+// ...: fastener f cannot be placed into {a, b, c}: t cannot reach f ...") is left out too.
 std::string unique_clauses(const std::string& reason) {
   std::vector<std::string> seen;
-  std::string out;
   for (std::size_t at = 0; at <= reason.size();) {
     std::size_t end = reason.find("; ", at);
     if (end == std::string::npos) end = reason.size();
     std::string c = reason.substr(at, end - at);
-    if (!c.empty() && std::find(seen.begin(), seen.end(), c) == seen.end()) {
-      seen.push_back(c);
-      out += (out.empty() ? "" : "; ") + c;
-    }
+    if (!c.empty() && std::find(seen.begin(), seen.end(), c) == seen.end()) seen.push_back(c);
     at = end + 2;
+  }
+  std::string out;
+  for (const auto& c : seen) {
+    std::size_t colon = c.find(": ");
+    const std::string why = colon == std::string::npos ? std::string() : c.substr(colon + 2);
+    bool said = why.size() >= 16 && std::any_of(seen.begin(), seen.end(), [&](const std::string& d) {
+                  return d.size() > c.size() && d.find(why) != std::string::npos;
+                });
+    if (!said) out += (out.empty() ? "" : "; ") + c;
   }
   return out;
 }
@@ -98,6 +105,24 @@ bool stopped_by_time_limit(const Plan& p) {
   return false;
 }
 
+bool joined_unit(const Locked& l) { return l.reason.rfind("joined (interference policy", 0) == 0; }
+
+std::vector<std::string> unsplit_parts(const Plan& p) {
+  std::set<std::string> out;
+  auto add = [&](const std::vector<std::string>& v) { out.insert(v.begin(), v.end()); };
+  std::vector<std::set<std::string>> joined;
+  for (const auto& l : p.locked)
+    if (joined_unit(l)) joined.emplace_back(l.parts.begin(), l.parts.end());
+    else if (l.parts.size() > 1) add(l.parts);
+  // A leaf of several parts that no joined unit explains (a plan.json whose `locked` omits it).
+  visit_preorder(p.tree, [&](const TreeNode& t, int) {
+    if (!t.children.empty() || t.parts.size() < 2) return;
+    std::set<std::string> leaf(t.parts.begin(), t.parts.end());
+    if (std::find(joined.begin(), joined.end(), leaf) == joined.end()) add(t.parts);
+  });
+  return {out.begin(), out.end()};
+}
+
 const SearchLimit* first_budget_limit(const Plan& p) {
   for (const auto& l : p.limits)
     if (l.search != "replay") return &l;
@@ -117,6 +142,15 @@ Suggestion limit_suggestion(const Locked& l) {
                      : "raise --time-limit or the budget named (docs/search.md) and rerun") +
               ". This says nothing about the design.";
   return g;
+}
+
+std::vector<std::string> new_tools(const std::vector<std::string>& in_hand, const std::vector<std::string>& need) {
+  std::vector<std::string> out;
+  if (in_hand.empty()) return out;   // the first tool is picked up, not changed to
+  for (const auto& t : need)
+    if (std::find(in_hand.begin(), in_hand.end(), t) == in_hand.end() && std::find(out.begin(), out.end(), t) == out.end())
+      out.push_back(t);
+  return out;
 }
 
 std::vector<std::string> step_tools(const Step& s, const Plan& p) {
@@ -185,16 +219,18 @@ DfaMetrics compute_metrics(const Assembly& a, const ContactSet& c, const Plan& p
         (uses[k] == uses[m.main_direction] && m.directions[k].dot(down) > m.directions[m.main_direction].dot(down) + 1e-12))
       m.main_direction = static_cast<int>(k);
   }
-  std::string in_hand;
-  for (const auto& s : p.steps)
-    for (const auto& t : step_tools(s, p)) {
+  std::vector<std::string> in_hand;
+  for (const auto& s : p.steps) {
+    std::vector<std::string> need = step_tools(s, p);
+    for (const auto& t : need)
       if (std::find(m.tools.begin(), m.tools.end(), t) == m.tools.end()) m.tools.push_back(t);
-      if (!in_hand.empty() && t != in_hand) ++m.tool_changes;
-      in_hand = t;
-    }
+    m.tool_changes += static_cast<int>(new_tools(in_hand, need).size());
+    if (!need.empty()) in_hand = need;
+  }
   m.tree_depth = tree_depth(p.tree);
   m.stack_assembly = p.status == "complete" && m.operations > 0 && m.distinct_directions == 1;
-  m.locked_groups = static_cast<int>(distinct_locked(p).size());
+  for (const auto& l : distinct_locked(p))
+    ++(cut_by_limit(p, l) ? m.unsplit_groups : joined_unit(l) ? m.joined_units : m.locked_groups);
   m.interferences = static_cast<int>(c.interferences.size());
   return m;
 }
@@ -251,23 +287,23 @@ void odd_direction_suggestions(const ContactSet& c, const Plan& p, const DfaMetr
   }
 }
 
-// 2. Fasteners that force a tool change.
+// 2. Fasteners that force a tool change: a step that needs a tool the step before (that used tools) did not
+// hold; a step whose tools are all in hand is no change, and each step is named once.
 void tool_change_suggestions(const Plan& p, std::vector<Suggestion>& out) {
-  std::string in_hand;
+  std::vector<std::string> in_hand;
   for (const auto& s : p.steps) {
-    for (const auto& t : step_tools(s, p)) {
-      if (!in_hand.empty() && t != in_hand && !s.fastener.empty()) {
-        Suggestion g;
-        g.kind = "tool_change_fastener";
-        g.parts = {s.fastener};
-        g.step = s.index;
-        g.message = "Fastener " + s.fastener + " (step " + std::to_string(s.index) + ") needs " + t +
-                    " while the step before used " + in_hand +
-                    ": one head type and size for these fasteners would save the tool change.";
-        out.push_back(std::move(g));
-      }
-      in_hand = t;
+    std::vector<std::string> need = step_tools(s, p), fresh = new_tools(in_hand, need);
+    if (!fresh.empty() && !s.fastener.empty()) {
+      Suggestion g;
+      g.kind = "tool_change_fastener";
+      g.parts = {s.fastener};
+      g.step = s.index;
+      g.message = "Fastener " + s.fastener + " (step " + std::to_string(s.index) + ") needs " + join(fresh) +
+                  " while the step before used " + join(in_hand) +
+                  ": one head type and size for these fasteners would save the tool change.";
+      out.push_back(std::move(g));
     }
+    if (!need.empty()) in_hand = need;
   }
 }
 
@@ -278,6 +314,7 @@ void locked_suggestions(const ContactSet& c, const Plan& p, std::vector<Suggesti
       out.push_back(limit_suggestion(l));
       continue;
     }
+    if (joined_unit(l)) continue;   // the policy's choice, not a lock: its interference item says so
     Suggestion g;
     g.kind = "locked_group";
     g.parts = l.parts;
@@ -313,12 +350,21 @@ void interference_suggestions(const ContactSet& c, std::vector<Suggestion>& out)
     Suggestion g;
     g.kind = "interference";
     g.parts = {i.a_name, i.b_name};
-    std::string policy = c.interference_policy == "join" ? "joined (one rigid unit)"
-                         : c.interference_policy == "warn" ? "warn: the plan ignores them, so it may not be buildable (asmplan verify replays it)"
-                                                           : c.interference_policy;
-    g.message = i.a_name + " and " + i.b_name + " interpenetrate by " + fmt("%.4g", i.depth) + " mm near (" +
-                fmt("%.6g", i.at.x()) + ", " + fmt("%.6g", i.at.y()) + ", " + fmt("%.6g", i.at.z()) +
-                "): fix the model or its placement; settings.interference is " + policy + ".";
+    const std::string near = " near (" + fmt("%.6g", i.at.x()) + ", " + fmt("%.6g", i.at.y()) + ", " + fmt("%.6g", i.at.z()) + ")";
+    if (i.inserted >= 0) {   // an insertion (docs/contacts-json.md): planned as such, not joined
+      const bool a_in = i.inserted == i.a;
+      const std::string& in = a_in ? i.a_name : i.b_name;
+      const std::string& host = a_in ? i.b_name : i.a_name;
+      g.message = in + " is inserted into " + host + " by " + fmt("%.4g", i.depth) + " mm" + near + " (along " +
+                  direction_label(i.direction) + "): the plan inserts it as a press fit (docs/contacts-json.md, "
+                  "Insertions); if the two should not overlap, fix the model.";
+    } else {
+      std::string policy = c.interference_policy == "join" ? "join: the two are planned as one rigid unit"
+                           : c.interference_policy == "warn" ? "warn: the plan ignores them, so it may not be buildable (asmplan verify replays it)"
+                                                             : c.interference_policy;
+      g.message = i.a_name + " and " + i.b_name + " interpenetrate by " + fmt("%.4g", i.depth) + " mm" + near +
+                  ": fix the model or its placement; settings.interference is " + policy + ".";
+    }
     out.push_back(std::move(g));
   }
 }

@@ -35,7 +35,9 @@ struct DfaMetrics {
   int path_steps = 0;                // motion "path": two legs or a general path
   int tree_depth = 0;                // longest root-to-leaf path of the assembly tree, in operations
   bool stack_assembly = false;       // complete plan with every step along one direction
-  int locked_groups = 0;
+  int locked_groups = 0;              // groups proven locked (not a limit's cut, not a joined unit)
+  int unsplit_groups = 0;            // groups a budget or the time limit left unsplit (cut_by_limit)
+  int joined_units = 0;              // units the interference policy "join" made of several parts
   int interferences = 0;
   int held_steps = 0;                // steps whose subassembly needs holding (Step::stable false, issue 14)
   std::vector<std::string> held_parts;   // distinct parts in the steps' `hold`, in order of first use
@@ -61,6 +63,11 @@ std::vector<Locked> distinct_locked(const Plan& p);
 // A locked group that a budget or the time limit left unsplit (not proven locked): its reason says the
 // search stopped (a group the replay rejected, docs/blocking-rule.md, is a finding, not a limit).
 bool cut_by_limit(const Plan& p, const Locked& l);
+// A unit the interference policy "join" made (ndbg/planner.cpp unsplit_leaf): planned as one rigid part.
+bool joined_unit(const Locked& l);
+// The parts the plan did not take apart: those of each unsplit group of several parts (locked, cut by a
+// limit, rejected by the replay), not those of joined units; sorted.
+std::vector<std::string> unsplit_parts(const Plan& p);
 // The plan's search hit the stage's time limit (plan.json "limits" holds "time limit").
 bool stopped_by_time_limit(const Plan& p);
 // The first of plan.json's limits that is a budget or the time limit (not "replay"); null: none.
@@ -72,6 +79,8 @@ Suggestion limit_suggestion(const Locked& l);
 // translating A alone along the direction hits B.
 using BlockingLinks = std::vector<std::pair<std::string, std::string>>;
 
+// The tools of `need` not in `in_hand` (a tool change each), each once; none when nothing is in hand yet.
+std::vector<std::string> new_tools(const std::vector<std::string>& in_hand, const std::vector<std::string>& need);
 // The tools a step uses: its own `tools`, else the tool plan.json records for the fastener it places.
 std::vector<std::string> step_tools(const Step& s, const Plan& p);
 

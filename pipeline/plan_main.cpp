@@ -38,10 +38,10 @@ int main(int argc, char** argv) {
   app.add_option("--strategy", o.strategy, "linear (one part at a time) or balanced (even subassemblies)")
       ->check(CLI::IsMember({"linear", "balanced"}));
   app.add_option("--tolerance", o.tolerance, "contact tolerance in mm (default: contacts.json, assembly.json)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least_zero());
   app.add_option("--time-limit", o.time_limit,
                  "seconds for the whole stage (default 600; 0: none); when reached the plan is partial, exit 3")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least_zero());
   app.add_flag("--no-motions", o.no_motions,
                "translations only: no rotation or path is searched for a part that no translation frees");
   app.add_option("--objective", o.objective,
@@ -49,12 +49,12 @@ int main(int argc, char** argv) {
                  "default reorientations=10,directions=1,tools=3,holds=5,parallel=0,depth=0)");
   app.add_option("--search-budget", o.search_budget,
                  "seconds of AND/OR search for a cheaper plan after the first one (default 3; 0: the first plan)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_at_least_zero());
   app.add_option("--search-operations", o.search_operations,
                  "feasible operations enumerated per subassembly by the search (default 4)")
-      ->check(CLI::PositiveNumber);
-  app.add_flag("-q,--quiet", o.quiet, "no progress on stderr");
-  app.add_flag("-v,--verbose", o.verbose, "more progress (every step)");
+      ->check(number_above_zero());
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", o.quiet, "no progress on stderr");
+  app.add_flag("-v,--verbose", o.verbose, "more progress (every step)")->excludes(quiet_flag);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   return stage_main("asmplan-plan", [&] { return run_plan_stage(o); });
 }

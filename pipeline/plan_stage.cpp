@@ -2,6 +2,7 @@
 // translational sweep (contacts/sweep.h) as the geometric check, writes OUT/plan.json; also prints
 // extended or infinitesimal DBGs, and verifies a plan. The phases: reading, verify, blocking, planning.
 #include "pipeline/plan_stage.h"
+#include "pipeline/metrics.h"
 
 #include "motion/motion.h"
 #include "geom/near_sweep.h"
@@ -359,9 +360,14 @@ void say_plan_result(const PlanStageOptions& o, StageClock& clock, const Plan& p
   double secs = clock.seconds();
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: %zu steps, %zu locked, %ld directions evaluated, %ld sweeps, %.3f s, peak %.1f MB",
-                plan.status.c_str(), plan.steps.size(), plan.locked.size(), plan.directions_evaluated, plan.sweeps,
+  std::size_t locked = 0, unsplit = 0, joined = 0;   // a limit's cut is no lock, nor a joined unit
+  for (const auto& l : distinct_locked(plan)) ++(cut_by_limit(plan, l) ? unsplit : joined_unit(l) ? joined : locked);
+  std::string groups = std::to_string(locked) + " locked";
+  if (unsplit) groups += ", " + std::to_string(unsplit) + " not taken apart (a limit)";
+  if (joined) groups += ", " + std::to_string(joined) + " joined";
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "%s: %zu steps, %s, %ld directions evaluated, %ld sweeps, %.3f s, peak %.1f MB",
+                plan.status.c_str(), plan.steps.size(), groups.c_str(), plan.directions_evaluated, plan.sweeps,
                 secs, ru.ru_maxrss / 1024.0);
   clock.say(buf);
   clock.say("wrote " + path_in(o, kPlanFile));
@@ -371,7 +377,7 @@ void say_plan_result(const PlanStageOptions& o, StageClock& clock, const Plan& p
               plan.search.objective + ")");
   for (const auto& l : plan.limits) clock.say("limit: " + l.search + ": " + l.detail);
   if (plan.status != "complete")
-    for (const auto& l : plan.locked) clock.say("locked: " + l.reason);
+    for (const auto& l : plan.locked) clock.say((cut_by_limit(plan, l) ? "not taken apart: " : "locked: ") + l.reason);
 }
 
 // Plans (paper, 5-7) under the constraints' hooks (8) and the stability model (issue 14), writes plan.json.

@@ -14,6 +14,7 @@
 #include "pipeline/report_suggestions.h"
 #include "pipeline/viewer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -152,6 +153,7 @@ json metrics_json(const DfaMetrics& m) {
           {"nonlinear_steps", m.nonlinear_steps}, {"motion_steps", m.motion_steps},
           {"rotation_steps", m.rotation_steps}, {"path_steps", m.path_steps}, {"tree_depth", m.tree_depth},
           {"stack_assembly", m.stack_assembly}, {"locked_groups", m.locked_groups},
+          {"unsplit_groups", m.unsplit_groups}, {"joined_units", m.joined_units},
           {"interferences", m.interferences}, {"held_steps", m.held_steps}, {"held_parts", m.held_parts}};
 }
 
@@ -186,21 +188,19 @@ json images_json(const fs::path& out, json& warnings) {
 
 // The first sentence of the summary: the product, its operations and directions, the plan's status.
 std::string plan_summary(const Assembly& a, const Plan& p, const DfaMetrics& m) {
-  std::string summary = a.name + ": " + std::to_string(m.parts) + " parts (" + std::to_string(m.fasteners) +
-                        " fasteners), " + std::to_string(m.operations) + " operations from " +
-                        std::to_string(m.distinct_directions) + (m.distinct_directions == 1 ? " direction" : " directions");
+  auto count = [](int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
+  std::string summary = a.name + ": " + count(m.parts, "part", "parts") + " (" + count(m.fasteners, "fastener", "fasteners") +
+                        "), " + count(m.operations, "operation", "operations") + " from " +
+                        count(m.distinct_directions, "direction", "directions");
   if (p.status == "infeasible") {
     const std::size_t groups = distinct_locked(p).size();
     summary += "; the plan is INFEASIBLE: " + std::to_string(groups) + (groups == 1 ? " group" : " groups") +
                " of parts cannot be taken apart";
   } else if (p.status == "partial") {
-    std::set<std::string> placed;
-    for (const auto& st : p.steps) {
-      placed.insert(st.moving.begin(), st.moving.end());
-      placed.insert(st.base.begin(), st.base.end());
-    }
-    summary += "; the plan is PARTIAL: it places " + std::to_string(placed.size()) + " of " +
-               std::to_string(a.parts.size()) + " parts, " +
+    const std::size_t unsplit = unsplit_parts(p).size();   // parts left in groups it did not take apart
+    summary += "; the plan is PARTIAL: it places " + std::to_string(a.parts.size() - std::min(unsplit, a.parts.size())) +
+               " of " + std::to_string(a.parts.size()) + " parts" +
+               (unsplit ? " (" + std::to_string(unsplit) + " not taken apart)" : std::string()) + ", " +
                (stopped_by_time_limit(p) ? std::string("stopped at the time limit: raise --time-limit")
                 : first_budget_limit(p) ? "the search stopped at its budget of " + first_budget_limit(p)->search +
                                               ": raise it or --time-limit (docs/search.md)"
@@ -234,7 +234,10 @@ json plan_overview(const Plan& p) {
 // The plan's locked groups, limits and fasteners, as plan.json writes them (core/plan_io.h; a fastener's
 // "why" always, empty or not), and the interferences as contacts.json does (core/contacts_io.h).
 void plan_records(const Plan& p, const ContactSet& c, json& r) {
-  r["locked"] = array_of(distinct_locked(p), locked_to_json);   // each group once (metrics.h)
+  // Each group once (metrics.h), by what it is: proven locked, left unsplit by a limit, joined by the policy.
+  r["locked"] = r["unsplit"] = r["joined"] = json::array();
+  for (const auto& l : distinct_locked(p))
+    r[cut_by_limit(p, l) ? "unsplit" : joined_unit(l) ? "joined" : "locked"].push_back(locked_to_json(l));
   r["limits"] = array_of(p.limits, limit_to_json);
   r["interferences"] = array_of(c.interferences, interference_to_json);
   r["fasteners"] = array_of(p.fasteners, [](const FastenerUse& f) {
@@ -245,6 +248,8 @@ void plan_records(const Plan& p, const ContactSet& c, json& r) {
 }
 
 }  // namespace
+
+std::string plan_summary_text(const Assembly& a, const Plan& p, const DfaMetrics& m) { return plan_summary(a, p, m); }
 
 json build_report(const ReportSettings& s) {
   fs::path out(s.out_dir);
@@ -473,11 +478,17 @@ void limits_html(std::ostringstream& h, const json& r) {
 }
 
 void locked_html(std::ostringstream& h, const json& r) {
-  if (r["locked"].empty()) return;
-  h << "<h2>Locked groups</h2><table><tr><th>parts</th><th>why</th></tr>";
-  for (const auto& l : r["locked"])
-    h << "<tr><td>" << names_html(l["parts"]) << "</td><td>" << html_escape(l["reason"].get<std::string>()) << "</td></tr>";
-  h << "</table>\n";
+  const std::pair<const char*, const char*> sections[] = {
+      {"locked", "Locked groups"},
+      {"unsplit", "Groups not taken apart (the search stopped at a limit: not proven locked)"},
+      {"joined", "Joined units (settings.interference \"join\": each planned as one rigid part)"}};
+  for (const auto& [key, title] : sections) {
+    if (!r.contains(key) || r[key].empty()) continue;
+    h << "<h2>" << html_escape(title) << "</h2><table><tr><th>parts</th><th>why</th></tr>";
+    for (const auto& l : r[key])
+      h << "<tr><td>" << names_html(l["parts"]) << "</td><td>" << html_escape(l["reason"].get<std::string>()) << "</td></tr>";
+    h << "</table>\n";
+  }
 }
 
 void metrics_html(std::ostringstream& h, const json& r) {
@@ -502,6 +513,8 @@ void metrics_html(std::ostringstream& h, const json& r) {
   row("tree depth", m["tree_depth"].dump());
   row("stack assembly", m["stack_assembly"].get<bool>() ? "yes" : "no");
   row("locked groups", m["locked_groups"].dump());
+  if (m.value("unsplit_groups", 0)) row("groups not taken apart (a limit)", m["unsplit_groups"].dump());
+  if (m.value("joined_units", 0)) row("joined units", m["joined_units"].dump());
   row("interferences", m["interferences"].dump());
   if (m.contains("held_steps"))
     row("steps needing holding", m["held_steps"].dump() + (m["held_parts"].empty() ? "" : ": " + names_html(m["held_parts"])));
@@ -567,7 +580,8 @@ void interferences_html(std::ostringstream& h, const json& r) {
   h << "<h2>Interferences</h2><table><tr><th>parts</th><th>depth (mm)</th><th>near</th></tr>";
   for (const auto& i : r["interferences"])
     h << "<tr><td>" << html_escape(i["a"].get<std::string>()) << ", " << html_escape(i["b"].get<std::string>())
-      << "</td><td>" << i["depth"] << "</td><td>" << i["at"].dump() << "</td></tr>";
+      << "</td><td>" << fmt("%.4g", i["depth"].get<double>()) << "</td><td>(" << fmt("%.4g", i["at"][0].get<double>())
+      << ", " << fmt("%.4g", i["at"][1].get<double>()) << ", " << fmt("%.4g", i["at"][2].get<double>()) << ")</td></tr>";
   h << "</table>\n";
 }
 
@@ -618,6 +632,19 @@ std::string write_report(const ReportSettings& s) {
   return r["status"].get<std::string>();
 }
 
+namespace {
+
+// "stage S failed with exit status N: why" -> "why": the summary says the stage and status already.
+std::string without_stage_head(const std::string& message, const std::string& stage, int code) {
+  const std::string head = "stage " + stage + " failed with exit status " + std::to_string(code);
+  if (message.rfind(head, 0) != 0) return message;
+  std::string rest = message.substr(head.size());
+  if (rest.rfind(": ", 0) == 0) rest = rest.substr(2);
+  return rest.empty() ? "no message" : rest;
+}
+
+}  // namespace
+
 void write_failure_report(const std::string& out_dir, const std::string& product, const std::string& stage,
                           int exit_code, const std::string& message, const std::vector<std::string>& stage_lines) {
   json r = {{"format", "asmplan-report"},
@@ -626,7 +653,7 @@ void write_failure_report(const std::string& out_dir, const std::string& product
             {"failed_stage", stage},
             {"exit", exit_code},
             {"summary", product + ": the run FAILED at stage " + stage + " (exit status " + std::to_string(exit_code) +
-                            "): " + message},
+                            "): " + without_stage_head(message, stage, exit_code)},
             {"product", {{"name", product}}},
             {"stage_messages", stage_lines}};
   fs::path out(out_dir);

@@ -28,6 +28,13 @@ void write_failure_report(const std::string& out_dir, const std::string& product
 
 std::string html_escape(const std::string& s);
 
+struct Assembly;
+struct Plan;
+struct DfaMetrics;
+// The summary's first sentence: the product, its parts, fasteners, operations and directions (each count
+// with its singular or plural), the plan's status (a partial plan: how many parts it places, what stopped it).
+std::string plan_summary_text(const Assembly& a, const Plan& p, const DfaMetrics& m);
+
 inline const char* kReportJson = "report.json";
 inline const char* kReportHtml = "report.html";
 

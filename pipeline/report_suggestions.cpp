@@ -5,6 +5,7 @@
 #include "core/json_read.h"
 #include "pipeline/process.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -61,6 +62,26 @@ std::string guess_note(const std::vector<std::string>& parts, const std::set<std
   return " [a guess: " + names + " taken for a fastener by its shape, and its tool chosen for that shape; declare it in product.json \"fasteners\" to be sure]";
 }
 
+// The part the DFA table would merge `parts` (one part) into ("combine_with"); empty if none.
+std::string combine_target(const json& dfa, const std::vector<std::string>& parts) {
+  if (parts.size() != 1) return "";
+  for (const auto& row : dfa.value("parts", json::array()))
+    if (row.value("name", "") == parts[0] && row.contains("combine_with") && row["combine_with"].is_string())
+      return row["combine_with"].get<std::string>();
+  return "";
+}
+
+// True when parts[0] and `with` are in one unit the interference policy "join" made (metrics.h joined_unit).
+bool in_one_joined_unit(const Plan& p, const std::vector<std::string>& parts, const std::string& with) {
+  if (parts.size() != 1 || with.empty()) return false;
+  for (const auto& l : p.locked) {
+    if (!joined_unit(l)) continue;
+    auto has = [&](const std::string& n) { return std::find(l.parts.begin(), l.parts.end(), n) != l.parts.end(); };
+    if (has(parts[0]) && has(with)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::set<std::string> guessed_fasteners(const Plan& p) {
@@ -97,6 +118,9 @@ json suggestions_json(const ReportSettings& s, const Assembly& a, const ContactS
   if (p.status == "partial") return suggestions;   // the DFA of parts never placed advises nothing
   for (const auto& d : dfa.value("suggestions", json::array())) {
     std::vector<std::string> parts = d.value("parts", std::vector<std::string>{});
+    if (d.value("kind", "") == "eliminate_part" && in_one_joined_unit(p, parts, combine_target(dfa, parts)))
+      continue;   // already one rigid unit: the interference item of the pair says so
+
     json j = {{"kind", d.value("kind", "")}, {"source", "dfa"}, {"parts", parts}, {"saves", d.value("saves", 0.0)},
               {"message", d.value("message", "") + guess_note(parts, guessed)}, {"guess", !guess_note(parts, guessed).empty()}};
     if (d.value("step", 0)) j["step"] = d["step"];
@@ -111,13 +135,18 @@ void suggestions_html(std::ostringstream& h, const json& r) {
     h << "<p class=muted>None: neither the plan nor the DFA index finds anything to change.</p>\n";
     return;
   }
-  h << "<p class=muted>The plan's findings, then the DFA's by time saved. <i>A guess</i>: about a fastener found by "
-       "its shape (and its tool); declare it in product.json to be sure.</p><ul>";
+  bool any_guess = false;
+  for (const auto& g : r["suggestions"]) any_guess |= g.value("guess", false);
+  h << "<p class=muted>The plan's findings, then the DFA's by time saved."
+    << (any_guess ? " An item marked <i>[a guess: ...]</i> is about a fastener found by its shape (and its tool); "
+                    "declare it in product.json to be sure."
+                  : "")
+    << "</p><ul>";
   for (const auto& g : r["suggestions"]) {
     h << "<li class=sug>";
     if (g.value("source", "") == "dfa") h << "<b>" << fmt("%.2f", g.value("saves", 0.0)) << " s</b> ";
     h << "<code>" << html_escape(g["kind"].get<std::string>()) << "</code> ";
-    if (g.value("guess", false)) h << "<i>(a guess)</i> ";
+    // A guess is marked once: the message ends with its "[a guess: ...]" note.
     h << html_escape(g["message"].get<std::string>());
     if (g.contains("contacts") && !g["contacts"].empty()) {
       h << "<ul>";

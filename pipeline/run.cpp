@@ -73,7 +73,8 @@ std::vector<Stage> stages() {
       {"contacts", "asmplan-contacts", {kAssemblyFile, kMeshStoreFile}, {kContactsFile}, {kExitOk}},
       {"plan", "asmplan-plan", {kAssemblyFile, kMeshStoreFile, kContactsFile}, {kPlanFile}, {kExitOk, kExitInfeasible}},
       {"render", "asmplan-render", {kAssemblyFile, kMeshStoreFile, kPlanFile}, {"exploded.png", "assembled.png"}, {kExitOk}},
-      {"report", "", {kAssemblyFile, kContactsFile, kPlanFile}, {kReportJson, kReportHtml}, {kExitOk}},
+      // The report exits as `asmplan report` does: 3 for a partial or infeasible plan (timings.json says so).
+      {"report", "", {kAssemblyFile, kContactsFile, kPlanFile}, {kReportJson, kReportHtml}, {kExitOk, kExitInfeasible}},
   };
 }
 
@@ -396,7 +397,7 @@ StageRun run_report_stage(Run& run, const std::string& tag, StageTiming& t) {
     if (auto it = run.s.stage_args.find("report"); it != run.s.stage_args.end())
       for (const auto& a : it->second)   // -X report:--blocking-timeout=SECONDS (checked by the command line)
         if (a.rfind("--blocking-timeout=", 0) == 0) rs.blocking_timeout_s = std::stod(a.substr(19));
-    write_report(rs);
+    sr.code = write_report(rs) == "complete" ? kExitOk : kExitInfeasible;
   } catch (const InputError& e) {
     sr.code = kExitInput;
     sr.lines = {e.what()};
@@ -525,6 +526,7 @@ bool run_stage(Run& run, StageLoop& loop, const std::vector<Stage>& all, int i) 
   if (!loop.report_invalidated) {
     fs::remove(fs::path(out) / kReportHtml, ec);
     fs::remove(fs::path(out) / kReportJson, ec);
+    fs::remove_all(fs::path(out) / "viewer", ec);   // the report's 3D view (steps-glb.js): as stale as the page
     loop.cache.stages.erase("report");
     loop.report_invalidated = true;
   }
@@ -546,6 +548,10 @@ bool run_stage(Run& run, StageLoop& loop, const std::vector<Stage>& all, int i) 
     std::string head = "stage " + st.name + " failed with exit status " + std::to_string(code);
     // The stage's stderr passed through: its message is on the screen already (not a signal's).
     bool shown = !sr.lines.empty() && !sr.signalled;
+    if (sr.signalled) {   // killed (kill -KILL, the OOM killer): its temporaries and outputs go, as on Ctrl-C
+      sweep_leftovers(out);
+      for (const auto& o : st.name == "render" ? render_outputs(out) : st.outputs) fs::remove(fs::path(out) / o, ec);
+    }
     run.fail(st.name, code == 0 ? kExitInternal : code, head + (sr.what.empty() ? "" : ": " + sr.what), sr.lines,
              shown ? head : "");
     return false;

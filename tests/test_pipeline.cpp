@@ -8,6 +8,7 @@
 #include "pipeline/metrics.h"
 #include "pipeline/process.h"
 #include "pipeline/report.h"
+#include "pipeline/report_suggestions.h"
 #include "pipeline/run.h"
 #include "pipeline/viewer.h"
 
@@ -454,6 +455,9 @@ TEST(Driver, FailingStageLeavesAFailureReport) {
   EXPECT_EQ(rep["exit"], 2);
   EXPECT_NE(read_file((out / "report.html").string()).find("FAILED"), std::string::npos);
   EXPECT_NE(rep["summary"].get<std::string>().find("part pin: broken mesh"), std::string::npos) << rep["summary"];
+  // The stage and its status once (issue 29 item 17): not "...(exit status 2): stage contacts failed with...".
+  EXPECT_EQ(rep["summary"].get<std::string>().find("failed with exit status"), std::string::npos) << rep["summary"];
+  EXPECT_NE(rep["summary"].get<std::string>().find("FAILED at stage contacts (exit status 2): "), std::string::npos) << rep["summary"];
   EXPECT_EQ(read_json_file((out / "timings.json").string())["status"], "failed");
   // Repaired: import reruns, contacts and the rest run again (the failed stage was not cached).
   write(prod / "pin.stl", "solid pin\nendsolid pin\n");
@@ -550,9 +554,14 @@ TEST(Driver, PartialPlanIsAResultWithExit3) {
   EXPECT_EQ(rep["plan"]["limits"], 1);
   ASSERT_EQ(rep["limits"].size(), 1u);
   EXPECT_EQ(rep["limits"][0]["search"], "time limit");
-  // 2 steps place screw_b and the label onto the unsplit group: all 6 parts are in a step.
-  EXPECT_NE(rep["summary"].get<std::string>().find("the plan is PARTIAL: it places 6 of 6 parts, stopped at the time limit: raise --time-limit"),
+  // 2 steps place screw_b and the label onto the unsplit group of 4 parts (issue 29 item 6: not "6 of 6").
+  EXPECT_NE(rep["summary"].get<std::string>().find(
+                "the plan is PARTIAL: it places 2 of 6 parts (4 not taken apart), stopped at the time limit: raise --time-limit"),
             std::string::npos) << rep["summary"];
+  // The report stage exits as `asmplan report` does: 3 for a partial plan (issue 29 item 20).
+  json tj = read_json_file((out / "timings.json").string());
+  ASSERT_EQ(tj["stages"].back()["stage"], "report");
+  EXPECT_EQ(tj["stages"].back()["exit"], 3);
   std::string html = read_file((out / "report.html").string());
   EXPECT_NE(html.find("<h2>Search limits</h2>"), std::string::npos);
   EXPECT_NE(html.find("30 s ran out while splitting {base, pin, plate, screw_a}"), std::string::npos);
@@ -1911,4 +1920,267 @@ TEST(Driver, NewUserCommandLines) {
   EXPECT_NE(r.err.find("asmplan-plan: The following argument was not expected: --bogus"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("--bogus", r.err.find("--bogus") + 1), std::string::npos) << "printed twice: " << r.err;
   EXPECT_NE(r.err.find("asmplan: stage plan failed with exit status 64 (its message is above)"), std::string::npos) << r.err;
+}
+
+// ------------------------------------------------------------ issue 29: the new user's further defects
+
+TEST(Metrics, ATimeCutGroupIsUnsplitNotLocked) {
+  // Item 7: a group the time limit left unsplit counts as unsplit; a joined unit is neither.
+  Fixture f = load("bracket");
+  Plan p;
+  p.status = "partial";
+  std::vector<std::string> all;
+  for (const auto& part : f.a.parts) all.push_back(part.name);
+  p.locked = {{all, "time limit of 1e-09 s reached before this subassembly was split"}};
+  p.limits = {{"time limit", "time limit of 1e-09 s reached before this subassembly was split {...}"}};
+  DfaMetrics m = compute_metrics(f.a, f.c, p);
+  EXPECT_EQ(m.locked_groups, 0);
+  EXPECT_EQ(m.unsplit_groups, 1);
+  EXPECT_EQ(unsplit_parts(p).size(), all.size());
+  // A complete plan with a joined unit: no locked group, one joined unit, nothing unsplit.
+  p.status = "complete";
+  p.limits.clear();
+  p.locked = {{{"base", "pin"}, "joined (interference policy \"join\"), planned as one rigid unit: base and pin interfere"}};
+  m = compute_metrics(f.a, f.c, p);
+  EXPECT_EQ(m.locked_groups, 0);
+  EXPECT_EQ(m.joined_units, 1);
+  EXPECT_TRUE(unsplit_parts(p).empty());
+  // A group the replay rejected is a finding (locked), and its parts are not placed.
+  p.status = "partial";
+  p.locked = {{{"core", "block"}, "the replay of the plan (docs/blocking-rule.md) rejected the step that joins these parts"}};
+  m = compute_metrics(f.a, f.c, p);
+  EXPECT_EQ(m.locked_groups, 1);
+  EXPECT_EQ(unsplit_parts(p), (std::vector<std::string>{"block", "core"}));
+}
+
+TEST(Report, ATimeCutGroupIsNoLockedGroup) {
+  // Item 7 on the page: the group is listed as not taken apart, not under "Locked groups".
+  fs::path d = work_dir_from("partial", "report_timecut");
+  json plan = read_json_file((d / "plan.json").string());
+  plan["locked"] = json::array({{{"parts", {"base", "pin", "plate", "screw_a"}},
+                                 {"reason", "time limit of 30 s reached while searching a split of this subassembly"}}});
+  write(d / "plan.json", plan.dump(1));
+  ReportSettings s{d.string(), (d / "no-bin").string(), 0};
+  EXPECT_EQ(write_report(s), "partial");
+  json r = read_json_file((d / "report.json").string());
+  EXPECT_EQ(r["metrics"]["locked_groups"], 0);
+  EXPECT_EQ(r["metrics"]["unsplit_groups"], 1);
+  EXPECT_TRUE(r["locked"].empty());
+  ASSERT_EQ(r["unsplit"].size(), 1u);
+  EXPECT_NE(r["summary"].get<std::string>().find("it places 2 of 6 parts (4 not taken apart)"), std::string::npos) << r["summary"];
+  std::string html = read_file((d / "report.html").string());
+  EXPECT_EQ(html.find("<h2>Locked groups</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<h2>Groups not taken apart (the search stopped at a limit: not proven locked)</h2>"), std::string::npos);
+}
+
+TEST(Suggestions, AnInsertionIsNotCalledJoined) {
+  // Item 8: a pin the contacts explain as inserted into its block along +Z is said to be inserted.
+  Assembly a;
+  ContactSet c;
+  c.interference_policy = "join";
+  Interference i;
+  i.a = 0, i.b = 1, i.a_name = "block", i.b_name = "pin", i.depth = 8, i.at = Vec3(1, 2, 3);
+  i.inserted = 1;
+  i.direction = Vec3(0, 0, 1);
+  c.interferences.push_back(i);
+  Plan p;
+  auto s = compute_suggestions(a, c, p, compute_metrics(a, c, p), std::nullopt);
+  ASSERT_EQ(kinds(s), std::vector<std::string>{"interference"});
+  EXPECT_NE(s[0].message.find("pin is inserted into block by 8 mm near (1, 2, 3) (along +Z)"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("joined"), std::string::npos) << s[0].message;
+  EXPECT_EQ(s[0].message.find("one rigid unit"), std::string::npos) << s[0].message;
+  // No insertion explains it: the policy's words.
+  c.interferences[0].inserted = -1;
+  s = compute_suggestions(a, c, p, compute_metrics(a, c, p), std::nullopt);
+  EXPECT_NE(s[0].message.find("settings.interference is join: the two are planned as one rigid unit"), std::string::npos)
+      << s[0].message;
+}
+
+TEST(Suggestions, ToolChangesCountToolsNotInHand) {
+  // Item 9: socket-10 for three nuts, then three steps that need the wrench and the socket, then the socket
+  // alone, then both again: two changes (the wrench picked up twice), each step named once.
+  Assembly a;
+  Plan p;
+  const std::vector<std::vector<std::string>> tools = {{"socket-10"}, {"socket-10"}, {"socket-10"},
+                                                       {"flats-wrench-15", "socket-10"}, {"flats-wrench-15", "socket-10"},
+                                                       {"flats-wrench-15", "socket-10"}, {}, {"socket-10"},
+                                                       {"flats-wrench-15", "socket-10"}};
+  for (std::size_t k = 0; k < tools.size(); ++k) {
+    Step st;
+    st.index = static_cast<int>(k) + 1;
+    st.moving = {"f" + std::to_string(k + 1)};
+    st.base = {"base"};
+    st.insert_direction = Vec3(0, 0, -1);
+    st.tools = tools[k];
+    if (!tools[k].empty()) st.fastener = st.moving[0];
+    p.steps.push_back(st);
+  }
+  ContactSet c;
+  DfaMetrics m = compute_metrics(a, c, p);
+  EXPECT_EQ(m.tool_changes, 2);
+  EXPECT_EQ(m.tools, (std::vector<std::string>{"socket-10", "flats-wrench-15"}));
+  auto s = compute_suggestions(a, c, p, m, std::nullopt);
+  ASSERT_EQ(kinds(s), (std::vector<std::string>{"tool_change_fastener", "tool_change_fastener"}));
+  EXPECT_EQ(s[0].step, 4);
+  EXPECT_EQ(s[1].step, 9);
+  EXPECT_EQ(s[0].message, "Fastener f4 (step 4) needs flats-wrench-15 while the step before used socket-10: one head "
+                          "type and size for these fasteners would save the tool change.");
+  EXPECT_EQ(new_tools({}, {"socket-10"}), std::vector<std::string>{});   // the first tool is no change
+}
+
+TEST(Suggestions, AJoinedPairIsOneItem) {
+  // Item 11: block and core joined by an interference on a complete plan: the interference item only,
+  // no locked group, and the DFA's "combine core with block" (they are one unit already) left out.
+  Assembly a;
+  for (const char* n : {"block", "core", "cap"}) {
+    Part part;
+    part.name = n;
+    a.parts.push_back(part);
+  }
+  ContactSet c;
+  Interference i;
+  i.a = 0, i.b = 1, i.a_name = "block", i.b_name = "core", i.depth = 10;
+  c.interferences.push_back(i);
+  Plan p;
+  p.locked = {{{"block", "core"}, "joined (interference policy \"join\"), planned as one rigid unit: block and core interfere by 10 mm"}};
+  Step st;
+  st.index = 1;
+  st.moving = {"cap"};
+  st.base = {"block", "core"};
+  st.insert_direction = Vec3(0, 0, -1);
+  p.steps = {st};
+  DfaMetrics m = compute_metrics(a, c, p);
+  EXPECT_EQ(m.locked_groups, 0);
+  EXPECT_EQ(kinds(compute_suggestions(a, c, p, m, std::nullopt)), std::vector<std::string>{"interference"});
+  json dfa = {{"parts", {{{"name", "core"}, {"combine_with", "block"}}, {{"name", "cap"}, {"combine_with", "block"}}}},
+              {"suggestions", {{{"kind", "eliminate_part"}, {"parts", {"core"}}, {"message", "core: combine it with block"}, {"saves", 2.9}},
+                               {{"kind", "eliminate_part"}, {"parts", {"cap"}}, {"message", "cap: combine it with block"}, {"saves", 3.6}}}}};
+  ReportSettings rs{temp_dir("joined_one").string(), "", 0};
+  json warnings = json::array();
+  json sj = suggestions_json(rs, a, c, p, m, dfa, warnings);
+  std::vector<std::string> msgs;
+  for (const auto& g : sj) msgs.push_back(g["kind"].get<std::string>() + ": " + g["message"].get<std::string>().substr(0, 5));
+  EXPECT_EQ(msgs, (std::vector<std::string>{"interference: block", "eliminate_part: cap: "}));
+}
+
+TEST(Suggestions, AReasonSaysEachObstructionOnce) {
+  // Item 12: bolted-blocked's two entries name the same obstruction; the merged reason says it once.
+  Plan p;
+  p.status = "infeasible";
+  const std::string why = "socket-7 cannot reach screw_1 from (0, 0, 1): obstructed by cover";
+  p.locked = {{{"base", "cover", "screw_1"}, "bound together by constraints and cannot be split: fastener screw_1 cannot be "
+                                             "placed into {base, cover, screw_2}: " + why + "; so its fastened parts stay together"},
+              {{"base", "cover", "screw_1"}, "fastener screw_1 cannot be placed into {base, cover}: " + why}};
+  std::vector<Locked> d = distinct_locked(p);
+  ASSERT_EQ(d.size(), 1u);
+  std::size_t first = d[0].reason.find(why);
+  ASSERT_NE(first, std::string::npos) << d[0].reason;
+  EXPECT_EQ(d[0].reason.find(why, first + 1), std::string::npos) << d[0].reason;
+  EXPECT_NE(d[0].reason.find("bound together by constraints"), std::string::npos) << d[0].reason;
+  EXPECT_NE(d[0].reason.find("so its fastened parts stay together"), std::string::npos) << d[0].reason;
+}
+
+TEST(Driver, CommandLineMessagesAreClear) {
+  // Item 13: refused at once with a short message naming the option and the value.
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path tmp = temp_dir("cli_clear");
+  const std::string a = "'" + (kBin / "asmplan").string() + "' ";
+  const std::string p = "'" + std::string(ASMPLAN_SAMPLES) + "/bolted' -o '" + (tmp / "out").string() + "' ";
+  struct Case {
+    std::string cmd, has;
+  };
+  const std::vector<Case> cases = {
+      {a + "verify '" + tmp.string() + "' --tolerance -1", "asmplan verify: --tolerance: -1: expected a number of 0 or more"},
+      {a + "run " + p + "--wait abc", "asmplan run: --wait abc: expected a number of seconds, 0 or more"},
+      {a + "run " + p + "--wait -5", "asmplan run: --wait -5: expected a number of seconds, 0 or more"},
+      {a + "run " + p + "-q -v", " excludes --"},   // CLI11: "--verbose excludes --quiet"
+      {"'" + (kBin / "asmplan-plan").string() + "' '" + tmp.string() + "' --time-limit abc",
+       "asmplan-plan: --time-limit: abc: expected a number of 0 or more"},
+      {"'" + (kBin / "asmplan-import").string() + "' '" + std::string(ASMPLAN_SAMPLES) + "/bolted' -o '" +
+           (tmp / "out").string() + "' --tolerance abc",
+       "asmplan-import: --tolerance: abc: expected a number above 0"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.cmd);
+    RunOut r = sh(c.cmd, tmp / "err.txt");
+    EXPECT_EQ(r.code, kExitUsage) << r.err;
+    EXPECT_NE(r.err.find(c.has), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 400u) << r.err;   // no 309-digit bound
+    EXPECT_FALSE(fs::exists(tmp / "out"));
+  }
+  RunOut h = sh(a + "run --help > '" + (tmp / "help.txt").string() + "'", tmp / "err.txt");
+  EXPECT_EQ(h.code, 0);
+  std::string help = read_file((tmp / "help.txt").string());
+  EXPECT_NE(help.find("0: none"), std::string::npos) << help;
+  EXPECT_NE(help.find("plan:--tolerance=0.05"), std::string::npos) << help;
+}
+
+TEST(Batch, AFailedProductSaysWhy) {
+  // Item 16: the row's message is the run's own error line, not only "asmplan run exited 2".
+  std::string missing = missing_executables();
+  ASSERT_TRUE(missing.empty()) << "stage executables not built in " << kBin << ": " << missing;
+  fs::path o = temp_dir("batch_why");
+  BatchSettings s;
+  s.product_dirs = {(o / "nonexist").string()};
+  s.out_dir = (o / "b").string();
+  s.asmplan_exe = (kBin / "asmplan").string();
+  s.verbosity = 1;
+  std::vector<BatchRow> rows;
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run_batch(s, &rows), kExitInput);
+  std::string err = testing::internal::GetCapturedStderr();
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NE(rows[0].message.find("no such product directory"), std::string::npos) << rows[0].message;
+  EXPECT_NE(err.find("no such product directory"), std::string::npos) << err;
+  EXPECT_EQ(err.find("asmplan batch:"), std::string::npos) << err;   // one prefix: "asmplan: batch: ..."
+  EXPECT_NE(err.find("asmplan: batch: [1/1] nonexist: failed (exit 2"), std::string::npos) << err;
+}
+
+TEST(Driver, AKilledStageLeavesNothingThatLooksCurrent) {
+  // Items 14 and 15: the render stage killed by SIGKILL: exit 128 + 9, its staging folder and outputs
+  // gone at once, and the old viewer/ of the report gone with report.html.
+  fs::path bin = fake_bin("bracket", "killed"), prod = fake_product("killed"), out = temp_dir("killed_out");
+  RunSettings s;
+  s.product_dir = prod.string();
+  s.out_dir = out.string();
+  s.bin_dir = bin.string();
+  s.verbosity = 0;
+  ASSERT_EQ(run_pipeline(s).exit_code, 0);
+  fs::create_directories(out / "viewer");
+  write(out / "viewer/steps-glb.js", "old");
+  write(bin / "asmplan-render", "#!/bin/bash\nmkdir -p \"$1/.render.tmp.$$\"\nkill -KILL $$\n");
+  fs::permissions(bin / "asmplan-render", fs::perms::owner_all);
+  s.from = "render";
+  testing::internal::CaptureStderr();
+  RunResult r = run_pipeline(s);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(r.exit_code, 128 + SIGKILL) << err;
+  EXPECT_EQ(r.failed_stage, "render");
+  EXPECT_NE(err.find("killed by signal 9"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out / "steps/step-001.png"));
+  EXPECT_FALSE(fs::exists(out / "exploded.png"));
+  EXPECT_FALSE(fs::exists(out / "viewer"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".render.tmp."), std::string::npos) << e.path();
+  EXPECT_EQ(read_json_file((out / "report.json").string())["status"], "failed");
+}
+
+TEST(Report, OneOfEachIsSingular) {
+  // Issue 29 item 17: "1 part (1 fastener), 1 operation from 1 direction", not "1 parts".
+  Assembly a;
+  a.name = "one";
+  Part part;
+  part.name = "screw";
+  part.kind = "fastener";
+  a.parts.push_back(part);
+  Plan p;
+  Step st;
+  st.index = 1;
+  st.moving = {"screw"};
+  st.insert_direction = Vec3(0, 0, -1);
+  p.steps = {st};
+  DfaMetrics m = compute_metrics(a, ContactSet{}, p);
+  EXPECT_EQ(plan_summary_text(a, p, m).rfind("one: 1 part (1 fastener), 1 operation from 1 direction; the plan is complete", 0), 0u)
+      << plan_summary_text(a, p, m);
 }

@@ -1261,3 +1261,15 @@ TEST(Render, PathLegsAndTurnsGetTheirOwnArrows) {
   EXPECT_EQ(count({up, turned, Pose{}}, Role::Arrow), 2);   // the lift, and the head of the arc
   EXPECT_EQ(count({up, turned, Pose{}}, Role::Path), 11);
 }
+
+TEST(Render, HelpNamesTheClampAndItsCaption) {
+  // Issue 29 item 19: --help says what a step picture shows, the green clamp and "needs holding:" too.
+  std::string exe = std::string(ASMPLAN_BIN) + "/asmplan-render";
+  ASSERT_TRUE(fs::exists(exe)) << exe << " is not built";
+  fs::path out = fs::temp_directory_path() / ("asmplan_test_render_help." + std::to_string(::getpid()));
+  ASSERT_EQ(std::system((exe + " --help > " + out.string()).c_str()), 0);
+  std::string help = read_file(out.string());
+  fs::remove(out);
+  EXPECT_NE(help.find("green C-clamp"), std::string::npos) << help;
+  EXPECT_NE(help.find("needs holding: ..."), std::string::npos) << help;
+}
