@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -75,13 +76,19 @@ json row_json(const BatchRow& r) {
   return j;
 }
 
-// The last "error:" line of a run's log (run.log: its stderr), the prefix kept; empty when none.
+// Why a run failed, from its log (run.log: its stderr): the last line with "error", else its last line
+// that is no progress line ("asmplan: [k/5] ..."); empty when none.
 std::string last_error_line(const fs::path& log) {
   std::ifstream in(log);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (line.find("error: ") != std::string::npos) last = line;
-  return last;
+  std::string line, error, last;
+  while (std::getline(in, line)) {
+    if (line.empty() || line.rfind("asmplan: [", 0) == 0) continue;
+    last = line;
+    std::string lower = line;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower.find("error") != std::string::npos) error = line;
+  }
+  return error.empty() ? last : error;
 }
 
 }  // namespace

@@ -530,7 +530,7 @@ void steps_html(std::ostringstream& h, const json& r) {
     h << "<tr><td>" << st["index"] << "</td><td>" << names_html_short(st["moving"], 12) << "</td><td>"
       << names_html_short(st["base"]) << "</td><td>" << html_escape(st["direction"].get<std::string>())
       << motion_html(st) << "</td><td>"
-      << names_html(st["tools"]) << (st.value("guess", false) ? " <i>(a guess)</i>" : "") << "</td><td>"
+      << names_html(st["tools"]) << "</td><td>"   // a guess is marked once, at the fastener (its tool with it)
       << (st["fastener"].get<std::string>().empty() ? "&mdash;" : html_escape(st["fastener"].get<std::string>()))
       << (st.value("guess", false) ? " <i>(a guess: found by shape)</i>" : "")
       << hold_note(st) << "</td></tr>\n<tr class=stepimg><td colspan=6>";

@@ -56,10 +56,13 @@ std::optional<BlockingLinks> extended_blocking(const ReportSettings& s, const Ve
 // " [a guess: ...]" for a message that names a fastener found by shape.
 std::string guess_note(const std::vector<std::string>& parts, const std::set<std::string>& guessed) {
   std::string names;
-  for (const auto& n : parts)
-    if (guessed.count(n)) names += (names.empty() ? "" : ", ") + n;
+  int n = 0;
+  for (const auto& name : parts)
+    if (guessed.count(name)) names += (names.empty() ? "" : ", ") + name, ++n;
   if (names.empty()) return "";
-  return " [a guess: " + names + " taken for a fastener by its shape, and its tool chosen for that shape; declare it in product.json \"fasteners\" to be sure]";
+  return " [a guess: " + names + (n == 1 ? " taken for a fastener by its shape, and its tool chosen for that shape; declare it"
+                                         : " taken for fasteners by their shape, and their tools chosen for that shape; declare them") +
+         " in product.json \"fasteners\" to be sure]";
 }
 
 // The part the DFA table would merge `parts` (one part) into ("combine_with"); empty if none.

@@ -1732,6 +1732,9 @@ TEST(Report, OneSuggestionsListWithGuessesMarked) {
   EXPECT_TRUE(step_guess);
   std::string html = read_file((d / "report.html").string());
   EXPECT_NE(html.find("(a guess: found by shape)"), std::string::npos);
+  // Issue 29 item 17: the step's row marks the guess once (at the fastener), not at its tool too.
+  EXPECT_NE(html.find("<td>" + guessed + " <i>(a guess: found by shape)</i>"), std::string::npos);
+  EXPECT_EQ(html.find("<i>(a guess)</i></td><td>" + guessed), std::string::npos);
   EXPECT_EQ(html.find("<h3>DFA suggestions"), std::string::npos);   // one list, not two
   EXPECT_EQ(html.find("nothing in the data calls for a design change"), std::string::npos);
 }
