@@ -1375,4 +1375,14 @@ TEST(Render, FloatingStepArrowEndsAtItsOwnPlacement) {
     if (gl.role == Role::Arrow) b = gl;
   EXPECT_GT(b.from.x(), b.to.x());
   EXPECT_LT(b.to.x(), 10 + 0.2 * (b.from.x() - b.to.x()));   // close to the rings' face x = 10
+TEST(Render, HelpNamesTheClampAndItsCaption) {
+  // Issue 29 item 19: --help says what a step picture shows, the green clamp and "needs holding:" too.
+  std::string exe = std::string(ASMPLAN_BIN) + "/asmplan-render";
+  ASSERT_TRUE(fs::exists(exe)) << exe << " is not built";
+  fs::path out = fs::temp_directory_path() / ("asmplan_test_render_help." + std::to_string(::getpid()));
+  ASSERT_EQ(std::system((exe + " --help > " + out.string()).c_str()), 0);
+  std::string help = read_file(out.string());
+  fs::remove(out);
+  EXPECT_NE(help.find("green C-clamp"), std::string::npos) << help;
+  EXPECT_NE(help.find("needs holding: ..."), std::string::npos) << help;
 }
