@@ -181,7 +181,10 @@ std::size_t Planner::part_count(const Local& L, const std::vector<int>& M) const
   return c;
 }
 
-// Turns a closed set M along d into candidates that honour the connectivity rule (paper, 8.1).
+// Turns a closed set M along d into candidates that honour the connectivity rule (paper, 8.1). In a node that
+// is itself disconnected (pieces that touch nowhere: planned separately, then brought together) the rule
+// holds per piece: a set of whole pieces moves as it is, and a part of one piece moves when the rest of that
+// piece stays connected, so each piece is taken apart as if it were alone.
 std::vector<std::pair<Vec3, std::vector<int>>> Planner::derive(Local& L, const Vec3& d, const std::vector<int>& M) {
   std::vector<std::pair<Vec3, std::vector<int>>> out;
   int m = static_cast<int>(L.units.size());
@@ -190,26 +193,37 @@ std::vector<std::pair<Vec3, std::vector<int>>> Planner::derive(Local& L, const V
     out.push_back({d, M});
     return out;
   }
-  if (L.ncomp > 1) {   // S itself is disconnected: never split one of its connected pieces
-    std::vector<int> cnt(L.ncomp, 0), tot(L.ncomp, 0);
-    for (int u = 0; u < m; ++u) ++tot[L.comp[u]];
-    for (int u : M) ++cnt[L.comp[u]];
-    for (int c = 0; c < L.ncomp; ++c)
-      if (cnt[c] != 0 && cnt[c] != tot[c]) return out;
+  std::vector<int> cnt(L.ncomp, 0), tot(L.ncomp, 0);
+  for (int u = 0; u < m; ++u) ++tot[L.comp[u]];
+  for (int u : M) ++cnt[L.comp[u]];
+  bool whole = L.ncomp > 1;
+  for (int c = 0; c < L.ncomp; ++c)
+    if (cnt[c] != 0 && cnt[c] != tot[c]) whole = false;
+  if (whole) {
     out.push_back({d, M});
     return out;
   }
+  auto piece_without = [&](const std::vector<int>& X) {   // X's piece (X is connected) without X
+    std::vector<char> in(m, 0);
+    for (int u : X) in[u] = 1;
+    std::vector<int> rest;
+    for (int u = 0; u < m; ++u)
+      if (L.comp[u] == L.comp[X[0]] && !in[u]) rest.push_back(u);
+    return rest;
+  };
   for (const auto& Mc : components(L, M)) {
-    auto rest = complement(L, Mc);
+    auto rest = piece_without(Mc);
+    if (rest.empty()) continue;   // a whole piece beside parts of others: only with the sets of whole pieces
     auto rc = components(L, rest);
     if (rc.size() == 1) {
       if (closed_along(L, d, Mc)) out.push_back({d, Mc});
       continue;
     }
-    // The base side falls apart: move one of its pieces C along -d instead (A \ C stays connected).
+    // The base side falls apart: move one of its pieces C along -d instead (the piece without C stays
+    // connected).
     if (!allowed(-d)) continue;
     for (const auto& C : rc) {
-      if (components(L, complement(L, C)).size() != 1) continue;
+      if (components(L, piece_without(C)).size() != 1) continue;
       if (closed_along(L, -d, C)) out.push_back({Vec3(-d), C});
     }
   }

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/plan_check.h"
 #include "pipeline/plan_replay.h"
+#include "pipeline/open_sweeps.h"
 #include "core/io.h"
 #include "constraints/constraints.h"
 #include "constraints/stability.h"
@@ -411,6 +412,10 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   clock.say(problem_summary(a, problem, tol));
 
   ndbg::ExtendedCheck check = extended_check(index);
+  Plan fitted;   // the fasteners' pairs and the recorded insertions: fits that the replay skips, as here
+  fitted.fasteners = info.fasteners;
+  OpenSweeps open(meshes, tol, insertion_pairs(fitted, recorded));
+  use_open_sweeps(check, index, open);   // shells: the replay's sweep too (open_sweeps.h)
   NearSweep near(meshes, tol, &c);   // the weak rule (docs/blocking-rule.md), local to the weak contacts
   ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });
   // The second core computes ahead what the search asks first: the fasteners' placements, then the weak
@@ -437,6 +442,7 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   ndbg::PlanSettings s = plan_settings(o, clock, objective);
   clock.progress.set("planning");
   Plan plan = ndbg::plan_assembly(problem, hooks, check, s);
+  if (o.verbose && open.any()) clock.say("open parts: " + std::to_string(open.pair_tests()) + " replay sweeps");
   if (o.verbose) clock.say("weak rule: " + std::to_string(near.pair_tests()) + " short sweeps, " + fmt("%.3f", near.seconds()) +
                            " s CPU (" + clock.since() + ")");
   ahead.finish();
