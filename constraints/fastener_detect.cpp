@@ -156,6 +156,14 @@ void fastener_infos(Builder& B) {
   }
 }
 
+// A washer: a thin ring (shorter along its axis than half its outer radius: FastenerShape::head "washer"),
+// or a ring named so.
+namespace {
+bool washer(const Builder& B, const FastenerInfo& f) {
+  return f.shape.valid && f.shape.ring && (f.shape.head == "washer" || fastener_word(B.a.parts[f.part].name) == "washer");
+}
+}  // namespace
+
 // Order between touching fasteners (FastenerInfo::depends, ::nuts). Coaxial ones are threaded on each
 // other, which the geometry does not show: a ring (nut, washer) on the tip side of a headed fastener goes
 // in after it, on the head side before it; of two rings on one bolt, the one farther from the joint goes
@@ -180,6 +188,7 @@ void fastener_order(Builder& B) {
         if (after) gf.nuts.push_back(f.part);
       } else if (coaxial(fs_, gs, B.tol) && gs.ring && fs_.has_head) {
         after = along(fs_, gs.center) > 0;          // g on f's head side: f after g
+        if (after && washer(B, gf)) gf.under = f.part;
       } else if (coaxial(fs_, gs, B.tol) && fs_.ring && gs.ring) {
         const FastenerShape* h = nullptr;           // the headed fastener through both
         for (const auto& o : fasteners)
@@ -187,6 +196,7 @@ void fastener_order(Builder& B) {
         if (!h) continue;
         double tf = along(*h, fs_.center), tg = along(*h, gs.center);
         after = tf < 0 ? tf < tg : tf > tg;         // farther from the joint
+        if (after && washer(B, gf) && !washer(B, f)) gf.under = f.part;   // a washer under a nut
       } else {
         after = leaves_without_hitting(f.part, g) && !leaves_without_hitting(g, f.part);
       }
@@ -234,6 +244,17 @@ void fastened_parts(Builder& B) {
       for (int t : B.touches[nut])
         if (!B.is_fastener[t]) fs.push_back(t);
     f.fastens = sorted_unique(fs);
+  }
+  // A washer goes in with the fastener it lies under (issue 22, item 2): it fastens what that one fastens,
+  // so it is placed once they are all in (not early into the part it rests on), right before it.
+  for (auto& f : fasteners) {
+    if (f.under < 0 || B.ctx->fastener_of[f.under] < 0 || (B.declared(f.part) && !B.declared(f.part)->fastens.empty()))
+      continue;
+    const auto& hf = fasteners[B.ctx->fastener_of[f.under]].fastens;
+    std::vector<int> fs = f.fastens;
+    fs.insert(fs.end(), hf.begin(), hf.end());
+    f.fastens = sorted_unique(fs);
+    f.why += "; a washer under " + B.ctx->names[f.under] + ": goes in with it";
   }
 }
 

@@ -89,6 +89,8 @@ struct FastenerInfo {
                                    // head): the only parts its tool may touch
   std::vector<int> inserted;       // parts it interferes with, all of which it fastens (or its threaded
                                    // bolt or nut): it is inserted into them, threading or pressing
+  int under = -1;                  // a washer: the fastener (screw, bolt or nut) whose head or face it lies
+                                   // under, coaxial; it fastens what that one fastens, so it goes in with it
   bool before_bolt = false;        // a nut or washer that goes in before its bolt (no tool: held by its
                                    // seat, the bolt is driven into it)
   bool generic_tool = false;       // its head was not recognised: tools are generic envelopes

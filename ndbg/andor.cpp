@@ -91,20 +91,27 @@ std::vector<std::string> Planner::join_tools(const PartSet& B, const PartSet& M)
   return out;
 }
 
-// The order in which add_fasteners places `todo`: the first one whose `after` fasteners are all placed.
+// The order in which add_fasteners places `todo`: one whose `after` fasteners are all placed, a follower of
+// the one placed last first (so a washer goes in right before its bolt).
 std::vector<int> Planner::placement_order(std::vector<int> todo) const {
   std::vector<int> out;
   while (!todo.empty()) {
-    std::size_t pick = 0;
-    for (std::size_t k = 0; k < todo.size(); ++k) {
-      bool ready = true;
+    std::size_t pick = todo.size();
+    auto ready = [&](std::size_t k) {
       for (int a : H_.fasteners[fast_[todo[k]]].after)
-        if (std::find(todo.begin(), todo.end(), a) != todo.end()) ready = false;
-      if (ready) {
-        pick = k;
-        break;
+        if (std::find(todo.begin(), todo.end(), a) != todo.end()) return false;
+      return true;
+    };
+    // One that goes in after the fastener placed last, first (a bolt right after its washer, a nut right
+    // after its bolt); else the first that is ready.
+    if (!out.empty())
+      for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k) {
+        const auto& after = H_.fasteners[fast_[todo[k]]].after;
+        if (std::find(after.begin(), after.end(), out.back()) != after.end() && ready(k)) pick = k;
       }
-    }
+    for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k)
+      if (ready(k)) pick = k;
+    if (pick == todo.size()) pick = 0;   // a cycle of `after`: the first
     out.push_back(todo[pick]);
     todo.erase(todo.begin() + static_cast<long>(pick));
   }

@@ -231,6 +231,35 @@ Product bolts_and_nuts() {
   return p;
 }
 
+// ---------------------------------------------------------------- bolts with washers under their heads
+
+// bolts-and-nuts with a washer under each bolt head (issue 22, item 2): the same plates, clearance holes
+// and nuts; an M6 flat washer (hole kClear, r 3.3; outside r 6 of 32 facets; 1.6 thick, ISO 7089) on the
+// cover plate at each axis (z 16-17.6), the bolt's head on the washer (z 17.6-22.6, shank tip z -7).
+// `named`: bolt_k, washer_k, nut_k; else solid_1 .. solid_14 in the same order (the names lost). Each
+// washer goes in with its bolt: right before it, along the same axis.
+Product bolted_washers(bool named) {
+  Product p = bolts_and_nuts();
+  p.name = named ? "bolted-washers" : "bolted-washers-unnamed";
+  const double ax[4][2] = {{-35, -20}, {35, -20}, {-35, 20}, {35, 20}};
+  std::vector<Part> parts(p.parts.begin(), p.parts.begin() + 2);
+  for (int k = 0; k < 4; ++k) {
+    const std::string n = std::to_string(k + 1);
+    const double cx = ax[k][0], cy = ax[k][1];
+    parts.push_back(bolt("bolt_" + n, cx, cy, -7, 17.6));
+    Part w;
+    w.name = "washer_" + n;
+    w.init({cx - 7, cx + 7}, {cy - 7, cy + 7}, {16, 17.6}, {kClear, round(32, 6)});
+    w.at(0, 0, 0) = 2;   // between the hole and the outside
+    parts.push_back(w);
+    parts.push_back(nut("nut_" + n, cx, cy, -6, 0));
+  }
+  p.parts = parts;
+  if (!named)
+    for (std::size_t q = 0; q < p.parts.size(); ++q) p.parts[q].name = "solid_" + std::to_string(q + 1);
+  return p;
+}
+
 // ---------------------------------------------------------------- a cover screwed on a base
 
 // Base 100 x 80 x 20 (z 0-20) with four blind holes (24 facets) z 8-20 at (+-35, +-25); cover 100 x 80 x 6
@@ -321,8 +350,10 @@ Product square_nuts(bool named) {
 
 int main(int argc, char** argv) {
   auto make = [] { return std::vector<Product>{captive_nuts(), nut_seats(), slide_in_bracket(), wood_screws(), bolts_and_nuts(), cover_screws(false),
-                                     cover_screws(true), square_nuts(true), square_nuts(false)}; };
+                                     cover_screws(true), square_nuts(true), square_nuts(false), bolted_washers(true),
+                                     bolted_washers(false)}; };
   return samples::sample_main(argc, argv, "asmplan-make-fastener-samples",
                               "the fastener samples (captive-nuts, nut-seats, slide-in-bracket, wood-screws,\n"
-                              "bolts-and-nuts, cover-screws, cover-screws-headless, square-nuts, square-nuts-unnamed) as ", make);
+                              "bolts-and-nuts, cover-screws, cover-screws-headless, square-nuts, square-nuts-unnamed,\n"
+                              "bolted-washers, bolted-washers-unnamed) as ", make);
 }
