@@ -11,10 +11,12 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <string>
 
@@ -94,6 +96,34 @@ void drop_crossings(PairAnalysis& r) {
                   r.patches.end());
 }
 
+// The outermost shell of a closed mesh: the connected piece (vertices welded by position) of the largest
+// enclosed volume.
+Mesh outer_shell(const Mesh& m) {
+  std::map<std::array<double, 3>, std::uint32_t> pos;
+  std::vector<std::uint32_t> id(m.vertices.size());
+  for (std::size_t k = 0; k < m.vertices.size(); ++k)
+    id[k] = pos.emplace(std::array<double, 3>{m.vertices[k].x(), m.vertices[k].y(), m.vertices[k].z()},
+                        static_cast<std::uint32_t>(pos.size())).first->second;
+  std::vector<std::uint32_t> up(pos.size());
+  for (std::uint32_t k = 0; k < up.size(); ++k) up[k] = k;
+  auto root = [&](std::uint32_t x) {
+    while (up[x] != x) x = up[x] = up[up[x]];
+    return x;
+  };
+  for (const auto& t : m.triangles)
+    for (int k = 1; k < 3; ++k) up[root(id[t[k]])] = root(id[t[0]]);
+  std::map<std::uint32_t, Mesh> pieces;
+  for (const auto& t : m.triangles) pieces[root(id[t[0]])].triangles.push_back(t);
+  const Mesh* best = nullptr;
+  double most = 0;
+  for (auto& [r, piece] : pieces) {
+    piece.vertices = m.vertices;
+    double v = std::fabs(signed_volume(piece));
+    if (!best || v > most) best = &piece, most = v;
+  }
+  return best ? *best : Mesh{};
+}
+
 // No triangles within tol: one part may still lie wholly inside the other, if that one is closed (nothing is
 // inside a surface: a peg under a cover of five faces is not in it).
 void whole_inside(const PartData& P, int i, int j, PairAnalysis& r) {
@@ -107,6 +137,44 @@ void whole_inside(const PartData& P, int i, int j, PairAnalysis& r) {
     r.depth = box_overlap_depth(P.boxes[i], P.boxes[j]);
     r.at = meshes[inner].vertices.front();
   }
+}
+
+// A point of closed mesh m just inside it: its largest triangle's centroid moved by tol / 2 to the side
+// that is inside; false when neither side is.
+bool point_just_inside(const Mesh& m, const TriTree& t, double tol, Vec3& out) {
+  std::size_t best = 0;
+  double most = -1;
+  for (std::size_t k = 0; k < m.triangles.size(); ++k) {
+    const auto& f = m.triangles[k];
+    double a = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
+    if (a > most) most = a, best = k;
+  }
+  if (!(most > 0)) return false;
+  const auto& f = m.triangles[best];
+  Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
+  Vec3 c = (m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0;
+  for (double s : {-0.5, 0.5})
+    if (point_inside(m, t, c + s * tol * n)) return out = c + s * tol * n, true;
+  return false;
+}
+
+// Not overlapping: one closed part may lie in a closed void of another (inside its outer shell, not in its
+// material): moulded in (the void is its shape), or sealed in a case. Nothing takes it out (r.sealed).
+void in_void(const PartData& P, int i, int j, PairAnalysis& r) {
+  const auto& meshes = P.meshes;
+  int inner = -1, outer = -1;
+  if (box_inside(P.boxes[i], P.boxes[j])) inner = i, outer = j;
+  else if (box_inside(P.boxes[j], P.boxes[i])) inner = j, outer = i;
+  Vec3 p;
+  if (inner < 0 || !P.closed[outer] || !P.closed[inner] || !point_just_inside(meshes[inner], P.trees[inner], P.tol, p) ||
+      point_inside(meshes[outer], P.trees[outer], p))
+    return;
+  Mesh shell = outer_shell(meshes[outer]);
+  if (shell.triangles.size() == meshes[outer].triangles.size() || !point_inside(shell, build_tri_tree(shell), p)) return;
+  r.interferes = true;
+  r.depth = 0;
+  r.at = p;
+  r.sealed = inner == i ? 0 : 1;
 }
 
 // Overlap by containment: a probe point of one part more than tol inside the other's material. The
@@ -140,6 +208,7 @@ PairAnalysis settle_pair(const PartData& P, int i, int j, double angle_tolerance
   if (!r.near && !r.interferes) whole_inside(P, i, j, r);
   if (!r.interferes && P.probed[i] && P.probed[j]) containment(P, i, j, r);
   if (!r.interferes) coplanar(P, i, j, r);
+  if (!r.interferes) in_void(P, i, j, r);
   return r;
 }
 
@@ -194,6 +263,7 @@ ContactSet contact_set(const Assembly& a, const PartData& P, const ContactSettin
       x.b_name = a.parts[j].name;
       x.depth = r.depth;
       x.at = r.at;
+      if (r.sealed >= 0) x.sealed = r.sealed == 0 ? i : j;
       x.coincident = coincident_solids(P.boxes[i], P.boxes[j],
                                        P.probed[i] ? P.probes[i].volume : signed_volume(P.meshes[i]),
                                        P.probed[j] ? P.probes[j].volume : signed_volume(P.meshes[j]), tol);

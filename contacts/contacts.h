@@ -44,6 +44,7 @@ struct PairAnalysis {
   // so with the other's means one solid twice (a duplicate); find_contacts decides.
   double coplanar_area = 0;
   Vec3 coplanar_at = Vec3::Zero();
+  int sealed = -1;                   // 0: a, 1: b lies in a closed void of the other (find_contacts; no overlap)
 };
 
 // Analyses one pair of parts whose triangle trees are given. Throws std::invalid_argument for tol <= 0.

@@ -152,7 +152,7 @@ std::vector<double> chord_errors(const Mesh& m) {
       edges[{std::min(u, v), std::max(u, v)}].push_back(t);
     }
   std::vector<double> out(m.triangles.size(), 0.0);
-  const double max_phi = 30.0 * M_PI / 180.0;
+  const double max_phi = 30.0 * M_PI / 180.0, diagonal = bounds(m).diagonal();
   for (const auto& [e, ts] : edges) {
     if (ts.size() != 2) continue;
     Vec3 n0 = face_normal(m, ts[0]), n1 = face_normal(m, ts[1]);
@@ -162,6 +162,7 @@ std::vector<double> chord_errors(const Mesh& m) {
     if (!(len > 0)) continue;
     for (auto t : ts) {
       double h = 2 * face_area(m, t) / len;
+      if (h > diagonal * std::sin(0.5 * phi)) continue;   // an arc of radius over diagonal / 2: no curve
       out[t] = std::max(out[t], 0.5 * h * std::tan(0.25 * phi));
     }
   }

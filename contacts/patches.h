@@ -118,7 +118,9 @@ struct UnionFind {
 // Chord error of each triangle of a tessellated smooth surface: across an edge shared with a neighbour
 // at dihedral angle phi (0 < phi <= 30 degrees: a facet boundary of a curved surface, not a crease), the
 // facet of width h (the triangle's height over that edge) deviates from the arc it approximates by its
-// sagitta (h / 2) tan(phi / 4). A 9.5 mm hole of 44 facets: 0.024 mm. Zero for flat faces and creases.
+// sagitta (h / 2) tan(phi / 4). A 9.5 mm hole of 44 facets: 0.024 mm. Zero for flat faces and creases, and
+// where the arc would be wider than the part (radius h / (2 sin(phi / 2)) over half the part's box diagonal:
+// two flat faces at a shallow edge, a moulded body's draft, not a curve's facets).
 std::vector<double> chord_errors(const Mesh& m);
 
 }  // namespace asmplan::contacts::detail

@@ -84,6 +84,12 @@ ContactStageResult run_contacts_stage(const ContactStageOptions& o) {
                  num(x.direction.y()) + ", " + num(x.direction.z()) + "): modelled overlap ~" + num(x.depth) + " mm" + where);
       continue;
     }
+    if (x.is_sealed()) {   // no overlap: never refused, always one rigid unit
+      say(1, "\"" + (x.sealed == x.a ? x.a_name : x.b_name) + "\" lies in a closed void of \"" +
+                 (x.sealed == x.a ? x.b_name : x.a_name) + "\"" + where +
+                 " (moulded or sealed in): the pair is planned as one rigid unit");
+      continue;
+    }
     unexplained.push_back(&x);
     std::string msg = "interference between \"" + x.a_name + "\" and \"" + x.b_name + "\": depth ~" + num(x.depth) +
                       " mm" + where + " exceeds the tolerance " + num(s.tolerance) + " mm and no straight insertion explains it";

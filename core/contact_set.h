@@ -26,6 +26,10 @@ struct Interference {
   double depth = 0;             // estimated penetration, mm
   Vec3 at = Vec3::Zero();       // a point inside the overlap
   bool coincident = false;      // the two solids coincide (boxes within 2 tol, volumes within 2 %): a duplicate?
+  int sealed = -1;              // no overlap: this part (a or b) lies in a closed void of the other (moulded in,
+                                // sealed in a case): one rigid unit under every policy; depth 0
+  bool is_sealed() const { return sealed >= 0; }
+  int outer() const { return sealed == a ? b : a; }
   // An insertion (docs/contacts-json.md, "Insertions"): the overlap is explained by the smaller part
   // `inserted` (a or b) moving along the unit `direction` into the other (a pin pressed into a bore, a peg
   // into a hole, a pin moulded into a housing): it leaves the other along -direction with nothing but the

@@ -29,6 +29,7 @@ json to_json(const ContactSet& c) {
   for (const auto& i : c.interferences) {
     inter.push_back(interference_to_json(i));
     if (i.coincident) inter.back()["coincident"] = true;
+    if (i.is_sealed()) inter.back()["sealed"] = i.sealed == i.a ? i.a_name : i.b_name;
     if (i.inserted >= 0) {
       inter.back()["inserted"] = i.inserted == i.a ? i.a_name : i.b_name;
       inter.back()["direction"] = to_json(i.direction);
@@ -105,6 +106,11 @@ ContactSet contacts_from_json_(const json& j, const std::string& file, const Ass
       i.depth = need_number(ji, "depth", file, w);
       i.at = vec3_from_json(need(ji, "at", file, w), file + ": " + w + ".at");
       i.coincident = ji.contains("coincident") && ji["coincident"].is_boolean() && ji["coincident"].get<bool>();
+      if (ji.contains("sealed")) {
+        std::string s = need_string(ji, "sealed", file, w);
+        if (s != i.a_name && s != i.b_name) throw InputError(file + ": " + w + ".sealed: \"" + s + "\" is neither a nor b");
+        i.sealed = s == i.a_name ? i.a : i.b;
+      }
       if (ji.contains("inserted")) insertion_from_json(ji, file, w, i);
       c.interferences.push_back(i);
     }

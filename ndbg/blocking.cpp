@@ -136,12 +136,17 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
       insertion_constraints(in, p.boxes, add_constraint);
       continue;
     }
-    if (c.interference_policy != "join") continue;
+    if (c.interference_policy != "join" && !in.is_sealed()) continue;   // a sealed part: no overlap to refuse
     int ra = find_root(parent, in.a), rb = find_root(parent, in.b);
     if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s and %s interfere by %.3g mm at (%.4g, %.4g, %.4g)", in.a_name.c_str(),
-                  in.b_name.c_str(), in.depth, in.at.x(), in.at.y(), in.at.z());
+    if (in.is_sealed())
+      std::snprintf(buf, sizeof buf, "%s lies in a closed void of %s at (%.4g, %.4g, %.4g): moulded or sealed in",
+                    (in.sealed == in.a ? in.a_name : in.b_name).c_str(), (in.sealed == in.a ? in.b_name : in.a_name).c_str(),
+                    in.at.x(), in.at.y(), in.at.z());
+    else
+      std::snprintf(buf, sizeof buf, "%s and %s interfere by %.3g mm at (%.4g, %.4g, %.4g)", in.a_name.c_str(),
+                    in.b_name.c_str(), in.depth, in.at.x(), in.at.y(), in.at.z());
     for (int id : {in.a, in.b}) {
       if (!p.unit_reason[id].empty()) p.unit_reason[id] += "; ";
       p.unit_reason[id] += buf;

@@ -49,6 +49,17 @@ bool OpenSweeps::hit(int i, int j, const Vec3& d, double& distance, Vec3& at) {
   return true;
 }
 
+void OpenSweeps::fit(int inserted, int host, const Vec3& direction) {
+  if (!any_ || !(open_[inserted] || open_[host])) return;
+  fits_.push_back({{inserted, host}, Vec3(-direction.normalized())});
+  fits_.push_back({{host, inserted}, Vec3(direction.normalized())});
+}
+
+void OpenSweeps::drop_fits(int i, const Vec3& d, std::vector<int>& h) const {
+  for (const auto& [pair, out] : fits_)
+    if (pair.first == i && out.dot(d.normalized()) > 1 - 1e-9) h.erase(std::remove(h.begin(), h.end(), pair.second), h.end());
+}
+
 void use_open_sweeps(ndbg::ExtendedCheck& check, SweepIndex& index, OpenSweeps& open) {
   if (!open.any()) return;
   check.hits = [&index, &open](int i, const Vec3& d) {
@@ -57,9 +68,13 @@ void use_open_sweeps(ndbg::ExtendedCheck& check, SweepIndex& index, OpenSweeps& 
     std::vector<int> more = open.more_hits(i, d, h);
     h.insert(h.end(), more.begin(), more.end());
     std::sort(h.begin(), h.end());
+    open.drop_fits(i, d, h);
     return h;
   };
   check.detail = [&index, &open](int i, int j, const Vec3& d, double& dist, Vec3& at) {
+    std::vector<int> one = {j};
+    open.drop_fits(i, d, one);
+    if (one.empty()) return false;
     SweepHit h = index.hit(i, j, d);
     if (h.hit) {
       dist = h.distance;

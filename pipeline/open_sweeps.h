@@ -32,6 +32,13 @@ class OpenSweeps {
   // One pair: the replay's hit (travel, where), for pairs with an open part; false otherwise.
   bool hit(int i, int j, const Vec3& d, double& distance, Vec3& at);
   long pair_tests() const { return tests_; }
+  // A recorded insertion (contacts.json) of `inserted` into `host` along the unit `direction`: when either
+  // is open, the projection cannot tell the overlap that the way out takes out of the host from the host
+  // ahead (every face of a surface blocks), so along the way out (the inserted part along -direction, the
+  // host along +direction) the pair is the fit that the contacts stage found free, as the replay skips it.
+  void fit(int inserted, int host, const Vec3& direction);
+  // `h` (the hits of i along d) without the pairs that are fits along d.
+  void drop_fits(int i, const Vec3& d, std::vector<int>& h) const;
 
  private:
   bool tested(int i, int j) const;
@@ -40,6 +47,7 @@ class OpenSweeps {
   std::set<std::pair<int, int>> skip_;
   std::vector<char> open_;
   std::vector<Aabb> boxes_;
+  std::vector<std::pair<std::pair<int, int>, Vec3>> fits_;   // ((moving, staying), the way out)
   bool any_ = false;
   long tests_ = 0;
   std::unique_ptr<Replayer> replay_;

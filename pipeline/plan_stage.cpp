@@ -288,6 +288,9 @@ ndbg::Problem blocking_problem(const Assembly& a, ContactSet& c, constraints::Co
   c.interferences.erase(std::remove_if(c.interferences.begin(), c.interferences.end(), inserted), c.interferences.end());
   for (const auto& x : c.interferences) {
     if (x.coincident) info.warnings.push_back(coincident_warning(x));   // a duplicate (geom/overlap.h): say so
+    else if (x.is_sealed())
+      info.warnings.push_back((x.sealed == x.a ? x.a_name : x.b_name) + " lies in a closed void of " + (x.sealed == x.a ? x.b_name : x.a_name) +
+                              " (moulded or sealed in): no motion takes it out; joined, planned as one rigid unit");
     else if (x.inserted < 0 && c.interference_policy == "join")
       info.warnings.push_back(x.a_name + " and " + x.b_name + " overlap by " + fmt("%.3g", x.depth) +
                               " mm and no straight insertion explains it: joined, planned as one rigid unit");
@@ -415,6 +418,8 @@ int plan_and_write(const PlanStageOptions& o, StageClock& clock, const ndbg::Obj
   Plan fitted;   // the fasteners' pairs and the recorded insertions: fits that the replay skips, as here
   fitted.fasteners = info.fasteners;
   OpenSweeps open(meshes, tol, insertion_pairs(fitted, recorded));
+  for (const auto& x : recorded.interferences)
+    if (x.inserted >= 0) open.fit(x.inserted, x.host(), x.direction);
   use_open_sweeps(check, index, open);   // shells: the replay's sweep too (open_sweeps.h)
   NearSweep near(meshes, tol, &c);   // the weak rule (docs/blocking-rule.md), local to the weak contacts
   ndbg::use_weak_rule(problem, check, [&](int i, int j, const Vec3& d) { return near.blocked(i, j, d); });

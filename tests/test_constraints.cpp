@@ -2064,6 +2064,35 @@ TEST(ConstraintsEndToEnd22, NamedAndUnnamedSquareNutsPlanTheSame) {
   for (const auto& f : block.plan.fasteners) EXPECT_NE(f.name, "nut_bar");
 }
 
+// Two plates clamped by four bolts with a washer under each head (samples/bolted-washers, README), named
+// and unnamed: each washer fastens what its bolt fastens and goes in right before it, along the same axis,
+// once both plates are in (never early onto the cover plate, carried along with it); both copies plan the
+// same. Tessellated: shanks of 20 facets in washer holes and clearance holes of 28.
+TEST(ConstraintsEndToEnd22, AWasherGoesInWithItsBolt) {
+  if (!have_plan_binary()) GTEST_SKIP() << "asmplan-plan not built in " << ASMPLAN_BIN;
+  Planned named = plan_sample("bolted-washers"), unnamed = plan_sample("bolted-washers-unnamed");
+  for (const Planned* p : {&named, &unnamed}) {
+    ASSERT_EQ(p->rc, 0) << p->err;
+    EXPECT_EQ(p->plan.status, "complete");
+    ASSERT_EQ(p->plan.steps.size(), 13u);
+    for (const auto& s : p->plan.steps) EXPECT_EQ(s.moving.size(), 1u);
+    for (const auto& w : p->plan.warnings) EXPECT_FALSE(has(w, "goes in early")) << w;
+  }
+  EXPECT_EQ(steps_by_index(named), steps_by_index(unnamed));
+  const int cover = step_moving(named.plan, "cover_plate");
+  ASSERT_GT(cover, 0);
+  for (int k = 1; k <= 4; ++k) {
+    std::string washer = "washer_" + std::to_string(k), bolt = "bolt_" + std::to_string(k);
+    const int w = step_of(named.plan, washer), b = step_of(named.plan, bolt);
+    ASSERT_GT(w, cover) << washer;
+    EXPECT_EQ(b, w + 1) << washer;
+    EXPECT_GT(named.plan.steps[w - 1].insert_direction.dot(named.plan.steps[b - 1].insert_direction), 0.999);
+    for (const auto& f : named.plan.fasteners)
+      if (f.name == washer) EXPECT_EQ(f.fastens, (std::vector<std::string>{"base_plate", "cover_plate"}));
+  }
+  EXPECT_EQ(run(bin("asmplan-plan") + " -q --verify " + named.dir), 0);
+}
+
 // A cover on a base with four screws of unrecognised heads and no name hint (samples/cover-screws: plain
 // cylinder heads in counterbores; cover-screws-headless: plain rods threaded into the base): the cover
 // goes on first, then every screw is driven with a tool named on its step; none goes in early.

@@ -800,6 +800,25 @@ TEST(NdbgHooks, ConnectedSubassemblies) {
   }
 }
 
+// A product in two pieces (issue 22, the clutch): `lid` rests on `base` (one piece); `loose` touches nothing
+// (the other piece) but cannot leave while the lid is there, and the base cannot leave while `loose` is.
+// Moving only whole pieces locks it; the rule per piece takes the lid off its base (the base stays a
+// piece), then `loose`. Exact boxes; the blocking is a hand-made relation.
+TEST(NdbgHooks, ADisconnectedProductIsTakenApartPieceByPiece22) {
+  Product p;
+  p.a.tolerance = p.c.tolerance = 0.01;
+  int base = p.add("base", box_mesh({0, 0, 0}, {10, 10, 1}));
+  int lid = p.add("lid", box_mesh({0, 0, 1}, {10, 10, 2}));
+  int loose = p.add("loose", box_mesh({20, 0, 0}, {21, 1, 1}));
+  p.touch(lid, base, Vec3::UnitZ());
+  Problem pr = make_problem(p.a, p.c);
+  Plan plan = plan_assembly(pr, Hooks{}, relation({{loose, {lid}}, {base, {loose}}}), quiet());
+  ASSERT_EQ(plan.status, "complete");
+  ASSERT_EQ(plan.steps.size(), 2u);
+  EXPECT_EQ(plan.steps[0].moving, std::vector<std::string>{"loose"});   // assembly order: loose, then the lid
+  EXPECT_EQ(plan.steps[1].moving, std::vector<std::string>{"lid"});
+}
+
 // ================================================================== verify
 TEST(NdbgVerify, CleanPlanAndViolations) {
   Product p = stack3();

@@ -6,6 +6,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/cache.h"
 #include "pipeline/metrics.h"
+#include "pipeline/open_sweeps.h"
 #include "pipeline/process.h"
 #include "pipeline/report.h"
 #include "pipeline/run.h"
@@ -24,6 +25,7 @@
 #include <thread>
 #include <iterator>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -1912,3 +1914,65 @@ TEST(Driver, NewUserCommandLines) {
   EXPECT_EQ(r.err.find("--bogus", r.err.find("--bogus") + 1), std::string::npos) << "printed twice: " << r.err;
   EXPECT_NE(r.err.find("asmplan: stage plan failed with exit status 64 (its message is above)"), std::string::npos) << r.err;
 }
+
+// ================================================================== open parts' sweeps (issue 22)
+namespace {
+
+Mesh closed_box(const Vec3& lo, const Vec3& hi) {
+  Mesh m;
+  for (int k = 0; k < 8; ++k) m.vertices.push_back({k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z()});
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+// The walls of a tube of n facets, radius r, z 0 to h, without end caps: an open shell (a CAD export that
+// lost its faces across the axis).
+Mesh open_tube(int n, double r, double h) {
+  Mesh m;
+  for (int k = 0; k < n; ++k) {
+    double a = 2 * M_PI * k / n;
+    m.vertices.push_back({r * std::cos(a), r * std::sin(a), 0});
+    m.vertices.push_back({r * std::cos(a), r * std::sin(a), h});
+  }
+  for (int k = 0; k < n; ++k) {
+    std::uint32_t a = 2 * k, b = 2 * ((k + 1) % n);
+    m.triangles.push_back({a, b, b + 1});
+    m.triangles.push_back({a, b + 1, a + 1});
+  }
+  return m;
+}
+
+}  // namespace
+
+// A tube's walls slide along their own axis into a box above them: the projection sweep sees walls parallel
+// to the motion as no area and lets the tube pass; the open parts' sweep (the replay's) finds the box, along
+// +Z only (not -Z, not sideways away from it), and a closed product is left as it was. Exact square tube and
+// a tube of 24 facets.
+TEST(PipelineOpenSweeps22, AShellsWallsBlockAlongTheirAxis) {
+  for (int n : {4, 24}) {
+    SCOPED_TRACE(n);
+    std::vector<Mesh> meshes = {open_tube(n, 3, 10), closed_box({-5, -5, 12}, {5, 5, 14})};
+    const double tol = 0.01;
+    SweepIndex index(meshes, tol);
+    EXPECT_TRUE(index.hits(0, Vec3::UnitZ()).empty());   // what the projection alone says
+    OpenSweeps open(meshes, tol, {});
+    ASSERT_TRUE(open.any());
+    EXPECT_EQ(open.more_hits(0, Vec3::UnitZ(), {}), std::vector<int>{1});
+    EXPECT_TRUE(open.more_hits(0, -Vec3::UnitZ(), {}).empty());
+    EXPECT_TRUE(open.more_hits(0, Vec3::UnitX(), {}).empty());
+    EXPECT_TRUE(open.more_hits(1, -Vec3::UnitZ(), {0}).empty());   // already found: not asked again
+    ndbg::ExtendedCheck check;
+    use_open_sweeps(check, index, open);
+    EXPECT_EQ(check.hits(0, Vec3::UnitZ()), std::vector<int>{1});
+    EXPECT_EQ(check.hits(1, -Vec3::UnitZ()), std::vector<int>{0});   // the box lowered onto the walls
+    double dist = -1;
+    Vec3 at;
+    EXPECT_TRUE(check.detail(0, 1, Vec3::UnitZ(), dist, at));
+    OpenSweeps skipped(meshes, tol, {{0, 1}});   // a recorded fit: never tested, as in the replay
+    EXPECT_TRUE(skipped.more_hits(0, Vec3::UnitZ(), {}).empty());
+  }
+  std::vector<Mesh> solids = {closed_box({0, 0, 0}, {1, 1, 1}), closed_box({0, 0, 2}, {1, 1, 3})};
+  EXPECT_FALSE(OpenSweeps(solids, 0.01, {}).any());
+}
+
