@@ -50,7 +50,7 @@ void record(Builder& B, ndbg::Hooks& hooks, ConstraintsInfo* info) {
   }
   // `early` (and the planner's last resort, ordinary part): nuts, washers and pins, which need no driving
   // tool; a driven screw or bolt (driven_fasteners) goes in after all it fastens or not at all.
-  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.driven});
+  for (const auto& f : ctx.fasteners) hooks.fasteners.push_back({f.part, f.fastens, f.depends, !f.driven, f.under});
   hooks.required = ctx.required;
 }
 

@@ -91,8 +91,8 @@ std::vector<std::string> Planner::join_tools(const PartSet& B, const PartSet& M)
   return out;
 }
 
-// The order in which add_fasteners places `todo`: one whose `after` fasteners are all placed, a follower of
-// the one placed last first (so a washer goes in right before its bolt).
+// The order in which add_fasteners places `todo`: one whose `after` fasteners are all placed; right after a
+// washer, the fastener it lies under.
 std::vector<int> Planner::placement_order(std::vector<int> todo) const {
   std::vector<int> out;
   while (!todo.empty()) {
@@ -102,13 +102,11 @@ std::vector<int> Planner::placement_order(std::vector<int> todo) const {
         if (std::find(todo.begin(), todo.end(), a) != todo.end()) return false;
       return true;
     };
-    // One that goes in after the fastener placed last, first (a bolt right after its washer, a nut right
-    // after its bolt); else the first that is ready.
+    // The fastener that the washer placed last lies under, first (FastenerSpec::with); else the first that
+    // is ready.
     if (!out.empty())
-      for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k) {
-        const auto& after = H_.fasteners[fast_[todo[k]]].after;
-        if (std::find(after.begin(), after.end(), out.back()) != after.end() && ready(k)) pick = k;
-      }
+      for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k)
+        if (H_.fasteners[fast_[out.back()]].with == todo[k] && ready(k)) pick = k;
     for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k)
       if (ready(k)) pick = k;
     if (pick == todo.size()) pick = 0;   // a cycle of `after`: the first

@@ -136,7 +136,7 @@ Problem make_problem(const Assembly& a, const ContactSet& c, const ProblemSettin
       insertion_constraints(in, p.boxes, add_constraint);
       continue;
     }
-    if (c.interference_policy != "join" && !in.is_sealed()) continue;   // a sealed part: no overlap to refuse
+    if (c.interference_policy != "join") continue;
     int ra = find_root(parent, in.a), rb = find_root(parent, in.b);
     if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
     char buf[256];

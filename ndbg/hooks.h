@@ -29,6 +29,7 @@ struct FastenerSpec {
                         // place them first; empty: no order among fasteners
   bool early = false;   // may go in before all its fastened parts meet, when that order cannot be met
                         // (a nut, washer or pin: Hooks::place_fastener_early); a driven screw may not
+  int with = -1;        // a washer: the fastener (part id) it lies under, placed right after it
 };
 
 // The answer of Hooks::place_fastener: can the fastener be placed into S, which holds its fastened parts?

@@ -785,3 +785,82 @@ TEST(Insertions, ContactsJsonRoundTripAndOldFiles) {
   bad["interferences"][0]["direction"] = json::array({0, 0, 0});
   EXPECT_THROW(contacts_from_json(bad, "contacts.json", a), InputError);
 }
+
+// A part in a closed void of another, not overlapping it (issue 22: KiCad's solids with voids hold an LED die
+// or a relay's works): recorded as `sealed` (depth 0, the inner part named), touching the void's walls or
+// floating 1 mm from them; a box beside a hollow block, or inside a block with no void, is not sealed.
+// Exact boxes and a tessellated cylinder of 24 facets in the void.
+TEST(Insertions, APartInAClosedVoidIsSealed22) {
+  const double tol = 0.01;
+  Mesh hollow = with_void(box({0, 0, 0}, {20, 20, 20}), box({5, 5, 5}, {15, 15, 15}));
+  for (const Mesh& inner : {box({5, 5, 5}, {15, 15, 15}), box({6, 6, 6}, {14, 14, 14}), cylinder(3, 24, 6, 14)}) {
+    Mesh in = inner;
+    if (in.vertices.front().x() < 4) for (auto& v : in.vertices) v += Vec3(10, 10, 0);   // the cylinder: into the void
+    ContactSet c = run({hollow, in}, tol);
+    ASSERT_EQ(c.interferences.size(), 1u);
+    const Interference& x = c.interferences[0];
+    EXPECT_EQ(x.sealed, 1);
+    EXPECT_EQ(x.outer(), 0);
+    EXPECT_EQ(x.depth, 0);
+    EXPECT_EQ(x.inserted, -1);
+    ContactSet back = contacts_from_json(to_json(c), "contacts.json", assembly_of({hollow, in}, tol));
+    ASSERT_EQ(back.interferences.size(), 1u);
+    EXPECT_EQ(back.interferences[0].sealed, 1);
+  }
+  EXPECT_TRUE(run({hollow, box({25, 0, 0}, {30, 5, 5})}, tol).interferences.empty());
+}
+
+// Line-to-line allowance (chord errors) only for facets of arcs that fit the part: a pin 0.66 mm into the
+// front face of a moulded body, a 40 mm flat triangle that meets a narrow chamfer (22 degrees) over its short
+// 4.4 mm edge, is an interference (before issue 22 that triangle counted as a facet of 40 mm with 1.9 mm of
+// chord error, and the pin touched).
+TEST(Insertions, AShallowChamferIsNoCurveForTheChordAllowance22) {
+  const double tol = 0.02;
+  const std::vector<Vec3> ring = {{0, 0, 0}, {40, 0, 0}, {40.5, 0.2, 0}, {40.5, 10, 0}, {0, 10, 0}};   // CCW from +Z
+  Mesh body;
+  for (double z : {0.0, 4.4})
+    for (const auto& p : ring) body.vertices.push_back(p + Vec3(0, 0, z));
+  const std::uint32_t n = 5;
+  for (std::uint32_t k = 0; k < n; ++k) {   // sides, outward
+    std::uint32_t b0 = k, b1 = (k + 1) % n, t0 = k + n, t1 = (k + 1) % n + n;
+    body.triangles.push_back({b0, b1, t1});
+    body.triangles.push_back({b0, t1, t0});
+  }
+  for (std::uint32_t k = 1; k + 1 < n; ++k) {   // caps
+    body.triangles.push_back({0, k + 1, k});
+    body.triangles.push_back({n, n + k, n + k + 1});
+  }
+  Mesh pin = box({38, -2, 1}, {39.4, 0.66, 2});
+  ContactSet c = run({body, pin}, tol);
+  ASSERT_EQ(c.interferences.size(), 1u);
+  EXPECT_NEAR(c.interferences[0].depth, 0.66, 0.05);
+}
+
+// A pin whose tessellation lost a face far from the block it is sunk into (its tip, 5 mm below): a solid
+// where it meets the block, so inserted along the axis, exact and with 24 facets; a shell that is open
+// where it overlaps the block is not.
+TEST(Insertions, APinWithAHoleAwayFromItsHostIsInserted22) {
+  const double tol = 0.01;
+  for (int facets : {0, 24}) {
+    SCOPED_TRACE(facets);
+    Mesh pin = facets ? cylinder(0.35, facets, -5, 1.1) : box({-0.35, -0.35, -5}, {0.35, 0.35, 1.1});
+    std::vector<std::array<std::uint32_t, 3>> kept;   // drop the bottom cap (its triangles at z -5)
+    for (const auto& t : pin.triangles)
+      if (!(pin.vertices[t[0]].z() < -4.9 && pin.vertices[t[1]].z() < -4.9 && pin.vertices[t[2]].z() < -4.9)) kept.push_back(t);
+    ASSERT_LT(kept.size(), pin.triangles.size());
+    pin.triangles = kept;
+    ContactSet c = run({box({-10, -10, 0.1}, {10, 10, 20}), pin}, tol);
+    ASSERT_EQ(c.interferences.size(), 1u);
+    EXPECT_EQ(c.interferences[0].inserted, 1);
+    EXPECT_NEAR(c.interferences[0].direction.z(), 1.0, 1e-9) << c.interferences[0].direction.transpose();
+    // Open at the top instead (inside the block): nothing explains the overlap.
+    Mesh top = facets ? cylinder(0.35, facets, -5, 1.1) : box({-0.35, -0.35, -5}, {0.35, 0.35, 1.1});
+    kept.clear();
+    for (const auto& t : top.triangles)
+      if (!(top.vertices[t[0]].z() > 1 && top.vertices[t[1]].z() > 1 && top.vertices[t[2]].z() > 1)) kept.push_back(t);
+    top.triangles = kept;
+    ContactSet d = run({box({-10, -10, 0.1}, {10, 10, 20}), top}, tol);
+    ASSERT_EQ(d.interferences.size(), 1u);
+    EXPECT_EQ(d.interferences[0].inserted, -1);
+  }
+}

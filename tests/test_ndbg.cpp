@@ -775,7 +775,8 @@ TEST(NdbgHooks, FastenersComeRightAfterTheirPartsMeet) {
 }
 
 TEST(NdbgHooks, ConnectedSubassemblies) {
-  // Two stacks that do not touch: the product is disconnected (reported); every subassembly connected.
+  // Two stacks that do not touch: the product is disconnected (reported); every moving set connected, and
+  // the rule holds per piece (issue 22): a stack is never left in fragments that do not touch.
   Product p;
   p.a.tolerance = p.c.tolerance = 0.01;
   p.add("a1", box_mesh({0, 0, 0}, {1, 1, 1}));
@@ -794,10 +795,7 @@ TEST(NdbgHooks, ConnectedSubassemblies) {
     if (in.size() <= 1) return true;
     return (in.count("a1") || in.count("a2")) != (in.count("b1") || in.count("b2")) || in.size() == 4;
   };
-  for (const auto& s : plan.steps) {
-    EXPECT_TRUE(touching(s.moving));
-    EXPECT_TRUE(touching(s.base));
-  }
+  for (const auto& s : plan.steps) EXPECT_TRUE(touching(s.moving));
 }
 
 // A product in two pieces (issue 22, the clutch): `lid` rests on `base` (one piece); `loose` touches nothing
@@ -1070,7 +1068,7 @@ TEST(NdbgSamples, PlansOfTheSmallSamples) {
     const char* sample;
     int exit;
   };
-  for (const Case& c : std::vector<Case>{{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"enclosed", 3}, {"bolted", 0},
+  for (const Case& c : std::vector<Case>{{"stack", 0}, {"peg", 0}, {"interlock", 0}, {"enclosed", 0}, {"bolted", 0},
                                          {"bolted-covered", 0}, {"bolted-blocked", 3}, {"bracket", 0}}) {
     std::string w = prepare(std::string(ASMPLAN_SAMPLES) + "/" + c.sample, c.sample);
     EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q"), c.exit) << c.sample;
@@ -1150,14 +1148,19 @@ TEST(NdbgSamples, PlansOfTheSmallSamples) {
         EXPECT_LT(step_of(plan, "screw_1"), step_of(plan, "lid"));
       }
     } else if (s == "enclosed") {
-      // Translations prove it locked, and so does the path query: content is sealed in the closed void of
-      // box (geom/cavity.h), so no budget is spent and the plan is infeasible, saying why.
-      EXPECT_EQ(plan.status, "infeasible");
+      // content lies in the closed void of box (issue 22: moulded or sealed in, as KiCad's solids with voids
+      // hold an LED die or a relay's works): the contacts stage records it, and under the policy "join" the
+      // pair is one rigid unit, one part with nothing to assemble, said in `locked` and the warnings.
+      EXPECT_EQ(plan.status, "complete");
+      EXPECT_TRUE(plan.steps.empty());
       EXPECT_TRUE(plan.limits.empty());
       ASSERT_FALSE(plan.locked.empty());
       EXPECT_EQ(plan.locked[0].parts, (std::vector<std::string>{"box", "content"}));
-      EXPECT_NE(plan.locked[0].reason.find("content is sealed in a closed shell of box"), std::string::npos)
+      EXPECT_NE(plan.locked[0].reason.find("content lies in a closed void of box"), std::string::npos)
           << plan.locked[0].reason;
+      int warned = 0;
+      for (const auto& w : plan.warnings) warned += w.find("content lies in a closed void of box") != std::string::npos;
+      EXPECT_EQ(warned, 1);
     }
     if (plan.status == "complete") {
       EXPECT_EQ(sh(bin("asmplan-plan") + " " + w + " -q --verify > /dev/null"), 0) << c.sample;

@@ -810,10 +810,11 @@ std::vector<fs::path> samples() {
 
 // Expected `asmplan run` exit status per sample; a sample not listed must give 0 or 3 and say which.
 int expected_status(const std::string& name) {
-  // From samples/README.md: enclosed is locked by geometry, bolted-blocked by tool access.
+  // From samples/README.md: bolted-blocked is locked by tool access; enclosed is one rigid unit (its content
+  // lies in the box's closed void: joined, issue 22).
   static const std::map<std::string, int> e = {{"stack", 0},          {"peg", 0},          {"interlock", 0},
                                                {"bolted", 0},         {"bolted-covered", 0}, {"bracket", 0},
-                                               {"enclosed", 3},       {"bolted-blocked", 3}};
+                                               {"enclosed", 0},       {"bolted-blocked", 3}};
   auto it = e.find(name);
   return it == e.end() ? -1 : it->second;
 }
