@@ -562,8 +562,9 @@ TEST(Duplicates, CoincidentSolidsInterfereAndAreFlagged) {
 
 // What containment must not call an interference: a pin line to line in a through bore (48-gon pin in a
 // 40-gon bore: the pin's inside is in the bore's void, not its material), a cube in the sealed void of a
-// box (inside the box's outer shell, even parity: not in its material), a block on a plate sunk within
-// tol, and side by side boxes. Also an open mesh: no probe points, never a containment witness.
+// box (inside the box's outer shell, even parity: not in its material; recorded as `sealed`, depth 0, no
+// overlap: issue 22), a block on a plate sunk within tol, and side by side boxes. Also an open mesh: no probe
+// points, never a containment witness.
 TEST(Duplicates, ContainmentIsNotCalledOnFitsVoidsAndContacts) {
   const double tol = 0.05;
   struct Case { const char* label; Mesh a, b; };
@@ -576,7 +577,13 @@ TEST(Duplicates, ContainmentIsNotCalledOnFitsVoidsAndContacts) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.label);
     ContactSet cs = run({c.a, c.b}, tol);
-    EXPECT_TRUE(cs.interferences.empty()) << to_json(cs).dump(1).substr(0, 600);
+    if (std::string(c.label) == "cube in a void") {
+      ASSERT_EQ(cs.interferences.size(), 1u);
+      EXPECT_EQ(cs.interferences[0].sealed, 1);
+      EXPECT_EQ(cs.interferences[0].depth, 0);
+    } else {
+      EXPECT_TRUE(cs.interferences.empty()) << to_json(cs).dump(1).substr(0, 600);
+    }
     EXPECT_EQ(cs.pairs.size(), 1u);
     TriTree ta = build_tri_tree(c.a), tb = build_tri_tree(c.b);
     SolidProbe pa = solid_probe(c.a, ta, tol), pb = solid_probe(c.b, tb, tol);
