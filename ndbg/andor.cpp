@@ -93,20 +93,25 @@ std::vector<std::string> Planner::join_tools(const PartSet& B, const PartSet& M)
   return out;
 }
 
-// The order in which add_fasteners places `todo`: the first one whose `after` fasteners are all placed.
+// The order in which add_fasteners places `todo`: one whose `after` fasteners are all placed; right after a
+// washer, the fastener it lies under.
 std::vector<int> Planner::placement_order(std::vector<int> todo) const {
   std::vector<int> out;
   while (!todo.empty()) {
-    std::size_t pick = 0;
-    for (std::size_t k = 0; k < todo.size(); ++k) {
-      bool ready = true;
+    std::size_t pick = todo.size();
+    auto ready = [&](std::size_t k) {
       for (int a : H_.fasteners[fast_[todo[k]]].after)
-        if (std::find(todo.begin(), todo.end(), a) != todo.end()) ready = false;
-      if (ready) {
-        pick = k;
-        break;
-      }
-    }
+        if (std::find(todo.begin(), todo.end(), a) != todo.end()) return false;
+      return true;
+    };
+    // The fastener that the washer placed last lies under, first (FastenerSpec::with); else the first that
+    // is ready.
+    if (!out.empty())
+      for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k)
+        if (H_.fasteners[fast_[out.back()]].with == todo[k] && ready(k)) pick = k;
+    for (std::size_t k = 0; k < todo.size() && pick == todo.size(); ++k)
+      if (ready(k)) pick = k;
+    if (pick == todo.size()) pick = 0;   // a cycle of `after`: the first
     out.push_back(todo[pick]);
     todo.erase(todo.begin() + static_cast<long>(pick));
   }
