@@ -27,7 +27,8 @@ run: deps $(BUILD)/CMakeCache.txt
 # installs them): a fixed seed (FUZZ_SEED, libFuzzer's -seed), a fixed number of runs per target and fresh
 # corpora, so that a faster machine does not run further than ours (about 10 s per target here; FUZZ_SECONDS
 # caps each one; FUZZ_PASS=0 skips the pass; docs/reliability.md says how close to deterministic it is). Campaigns (scripts/fuzz alone) draw a
-# random seed and grow their corpora.
+# random seed and grow their corpora. Without clang++ or the libFuzzer runtime `make test` fails (it does not
+# skip): scripts/install-deps installs both, so a missing one is a broken machine, not an optional extra.
 FUZZ_SEED ?= 1
 FUZZ_PASS ?= 1
 FUZZ_TARGETS ?= --target manifest:150000 --target assembly:80000 --target contacts:25000 --target plan:80000 \
@@ -38,7 +39,8 @@ test: build
 	@if [ "$(FUZZ_PASS)" = 0 ]; then echo "make test: fuzz pass skipped (FUZZ_PASS=0)"; \
 	elif command -v clang++ >/dev/null && ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then \
 	  FUZZ_SEED=$(FUZZ_SEED) ./scripts/fuzz --fresh-corpus --seconds $(FUZZ_SECONDS) --jobs $(JOBS) $(FUZZ_TARGETS); \
-	else echo "make test: clang or libFuzzer not installed: fuzz pass skipped"; fi
+	else echo "make test: the fuzz pass cannot run: clang++ or libclang_rt.fuzzer-x86_64.a (Debian: clang," \
+	  "libclang-rt-14-dev; scripts/install-deps installs them) is missing; FUZZ_PASS=0 skips the pass" >&2; exit 1; fi
 
 bench: build
 	@./scripts/install-deps --bench
