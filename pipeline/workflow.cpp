@@ -114,8 +114,10 @@ def cpus(stage):
 def stage_shell(command, ok="0"):
     """The stage's command, its stderr in the job's log; an exit status outside `ok` fails the job and is
     the log's last line ("asmplan-workflow: exit N"), else that line is "asmplan-workflow: wall T0 T1" (bash's
-    EPOCHREALTIME before and after): asmplan summary reads both."""
-    return ("t0=$EPOCHREALTIME; ASMPLAN_PROGRESS=lines " + command + " 2> {log:q} || {{ s=$?; case ' " + ok +
+    EPOCHREALTIME before and after): asmplan summary reads both. It first removes the temporary files a
+    killed run of the stage left beside its outputs (the stages write NAME.tmp.PID.N, then rename it)."""
+    return ("t0=$EPOCHREALTIME; for o in {output:q}; do rm -rf -- \"$o\".tmp.*; done; "
+            "ASMPLAN_PROGRESS=lines " + command + " 2> {log:q} || {{ s=$?; case ' " + ok +
             " ' in *' '$s' '*) ;; *) echo \"asmplan-workflow: exit $s\" >> {log:q}; exit $s;; esac; }}; "
             "echo \"asmplan-workflow: wall $t0 $EPOCHREALTIME\" >> {log:q}")
 
@@ -184,21 +186,51 @@ onerror:
                    sum((["--product", p["name"], p["dir"], "work/" + k] for k, p in PRODUCTS.items()), []))
 )SNAKE";
 
-// The Slurm profile (Snakemake 7 cluster submission); resources come from the rules.
+// The Slurm profile (Snakemake 7 cluster submission); resources come from the rules. Snakemake 7.21 learns
+// that a job ended from marker files its job script writes, which a job killed by Slurm (a node failure, a
+// time limit) never writes: the status command asks Slurm instead (docs/workflow.md, "On Slurm").
 const char* kSlurmProfile = R"(# Snakemake 7 profile: the asmplan workflow on Slurm (docs/workflow.md), from OUT:
 #   snakemake --profile profiles/slurm
 # Each job is one stage of one product, submitted with sbatch; memory and time come from the rules
 # (config.yaml's resources, scaled by the product's parts and triangles, times the attempt on a restart).
-# Written by `asmplan workflow`; tested with --dry-run and a fake sbatch, never on a real cluster.
+# Written by `asmplan workflow`; run on a one-node Slurm 22.05 cluster (scripts/slurm-local) by the tests.
 cluster: "sbatch --parsable --job-name=asmplan-{rule} --mem={resources.mem_mb} --time={resources.runtime} --cpus-per-task={resources.cpus} --output=logs/slurm/%x-%j.log"
+cluster-status: "profiles/slurm/status"
+cluster-cancel: "scancel"
 jobs: 100
 latency-wait: 60
 restart-times: 2
 keep-going: true
 rerun-incomplete: true
+scheduler: greedy
 max-jobs-per-second: 10
-max-status-checks-per-second: 2
+max-status-checks-per-second: 20
 )";
+
+// The profile's status command: Snakemake runs it with a job id (sbatch --parsable's "ID" or "ID;CLUSTER")
+// and expects one line, running, success or failed.
+const char* kSlurmStatus = R"STATUS(#!/usr/bin/env bash
+# Snakemake's cluster-status command for the asmplan workflow's Slurm profile (written by `asmplan workflow`,
+# docs/workflow.md): prints running, success or failed for the Slurm job id given. Asks scontrol (the
+# controller knows every job until MinJobAge after its end), then sacct (the accounting database), then
+# sacct --completion (a cluster with only the job completion log, as scripts/slurm-local's). When the
+# controller cannot be reached it says running (Snakemake asks again); a job no one knows has failed.
+id=${1%%;*}
+out=$(scontrol show job -o "$id" 2>&1)
+rc=$?
+state=$(sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' <<<"$out" | head -1)
+if [ -z "$state" ]; then
+  if [ $rc -ne 0 ] && ! grep -qi "invalid job id" <<<"$out"; then echo running; exit 0; fi
+  state=$(sacct -n -X -P -j "$id" -o State 2>/dev/null | head -1)
+  [ -n "$state" ] || state=$(sacct -c -n -P -j "$id" -o State 2>/dev/null | tail -1)
+fi
+case "${state%% *}" in
+  COMPLETED) echo success ;;
+  PENDING|RUNNING|CONFIGURING|COMPLETING|SUSPENDED|REQUEUED|REQUEUE_FED|REQUEUE_HOLD|RESIZING|SIGNALING|STAGE_OUT)
+    echo running ;;
+  *) echo failed ;;   # FAILED, CANCELLED, TIMEOUT, NODE_FAIL, OUT_OF_MEMORY, BOOT_FAIL, DEADLINE, PREEMPTED, unknown
+esac
+)STATUS";
 
 // Per-stage resources: base + per_part * parts + per_mtriangle * triangles / 1e6 (MB and minutes): memory at
 // least 1.4 times the peaks measured on the samples and the bench products, times far above the measured ones
@@ -498,6 +530,10 @@ std::vector<WorkflowProduct> write_workflow(const WorkflowSettings& s) {
   write_file_atomic((out / "Snakefile").string(), snakefile_text());
   write_file_atomic((out / "config.yaml").string(), config_yaml(s, products, bin));
   write_file_atomic((out / "profiles" / "slurm" / "config.yaml").string(), kSlurmProfile);
+  fs::path status = out / "profiles" / "slurm" / "status";
+  write_file_atomic(status.string(), kSlurmStatus);
+  fs::permissions(status, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add, ec);
+  if (ec) throw InputError(status.string() + ": cannot make it executable: " + ec.message());
   return products;
 }
 

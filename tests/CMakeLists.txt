@@ -48,3 +48,21 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(browser.viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS browser RUN_SERIAL TRUE)
 endif()
 asmplan_test(test_workflow asmplan_pipeline)
+
+# The workflow's Slurm profile on a one-node cluster that scripts/slurm-local starts here (issue 27): label
+# slurm, one at a time (one cluster, one port); skipped (GTEST_SKIP, with the reason) when the Slurm packages
+# cannot be installed. slurm.stop ends the cluster after the tests whatever happened to them (a crash, a
+# timeout): CTest runs a fixture's cleanup test in every case.
+set(ASMPLAN_SLURM_STATE /tmp/asmplan-slurm-ctest)
+if(TARGET asmplan_pipeline)
+  add_executable(test_workflow_slurm test_workflow_slurm.cpp)
+  target_link_libraries(test_workflow_slurm PRIVATE asmplan_pipeline GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_workflow_slurm PRIVATE
+    ASMPLAN_SAMPLES="${ASMPLAN_SAMPLES}" ASMPLAN_BIN="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+    ASMPLAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ASMPLAN_SLURM_STATE="${ASMPLAN_SLURM_STATE}")
+  gtest_discover_tests(test_workflow_slurm WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS slurm RUN_SERIAL TRUE TIMEOUT 1500 FIXTURES_REQUIRED slurm_cluster)
+  add_test(NAME slurm.stop COMMAND ${CMAKE_COMMAND} -E env SLURM_LOCAL_DIR=${ASMPLAN_SLURM_STATE}
+           SLURM_LOCAL_ETC=0 ${CMAKE_SOURCE_DIR}/scripts/slurm-local stop)
+  set_tests_properties(slurm.stop PROPERTIES LABELS slurm FIXTURES_CLEANUP slurm_cluster)
+endif()

@@ -1,0 +1,263 @@
+// Tests of the workflow's Slurm profile (pipeline/workflow.h, docs/workflow.md "On Slurm") on a real one-node
+// Slurm 22.05 cluster that scripts/slurm-local starts here (issue 27): three products through
+// `snakemake --profile profiles/slurm`, every stage a Slurm job (sacct), the summary equal to `asmplan batch`'s,
+// nothing to do the second time; and a node failure (slurmd, the job steps and their processes killed while a
+// stage runs) after which a rerun completes with nothing lost and no work file half-written. CTest label
+// `slurm`; skipped, saying so, when the packages cannot be installed (not root, no apt). The cluster is stopped
+// whatever happens: by the test's destructor, and by CTest's slurm.stop (tests/CMakeLists.txt) after a crash
+// or a timeout.
+#include "core/io.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+using namespace asmplan;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kBin = ASMPLAN_BIN;
+const fs::path kSlurmLocal = fs::path(ASMPLAN_SOURCE_DIR) / "scripts" / "slurm-local";
+const std::string kState = ASMPLAN_SLURM_STATE;   // also slurm.stop's, tests/CMakeLists.txt
+const std::vector<std::string> kSamples = {"stack", "peg", "bolted-blocked"};   // complete, complete, infeasible
+const std::vector<std::string> kStages = {"import", "contacts", "plan", "render", "report"};
+
+std::string quote(const fs::path& p) {
+  std::string o = "'";
+  for (char c : p.string()) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+struct Sh {
+  int code;
+  std::string out;   // stdout and stderr
+};
+
+Sh sh(const std::string& cmd) {
+  std::string out;
+  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!f) return {-1, ""};
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
+  int st = ::pclose(f);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("asmplan_test_slurm_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// The cluster of one test, under its own state directory, port and SLURM_CONF (a cluster the user runs
+// with the defaults is not touched); a fresh state, so that the job completion log holds this test's jobs.
+struct Cluster {
+  int code = -1;
+  std::string out;
+  Cluster() {
+    ::setenv("SLURM_LOCAL_DIR", kState.c_str(), 1);
+    ::setenv("SLURM_LOCAL_PORT", "6837", 1);
+    ::setenv("SLURM_LOCAL_ETC", "0", 1);
+    ::setenv("SLURM_CONF", (kState + "/slurm.conf").c_str(), 1);
+    sh(quote(kSlurmLocal) + " stop");
+    fs::remove_all(kState);
+    Sh s = sh(quote(kSlurmLocal) + " start");
+    code = s.code;
+    out = s.out;
+  }
+  ~Cluster() { sh(quote(kSlurmLocal) + " stop"); }
+};
+
+// The jobs Slurm recorded (JobID, JobName, State), from the job completion log.
+std::vector<std::vector<std::string>> slurm_jobs() {
+  Sh s = sh("sacct --completion -n -P -o JobID,JobName,State");
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(s.out);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::istringstream fields(line);
+    for (std::string x; std::getline(fields, x, '|');) f.push_back(x);
+    if (f.size() == 3) rows.push_back(f);
+  }
+  return rows;
+}
+
+// summary.csv without the columns that differ by design (time_s, work_dir): product -> the other fields.
+std::map<std::string, std::string> summary_rows(const fs::path& csv) {
+  std::istringstream in(read_file(csv.string()));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  std::istringstream h(line);
+  for (std::string x; std::getline(h, x, ',');) head.push_back(x);
+  std::map<std::string, std::string> rows;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string kept, x, product;
+    for (std::size_t k = 0; std::getline(f, x, ','); ++k) {
+      if (k == 0) product = x;
+      if (k < head.size() && head[k] != "time_s" && head[k] != "work_dir") kept += head[k] + "=" + x + ";";
+    }
+    rows[product] = kept;
+  }
+  return rows;
+}
+
+struct Catalogue {
+  fs::path tmp, batch, wf;
+  std::string dirs;
+};
+
+// `asmplan batch -j2` of the three samples (exit 3: one is infeasible) and the workflow written for them.
+Catalogue prepare(const std::string& name) {
+  Catalogue c;
+  c.tmp = temp_dir(name);
+  c.batch = c.tmp / "batch";
+  c.wf = c.tmp / "wf";
+  for (const auto& s : kSamples) c.dirs += " " + quote(fs::path(ASMPLAN_SAMPLES) / s);
+  Sh b = sh(quote(kBin / "asmplan") + " batch" + c.dirs + " -o " + quote(c.batch) + " -j2 -q");
+  EXPECT_EQ(b.code, 3) << b.out;
+  Sh w = sh(quote(kBin / "asmplan") + " workflow" + c.dirs + " -o " + quote(c.wf));
+  EXPECT_EQ(w.code, 0) << w.out;
+  return c;
+}
+
+// The workflow's results are batch's: the summary (but the times and work directories) and every plan.
+void expect_same_as_batch(const Catalogue& c) {
+  EXPECT_EQ(summary_rows(c.wf / "summary.csv"), summary_rows(c.batch / "summary.csv"));
+  for (const auto& s : kSamples) {
+    SCOPED_TRACE(s);
+    json a = read_json_file((c.batch / s / "plan.json").string());
+    json b = read_json_file((c.wf / "work" / s / "plan.json").string());
+    EXPECT_EQ(a["status"], b["status"]);
+    EXPECT_EQ(a["steps"], b["steps"]);
+  }
+}
+
+std::string snakemake(const Catalogue& c) { return "cd " + quote(c.wf) + " && snakemake --profile profiles/slurm"; }
+
+bool prerequisites() {
+  for (const char* e : {"asmplan", "asmplan-import", "asmplan-contacts", "asmplan-plan", "asmplan-render"})
+    if (!fs::is_regular_file(kBin / e)) {
+      ADD_FAILURE() << e << " is not built in " << kBin;
+      return false;
+    }
+  return true;
+}
+
+}  // namespace
+
+#define START_CLUSTER(cluster)                                                                      \
+  if (sh("snakemake --version").code != 0) {                                                       \
+    GTEST_SKIP() << "snakemake is not installed (scripts/install-deps)";                          \
+  }                                                                                                \
+  if (!prerequisites()) return;                                                                    \
+  Cluster cluster;                                                                                 \
+  if (cluster.code == 4) {                                                                         \
+    GTEST_SKIP() << "no Slurm cluster here: " << cluster.out;                                     \
+  }                                                                                                \
+  ASSERT_EQ(cluster.code, 0) << cluster.out
+
+TEST(WorkflowSlurm, EveryStageIsASlurmJobAndTheSummaryIsBatchs) {
+  START_CLUSTER(cluster);
+  Catalogue c = prepare("profile");
+  Sh run = sh(snakemake(c));
+  ASSERT_EQ(run.code, 0) << run.out;
+  expect_same_as_batch(c);
+  // Slurm ran every stage of every product, each one job, each completed; the summary ran here.
+  auto jobs = slurm_jobs();
+  std::map<std::string, int> per_stage;
+  for (const auto& j : jobs) {
+    EXPECT_EQ(j[2], "COMPLETED") << j[0] << " " << j[1];
+    ++per_stage[j[1]];
+  }
+  for (const auto& st : kStages) EXPECT_EQ(per_stage["asmplan-" + st], 3) << st;
+  EXPECT_EQ(jobs.size(), 15u);
+  // The second run has nothing to do and submits nothing.
+  Sh again = sh(snakemake(c));
+  EXPECT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
+  EXPECT_EQ(slurm_jobs().size(), 15u);
+}
+
+namespace {
+
+// A stage is running: a product's log of STAGE exists and does not end yet (no "asmplan-workflow:" line).
+bool stage_running(const fs::path& wf, const std::string& stage) {
+  for (const auto& s : kSamples) {
+    fs::path log = wf / "work" / s / "logs" / (stage + ".log");
+    std::error_code ec;
+    if (fs::is_regular_file(log, ec) && read_file(log.string()).find("asmplan-workflow:") == std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+// Every work file whole: the JSON files parse, the images are PNGs, meshes.bin is not empty, no temporary
+// file is left and Snakemake knows of no incomplete output.
+void expect_whole(const fs::path& wf) {
+  for (const auto& s : kSamples) {
+    fs::path w = wf / "work" / s;
+    SCOPED_TRACE(w.string());
+    for (const char* f : {"assembly.json", "contacts.json", "plan.json", "report.json"})
+      EXPECT_NO_THROW(read_json_file((w / f).string())) << f;
+    for (const char* f : {"exploded.png", "assembled.png"})
+      EXPECT_EQ(read_file((w / f).string()).substr(1, 3), "PNG") << f;
+    EXPECT_GT(fs::file_size(w / "meshes.bin"), 0u);
+    for (const auto& e : fs::recursive_directory_iterator(w))
+      EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  std::error_code ec;
+  fs::path incomplete = wf / ".snakemake" / "incomplete";
+  if (fs::is_directory(incomplete, ec)) {
+    EXPECT_TRUE(fs::is_empty(incomplete)) << "incomplete outputs left";
+  }
+}
+
+}  // namespace
+
+TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
+  START_CLUSTER(cluster);
+  Catalogue c = prepare("fault");
+  // Snakemake in the background; while a render stage runs (it writes steps/ and the PNGs), the node fails.
+  fs::path rc = c.tmp / "first.rc";
+  ASSERT_EQ(sh("(" + snakemake(c) + " > " + quote(c.tmp / "first.log") + " 2>&1; echo $? > " + quote(rc) + ") > /dev/null 2>&1 &").code, 0);
+  bool crashed = false;
+  for (int i = 0; i < 600 && !crashed && !fs::exists(rc); ++i) {
+    if (stage_running(c.wf, "render")) {
+      Sh k = sh(quote(kSlurmLocal) + " crash");
+      ASSERT_EQ(k.code, 0) << k.out;
+      // The crash killed a job step (not only slurmd), or it was between steps: then go on and try again.
+      crashed = k.out.find("job steps: ") != std::string::npos && k.out.find("job steps: none") == std::string::npos;
+      std::this_thread::sleep_for(std::chrono::seconds(3));
+      Sh s = sh(quote(kSlurmLocal) + " start");
+      ASSERT_EQ(s.code, 0) << s.out;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  ASSERT_TRUE(crashed) << "no render stage was seen running:\n" << read_file((c.tmp / "first.log").string());
+  for (int i = 0; i < 1800 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(fs::exists(rc)) << "the first snakemake did not end";
+  // Whatever the first run made of it (Snakemake resubmits a failed job), a rerun completes the catalogue.
+  Sh rerun = sh(snakemake(c));
+  ASSERT_EQ(rerun.code, 0) << rerun.out << "\nfirst run:\n" << read_file((c.tmp / "first.log").string());
+  Sh again = sh(snakemake(c));
+  EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
+  expect_same_as_batch(c);
+  expect_whole(c.wf);
+  // Slurm saw the failure: a job that did not complete, or one run again (more jobs than the 15 stages).
+  auto jobs = slurm_jobs();
+  std::size_t not_completed = 0;
+  for (const auto& j : jobs) not_completed += j[2] != "COMPLETED";
+  EXPECT_TRUE(not_completed > 0 || jobs.size() > 15u) << jobs.size() << " jobs, all completed";
+}
