@@ -291,11 +291,17 @@ TEST(WorkflowEndToEnd, SlurmProfileDryRunAndFakeSbatch) {
   EXPECT_NE(dry.out.find("mem_mb="), std::string::npos) << dry.out;
   EXPECT_NE(dry.out.find("runtime="), std::string::npos) << dry.out;
   // A fake sbatch first on PATH: it records its arguments and runs the job script in the background, as
-  // Slurm would on a node; Snakemake notices the end through its job markers.
-  fs::path fake = e.tmp / "fakebin" / "sbatch", calls = e.tmp / "sbatch-calls.txt";
-  write(fake, "#!/bin/sh\necho \"$*\" >> " + quote(calls) +
-                  "\nfor last; do :; done\nid=$$\nsh \"$last\" > /dev/null 2>&1 &\necho $id\n");
+  // Slurm would on a node, then records the job's end; a fake scontrol tells the profile's status command
+  // (profiles/slurm/status) the job's state from that record. tests/test_workflow_slurm.cpp runs a real one.
+  fs::path fake = e.tmp / "fakebin" / "sbatch", calls = e.tmp / "sbatch-calls.txt", ends = e.tmp / "ends";
+  fs::create_directories(ends);
+  write(fake, "#!/bin/sh\necho \"$*\" >> " + quote(calls) + "\nfor last; do :; done\nid=$$\n(sh \"$last\" > /dev/null 2>&1;"
+              " echo $? > " + quote(ends) + "/$id) &\necho $id\n");
+  fs::path scontrol = e.tmp / "fakebin" / "scontrol";   // scontrol show job -o ID
+  write(scontrol, "#!/bin/sh\nf=" + quote(ends) + "/$4\nif [ ! -f \"$f\" ]; then echo JobId=$4 JobState=RUNNING;"
+                  " elif [ \"$(cat \"$f\")\" = 0 ]; then echo JobId=$4 JobState=COMPLETED; else echo JobId=$4 JobState=FAILED; fi\n");
   fs::permissions(fake, fs::perms::owner_all);
+  fs::permissions(scontrol, fs::perms::owner_all);
   Sh run = sh("cd " + quote(e.wf) + " && PATH=" + quote(fake.parent_path()) + ":\"$PATH\" snakemake --profile profiles/slurm");
   ASSERT_EQ(run.code, 0) << run.out;
   std::string log = read_file(calls.string());
