@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <chrono>
@@ -226,18 +227,37 @@ void expect_whole(const fs::path& wf) {
 
 }  // namespace
 
+// A snakemake in the background (its pid and, when it ends, its exit status in files); ended with SIGTERM
+// (Snakemake then cancels its Slurm jobs) when the test stops before it does.
+struct Background {
+  fs::path pid, rc;
+  ~Background() {
+    std::error_code ec;
+    if (fs::exists(rc, ec) || !fs::exists(pid, ec)) return;
+    pid_t p = std::atoi(read_file(pid.string()).c_str());
+    if (p <= 1) return;
+    ::kill(p, SIGTERM);
+    for (int i = 0; i < 60 && !fs::exists(rc, ec); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (!fs::exists(rc, ec)) ::kill(p, SIGKILL);
+  }
+};
+
 TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   START_CLUSTER(cluster);
   Catalogue c = prepare("fault");
   // Snakemake in the background; while a render stage runs (it writes steps/ and the PNGs), the node fails.
-  fs::path rc = c.tmp / "first.rc";
-  ASSERT_EQ(sh("(" + snakemake(c) + " > " + quote(c.tmp / "first.log") + " 2>&1; echo $? > " + quote(rc) + ") > /dev/null 2>&1 &").code, 0);
+  Background bg{c.tmp / "first.pid", c.tmp / "first.rc"};
+  ASSERT_EQ(sh("cd " + quote(c.wf) + " && { snakemake --profile profiles/slurm > " + quote(c.tmp / "first.log") +
+               " 2>&1 & echo $! > " + quote(bg.pid) + "; wait $!; echo $? > " + quote(bg.rc) + "; } > /dev/null 2>&1 &")
+                .code, 0);
   bool crashed = false;
-  for (int i = 0; i < 600 && !crashed && !fs::exists(rc); ++i) {
-    if (stage_running(c.wf, "render")) {
+  std::string crashes;
+  for (int i = 0; i < 600 && !crashed && !fs::exists(bg.rc); ++i) {
+    if (stage_running(c.wf, "render") && !sh("squeue -h -t R -n asmplan-render -o %i").out.empty()) {
       Sh k = sh(quote(kSlurmLocal) + " crash");
       ASSERT_EQ(k.code, 0) << k.out;
-      // The crash killed a job step (not only slurmd), or it was between steps: then go on and try again.
+      crashes += k.out;
+      // The crash killed a job step (not only slurmd), or the stage had just ended: then try again.
       crashed = k.out.find("job steps: ") != std::string::npos && k.out.find("job steps: none") == std::string::npos;
       std::this_thread::sleep_for(std::chrono::seconds(3));
       Sh s = sh(quote(kSlurmLocal) + " start");
@@ -245,7 +265,8 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
-  ASSERT_TRUE(crashed) << "no render stage was seen running:\n" << read_file((c.tmp / "first.log").string());
+  ASSERT_TRUE(crashed) << "no running render job was killed:\n" << crashes << read_file((c.tmp / "first.log").string());
+  const fs::path rc = bg.rc;
   for (int i = 0; i < 1800 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ASSERT_TRUE(fs::exists(rc)) << "the first snakemake did not end";
   // Whatever the first run made of it (Snakemake resubmits a failed job), a rerun completes the catalogue.
@@ -255,9 +276,9 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
   expect_same_as_batch(c);
   expect_whole(c.wf);
-  // Slurm saw the failure: a job that did not complete, or one run again (more jobs than the 15 stages).
-  auto jobs = slurm_jobs();
-  std::size_t not_completed = 0;
-  for (const auto& j : jobs) not_completed += j[2] != "COMPLETED";
-  EXPECT_TRUE(not_completed > 0 || jobs.size() > 15u) << jobs.size() << " jobs, all completed";
+  // Slurm ran every stage of every product to its end (the killed job again: Slurm requeues it, or
+  // Snakemake resubmits it).
+  std::map<std::string, int> completed;
+  for (const auto& j : slurm_jobs()) completed[j[1]] += j[2] == "COMPLETED";
+  for (const auto& st : kStages) EXPECT_GE(completed["asmplan-" + st], 3) << st << "\n" << crashes;
 }
