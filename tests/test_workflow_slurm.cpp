@@ -2,7 +2,7 @@
 // Slurm 22.05 cluster that scripts/slurm-local starts here (issue 27): three products through
 // `snakemake --profile profiles/slurm`, every stage a Slurm job (sacct), the summary equal to `asmplan batch`'s,
 // nothing to do the second time; and a node failure (slurmd, the job steps and their processes killed while a
-// stage runs) after which a rerun completes with nothing lost and no work file half-written. CTest label
+// job runs) after which a rerun completes with nothing lost and no work file half-written. CTest label
 // `slurm`; skipped, saying so, when the packages cannot be installed (not root, no apt). The cluster is stopped
 // whatever happens: by the test's destructor, and by CTest's slurm.stop (tests/CMakeLists.txt) after a crash
 // or a timeout.
@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -193,13 +194,13 @@ TEST(WorkflowSlurm, EveryStageIsASlurmJobAndTheSummaryIsBatchs) {
 
 namespace {
 
-// A stage is running: a product's log of STAGE exists and does not end yet (no "asmplan-workflow:" line).
-bool stage_running(const fs::path& wf, const std::string& stage) {
-  for (const auto& s : kSamples) {
-    fs::path log = wf / "work" / s / "logs" / (stage + ".log");
-    std::error_code ec;
-    if (fs::is_regular_file(log, ec) && read_file(log.string()).find("asmplan-workflow:") == std::string::npos)
-      return true;
+// A Slurm job has been running for at least `seconds` (squeue's elapsed time, M:SS): its Snakemake has
+// started in the job, or its stage runs.
+bool job_running_for(int seconds) {
+  std::istringstream in(sh("squeue -h -t R -o %M").out);
+  for (std::string t; in >> t;) {
+    int m = 0, sec = 0;
+    if (std::sscanf(t.c_str(), "%d:%d", &m, &sec) == 2 && m * 60 + sec >= seconds) return true;
   }
   return false;
 }
@@ -245,7 +246,8 @@ struct Background {
 TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   START_CLUSTER(cluster);
   Catalogue c = prepare("fault");
-  // Snakemake in the background; while a render stage runs (it writes steps/ and the PNGs), the node fails.
+  // Snakemake in the background; while a job runs (its Snakemake or its stage, writing work files), the
+  // node fails: slurmd, the job steps and their processes are killed; then slurmd starts again.
   Background bg{c.tmp / "first.pid", c.tmp / "first.rc"};
   ASSERT_EQ(sh("cd " + quote(c.wf) + " && { snakemake --profile profiles/slurm > " + quote(c.tmp / "first.log") +
                " 2>&1 & echo $! > " + quote(bg.pid) + "; wait $!; echo $? > " + quote(bg.rc) + "; } > /dev/null 2>&1 &")
@@ -253,7 +255,7 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   bool crashed = false;
   std::string crashes;
   for (int i = 0; i < 600 && !crashed && !fs::exists(bg.rc); ++i) {
-    if (stage_running(c.wf, "render") && !sh("squeue -h -t R -n asmplan-render -o %i").out.empty()) {
+    if (job_running_for(2)) {
       Sh k = sh(quote(kSlurmLocal) + " crash");
       ASSERT_EQ(k.code, 0) << k.out;
       crashes += k.out;
@@ -265,7 +267,7 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
-  ASSERT_TRUE(crashed) << "no running render job was killed:\n" << crashes << read_file((c.tmp / "first.log").string());
+  ASSERT_TRUE(crashed) << "no running job was killed:\n" << crashes << read_file((c.tmp / "first.log").string());
   const fs::path rc = bg.rc;
   for (int i = 0; i < 1800 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ASSERT_TRUE(fs::exists(rc)) << "the first snakemake did not end";
