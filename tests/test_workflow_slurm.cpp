@@ -249,8 +249,9 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   // Snakemake in the background; while a job runs (its Snakemake or its stage, writing work files), the
   // node fails: slurmd, the job steps and their processes are killed; then slurmd starts again.
   Background bg{c.tmp / "first.pid", c.tmp / "first.rc"};
-  ASSERT_EQ(sh("cd " + quote(c.wf) + " && { snakemake --profile profiles/slurm > " + quote(c.tmp / "first.log") +
-               " 2>&1 & echo $! > " + quote(bg.pid) + "; wait $!; echo $? > " + quote(bg.rc) + "; } > /dev/null 2>&1 &")
+  // (The whole subshell's output to /dev/null: popen waits for every holder of its pipe.)
+  ASSERT_EQ(sh("(cd " + quote(c.wf) + " && { snakemake --profile profiles/slurm > " + quote(c.tmp / "first.log") +
+               " 2>&1 & echo $! > " + quote(bg.pid) + "; wait $!; echo $? > " + quote(bg.rc) + "; }) > /dev/null 2>&1 &")
                 .code, 0);
   bool crashed = false;
   std::string crashes;
