@@ -1375,6 +1375,8 @@ TEST(Render, FloatingStepArrowEndsAtItsOwnPlacement) {
     if (gl.role == Role::Arrow) b = gl;
   EXPECT_GT(b.from.x(), b.to.x());
   EXPECT_LT(b.to.x(), 10 + 0.2 * (b.from.x() - b.to.x()));   // close to the rings' face x = 10
+}
+
 TEST(Render, HelpNamesTheClampAndItsCaption) {
   // Issue 29 item 19: --help says what a step picture shows, the green clamp and "needs holding:" too.
   std::string exe = std::string(ASMPLAN_BIN) + "/asmplan-render";
