@@ -179,6 +179,8 @@ struct PlanSettings {
   // the messages (0: no limit, with deadline = max()).
   double time_limit = 0;
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
+  // Polled with the deadline: true ends the search as the deadline does (an interrupt, SIGINT); empty: never.
+  std::function<bool()> stop;
   // Motions beyond one translation (issue 12, docs/motions.md), tried only at a node that no translation
   // splits and only when ExtendedCheck::motion is wired: exact checks of rotation and two-leg candidates
   // (MotionCheck::collisions) per node, path queries (MotionCheck::find_path) per node and the budget of

@@ -93,6 +93,7 @@ void Planner::check_status() {
 
 bool Planner::expired() {
   if (timed_out_) return true;
+  if (S_.stop && S_.stop()) return timed_out_ = true;
   if (S_.deadline == Clock::time_point::max() && search_deadline_ == Clock::time_point::max()) return false;
   auto now = Clock::now();   // search_deadline_: the AND/OR search's budget (andor.cpp), which resets the flag
   if (now < S_.deadline && now < search_deadline_) return false;

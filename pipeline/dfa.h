@@ -106,9 +106,10 @@ struct DfaResult {
 using DfaReplan = std::function<Plan(const Assembly&, const ContactSet&, const std::vector<Mesh>&)>;
 
 // The plan stage run quietly on the merged product in `scratch_dir` (created, removed after each run) within
-// `seconds` per run: translations only first, then with rotations and paths when that gives no plan
-// (pipeline/dfa_replan.cpp).
-DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds);
+// the planner's counted budgets only (deterministic), `seconds` per run being a wall-clock safety cap:
+// translations only first, then with rotations and paths when that gives no plan (pipeline/dfa_replan.cpp).
+// `stop` (e.g. an interrupt) ends a run at once, its plan partial.
+DfaReplan plan_stage_replan(const std::string& scratch_dir, double seconds, std::function<bool()> stop = {});
 
 struct DfaOptions {
   DfaReplan replan;                  // empty: question 2 from the contacts and the plan alone (marked assumed)
@@ -117,8 +118,12 @@ struct DfaOptions {
   double clearance_mm = 1.0, clearance_tols = 10, clearance_fraction = 0.02;
   int max_directions = 32;           // translations swept per part
   int max_neighbours = 2;            // merges tried per part
-  double moves_budget = 60;          // s for question 1 over the product (then: assumed)
-  double separate_budget = 300;      // s for question 2 over the product (then: assumed)
+  double moves_budget = 60;          // s for question 1 over the product, a wall-clock safety cap (then: assumed)
+  // Question 2's budget over the product, counted (deterministic): planner runs on merged copies; then the
+  // rows left are assumed. separate_budget: wall-clock safety cap, s (then: assumed, said so).
+  int max_replans = 24;
+  double separate_budget = 300;
+  std::function<bool()> stop;        // an interrupt: true ends the questions at once (the caller discards them)
   std::map<std::string, std::string> colors;   // part name -> colour (dfa_colors): question 3's hint
 };
 

@@ -307,6 +307,7 @@ void moves_by_geometry(DfaResult& r, const Assembly& a, const ContactSet& c, con
     DfaPart& dp = r.parts[k];
     int id = a.find(dp.name);
     if (dp.fastener || id < 0 || a.parts[id].moves) continue;   // fasteners hold still; the manifest answered
+    if (o.stop && o.stop()) break;   // interrupted: the caller discards the answers
     dp.moves = moves_from_geometry(g, id, o, deadline, dp.motion);
   }
   r.moves_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

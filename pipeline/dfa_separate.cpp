@@ -3,10 +3,12 @@
 // plan proves it combinable; an infeasible one, with the group the planner finds locked, proves it separate.
 #include "pipeline/dfa_questions.h"
 #include "core/format.h"
+#include "geom/mesh_props.h"
 #include "geom/sweep.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -75,7 +77,12 @@ std::string try_merge(DfaPart& dp, const std::string& m, const Assembly& a, cons
         if (std::find(dp.locked.begin(), dp.locked.end(), n) == dp.locked.end()) dp.locked.push_back(n);
     return "separate";
   }
-  why = "merged into " + m + ", the planner stopped at its budget (" + q.status + ")";
+  bool cap = std::any_of(q.limits.begin(), q.limits.end(), [](const SearchLimit& l) { return l.search == "time limit"; });
+  std::vector<std::string> lim;
+  for (const auto& l : q.limits) lim.push_back(l.search);
+  why = "merged into " + m + ", the planner stopped at " +
+        (cap ? std::string("its wall-clock safety cap (assumed: budget)") : "its counted budgets (" + join(lim) + ")") +
+        ", the plan " + q.status;
   return "";
 }
 
@@ -110,7 +117,9 @@ void replan_row(DfaResult& r, std::size_t k, const std::vector<std::string>& par
   std::string found;
   std::size_t tried = 0;
   for (const auto& m : partners) {
-    if (static_cast<int>(tried) >= o.max_neighbours || Clock::now() > deadline) break;
+    if (static_cast<int>(tried) >= o.max_neighbours || r.replans >= o.max_replans || Clock::now() > deadline ||
+        (o.stop && o.stop()))
+      break;
     std::string why, ans = try_merge(dp, m, a, c, meshes, o, why);
     ++tried, ++r.replans;
     proofs.push_back((proofs.empty() ? not_reordered : "") + why);
@@ -123,9 +132,46 @@ void replan_row(DfaResult& r, std::size_t k, const std::vector<std::string>& par
   bool all = tried == partners.size() && found.empty();
   std::string rest = tried < partners.size() ? "; not tried: " + join({partners.begin() + tried, partners.end()}) : "";
   std::string fallback = "so the contact rule answers (" + std::string(contact.yes ? "yes" : "no") + ", assumed): " + contact.why;
-  if (tried == 0) dp.separate = {contact.yes, true, not_reordered + "the merges ran out of their budget, " + fallback};
+  std::string spent = r.replans >= o.max_replans ? "the merges ran out of their budget (" + std::to_string(o.max_replans) +
+                                                       " planner runs per product), "
+                                                 : "the merges ran out of their wall-clock safety cap (assumed: budget), ";
+  if (tried == 0) dp.separate = {contact.yes, true, not_reordered + spent + fallback};
   else if (found.empty()) dp.separate = {true, !all, join(proofs, "; ") + rest};
   else dp.separate = {contact.yes, true, join(proofs, "; ") + rest + ": nothing proven, " + fallback};
+  if (dp.separate.yes) dp.combine_with.clear();   // separate: no part to be one piece with (null in report.json)
+}
+
+// The class of a row for question 2 (defect 10 of issue 25): congruent parts (triangles, vertices, volume and
+// principal moments, rounded) in congruent situations (the same insertion direction, the same neighbours with
+// the same number and area of contact patches). A class is asked once; its other rows take that answer.
+std::string congruence_key(const DfaPart& d, const ContactSet& c, const Mesh& mesh) {
+  MassProperties mp = mass_properties(mesh);
+  char b[256];
+  std::snprintf(b, sizeof b, "%zu/%zu/%.4g/%.4g/%.4g/%.4g|%.3f,%.3f,%.3f|%d", mesh.triangles.size(), mesh.vertices.size(),
+                std::abs(mp.volume), mp.moments.x(), mp.moments.y(), mp.moments.z(), d.direction.x(), d.direction.y(),
+                d.direction.z(), d.fastener ? 1 : 0);
+  std::vector<std::string> around;
+  for (const auto& pr : c.pairs)
+    if (pr.a_name == d.name || pr.b_name == d.name) {
+      double area = 0;
+      for (const auto& q : pr.patches) area += q.area;
+      char e[64];
+      std::snprintf(e, sizeof e, ":%zu:%.3g", pr.patches.size(), area);
+      around.push_back((pr.a_name == d.name ? pr.b_name : pr.a_name) + e);
+    }
+  for (const auto& i : c.interferences)
+    if (i.a_name == d.name || i.b_name == d.name) around.push_back((i.a_name == d.name ? i.b_name : i.a_name) + ":overlap");
+  std::sort(around.begin(), around.end());
+  return std::string(b) + "|" + join(around, ";");
+}
+
+// The answer of row `from` given to row `to` (a congruent part in a congruent situation), said so.
+void copy_answer(DfaResult& r, std::size_t from, std::size_t to) {
+  const DfaPart& f = r.parts[from];
+  DfaPart& t = r.parts[to];
+  t.separate = f.separate;
+  t.separate.why = "as for " + f.name + " (a congruent part in congruent contacts): " + f.separate.why;
+  t.combine_with = f.combine_with, t.locked = f.locked;
 }
 
 }  // namespace
@@ -148,8 +194,19 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
   sw.set_deadline(deadline);
   std::vector<std::pair<std::size_t, std::string>> open;   // rows left, with why the reordered plan failed
   std::map<std::size_t, std::vector<std::string>> partners;
+  std::map<std::string, std::size_t> asked;               // congruence class -> the row that answers it
+  std::vector<std::pair<std::size_t, std::size_t>> same;   // (row, the row whose answer it takes)
   for (std::size_t k : rows) {
+    if (o.stop && o.stop()) return;   // interrupted: the caller discards the answers
     DfaPart& dp = r.parts[k];
+    int id = a.find(dp.name);
+    if (id >= 0 && static_cast<std::size_t>(id) < meshes.size()) {
+      auto [it, fresh] = asked.emplace(congruence_key(dp, c, meshes[id]), k);
+      if (!fresh) {
+        same.push_back({k, it->second});
+        continue;
+      }
+    }
     partners[k] = merge_partners(r, c, k);
     std::string not_reordered, proof;
     for (const auto& m : partners[k]) {
@@ -169,6 +226,7 @@ void separate_by_planner(DfaResult& r, const Assembly& a, const ContactSet& c, c
     else open.push_back({k, not_reordered});
   }
   for (const auto& [k, not_reordered] : open) replan_row(r, k, partners[k], not_reordered, a, c, meshes, o, deadline);
+  for (const auto& [k, from] : same) copy_answer(r, from, k);
   r.separate_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 

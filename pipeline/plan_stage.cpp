@@ -350,6 +350,9 @@ ndbg::PlanSettings plan_settings(const PlanStageOptions& o, StageClock& clock, c
   s.objective = objective;
   s.search_budget = o.search_budget;
   s.max_operations = o.search_operations;
+  if (o.motion_budget_s >= 0) s.motion_budget_s = o.motion_budget_s;
+  if (o.path_budget_s >= 0) s.path_budget_s = o.path_budget_s;
+  s.stop = o.stop;
   s.progress = [&clock](const std::string& what, long done, long total) { clock.progress.set(what, done, total); };
   return s;
 }

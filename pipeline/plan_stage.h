@@ -1,6 +1,7 @@
 // The plan stage as a library call (paper, 5-8): the NDBG planner of ndbg/ wired to the geometry of
 // contacts/ and the hooks of constraints/; asmplan-plan (pipeline/plan_main.cpp) is its command line.
 #pragma once
+#include <functional>
 #include <string>
 
 namespace asmplan {
@@ -19,6 +20,11 @@ struct PlanStageOptions {
   std::string objective;         // --objective: cost weights (docs/search.md); empty: the defaults
   double search_budget = 3;      // --search-budget: seconds of AND/OR search after the first plan; 0: none
   int search_operations = 4;     // --search-operations: feasible operations enumerated per subassembly
+  // The motion search's time budgets (ndbg::PlanSettings motion_budget_s, path_budget_s); < 0: the planner's
+  // defaults. The DFA's replans (pipeline/dfa_replan.cpp) set them so that only counted budgets bind (issue 25).
+  double motion_budget_s = -1;
+  double path_budget_s = -1;
+  std::function<bool()> stop;    // polled by the planner: true ends the search as at the time limit (SIGINT)
 };
 
 // Reads OUT/assembly.json, OUT/meshes.bin and OUT/contacts.json and, by default, plans by disassembly

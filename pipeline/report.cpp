@@ -20,6 +20,7 @@
 #include <iostream>
 #include <set>
 #include <sstream>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -87,11 +88,19 @@ json dfa_section(const fs::path& out, const Assembly& a, const ContactSet& c, co
   } catch (const InputError& e) {
     warnings.push_back(warning("report", "", std::string("DFA without meshes (alpha = beta = 360 assumed): ") + e.what()));
   }
-  DfaOptions o;   // question 2 asks the plan stage about merged copies of the product, 10 s each, 60 s in all
-  o.separate_budget = 60;
-  if (!meshes.empty()) o.replan = plan_stage_replan((out / ".dfa-merge").string(), 10);
+  // Question 2 asks the plan stage about merged copies of the product, in a scratch temporary of this process
+  // (".tmp.PID": never mistaken for an output, swept by the next run if this one is killed), within counted
+  // budgets (deterministic: pipeline/dfa_replan.cpp); the seconds are wall-clock safety caps. Ctrl-C stops them.
+  DfaOptions o;
+  o.stop = [] { return interrupt_signal() != 0; };
+  o.separate_budget = 300;
+  const fs::path scratch = out / (".dfa-merge.tmp." + std::to_string(::getpid()));
+  if (p.status != "complete") o.moves_budget = 0;   // the efficiency is withheld (issue 29): no questions asked
+  else if (!meshes.empty()) o.replan = plan_stage_replan(scratch.string(), 120, o.stop);
   o.colors = dfa_colors(read_json_file((out / kAssemblyFile).string()));   // question 3's hint (parts[].color)
   DfaResult r = compute_dfa(a, c, p, meshes, builtin_dfa_table(), o);
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
   if (verbosity >= 1)   // what the minimum-part questions cost (not in report.json: it stays deterministic)
     std::cerr << "asmplan report: DFA questions: " << fmt("%.1f", r.moves_seconds) << " s of motion checks, "
               << fmt("%.1f", r.separate_seconds) << " s of merges (" << r.reorders << " proven by the plan reordered, "
@@ -271,9 +280,11 @@ json build_report(const ReportSettings& s) {
                " (settings.interference \"warn\"), so it may not be buildable: asmplan verify replays it";
   json dfa = dfa_section(out, a, c, p, warnings, s.verbosity);
   json suggestions = suggestions_json(s, a, c, p, m, dfa, warnings);
-  if (p.status == "partial") {   // issue 29: no efficiency for parts a stopped plan never placed
-    dfa["withheld"] = "the plan was stopped before it placed every part: no efficiency or DFA suggestions";
-    summary += "; no DFA efficiency (the plan is not complete).";
+  if (p.status != "complete") {   // issue 29: no efficiency for parts a stopped or infeasible plan never placed
+    dfa["withheld"] = p.status == "partial"
+                          ? "the plan was stopped before it placed every part: no efficiency or DFA suggestions"
+                          : "the plan is infeasible (not every part can be placed): no efficiency or DFA suggestions";
+    summary += "; no DFA efficiency (the plan is " + p.status + ").";
   } else {
     summary += "; DFA efficiency " + fmt("%.1f", 100 * dfa["efficiency"].get<double>()) + "% (N_min " +
                std::to_string(dfa["n_min"].get<int>()) + ", " + fmt("%.1f", dfa["total_time"].get<double>()) + " s" +
@@ -401,9 +412,11 @@ void dfa_html(std::ostringstream& h, const json& d) {
     << "%</b>" << html_escape(dfa_estimate_note(d)) << " = " << fmt("%g", d["ideal_time"].get<double>()) << " s &times; N<sub>min</sub> " << d["n_min"] << " / "
     << fmt("%.2f", d["total_time"].get<double>()) << " s (handling " << fmt("%.2f", d["handling_time"].get<double>())
     << " s, insertion " << fmt("%.2f", d["insertion_time"].get<double>()) << " s, reorientations "
-    << fmt("%.2f", d["operation_time"].get<double>()) << " s). Redesign target: E = "
-    << fmt("%.1f", 100 * d.value("efficiency_if_merged", 0.0)) << "% with the " << d.value("combinable", 0)
-    << " parts proven combinable merged away (" << d.value("replans", 0) << " planner runs on merged copies).</p>"
+    << fmt("%.2f", d["operation_time"].get<double>()) << " s). "
+    << (d.value("combinable", 0) > 0 ? "Redesign target: E = " + fmt("%.1f", 100 * d.value("efficiency_if_merged", 0.0)) +
+                                           "% with the " + std::to_string(d.value("combinable", 0)) + " parts proven combinable merged away"
+                                     : std::string("No part was proven combinable: no redesign target"))
+    << " (" << d.value("replans", 0) << " planner runs on merged copies).</p>"
     << "<table><tr><th>part</th><th>step</th><th>&alpha;</th><th>&beta;</th><th>size / thickness (mm)</th><th>moves?</th>"
        "<th>other material?</th><th>must be separate?</th><th>N<sub>min</sub></th><th>handling</th><th>insertion</th>"
        "<th>time (s)</th></tr>";

@@ -94,7 +94,7 @@ json suggestions_json(const ReportSettings& s, const Assembly& a, const ContactS
     j["guess"] = !guess_note(g.parts, guessed).empty();
     suggestions.push_back(j);
   }
-  if (p.status == "partial") return suggestions;   // the DFA of parts never placed advises nothing
+  if (p.status != "complete") return suggestions;   // the DFA of parts never placed (partial, infeasible) advises nothing
   for (const auto& d : dfa.value("suggestions", json::array())) {
     std::vector<std::string> parts = d.value("parts", std::vector<std::string>{});
     json j = {{"kind", d.value("kind", "")}, {"source", "dfa"}, {"parts", parts}, {"saves", d.value("saves", 0.0)},

@@ -135,7 +135,7 @@ json timings_json(const RunResult& r, const std::string& product) {
 // process is gone, and the import's "NAME.import-tmp". Called with the lock held, so no run of ours is
 // writing them; they never look complete (their names are not outputs), this only tidies up.
 void sweep_leftovers(const std::string& out) {
-  static const std::regex tmp(R"(.*\.tmp\.([0-9]{1,9})(\.[0-9]+)?$)"), staging(R"(\.render\.tmp\.([0-9]{1,9}))");
+  static const std::regex tmp(R"(.*\.tmp\.([0-9]{1,9})(\.[0-9]+)?$)"), staging(R"(\.(?:render|dfa-merge)\.tmp\.([0-9]{1,9}))");
   // Gone, a zombie nobody reaped yet (a killed run's stage, reparented to an init that does not reap),
   // exiting (its command line already released), or a reused pid that is no asmplan process.
   auto dead = [](const std::string& pid) {
@@ -157,7 +157,7 @@ void sweep_leftovers(const std::string& out) {
     for (const auto& e : fs::directory_iterator(d, ec)) {
       std::string n = e.path().filename().string();
       std::smatch m;
-      if (e.is_directory(ec)) {   // the render's staging folder (render removes it too, when it runs)
+      if (e.is_directory(ec)) {   // the render's staging folder, the DFA's scratch copies (their stages remove them too)
         if (std::regex_match(n, m, staging) && dead(m[1].str())) gone.push_back(e.path());
         continue;
       }

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -672,14 +673,48 @@ TEST(Dfa, SliderLidSampleNeedsThreeParts) {
   EXPECT_TRUE(lid.separate.yes) << lid.separate.why;
   EXPECT_FALSE(lid.separate.assumed) << lid.separate.why;
   EXPECT_NE(std::find(lid.locked.begin(), lid.locked.end(), "slider"), lid.locked.end()) << lid.separate.why;
+  EXPECT_TRUE(lid.combine_with.empty()) << lid.combine_with;   // separate: nothing to be one piece with
   for (const char* n : {"screw_1", "screw_2"}) {
     EXPECT_FALSE(row(r, n).essential) << n;
     EXPECT_EQ(row(r, n).combine_with, "lid") << row(r, n).separate.why;   // the part its head holds down
   }
+  // The screws are congruent in congruent contacts: asked once (defect 10), the other takes that answer.
+  EXPECT_EQ(row(r, "screw_2").separate.why.rfind("as for screw_1 (a congruent part in congruent contacts): ", 0), 0u)
+      << row(r, "screw_2").separate.why;
   EXPECT_EQ(r.n_min, 3);
   EXPECT_EQ(r.replans, 1);     // the lid only: the screws are proven by the plan reordered
-  EXPECT_EQ(r.reorders, 2);
+  EXPECT_EQ(r.reorders, 1);
   EXPECT_GE(r.efficiency_if_merged, r.efficiency);
+}
+
+// The answers do not depend on the machine's load (issue 25 defect 1): two runs give the same document; an
+// interrupt (DfaOptions::stop) ends the planner runs on merged copies at once.
+TEST(Dfa, SameAnswersOnEveryRunAndStopEndsTheReplans) {
+  namespace fs = std::filesystem;
+  fs::path work = fs::temp_directory_path() / ("asmplan-dfa-det-" + std::to_string(::getpid()));
+  ImportOptions io;
+  io.product_dir = (fs::path(ASMPLAN_SAMPLES) / "slider-lid").string();
+  io.verbosity = 0;
+  ImportResult ir = import_product(io);
+  Product s = with_contacts(ir.assembly, ir.meshes);
+  s.p = plan_stage_replan((work / "plan").string(), 60)(s.a, s.c, s.meshes);
+  ASSERT_EQ(s.p.status, "complete");
+  DfaOptions o;
+  o.replan = plan_stage_replan((work / "merge").string(), 30);
+  const std::string first = dfa_to_json(compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o)).dump();
+  EXPECT_EQ(dfa_to_json(compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o)).dump(), first);
+  int asked = 0;
+  o.stop = [&asked] { return ++asked > 0; };
+  o.replan = plan_stage_replan((work / "merge").string(), 30, o.stop);
+  auto t0 = std::chrono::steady_clock::now();
+  DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), o);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_EQ(r.replans, 0);
+  EXPECT_GT(asked, 0);
+  Plan none = plan_stage_replan((work / "merge").string(), 30, o.stop)(s.a, s.c, s.meshes);
+  EXPECT_EQ(none.status, "partial");
+  EXPECT_FALSE(fs::exists(work / "merge"));
+  fs::remove_all(work);
 }
 
 // The variants of samples/slider_lid.h (other sizes, the channel along Y, flush heads, no annotations, a round

@@ -658,6 +658,12 @@ TEST(Driver, InfeasibleIsAResultWithExit3) {
   EXPECT_EQ(rep["status"], "infeasible");
   EXPECT_EQ(rep["locked"].size(), 1u);
   EXPECT_TRUE(fs::exists(out / "steps/step-001.png"));                 // the partial plan is rendered
+  // No efficiency for a product that cannot be assembled (issue 25 defect 5), as for a partial plan.
+  EXPECT_TRUE(rep["dfa"].contains("withheld")) << rep["dfa"].dump();
+  const std::string summary = rep["summary"].get<std::string>();
+  EXPECT_EQ(summary.find("DFA efficiency"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("no DFA efficiency (the plan is infeasible)"), std::string::npos) << summary;
+  EXPECT_EQ(read_file((out / "report.html").string()).find("Redesign target"), std::string::npos);
   EXPECT_EQ(run_pipeline(s).exit_code, 3);                             // cached: still infeasible
   EXPECT_EQ(ran(out), kNone);
 }
@@ -1211,6 +1217,40 @@ TEST(Faults, KilledRunLeavesNothingThatLooksCompleteAndTheNextRunCompletes) {
     // The rerun swept the killed runs' temporaries.
     for (const auto& [rel, h] : outputs_of(out)) EXPECT_FALSE(is_temporary(rel)) << rel;
   }
+}
+
+// The report stage's DFA questions (issue 25) answer within counted budgets: the report again from the same work
+// files is the same, byte for byte; Ctrl-C during the planner runs on merged copies ends the run within about a
+// second, leaving neither the scratch copies nor a report.
+TEST(Faults, ReportIsTheSameOnEveryRunAndStopsAtOnceOnSigint) {
+  ASSERT_TRUE(missing_executables().empty()) << missing_executables();
+  fs::path tmp = temp_dir("dfa_det"), out = tmp / "out";
+  const fs::path sample = fs::path(ASMPLAN_SAMPLES) / "bolted";
+  const std::string run = "'" + (kBin / "asmplan").string() + "' run '" + sample.string() + "' -o '" + out.string() + "' -q";
+  RunOut r = sh(run, tmp / "err1.txt");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string first = read_file((out / "report.json").string());
+  r = sh(run + " --from report", tmp / "err2.txt");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_file((out / "report.json").string()), first);
+  EXPECT_GT(read_json_file((out / "report.json").string())["dfa"].value("replans", 0), 0);   // the planner was asked
+  // SIGINT while a merged copy is planned (its scratch directory is there).
+  pid_t pid = start_run(sample, out, tmp / "sig.err", {"-q", "--from", "report"});
+  auto scratch = [&] {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec))
+      if (e.path().filename().string().rfind(".dfa-merge.tmp.", 0) == 0) return true;
+    return false;
+  };
+  bool seen = false;
+  for (int w = 0; w < 6000 && !(seen = scratch()); ++w) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(seen) << "no planner run on a merged copy was seen";
+  auto t0 = std::chrono::steady_clock::now();
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(wait_status(pid), 128 + SIGINT);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3.0);
+  EXPECT_FALSE(scratch());
+  EXPECT_FALSE(fs::exists(out / "report.json"));
 }
 
 TEST(Faults, SecondRunOnTheSameOutRefusesWhileTheLockIsHeld) {
