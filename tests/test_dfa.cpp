@@ -782,7 +782,7 @@ TEST(Dfa, ReorderedPlanProvesCombinableWithoutThePlanner) {
   int runs = 0;
   DfaResult r = compute_dfa(s.a, s.c, s.p, s.meshes, builtin_dfa_table(), planner_says_infeasible(runs));
   EXPECT_EQ(runs, 0);
-  EXPECT_EQ(r.reorders, 3);
+  EXPECT_EQ(r.reorders, 2);   // the cover and screw_1; screw_2, congruent in congruent contacts, takes its answer
   EXPECT_EQ(row(r, "cover").combine_with, "base") << row(r, "cover").separate.why;
   for (const char* n : {"screw_1", "screw_2"}) {
     EXPECT_FALSE(row(r, n).separate.yes) << n;
