@@ -661,7 +661,7 @@ TEST(Driver, InfeasibleIsAResultWithExit3) {
   // No efficiency for a product that cannot be assembled (issue 25 defect 5), as for a partial plan.
   EXPECT_TRUE(rep["dfa"].contains("withheld")) << rep["dfa"].dump();
   const std::string summary = rep["summary"].get<std::string>();
-  EXPECT_EQ(summary.find("DFA efficiency"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("% (N_min"), std::string::npos) << summary;
   EXPECT_NE(summary.find("no DFA efficiency (the plan is infeasible)"), std::string::npos) << summary;
   EXPECT_EQ(read_file((out / "report.html").string()).find("Redesign target"), std::string::npos);
   EXPECT_EQ(run_pipeline(s).exit_code, 3);                             // cached: still infeasible
@@ -1225,7 +1225,7 @@ TEST(Faults, KilledRunLeavesNothingThatLooksCompleteAndTheNextRunCompletes) {
 TEST(Faults, ReportIsTheSameOnEveryRunAndStopsAtOnceOnSigint) {
   ASSERT_TRUE(missing_executables().empty()) << missing_executables();
   fs::path tmp = temp_dir("dfa_det"), out = tmp / "out";
-  const fs::path sample = fs::path(ASMPLAN_SAMPLES) / "bolted";
+  const fs::path sample = fs::path(ASMPLAN_SAMPLES) / "slider-lid";
   const std::string run = "'" + (kBin / "asmplan").string() + "' run '" + sample.string() + "' -o '" + out.string() + "' -q";
   RunOut r = sh(run, tmp / "err1.txt");
   ASSERT_EQ(r.code, 0) << r.err;
