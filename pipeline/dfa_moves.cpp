@@ -253,7 +253,7 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
       return {false, false, "overlaps " + (i.a == id ? i.b_name : i.a_name) + " by " + fmt("%.3g", i.depth) +
                                 " mm: held there (a press fit or a modelled insertion)"};
   if (std::chrono::steady_clock::now() > deadline)
-    return {false, true, "the motion checks ran out of their budget: assumed fixed (manifest key `moves`)"};
+    return {false, true, "the motion checks ran out of their wall-clock safety cap (assumed: budget): assumed fixed (manifest key `moves`)"};
   double clearance = dfa_clearance(a, g.meshes, id, o);
   PartContacts pc = part_contacts(g.c, id);
   ndbg::TwistProblem tp = ndbg::twist_problem(pc.points, kSlackDeg);
@@ -287,7 +287,7 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
   }
   if (!motion.kind.empty()) return {true, false, motion_text(motion, clearance)};
   if (timed_out || std::chrono::steady_clock::now() > deadline)
-    return {false, true, "the motion checks ran out of their budget: assumed fixed (manifest key `moves`)"};
+    return {false, true, "the motion checks ran out of their wall-clock safety cap (assumed: budget): assumed fixed (manifest key `moves`)"};
   std::string by;
   for (const auto& s : stoppers) by += (by.empty() ? "" : ", ") + s;
   return {false, false, "every motion its contacts allow is stopped within the clearance " + fmt("%.3g", clearance) +
