@@ -1,6 +1,7 @@
 // Replay of a plan's motions by sampled rigid poses (see replay.h; issue 21): FCL collide of offset copies,
 // FCL distance to skip free stretches, a point-in-mesh test where one part's box encloses the other's.
 #include "geom/replay.h"
+#include "geom/mesh_props.h"
 
 #include "geom/inside.h"
 #include "geom/replay_chord.h"
@@ -268,6 +269,7 @@ struct ReplayData {
     std::shared_ptr<Model> plain, inner, outer;   // FCL models of the mesh and its copies (paths only)
     Aabb box;
     bool closed = false;                          // the mesh bounds a volume (tree_once)
+    Vec3 inside = Vec3::Zero();                   // a point inside it, off its surface (build_part)
     double radius = 0;                            // largest |x| of a vertex (mm), for rotations
     std::unique_ptr<TriTree> tree;                // for the point-in-mesh test, when closed (tree_once)
     std::vector<Vec3> in, out;                    // the offset copies' vertices
@@ -312,6 +314,12 @@ static void build_part(ReplayData::Part& r, const Mesh& m, double delta) {
     in[i] -= delta * n[i];
     out[i] += delta * n[i];
   }
+  // The point of the enclosure test: the first vertex moved in by half the offset (against the offset
+  // direction, which points out of an outward mesh and into an inward one). A vertex itself lies on the
+  // surface, where it may touch the other part: a bar resting on the floor of a frame's cavity has its
+  // vertices on the frame's surface, and the parity of a ray from there is a coin toss (issue 24).
+  double sign = volume_integrals(m).volume < 0 ? -1 : 1;
+  r.inside = m.vertices.front() - 0.5 * sign * (out.front() - m.vertices.front());
   r.in = std::move(in);
   r.out = std::move(out);
   r.boxes = std::make_unique<BoxTree>(m.vertices, m);
@@ -379,10 +387,10 @@ struct PoseTester {
     const Mesh& ms = meshes[static_cast<std::size_t>(s)];
     const Mesh& mm = meshes[static_cast<std::size_t>(m)];
     if (encloses(bm, ps.box) && !ms.vertices.empty() && closed_with_tree(pm, mm)) {
-      if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (ms.vertices.front() - pose.translation)))) return true;
+      if (point_inside(mm, *pm.tree, Vec3(pose.rotation.conjugate() * (ps.inside - pose.translation)))) return true;
     }
     if (encloses(ps.box, bm) && !mm.vertices.empty() && closed_with_tree(ps, ms)) {
-      return point_inside(ms, *ps.tree, Vec3(pose.rotation * mm.vertices.front() + pose.translation));
+      return point_inside(ms, *ps.tree, Vec3(pose.rotation * pm.inside + pose.translation));
     }
     return false;
   }
