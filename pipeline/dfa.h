@@ -121,7 +121,7 @@ struct DfaOptions {
   double moves_budget = 60;          // s for question 1 over the product, a wall-clock safety cap (then: assumed)
   // Question 2's budget over the product, counted (deterministic): planner runs on merged copies; then the
   // rows left are assumed. separate_budget: wall-clock safety cap, s (then: assumed, said so).
-  int max_replans = 24;
+  int max_replans = 8;
   double separate_budget = 300;
   std::function<bool()> stop;        // an interrupt: true ends the questions at once (the caller discards them)
   std::map<std::string, std::string> colors;   // part name -> colour (dfa_colors): question 3's hint
