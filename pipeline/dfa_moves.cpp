@@ -253,7 +253,7 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
       return {false, false, "overlaps " + (i.a == id ? i.b_name : i.a_name) + " by " + fmt("%.3g", i.depth) +
                                 " mm: held there (a press fit or a modelled insertion)"};
   if (std::chrono::steady_clock::now() > deadline)
-    return {false, true, "the motion checks ran out of their budget: assumed fixed (manifest key `moves`)"};
+    return {false, true, "the motion checks ran out of their wall-clock safety cap (assumed: budget): assumed fixed (manifest key `moves`)"};
   double clearance = dfa_clearance(a, g.meshes, id, o);
   PartContacts pc = part_contacts(g.c, id);
   ndbg::TwistProblem tp = ndbg::twist_problem(pc.points, kSlackDeg);
@@ -287,7 +287,7 @@ DfaAnswer moves_from_geometry(DfaGeometry& g, int id, const DfaOptions& o,
   }
   if (!motion.kind.empty()) return {true, false, motion_text(motion, clearance)};
   if (timed_out || std::chrono::steady_clock::now() > deadline)
-    return {false, true, "the motion checks ran out of their budget: assumed fixed (manifest key `moves`)"};
+    return {false, true, "the motion checks ran out of their wall-clock safety cap (assumed: budget): assumed fixed (manifest key `moves`)"};
   std::string by;
   for (const auto& s : stoppers) by += (by.empty() ? "" : ", ") + s;
   return {false, false, "every motion its contacts allow is stopped within the clearance " + fmt("%.3g", clearance) +
@@ -307,6 +307,7 @@ void moves_by_geometry(DfaResult& r, const Assembly& a, const ContactSet& c, con
     DfaPart& dp = r.parts[k];
     int id = a.find(dp.name);
     if (dp.fastener || id < 0 || a.parts[id].moves) continue;   // fasteners hold still; the manifest answered
+    if (o.stop && o.stop()) break;   // interrupted: the caller discards the answers
     dp.moves = moves_from_geometry(g, id, o, deadline, dp.motion);
   }
   r.moves_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

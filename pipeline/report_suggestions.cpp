@@ -118,7 +118,7 @@ json suggestions_json(const ReportSettings& s, const Assembly& a, const ContactS
     j["guess"] = !guess_note(g.parts, guessed).empty();
     suggestions.push_back(j);
   }
-  if (p.status == "partial") return suggestions;   // the DFA of parts never placed advises nothing
+  if (p.status != "complete") return suggestions;   // the DFA of parts never placed (partial, infeasible) advises nothing
   for (const auto& d : dfa.value("suggestions", json::array())) {
     std::vector<std::string> parts = d.value("parts", std::vector<std::string>{});
     if (d.value("kind", "") == "eliminate_part" && in_one_joined_unit(p, parts, combine_target(dfa, parts)))
