@@ -30,23 +30,10 @@ using Model = fcl::BVHModel<fcl::OBBRSSd>;
 // (1e-7 of the part's size), lengthened by 1 / cos of its angle to the flattest face around it (a mitre: the
 // faces of an edge or corner move by the full offset too; at most 2 times it).
 std::vector<Vec3> offset_directions(const Mesh& m) {
-  Aabb box = bounds(m);
-  double q = std::max(box.diagonal() * 1e-7, 1e-12);
-  // Sort the vertices by their rounded position; equal keys weld.
-  using Key = std::array<long long, 3>;
-  std::vector<std::pair<Key, std::uint32_t>> keys(m.vertices.size());
-  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
-    const Vec3& v = m.vertices[i];
-    keys[i] = {Key{std::llround(v.x() / q), std::llround(v.y() / q), std::llround(v.z() / q)}, static_cast<std::uint32_t>(i)};
-  }
-  std::sort(keys.begin(), keys.end());
-  std::vector<int> weld(m.vertices.size());
-  int welded = 0;
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i > 0 && keys[i].first != keys[i - 1].first) ++welded;
-    weld[keys[i].second] = welded;
-  }
-  std::size_t n_welded = keys.empty() ? 0 : static_cast<std::size_t>(welded) + 1;
+  // Equal rounded positions weld (geom/replay_chord.h).
+  std::vector<std::uint32_t> weld = welded_ids(m);
+  std::size_t n_welded = 0;
+  for (std::uint32_t w : weld) n_welded = std::max<std::size_t>(n_welded, w + 1u);
   std::vector<Vec3> sum(n_welded, Vec3::Zero());
   for (const auto& t : m.triangles) {
     Vec3 p[3] = {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]};

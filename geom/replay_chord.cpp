@@ -9,8 +9,6 @@
 
 namespace asmplan {
 
-namespace {
-
 // Vertex ids welded by position: equal rounded positions (1e-7 of the part's size) share an id.
 std::vector<std::uint32_t> welded_ids(const Mesh& m) {
   Aabb box = bounds(m);
@@ -30,6 +28,9 @@ std::vector<std::uint32_t> welded_ids(const Mesh& m) {
   }
   return id;
 }
+
+namespace {
+
 
 struct Edge {
   std::uint32_t lo, hi, tri;

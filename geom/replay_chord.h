@@ -11,6 +11,7 @@
 #pragma once
 #include "core/mesh.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace asmplan {
@@ -37,5 +38,9 @@ struct ChordErrors {
 // allowance is at most `cap` (mm): the replay passes 3 tol, so that a tessellation far coarser than the
 // tolerance (or a shallow crease taken for one) lends nothing beyond it.
 ChordErrors chord_errors_with_sides(const Mesh& m, double cap = 1e300);
+
+// Vertex ids welded by position: equal rounded positions (1e-7 of the part's size) share an id, numbered
+// 0, 1, ... in the order of the rounded positions.
+std::vector<std::uint32_t> welded_ids(const Mesh& m);
 
 }  // namespace asmplan
