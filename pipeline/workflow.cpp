@@ -245,7 +245,7 @@ const Coeffs kResources[] = {
     {"contacts", {200, 0.2, 150}, {2, 0.01, 10}, 2},
     {"plan", {200, 1, 500}, {5, 0.05, 30}, 1},
     {"render", {400, 0.5, 300}, {2, 0.02, 10}, 2},
-    {"report", {200, 0.2, 50}, {2, 0.01, 2}, 1},
+    {"report", {400, 0.5, 1500}, {5, 0.05, 40}, 1},   // the DFA questions plan merged copies (issue 25)
 };
 
 // A YAML double-quoted scalar: JSON's string syntax is one (PyYAML reads it).
