@@ -91,14 +91,21 @@ void ball(const std::filesystem::path& root) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: asmplan-make-stability-samples SAMPLES_DIR\n");
-    return 64;
+  // As samples::sample_main: --help/-h is a help request (exit 0), not a directory to write into.
+  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fprintf(stderr, "usage: asmplan-make-stability-samples SAMPLES_DIR\nWrites the stability samples (bridge, "
+                         "pedestal, staircase, ball) as SAMPLES_DIR/<name>/product.json plus one binary STL per part.\n");
+    return argc == 2 ? 0 : 64;
   }
-  std::filesystem::path root = argv[1];
-  write_product(root, bridge());
-  write_product(root, pedestal());
-  write_product(root, staircase());
-  ball(root);
+  try {
+    std::filesystem::path root = argv[1];
+    write_product(root, bridge());
+    write_product(root, pedestal());
+    write_product(root, staircase());
+    ball(root);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "asmplan-make-stability-samples: %s\n", e.what());
+    return 70;
+  }
   return 0;
 }
