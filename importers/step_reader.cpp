@@ -121,6 +121,7 @@ struct Leaf {
 // Something of the file that gave no body: a product or instance whose shape is missing or empty.
 struct Lost {
   std::string what, why;
+  bool written_empty = false;   // its shape transferred as an empty compound: nothing in the file but placements
 };
 
 struct TreeWalker {
@@ -206,7 +207,7 @@ struct TreeWalker {
       if (has_face) solids.push_back(s), unplaced_solids.push_back(unplaced);
     }
     if (solids.empty()) {
-      lost.push_back({who, "its shape is empty (no solid, no face)"});
+      lost.push_back({who, "its shape is empty (no solid, no face)", !TopExp_Explorer(s, TopAbs_VERTEX).More()});
       return;
     }
     auto it = def_of.emplace(entry(label), static_cast<int>(defs.size())).first;
@@ -575,6 +576,16 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       w.walk(roots.Value(k), TopLoc_Location(), "", "", own_name(roots.Value(k)));
     fb.timings.push_back("assembly tree " + clock.text() + " (" + std::to_string(w.leaves.size()) + " solids of " +
                          std::to_string(w.defs.size()) + " definitions)");
+    // A product whose shape holds nothing at all, in a file with no dangling reference, no orphaned shape and
+    // no entity that failed to transfer, is empty as written (a KiCad model's placeholder product): the file
+    // is not damaged; the product is left out with a warning naming it.
+    if (first_bad.empty() && failed.empty() && scan.orphans.empty()) {
+      auto empty = std::stable_partition(w.lost.begin(), w.lost.end(), [](const Lost& l) { return !l.written_empty; });
+      for (auto e = empty; e != w.lost.end(); ++e)
+        fb.warnings.push_back(display + ": product " + e->what + " has no geometry in the file (its shape "
+                              "representation holds no shape, only placements): not imported");
+      w.lost.erase(empty, w.lost.end());
+    }
     if (!opt.keep_damaged && !w.lost.empty())
       throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
                        (failed.empty() ? std::string() : " (first entity that failed to transfer: " + failed[0] + ")") + allow);

@@ -1661,6 +1661,21 @@ TEST(StepStyles, KicadColoursAndItsDebrisDropped) {
   EXPECT_GE(kept.assembly.find("Keystone_2466_1xAAA_2"), 0);
 }
 
+TEST(DamagedStep, AProductEmptyAsWrittenIsLeftOutWithAWarning) {
+  // tests/data/kicad-qfn-texas: one product's shape representation holds only a placement (no dangling
+  // reference, no orphaned shape, nothing failed to transfer): not damage, so the other 14 solids import and
+  // a warning names the empty product.
+  TempDir t;
+  t.copy(kData + "/kicad-qfn-texas/Texas_R-PUQFN-N12.step", "qfn.step");
+  ImportResult r = import_dir(t.str());
+  ASSERT_EQ(r.assembly.parts.size(), 14u);
+  std::string said;
+  for (const auto& p : r.assembly.parts)
+    for (const auto& w : p.warnings) said += w + "\n";
+  EXPECT_NE(said.find("product \"e0319b84-7d98-11ed-bcdd-db420251a6ca_part\" has no geometry in the file"), std::string::npos)
+      << said;
+}
+
 TEST(StepTwins, IdenticalDefinitionsAreMeshedOnceAndPlacedEach) {
   // tests/data/importers/step-names/twins.step: PIN_A and PIN_B, the same cylinder written as two shapes,
   // at x = 0 and x = 50; PIN_C one 1 mm taller at x = 100. B takes A's triangles, moved by 50 mm; C is
