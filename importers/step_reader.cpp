@@ -491,6 +491,17 @@ std::size_t bodies_of(const TreeWalker& w, const std::string& chord_text, FileBo
   return bare_total;
 }
 
+// A product whose shape holds nothing at all, in a file with no dangling reference, no orphaned shape and no
+// entity that failed to transfer, is empty as written (a KiCad model's placeholder product): the file is not
+// damaged; the product is left out of w.lost with a warning naming it.
+void leave_out_written_empty(TreeWalker& w, const std::string& display, std::vector<std::string>& warnings) {
+  auto empty = std::stable_partition(w.lost.begin(), w.lost.end(), [](const Lost& l) { return !l.written_empty; });
+  for (auto e = empty; e != w.lost.end(); ++e)
+    warnings.push_back(display + ": product " + e->what + " has no geometry in the file (its shape "
+                       "representation holds no shape, only placements): not imported");
+  w.lost.erase(empty, w.lost.end());
+}
+
 }  // namespace
 
 FileBodies read_step_file(const std::string& path, const std::string& display, double chord_tol, double angle_deg) {
@@ -576,16 +587,7 @@ FileBodies read_step_file(const std::string& path, const std::string& display, c
       w.walk(roots.Value(k), TopLoc_Location(), "", "", own_name(roots.Value(k)));
     fb.timings.push_back("assembly tree " + clock.text() + " (" + std::to_string(w.leaves.size()) + " solids of " +
                          std::to_string(w.defs.size()) + " definitions)");
-    // A product whose shape holds nothing at all, in a file with no dangling reference, no orphaned shape and
-    // no entity that failed to transfer, is empty as written (a KiCad model's placeholder product): the file
-    // is not damaged; the product is left out with a warning naming it.
-    if (first_bad.empty() && failed.empty() && scan.orphans.empty()) {
-      auto empty = std::stable_partition(w.lost.begin(), w.lost.end(), [](const Lost& l) { return !l.written_empty; });
-      for (auto e = empty; e != w.lost.end(); ++e)
-        fb.warnings.push_back(display + ": product " + e->what + " has no geometry in the file (its shape "
-                              "representation holds no shape, only placements): not imported");
-      w.lost.erase(empty, w.lost.end());
-    }
+    if (first_bad.empty() && failed.empty() && scan.orphans.empty()) leave_out_written_empty(w, display, fb.warnings);
     if (!opt.keep_damaged && !w.lost.empty())
       throw InputError(damaged + w.lost[0].what + ": " + w.lost[0].why +
                        (failed.empty() ? std::string() : " (first entity that failed to transfer: " + failed[0] + ")") + allow);
