@@ -8,13 +8,15 @@
 
 namespace asmplan {
 
-FclModelPtr build_fcl_model(const Mesh& m) {
+FclModelPtr build_fcl_model(const Mesh& m) { return build_fcl_model(m.vertices, m.triangles); }
+
+FclModelPtr build_fcl_model(const std::vector<Vec3>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles) {
   auto model = std::make_shared<FclModel>();
-  if (m.triangles.empty()) return model;
-  std::vector<fcl::Vector3d> ps(m.vertices.begin(), m.vertices.end());
+  if (triangles.empty()) return model;
+  std::vector<fcl::Vector3d> ps(vertices.begin(), vertices.end());
   std::vector<fcl::Triangle> ts;
-  ts.reserve(m.triangles.size());
-  for (const auto& t : m.triangles) ts.emplace_back(t[0], t[1], t[2]);
+  ts.reserve(triangles.size());
+  for (const auto& t : triangles) ts.emplace_back(t[0], t[1], t[2]);
   model->beginModel(static_cast<int>(ts.size()), static_cast<int>(ps.size()));
   model->addSubModel(ps, ts);
   model->endModel();

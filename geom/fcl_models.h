@@ -22,6 +22,8 @@ using FclModelPtr = std::shared_ptr<FclModel>;
 // One OBBRSS bounding-volume hierarchy over the triangles of `m` (vertices in U). An empty mesh gives a
 // model with no triangles (FCL cannot build it); callers skip such parts (see `fcl_model_usable`).
 FclModelPtr build_fcl_model(const Mesh& m);
+// The same for mesh m's triangles over other vertices (an offset copy of m: the replay's three copies).
+FclModelPtr build_fcl_model(const std::vector<Vec3>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles);
 
 // The models of all parts, in part order, built on `threads` threads (>= 1). Deterministic: a model
 // depends only on its mesh.

@@ -3,6 +3,7 @@
 #include "geom/replay.h"
 #include "geom/mesh_props.h"
 
+#include "geom/fcl_models.h"
 #include "geom/inside.h"
 #include "geom/replay_chord.h"
 #include "geom/tri_tree.h"
@@ -64,18 +65,6 @@ std::vector<Vec3> offset_directions(const Mesh& m) {
     out[i] = sum[w] / std::max(lowest[w], 0.5);
   }
   return out;
-}
-
-std::shared_ptr<Model> build_model(const std::vector<Vec3>& vertices, const Mesh& m) {
-  auto model = std::make_shared<Model>();
-  std::vector<fcl::Vector3d> v(vertices.begin(), vertices.end());
-  std::vector<fcl::Triangle> t;
-  t.reserve(m.triangles.size());
-  for (const auto& tri : m.triangles) t.emplace_back(tri[0], tri[1], tri[2]);
-  model->beginModel();
-  model->addSubModel(v, t);
-  model->endModel();
-  return model;
 }
 
 Pose interpolate(const Pose& a, const Pose& b, double u) {
@@ -328,9 +317,9 @@ static const ChordErrors& chords_of(ReplayData::Part& r, const Mesh& m, double d
 static void with_models(ReplayData::Part& r, const Mesh& m) {
   std::call_once(r.models_once, [&] {
     if (!r.solid) return;
-    r.plain = build_model(m.vertices, m);
-    r.inner = build_model(r.in, m);
-    r.outer = build_model(r.out, m);
+    r.plain = build_fcl_model(m);
+    r.inner = build_fcl_model(r.in, m.triangles);
+    r.outer = build_fcl_model(r.out, m.triangles);
   });
 }
 

@@ -8,6 +8,8 @@
 #include "pipeline/batch.h"
 #include "pipeline/workflow.h"
 
+#include "tests/shell.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,26 +41,9 @@ void write(const fs::path& p, const std::string& s) {
   std::ofstream(p, std::ios::binary) << s;
 }
 
-std::string quote(const fs::path& p) {
-  std::string o = "'";
-  for (char c : p.string()) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
-struct Sh {
-  int code;
-  std::string out;   // stdout and stderr
-};
-
-Sh sh(const std::string& cmd) {
-  std::string out;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return {-1, ""};
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
-  int st = ::pclose(f);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using asmplan::test::quote;
+using asmplan::test::Sh;
+using asmplan::test::sh;
 
 bool have_snakemake() { return sh("snakemake --version").code == 0; }
 

@@ -8,6 +8,8 @@
 // or a timeout.
 #include "core/io.h"
 
+#include "tests/shell.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <csignal>
@@ -33,26 +35,9 @@ const std::string kState = ASMPLAN_SLURM_STATE;   // also slurm.stop's, tests/CM
 const std::vector<std::string> kSamples = {"stack", "peg", "bolted-blocked"};   // complete, complete, infeasible
 const std::vector<std::string> kStages = {"import", "contacts", "plan", "render", "report"};
 
-std::string quote(const fs::path& p) {
-  std::string o = "'";
-  for (char c : p.string()) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
-struct Sh {
-  int code;
-  std::string out;   // stdout and stderr
-};
-
-Sh sh(const std::string& cmd) {
-  std::string out;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return {-1, ""};
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out.append(buf, n);
-  int st = ::pclose(f);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using asmplan::test::quote;
+using asmplan::test::Sh;
+using asmplan::test::sh;
 
 fs::path temp_dir(const std::string& name) {
   fs::path p = fs::temp_directory_path() / ("asmplan_test_slurm_" + std::to_string(::getpid()) + "_" + name);
