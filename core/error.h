@@ -14,6 +14,7 @@ enum ExitCode : int {
   kExitInfeasible = 3,  // the plan is infeasible (plan.json is still written, with `locked`)
   kExitUsage = 64,      // bad command line
   kExitInternal = 70,   // a bug: please report with the input
+  kExitRetry = 75,      // asmplan bundle: a run was killed by a signal; run the job again (EX_TEMPFAIL)
 };
 
 struct InputError : std::runtime_error {

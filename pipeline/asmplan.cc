@@ -33,6 +33,7 @@ Usage:
   asmplan batch DIR... -o OUT [-j N] [--strategy S] [--time-limit S] [--force] [-q | -v] [-X STAGE:ARG]...
   asmplan workflow DIR... -o OUT [--strategy S] [--time-limit S] [-X STAGE:ARG]...   (a Snakemake workflow)
   asmplan summary -o OUT [--jobs N] --product NAME DIR WORK_DIR...   (summary.csv/json of work directories)
+  asmplan bundle [-j N] [-X STAGE:ARG]... --run DIR WORK_DIR...   (a Slurm job of the workflow: several runs)
   asmplan import PRODUCT_DIR -o OUT [...]     (runs asmplan-import)
   asmplan contacts OUT [...]                  (runs asmplan-contacts)
   asmplan plan OUT [...]                      (runs asmplan-plan)
@@ -47,7 +48,7 @@ exploded.png, assembled.png, report.html, report.json, timings.json. Stages whos
 are skipped. Each subcommand has --help.
 
 Exit status: 0 complete, 1 verify violations, 2 bad input, 3 plan not complete (partial or infeasible),
-64 usage, 70 internal error (docs/exit-codes.md).
+64 usage, 70 internal error, 75 (asmplan bundle) a run was killed: run the job again (docs/exit-codes.md).
 
 Example:
   asmplan run samples/bolted -o out/bolted && xdg-open out/bolted/report.html
@@ -89,9 +90,21 @@ const char* const kWorkflowHelp =
     "cluster submission) and OUT/sources/<key> (links to the product directories). Its rules are the\n"
     "stages of `asmplan run` for each product (work directory OUT/work/<key>) and the summary\n"
     "(OUT/summary.csv and summary.json, as asmplan batch writes them). Then, in OUT:\n"
-    "  snakemake --cores 2                   (this machine)\n"
-    "  snakemake --profile profiles/slurm    (a Slurm cluster)\n\n"
+    "  snakemake --cores 2                          (this machine: a job per stage)\n"
+    "  snakemake --profile profiles/slurm           (a Slurm cluster: a job per bundle of products,\n"
+    "                                               about --bundle-seconds of estimated work each)\n"
+    "  snakemake --profile profiles/slurm-stages    (a Slurm cluster: a job per stage)\n\n"
     "Example:\n  asmplan workflow samples/*/ -o out/wf && cd out/wf && snakemake --cores 2\n";
+
+const char* const kBundleHelp =
+    "asmplan bundle: one job of the workflow's Slurm profile (docs/workflow.md, \"Bundles\"): the\n"
+    "`asmplan run` of several products, at most N at a time, each into its own work directory.\n\n"
+    "Each --run DIR WORK_DIR is `asmplan run DIR -o WORK_DIR --wait` with its stderr in WORK_DIR/run.log,\n"
+    "then WORK_DIR/run.done ({\"exit\": N}) when that run ended by itself, whatever its status: a product\n"
+    "that fails is a result, as in asmplan batch. No summary: asmplan summary reads the work directories.\n"
+    "Exit status: 0 every run ended by itself; 75 a run was killed by a signal (it gets no run.done): run\n"
+    "the job again, asmplan run's stage cache keeps the finished stages; 2 or 64 bad arguments.\n\n"
+    "Example:\n  asmplan bundle -j 2 --run samples/stack work/stack --run samples/peg work/peg\n";
 
 const char* const kSummaryHelp =
     "asmplan summary: OUT/summary.csv and OUT/summary.json (as asmplan batch writes them) for work\n"
@@ -349,6 +362,44 @@ int cmd_batch(int argc, char** argv) {
   });
 }
 
+int cmd_bundle(int argc, char** argv) {
+  CLI::App app{kBundleHelp, "asmplan bundle"};
+  BatchSettings s;
+  s.done_files = true;
+  bool quiet = false, verbose = false;
+  std::vector<std::string> xs, pairs;
+  std::string strategy, time_limit;
+  app.add_option("--run", pairs, "a product: its DIR and its WORK_DIR (repeatable)")
+      ->expected(2)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
+  app.add_option("-j,--jobs", s.jobs, "runs at a time, at least 1 (default 1)");
+  app.add_option("--strategy", strategy, "plan strategy of every run: linear (default) or balanced");
+  app.add_option("--time-limit", time_limit, "seconds the plan stage of every run may search (asmplan run --time-limit)");
+  CLI::Option* quiet_flag = app.add_flag("-q,--quiet", quiet, "no progress");
+  app.add_flag("-v,--verbose", verbose, "more detail")->excludes(quiet_flag);
+  app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every run, STAGE:ARG")->allow_extra_args(false);
+  if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
+  s.verbosity = quiet ? 0 : verbose ? 2 : 1;
+  if (pairs.size() % 2 != 0) {
+    std::cerr << "asmplan bundle: --run takes two values, DIR WORK_DIR; got " << pairs.size() << " value(s) in all" << std::endl;
+    return kExitUsage;
+  }
+  return guarded("asmplan bundle", [&] {
+    if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
+    check_strategy(strategy, xs);
+    check_time_limit_option(time_limit, xs);
+    stage_args(xs);   // validates
+    if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
+    if (!time_limit.empty()) s.run_args.insert(s.run_args.end(), {"--time-limit", time_limit});
+    for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
+    for (std::size_t k = 0; k + 1 < pairs.size(); k += 2) {
+      s.product_dirs.push_back(pairs[k]);
+      s.work_dirs.push_back(pairs[k + 1]);
+      s.names.push_back(fs::path(pairs[k + 1]).filename().string());
+    }
+    return run_bundle(s);
+  });
+}
+
 int cmd_workflow(int argc, char** argv) {
   CLI::App app{kWorkflowHelp, "asmplan workflow"};
   WorkflowSettings s;
@@ -360,6 +411,9 @@ int cmd_workflow(int argc, char** argv) {
   app.add_option("--time-limit", time_limit, "seconds the plan stage of every product may search");
   app.add_option("-X,--stage-arg", xs, "extra argument for one stage of every product, STAGE:ARG")->allow_extra_args(false);
   app.add_option("--bin", s.bin_dir, "directory of asmplan and the stage executables (default: next to asmplan)");
+  app.add_option("--bundle-seconds", s.bundle_seconds,
+                 "estimated seconds of work per job of the Slurm profile (default 120; 0: one product per job)")
+      ->check(CLI::NonNegativeNumber);
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   return guarded("asmplan workflow", [&] {
     check_strategy(strategy, xs);
@@ -501,6 +555,7 @@ int main(int argc, char** argv) {
   if (cmd == "batch") return cmd_batch(argc - 1, argv + 1);
   if (cmd == "workflow") return cmd_workflow(argc - 1, argv + 1);
   if (cmd == "summary") return cmd_summary(argc - 1, argv + 1);
+  if (cmd == "bundle") return cmd_bundle(argc - 1, argv + 1);
   if (cmd == "report") return cmd_report(argc - 1, argv + 1);
   if (cmd == "timings") return cmd_timings(argc - 1, argv + 1);
   if (cmd == "import" || cmd == "contacts" || cmd == "plan" || cmd == "render") return exec_stage("asmplan-" + cmd, rest);

@@ -165,27 +165,74 @@ int write_summary(const std::string& out_dir, const std::vector<BatchRow>& rows,
   return infeasible ? kExitInfeasible : kExitOk;
 }
 
-int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
+namespace {
+
+// The rows of a batch or a bundle: names, directories and work directories.
+std::vector<BatchRow> batch_rows(const BatchSettings& s) {
   if (s.product_dirs.empty()) throw InputError("no product directories given");
   if (s.jobs < 1) throw InputError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
-  std::error_code ec;
-  fs::create_directories(s.out_dir, ec);
-  if (ec) throw InputError(s.out_dir + ": cannot create the output directory: " + ec.message());
-  std::string exe = s.asmplan_exe.empty() ? self_exe() : s.asmplan_exe;
-  auto names = batch_names(s.product_dirs);
+  if (!s.work_dirs.empty() && s.work_dirs.size() != s.product_dirs.size())
+    throw InputError("a work directory for each product is needed: " + std::to_string(s.work_dirs.size()) + " for " +
+                     std::to_string(s.product_dirs.size()) + " products");
+  auto names = s.names.empty() ? batch_names(s.product_dirs) : s.names;
   std::vector<BatchRow> rows(s.product_dirs.size());
   for (std::size_t k = 0; k < rows.size(); ++k) {
     rows[k].product = names[k];
     rows[k].dir = s.product_dirs[k];
-    rows[k].work_dir = (fs::path(s.out_dir) / names[k]).string();
+    rows[k].work_dir = s.work_dirs.empty() ? (fs::path(s.out_dir) / names[k]).string() : s.work_dirs[k];
   }
-  // Run at most `jobs` children at a time; each child's own stderr goes to OUT/<name>/run.log.
+  return rows;
+}
+
+// Forks `asmplan run DIR -o WORK ...` with its stderr in WORK/run.log; returns the child's pid.
+pid_t start_run(const BatchSettings& s, const std::string& exe, const BatchRow& r, std::vector<char*>& envp) {
+  std::error_code ec;
+  fs::create_directories(r.work_dir, ec);
+  std::vector<std::string> argv = {exe, "run", r.dir, "-o", r.work_dir};
+  if (s.force) argv.push_back("--force");
+  if (s.verbosity == 0) argv.push_back("-q");
+  if (s.verbosity >= 2) argv.push_back("-v");
+  if (s.done_files) argv.push_back("--wait");   // a run of a killed job may still hold the lock: let it end
+  argv.insert(argv.end(), s.run_args.begin(), s.run_args.end());
+  std::string log = (fs::path(r.work_dir) / "run.log").string();
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  std::cout.flush();
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    FILE* f = std::fopen(log.c_str(), "w");
+    if (f) { ::dup2(::fileno(f), 2); }
+    ::execve(args[0], args.data(), envp.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// A finished run: its row (status, metrics), WORK/run.done for a bundle when it ended by itself, a line.
+void finish_run(const BatchSettings& s, BatchRow& r, int status, std::size_t done, std::size_t total, Progress& progress) {
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  fill_batch_row(r);
+  if (s.done_files && r.exit_code < 128)
+    write_json_file((fs::path(r.work_dir) / "run.done").string(),
+                    {{"format", "asmplan-run-done"}, {"version", 1}, {"exit", r.exit_code}, {"status", r.status}});
+  if (s.verbosity >= 1) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f s", r.wall_s);
+    progress.echo("asmplan: " + std::string(s.done_files ? "bundle" : "batch") + ": [" + std::to_string(done) + "/" +
+                  std::to_string(total) + "] " + r.product + ": " + r.status + " (exit " + std::to_string(r.exit_code) +
+                  ", " + buf + ")" + (r.status == "failed" ? ": " + r.message : std::string()) + "\n");
+  }
+}
+
+// Runs every row's `asmplan run`, at most s.jobs at a time; the runs' own progress goes to their run.log
+// as plain lines (ASMPLAN_PROGRESS=lines: a log is no terminal); which are running, at least every 2 s.
+void run_all(const BatchSettings& s, std::vector<BatchRow>& rows) {
+  std::string exe = s.asmplan_exe.empty() ? self_exe() : s.asmplan_exe;
   std::map<pid_t, std::size_t> running;
   std::map<pid_t, std::chrono::steady_clock::time_point> started;
   std::size_t next = 0, done = 0;
-  auto t0 = std::chrono::steady_clock::now();
-  // Progress: which products are running, at least every 2 s; the runs' own progress goes to their
-  // run.log as plain lines (ASMPLAN_PROGRESS=lines: a log is no terminal).
   Progress progress("", s.verbosity >= 1);   // "asmplan: batch: ...", as every line of the batch
   auto running_names = [&]() {
     std::string names;
@@ -199,33 +246,14 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
   std::vector<char*> envp;
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
+  const std::string what = s.done_files ? "bundle" : "batch";
   while (done < rows.size()) {
     while (running.size() < static_cast<std::size_t>(s.jobs) && next < rows.size()) {
-      BatchRow& r = rows[next];
-      fs::create_directories(r.work_dir, ec);
-      std::vector<std::string> argv = {exe, "run", r.dir, "-o", r.work_dir};
-      if (s.force) argv.push_back("--force");
-      if (s.verbosity == 0) argv.push_back("-q");
-      if (s.verbosity >= 2) argv.push_back("-v");
-      argv.insert(argv.end(), s.run_args.begin(), s.run_args.end());
-      std::string log = (fs::path(r.work_dir) / "run.log").string();
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      std::cout.flush();
-      pid_t pid = ::fork();
-      if (pid < 0) throw std::runtime_error("fork failed");
-      if (pid == 0) {
-        FILE* f = std::fopen(log.c_str(), "w");
-        if (f) { ::dup2(::fileno(f), 2); }
-        ::execve(args[0], args.data(), envp.data());
-        ::_exit(127);
-      }
-      running[pid] = next;
+      pid_t pid = start_run(s, exe, rows[next], envp);
+      running[pid] = next++;
       started[pid] = std::chrono::steady_clock::now();
-      ++next;
     }
-    progress.set("batch: running " + running_names() + "; products done", static_cast<long>(done),
+    progress.set(what + ": running " + running_names() + "; products done", static_cast<long>(done),
                  static_cast<long>(rows.size()));
     int status = 0;
     pid_t pid = ::waitpid(-1, &status, 0);
@@ -236,26 +264,43 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
     auto it = running.find(pid);
     if (it == running.end()) continue;
     BatchRow& r = rows[it->second];
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
-    fill_batch_row(r);
     running.erase(it);
-    ++done;
-    if (s.verbosity >= 1) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.2f s", r.wall_s);
-      progress.echo("asmplan: batch: [" + std::to_string(done) + "/" + std::to_string(rows.size()) + "] " + r.product +
-                    ": " + r.status + " (exit " + std::to_string(r.exit_code) + ", " + buf + ")" +
-                    (r.status == "failed" ? ": " + r.message : std::string()) + "\n");
-    }
+    finish_run(s, r, status, ++done, rows.size(), progress);
   }
+}
 
+}  // namespace
+
+int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows_out) {
+  std::vector<BatchRow> rows = batch_rows(s);
+  std::error_code ec;
+  fs::create_directories(s.out_dir, ec);
+  if (ec) throw InputError(s.out_dir + ": cannot create the output directory: " + ec.message());
+  auto t0 = std::chrono::steady_clock::now();
+  run_all(s, rows);
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int code = write_summary(s.out_dir, rows, s.jobs, wall);
   if (s.verbosity >= 1)
-    progress.echo("asmplan: batch: summary: " + (fs::path(s.out_dir) / "summary.csv").string() + " and summary.json\n");
+    std::cerr << "asmplan: batch: summary: " << (fs::path(s.out_dir) / "summary.csv").string() << " and summary.json\n";
   if (rows_out) *rows_out = rows;
   return code;
+}
+
+int run_bundle(const BatchSettings& s) {
+  std::vector<BatchRow> rows = batch_rows(s);
+  for (const auto& r : rows) {   // a run.done left from before says nothing about this run
+    std::error_code ec;
+    fs::remove(fs::path(r.work_dir) / "run.done", ec);
+  }
+  run_all(s, rows);
+  std::string killed;
+  for (const auto& r : rows)
+    if (r.exit_code >= 128) killed += (killed.empty() ? "" : ", ") + r.product + " (exit " + std::to_string(r.exit_code) + ")";
+  if (killed.empty()) return kExitOk;
+  std::cerr << "asmplan bundle: killed by a signal: " << killed
+            << "; exit 75 so that the job runs again (asmplan run keeps the finished stages)\n";
+  return kExitRetry;
 }
 
 }  // namespace asmplan

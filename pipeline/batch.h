@@ -14,6 +14,11 @@ struct BatchSettings {
   bool force = false;
   std::vector<std::string> run_args;   // extra arguments for every `asmplan run` (e.g. -X plan:--strategy=balanced)
   std::string asmplan_exe;             // empty: this executable
+  // A bundle (`asmplan bundle`, the workflow's Slurm jobs): each product's work directory given (else
+  // OUT/<name>), no summary (out_dir empty), and WORK/run.done written when its run ended by itself.
+  std::vector<std::string> work_dirs;
+  bool done_files = false;
+  std::vector<std::string> names;      // the products' names (empty: batch_names of the directories)
 };
 
 struct BatchRow {
@@ -43,5 +48,11 @@ int write_summary(const std::string& out_dir, const std::vector<BatchRow>& rows,
 // Runs the batch; returns 0 when every product planned complete, 3 when some were partial or infeasible
 // and none failed, else the exit status of the first product (in argument order) that failed.
 int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows = nullptr);
+
+// Runs a bundle (s.work_dirs, s.done_files; no summary): every product's `asmplan run`, at most s.jobs at a
+// time. A run that ended by itself, whatever its status (the product's result, as batch records it), gets
+// WORK/run.done ({"exit": N}); a run killed by a signal gets none. Returns kExitOk when every run ended by
+// itself, else kExitRetry (the job is to run again: asmplan run's stage cache keeps the finished stages).
+int run_bundle(const BatchSettings& s);
 
 }  // namespace asmplan

@@ -60,7 +60,11 @@ _WILDCARD = re.compile(r"\{\s*\w")
 def part_files(wildcards):
     """Every file of the product directory (through the link sources/<key>), hidden names skipped, as the
     stage cache of `asmplan run` hashes them: a changed, added or removed file reruns import."""
-    root = os.path.join("sources", wildcards.product)
+    return product_files(wildcards.product)
+
+
+def product_files(key):
+    root = os.path.join("sources", key)
     found = []
     for d, dirs, files in os.walk(root):
         dirs[:] = sorted(x for x in dirs if not x.startswith("."))
@@ -83,17 +87,19 @@ def glb_outputs(*names):
     return [] if "--no-glb" in STAGE_ARGS.get("render", []) else [W + n for n in names]
 
 
+def scaled_value(stage, what, key):
+    """A stage's mem_mb or runtime (minutes) for product `key`: base + per_part * parts + per_mtriangle *
+    triangles / 1e6 (config.yaml's resources)."""
+    r, p = RESOURCES[stage][what], PRODUCTS[key]
+    v = r["base"] + r["per_part"] * p["parts"] + r["per_mtriangle"] * p["triangles"] / 1e6
+    if stage == "plan" and what == "runtime" and plan_time_limit() > 0:
+        v = max(v, plan_time_limit() / 60 + 5)   # the planner stops itself first, with a partial plan
+    return v
+
+
 def scaled(stage, what):
-    """A job's mem_mb or runtime (minutes): base + per_part * parts + per_mtriangle * triangles / 1e6
-    (config.yaml's resources), times the attempt (a restarted job gets more)."""
-    r = RESOURCES[stage][what]
-    def f(wildcards, attempt):
-        p = PRODUCTS[wildcards.product]
-        v = r["base"] + r["per_part"] * p["parts"] + r["per_mtriangle"] * p["triangles"] / 1e6
-        if stage == "plan" and what == "runtime" and plan_time_limit() > 0:
-            v = max(v, plan_time_limit() / 60 + 5)   # the planner stops itself first, with a partial plan
-        return int(math.ceil(v * attempt))
-    return f
+    """A job's mem_mb or runtime, times the attempt (a restarted job gets more)."""
+    return lambda wildcards, attempt: int(math.ceil(scaled_value(stage, what, wildcards.product) * attempt))
 
 
 def plan_time_limit():
@@ -173,11 +179,59 @@ rule report:
     resources: mem_mb=scaled("report", "mem_mb"), runtime=scaled("report", "runtime"), cpus=cpus("report")
     shell: stage_shell("{params.exe:q} report {params.work:q} {params.args}", ok="0 3")
 
+# On Slurm the profile sets mode=bundles (docs/workflow.md, "Bundles"): each bundle of config.yaml is one
+# job, `asmplan bundle`, which runs `asmplan run` on its products (bundle_cpus at a time) into work/<key>
+# and writes work/<key>/run.done for each run that ended by itself. A product's own failure is its result,
+# as in asmplan batch; a run killed by a signal fails the job (exit 75), and the job Snakemake resubmits
+# resumes from asmplan run's stage cache. Memory: bundle_cpus times the largest stage's; time: the sum of
+# the stages' over bundle_cpus.
+BUNDLED = config.get("mode", "stages") == "bundles"
+BUNDLES = config.get("bundles") or {}
+BUNDLE_CPUS = int(config.get("bundle_cpus", 2))
+STAGES = ["import", "contacts", "plan", "render", "report"]
+if BUNDLED and sorted(k for ks in BUNDLES.values() for k in ks) != sorted(PRODUCTS):
+    raise ValueError("config.yaml: mode bundles needs every product in exactly one of bundles: rerun asmplan workflow")
+
+
+def bundle_resource(keys, what):
+    def f(wildcards, attempt):
+        if what == "mem_mb":
+            v = BUNDLE_CPUS * max(scaled_value(st, what, k) for st in STAGES for k in keys)
+        else:
+            v = sum(scaled_value(st, what, k) for st in STAGES for k in keys) / BUNDLE_CPUS
+        return int(math.ceil(v * attempt))
+    return f
+
+
+def bundle_args(keys):
+    """asmplan bundle's arguments: the stage arguments as -X, then --run DIR WORK_DIR per product (through a
+    function: a product directory may hold "{x}")."""
+    xs = " ".join("-X " + shlex.quote(st + ":" + a) for st in STAGES for a in STAGE_ARGS.get(st, []))
+    runs = " ".join("--run " + shlex.quote(PRODUCTS[k]["dir"]) + " " + shlex.quote("work/" + k) for k in keys)
+    return lambda wildcards: xs + " " + runs
+
+
+for _name, _keys in BUNDLES.items() if BUNDLED else []:
+    rule:
+        name: "bundle_" + _name
+        input: [f for k in _keys for f in product_files(k)],
+               [e for x in ["import", "contacts", "plan", "render"] for e in exe("asmplan-" + x)], exe("asmplan")
+        output: ["work/" + k + "/run.done" for k in _keys]
+        log: "logs/bundles/" + _name + ".log"
+        params: exe=lambda wc: ASMPLAN, args=bundle_args(_keys)
+        threads: BUNDLE_CPUS
+        resources: mem_mb=bundle_resource(_keys, "mem_mb"), runtime=bundle_resource(_keys, "runtime"), cpus=BUNDLE_CPUS
+        shell: "ASMPLAN_PROGRESS=lines {params.exe:q} bundle -j {threads} {params.args} 2> {log:q}"
+
 rule summary:
-    input: expand(W + "report.json", product=list(PRODUCTS))
+    input: ["work/" + k + "/run.done" for k in PRODUCTS] if BUNDLED else expand(W + "report.json", product=list(PRODUCTS))
     output: "summary.csv", "summary.json"
     params: exe=lambda wc: ASMPLAN, products=lambda wc: summary_args()
-    shell: "{params.exe:q} summary -q -o . {params.products} || [ $? -eq 3 ]"
+    # Exit 3 (some partial or infeasible) is a result; with bundles so is a failed product (its status in
+    # summary.csv, as asmplan batch's), and the summary's files, checked by Snakemake, are what counts.
+    shell: "{params.exe:q} summary -q -o . {params.products} || {{ s=$?; [ $s -eq 3 ] || {{ " +
+           ("echo \"asmplan-workflow: a product failed (exit $s): see summary.csv\" >&2; }}; }}" if BUNDLED else
+            "exit $s; }}; }}")
 
 onerror:
     # A failed job (with --keep-going, after the others): the summary still lists every product, the
@@ -186,15 +240,10 @@ onerror:
                    sum((["--product", p["name"], p["dir"], "work/" + k] for k, p in PRODUCTS.items()), []))
 )SNAKE";
 
-// The Slurm profile (Snakemake 7 cluster submission); resources come from the rules. Snakemake 7.21 learns
+// The Slurm profiles (Snakemake 7 cluster submission); resources come from the rules. Snakemake 7.21 learns
 // that a job ended from marker files its job script writes, which a job killed by Slurm (a node failure, a
 // time limit) never writes: the status command asks Slurm instead (docs/workflow.md, "On Slurm").
-const char* kSlurmProfile = R"(# Snakemake 7 profile: the asmplan workflow on Slurm (docs/workflow.md), from OUT:
-#   snakemake --profile profiles/slurm
-# Each job is one stage of one product, submitted with sbatch; memory and time come from the rules
-# (config.yaml's resources, scaled by the product's parts and triangles, times the attempt on a restart).
-# Written by `asmplan workflow`; run on a one-node Slurm 22.05 cluster (scripts/slurm-local) by the tests.
-cluster: "sbatch --parsable --job-name=asmplan-{rule} --mem={resources.mem_mb} --time={resources.runtime} --cpus-per-task={resources.cpus} --output=logs/slurm/%x-%j.log"
+const char* kSlurmCommon = R"(cluster: "sbatch --parsable --job-name=asmplan-{rule} --mem={resources.mem_mb} --time={resources.runtime} --cpus-per-task={resources.cpus} --output=logs/slurm/%x-%j.log"
 cluster-status: "profiles/slurm/status"
 cluster-cancel: "scancel"
 jobs: 100
@@ -205,6 +254,23 @@ rerun-incomplete: true
 scheduler: greedy
 max-jobs-per-second: 10
 max-status-checks-per-second: 20
+)";
+
+const char* kSlurmProfile = R"(# Snakemake 7 profile: the asmplan workflow on Slurm (docs/workflow.md), from OUT:
+#   snakemake --profile profiles/slurm
+# Each job is one bundle of config.yaml (mode=bundles): `asmplan bundle`, the `asmplan run` of a few
+# products, about bundle_seconds of estimated work (a big product is a job alone); memory and time from
+# config.yaml's resources, times the attempt on a restart. profiles/slurm-stages: one job per stage.
+# Written by `asmplan workflow`; run on a one-node Slurm 22.05 cluster (scripts/slurm-local) by the tests.
+config: "mode=bundles"
+)";
+
+const char* kSlurmStagesProfile = R"(# Snakemake 7 profile: the asmplan workflow on Slurm, one job per stage of each product (docs/workflow.md), from OUT:
+#   snakemake --profile profiles/slurm-stages
+# Each job is one stage of one product, submitted with sbatch; memory and time come from the rules
+# (config.yaml's resources, scaled by the product's parts and triangles, times the attempt on a restart).
+# Each job pays Slurm's start and a Snakemake (about 1-2 s): profiles/slurm bundles small products instead.
+config: "mode=stages"
 )";
 
 // The profile's status command: Snakemake runs it with a job id (sbatch --parsable's "ID" or "ID;CLUSTER")
@@ -320,6 +386,36 @@ std::string resources_yaml() {
   return o.str();
 }
 
+// The Slurm profile's jobs (mode bundles): products in catalogue order, each bundle closed before its
+// estimated work would pass `seconds`; a product estimated at `seconds` or more is a bundle alone.
+std::string bundles_yaml(const std::vector<WorkflowProduct>& products, double seconds) {
+  std::ostringstream o;
+  o << "# Bundles: the jobs of the Slurm profile (profiles/slurm sets mode=bundles; profiles/slurm-stages runs\n"
+       "# one job per stage instead): each runs `asmplan bundle` on its products, bundle_cpus at a time. Made by\n"
+       "# asmplan workflow --bundle-seconds " << seconds << " from an estimate of each product's seconds, 2 + 0.1 * parts +\n"
+       "# 150 * triangles / 1e6 (docs/workflow.md, \"Bundles\"); edit freely (every product in one bundle).\n"
+       "bundle_cpus: 2\nbundles:\n";
+  std::vector<std::vector<std::string>> bundles;
+  double sum = 0;
+  for (const auto& p : products) {
+    double est = estimated_seconds(p);
+    if (bundles.empty() || sum + est > seconds) {
+      bundles.emplace_back();
+      sum = 0;
+    }
+    bundles.back().push_back(p.key);
+    sum += est;
+  }
+  char name[32];
+  for (std::size_t b = 0; b < bundles.size(); ++b) {
+    std::snprintf(name, sizeof name, "b%03zu", b + 1);
+    o << "  " << name << ": [";
+    for (std::size_t k = 0; k < bundles[b].size(); ++k) o << (k ? ", " : "") << q(bundles[b][k]);
+    o << "]\n";
+  }
+  return o.str();
+}
+
 std::string config_yaml(const WorkflowSettings& s, const std::vector<WorkflowProduct>& products, const std::string& bin) {
   std::ostringstream o;
   o << "# The asmplan workflow's products and settings, written by `asmplan workflow` (docs/workflow.md).\n"
@@ -342,6 +438,7 @@ std::string config_yaml(const WorkflowSettings& s, const std::vector<WorkflowPro
     o << "]\n";
   }
   o << resources_yaml();
+  o << bundles_yaml(products, s.bundle_seconds);
   return o.str();
 }
 
@@ -372,6 +469,10 @@ std::vector<std::string> workflow_keys(const std::vector<std::string>& names) {
     keys.push_back(k);
   }
   return keys;
+}
+
+double estimated_seconds(const WorkflowProduct& p) {
+  return 2 + 0.1 * p.parts + 150.0 * static_cast<double>(p.triangles) / 1e6;
 }
 
 WorkflowProduct measure_product(const std::string& dir) {
@@ -491,9 +592,13 @@ BatchRow workflow_row(const std::string& product, const std::string& dir, const 
   }
   bool timed = false;
   try {
-    if (fs::is_regular_file(w / "timings.json", ec)) {
-      r.wall_s = read_json_file((w / "timings.json").string()).value("wall_s", 0.0);
+    if (fs::is_regular_file(w / "timings.json", ec)) {   // an asmplan run directory (asmplan bundle's)
+      json t = read_json_file((w / "timings.json").string());
+      r.wall_s = t.value("wall_s", 0.0);
       timed = true;
+      if (r.exit_code == kExitInternal && t.contains("exit") && t["exit"].is_number_integer() &&
+          t["exit"].get<int>() != kExitOk && t["exit"].get<int>() != kExitInfeasible)
+        r.exit_code = t["exit"].get<int>();   // the run's own exit status, as asmplan batch records it
     }
   } catch (const std::exception&) {
   }
@@ -529,7 +634,10 @@ std::vector<WorkflowProduct> write_workflow(const WorkflowSettings& s) {
   for (const auto& p : products) link_source(out, p);
   write_file_atomic((out / "Snakefile").string(), snakefile_text());
   write_file_atomic((out / "config.yaml").string(), config_yaml(s, products, bin));
-  write_file_atomic((out / "profiles" / "slurm" / "config.yaml").string(), kSlurmProfile);
+  write_file_atomic((out / "profiles" / "slurm" / "config.yaml").string(), std::string(kSlurmProfile) + kSlurmCommon);
+  fs::create_directories(out / "profiles" / "slurm-stages", ec);
+  write_file_atomic((out / "profiles" / "slurm-stages" / "config.yaml").string(),
+                    std::string(kSlurmStagesProfile) + kSlurmCommon);
   fs::path status = out / "profiles" / "slurm" / "status";
   write_file_atomic(status.string(), kSlurmStatus);
   fs::permissions(status, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add, ec);

@@ -15,6 +15,7 @@ struct WorkflowSettings {
   std::string out_dir;
   std::map<std::string, std::vector<std::string>> stage_args;   // per stage, as -X STAGE:ARG gives them
   std::string bin_dir;                 // the stage executables and asmplan; empty: next to this executable
+  double bundle_seconds = 120;         // estimated work per job of the Slurm profile (0: a product per job)
   int verbosity = 1;
 };
 
@@ -30,6 +31,10 @@ struct WorkflowProduct {
 
 // Safe unique keys for names (see WorkflowProduct::key).
 std::vector<std::string> workflow_keys(const std::vector<std::string>& names);
+
+// A rough estimate of `asmplan run`'s seconds on a product from its size (the figures of docs/workflow.md:
+// 1-3 s for KiCad's models, 20-60 s at 0.1-0.4 M triangles): what the Slurm profile's bundles are made of.
+double estimated_seconds(const WorkflowProduct& p);
 
 // Parts and triangles of a product directory, from the files alone (no import).
 WorkflowProduct measure_product(const std::string& dir);

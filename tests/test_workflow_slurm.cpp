@@ -1,11 +1,12 @@
-// Tests of the workflow's Slurm profile (pipeline/workflow.h, docs/workflow.md "On Slurm") on a real one-node
-// Slurm 22.05 cluster that scripts/slurm-local starts here (issue 27): three products through
-// `snakemake --profile profiles/slurm`, every stage a Slurm job (sacct), the summary equal to `asmplan batch`'s,
+// Tests of the workflow's Slurm profiles (pipeline/workflow.h, docs/workflow.md "On Slurm") on a real one-node
+// Slurm 22.05 cluster that scripts/slurm-local starts here (issue 27): products through
+// `snakemake --profile profiles/slurm` (a Slurm job per bundle of products, a damaged product among them) and
+// `profiles/slurm-stages` (a Slurm job per stage), sacct's jobs, the summary equal to `asmplan batch`'s,
 // nothing to do the second time; and a node failure (slurmd, the job steps and their processes killed while a
-// job runs) after which a rerun completes with nothing lost and no work file half-written. CTest label
-// `slurm`; skipped, saying so, when the packages cannot be installed (not root, no apt). The cluster is stopped
-// whatever happens: by the test's destructor, and by CTest's slurm.stop (tests/CMakeLists.txt) after a crash
-// or a timeout.
+// bundle runs) after which a rerun completes with nothing lost (the finished products' stages are not rerun)
+// and no work file half-written. CTest label `slurm`; skipped, saying so, when the packages cannot be
+// installed (not root, no apt). The cluster is stopped whatever happens: by the test's destructor, and by
+// CTest's slurm.stop (tests/CMakeLists.txt) after a crash or a timeout.
 #include "core/io.h"
 
 #include "tests/shell.h"
@@ -33,6 +34,7 @@ const fs::path kBin = ASMPLAN_BIN;
 const fs::path kSlurmLocal = fs::path(ASMPLAN_SOURCE_DIR) / "scripts" / "slurm-local";
 const std::string kState = ASMPLAN_SLURM_STATE;   // also slurm.stop's, tests/CMakeLists.txt
 const std::vector<std::string> kSamples = {"stack", "peg", "bolted-blocked"};   // complete, complete, infeasible
+const std::vector<std::string> kFaultSamples = {"stack", "peg", "bolted-blocked", "bolted", "bracket", "hinge-latch"};
 const std::vector<std::string> kStages = {"import", "contacts", "plan", "render", "report"};
 
 using asmplan::test::quote;
@@ -102,19 +104,34 @@ std::map<std::string, std::string> summary_rows(const fs::path& csv) {
 
 struct Catalogue {
   fs::path tmp, batch, wf;
+  std::vector<std::string> names;   // the products (directory names): the samples, then "broken" if asked
   std::string dirs;
 };
 
-// `asmplan batch -j2` of the three samples (exit 3: one is infeasible) and the workflow written for them.
-Catalogue prepare(const std::string& name) {
+// A product whose only part is a STEP file cut short: its import exits 2 (a result in the summary).
+fs::path broken_product(const fs::path& tmp) {
+  fs::path d = tmp / "broken";
+  fs::create_directories(d);
+  std::ofstream(d / "part.step") << "ISO-10303-21;\nHEADER;\nFILE_DESCRIPTION(('cut'),'2;1');\n";
+  return d;
+}
+
+// `asmplan batch -j2` of the samples (and a broken product) and the workflow written for them.
+Catalogue prepare(const std::string& name, const std::vector<std::string>& samples, bool broken,
+                  const std::string& workflow_args = "") {
   Catalogue c;
   c.tmp = temp_dir(name);
   c.batch = c.tmp / "batch";
   c.wf = c.tmp / "wf";
-  for (const auto& s : kSamples) c.dirs += " " + quote(fs::path(ASMPLAN_SAMPLES) / s);
+  c.names = samples;
+  for (const auto& s : samples) c.dirs += " " + quote(fs::path(ASMPLAN_SAMPLES) / s);
+  if (broken) {
+    c.dirs += " " + quote(broken_product(c.tmp));
+    c.names.push_back("broken");
+  }
   Sh b = sh(quote(kBin / "asmplan") + " batch" + c.dirs + " -o " + quote(c.batch) + " -j2 -q");
-  EXPECT_EQ(b.code, 3) << b.out;
-  Sh w = sh(quote(kBin / "asmplan") + " workflow" + c.dirs + " -o " + quote(c.wf));
+  EXPECT_EQ(b.code, broken ? 2 : 3) << b.out;   // the broken product's exit, else the infeasible one's
+  Sh w = sh(quote(kBin / "asmplan") + " workflow" + c.dirs + " -o " + quote(c.wf) + " " + workflow_args);
   EXPECT_EQ(w.code, 0) << w.out;
   return c;
 }
@@ -122,7 +139,8 @@ Catalogue prepare(const std::string& name) {
 // The workflow's results are batch's: the summary (but the times and work directories) and every plan.
 void expect_same_as_batch(const Catalogue& c) {
   EXPECT_EQ(summary_rows(c.wf / "summary.csv"), summary_rows(c.batch / "summary.csv"));
-  for (const auto& s : kSamples) {
+  for (const auto& s : c.names) {
+    if (s == "broken") continue;
     SCOPED_TRACE(s);
     json a = read_json_file((c.batch / s / "plan.json").string());
     json b = read_json_file((c.wf / "work" / s / "plan.json").string());
@@ -131,7 +149,18 @@ void expect_same_as_batch(const Catalogue& c) {
   }
 }
 
-std::string snakemake(const Catalogue& c) { return "cd " + quote(c.wf) + " && snakemake --profile profiles/slurm"; }
+std::string snakemake(const Catalogue& c, const std::string& profile = "slurm") {
+  return "cd " + quote(c.wf) + " && snakemake --profile profiles/" + profile;
+}
+
+// The bundles of the workflow's config.yaml (the lines "  bNNN: [...]").
+std::vector<std::string> bundle_names(const fs::path& wf) {
+  std::vector<std::string> names;
+  std::istringstream in(read_file((wf / "config.yaml").string()));
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("  b", 0) == 0 && l.find(": [") != std::string::npos) names.push_back(l.substr(2, l.find(':') - 2));
+  return names;
+}
 
 bool prerequisites() {
   for (const char* e : {"asmplan", "asmplan-import", "asmplan-contacts", "asmplan-plan", "asmplan-render"})
@@ -155,10 +184,39 @@ bool prerequisites() {
   }                                                                                                \
   ASSERT_EQ(cluster.code, 0) << cluster.out
 
-TEST(WorkflowSlurm, EveryStageIsASlurmJobAndTheSummaryIsBatchs) {
+TEST(WorkflowSlurm, EachBundleIsASlurmJobAndTheSummaryIsBatchs) {
   START_CLUSTER(cluster);
-  Catalogue c = prepare("profile");
+  // 2 + 0.1 * parts + ... seconds each: stack and peg, then bolted-blocked and the broken product.
+  Catalogue c = prepare("bundles", kSamples, true, "--bundle-seconds 5");
+  auto bundles = bundle_names(c.wf);
+  ASSERT_EQ(bundles.size(), 2u) << read_file((c.wf / "config.yaml").string());
   Sh run = sh(snakemake(c));
+  ASSERT_EQ(run.code, 0) << run.out;   // the broken product is a result (failed, exit 2), as in batch
+  expect_same_as_batch(c);
+  for (const auto& n : c.names) {
+    json done = read_json_file((c.wf / "work" / n / "run.done").string());
+    EXPECT_EQ(done["exit"], n == "broken" ? 2 : n == "bolted-blocked" ? 3 : 0) << n;
+  }
+  // Slurm ran each bundle as one job, completed; the summary ran here.
+  auto jobs = slurm_jobs();
+  std::map<std::string, int> per_name;
+  for (const auto& j : jobs) {
+    EXPECT_EQ(j[2], "COMPLETED") << j[0] << " " << j[1];
+    ++per_name[j[1]];
+  }
+  for (const auto& b : bundles) EXPECT_EQ(per_name["asmplan-bundle_" + b], 1) << b;
+  EXPECT_EQ(jobs.size(), bundles.size());
+  // The second run has nothing to do and submits nothing.
+  Sh again = sh(snakemake(c));
+  EXPECT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
+  EXPECT_EQ(slurm_jobs().size(), bundles.size());
+}
+
+TEST(WorkflowSlurm, EveryStageIsASlurmJobWithTheStagesProfile) {
+  START_CLUSTER(cluster);
+  Catalogue c = prepare("stages", kSamples, false);
+  Sh run = sh(snakemake(c, "slurm-stages"));
   ASSERT_EQ(run.code, 0) << run.out;
   expect_same_as_batch(c);
   // Slurm ran every stage of every product, each one job, each completed; the summary ran here.
@@ -170,8 +228,7 @@ TEST(WorkflowSlurm, EveryStageIsASlurmJobAndTheSummaryIsBatchs) {
   }
   for (const auto& st : kStages) EXPECT_EQ(per_stage["asmplan-" + st], 3) << st;
   EXPECT_EQ(jobs.size(), 15u);
-  // The second run has nothing to do and submits nothing.
-  Sh again = sh(snakemake(c));
+  Sh again = sh(snakemake(c, "slurm-stages"));
   EXPECT_EQ(again.code, 0) << again.out;
   EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
   EXPECT_EQ(slurm_jobs().size(), 15u);
@@ -179,24 +236,13 @@ TEST(WorkflowSlurm, EveryStageIsASlurmJobAndTheSummaryIsBatchs) {
 
 namespace {
 
-// A Slurm job has been running for at least `seconds` (squeue's elapsed time, M:SS): its Snakemake has
-// started in the job, or its stage runs.
-bool job_running_for(int seconds) {
-  std::istringstream in(sh("squeue -h -t R -o %M").out);
-  for (std::string t; in >> t;) {
-    int m = 0, sec = 0;
-    if (std::sscanf(t.c_str(), "%d:%d", &m, &sec) == 2 && m * 60 + sec >= seconds) return true;
-  }
-  return false;
-}
-
 // Every work file whole: the JSON files parse, the images are PNGs, meshes.bin is not empty, no temporary
 // file is left and Snakemake knows of no incomplete output.
-void expect_whole(const fs::path& wf) {
-  for (const auto& s : kSamples) {
-    fs::path w = wf / "work" / s;
+void expect_whole(const Catalogue& c) {
+  for (const auto& s : c.names) {
+    fs::path w = c.wf / "work" / s;
     SCOPED_TRACE(w.string());
-    for (const char* f : {"assembly.json", "contacts.json", "plan.json", "report.json"})
+    for (const char* f : {"assembly.json", "contacts.json", "plan.json", "report.json", "timings.json", "run.done"})
       EXPECT_NO_THROW(read_json_file((w / f).string())) << f;
     for (const char* f : {"exploded.png", "assembled.png"})
       EXPECT_EQ(read_file((w / f).string()).substr(1, 3), "PNG") << f;
@@ -205,10 +251,19 @@ void expect_whole(const fs::path& wf) {
       EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }
   std::error_code ec;
-  fs::path incomplete = wf / ".snakemake" / "incomplete";
+  fs::path incomplete = c.wf / ".snakemake" / "incomplete";
   if (fs::is_directory(incomplete, ec)) {
     EXPECT_TRUE(fs::is_empty(incomplete)) << "incomplete outputs left";
   }
+}
+
+// The products whose `asmplan run` has ended in the bundle (work/<name>/run.done written).
+std::vector<std::string> done_products(const Catalogue& c) {
+  std::vector<std::string> done;
+  std::error_code ec;
+  for (const auto& n : c.names)
+    if (fs::exists(c.wf / "work" / n / "run.done", ec)) done.push_back(n);
+  return done;
 }
 
 }  // namespace
@@ -230,43 +285,50 @@ struct Background {
 
 TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   START_CLUSTER(cluster);
-  Catalogue c = prepare("fault");
-  // Snakemake in the background; while a job runs (its Snakemake or its stage, writing work files), the
-  // node fails: slurmd, the job steps and their processes are killed; then slurmd starts again.
+  Catalogue c = prepare("fault", kFaultSamples, false, "--bundle-seconds 1000");   // one bundle of six
+  ASSERT_EQ(bundle_names(c.wf).size(), 1u);
+  // Snakemake in the background; while the bundle runs, with some of its products finished and some not,
+  // the node fails: slurmd, the job steps and their processes are killed; then slurmd starts again.
   Background bg{c.tmp / "first.pid", c.tmp / "first.rc"};
   // (The whole subshell's output to /dev/null: popen waits for every holder of its pipe.)
   ASSERT_EQ(sh("(cd " + quote(c.wf) + " && { snakemake --profile profiles/slurm > " + quote(c.tmp / "first.log") +
                " 2>&1 & echo $! > " + quote(bg.pid) + "; wait $!; echo $? > " + quote(bg.rc) + "; }) > /dev/null 2>&1 &")
                 .code, 0);
-  bool crashed = false;
-  std::string crashes;
-  for (int i = 0; i < 600 && !crashed && !fs::exists(bg.rc); ++i) {
-    if (job_running_for(2)) {
+  std::vector<std::string> finished;
+  std::string crash;
+  for (int i = 0; i < 6000 && crash.empty() && !fs::exists(bg.rc); ++i) {
+    finished = done_products(c);
+    if (!finished.empty() && finished.size() < c.names.size()) {
       Sh k = sh(quote(kSlurmLocal) + " crash");
       ASSERT_EQ(k.code, 0) << k.out;
-      crashes += k.out;
-      // The crash killed a job step (not only slurmd), or the stage had just ended: then try again.
-      crashed = k.out.find("job steps: ") != std::string::npos && k.out.find("job steps: none") == std::string::npos;
-      std::this_thread::sleep_for(std::chrono::seconds(3));
-      Sh s = sh(quote(kSlurmLocal) + " start");
-      ASSERT_EQ(s.code, 0) << s.out;
+      crash = k.out;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  ASSERT_TRUE(crashed) << "no running job was killed:\n" << crashes << read_file((c.tmp / "first.log").string());
+  ASSERT_FALSE(crash.empty()) << "the bundle ended before the crash:\n" << read_file((c.tmp / "first.log").string());
+  EXPECT_EQ(crash.find("job steps: none"), std::string::npos) << crash;   // it killed the running bundle
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  Sh s = sh(quote(kSlurmLocal) + " start");
+  ASSERT_EQ(s.code, 0) << s.out;
   const fs::path rc = bg.rc;
   for (int i = 0; i < 1800 && !fs::exists(rc); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ASSERT_TRUE(fs::exists(rc)) << "the first snakemake did not end";
-  // Whatever the first run made of it (Snakemake resubmits a failed job), a rerun completes the catalogue.
+  // Whatever the first run made of it (Slurm requeues the job, or Snakemake resubmits it), a rerun
+  // completes the catalogue, and a third has nothing to do.
   Sh rerun = sh(snakemake(c));
   ASSERT_EQ(rerun.code, 0) << rerun.out << "\nfirst run:\n" << read_file((c.tmp / "first.log").string());
   Sh again = sh(snakemake(c));
   EXPECT_NE(again.out.find("Nothing to be done"), std::string::npos) << again.out;
   expect_same_as_batch(c);
-  expect_whole(c.wf);
-  // Slurm ran every stage of every product to its end (the killed job again: Slurm requeues it, or
-  // Snakemake resubmits it).
-  std::map<std::string, int> completed;
-  for (const auto& j : slurm_jobs()) completed[j[1]] += j[2] == "COMPLETED";
-  for (const auto& st : kStages) EXPECT_GE(completed["asmplan-" + st], 3) << st << "\n" << crashes;
+  expect_whole(c);
+  // Nothing lost: the products finished before the crash were not planned again (asmplan run's stage
+  // cache: every stage of their last run is "ran": false).
+  for (const auto& n : finished) {
+    json t = read_json_file((c.wf / "work" / n / "timings.json").string());
+    for (const auto& st : t["stages"]) EXPECT_FALSE(st.value("ran", true)) << n << " " << st.value("stage", "");
+  }
+  // Slurm ran the bundle to its end (again: requeued by Slurm or resubmitted by Snakemake).
+  int completed = 0;
+  for (const auto& j : slurm_jobs()) completed += j[1] == "asmplan-bundle_b001" && j[2] == "COMPLETED";
+  EXPECT_GE(completed, 1) << crash;
 }
