@@ -28,7 +28,8 @@ run: deps $(BUILD)/CMakeCache.txt
 # corpora, so that a faster machine does not run further than ours (about 10 s per target here; FUZZ_SECONDS
 # caps each one; FUZZ_PASS=0 skips the pass; docs/reliability.md says how close to deterministic it is). Campaigns (scripts/fuzz alone) draw a
 # random seed and grow their corpora. Without clang++ or the libFuzzer runtime `make test` fails (it does not
-# skip): scripts/install-deps installs both, so a missing one is a broken machine, not an optional extra.
+# skip): scripts/install-deps installs both, so a missing one is a broken machine, not an optional extra. The pass
+# is built with the clang++ checked here, whatever CC/CXX the environment names (CI often sets CXX=g++).
 FUZZ_SEED ?= 1
 FUZZ_PASS ?= 1
 FUZZ_TARGETS ?= --target manifest:150000 --target assembly:80000 --target contacts:25000 --target plan:80000 \
@@ -42,7 +43,7 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(if $(CTEST_EXCLUDE),-E '$(CTEST_EXCLUDE)')
 	@if [ "$(FUZZ_PASS)" = 0 ]; then echo "make test: fuzz pass skipped (FUZZ_PASS=0)"; \
 	elif command -v clang++ >/dev/null && ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then \
-	  FUZZ_SEED=$(FUZZ_SEED) ./scripts/fuzz --fresh-corpus --seconds $(FUZZ_SECONDS) --jobs $(JOBS) $(FUZZ_TARGETS); \
+	  CC=clang CXX=clang++ FUZZ_SEED=$(FUZZ_SEED) ./scripts/fuzz --fresh-corpus --seconds $(FUZZ_SECONDS) --jobs $(JOBS) $(FUZZ_TARGETS); \
 	else echo "make test: the fuzz pass cannot run: clang++ or libclang_rt.fuzzer-x86_64.a (Debian: clang," \
 	  "libclang-rt-14-dev; scripts/install-deps installs them) is missing; FUZZ_PASS=0 skips the pass" >&2; exit 1; fi
 
