@@ -35,10 +35,9 @@ FUZZ_PASS ?= 1
 FUZZ_TARGETS ?= --target manifest:150000 --target assembly:80000 --target contacts:25000 --target plan:80000 \
   --target meshstore:300000 --target import_stl:2500 --target import_obj:400 --target import_ply:35000 --target precheck:10000
 FUZZ_SECONDS ?= 120
-# The Slurm node-failure test (WorkflowSlurm.ANodeFailureLosesNothing) is left out: it must land a crash on a
-# running job step, and on a loaded machine the 2-second stages can all end first (issue 27 is open for it);
-# run it with `cd build && ctest -R ANodeFailureLosesNothing`.
-CTEST_EXCLUDE ?= WorkflowSlurm.ANodeFailureLosesNothing
+# CTEST_EXCLUDE: a ctest -E regex of tests to leave out (none by default; e.g. CTEST_EXCLUDE=WorkflowSlurm skips
+# the real-Slurm tests, about 6 minutes).
+CTEST_EXCLUDE ?=
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(if $(CTEST_EXCLUDE),-E '$(CTEST_EXCLUDE)')
 	@if [ "$(FUZZ_PASS)" = 0 ]; then echo "make test: fuzz pass skipped (FUZZ_PASS=0)"; \

@@ -279,7 +279,7 @@ const char* kSlurmStatus = R"STATUS(#!/usr/bin/env bash
 # Snakemake's cluster-status command for the asmplan workflow's Slurm profile (written by `asmplan workflow`,
 # docs/workflow.md): prints running, success or failed for the Slurm job id given. Asks scontrol (the
 # controller knows every job until MinJobAge after its end), then sacct (the accounting database), then
-# sacct --completion (a cluster with only the job completion log, as scripts/slurm-local's). When the
+# sacct --completion (a cluster with only the job completion log: slurm-local without accounting). When the
 # controller cannot be reached it says running (Snakemake asks again); a job no one knows has failed.
 id=${1%%;*}
 out=$(scontrol show job -o "$id" 2>&1)

@@ -126,6 +126,70 @@ TEST(Workflow, SummaryRowsOfWorkDirectories) {
   EXPECT_EQ(read_json_file((d / "summary.json").string())["jobs"], 2);
 }
 
+// The Slurm profile's bundles (docs/workflow.md, "Bundles"): estimate 2 + 0.1 * parts + 150 * Mtriangles s;
+// p1, p2 and p4 (1 part, 100 triangles) 2.115 s each, p3 (200,000 triangles) 32.1 s.
+TEST(Workflow, BundlesFollowTheEstimate) {
+  fs::path tmp = temp_dir("bundles");
+  std::vector<std::string> dirs;
+  for (const char* n : {"p1", "p2", "p3", "p4"}) {
+    write(tmp / n / "part.stl", binary_stl(std::string(n) == "p3" ? 200000 : 100));
+    dirs.push_back((tmp / n).string());
+  }
+  EXPECT_NEAR(estimated_seconds(measure_product(dirs[0])), 2.115, 1e-9);
+  EXPECT_NEAR(estimated_seconds(measure_product(dirs[2])), 32.1, 1e-9);
+  auto bundles = [&](double seconds) {
+    WorkflowSettings s;
+    s.product_dirs = dirs;
+    s.out_dir = (tmp / "wf").string();
+    s.bundle_seconds = seconds;
+    write_workflow(s);
+    std::string text = read_file((tmp / "wf" / "config.yaml").string());
+    return text.substr(text.find("bundles:\n"));
+  };
+  // 20 s: p1 and p2 (4.23 s; p3 would pass 20), p3 alone (32.1 s, more than 20), then p4.
+  EXPECT_EQ(bundles(20), "bundles:\n  b001: [\"p1\", \"p2\"]\n  b002: [\"p3\"]\n  b003: [\"p4\"]\n");
+  EXPECT_EQ(bundles(120), "bundles:\n  b001: [\"p1\", \"p2\", \"p3\", \"p4\"]\n");   // 38.4 s in all
+  EXPECT_EQ(bundles(0), "bundles:\n  b001: [\"p1\"]\n  b002: [\"p2\"]\n  b003: [\"p3\"]\n  b004: [\"p4\"]\n");
+  std::string slurm = read_file((tmp / "wf" / "profiles" / "slurm" / "config.yaml").string());
+  std::string stages = read_file((tmp / "wf" / "profiles" / "slurm-stages" / "config.yaml").string());
+  EXPECT_NE(slurm.find("\nconfig: \"mode=bundles\"\n"), std::string::npos) << slurm;
+  EXPECT_NE(stages.find("\nconfig: \"mode=stages\"\n"), std::string::npos) << stages;
+  EXPECT_NE(stages.find("cluster-status: \"profiles/slurm/status\""), std::string::npos) << stages;
+}
+
+// asmplan bundle's runs (a fake asmplan in place of the real one): a product's own failure is a result with
+// its run.done; a run killed by a signal has none, and the bundle asks to be run again (75).
+TEST(Workflow, ABundleRecordsResultsAndRetriesKilledRuns) {
+  fs::path tmp = temp_dir("bundle-run");
+  fs::path fake = tmp / "fake-asmplan";   // called as: run DIR -o WORK --wait ...
+  write(fake, "#!/bin/sh\ncase \"$2\" in *killed*) kill -KILL $$;; *broken*) echo \"error: broken\" >&2; exit 2;; esac\n"
+              "exit 0\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  BatchSettings s;
+  s.asmplan_exe = fake.string();
+  s.done_files = true;
+  s.jobs = 2;
+  s.verbosity = 0;
+  for (const char* n : {"good", "broken", "killed"}) {
+    s.product_dirs.push_back((tmp / "src" / n).string());
+    s.work_dirs.push_back((tmp / "work" / n).string());
+    s.names.push_back(n);
+  }
+  write(tmp / "work" / "killed" / "run.done", "{\"exit\": 0}");   // from an earlier run: says nothing now
+  EXPECT_EQ(run_bundle(s), kExitRetry);
+  EXPECT_EQ(read_json_file((tmp / "work" / "good" / "run.done").string())["exit"], 0);
+  json broken = read_json_file((tmp / "work" / "broken" / "run.done").string());
+  EXPECT_EQ(broken["exit"], 2);
+  EXPECT_EQ(broken["status"], "failed");
+  EXPECT_EQ(read_file((tmp / "work" / "broken" / "run.log").string()), "error: broken\n");
+  EXPECT_FALSE(fs::exists(tmp / "work" / "killed" / "run.done"));
+  // Without the killed product every run ended by itself: the job succeeded.
+  s.product_dirs.pop_back();
+  s.work_dirs.pop_back();
+  s.names.pop_back();
+  EXPECT_EQ(run_bundle(s), kExitOk);
+}
+
 TEST(Workflow, BadInputIsRefusedNamingIt) {
   fs::path d = temp_dir("bad_input");
   fs::create_directories(d / "empty");
@@ -271,7 +335,7 @@ TEST(WorkflowEndToEnd, SlurmProfileDryRunAndFakeSbatch) {
   ASSERT_EQ(sh(asmplan + " workflow " + quote(e.products[0]) + " " + quote(e.products[1]) + " -o " + quote(e.wf)).code, 0);
   ASSERT_TRUE(fs::is_regular_file(e.wf / "profiles" / "slurm" / "config.yaml"));
   // The dry run through the profile: every job with its sbatch resources.
-  Sh dry = sh("cd " + quote(e.wf) + " && snakemake --profile profiles/slurm --dry-run");
+  Sh dry = sh("cd " + quote(e.wf) + " && snakemake --profile profiles/slurm-stages --dry-run");
   EXPECT_EQ(dry.code, 0) << dry.out;
   EXPECT_NE(dry.out.find("mem_mb="), std::string::npos) << dry.out;
   EXPECT_NE(dry.out.find("runtime="), std::string::npos) << dry.out;
@@ -287,17 +351,29 @@ TEST(WorkflowEndToEnd, SlurmProfileDryRunAndFakeSbatch) {
                   " elif [ \"$(cat \"$f\")\" = 0 ]; then echo JobId=$4 JobState=COMPLETED; else echo JobId=$4 JobState=FAILED; fi\n");
   fs::permissions(fake, fs::perms::owner_all);
   fs::permissions(scontrol, fs::perms::owner_all);
-  Sh run = sh("cd " + quote(e.wf) + " && PATH=" + quote(fake.parent_path()) + ":\"$PATH\" snakemake --profile profiles/slurm");
-  ASSERT_EQ(run.code, 0) << run.out;
-  std::string log = read_file(calls.string());
+  auto run = [&](const std::string& profile) {
+    Sh r = sh("cd " + quote(e.wf) + " && PATH=" + quote(fake.parent_path()) + ":\"$PATH\" snakemake --profile profiles/" +
+              profile);
+    EXPECT_EQ(r.code, 0) << r.out;
+    json summary = read_json_file((e.wf / "summary.json").string());
+    EXPECT_EQ(summary["products"].size(), 2u);
+    EXPECT_EQ(summary["products"][0]["status"], "complete");
+    EXPECT_EQ(summary["products"][1]["status"], "infeasible");
+    std::string log = read_file(calls.string());
+    fs::remove(calls);
+    return log;
+  };
+  std::string log = run("slurm-stages");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 10) << log;   // 5 stages x 2 products; the summary is local
   EXPECT_NE(log.find("--job-name=asmplan-plan"), std::string::npos) << log;
   EXPECT_NE(log.find("--mem="), std::string::npos) << log;
   EXPECT_NE(log.find("--time="), std::string::npos) << log;
-  json summary = read_json_file((e.wf / "summary.json").string());
-  ASSERT_EQ(summary["products"].size(), 2u);
-  EXPECT_EQ(summary["products"][0]["status"], "complete");
-  EXPECT_EQ(summary["products"][1]["status"], "infeasible");
+  // The bundles' profile on the same work directories: one job for both products (their stages rerun once,
+  // asmplan run has no cache entry for what the stage rules wrote), --cpus-per-task=2.
+  log = run("slurm");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_NE(log.find("--job-name=asmplan-bundle_b001"), std::string::npos) << log;
+  EXPECT_NE(log.find("--cpus-per-task=2"), std::string::npos) << log;
 }
 
 TEST(WorkflowEndToEnd, AFailedProductIsInTheSummary) {

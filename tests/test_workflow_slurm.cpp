@@ -307,7 +307,10 @@ TEST(WorkflowSlurm, ANodeFailureLosesNothing) {
   }
   ASSERT_FALSE(crash.empty()) << "the bundle ended before the crash:\n" << read_file((c.tmp / "first.log").string());
   EXPECT_EQ(crash.find("job steps: none"), std::string::npos) << crash;   // it killed the running bundle
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // The node stays down until slurmctld notices (SlurmdTimeout, slurm-local's 20 s: then the job is
+  // NODE_FAIL and requeued); a slurmd back at once leaves the lost job RUNNING for minutes instead.
+  for (int i = 0; i < 300 && sh("sinfo -h -o %T").out.find("down") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
   Sh s = sh(quote(kSlurmLocal) + " start");
   ASSERT_EQ(s.code, 0) << s.out;
   const fs::path rc = bg.rc;
