@@ -214,7 +214,7 @@ pid_t start_run(const BatchSettings& s, const std::string& exe, const BatchRow& 
 void finish_run(const BatchSettings& s, BatchRow& r, int status, std::size_t done, std::size_t total, Progress& progress) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   fill_batch_row(r);
-  if (s.done_files && r.exit_code < 128)
+  if (s.done_files && r.exit_code < 126)   // 126, 127: asmplan could not be run; 128 + N: killed by signal N
     write_json_file((fs::path(r.work_dir) / "run.done").string(),
                     {{"format", "asmplan-run-done"}, {"version", 1}, {"exit", r.exit_code}, {"status", r.status}});
   if (s.verbosity >= 1) {
@@ -296,9 +296,9 @@ int run_bundle(const BatchSettings& s) {
   run_all(s, rows);
   std::string killed;
   for (const auto& r : rows)
-    if (r.exit_code >= 128) killed += (killed.empty() ? "" : ", ") + r.product + " (exit " + std::to_string(r.exit_code) + ")";
+    if (r.exit_code >= 126) killed += (killed.empty() ? "" : ", ") + r.product + " (exit " + std::to_string(r.exit_code) + ")";
   if (killed.empty()) return kExitOk;
-  std::cerr << "asmplan bundle: killed by a signal: " << killed
+  std::cerr << "asmplan bundle: killed by a signal (or not run: 126, 127): " << killed
             << "; exit 75 so that the job runs again (asmplan run keeps the finished stages)\n";
   return kExitRetry;
 }

@@ -51,8 +51,9 @@ int run_batch(const BatchSettings& s, std::vector<BatchRow>* rows = nullptr);
 
 // Runs a bundle (s.work_dirs, s.done_files; no summary): every product's `asmplan run`, at most s.jobs at a
 // time. A run that ended by itself, whatever its status (the product's result, as batch records it), gets
-// WORK/run.done ({"exit": N}); a run killed by a signal gets none. Returns kExitOk when every run ended by
-// itself, else kExitRetry (the job is to run again: asmplan run's stage cache keeps the finished stages).
+// WORK/run.done ({"exit": N}); a run killed by a signal (128 + N) or that could not start (126, 127) gets
+// none. Returns kExitOk when every run ended by itself, else kExitRetry (the job is to run again: asmplan
+// run's stage cache keeps the finished stages).
 int run_bundle(const BatchSettings& s);
 
 }  // namespace asmplan

@@ -16,6 +16,7 @@
 #include <csignal>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -206,6 +207,21 @@ TEST(WorkflowSlurm, EachBundleIsASlurmJobAndTheSummaryIsBatchs) {
   }
   for (const auto& b : bundles) EXPECT_EQ(per_name["asmplan-bundle_" + b], 1) << b;
   EXPECT_EQ(jobs.size(), bundles.size());
+  // With accounting (slurmdbd, slurm-local's default), plain sacct lists the same jobs; it may lag the
+  // job's end by about a second.
+  if (read_file(kState + "/slurm.conf").find("accounting_storage/slurmdbd") != std::string::npos) {
+    std::string listed;
+    for (int i = 0; i < 20; ++i) {
+      listed = sh("sacct -X -n -P -o JobName,State").out;
+      if (std::count(listed.begin(), listed.end(), '\n') >= static_cast<long>(bundles.size())) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    for (const auto& b : bundles)
+      EXPECT_NE(listed.find("asmplan-bundle_" + b + "|COMPLETED"), std::string::npos) << listed;
+  } else {
+    std::cerr << "note: slurm-local runs without accounting here (see its start message): plain sacct not checked\n"
+              << cluster.out << "\n";
+  }
   // The second run has nothing to do and submits nothing.
   Sh again = sh(snakemake(c));
   EXPECT_EQ(again.code, 0) << again.out;
