@@ -423,8 +423,10 @@ int cmd_workflow(int argc, char** argv) {
     if (!time_limit.empty()) plan.insert(plan.begin(), "--time-limit=" + time_limit);
     if (!strategy.empty()) plan.insert(plan.begin(), "--strategy=" + strategy);
     auto products = write_workflow(s);
+    std::size_t bundle_count = workflow_bundles(products, s.bundle_seconds).size();
     std::cerr << "asmplan workflow: " << products.size() << (products.size() == 1 ? " product: " : " products: ") << (fs::path(s.out_dir) / "Snakefile").string()
-              << " (run: cd " << shell_quote({s.out_dir}) << " && snakemake --cores 2)" << std::endl;
+              << " (run: cd " << shell_quote({s.out_dir}) << " && snakemake --cores 2; on Slurm: snakemake --profile"
+              << " profiles/slurm, " << bundle_count << (bundle_count == 1 ? " job)" : " jobs)") << std::endl;
     return 0;
   });
 }

@@ -386,8 +386,7 @@ std::string resources_yaml() {
   return o.str();
 }
 
-// The Slurm profile's jobs (mode bundles): products in catalogue order, each bundle closed before its
-// estimated work would pass `seconds`; a product estimated at `seconds` or more is a bundle alone.
+// config.yaml's bundles (workflow_bundles).
 std::string bundles_yaml(const std::vector<WorkflowProduct>& products, double seconds) {
   std::ostringstream o;
   o << "# Bundles: the jobs of the Slurm profile (profiles/slurm sets mode=bundles; profiles/slurm-stages runs\n"
@@ -395,17 +394,7 @@ std::string bundles_yaml(const std::vector<WorkflowProduct>& products, double se
        "# asmplan workflow --bundle-seconds " << seconds << " from an estimate of each product's seconds, 2 + 0.1 * parts +\n"
        "# 150 * triangles / 1e6 (docs/workflow.md, \"Bundles\"); edit freely (every product in one bundle).\n"
        "bundle_cpus: 2\nbundles:\n";
-  std::vector<std::vector<std::string>> bundles;
-  double sum = 0;
-  for (const auto& p : products) {
-    double est = estimated_seconds(p);
-    if (bundles.empty() || sum + est > seconds) {
-      bundles.emplace_back();
-      sum = 0;
-    }
-    bundles.back().push_back(p.key);
-    sum += est;
-  }
+  const auto bundles = workflow_bundles(products, seconds);
   char name[32];
   for (std::size_t b = 0; b < bundles.size(); ++b) {
     std::snprintf(name, sizeof name, "b%03zu", b + 1);
@@ -469,6 +458,21 @@ std::vector<std::string> workflow_keys(const std::vector<std::string>& names) {
     keys.push_back(k);
   }
   return keys;
+}
+
+std::vector<std::vector<std::string>> workflow_bundles(const std::vector<WorkflowProduct>& products, double seconds) {
+  std::vector<std::vector<std::string>> bundles;
+  double sum = 0;
+  for (const auto& p : products) {
+    double est = estimated_seconds(p);
+    if (bundles.empty() || sum + est > seconds) {
+      bundles.emplace_back();
+      sum = 0;
+    }
+    bundles.back().push_back(p.key);
+    sum += est;
+  }
+  return bundles;
 }
 
 double estimated_seconds(const WorkflowProduct& p) {

@@ -36,6 +36,11 @@ std::vector<std::string> workflow_keys(const std::vector<std::string>& names);
 // 1-3 s for KiCad's models, 20-60 s at 0.1-0.4 M triangles): what the Slurm profile's bundles are made of.
 double estimated_seconds(const WorkflowProduct& p);
 
+// The Slurm profile's jobs (mode bundles; config.yaml's bundles): the products' keys in catalogue order, each
+// bundle closed before its estimated work would pass `seconds`; a product estimated at `seconds` or more is
+// a bundle alone (0: every product alone).
+std::vector<std::vector<std::string>> workflow_bundles(const std::vector<WorkflowProduct>& products, double seconds);
+
 // Parts and triangles of a product directory, from the files alone (no import).
 WorkflowProduct measure_product(const std::string& dir);
 
