@@ -332,6 +332,18 @@ int cmd_run(int argc, char** argv) {
   return guarded("asmplan", [&] { return run_pipeline(s).exit_code; });
 }
 
+// asmplan batch's and asmplan bundle's -j, --strategy, --time-limit and -X, checked, as every run's arguments.
+void set_run_args(BatchSettings& s, const std::string& strategy, const std::string& time_limit,
+                  const std::vector<std::string>& xs) {
+  if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
+  check_strategy(strategy, xs);
+  check_time_limit_option(time_limit, xs);
+  stage_args(xs);   // validates
+  if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
+  if (!time_limit.empty()) s.run_args.insert(s.run_args.end(), {"--time-limit", time_limit});
+  for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
+}
+
 int cmd_batch(int argc, char** argv) {
   CLI::App app{kBatchHelp, "asmplan batch"};
   BatchSettings s;
@@ -351,13 +363,7 @@ int cmd_batch(int argc, char** argv) {
   if (std::optional<int> done = parse_command_line(app, argc, argv)) return *done;
   s.verbosity = quiet ? 0 : verbose ? 2 : 1;
   return guarded("asmplan batch", [&] {
-    if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
-    check_strategy(strategy, xs);
-    check_time_limit_option(time_limit, xs);
-    stage_args(xs);   // validates
-    if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
-    if (!time_limit.empty()) s.run_args.insert(s.run_args.end(), {"--time-limit", time_limit});
-    for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
+    set_run_args(s, strategy, time_limit, xs);
     return run_batch(s);
   });
 }
@@ -384,13 +390,7 @@ int cmd_bundle(int argc, char** argv) {
     return kExitUsage;
   }
   return guarded("asmplan bundle", [&] {
-    if (s.jobs < 1) throw UsageError("-j " + std::to_string(s.jobs) + ": must be at least 1 (runs at a time)");
-    check_strategy(strategy, xs);
-    check_time_limit_option(time_limit, xs);
-    stage_args(xs);   // validates
-    if (!strategy.empty()) s.run_args.insert(s.run_args.end(), {"--strategy", strategy});
-    if (!time_limit.empty()) s.run_args.insert(s.run_args.end(), {"--time-limit", time_limit});
-    for (const auto& x : xs) s.run_args.insert(s.run_args.end(), {"-X", x});
+    set_run_args(s, strategy, time_limit, xs);
     for (std::size_t k = 0; k + 1 < pairs.size(); k += 2) {
       s.product_dirs.push_back(pairs[k]);
       s.work_dirs.push_back(pairs[k + 1]);
