@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using namespace asmplan;
@@ -102,6 +103,8 @@ const char* const kBundleHelp =
     "Each --run DIR WORK_DIR is `asmplan run DIR -o WORK_DIR --wait` with its stderr in WORK_DIR/run.log,\n"
     "then WORK_DIR/run.done ({\"exit\": N}) when that run ended by itself, whatever its status: a product\n"
     "that fails is a result, as in asmplan batch. No summary: asmplan summary reads the work directories.\n"
+    "Inside a Slurm job (SLURM_JOB_ID) each run is a job step named after its WORK_DIR, which sacct lists\n"
+    "(srun --overlap; ASMPLAN_BUNDLE_SRUN=0: plain child processes).\n"
     "Exit status: 0 every run ended by itself; 75 a run was killed by a signal (it gets no run.done): run\n"
     "the job again, asmplan run's stage cache keeps the finished stages; 2 or 64 bad arguments.\n\n"
     "Example:\n  asmplan bundle -j 2 --run samples/stack work/stack --run samples/peg work/peg\n";
@@ -368,6 +371,19 @@ int cmd_batch(int argc, char** argv) {
   });
 }
 
+// Inside a Slurm job (SLURM_JOB_ID) each product of a bundle is a job step, which sacct lists by name with
+// its state, time and memory: the srun on PATH; none outside a job, or with ASMPLAN_BUNDLE_SRUN=0.
+std::string bundle_srun() {
+  const char* job = std::getenv("SLURM_JOB_ID");
+  const char* off = std::getenv("ASMPLAN_BUNDLE_SRUN");
+  const char* path = std::getenv("PATH");
+  if (!job || !*job || (off && std::string(off) == "0") || !path) return "";
+  std::stringstream dirs(path);
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && ::access((fs::path(d) / "srun").c_str(), X_OK) == 0) return (fs::path(d) / "srun").string();
+  return "";
+}
+
 int cmd_bundle(int argc, char** argv) {
   CLI::App app{kBundleHelp, "asmplan bundle"};
   BatchSettings s;
@@ -391,6 +407,7 @@ int cmd_bundle(int argc, char** argv) {
   }
   return guarded("asmplan bundle", [&] {
     set_run_args(s, strategy, time_limit, xs);
+    s.srun = bundle_srun();
     for (std::size_t k = 0; k + 1 < pairs.size(); k += 2) {
       s.product_dirs.push_back(pairs[k]);
       s.work_dirs.push_back(pairs[k + 1]);

@@ -195,6 +195,12 @@ pid_t start_run(const BatchSettings& s, const std::string& exe, const BatchRow& 
   if (s.done_files) argv.push_back("--wait");   // a run of a killed job may still hold the lock: let it end
   argv.insert(argv.end(), s.run_args.begin(), s.run_args.end());
   std::string log = (fs::path(r.work_dir) / "run.log").string();
+  if (!s.srun.empty()) {   // a job step named after the product; slurmstepd writes its stderr to run.log
+    std::string pattern;   // sbatch/srun file names are patterns: "%" is "%%"
+    for (char c : log) pattern += c == '%' ? std::string("%%") : std::string(1, c);
+    argv.insert(argv.begin(), {s.srun, "--overlap", "--nodes=1", "--ntasks=1", "--quiet", "--job-name=" + r.product,
+                               "--error=" + pattern});
+  }
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
@@ -202,7 +208,7 @@ pid_t start_run(const BatchSettings& s, const std::string& exe, const BatchRow& 
   pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
-    FILE* f = std::fopen(log.c_str(), "w");
+    FILE* f = s.srun.empty() ? std::fopen(log.c_str(), "w") : nullptr;   // srun's own messages: the bundle's log
     if (f) { ::dup2(::fileno(f), 2); }
     ::execve(args[0], args.data(), envp.data());
     ::_exit(127);
@@ -210,11 +216,18 @@ pid_t start_run(const BatchSettings& s, const std::string& exe, const BatchRow& 
   return pid;
 }
 
+// Whether a bundle's run ended by itself (its exit status is the product's result): not 126 or 127 (asmplan
+// could not be run), not 128 + N (killed by signal N), and through srun not 1 (srun's own failure: asmplan
+// run never exits 1).
+bool ended_by_itself(const BatchSettings& s, int code) {
+  return code < 126 && !(code == 1 && !s.srun.empty());
+}
+
 // A finished run: its row (status, metrics), WORK/run.done for a bundle when it ended by itself, a line.
 void finish_run(const BatchSettings& s, BatchRow& r, int status, std::size_t done, std::size_t total, Progress& progress) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   fill_batch_row(r);
-  if (s.done_files && r.exit_code < 126)   // 126, 127: asmplan could not be run; 128 + N: killed by signal N
+  if (s.done_files && ended_by_itself(s, r.exit_code))
     write_json_file((fs::path(r.work_dir) / "run.done").string(),
                     {{"format", "asmplan-run-done"}, {"version", 1}, {"exit", r.exit_code}, {"status", r.status}});
   if (s.verbosity >= 1) {
@@ -296,9 +309,9 @@ int run_bundle(const BatchSettings& s) {
   run_all(s, rows);
   std::string killed;
   for (const auto& r : rows)
-    if (r.exit_code >= 126) killed += (killed.empty() ? "" : ", ") + r.product + " (exit " + std::to_string(r.exit_code) + ")";
+    if (!ended_by_itself(s, r.exit_code)) killed += (killed.empty() ? "" : ", ") + r.product + " (exit " + std::to_string(r.exit_code) + ")";
   if (killed.empty()) return kExitOk;
-  std::cerr << "asmplan bundle: killed by a signal (or not run: 126, 127): " << killed
+  std::cerr << "asmplan bundle: killed by a signal (or not run: 1 through srun, 126, 127): " << killed
             << "; exit 75 so that the job runs again (asmplan run keeps the finished stages)\n";
   return kExitRetry;
 }

@@ -19,6 +19,7 @@ struct BatchSettings {
   std::vector<std::string> work_dirs;
   bool done_files = false;
   std::vector<std::string> names;      // the products' names (empty: batch_names of the directories)
+  std::string srun;                    // a bundle inside a Slurm job: srun, to run each product as a job step
 };
 
 struct BatchRow {

@@ -207,17 +207,24 @@ TEST(WorkflowSlurm, EachBundleIsASlurmJobAndTheSummaryIsBatchs) {
   }
   for (const auto& b : bundles) EXPECT_EQ(per_name["asmplan-bundle_" + b], 1) << b;
   EXPECT_EQ(jobs.size(), bundles.size());
-  // With accounting (slurmdbd, slurm-local's default), plain sacct lists the same jobs; it may lag the
-  // job's end by about a second.
+  // With accounting (slurmdbd, slurm-local's default), plain sacct lists the same jobs and, in them, each
+  // product's run as a job step named after it, with its exit status (3: infeasible; 2: the broken
+  // product; Slurm calls a step with a nonzero exit FAILED). It may lag the job's end by about a second.
   if (read_file(kState + "/slurm.conf").find("accounting_storage/slurmdbd") != std::string::npos) {
     std::string listed;
     for (int i = 0; i < 20; ++i) {
-      listed = sh("sacct -X -n -P -o JobName,State").out;
-      if (std::count(listed.begin(), listed.end(), '\n') >= static_cast<long>(bundles.size())) break;
+      listed = sh("sacct -n -P -o JobName,State,ExitCode").out;
+      if (listed.find("broken|") != std::string::npos && listed.find("stack|") != std::string::npos) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
     for (const auto& b : bundles)
-      EXPECT_NE(listed.find("asmplan-bundle_" + b + "|COMPLETED"), std::string::npos) << listed;
+      EXPECT_NE(listed.find("asmplan-bundle_" + b + "|COMPLETED|0:0"), std::string::npos) << listed;
+    for (const char* step : {"stack|COMPLETED|0:0", "peg|COMPLETED|0:0", "bolted-blocked|FAILED|3:0", "broken|FAILED|2:0"})
+      EXPECT_NE(listed.find(std::string("\n") + step), std::string::npos) << step << "\n" << listed;
+    // The step's stderr went to the product's run.log (slurmstepd wrote it), srun's own lines did not.
+    std::string log = read_file((c.wf / "work" / "broken" / "run.log").string());
+    EXPECT_NE(log.find("part.step"), std::string::npos) << log;
+    EXPECT_EQ(log.find("srun:"), std::string::npos) << log;
   } else {
     std::cerr << "note: slurm-local runs without accounting here (see its start message): plain sacct not checked\n"
               << cluster.out << "\n";
